@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.16)
+project(activecal VERSION 0.1.0 LANGUAGES CXX)
+
+# activecal: pose determination and joint calibration of a mobile-task robot
+# (Jin, Park and Lee, "Pose Determination of a Mobile-Task Robot Using an
+# Active Calibration of the Landmark").
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ACTIVECAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ACTIVECAL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ACTIVECAL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+add_compile_options(-Wall -Wextra)
+if(ACTIVECAL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
+find_package(yaml-cpp REQUIRED)
+find_package(gflags REQUIRED)
+find_package(glog REQUIRED)
+
+# Each code folder is one library target; sources are globbed so that adding a
+# file to a folder needs no edit here.
+add_subdirectory(geometry)
+add_subdirectory(kinematics)
+add_subdirectory(estimation)
+add_subdirectory(apps)
+
+if(ACTIVECAL_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(ACTIVECAL_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests/benchmarks)
+endif()

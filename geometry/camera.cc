@@ -1,0 +1,94 @@
+#include "geometry/camera.h"
+
+#include <Eigen/LU>
+#include <opencv2/core.hpp>
+
+namespace activecal {
+
+std::optional<Eigen::Vector2d> PixelToNormalized(const Camera& camera, const Eigen::Vector2d& uv) {
+  const Eigen::Vector2d target((uv.x() - camera.cx) / camera.fx(),
+                               (uv.y() - camera.cy) / camera.fy());
+  const bool distorted =
+      camera.distortion[0] != 0.0 || camera.distortion[1] != 0.0 || camera.distortion[2] != 0.0 ||
+      camera.distortion[3] != 0.0 || camera.distortion[4] != 0.0;
+  if (!distorted) return target;
+  // Gauss-Newton on distort(x) = target from x = target; the distortion is a
+  // smooth polynomial, so a numerically differentiated Jacobian is enough and
+  // converges quadratically near the solution.
+  Eigen::Vector2d x = target;
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    double xd, yd;
+    camera.Distort(x.x(), x.y(), &xd, &yd);
+    const Eigen::Vector2d r(xd - target.x(), yd - target.y());
+    if (r.norm() < 1e-15) return x;
+    Eigen::Matrix2d j;
+    const double h = 1e-7;
+    for (int k = 0; k < 2; ++k) {
+      Eigen::Vector2d xp = x, xm = x;
+      xp[k] += h;
+      xm[k] -= h;
+      double xdp, ydp, xdm, ydm;
+      camera.Distort(xp.x(), xp.y(), &xdp, &ydp);
+      camera.Distort(xm.x(), xm.y(), &xdm, &ydm);
+      j.col(k) = Eigen::Vector2d(xdp - xdm, ydp - ydm) / (2.0 * h);
+    }
+    if (std::abs(j.determinant()) < 1e-12) return std::nullopt;
+    x -= j.inverse() * r;
+    if (!x.allFinite()) return std::nullopt;
+  }
+  double xd, yd;
+  camera.Distort(x.x(), x.y(), &xd, &yd);
+  if (Eigen::Vector2d(xd - target.x(), yd - target.y()).norm() < 1e-12) return x;
+  return std::nullopt;
+}
+
+std::optional<Eigen::Vector3d> Unproject(const Camera& camera, const Eigen::Vector2d& uv) {
+  const auto xn = PixelToNormalized(camera, uv);
+  if (!xn) return std::nullopt;
+  return Eigen::Vector3d(xn->x(), xn->y(), 1.0);
+}
+
+Eigen::Matrix3d CalibrationMatrix(const Camera& camera) {
+  Eigen::Matrix3d k = Eigen::Matrix3d::Identity();
+  k(0, 0) = camera.fx();
+  k(1, 1) = camera.fy();
+  k(0, 2) = camera.cx;
+  k(1, 2) = camera.cy;
+  return k;
+}
+
+cv::Matx33d ToOpenCvCameraMatrix(const Camera& camera) {
+  return cv::Matx33d(camera.fx(), 0.0, camera.cx, 0.0, camera.fy(), camera.cy, 0.0, 0.0, 1.0);
+}
+
+std::vector<double> ToOpenCvDistortion(const Camera& camera) {
+  return {camera.distortion[0], camera.distortion[1], camera.distortion[2], camera.distortion[3],
+          camera.distortion[4]};
+}
+
+std::optional<Camera> FromOpenCv(const cv::Matx33d& k, const std::vector<double>& distortion,
+                                 double pixel_pitch_x, double pixel_pitch_y, int width,
+                                 int height) {
+  if (!(k(0, 0) > 0.0) || !(k(1, 1) > 0.0) || k(0, 1) != 0.0 || k(1, 0) != 0.0 ||
+      k(2, 0) != 0.0 || k(2, 1) != 0.0 || k(2, 2) != 1.0 || !(pixel_pitch_x > 0.0) ||
+      !(pixel_pitch_y > 0.0)) {
+    return std::nullopt;
+  }
+  if (!distortion.empty() && distortion.size() < 4) return std::nullopt;
+  for (size_t i = 5; i < distortion.size(); ++i) {
+    if (distortion[i] != 0.0) return std::nullopt;
+  }
+  Camera c;
+  c.pixel_pitch_x = pixel_pitch_x;
+  c.pixel_pitch_y = pixel_pitch_y;
+  c.focal_length = k(1, 1) * pixel_pitch_y;                  // fy = f / dy
+  c.scale_x = k(0, 0) * pixel_pitch_x / c.focal_length;      // fx = S f / dx
+  c.cx = k(0, 2);
+  c.cy = k(1, 2);
+  for (size_t i = 0; i < distortion.size() && i < 5; ++i) c.distortion[i] = distortion[i];
+  c.width = width;
+  c.height = height;
+  return c;
+}
+
+}  // namespace activecal

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs activecal's build and test dependencies from Debian 12 packages.
+# Idempotent: when every package is already present it returns at once
+# without touching apt.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config
+  libceres-dev libeigen3-dev libopencv-dev
+  libgoogle-glog-dev libgflags-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libyaml-cpp-dev gnuplot-nox
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}" >&2
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs the dependencies, builds activecal (Release, -j2) and runs every
+# test through ctest. With ACTIVECAL_SANITIZE=1 it then builds a second tree
+# with ASan + UBSan and runs the whole suite again under them.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+scripts/install-deps.sh
+jobs="${ACTIVECAL_JOBS:-2}"
+
+run_suite() {  # build_dir, extra cmake args...
+  local dir="$1"; shift
+  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+  cmake --build "$dir" -j"$jobs"
+  (cd "$dir" && ctest --output-on-failure -j"$jobs" --timeout 900)
+}
+
+run_suite build
+if [ "${ACTIVECAL_SANITIZE:-0}" = "1" ]; then
+  echo "== the suite again under AddressSanitizer and UndefinedBehaviorSanitizer"
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    run_suite build-sanitize -DACTIVECAL_SANITIZE=ON -DACTIVECAL_BUILD_BENCHMARKS=OFF
+fi
