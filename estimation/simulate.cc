@@ -1,0 +1,544 @@
+#include "estimation/simulate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <Eigen/Dense>
+
+#include "estimation/yaml_util.h"
+#include "kinematics/frame_chain.h"
+
+namespace activecal {
+namespace {
+
+// A portable generator: mt19937_64 is specified bit for bit by the standard,
+// while std::normal_distribution is not, so same seed gives same bytes on
+// every standard library.
+class Rng {
+ public:
+  explicit Rng(uint64_t seed) : engine_(seed) {}
+  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }  // [0, 1)
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+  double Normal() {  // Box-Muller
+    const double u1 = 1.0 - Uniform();  // (0, 1]
+    const double u2 = Uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  }
+  Eigen::Vector3d UnitVector() {
+    Eigen::Vector3d v(Normal(), Normal(), Normal());
+    const double n = v.norm();
+    return n > 0.0 ? Eigen::Vector3d(v / n) : Eigen::Vector3d::UnitX();
+  }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+// The IRL-2001 landmark of the paper: a 0.10 m black square and a 0.05 m
+// black square on white, in the landmark frame (x right, y down, z into the
+// wall; the pattern lies in z = 0). Point ids: big square corners 0-3, small
+// square corners 4-7, each clockwise from the top-left as seen from the front.
+void AddIrl2001(LandmarkSection* landmark) {
+  const int base = static_cast<int>(landmark->points.size());
+  const double big = 0.10, small = 0.05, gap = 0.05;
+  const double sx = big + gap, sy = (big - small) / 2.0;
+  const Eigen::Vector3d corners[8] = {
+      {0.0, 0.0, 0.0},         {big, 0.0, 0.0},          {big, big, 0.0},
+      {0.0, big, 0.0},         {sx, sy, 0.0},            {sx + small, sy, 0.0},
+      {sx + small, sy + small, 0.0}, {sx, sy + small, 0.0}};
+  for (const auto& c : corners) landmark->points.push_back(c);
+  for (int square = 0; square < 2; ++square) {
+    for (int i = 0; i < 4; ++i) {
+      landmark->segments.emplace_back(base + 4 * square + i, base + 4 * square + (i + 1) % 4);
+    }
+  }
+}
+
+Camera ReadCamera(const yaml::Node& n, CameraSection* section) {
+  Camera c;
+  const auto size = n.Child("image_size").Doubles(2);
+  section->width = static_cast<int>(size[0]);
+  section->height = static_cast<int>(size[1]);
+  if (section->width <= 0 || section->height <= 0 || size[0] != section->width ||
+      size[1] != section->height) {
+    throw yaml::YamlError(n.path + ".image_size", "expected two positive integers");
+  }
+  c.width = section->width;
+  c.height = section->height;
+  if (n.Has("pixel_pitch")) {
+    const yaml::Node p = n.Child("pixel_pitch");
+    if (p.Size() != 2) throw yaml::YamlError(p.path, "expected 2 numbers");
+    c.pixel_pitch_x = p.At(0).PositiveDouble();
+    c.pixel_pitch_y = p.At(1).PositiveDouble();
+    section->has_pixel_pitch = true;
+  }
+  c.focal_length = n.Child("focal_length").PositiveDouble();
+  c.scale_x = n.Has("scale_x") ? n.Child("scale_x").PositiveDouble() : 1.0;
+  const Eigen::Vector2d pp = n.Child("principal_point").Vector2();
+  c.cx = pp.x();
+  c.cy = pp.y();
+  section->num_distortion = 2;
+  if (n.Has("distortion")) {
+    const auto d = n.Child("distortion").Doubles();
+    if (d.size() != 2 && d.size() != 5) {
+      throw yaml::YamlError(n.path + ".distortion",
+                            "expected 2 (k1, k2) or 5 (k1, k2, p1, p2, k3) numbers, got " +
+                                std::to_string(d.size()));
+    }
+    section->num_distortion = static_cast<int>(d.size());
+    if (d.size() == 2) {
+      c.distortion = {d[0], d[1], 0.0, 0.0, 0.0};
+    } else {
+      c.distortion = {d[0], d[1], d[2], d[3], d[4]};
+    }
+  }
+  section->camera = c;
+  return c;
+}
+
+LandmarkSection ReadLandmark(const yaml::Node& n) {
+  LandmarkSection l;
+  l.world_from_landmark = n.Child("world_from_landmark").Pose();
+  if (n.Has("preset")) {
+    const std::string preset = n.Child("preset").String();
+    if (preset == "irl2001") {
+      AddIrl2001(&l);
+    } else {
+      throw yaml::YamlError(n.path + ".preset", "unknown preset '" + preset + "' (known: irl2001)");
+    }
+  }
+  if (n.Has("points")) {
+    const yaml::Node p = n.Child("points");
+    for (size_t i = 0; i < p.Size(); ++i) l.points.push_back(p.At(i).Vector3());
+  }
+  if (n.Has("segments")) {
+    const yaml::Node s = n.Child("segments");
+    for (size_t i = 0; i < s.Size(); ++i) {
+      const yaml::Node e = s.At(i);
+      if (e.Size() != 2) throw yaml::YamlError(e.path, "expected 2 point ids");
+      const int a = e.At(0).Int(), b = e.At(1).Int();
+      for (int id : {a, b}) {
+        if (id < 0 || id >= static_cast<int>(l.points.size())) {
+          throw yaml::YamlError(e.path, "unknown point id " + std::to_string(id));
+        }
+      }
+      l.segments.emplace_back(a, b);
+    }
+  }
+  if (n.Has("circles")) {
+    const yaml::Node c = n.Child("circles");
+    for (size_t i = 0; i < c.Size(); ++i) {
+      Circle3d circle;
+      circle.center = c.At(i).Child("center").Vector3();
+      circle.normal = c.At(i).Child("normal").Vector3();
+      if (!(circle.normal.norm() > 1e-9)) throw yaml::YamlError(c.At(i).path + ".normal", "zero");
+      circle.normal.normalize();
+      circle.radius = c.At(i).Child("radius").PositiveDouble();
+      l.circles.push_back(circle);
+    }
+  }
+  if (n.Has("spheres")) {
+    const yaml::Node s = n.Child("spheres");
+    for (size_t i = 0; i < s.Size(); ++i) {
+      Sphere3d sphere;
+      sphere.center = s.At(i).Child("center").Vector3();
+      sphere.radius = s.At(i).Child("radius").PositiveDouble();
+      l.spheres.push_back(sphere);
+    }
+  }
+  if (l.points.empty() && l.circles.empty() && l.spheres.empty()) {
+    throw yaml::YamlError(n.path, "no points, circles or spheres");
+  }
+  return l;
+}
+
+RobotModel ReadRobot(const yaml::Node& n) {
+  RobotModel r;
+  const std::string base = n.Has("base") ? n.Child("base").String() : "planar";
+  if (base == "planar") {
+    r.base = BaseType::kPlanar;
+  } else if (base == "spatial") {
+    r.base = BaseType::kSpatial;
+  } else {
+    throw yaml::YamlError(n.path + ".base", "expected planar or spatial, got '" + base + "'");
+  }
+  r.base_from_arm = n.Child("base_from_arm").Pose();
+  std::vector<DhJoint> joints;
+  const yaml::Node dh = n.Child("arm_dh");
+  for (size_t i = 0; i < dh.Size(); ++i) {
+    const yaml::Node j = dh.At(i);
+    DhJoint joint;
+    joint.a = j.Child("a").Double();
+    joint.alpha = j.Child("alpha").Double();
+    joint.d = j.Child("d").Double();
+    joint.theta_offset = j.Has("theta_offset") ? j.Child("theta_offset").Double() : 0.0;
+    if (j.Has("limits")) {
+      const Eigen::Vector2d lim = j.Child("limits").Vector2();
+      if (!(lim.x() < lim.y())) throw yaml::YamlError(j.path + ".limits", "min must be below max");
+      joint.min_angle = lim.x();
+      joint.max_angle = lim.y();
+    }
+    joints.push_back(joint);
+  }
+  if (joints.empty()) throw yaml::YamlError(dh.path, "the simulator needs at least one joint");
+  r.arm = DhArm(joints);
+  r.hand_from_camera = n.Child("hand_from_camera").Pose();
+  return r;
+}
+
+Scenario ParseScenario(const yaml::Node& root) {
+  Scenario s;
+  const std::string format = root.Child("format").String();
+  if (format != "activecal-scenario/1") {
+    throw yaml::YamlError("format", "expected activecal-scenario/1, got '" + format + "'");
+  }
+  s.name = root.Has("name") ? root.Child("name").String() : "scenario";
+  ReadCamera(root.Child("camera"), &s.camera);
+  s.landmark = ReadLandmark(root.Child("landmark"));
+  s.robot = ReadRobot(root.Child("robot"));
+  const yaml::Node stations = root.Child("stations");
+  for (size_t i = 0; i < stations.Size(); ++i) {
+    if (s.robot.base == BaseType::kPlanar) {
+      const auto v = stations.At(i).Doubles(3);
+      s.stations.push_back(Pose2d{v[0], v[1], v[2]});
+    } else {
+      s.spatial_stations.push_back(stations.At(i).Pose());
+    }
+  }
+  if (stations.Size() == 0) throw yaml::YamlError(stations.path, "no stations");
+  if (root.Has("postures_per_station")) {
+    s.postures_per_station = root.Child("postures_per_station").Int();
+    if (s.postures_per_station < 1) {
+      throw yaml::YamlError("postures_per_station", "must be at least 1");
+    }
+  }
+  if (root.Has("simulation")) {
+    const yaml::Node m = root.Child("simulation");
+    if (m.Has("noise_px")) s.noise_px = m.Child("noise_px").NonNegativeDouble();
+    if (m.Has("outlier_rate")) {
+      s.outlier_rate = m.Child("outlier_rate").NonNegativeDouble();
+      if (s.outlier_rate > 1.0) throw yaml::YamlError(m.path + ".outlier_rate", "must be <= 1");
+    }
+    if (m.Has("outlier_px")) s.outlier_px = m.Child("outlier_px").NonNegativeDouble();
+    if (m.Has("features")) {
+      s.points = s.segments = s.conics = false;
+      const yaml::Node f = m.Child("features");
+      for (size_t i = 0; i < f.Size(); ++i) {
+        const std::string kind = f.At(i).String();
+        if (kind == "points") s.points = true;
+        else if (kind == "segments") s.segments = true;
+        else if (kind == "conics") s.conics = true;
+        else throw yaml::YamlError(f.At(i).path, "expected points, segments or conics");
+      }
+    }
+    if (m.Has("conic_edge_points")) {
+      s.conic_edge_points = m.Child("conic_edge_points").Int();
+      if (s.conic_edge_points < 5) throw yaml::YamlError(m.path + ".conic_edge_points", "need >= 5");
+    }
+    if (m.Has("joint_noise_rad")) s.joint_noise_rad = m.Child("joint_noise_rad").NonNegativeDouble();
+    if (m.Has("give_base_from_hand")) s.give_base_from_hand = m.Child("give_base_from_hand").Bool();
+    if (m.Has("aim_jitter_rad")) s.aim_jitter_rad = m.Child("aim_jitter_rad").NonNegativeDouble();
+    if (m.Has("border_px")) s.border_px = m.Child("border_px").NonNegativeDouble();
+    if (m.Has("min_extent_px")) s.min_extent_px = m.Child("min_extent_px").NonNegativeDouble();
+  }
+  if (root.Has("nominal")) {
+    const yaml::Node m = root.Child("nominal");
+    if (m.Has("focal_error")) s.nominal_focal_error = m.Child("focal_error").NonNegativeDouble();
+    if (m.Has("center_error_px")) s.nominal_center_error_px = m.Child("center_error_px").NonNegativeDouble();
+    if (m.Has("hand_eye_rotation_rad")) s.nominal_hand_eye_rot_rad = m.Child("hand_eye_rotation_rad").NonNegativeDouble();
+    if (m.Has("hand_eye_translation_m")) s.nominal_hand_eye_trans_m = m.Child("hand_eye_translation_m").NonNegativeDouble();
+    if (m.Has("odometry_sigma_xy_m")) s.odometry_sigma_xy_m = m.Child("odometry_sigma_xy_m").NonNegativeDouble();
+    if (m.Has("odometry_sigma_theta_rad")) s.odometry_sigma_theta_rad = m.Child("odometry_sigma_theta_rad").NonNegativeDouble();
+  }
+  return s;
+}
+
+// Centre of everything the landmark shows, in the world.
+Eigen::Vector3d LandmarkCentreWorld(const LandmarkSection& l) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (const auto& p : l.points) sum += p, ++n;
+  for (const auto& c : l.circles) sum += c.center, ++n;
+  for (const auto& s : l.spheres) sum += s.center, ++n;
+  return l.world_from_landmark * (sum / std::max(n, 1));
+}
+
+// Every 3-D point whose image must lie in view: landmark points, samples of
+// each circle, and the sphere's occluding contour (as seen from this camera).
+std::vector<Eigen::Vector3d> VisibilityPointsCamera(const LandmarkSection& l,
+                                                    const Rigid3d& camera_from_landmark) {
+  std::vector<Eigen::Vector3d> pts;
+  for (const auto& p : l.points) pts.push_back(camera_from_landmark * p);
+  for (const auto& c : l.circles) {
+    const Eigen::Vector3d e1 = c.normal.unitOrthogonal(), e2 = c.normal.cross(e1);
+    for (int k = 0; k < 16; ++k) {
+      const double a = 2.0 * M_PI * k / 16;
+      pts.push_back(camera_from_landmark * (c.center + c.radius * (std::cos(a) * e1 + std::sin(a) * e2)));
+    }
+  }
+  for (const auto& s : l.spheres) {
+    const Eigen::Vector3d c = camera_from_landmark * s.center;
+    const Eigen::Vector3d e1 = c.unitOrthogonal(), e2 = c.normalized().cross(e1);
+    for (int k = 0; k < 16; ++k) {
+      const double a = 2.0 * M_PI * k / 16;
+      pts.push_back(c + s.radius * (std::cos(a) * e1 + std::sin(a) * e2));
+    }
+  }
+  return pts;
+}
+
+// Whether the whole landmark is in view at a usable scale.
+bool LandmarkInView(const Scenario& s, const Rigid3d& camera_from_landmark) {
+  const Camera& cam = s.camera.camera;
+  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+  for (const auto& p : VisibilityPointsCamera(s.landmark, camera_from_landmark)) {
+    Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+    if (!cam.Project(p, &uv, 1e-3) || !cam.InImage(uv, s.border_px)) return false;
+    lo = lo.cwiseMin(uv);
+    hi = hi.cwiseMax(uv);
+  }
+  for (const auto& sphere : s.landmark.spheres) {  // the camera must be outside each sphere
+    if ((camera_from_landmark * sphere.center).norm() <= sphere.radius * 1.5) return false;
+  }
+  return (hi - lo).maxCoeff() >= s.min_extent_px;
+}
+
+double ClampToLimits(const DhJoint& j, double q) {
+  return j.HasLimits() ? std::clamp(q, j.min_angle, j.max_angle) : q;
+}
+
+// Steers the joints so that the camera's optical axis points along
+// `direction_camera` (a unit vector in the camera frame) at the target: the
+// residual is the unit direction to the target in the camera frame minus the
+// wanted one, minimised by damped Gauss-Newton with numeric derivatives and
+// the joints clamped to their limits.
+Eigen::VectorXd SteerToward(const RobotModel& robot, const Rigid3d& world_from_base,
+                            const Eigen::Vector3d& target_world,
+                            const Eigen::Vector3d& direction_camera, Eigen::VectorXd q) {
+  const int n = robot.arm.num_joints();
+  auto residual = [&](const Eigen::VectorXd& qq) {
+    const Rigid3d world_from_camera =
+        WorldFromCamera(world_from_base, BaseFromHand(robot, qq), robot.hand_from_camera);
+    const Eigen::Vector3d d = (world_from_camera.Inverse() * target_world).normalized();
+    return Eigen::Vector3d(d - direction_camera);
+  };
+  double lambda = 1e-3;
+  Eigen::Vector3d r = residual(q);
+  for (int it = 0; it < 100 && r.norm() > 1e-12; ++it) {
+    Eigen::Matrix<double, 3, Eigen::Dynamic> j(3, n);
+    for (int k = 0; k < n; ++k) {
+      Eigen::VectorXd qp = q;
+      qp[k] += 1e-7;
+      j.col(k) = (residual(qp) - r) / 1e-7;
+    }
+    const Eigen::MatrixXd h = j.transpose() * j + lambda * Eigen::MatrixXd::Identity(n, n);
+    Eigen::VectorXd step = -h.ldlt().solve(j.transpose() * r);
+    Eigen::VectorXd candidate = q + step;
+    for (int k = 0; k < n; ++k) candidate[k] = ClampToLimits(robot.arm.joints()[k], candidate[k]);
+    const Eigen::Vector3d rc = residual(candidate);
+    if (rc.norm() < r.norm()) {
+      q = candidate;
+      r = rc;
+      lambda = std::max(lambda * 0.3, 1e-9);
+    } else {
+      lambda *= 10.0;
+      if (lambda > 1e8) break;
+    }
+  }
+  return q;
+}
+
+Eigen::Vector2d Displacement(Rng& rng, double magnitude) {
+  const double a = rng.Uniform(0.0, 2.0 * M_PI);
+  const double m = rng.Uniform(0.5, 1.0) * magnitude;
+  return Eigen::Vector2d(m * std::cos(a), m * std::sin(a));
+}
+
+}  // namespace
+
+StatusOr<Scenario> ReadScenario(const std::string& path) {
+  try {
+    return ParseScenario(yaml::LoadFile(path));
+  } catch (const yaml::YamlError& e) {
+    return Status::Error(path + ": " + e.what());
+  } catch (const YAML::Exception& e) {
+    return Status::Error(path + ": " + e.what());
+  }
+}
+
+StatusOr<Simulation> Simulate(const Scenario& s, uint64_t seed) {
+  Rng rng(seed);
+  const Camera& cam = s.camera.camera;
+  const bool planar = s.robot.base == BaseType::kPlanar;
+  const size_t num_stations = planar ? s.stations.size() : s.spatial_stations.size();
+  if (num_stations == 0) return Status::Error("scenario '" + s.name + "' has no stations");
+  const Eigen::Vector3d target = LandmarkCentreWorld(s.landmark);
+
+  Simulation sim;
+  Dataset& d = sim.dataset;
+  d.name = s.name;
+  d.landmark = s.landmark;
+  d.robot.model = s.robot;
+
+  // Nominal values: the truth perturbed, drawn first so that they do not
+  // depend on how many posture attempts were needed.
+  d.camera = s.camera;
+  d.camera.camera.focal_length = cam.focal_length * (1.0 + s.nominal_focal_error * rng.Normal());
+  d.camera.camera.cx = cam.cx + s.nominal_center_error_px * rng.Normal();
+  d.camera.camera.cy = cam.cy + s.nominal_center_error_px * rng.Normal();
+  {
+    const Eigen::Vector3d axis = rng.UnitVector();
+    const double angle = s.nominal_hand_eye_rot_rad * rng.Normal();
+    const Eigen::Vector3d dt(rng.Normal(), rng.Normal(), rng.Normal());
+    d.robot.model.hand_from_camera =
+        s.robot.hand_from_camera *
+        Rigid3d::FromAngleAxis(angle * axis, s.nominal_hand_eye_trans_m * dt);
+  }
+
+  sim.truth.camera = cam;
+  sim.truth.num_distortion = s.camera.num_distortion;
+  sim.truth.hand_from_camera = s.robot.hand_from_camera;
+  sim.truth.base = s.robot.base;
+  sim.truth.planar_stations = planar ? s.stations : std::vector<Pose2d>{};
+  sim.truth.spatial_stations = planar ? std::vector<Rigid3d>{} : s.spatial_stations;
+
+  const int n = s.robot.arm.num_joints();
+  for (size_t k = 0; k < num_stations; ++k) {
+    Station station;
+    if (planar) {
+      const Pose2d& p = s.stations[k];
+      station.odometry = Pose2d{p.x + s.odometry_sigma_xy_m * rng.Normal(),
+                                p.y + s.odometry_sigma_xy_m * rng.Normal(),
+                                WrapAngle(p.theta + s.odometry_sigma_theta_rad * rng.Normal())};
+    }
+    d.stations.push_back(station);
+    const Rigid3d world_from_base = sim.truth.WorldFromBase(k);
+
+    int found = 0;
+    for (int attempt = 0; attempt < 400 && found < s.postures_per_station; ++attempt) {
+      Eigen::VectorXd q(n);
+      for (int j = 0; j < n; ++j) {
+        const DhJoint& joint = s.robot.arm.joints()[j];
+        q[j] = joint.HasLimits() ? rng.Uniform(joint.min_angle, joint.max_angle)
+                                 : rng.Uniform(-M_PI, M_PI);
+      }
+      const double jitter = s.aim_jitter_rad;
+      const Eigen::Vector3d wanted =
+          Eigen::Vector3d(std::tan(jitter * rng.Uniform(-1.0, 1.0)),
+                          std::tan(jitter * rng.Uniform(-1.0, 1.0)), 1.0)
+              .normalized();
+      q = SteerToward(s.robot, world_from_base, target, wanted, q);
+      if (!s.robot.arm.WithinLimits(q)) continue;
+      const Rigid3d base_from_hand = BaseFromHand(s.robot, q);
+      const Rigid3d world_from_camera =
+          WorldFromCamera(world_from_base, base_from_hand, s.robot.hand_from_camera);
+      const Rigid3d camera_from_landmark =
+          world_from_camera.Inverse() * s.landmark.world_from_landmark;
+      if (!LandmarkInView(s, camera_from_landmark)) continue;
+      ++found;
+
+      Observation obs;
+      obs.station = static_cast<int>(k);
+      if (s.give_base_from_hand) {
+        obs.base_from_hand = base_from_hand;
+      } else {
+        Eigen::VectorXd reported = q;
+        for (int j = 0; j < n; ++j) reported[j] += s.joint_noise_rad * rng.Normal();
+        obs.joints = reported;
+      }
+      const int obs_index = static_cast<int>(d.observations.size());
+      auto project = [&](const Eigen::Vector3d& p_landmark) {
+        Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+        cam.Project(camera_from_landmark * p_landmark, &uv);
+        return Eigen::Vector2d(uv + s.noise_px * Eigen::Vector2d(rng.Normal(), rng.Normal()));
+      };
+      auto is_outlier = [&](const char* kind, int index) {
+        const bool outlier = s.outlier_rate > 0.0 && rng.Uniform() < s.outlier_rate;
+        if (outlier) sim.outliers.push_back({obs_index, kind, index});
+        return outlier;
+      };
+      if (s.points) {
+        for (size_t i = 0; i < s.landmark.points.size(); ++i) {
+          PointObservation po;
+          po.id = static_cast<int>(i);
+          po.uv = project(s.landmark.points[i]);
+          if (is_outlier("point", po.id)) po.uv += Displacement(rng, s.outlier_px);
+          obs.points.push_back(po);
+        }
+      }
+      if (s.segments) {
+        for (size_t i = 0; i < s.landmark.segments.size(); ++i) {
+          const Eigen::Vector3d a = s.landmark.points[s.landmark.segments[i].first];
+          const Eigen::Vector3d b = s.landmark.points[s.landmark.segments[i].second];
+          // Two points anywhere on the imaged line, as a line detector reports.
+          const double t1 = rng.Uniform(0.1, 0.4), t2 = rng.Uniform(0.6, 0.9);
+          SegmentObservation so;
+          so.id = static_cast<int>(i);
+          so.uv1 = project(a + t1 * (b - a));
+          so.uv2 = project(a + t2 * (b - a));
+          if (is_outlier("segment", so.id)) {
+            so.uv1 += Displacement(rng, s.outlier_px);
+            so.uv2 += Displacement(rng, s.outlier_px);
+          }
+          obs.segments.push_back(so);
+        }
+      }
+      if (s.conics) {
+        for (size_t i = 0; i < s.landmark.circles.size(); ++i) {
+          const Circle3d& c = s.landmark.circles[i];
+          const Eigen::Vector3d e1 = c.normal.unitOrthogonal(), e2 = c.normal.cross(e1);
+          ConicObservation co;
+          co.kind = ConicObservation::Kind::kCircle;
+          co.id = static_cast<int>(i);
+          for (int e = 0; e < s.conic_edge_points; ++e) {
+            const double a = 2.0 * M_PI * (e + rng.Uniform()) / s.conic_edge_points;
+            co.edge.push_back(project(c.center + c.radius * (std::cos(a) * e1 + std::sin(a) * e2)));
+          }
+          if (is_outlier("conic", static_cast<int>(obs.conics.size()))) {
+            const Eigen::Vector2d shift = Displacement(rng, s.outlier_px);
+            for (auto& uv : co.edge) uv += shift;
+          }
+          obs.conics.push_back(co);
+        }
+        for (size_t i = 0; i < s.landmark.spheres.size(); ++i) {
+          // The occluding contour: the circle where the tangent cone from the
+          // optical centre touches the sphere.
+          const Sphere3d& sp = s.landmark.spheres[i];
+          const Eigen::Vector3d c = camera_from_landmark * sp.center;
+          const double dist = c.norm();
+          const Eigen::Vector3d axis = c / dist;
+          const Eigen::Vector3d centre = c * (1.0 - sp.radius * sp.radius / (dist * dist));
+          const double radius = sp.radius * std::sqrt(dist * dist - sp.radius * sp.radius) / dist;
+          const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
+          const Rigid3d landmark_from_camera = camera_from_landmark.Inverse();
+          ConicObservation co;
+          co.kind = ConicObservation::Kind::kSphere;
+          co.id = static_cast<int>(i);
+          for (int e = 0; e < s.conic_edge_points; ++e) {
+            const double a = 2.0 * M_PI * (e + rng.Uniform()) / s.conic_edge_points;
+            co.edge.push_back(project(landmark_from_camera *
+                                      (centre + radius * (std::cos(a) * e1 + std::sin(a) * e2))));
+          }
+          if (is_outlier("conic", static_cast<int>(obs.conics.size()))) {
+            const Eigen::Vector2d shift = Displacement(rng, s.outlier_px);
+            for (auto& uv : co.edge) uv += shift;
+          }
+          obs.conics.push_back(co);
+        }
+      }
+      d.observations.push_back(std::move(obs));
+      sim.world_from_camera.push_back(world_from_camera);
+    }
+    if (found < s.postures_per_station) {
+      return Status::Error("scenario '" + s.name + "': station " + std::to_string(k) + " found only " +
+                           std::to_string(found) + " of " + std::to_string(s.postures_per_station) +
+                           " postures with the whole landmark in view (is it within reach and "
+                           "field of view?)");
+    }
+  }
+  return sim;
+}
+
+}  // namespace activecal
