@@ -43,7 +43,7 @@ simulation:
   noise_px: 0.3
   outlier_rate: 0.0
   features: [points, segments]
-  aim_jitter_rad: 0.05
+  aim_jitter_rad: 0.15       # the landmark anywhere in the central field of view
   border_px: 10
   min_extent_px: 8
 nominal:                        # how far the dataset's starting guesses are from the truth

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# The main job on the bundled corridor dataset: installs the dependencies,
+# builds activecal (Release, -j2), checks the bundled dataset, calibrates it
+# (closed form, then the joint refinement) and prints where the results are.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+scripts/install-deps.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j"${ACTIVECAL_JOBS:-2}"
+bin=build/bin
+out="${ACTIVECAL_DEMO_OUT:-out/demo}"
+mkdir -p "$out"
+
+echo "== 1. a fresh simulation of the paper's corridor scenario (seed 1)"
+"$bin/activecal_simulate" --scenario=datasets/scenarios/corridor.yaml --out="$out/corridor_sim" --seed=1
+echo "== 2. the bundled corridor dataset against the dataset contract"
+"$bin/activecal_check" --dataset=datasets/corridor
+if [ -x "$bin/activecal_calibrate" ]; then
+  echo "== 3. calibrating the bundled corridor dataset (closed form, then joint refinement)"
+  "$bin/activecal_calibrate" --dataset=datasets/corridor --out="$out/corridor_result.yaml"
+  echo "result: $out/corridor_result.yaml"
+fi
+echo "demo outputs are under $out"
