@@ -59,6 +59,8 @@ struct RobotSection {
 
 struct Station {
   std::optional<Pose2d> odometry;  // optional starting guess (planar base)
+  // Optional starting guess for base: spatial (a FORMAT.md extension).
+  std::optional<Rigid3d> world_from_base;
 };
 
 struct PointObservation {
