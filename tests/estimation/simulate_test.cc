@@ -1,11 +1,14 @@
 #include "estimation/simulate.h"
 
+#include <iterator>
+
 #include <cstdio>
 #include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "estimation/dataset_io.h"
 #include "kinematics/frame_chain.h"
 
 namespace activecal {
@@ -182,6 +185,85 @@ TEST(ReadScenario, BadFilesNameFileKeyAndReason) {
   auto missing = ReadScenario(dir + "/no_such_file.yaml");
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.message().find("cannot be read"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace activecal
+
+namespace activecal {
+namespace {
+
+constexpr double kRoundTripPose = 1e-15;  // rotations pass through a quaternion on reading
+
+TEST(SimulateRoundTrip, WrittenAndReadBackEqualsTheScene) {
+  Scenario s = LoadOrDie("corridor");
+  s.noise_px = 0.0;
+  auto sim = Simulate(s, 21);
+  ASSERT_TRUE(sim.ok()) << sim.message();
+  const std::string dir = ::testing::TempDir() + "/simulate_round_trip";
+  ASSERT_TRUE(WriteGroundTruth(sim->truth, dir).ok());
+  ASSERT_TRUE(WriteDataset(sim->dataset, dir).ok());
+  auto read = ReadDataset(dir);
+  ASSERT_TRUE(read.ok()) << read.message();
+  auto truth = ReadGroundTruth(dir, *read);
+  ASSERT_TRUE(truth.ok()) << truth.message();
+
+  const Dataset& a = sim->dataset;
+  const Dataset& b = *read;
+  ASSERT_EQ(a.observations.size(), b.observations.size());
+  ASSERT_EQ(a.stations.size(), b.stations.size());
+  EXPECT_EQ(a.camera.camera.focal_length, b.camera.camera.focal_length);
+  EXPECT_EQ(a.camera.camera.cx, b.camera.camera.cx);
+  EXPECT_EQ(a.landmark.points, b.landmark.points);
+  EXPECT_EQ(a.landmark.segments, b.landmark.segments);
+  EXPECT_LT((a.robot.model.hand_from_camera.Matrix() - b.robot.model.hand_from_camera.Matrix())
+                .cwiseAbs().maxCoeff(), kRoundTripPose);
+  for (size_t i = 0; i < a.observations.size(); ++i) {
+    const Observation& x = a.observations[i];
+    const Observation& y = b.observations[i];
+    EXPECT_EQ(x.station, y.station);
+    ASSERT_TRUE(y.joints.has_value());
+    EXPECT_EQ(*x.joints, *y.joints);
+    ASSERT_EQ(x.points.size(), y.points.size());
+    for (size_t j = 0; j < x.points.size(); ++j) {
+      EXPECT_EQ(x.points[j].id, y.points[j].id);
+      EXPECT_EQ(x.points[j].uv, y.points[j].uv);
+    }
+    ASSERT_EQ(x.segments.size(), y.segments.size());
+    for (size_t j = 0; j < x.segments.size(); ++j) {
+      EXPECT_EQ(x.segments[j].uv1, y.segments[j].uv1);
+      EXPECT_EQ(x.segments[j].uv2, y.segments[j].uv2);
+    }
+  }
+  for (size_t k = 0; k < a.stations.size(); ++k) {
+    ASSERT_TRUE(b.stations[k].odometry.has_value());
+    EXPECT_EQ(a.stations[k].odometry->x, b.stations[k].odometry->x);
+    EXPECT_EQ(a.stations[k].odometry->theta, b.stations[k].odometry->theta);
+    EXPECT_EQ(sim->truth.planar_stations[k].x, truth->planar_stations[k].x);
+    EXPECT_EQ(sim->truth.planar_stations[k].theta, truth->planar_stations[k].theta);
+  }
+
+  // The truth as read back still reproduces the zero-noise observations.
+  Simulation reread = *sim;
+  reread.dataset = b;
+  reread.truth = *truth;
+  EXPECT_LT(MaxReprojectionOfTruth(reread), kExactPx);
+}
+
+TEST(SimulateRoundTrip, SameSeedSameBytes) {
+  Scenario s = LoadOrDie("corridor");
+  auto a = Simulate(s, 5), b = Simulate(s, 5);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const std::string da = ::testing::TempDir() + "/same_bytes_a", db = ::testing::TempDir() + "/same_bytes_b";
+  ASSERT_TRUE(WriteDataset(a->dataset, da).ok());
+  ASSERT_TRUE(WriteDataset(b->dataset, db).ok());
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string text = slurp(da + "/dataset.yaml");
+  EXPECT_FALSE(text.empty());
+  EXPECT_EQ(text, slurp(db + "/dataset.yaml"));
 }
 
 }  // namespace
