@@ -432,6 +432,18 @@ TEST(DatasetIo, UnwritableFolderIsAnError) {
   fs::permissions(dir, fs::perms::owner_all);
 }
 
+// Works for root too: a regular file where a folder should be.
+TEST(DatasetIo, FolderBlockedByFileIsAnError) {
+  TempDir tmp;
+  WriteText(tmp.Sub("file"), "x");
+  const Status s = WriteDataset(MakeDataset(), tmp.Sub("file/sub"));
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find(tmp.Sub("file/sub")), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("cannot create folder"), std::string::npos) << s.message();
+  const Status g = WriteGroundTruth(MakeGroundTruth(MakeDataset()), tmp.Sub("file"));
+  ASSERT_FALSE(g.ok());
+}
+
 TEST(DatasetIo, WriteFileAtomicallyReplaces) {
   TempDir tmp;
   const std::string path = tmp.Sub("x.txt");
