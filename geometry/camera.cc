@@ -1,5 +1,7 @@
 #include "geometry/camera.h"
 
+#include <cmath>
+
 #include <Eigen/LU>
 #include <opencv2/core.hpp>
 
@@ -74,6 +76,14 @@ std::optional<Camera> FromOpenCv(const cv::Matx33d& k, const std::vector<double>
       !(pixel_pitch_y > 0.0)) {
     return std::nullopt;
   }
+  // NaN or infinite entries would pass the comparisons above unnoticed.
+  for (int i = 0; i < 9; ++i) {
+    if (!std::isfinite(k.val[i])) return std::nullopt;
+  }
+  for (const double d : distortion) {
+    if (!std::isfinite(d)) return std::nullopt;
+  }
+  if (!std::isfinite(pixel_pitch_x) || !std::isfinite(pixel_pitch_y)) return std::nullopt;
   if (!distortion.empty() && distortion.size() < 4) return std::nullopt;
   for (size_t i = 5; i < distortion.size(); ++i) {
     if (distortion[i] != 0.0) return std::nullopt;

@@ -59,6 +59,15 @@ struct Rigid3d {
   }
 };
 
+// Quaternion <-> four numbers in this project's order (w, x, y, z).
+inline Eigen::Vector4d QuaternionToWxyz(const Eigen::Quaterniond& q) {
+  return Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+}
+inline Eigen::Quaterniond QuaternionFromWxyz(const Eigen::Vector4d& wxyz) {
+  // Eigen's 4-scalar constructor takes (w, x, y, z), unlike its memory order.
+  return Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]).normalized();
+}
+
 // The angle (rad) of the rotation that takes a to b.
 double RotationAngleBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
 double RotationAngleBetween(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
