@@ -99,32 +99,34 @@ double Conic::SampsonDistance(const Eigen::Vector2d& uv) const {
 
 namespace {
 
-// Distance from (y0, y1), y0, y1 >= 0, to the ellipse (x/e0)^2 + (x/e1)^2 = 1
-// with e0 >= e1 > 0 (Eberly, "Distance from a Point to an Ellipse"): the
-// closest point solves a monotone scalar equation in t, found by bisection.
+// Distance from (y0, y1), y0, y1 >= 0, to the ellipse (x0/e0)^2 + (x1/e1)^2 = 1
+// with e0 >= e1 > 0. The closest point (e0 cos t, e1 sin t) lies in the same
+// quadrant, t in [0, pi/2], where it solves
+//   f(t) = (e0^2 - e1^2) sin t cos t - y0 e0 sin t + y1 e1 cos t = 0.
+// For y0, y1 > 0, f / (sin t cos t) is strictly decreasing on (0, pi/2) with
+// f(0) > 0 > f(pi/2): one root, found by bisection on t. (Eberly's bisection
+// in s = t / e1^2 loses all precision when s + 1 cancels, i.e. for points
+// inside near the major axis or the centre; this form has no cancellation.)
+// The axes themselves are handled in closed form as in Eberly, "Distance from
+// a Point to an Ellipse".
 double DistanceFirstQuadrant(double e0, double e1, double y0, double y1) {
   if (y1 > 0.0) {
     if (y0 > 0.0) {
-      const double z0 = y0 / e0, z1 = y1 / e1;
-      const double g = z0 * z0 + z1 * z1 - 1.0;
-      if (g == 0.0) return 0.0;
-      const double r0 = (e0 / e1) * (e0 / e1);
-      double lo = z1 - 1.0;
-      double hi = g < 0.0 ? 0.0 : std::hypot(r0 * z0, z1) - 1.0;
-      double s = 0.0;
+      const double diff = (e0 - e1) * (e0 + e1);
+      double lo = 0.0, hi = 0.5 * M_PI;
       for (int i = 0; i < 200; ++i) {
-        s = 0.5 * (lo + hi);
-        if (s == lo || s == hi) break;
-        const double n0 = r0 * z0 / (s + r0), n1 = z1 / (s + 1.0);
-        const double gs = n0 * n0 + n1 * n1 - 1.0;
-        if (gs > 0.0) lo = s; else if (gs < 0.0) hi = s; else break;
+        const double t = 0.5 * (lo + hi);
+        if (t == lo || t == hi) break;
+        const double st = std::sin(t), ct = std::cos(t);
+        const double f = diff * st * ct - y0 * e0 * st + y1 * e1 * ct;
+        if (f > 0.0) lo = t; else if (f < 0.0) hi = t; else { lo = hi = t; break; }
       }
-      const double x0 = r0 * y0 / (s + r0), x1 = y1 / (s + 1.0);
-      return std::hypot(x0 - y0, x1 - y1);
+      const double t = 0.5 * (lo + hi);
+      return std::hypot(e0 * std::cos(t) - y0, e1 * std::sin(t) - y1);
     }
     return std::abs(y1 - e1);
   }
-  const double numer = e0 * y0, denom = e0 * e0 - e1 * e1;
+  const double numer = e0 * y0, denom = (e0 - e1) * (e0 + e1);
   if (numer < denom) {
     const double x0d = numer / denom;
     const double x0 = e0 * x0d;

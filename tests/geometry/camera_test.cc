@@ -347,7 +347,9 @@ TEST(Camera, JetDerivativesMatchFiniteDifferences) {
   Eigen::Matrix<Jet9, 2, 1> uv9;
   ASSERT_TRUE(param_camera.Project(p.cast<Jet9>(), &uv9));
   for (int k = 0; k < kIntrinsicsSize; ++k) {
-    const double h = 1e-6 * std::max(1e-3, std::abs(block[k]));
+    // The projection is linear in every intrinsic but the product S f, so a
+    // large step costs no truncation error and keeps round-off small.
+    const double h = 1e-4 * std::max(1.0, std::abs(block[k]));
     double bp[kIntrinsicsSize], bm[kIntrinsicsSize];
     std::copy(block, block + kIntrinsicsSize, bp);
     std::copy(block, block + kIntrinsicsSize, bm);
