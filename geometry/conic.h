@@ -72,6 +72,58 @@ std::optional<Conic> ImageConicOfCircle(const Eigen::Matrix3d& K, const Eigen::V
 std::optional<Conic> ImageConicOfSphere(const Eigen::Matrix3d& K, const Eigen::Vector3d& center,
                                         double radius);
 
+// The same images on any scalar (Ceres Jets), as cone matrices in normalised
+// camera coordinates x = (x/z, y/z, 1) and, mapped through the pinhole K,
+// as image conic matrices in pixels; scale is arbitrary (no normalisation,
+// so derivatives stay smooth). Used by the conic residuals of the bundle
+// adjustment.
+//
+// Circle (centre c, unit normal n, radius r, camera frame): the ray through
+// x meets the circle's plane at X = (n.c / n.x) x, and X lies on the circle
+// when |X - c|^2 = r^2; multiplied by (n.x)^2 this is x^T C x = 0 with
+//   C = (n.c)^2 I - (n.c)(n c^T + c n^T) + (|c|^2 - r^2) n n^T,
+// negative inside the circle's image. It needs no in-plane basis.
+template <typename T>
+Eigen::Matrix<T, 3, 3> CircleConeMatrix(const Eigen::Matrix<T, 3, 1>& center,
+                                        const Eigen::Matrix<T, 3, 1>& unit_normal,
+                                        const T& radius) {
+  const T nc = unit_normal.dot(center);
+  return nc * nc * Eigen::Matrix<T, 3, 3>::Identity() -
+         nc * (unit_normal * center.transpose() + center * unit_normal.transpose()) +
+         (center.squaredNorm() - radius * radius) * unit_normal * unit_normal.transpose();
+}
+
+// Sphere: C = (|c|^2 - r^2) I - c c^T (see ImageConicOfSphere).
+template <typename T>
+Eigen::Matrix<T, 3, 3> SphereConeMatrix(const Eigen::Matrix<T, 3, 1>& center, const T& radius) {
+  return (center.squaredNorm() - radius * radius) * Eigen::Matrix<T, 3, 3>::Identity() -
+         center * center.transpose();
+}
+
+// Q = K^-T C K^-1 for K = [fx 0 cx; 0 fy cy; 0 0 1].
+template <typename T>
+Eigen::Matrix<T, 3, 3> ConeToImageConic(const Eigen::Matrix<T, 3, 3>& cone, const T& fx,
+                                        const T& fy, const T& cx, const T& cy) {
+  Eigen::Matrix<T, 3, 3> k_inv = Eigen::Matrix<T, 3, 3>::Identity();
+  k_inv(0, 0) = T(1.0) / fx;
+  k_inv(1, 1) = T(1.0) / fy;
+  k_inv(0, 2) = -cx / fx;
+  k_inv(1, 2) = -cy / fy;
+  return k_inv.transpose() * cone * k_inv;
+}
+
+// Signed first-order geometric distance x^T Q x / |grad| of pixel (u, v) to
+// the conic matrix Q (any scale; negative inside when Q is scaled so).
+template <typename T>
+T SampsonDistanceOfMatrix(const Eigen::Matrix<T, 3, 3>& q, const T& u, const T& v) {
+  using std::sqrt;
+  const Eigen::Matrix<T, 3, 1> x(u, v, T(1.0));
+  const Eigen::Matrix<T, 3, 1> qx = q * x;
+  const T f = x.dot(qx);
+  const T gu = T(2.0) * qx[0], gv = T(2.0) * qx[1];
+  return f / sqrt(gu * gu + gv * gv);
+}
+
 }  // namespace activecal
 
 #endif  // ACTIVECAL_GEOMETRY_CONIC_H_
