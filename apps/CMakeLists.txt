@@ -4,6 +4,15 @@ file(GLOB ACTIVECAL_APP_COMMON CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/com
 add_library(activecal_app_common STATIC ${ACTIVECAL_APP_COMMON})
 target_include_directories(activecal_app_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(activecal_app_common PUBLIC activecal::estimation gflags glog::glog)
+# The source revision at configure time, recorded in run.yaml files.
+execute_process(COMMAND git rev-parse HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE ACTIVECAL_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET RESULT_VARIABLE git_result)
+if(NOT git_result EQUAL 0 OR NOT ACTIVECAL_GIT_REVISION)
+  set(ACTIVECAL_GIT_REVISION "unknown")
+endif()
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/common/run_info.cc PROPERTIES
+  COMPILE_DEFINITIONS ACTIVECAL_GIT_REVISION="${ACTIVECAL_GIT_REVISION}")
 
 file(GLOB ACTIVECAL_APPS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/activecal_*.cc)
 foreach(app_source ${ACTIVECAL_APPS})

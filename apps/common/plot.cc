@@ -1,0 +1,70 @@
+#include "apps/common/plot.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace activecal::app {
+namespace {
+
+std::string Quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+std::string FindGnuplot() {
+  if (const char* env = std::getenv("ACTIVECAL_GNUPLOT")) {
+    return std::filesystem::exists(env) ? std::string(env) : std::string();
+  }
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) return "gnuplot";
+  return "";
+}
+
+std::string WritePlot(const Plot& plot, const std::string& gnuplot) {
+  if (gnuplot.empty()) return "gnuplot not found: " + plot.path + " not drawn (the CSVs hold the data)";
+  const std::string script_path = plot.path + ".gp";
+  const std::string data_path = plot.path + ".dat";
+  {
+    std::ofstream data(data_path);
+    for (const PlotSeries& s : plot.series) {
+      for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) data << s.x[i] << ' ' << s.y[i] << '\n';
+      data << "\n\n";  // gnuplot data blocks, addressed by index
+    }
+  }
+  std::ofstream gp(script_path);
+  gp << "set terminal pngcairo size 900,600 enhanced font 'Sans,11'\n"
+     << "set output " << Quote(plot.path) << "\n"
+     << "set title " << Quote(plot.title) << "\n"
+     << "set xlabel " << Quote(plot.x_label) << "\n"
+     << "set ylabel " << Quote(plot.y_label) << "\n"
+     << "set grid\nset key outside right top\n";
+  if (plot.log_x) gp << "set logscale x\n";
+  if (plot.log_y) gp << "set logscale y\n";
+  gp << "plot ";
+  for (size_t i = 0; i < plot.series.size(); ++i) {
+    if (i) gp << ", ";
+    gp << Quote(data_path) << " index " << i << " using 1:2 with "
+       << (plot.series[i].points_only ? "points pt 7 ps 0.8" : "linespoints lw 2 pt 7") << " title "
+       << Quote(plot.series[i].title);
+  }
+  gp << "\n";
+  gp.close();
+  const std::string command = gnuplot + " " + Quote(script_path) + " 2>" + Quote(plot.path + ".log");
+  const int rc = std::system(command.c_str());
+  std::error_code ec;
+  std::filesystem::remove(script_path, ec);
+  std::filesystem::remove(data_path, ec);
+  if (rc != 0) return "gnuplot failed on " + plot.path + " (see " + plot.path + ".log)";
+  std::filesystem::remove(plot.path + ".log", ec);
+  return "";
+}
+
+}  // namespace activecal::app

@@ -1,0 +1,34 @@
+// Plots through gnuplot (pngcairo). A missing gnuplot is a warning, not a
+// failure: the CSVs stay the result and the plots are a view of them.
+#ifndef ACTIVECAL_APPS_COMMON_PLOT_H_
+#define ACTIVECAL_APPS_COMMON_PLOT_H_
+
+#include <string>
+#include <vector>
+
+namespace activecal::app {
+
+struct PlotSeries {
+  std::string title;               // legend entry
+  std::vector<double> x, y;
+  bool points_only = false;        // a scatter instead of a line
+};
+
+struct Plot {
+  std::string path;                // output PNG
+  std::string title;
+  std::string x_label, y_label;    // with units, e.g. "pixel noise sigma (px)"
+  bool log_x = false, log_y = false;
+  std::vector<PlotSeries> series;
+};
+
+// The gnuplot program to use: $ACTIVECAL_GNUPLOT when set (tests point it at
+// a missing file), else "gnuplot" on PATH. Empty when none is usable.
+std::string FindGnuplot();
+
+// Writes the plot; returns an empty string on success, else a warning.
+std::string WritePlot(const Plot& plot, const std::string& gnuplot);
+
+}  // namespace activecal::app
+
+#endif  // ACTIVECAL_APPS_COMMON_PLOT_H_

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets with clang (ASan + UBSan) and runs each for a
+# bounded time on a copy of its seed corpus. Crashes found are written to
+# build-fuzz/crashes/ and fail the run; keep each as a regression case in
+# tests/fuzz/corpus/. Skips (exit 0) when clang or its fuzzer runtime is absent.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+seconds="${ACTIVECAL_FUZZ_SECONDS:-60}"
+if ! command -v clang++ >/dev/null 2>&1; then
+  echo "fuzz: clang++ not found, fuzzing skipped"; exit 0
+fi
+if ! echo 'extern "C" int LLVMFuzzerTestOneInput(const char*, unsigned long) { return 0; }' |
+     clang++ -x c++ -fsanitize=fuzzer - -o /tmp/activecal-fuzz-probe 2>/dev/null; then
+  echo "fuzz: clang's libFuzzer runtime (libclang-rt-14-dev) not found, fuzzing skipped"; exit 0
+fi
+cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DACTIVECAL_FUZZ=ON -DACTIVECAL_SANITIZE=ON -DACTIVECAL_BUILD_TESTS=OFF \
+  -DACTIVECAL_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build build-fuzz -j"${ACTIVECAL_JOBS:-2}" --target all
+mkdir -p build-fuzz/crashes
+status=0
+for fuzzer in build-fuzz/fuzz/*_fuzzer; do
+  name="$(basename "$fuzzer" _fuzzer)"
+  corpus="build-fuzz/corpus/$name"
+  mkdir -p "$corpus"
+  cp -r "tests/fuzz/corpus/$name/." "$corpus/" 2>/dev/null || true
+  echo "== fuzzing $name for ${seconds}s"
+  if ! "$fuzzer" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 \
+        -artifact_prefix=build-fuzz/crashes/"$name"- "$corpus" 2>build-fuzz/"$name".log; then
+    echo "fuzz: $name found a crash (see build-fuzz/$name.log and build-fuzz/crashes/)"; status=1
+  fi
+  grep -E "^#[0-9]+.*DONE|^Done [0-9]+ runs" build-fuzz/"$name".log | tail -1 || true
+done
+exit $status

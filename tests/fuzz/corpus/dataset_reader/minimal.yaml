@@ -1,0 +1,2 @@
+format: activecal-dataset/1
+name: x
