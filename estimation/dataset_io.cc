@@ -28,6 +28,7 @@
 #include <system_error>
 #include <utility>
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 namespace activecal {
@@ -573,10 +574,13 @@ std::string ReadText(const std::string& path) {
 }
 
 YAML::Node ParseText(const std::string& text, const std::string& path) {
+  const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
   try {
     return YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    Fail("", std::string("malformed ") + (json ? "JSON" : "YAML") + " at line " +
+                 std::to_string(e.mark.line + 1) + ": nested too deeply");
   } catch (const YAML::Exception& e) {
-    const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
     std::string where;
     if (!e.mark.is_null()) {
       where = " at line " + std::to_string(e.mark.line + 1) + ", column " +
@@ -659,6 +663,13 @@ void EmitDistortion(YAML::Emitter& out, const Camera& c, int num_distortion) {
   out << YAML::EndSeq;
 }
 
+// Begins a list: block style, or flow `[]` when empty (YAML's block style has
+// no spelling for an empty list).
+void BeginList(YAML::Emitter& out, bool empty) {
+  if (empty) out << YAML::Flow;
+  out << YAML::BeginSeq;
+}
+
 const char* BaseName(BaseType base) { return base == BaseType::kPlanar ? "planar" : "spatial"; }
 
 std::string EmitDataset(const Dataset& d) {
@@ -691,15 +702,18 @@ std::string EmitDataset(const Dataset& d) {
   out << YAML::Key << "landmark" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "world_from_landmark" << YAML::Value;
   EmitPose(out, lm.world_from_landmark);
-  out << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "points" << YAML::Value;
+  BeginList(out, lm.points.empty());
   for (const Eigen::Vector3d& p : lm.points) EmitVector(out, p);
   out << YAML::EndSeq;
-  out << YAML::Key << "segments" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "segments" << YAML::Value;
+  BeginList(out, lm.segments.empty());
   for (const auto& s : lm.segments) {
     out << YAML::Flow << YAML::BeginSeq << s.first << s.second << YAML::EndSeq;
   }
   out << YAML::EndSeq;
-  out << YAML::Key << "circles" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "circles" << YAML::Value;
+  BeginList(out, lm.circles.empty());
   for (const Circle3d& circle : lm.circles) {
     out << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "center" << YAML::Value;
@@ -711,7 +725,8 @@ std::string EmitDataset(const Dataset& d) {
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
-  out << YAML::Key << "spheres" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "spheres" << YAML::Value;
+  BeginList(out, lm.spheres.empty());
   for (const Sphere3d& sphere : lm.spheres) {
     out << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "center" << YAML::Value;
@@ -728,7 +743,8 @@ std::string EmitDataset(const Dataset& d) {
   out << YAML::Key << "base" << YAML::Value << BaseName(robot.base);
   out << YAML::Key << "base_from_arm" << YAML::Value;
   EmitPose(out, robot.base_from_arm);
-  out << YAML::Key << "arm_dh" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "arm_dh" << YAML::Value;
+  BeginList(out, robot.arm.joints().empty());
   for (const DhJoint& j : robot.arm.joints()) {
     out << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "a" << YAML::Value;
@@ -750,7 +766,8 @@ std::string EmitDataset(const Dataset& d) {
   EmitPose(out, robot.hand_from_camera);
   out << YAML::EndMap;
 
-  out << YAML::Key << "stations" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "stations" << YAML::Value;
+  BeginList(out, d.stations.empty());
   for (const Station& s : d.stations) {
     if (!s.odometry && !s.world_from_base) {
       out << YAML::Flow << YAML::BeginMap << YAML::EndMap;
@@ -769,7 +786,8 @@ std::string EmitDataset(const Dataset& d) {
   }
   out << YAML::EndSeq;
 
-  out << YAML::Key << "observations" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "observations" << YAML::Value;
+  BeginList(out, d.observations.empty());
   for (const Observation& o : d.observations) {
     out << YAML::BeginMap;
     out << YAML::Key << "station" << YAML::Value << o.station;
@@ -840,7 +858,8 @@ std::string EmitGroundTruth(const GroundTruth& t) {
   out << YAML::EndMap;
   out << YAML::Key << "hand_from_camera" << YAML::Value;
   EmitPose(out, t.hand_from_camera);
-  out << YAML::Key << "stations" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "stations" << YAML::Value;
+  BeginList(out, t.num_stations() == 0);
   if (t.base == BaseType::kPlanar) {
     for (const Pose2d& p : t.planar_stations) EmitNumbers(out, {p.x, p.y, p.theta});
   } else {

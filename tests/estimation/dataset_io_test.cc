@@ -11,6 +11,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
@@ -282,6 +283,24 @@ void WriteWithImage(const Dataset& d, const std::string& dir) {
   WriteText((fs::path(dir) / "images" / "000.png").string(), "not decoded by the reader");
 }
 
+void WriteImage(const std::string& dir) {
+  fs::create_directories(fs::path(dir) / "images");
+  WriteText((fs::path(dir) / "images" / "000.png").string(), "not decoded by the reader");
+}
+
+// The text WriteDataset writes for d (the bad-input cases edit it; writing
+// it once keeps the suite free of a hundred fsyncs).
+std::string ValidText(const Dataset& d) {
+  static std::map<BaseType, std::string> cache;
+  auto it = cache.find(d.robot.model.base);
+  if (it == cache.end()) {
+    TempDir tmp;
+    EXPECT_TRUE(WriteDataset(d, tmp.path()).ok());
+    it = cache.emplace(d.robot.model.base, ReadAll(tmp.Sub("dataset.yaml"))).first;
+  }
+  return it->second;
+}
+
 TEST(DatasetIo, RoundTripIsExact) {
   for (BaseType base : {BaseType::kPlanar, BaseType::kSpatial}) {
     TempDir tmp;
@@ -513,10 +532,9 @@ class DatasetBadInput : public ::testing::TestWithParam<Syntax> {
   void ExpectBad(const std::function<void(YAML::Node&)>& edit, const BadCase& expected,
                  const Dataset& base_dataset = MakeDataset(BaseType::kPlanar)) {
     TempDir tmp;
-    WriteWithImage(base_dataset, tmp.path());
-    YAML::Node root = YAML::Load(ReadAll(tmp.Sub("dataset.yaml")));
+    WriteImage(tmp.path());
+    YAML::Node root = YAML::Load(ValidText(base_dataset));
     edit(root);
-    fs::remove(tmp.Sub("dataset.yaml"));
     std::string file;
     if (GetParam() == Syntax::kYaml) {
       file = tmp.Sub("dataset.yaml");
@@ -870,8 +888,8 @@ TEST_P(DatasetBadInput, RotationIsAReflection) {
 
 TEST_P(DatasetBadInput, RotationWithinToleranceIsAccepted) {
   TempDir tmp;
-  WriteWithImage(MakeDataset(), tmp.path());
-  YAML::Node root = YAML::Load(ReadAll(tmp.Sub("dataset.yaml")));
+  WriteImage(tmp.path());
+  YAML::Node root = YAML::Load(ValidText(MakeDataset()));
   root["landmark"]["world_from_landmark"]["rotation"][0][0] =
       root["landmark"]["world_from_landmark"]["rotation"][0][0].as<double>() + 1e-7;
   YAML::Emitter out;
@@ -1025,6 +1043,76 @@ TEST(DatasetIo, ExternalJsonDataset) {
   const StatusOr<GroundTruth> t = ReadGroundTruth(dir, *d);
   ASSERT_TRUE(t.ok()) << t.message();
   EXPECT_EQ(t->num_stations(), 2u);
+}
+
+}  // namespace
+}  // namespace activecal
+
+namespace activecal {
+namespace {
+
+// The short JSON example of datasets/FORMAT.md is a valid dataset.
+TEST(DatasetIo, FormatDocExampleIsValid) {
+  const std::string doc = ReadAll(ACTIVECAL_SOURCE_DIR "/datasets/FORMAT.md");
+  const size_t begin = doc.find("```json\n");
+  ASSERT_NE(begin, std::string::npos);
+  const size_t end = doc.find("```", begin + 8);
+  ASSERT_NE(end, std::string::npos);
+  TempDir tmp;
+  WriteText(tmp.Sub("dataset.json"), doc.substr(begin + 8, end - begin - 8));
+  const StatusOr<Dataset> d = ReadDataset(tmp.path());
+  ASSERT_TRUE(d.ok()) << d.message();
+  EXPECT_EQ(d->name, "tiny");
+  EXPECT_EQ(d->observations.size(), 1u);
+}
+
+}  // namespace
+}  // namespace activecal
+
+namespace activecal {
+namespace {
+
+// Not a fuzzer (tests/fuzz has that), a smoke test: mangled copies of a valid
+// file never crash the reader, and every refusal names the file.
+TEST(DatasetIo, MangledFilesNeverCrash) {
+  constexpr int kTrials = 300;
+  TempDir tmp;
+  WriteWithImage(MakeDataset(), tmp.path());
+  const std::string file = tmp.Sub("dataset.yaml");
+  const std::string valid = ReadAll(file);
+  std::mt19937 rng(2024);
+  const std::string alphabet = "[]{}:,-#&*!|>'\"%@` \n\t0123456789.eE+-nainfNaN";
+  int refused = 0;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    std::string text = valid;
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits; ++e) {
+      const size_t at = rng() % text.size();
+      switch (rng() % 4) {
+        case 0: text[at] = alphabet[rng() % alphabet.size()]; break;
+        case 1: text.erase(at, 1 + rng() % 20); break;
+        case 2: text.insert(at, 1, alphabet[rng() % alphabet.size()]); break;
+        default: text.resize(at); break;
+      }
+      if (text.empty()) text = "x";
+    }
+    WriteText(file, text);
+    const StatusOr<Dataset> d = ReadDataset(tmp.path());
+    if (!d.ok()) {
+      ++refused;
+      EXPECT_EQ(d.message().rfind(file + ": ", 0), 0u) << d.message();
+      EXPECT_EQ(d.message().find('\n'), std::string::npos) << d.message();
+    }
+  }
+  EXPECT_GT(refused, kTrials / 2);
+}
+
+TEST(DatasetIo, DeepNestingIsRefused) {
+  TempDir tmp;
+  WriteText(tmp.Sub("dataset.json"), std::string(20000, '[') + std::string(20000, ']'));
+  const StatusOr<Dataset> d = ReadDataset(tmp.path());
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.message().find("nested too deeply"), std::string::npos) << d.message();
 }
 
 }  // namespace
