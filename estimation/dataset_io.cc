@@ -24,6 +24,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <system_error>
 #include <utility>
@@ -428,6 +429,14 @@ Observation ParseObservation(const YAML::Node& node, const std::string& key, con
     }
   }
   const LandmarkSection& lm = d.landmark;
+  // One image sees each landmark feature once; a repeated id is ambiguous.
+  std::set<int> seen_points, seen_segments, seen_circles, seen_spheres;
+  auto once = [](std::set<int>* seen, int id, const std::string& k, const char* what) {
+    if (!seen->insert(id).second) {
+      Fail(k, std::string(what) + " id " + std::to_string(id) +
+                  " appears more than once in this observation");
+    }
+  };
   const YAML::Node points = OptionalList(node, key, "points");
   for (size_t i = 0; i < ListSize(points); ++i) {
     const std::string k = Index(Join(key, "points"), i);
@@ -435,6 +444,7 @@ Observation ParseObservation(const YAML::Node& node, const std::string& key, con
     PointObservation p;
     p.id = Id(Required(points[i], k, "id"), Join(k, "id"), lm.points.size(), "point",
               "landmark.points");
+    once(&seen_points, p.id, Join(k, "id"), "point");
     p.uv = Vector2(Required(points[i], k, "uv"), Join(k, "uv"));
     obs.points.push_back(p);
   }
@@ -445,6 +455,7 @@ Observation ParseObservation(const YAML::Node& node, const std::string& key, con
     SegmentObservation s;
     s.id = Id(Required(segments[i], k, "id"), Join(k, "id"), lm.segments.size(), "segment",
               "landmark.segments");
+    once(&seen_segments, s.id, Join(k, "id"), "segment");
     const std::string uk = Join(k, "uv");
     const YAML::Node uv = Required(segments[i], k, "uv");
     if (!uv.IsSequence() || uv.size() != 2) {
@@ -469,9 +480,11 @@ Observation ParseObservation(const YAML::Node& node, const std::string& key, con
     if (circle) {
       conic.kind = ConicObservation::Kind::kCircle;
       conic.id = Id(circle, Join(k, "circle"), lm.circles.size(), "circle", "landmark.circles");
+      once(&seen_circles, conic.id, Join(k, "circle"), "circle");
     } else {
       conic.kind = ConicObservation::Kind::kSphere;
       conic.id = Id(sphere, Join(k, "sphere"), lm.spheres.size(), "sphere", "landmark.spheres");
+      once(&seen_spheres, conic.id, Join(k, "sphere"), "sphere");
     }
     const std::string ek = Join(k, "edge");
     const YAML::Node edge = Required(c, k, "edge");
@@ -622,7 +635,11 @@ std::optional<std::string> FindFile(const std::string& dir, const char* stem) {
 // Writing.
 
 // Shortest decimal that reads back to exactly v (std::to_chars round trip).
+// Non-finite values get YAML's spelling, so that the writer's own check
+// (the reader) names them; they are never written to a file.
 std::string FormatNumber(double v) {
+  if (std::isnan(v)) return ".nan";
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
   char buf[64];
   const auto result = std::to_chars(buf, buf + sizeof(buf), v);
   return std::string(buf, result.ptr);
@@ -875,6 +892,9 @@ std::string EmitGroundTruth(const GroundTruth& t) {
 StatusOr<Dataset> ReadDataset(const std::string& dir, const DatasetReadOptions& options) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
+    if (fs::exists(dir, ec)) {
+      return Status::Error(dir + ": not a folder (give the folder that holds dataset.yaml)");
+    }
     return Status::Error(dir + ": dataset folder not found");
   }
   const std::optional<std::string> path = FindFile(dir, "dataset");
@@ -913,16 +933,19 @@ Status WriteDataset(const Dataset& dataset, const std::string& dir) {
 
 Status WriteGroundTruth(const GroundTruth& truth, const std::string& dir) {
   const std::string path = (fs::path(dir) / "ground_truth.yaml").string();
-  const size_t n = truth.num_stations();
-  for (size_t k = 0; k < n; ++k) {
-    const Eigen::Vector3d t = truth.WorldFromBase(k).translation;
-    if (!t.allFinite()) {
-      return Status::Error("refusing to write " + path + ": stations[" + std::to_string(k) +
-                           "] is not finite");
-    }
-  }
   StatusOr<std::string> text = Guarded<std::string>(path, [&]() { return EmitGroundTruth(truth); });
   if (!text.ok()) return text.status();
+  // As for datasets: check the bytes with the reader, against a dataset stub
+  // with the truth's base type and station count.
+  Dataset stub;
+  stub.robot.model.base = truth.base;
+  stub.stations.resize(truth.num_stations());
+  StatusOr<GroundTruth> check = Guarded<GroundTruth>(path, [&]() {
+    return ParseGroundTruthRoot(ParseText(*text, path), stub);
+  });
+  if (!check.ok()) {
+    return Status::Error("refusing to write invalid ground truth: " + check.message());
+  }
   return WriteFileAtomically(path, *text);
 }
 

@@ -429,6 +429,25 @@ TEST(DatasetIo, WriterRefusesInvalidDataset) {
   EXPECT_FALSE(fs::exists(tmp.Sub("dataset.yaml")));
 }
 
+TEST(DatasetIo, WriterRefusesInvalidGroundTruth) {
+  TempDir tmp;
+  GroundTruth t = MakeGroundTruth(MakeDataset());
+  t.camera.cx = std::numeric_limits<double>::infinity();
+  const Status s = WriteGroundTruth(t, tmp.path());
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("camera.principal_point[0]: Inf is not allowed"), std::string::npos)
+      << s.message();
+  EXPECT_FALSE(fs::exists(tmp.Sub("ground_truth.yaml")));
+}
+
+TEST(DatasetIo, FileInsteadOfFolder) {
+  TempDir tmp;
+  ASSERT_TRUE(WriteDataset(MakeDataset(), tmp.path()).ok());
+  const StatusOr<Dataset> d = ReadDataset(tmp.Sub("dataset.yaml"));
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.message().find("not a folder"), std::string::npos) << d.message();
+}
+
 TEST(DatasetIo, WriterCreatesFolder) {
   TempDir tmp;
   const std::string dir = tmp.Sub("a/b/c");
@@ -860,6 +879,18 @@ TEST_P(DatasetBadInput, UnknownSphereId) {
 TEST_P(DatasetBadInput, ConicBothCircleAndSphere) {
   ExpectBad([](YAML::Node& r) { r["observations"][0]["conics"][0]["sphere"] = 0; },
             {"observations[0].conics[0]", "give exactly one of circle and sphere, got both"});
+}
+
+TEST_P(DatasetBadInput, DuplicatePointIdInObservation) {
+  ExpectBad([](YAML::Node& r) { r["observations"][0]["points"][3]["id"] = 1; },
+            {"observations[0].points[3].id", "point id 1 appears more than once in this observation"});
+}
+
+TEST_P(DatasetBadInput, DuplicateSegmentIdInObservation) {
+  ExpectBad([](YAML::Node& r) {
+    YAML::Node segments = r["observations"][0]["segments"];
+    segments.push_back(YAML::Clone(segments[0]));
+  }, {"observations[0].segments[1].id", "segment id 4 appears more than once"});
 }
 
 TEST_P(DatasetBadInput, StationOutOfRange) {
