@@ -24,10 +24,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <system_error>
 #include <utility>
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 namespace activecal {
@@ -427,6 +429,14 @@ Observation ParseObservation(const YAML::Node& node, const std::string& key, con
     }
   }
   const LandmarkSection& lm = d.landmark;
+  // One image sees each landmark feature once; a repeated id is ambiguous.
+  std::set<int> seen_points, seen_segments, seen_circles, seen_spheres;
+  auto once = [](std::set<int>* seen, int id, const std::string& k, const char* what) {
+    if (!seen->insert(id).second) {
+      Fail(k, std::string(what) + " id " + std::to_string(id) +
+                  " appears more than once in this observation");
+    }
+  };
   const YAML::Node points = OptionalList(node, key, "points");
   for (size_t i = 0; i < ListSize(points); ++i) {
     const std::string k = Index(Join(key, "points"), i);
@@ -434,6 +444,7 @@ Observation ParseObservation(const YAML::Node& node, const std::string& key, con
     PointObservation p;
     p.id = Id(Required(points[i], k, "id"), Join(k, "id"), lm.points.size(), "point",
               "landmark.points");
+    once(&seen_points, p.id, Join(k, "id"), "point");
     p.uv = Vector2(Required(points[i], k, "uv"), Join(k, "uv"));
     obs.points.push_back(p);
   }
@@ -444,6 +455,7 @@ Observation ParseObservation(const YAML::Node& node, const std::string& key, con
     SegmentObservation s;
     s.id = Id(Required(segments[i], k, "id"), Join(k, "id"), lm.segments.size(), "segment",
               "landmark.segments");
+    once(&seen_segments, s.id, Join(k, "id"), "segment");
     const std::string uk = Join(k, "uv");
     const YAML::Node uv = Required(segments[i], k, "uv");
     if (!uv.IsSequence() || uv.size() != 2) {
@@ -468,9 +480,11 @@ Observation ParseObservation(const YAML::Node& node, const std::string& key, con
     if (circle) {
       conic.kind = ConicObservation::Kind::kCircle;
       conic.id = Id(circle, Join(k, "circle"), lm.circles.size(), "circle", "landmark.circles");
+      once(&seen_circles, conic.id, Join(k, "circle"), "circle");
     } else {
       conic.kind = ConicObservation::Kind::kSphere;
       conic.id = Id(sphere, Join(k, "sphere"), lm.spheres.size(), "sphere", "landmark.spheres");
+      once(&seen_spheres, conic.id, Join(k, "sphere"), "sphere");
     }
     const std::string ek = Join(k, "edge");
     const YAML::Node edge = Required(c, k, "edge");
@@ -573,10 +587,13 @@ std::string ReadText(const std::string& path) {
 }
 
 YAML::Node ParseText(const std::string& text, const std::string& path) {
+  const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
   try {
     return YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    Fail("", std::string("malformed ") + (json ? "JSON" : "YAML") + " at line " +
+                 std::to_string(e.mark.line + 1) + ": nested too deeply");
   } catch (const YAML::Exception& e) {
-    const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
     std::string where;
     if (!e.mark.is_null()) {
       where = " at line " + std::to_string(e.mark.line + 1) + ", column " +
@@ -618,7 +635,11 @@ std::optional<std::string> FindFile(const std::string& dir, const char* stem) {
 // Writing.
 
 // Shortest decimal that reads back to exactly v (std::to_chars round trip).
+// Non-finite values get YAML's spelling, so that the writer's own check
+// (the reader) names them; they are never written to a file.
 std::string FormatNumber(double v) {
+  if (std::isnan(v)) return ".nan";
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
   char buf[64];
   const auto result = std::to_chars(buf, buf + sizeof(buf), v);
   return std::string(buf, result.ptr);
@@ -659,6 +680,13 @@ void EmitDistortion(YAML::Emitter& out, const Camera& c, int num_distortion) {
   out << YAML::EndSeq;
 }
 
+// Begins a list: block style, or flow `[]` when empty (YAML's block style has
+// no spelling for an empty list).
+void BeginList(YAML::Emitter& out, bool empty) {
+  if (empty) out << YAML::Flow;
+  out << YAML::BeginSeq;
+}
+
 const char* BaseName(BaseType base) { return base == BaseType::kPlanar ? "planar" : "spatial"; }
 
 std::string EmitDataset(const Dataset& d) {
@@ -691,15 +719,18 @@ std::string EmitDataset(const Dataset& d) {
   out << YAML::Key << "landmark" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "world_from_landmark" << YAML::Value;
   EmitPose(out, lm.world_from_landmark);
-  out << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "points" << YAML::Value;
+  BeginList(out, lm.points.empty());
   for (const Eigen::Vector3d& p : lm.points) EmitVector(out, p);
   out << YAML::EndSeq;
-  out << YAML::Key << "segments" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "segments" << YAML::Value;
+  BeginList(out, lm.segments.empty());
   for (const auto& s : lm.segments) {
     out << YAML::Flow << YAML::BeginSeq << s.first << s.second << YAML::EndSeq;
   }
   out << YAML::EndSeq;
-  out << YAML::Key << "circles" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "circles" << YAML::Value;
+  BeginList(out, lm.circles.empty());
   for (const Circle3d& circle : lm.circles) {
     out << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "center" << YAML::Value;
@@ -711,7 +742,8 @@ std::string EmitDataset(const Dataset& d) {
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
-  out << YAML::Key << "spheres" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "spheres" << YAML::Value;
+  BeginList(out, lm.spheres.empty());
   for (const Sphere3d& sphere : lm.spheres) {
     out << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "center" << YAML::Value;
@@ -728,7 +760,8 @@ std::string EmitDataset(const Dataset& d) {
   out << YAML::Key << "base" << YAML::Value << BaseName(robot.base);
   out << YAML::Key << "base_from_arm" << YAML::Value;
   EmitPose(out, robot.base_from_arm);
-  out << YAML::Key << "arm_dh" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "arm_dh" << YAML::Value;
+  BeginList(out, robot.arm.joints().empty());
   for (const DhJoint& j : robot.arm.joints()) {
     out << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "a" << YAML::Value;
@@ -750,7 +783,8 @@ std::string EmitDataset(const Dataset& d) {
   EmitPose(out, robot.hand_from_camera);
   out << YAML::EndMap;
 
-  out << YAML::Key << "stations" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "stations" << YAML::Value;
+  BeginList(out, d.stations.empty());
   for (const Station& s : d.stations) {
     if (!s.odometry && !s.world_from_base) {
       out << YAML::Flow << YAML::BeginMap << YAML::EndMap;
@@ -769,7 +803,8 @@ std::string EmitDataset(const Dataset& d) {
   }
   out << YAML::EndSeq;
 
-  out << YAML::Key << "observations" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "observations" << YAML::Value;
+  BeginList(out, d.observations.empty());
   for (const Observation& o : d.observations) {
     out << YAML::BeginMap;
     out << YAML::Key << "station" << YAML::Value << o.station;
@@ -840,7 +875,8 @@ std::string EmitGroundTruth(const GroundTruth& t) {
   out << YAML::EndMap;
   out << YAML::Key << "hand_from_camera" << YAML::Value;
   EmitPose(out, t.hand_from_camera);
-  out << YAML::Key << "stations" << YAML::Value << YAML::BeginSeq;
+  out << YAML::Key << "stations" << YAML::Value;
+  BeginList(out, t.num_stations() == 0);
   if (t.base == BaseType::kPlanar) {
     for (const Pose2d& p : t.planar_stations) EmitNumbers(out, {p.x, p.y, p.theta});
   } else {
@@ -856,6 +892,9 @@ std::string EmitGroundTruth(const GroundTruth& t) {
 StatusOr<Dataset> ReadDataset(const std::string& dir, const DatasetReadOptions& options) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
+    if (fs::exists(dir, ec)) {
+      return Status::Error(dir + ": not a folder (give the folder that holds dataset.yaml)");
+    }
     return Status::Error(dir + ": dataset folder not found");
   }
   const std::optional<std::string> path = FindFile(dir, "dataset");
@@ -894,16 +933,19 @@ Status WriteDataset(const Dataset& dataset, const std::string& dir) {
 
 Status WriteGroundTruth(const GroundTruth& truth, const std::string& dir) {
   const std::string path = (fs::path(dir) / "ground_truth.yaml").string();
-  const size_t n = truth.num_stations();
-  for (size_t k = 0; k < n; ++k) {
-    const Eigen::Vector3d t = truth.WorldFromBase(k).translation;
-    if (!t.allFinite()) {
-      return Status::Error("refusing to write " + path + ": stations[" + std::to_string(k) +
-                           "] is not finite");
-    }
-  }
   StatusOr<std::string> text = Guarded<std::string>(path, [&]() { return EmitGroundTruth(truth); });
   if (!text.ok()) return text.status();
+  // As for datasets: check the bytes with the reader, against a dataset stub
+  // with the truth's base type and station count.
+  Dataset stub;
+  stub.robot.model.base = truth.base;
+  stub.stations.resize(truth.num_stations());
+  StatusOr<GroundTruth> check = Guarded<GroundTruth>(path, [&]() {
+    return ParseGroundTruthRoot(ParseText(*text, path), stub);
+  });
+  if (!check.ok()) {
+    return Status::Error("refusing to write invalid ground truth: " + check.message());
+  }
   return WriteFileAtomically(path, *text);
 }
 
