@@ -126,9 +126,20 @@ StatusOr<ConicRefineSummary> RefineEllipse(const std::vector<Eigen::Vector2d>& p
 
 StatusOr<ConicRefineSummary> FitEllipseGeometric(const std::vector<Eigen::Vector2d>& points,
                                                  const ConicRefineOptions& options) {
-  const auto start = FitEllipseDirect(points, options.fit);
-  if (!start.ok()) return start.status();
-  return RefineEllipse(points, start->ellipse, options);
+  const auto direct = FitEllipseDirect(points, options.fit);
+  if (!direct.ok()) return direct.status();
+  auto best = RefineEllipse(points, direct->ellipse, options);
+  // The orthogonal-distance cost has local minima on short noisy arcs; the
+  // algebraic fit, when it is an ellipse, is a second start and the better
+  // refinement is kept.
+  const auto algebraic = FitConicAlgebraic(points, options.fit);
+  if (algebraic.ok()) {
+    auto other = RefineEllipse(points, algebraic->ellipse, options);
+    if (other.ok() && (!best.ok() || other->final_rms_px < best->final_rms_px)) {
+      best = std::move(other);
+    }
+  }
+  return best;
 }
 
 }  // namespace activecal

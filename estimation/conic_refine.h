@@ -71,8 +71,10 @@ StatusOr<ConicRefineSummary> RefineEllipse(const std::vector<Eigen::Vector2d>& p
                                            const EllipseParams& initial,
                                            const ConicRefineOptions& options = {});
 
-// The full geometric fit: FitEllipseDirect (Halir-Flusser) as the start,
-// then RefineEllipse. Fails with the closed form's status on degenerate input.
+// The full geometric fit: RefineEllipse from FitEllipseDirect (Halir-Flusser)
+// and, when it is an ellipse, from FitConicAlgebraic too, keeping the lower
+// RMS orthogonal distance (short noisy arcs have local minima). Fails with the
+// closed form's status on degenerate input.
 StatusOr<ConicRefineSummary> FitEllipseGeometric(const std::vector<Eigen::Vector2d>& points,
                                                  const ConicRefineOptions& options = {});
 
