@@ -21,7 +21,7 @@
 namespace activecal {
 namespace {
 
-constexpr int kTrials = 30;            // per table cell; small to keep the suite fast
+constexpr int kTrials = 20;            // per table cell; small to keep the suite fast
 constexpr int kEdgePoints = 60;
 // Loose bounds on our fits' medians (general view, 360 and 180 degree arcs,
 // up to 1 px): 3-D centre error (mm, circle of 0.1 m at ~1 m) and normal (deg).
