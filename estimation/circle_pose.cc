@@ -343,6 +343,23 @@ StatusOr<PlanarBaseFromRoundSummary> PlanarBaseFromRoundObjects(
   return summary;
 }
 
+StatusOr<std::vector<Eigen::Vector2d>> UndistortEdgePoints(
+    const Camera& camera, const std::vector<Eigen::Vector2d>& edge) {
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(edge.size());
+  for (size_t i = 0; i < edge.size(); ++i) {
+    const auto xn = PixelToNormalized(camera, edge[i]);
+    if (!xn) {
+      std::ostringstream os;
+      os << "undistorting edge point " << i << " (" << edge[i].x() << ", " << edge[i].y()
+         << "): the distortion model does not invert there";
+      return Status::Error(os.str());
+    }
+    out.emplace_back(camera.cx + camera.fx() * xn->x(), camera.cy + camera.fy() * xn->y());
+  }
+  return out;
+}
+
 Circle3d WorldCircle(const LandmarkSection& landmark, int id) {
   CHECK(id >= 0 && id < static_cast<int>(landmark.circles.size())) << "circle id " << id;
   const Circle3d& c = landmark.circles[id];

@@ -185,6 +185,12 @@ StatusOr<PlanarBaseFromRoundSummary> PlanarBaseFromRoundObjects(
     const std::vector<RoundObjectObservation>& objects,
     const PlanarBaseFromRoundOptions& options = {});
 
+// Edge points of a distorted camera mapped to the pixels of its pinhole
+// K = CalibrationMatrix(camera), the frame the conic fits and
+// CirclePoseFromConic work in. Fails when a point cannot be undistorted.
+StatusOr<std::vector<Eigen::Vector2d>> UndistortEdgePoints(
+    const Camera& camera, const std::vector<Eigen::Vector2d>& edge);
+
 // World-frame circle / sphere of the landmark (world_from_landmark applied).
 Circle3d WorldCircle(const LandmarkSection& landmark, int id);
 Sphere3d WorldSphere(const LandmarkSection& landmark, int id);

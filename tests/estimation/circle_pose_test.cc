@@ -469,3 +469,44 @@ TEST(PlanarBaseFromRound, FromImageConicsThroughTwoPostures) {
 
 }  // namespace
 }  // namespace activecal
+
+namespace activecal {
+namespace {
+
+TEST(CirclePose, DistortedEdgePointsThroughUndistortion) {
+  // A camera with radial distortion: edge points projected through it,
+  // undistorted to the pinhole, fitted, posed: the true circle returns.
+  Camera camera;
+  camera.focal_length = 800.0;
+  camera.cx = 320.0;
+  camera.cy = 240.0;
+  camera.distortion = {-0.2, 0.05, 0.0, 0.0, 0.0};
+  Circle3d truth;
+  truth.center = Eigen::Vector3d(0.25, 0.1, 1.2);
+  truth.normal = Eigen::Vector3d(0.3, -0.2, -1.0).normalized();
+  truth.radius = 0.1;
+  const Eigen::Vector3d e1 = truth.normal.unitOrthogonal(), e2 = truth.normal.cross(e1);
+  std::vector<Eigen::Vector2d> edge;
+  for (int i = 0; i < 50; ++i) {
+    const double a = 2 * M_PI * i / 50;
+    Eigen::Vector2d uv;
+    ASSERT_TRUE(camera.Project(truth.center + 0.1 * (std::cos(a) * e1 + std::sin(a) * e2), &uv));
+    edge.push_back(uv);
+  }
+  // Fitted on the distorted points the conic is wrong; undistorted it is exact.
+  const auto undistorted = UndistortEdgePoints(camera, edge);
+  ASSERT_TRUE(undistorted.ok()) << undistorted.message();
+  const auto fit = FitEllipseDirect(*undistorted);
+  ASSERT_TRUE(fit.ok());
+  const auto cands = CirclePoseFromConic(fit->conic, CalibrationMatrix(camera), truth.radius);
+  ASSERT_TRUE(cands.ok());
+  EXPECT_LT(BestCandidateError(*cands, truth), 1e-6);  // PixelToNormalized's iteration limit
+  const auto raw = FitEllipseDirect(edge);
+  ASSERT_TRUE(raw.ok());
+  const auto raw_cands = CirclePoseFromConic(raw->conic, CalibrationMatrix(camera), truth.radius);
+  ASSERT_TRUE(raw_cands.ok());
+  EXPECT_GT(BestCandidateError(*raw_cands, truth), 1e-3);
+}
+
+}  // namespace
+}  // namespace activecal
