@@ -16,6 +16,11 @@ namespace {
 
 using Quad = std::array<Eigen::Vector2d, 4>;
 
+struct Line2 {
+  Eigen::Vector2d n;  // unit normal
+  double c = 0.0;     // n . x = c
+};
+
 // Edge profiles keep this far (px) from the adjacent side: 3 sigma of a
 // 0.8 px blur plus half a pixel.
 constexpr double kCornerClearancePx = 3.0;
@@ -38,6 +43,42 @@ double Shoelace(const Quad& q) {
   return s;
 }
 
+std::optional<Line2> FitLine(std::vector<Eigen::Vector2d> pts);
+
+// Better initial corners than approxPolyDP's vertices (which are contour
+// points, often on a corner's blurred chamfer): lines fitted to the contour
+// points of each side's middle part, intersected. Keeps the vertices where a
+// side has too few points.
+Quad CornersFromContour(const std::vector<cv::Point>& contour, const Quad& vertices) {
+  std::array<std::optional<Line2>, 4> lines;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector2d a = vertices[k], b = vertices[(k + 1) % 4];
+    const double len = (b - a).norm();
+    if (len < 1e-9) return vertices;
+    const Eigen::Vector2d t = (b - a) / len;
+    std::vector<Eigen::Vector2d> pts;
+    for (const auto& p : contour) {
+      const Eigen::Vector2d x(p.x, p.y);
+      const double s = (x - a).dot(t);
+      const double d = std::abs((x - a).x() * t.y() - (x - a).y() * t.x());
+      if (s > 0.15 * len && s < 0.85 * len && d < 1.5) pts.push_back(x);
+    }
+    if (pts.size() >= 3) lines[k] = FitLine(pts);
+  }
+  Quad q = vertices;
+  for (int k = 0; k < 4; ++k) {
+    const auto& l1 = lines[(k + 3) % 4];
+    const auto& l2 = lines[k];
+    if (!l1 || !l2) continue;
+    Eigen::Matrix2d m;
+    m << l1->n.transpose(), l2->n.transpose();
+    if (std::abs(m.determinant()) < 1e-3) continue;
+    const Eigen::Vector2d x = m.inverse() * Eigen::Vector2d(l1->c, l2->c);
+    if ((x - vertices[k]).norm() < 0.25 * (vertices[(k + 1) % 4] - vertices[k]).norm() + 1.0) q[k] = x;
+  }
+  return q;
+}
+
 // Dark outer contours that reduce to convex quadrilaterals.
 std::vector<QuadCandidate> FindQuads(const cv::Mat& binary, const IrlDetectorOptions& options,
                                      int* cut_off) {
@@ -48,11 +89,27 @@ std::vector<QuadCandidate> FindQuads(const cv::Mat& binary, const IrlDetectorOpt
   for (size_t i = 0; i < contours.size(); ++i) {
     if (hierarchy[i][3] != -1) continue;  // a hole's boundary, not a dark region's
     const auto& c = contours[i];
-    const double area = cv::contourArea(c);
+    // The contour runs through the boundary pixels' centres; half the
+    // perimeter (plus one) brings its area to the region's pixel count, which
+    // matters for the area ratio of small squares.
+    const double area = cv::contourArea(c) + 0.5 * cv::arcLength(c, true) + 1.0;
     if (area < options.min_small_area_px) continue;
+    // A small square's pixelated contour may need a coarser approximation to
+    // come down to four vertices; the quadrilateral must then still cover
+    // the contour (a blob of another shape does not).
     std::vector<cv::Point> poly;
-    cv::approxPolyDP(c, poly, 0.04 * cv::arcLength(c, true), true);
-    if (poly.size() != 4 || !cv::isContourConvex(poly)) continue;
+    const double perimeter = cv::arcLength(c, true);
+    bool is_quad = false;
+    for (double f : {0.04, 0.02, 0.06, 0.09}) {
+      cv::approxPolyDP(c, poly, std::max(f * perimeter, 0.7), true);
+      VLOG(2) << "contour area " << area << " -> " << poly.size() << " vertices at " << f;
+      if (poly.size() == 4 && cv::isContourConvex(poly) &&
+          std::abs(cv::contourArea(poly) - cv::contourArea(c)) < 0.1 * cv::contourArea(c) + 0.25 * perimeter) {
+        is_quad = true;
+        break;
+      }
+    }
+    if (!is_quad) continue;
     bool touches = false;
     for (const auto& p : c) {
       if (p.x < options.border_px || p.y < options.border_px ||
@@ -67,6 +124,7 @@ std::vector<QuadCandidate> FindQuads(const cv::Mat& binary, const IrlDetectorOpt
     }
     QuadCandidate q;
     for (int k = 0; k < 4; ++k) q.corners[k] = Eigen::Vector2d(poly[k].x, poly[k].y);
+    q.corners = CornersFromContour(c, q.corners);
     if (Shoelace(q.corners) < 0) std::reverse(q.corners.begin(), q.corners.end());
     q.area = area;
     q.centroid = Eigen::Vector2d::Zero();
@@ -127,10 +185,6 @@ float Bilinear(const cv::Mat& img, double u, double v) {
                             b * ((1 - a) * r1[x0] + a * r1[x0 + 1]));
 }
 
-struct Line2 {
-  Eigen::Vector2d n;  // unit normal
-  double c = 0.0;     // n . x = c
-};
 
 // Total least squares line, with one pass rejecting points beyond 3 robust sigmas.
 std::optional<Line2> FitLine(std::vector<Eigen::Vector2d> pts) {
@@ -183,7 +237,8 @@ std::optional<Quad> RefineByEdgeLines(const cv::Mat& img, const Quad& initial,
       const auto clearance = [&](const Eigen::Vector2d& corner, const Eigen::Vector2d& other) {
         const Eigen::Vector2d d = (other - corner).normalized();
         const double sin_alpha = std::max(0.3, std::abs(d.x() * t.y() - d.y() * t.x()));
-        return kCornerClearancePx / sin_alpha;
+        // Tiny squares (a side under 15 px) cannot afford the full clearance.
+        return std::min(kCornerClearancePx, 0.2 * len) / sin_alpha;
       };
       const double margin_a = std::min(0.4 * len, clearance(a, q[(k + 3) % 4]));
       const double margin_b = std::min(0.4 * len, clearance(b, q[(k + 2) % 4]));
@@ -264,6 +319,7 @@ struct Candidate {
   int big = -1, small = -1;
   std::array<Eigen::Vector2d, 8> corners;
   double residual = 0.0;
+  double big_area = 0.0;
 };
 
 }  // namespace
@@ -308,8 +364,10 @@ StatusOr<IrlDetection> DetectIrlLandmark(const cv::Mat& image, const IrlDetector
         const QuadCandidate& big = quads[i];
         const QuadCandidate& small = quads[j];
         const double ratio = big.area / small.area;
+        VLOG(2) << "pair " << i << "," << j << ": ratio " << ratio;
         if (ratio < options.min_area_ratio || ratio > options.max_area_ratio) continue;
         const double dist = (big.centroid - small.centroid).norm() / std::sqrt(big.area);
+        VLOG(2) << "pair " << i << "," << j << ": centre distance " << dist;
         if (dist < options.min_center_distance || dist > options.max_center_distance) continue;
         ++pairs_seen;
         const Quad b = RotateSide(big.corners, SideNearest(big.corners, small.centroid), 1);
@@ -317,6 +375,7 @@ StatusOr<IrlDetection> DetectIrlLandmark(const cv::Mat& image, const IrlDetector
         Candidate c;
         c.big = static_cast<int>(i);
         c.small = static_cast<int>(j);
+        c.big_area = big.area;
         for (int k = 0; k < 4; ++k) {
           c.corners[k] = b[k];
           c.corners[4 + k] = s[k];
@@ -324,6 +383,7 @@ StatusOr<IrlDetection> DetectIrlLandmark(const cv::Mat& image, const IrlDetector
         c.residual = HomographyResidual(c.corners);
         const double tolerance =
             std::max(options.homography_tolerance_px, options.homography_tolerance_rel * std::sqrt(big.area));
+        VLOG(2) << "pair " << i << "," << j << ": homography residual " << c.residual;
         if (c.residual > tolerance) {
           best_failed_residual = std::min(best_failed_residual, c.residual);
           continue;
@@ -358,7 +418,6 @@ StatusOr<IrlDetection> DetectIrlLandmark(const cv::Mat& image, const IrlDetector
 
   const Candidate& c = found.front();
   IrlDetection det;
-  det.homography_max_residual_px = c.residual;
   std::array<Eigen::Vector2d, 8> corners = c.corners;
   if (options.refinement != CornerRefinement::kNone) {
     cv::Mat grey_f;
@@ -377,10 +436,36 @@ StatusOr<IrlDetection> DetectIrlLandmark(const cv::Mat& image, const IrlDetector
         refined = RefineByCornerSubPix(grey, initial);
       }
       for (int k = 0; k < 4; ++k) {
-        if ((refined[k] - initial[k]).norm() > options.max_refinement_shift_px)
-          return Status::Error("landmark found but a corner's refinement moved it implausibly far");
+        if ((refined[k] - initial[k]).norm() >
+            std::max(options.max_refinement_shift_px,
+                     options.max_refinement_shift_rel * (initial[(k + 1) % 4] - initial[k]).norm()))
+          return Status::Error("landmark found but the refinement moved corner " + std::to_string(4 * sq + k) +
+                               " implausibly far (" + std::to_string((refined[k] - initial[k]).norm()) + " px)");
         corners[4 * sq + k] = refined[k];
       }
+    }
+  }
+  if (options.refinement != CornerRefinement::kNone) {
+    // Final check on the refined corners (undistorted when the camera is
+    // known, so that lens distortion does not count as a misfit).
+    std::array<Eigen::Vector2d, 8> check = corners;
+    if (options.camera) {
+      const double f = options.camera->fx();
+      for (auto& p : check) {
+        const auto xn = PixelToNormalized(*options.camera, p);
+        if (!xn) return Status::Error("landmark found but its corners cannot be undistorted");
+        p = f * *xn;
+      }
+    }
+    const double residual = HomographyResidual(check);
+    const double tolerance = std::max(options.refined_tolerance_px,
+                                      options.refined_tolerance_rel * std::sqrt(found.front().big_area));
+    det.homography_max_residual_px = residual;
+    if (residual > tolerance) {
+      std::ostringstream why;
+      why << "landmark not found: the refined corners fail the homography check (residual " << residual
+          << " px, tolerance " << tolerance << " px)";
+      return Status::Error(why.str());
     }
   }
   for (int i = 0; i < 8; ++i) det.points.push_back({i, corners[i]});

@@ -58,18 +58,23 @@ struct IrlDetectorOptions {
   double max_center_distance = 2.5;
   int border_px = 2;                 // a quadrilateral this close to the border is cut off
   // Homography check of the 8 corners: the largest residual must be below
-  // max(homography_tolerance_px, homography_tolerance_rel * big side in px).
-  double homography_tolerance_px = 1.5;
-  double homography_tolerance_rel = 0.05;
+  // max(tolerance_px, tolerance_rel * big side in px), first for the polygon
+  // corners (integer pixels, so loose), then for the refined ones (undistorted
+  // when the camera is given). A wrong pairing or ordering misses by a side.
+  double homography_tolerance_px = 3.0;
+  double homography_tolerance_rel = 0.15;
+  double refined_tolerance_px = 1.5;
+  double refined_tolerance_rel = 0.03;
   int refinement_iterations = 2;     // kEdgeLines: resample edges around refined corners
-  // A refined corner may move at most this far from the polygon's corner.
+  // A refined corner may move at most max(px, rel * side) from the polygon's.
   double max_refinement_shift_px = 3.0;
+  double max_refinement_shift_rel = 0.08;
 };
 
 struct IrlDetection {
   std::vector<PointObservation> points;      // ids 0-7 in order
   std::vector<SegmentObservation> segments;  // ids 0-7 in order
-  double homography_max_residual_px = 0.0;   // of the polygon corners (step 4)
+  double homography_max_residual_px = 0.0;   // of the refined corners
   int edge_points = 0;                        // used by kEdgeLines
 };
 
