@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "estimation/render.h"
+#include "estimation/subpixel_edges.h"
 
 namespace activecal {
 namespace {
@@ -24,8 +25,7 @@ struct Line2 {
 // Edge profiles keep this far (px) from the adjacent side: 3 sigma of a
 // 0.8 px blur plus half a pixel.
 constexpr double kCornerClearancePx = 3.0;
-// Samples (0.1 px apart) averaged for each plateau at a profile's ends.
-constexpr int kPlateauSamples = 4;
+
 
 struct QuadCandidate {
   Quad corners;  // clockwise in the image (positive shoelace sum with v down)
@@ -175,17 +175,6 @@ double HomographyResidual(const std::array<Eigen::Vector2d, 8>& corners) {
   return worst;
 }
 
-float Bilinear(const cv::Mat& img, double u, double v) {
-  const int x0 = static_cast<int>(std::floor(u)), y0 = static_cast<int>(std::floor(v));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= img.cols || y0 + 1 >= img.rows) return NAN;
-  const double a = u - x0, b = v - y0;
-  const float* r0 = img.ptr<float>(y0);
-  const float* r1 = img.ptr<float>(y0 + 1);
-  return static_cast<float>((1 - b) * ((1 - a) * r0[x0] + a * r0[x0 + 1]) +
-                            b * ((1 - a) * r1[x0] + a * r1[x0 + 1]));
-}
-
-
 // Total least squares line, with one pass rejecting points beyond 3 robust sigmas.
 std::optional<Line2> FitLine(std::vector<Eigen::Vector2d> pts) {
   for (int pass = 0; pass < 2; ++pass) {
@@ -243,36 +232,11 @@ std::optional<Quad> RefineByEdgeLines(const cv::Mat& img, const Quad& initial,
       const double margin_a = std::min(0.4 * len, clearance(a, q[(k + 3) % 4]));
       const double margin_b = std::min(0.4 * len, clearance(b, q[(k + 2) % 4]));
       std::vector<Eigen::Vector2d> pts;
-      const double ds = 0.1;
       for (double s = margin_a; s <= len - margin_b; s += 0.25) {
         const Eigen::Vector2d p = a + s * t;
-        // First moment of the step: with I_in, I_out the plateau values at the
-        // profile's ends, the step at e has the same integral as the profile:
-        //   int I = I_in (e + h) + I_out (h - e).
-        double integral = 0.0;
-        bool ok = true;
-        const int steps = static_cast<int>(std::round(2.0 * h / ds));
-        std::vector<float> prof(steps + 1);
-        for (int i = 0; i <= steps; ++i) {
-          const Eigen::Vector2d x = p + (-h + i * ds) * n;
-          prof[i] = Bilinear(img, x.x(), x.y());
-          if (std::isnan(prof[i])) {
-            ok = false;
-            break;
-          }
-        }
-        if (!ok) continue;
-        for (int i = 0; i < steps; ++i) integral += 0.5 * (prof[i] + prof[i + 1]) * ds;
-        // Plateaus: the mean of the profile's last kPlateauSamples at each end.
-        double in = 0.0, out = 0.0;
-        for (int i = 0; i < kPlateauSamples; ++i) {
-          in += prof[i] / kPlateauSamples;
-          out += prof[steps - i] / kPlateauSamples;
-        }
-        if (out - in < 20.0) continue;  // no clear dark-to-light step here
-        const double e = (integral - h * (in + out)) / (in - out);
-        if (std::abs(e) > h - 0.5) continue;
-        pts.push_back(p + e * n);
+        const auto e = StepEdgeOffset(img, p, n, h);
+        if (!e) continue;
+        pts.push_back(p + *e * n);
       }
       used += static_cast<int>(pts.size());
       if (options.camera) {
