@@ -1,0 +1,248 @@
+#include "estimation/closed_form_seed.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "kinematics/frame_chain.h"
+
+namespace activecal {
+namespace {
+
+bool HasDistortion(const Camera& camera) {
+  for (double k : camera.distortion)
+    if (k != 0.0) return true;
+  return false;
+}
+
+// Undistorted pixel through the nominal camera; nullopt when it fails.
+std::optional<Eigen::Vector2d> Undistort(const Camera& nominal, const Eigen::Vector2d& uv) {
+  if (!HasDistortion(nominal)) return uv;
+  const auto xn = PixelToNormalized(nominal, uv);
+  if (!xn) return std::nullopt;
+  return Eigen::Vector2d(nominal.cx + nominal.fx() * xn->x(), nominal.cy + nominal.fy() * xn->y());
+}
+
+struct ViewData {
+  std::vector<LineCorrespondence> lines;  // from segments
+  std::vector<PointCorrespondence> points;
+};
+
+ViewData Correspondences(const Dataset& dataset, const Observation& obs) {
+  ViewData v;
+  const Camera& nominal = dataset.camera.camera;
+  const auto& lm = dataset.landmark;
+  for (const auto& p : obs.points) {
+    if (p.id < 0 || p.id >= static_cast<int>(lm.points.size())) continue;
+    const auto uv = Undistort(nominal, p.uv);
+    if (!uv) continue;
+    PointCorrespondence c;
+    c.uv = *uv;
+    c.point = lm.points[p.id];
+    v.points.push_back(c);
+  }
+  for (const auto& s : obs.segments) {
+    if (s.id < 0 || s.id >= static_cast<int>(lm.segments.size())) continue;
+    const auto [i, j] = lm.segments[s.id];
+    if (i < 0 || j < 0 || i >= static_cast<int>(lm.points.size()) || j >= static_cast<int>(lm.points.size()))
+      continue;
+    const Eigen::Vector3d d = lm.points[j] - lm.points[i];
+    const auto uv1 = Undistort(nominal, s.uv1), uv2 = Undistort(nominal, s.uv2);
+    if (!(d.norm() > 0) || !uv1 || !uv2) continue;
+    LineCorrespondence c;
+    c.uv1 = *uv1;
+    c.uv2 = *uv2;
+    c.point = lm.points[i];
+    c.direction = d.normalized();
+    v.lines.push_back(c);
+  }
+  return v;
+}
+
+// Solves one view; fills status, pose (camera_from_landmark) and counts.
+LineSolverSummary SolveView(const ViewData& data, const Camera& camera, const LineSolverOptions& solver,
+                            const ClosedFormOptions& options, int* num_inliers) {
+  if (options.use_ransac) {
+    const RobustLineSolverSummary r =
+        SolveLandmarkPoseRansac(data.lines, data.points, camera, solver, options.ransac);
+    *num_inliers = static_cast<int>(r.line_inliers.size() + r.point_inliers.size());
+    return r.solve;
+  }
+  std::vector<LineCorrespondence> lines = data.lines;
+  if (options.lines_from_points) {
+    const auto more = LinesFromPoints(data.points);
+    lines.insert(lines.end(), more.begin(), more.end());
+  }
+  *num_inliers = static_cast<int>(data.lines.size() + data.points.size());
+  return SolveLandmarkPose(lines, data.points, camera, solver);
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+bool ClosedFormOptions::Valid(std::string* why) const {
+  std::string inner;
+  if (!solver.Valid(&inner)) {
+    if (why) *why = "solver: " + inner;
+    return false;
+  }
+  if (use_ransac && !ransac.Valid(&inner)) {
+    if (why) *why = "ransac: " + inner;
+    return false;
+  }
+  return true;
+}
+
+StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const ClosedFormOptions& options) {
+  std::string why;
+  if (!options.Valid(&why)) return Status::Error("closed form: invalid options: " + why);
+  const int num_obs = static_cast<int>(dataset.observations.size());
+  const int num_stations = static_cast<int>(dataset.stations.size());
+  if (num_obs == 0) return Status::Error("closed form: the dataset has no observations");
+  const RobotModel& robot = dataset.robot.model;
+  const Rigid3d& world_from_landmark = dataset.landmark.world_from_landmark;
+
+  ClosedFormSeed seed;
+  seed.camera = dataset.camera.camera;
+  seed.hand_from_camera = robot.hand_from_camera;
+  seed.views.resize(num_obs);
+  seed.world_from_camera.assign(num_obs, Rigid3d::Identity());
+
+  std::vector<ViewData> data(num_obs);
+  std::vector<double> focals, scales;
+  // Pass 1: every view alone, f and S estimated (unless the options say known).
+  for (int k = 0; k < num_obs; ++k) {
+    const Observation& obs = dataset.observations[k];
+    ViewSeed& view = seed.views[k];
+    view.observation = k;
+    view.station = obs.station;
+    data[k] = Correspondences(dataset, obs);
+    view.num_lines = static_cast<int>(data[k].lines.size());
+    view.num_points = static_cast<int>(data[k].points.size());
+    if (obs.station < 0 || obs.station >= num_stations) {
+      view.status = LineSolverStatus::kInvalidInput;
+      view.message = "station index out of range";
+      continue;
+    }
+    const LineSolverSummary s = SolveView(data[k], seed.camera, options.solver, options, &view.num_inliers);
+    view.status = s.ok() ? LineSolverStatus::kOk : s.status;
+    view.message = s.message;
+    if (!s.ok()) continue;
+    const LineSolution& best = s.solutions.front();
+    view.world_from_camera = world_from_landmark * best.camera_from_landmark.Inverse();
+    view.reprojection_rms_px = best.reprojection_rms_px;
+    if (options.solver.estimate_intrinsics) {
+      view.focal_length = best.focal_length;
+      view.scale_x = best.scale_x;
+      focals.push_back(best.focal_length);
+      scales.push_back(best.scale_x);
+    }
+  }
+  // f and S: robust (median) means over the views.
+  if (!focals.empty()) {
+    seed.camera.focal_length = Median(focals);
+    seed.camera.scale_x = Median(scales);
+    seed.intrinsics_estimated = true;
+  }
+  // Pass 2: every view again with the common f and S known (also rescues
+  // views whose f was undetermined, e.g. fronto-parallel planar ones).
+  if (options.resolve_with_median_intrinsics || focals.empty()) {
+    LineSolverOptions known = options.solver;
+    known.estimate_intrinsics = false;
+    for (int k = 0; k < num_obs; ++k) {
+      ViewSeed& view = seed.views[k];
+      if (view.status == LineSolverStatus::kInvalidInput) continue;
+      int inliers = 0;
+      const LineSolverSummary s = SolveView(data[k], seed.camera, known, options, &inliers);
+      if (!s.ok()) continue;  // keep pass 1's result and status
+      const LineSolution& best = s.solutions.front();
+      view.world_from_camera = world_from_landmark * best.camera_from_landmark.Inverse();
+      view.reprojection_rms_px = best.reprojection_rms_px;
+      view.num_inliers = inliers;
+      view.status = LineSolverStatus::kOk;
+      view.message.clear();
+    }
+  }
+  int num_ok = 0;
+  for (int k = 0; k < num_obs; ++k) {
+    if (seed.views[k].ok()) {
+      seed.world_from_camera[k] = seed.views[k].world_from_camera;
+      ++num_ok;
+    } else {
+      seed.failed_views.push_back(k);
+    }
+  }
+  if (num_ok == 0) {
+    std::ostringstream m;
+    m << "closed form: no observation could be solved (observation 0: " << ToString(seed.views[0].status);
+    if (!seed.views[0].message.empty()) m << ", " << seed.views[0].message;
+    m << ")";
+    return Status::Error(m.str());
+  }
+
+  // Stations: eq. (6) inverted with the nominal hand_from_camera, then the
+  // mean over the station's postures.
+  std::vector<std::vector<Rigid3d>> per_station(num_stations);
+  for (int k = 0; k < num_obs; ++k) {
+    if (!seed.views[k].ok()) continue;
+    const Observation& obs = dataset.observations[k];
+    if (!obs.joints && !obs.base_from_hand) continue;
+    const Rigid3d base_from_hand = ObservationBaseFromHand(robot, obs);
+    per_station[obs.station].push_back(
+        WorldFromBase(seed.world_from_camera[k], base_from_hand, seed.hand_from_camera));
+  }
+  seed.stations.resize(num_stations);
+  for (int s = 0; s < num_stations; ++s) {
+    StationSeed& st = seed.stations[s];
+    if (per_station[s].empty()) {
+      if (options.allow_odometry_fallback && dataset.stations[s].odometry && robot.base == BaseType::kPlanar) {
+        st.pose = *dataset.stations[s].odometry;
+        st.world_from_base = PlanarToRigid3(st.pose);
+        st.from_odometry = true;
+        continue;
+      }
+      return Status::Error("closed form: station " + std::to_string(s) +
+                           " has no solvable observation and no odometry to fall back on");
+    }
+    st.num_views = static_cast<int>(per_station[s].size());
+    const Rigid3d mean = MeanPose(per_station[s]);
+    if (robot.base == BaseType::kPlanar) {
+      st.pose = Rigid3ToPlanar(mean);
+      st.world_from_base = PlanarToRigid3(st.pose);
+    } else {
+      st.world_from_base = mean;
+      st.pose = Rigid3ToPlanar(mean);
+    }
+  }
+  for (const auto& st : seed.stations) {
+    seed.world_from_base.push_back(st.world_from_base);
+    seed.planar_stations.push_back(st.pose);
+  }
+
+  // Reprojection RMS through the chain, on the undistorted features.
+  Camera pinhole = seed.camera;
+  pinhole.distortion.fill(0.0);
+  double sum = 0.0;
+  long count = 0;
+  for (int k = 0; k < num_obs; ++k) {
+    const Observation& obs = dataset.observations[k];
+    if (obs.station < 0 || obs.station >= num_stations || (!obs.joints && !obs.base_from_hand)) continue;
+    const Rigid3d world_from_camera = WorldFromCamera(seed.world_from_base[obs.station],
+                                                      ObservationBaseFromHand(robot, obs), seed.hand_from_camera);
+    const Rigid3d camera_from_landmark = world_from_camera.Inverse() * world_from_landmark;
+    const double rms = ReprojectionRmsPx(pinhole, camera_from_landmark, data[k].lines, data[k].points);
+    const long n = 2 * static_cast<long>(data[k].lines.size() + data[k].points.size());
+    if (n == 0) continue;
+    sum += (std::isfinite(rms) ? rms * rms : 1e12) * n;
+    count += n;
+  }
+  seed.reprojection_rms_px = count > 0 ? std::sqrt(sum / count) : 0.0;
+  return seed;
+}
+
+}  // namespace activecal
