@@ -30,9 +30,10 @@ struct OpenCvBaselineOptions {
   bool fix_principal_point = false;
   // Robot-world hand-eye method: false = Shah (Kronecker), true = Li (dual quaternions).
   bool use_li_method = false;
-  // calibrateCamera's termination: iterations and epsilon.
-  int max_iterations = 100;
-  double epsilon = 1e-12;
+  // calibrateCamera's termination: iterations and epsilon (OpenCV's
+  // defaults are 30 and DBL_EPSILON).
+  int max_iterations = 30;
+  double epsilon = 1e-10;
 
   // Empty when valid, else the reason.
   std::string Validate() const {

@@ -1,0 +1,307 @@
+// activecal_experiment: gflags-driven Monte Carlo over a scenario.
+//
+//   activecal_experiment --scenario=datasets/scenarios/corridor.yaml
+//       --trials=50 --noise_px=0.1,0.5,1 --methods=closed_form,refined,opencv --out=out/exp
+//
+// Writes OUT/trials.csv (one row a trial and method), OUT/summary.csv and
+// OUT/run.yaml (every flag, the seed, the git revision, input hashes), PNG
+// plots beside them through gnuplot, and prints the summary table. Same
+// flags and seed, same numbers, whatever --threads.
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include <gflags/gflags.h>
+#include <yaml-cpp/yaml.h>
+
+#include "apps/common/app.h"
+#include "apps/common/plot.h"
+#include "apps/common/progress.h"
+#include "apps/common/run_info.h"
+#include "estimation/dataset_io.h"
+#include "estimation/experiment.h"
+
+DEFINE_string(scenario, "datasets/scenarios/corridor.yaml", "scenario file");
+DEFINE_int32(trials, 10, "Monte Carlo trials per sweep point");
+DEFINE_string(noise_px, "", "pixel noise sweep, e.g. 0.05,0.1,0.5,1,2 (empty: the scenario's)");
+DEFINE_string(postures, "", "postures per station sweep, e.g. 1,3,6,12,24 (empty: the scenario's)");
+DEFINE_string(outlier_rate, "", "outlier rate sweep, e.g. 0,0.05,0.2 (empty: the scenario's)");
+DEFINE_string(distance_m, "", "station distance sweep in m, e.g. 2,4,6,8 (empty: the scenario's stations)");
+DEFINE_string(methods, "closed_form,refined,opencv", "methods to compare");
+DEFINE_int32(threads, 1, "trials run in parallel (results do not depend on it)");
+DEFINE_uint64(seed, 1, "experiment seed");
+DEFINE_string(out, "out/experiment", "output folder");
+DEFINE_bool(quiet, false, "no progress bar");
+DEFINE_string(loss, "huber", "robust loss of the refinement at sweep points with outliers");
+DEFINE_double(loss_scale_px, 2.0, "robust loss scale (px)");
+DEFINE_bool(crlb, true, "compute the Cramer-Rao bound of every trial");
+DEFINE_string(table, "summary", "printed table: summary, or stations (the paper's Table 1, trial 0)");
+DEFINE_string(paper_errors, "", "the paper's own figures to print beside the stations table");
+
+namespace {
+
+using namespace activecal;
+
+template <typename T>
+StatusOr<std::vector<T>> ParseList(const std::string& flag, const std::string& text) {
+  std::vector<T> out;
+  if (text.empty()) return out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::stringstream is(item);
+    T v;
+    if (!(is >> v) || !is.eof()) {
+      return Status::Error("--" + flag + ": '" + item + "' is not a number");
+    }
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<std::string> SplitNames(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+std::string RunYaml(const ExperimentOptions& options) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "format" << YAML::Value << "activecal-experiment-run/1";
+  out << YAML::Key << "git_revision" << YAML::Value << app::GitRevision();
+  out << YAML::Key << "seed" << YAML::Value << options.seed;
+  out << YAML::Key << "flags" << YAML::Value << YAML::BeginMap;
+  std::vector<gflags::CommandLineFlagInfo> flags;
+  gflags::GetAllFlags(&flags);
+  for (const auto& f : flags) {
+    if (f.filename.find("activecal_experiment") == std::string::npos) continue;
+    out << YAML::Key << f.name << YAML::Value << f.current_value;
+  }
+  out << YAML::EndMap;
+  out << YAML::Key << "inputs" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << FLAGS_scenario << YAML::Value << app::HashFile(FLAGS_scenario);
+  const std::string flagfile = gflags::GetCommandLineFlagInfoOrDie("flagfile").current_value;
+  if (!flagfile.empty()) out << YAML::Key << flagfile << YAML::Value << app::HashFile(flagfile);
+  out << YAML::EndMap << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+// The sweep axis that varies (noise, postures, ...) with the others at their
+// first value; plots are drawn along each axis with two or more values.
+struct Axis {
+  const char* name;
+  const char* label;
+  double (*get)(const SweepPoint&);
+};
+const Axis kAxes[] = {
+    {"noise", "pixel noise sigma (px)", [](const SweepPoint& p) { return p.noise_px; }},
+    {"postures", "postures per station (images)", [](const SweepPoint& p) { return double(p.postures); }},
+    {"outliers", "outlier rate", [](const SweepPoint& p) { return p.outlier_rate; }},
+    {"distance", "distance to the landmark (m)", [](const SweepPoint& p) { return p.distance_m; }},
+};
+
+bool OthersAtFirst(const ExperimentResult& r, const SweepPoint& p, const Axis& axis) {
+  const SweepPoint& first = r.sweep.front();
+  for (const Axis& other : kAxes) {
+    if (&other == &axis) continue;
+    if (other.get(p) != other.get(first)) return false;
+  }
+  return true;
+}
+
+std::vector<std::string> DrawPlots(const ExperimentResult& r, const ExperimentOptions& o,
+                                   const std::string& dir) {
+  std::vector<std::string> warnings;
+  const std::string gnuplot = app::FindGnuplot();
+  if (gnuplot.empty()) {
+    warnings.push_back("gnuplot not found: no plots drawn (the CSVs hold every number)");
+    return warnings;
+  }
+  for (const Axis& axis : kAxes) {
+    std::map<double, int> values;
+    for (const SweepPoint& p : r.sweep) values[axis.get(p)]++;
+    if (values.size() < 2) continue;
+    app::Plot error, efficiency;
+    error.path = dir + "/error_vs_" + axis.name + ".png";
+    error.title = std::string("station position error against ") + axis.label;
+    error.x_label = axis.label;
+    error.y_label = "station position RMSE (m)";
+    error.log_y = true;
+    efficiency.path = dir + "/efficiency_vs_" + axis.name + ".png";
+    efficiency.title = std::string("efficiency RMSE / sqrt(CRLB) against ") + axis.label;
+    efficiency.x_label = axis.label;
+    efficiency.y_label = "efficiency (1 = the Cramer-Rao bound)";
+    app::PlotSeries bound{"sqrt(CRLB)", {}, {}};
+    for (const std::string& m : o.methods) {
+      app::PlotSeries s{m, {}, {}}, e{m, {}, {}};
+      for (const SummaryRow& row : r.summary) {
+        if (row.method != m || !OthersAtFirst(r, row.point, axis) || row.trials_ok == 0) continue;
+        s.x.push_back(axis.get(row.point));
+        s.y.push_back(row.position_rmse_m);
+        if (row.efficiency > 0.0) {
+          e.x.push_back(axis.get(row.point));
+          e.y.push_back(row.efficiency);
+        }
+        if (m == o.methods.front() && row.sqrt_crlb_position_m > 0.0) {
+          bound.x.push_back(axis.get(row.point));
+          bound.y.push_back(row.sqrt_crlb_position_m);
+        }
+      }
+      error.series.push_back(s);
+      if (!e.x.empty()) efficiency.series.push_back(e);
+    }
+    if (!bound.x.empty()) error.series.push_back(bound);
+    for (app::Plot* p : {&error, &efficiency}) {
+      if (p->series.empty()) continue;
+      const std::string w = app::WritePlot(*p, gnuplot);
+      if (!w.empty()) warnings.push_back(w);
+    }
+  }
+  // Closed form against refined, trial by trial.
+  const auto& m = o.methods;
+  if (std::find(m.begin(), m.end(), "closed_form") != m.end() &&
+      std::find(m.begin(), m.end(), "refined") != m.end()) {
+    app::Plot scatter;
+    scatter.path = dir + "/closed_form_vs_refined.png";
+    scatter.title = "station position error per trial: closed form against refinement";
+    scatter.x_label = "closed-form position error (m)";
+    scatter.y_label = "refined position error (m)";
+    scatter.log_x = scatter.log_y = true;
+    app::PlotSeries trials{"trials", {}, {}, true}, diagonal{"equal error", {}, {}};
+    std::map<std::pair<int, int>, double> closed;
+    for (const TrialRecord& t : r.trials) {
+      if (t.method == "closed_form" && t.ok) closed[{t.sweep, t.trial}] = t.position_error_m;
+    }
+    double lo = 1e300, hi = 0.0;
+    for (const TrialRecord& t : r.trials) {
+      if (t.method != "refined" || !t.ok) continue;
+      auto it = closed.find({t.sweep, t.trial});
+      if (it == closed.end() || !(it->second > 0.0) || !(t.position_error_m > 0.0)) continue;
+      trials.x.push_back(it->second);
+      trials.y.push_back(t.position_error_m);
+      lo = std::min({lo, it->second, t.position_error_m});
+      hi = std::max({hi, it->second, t.position_error_m});
+    }
+    if (!trials.x.empty()) {
+      diagonal.x = {lo, hi};
+      diagonal.y = {lo, hi};
+      scatter.series = {trials, diagonal};
+      const std::string w = app::WritePlot(scatter, gnuplot);
+      if (!w.empty()) warnings.push_back(w);
+    }
+  }
+  return warnings;
+}
+
+// The paper's Table 1 layout: per station (frame), the true distance to the
+// landmark, and per method the estimated distance and the position error.
+std::string StationsTable(const ExperimentResult& r, const ExperimentOptions& o) {
+  std::ostringstream out;
+  char line[512];
+  for (size_t s = 0; s < r.sweep.size(); ++s) {
+    std::snprintf(line, sizeof(line), "noise %.3g px, %d postures per station, trial 0:\n",
+                  r.sweep[s].noise_px, r.sweep[s].postures);
+    out << line;
+    std::vector<const TrialRecord*> records;
+    for (const std::string& m : o.methods) {
+      for (const TrialRecord& t : r.trials) {
+        if (t.sweep == static_cast<int>(s) && t.trial == 0 && t.method == m) records.push_back(&t);
+      }
+    }
+    out << "frame  world_dist_m";
+    for (const TrialRecord* t : records) {
+      std::snprintf(line, sizeof(line), " | %11s_dist %11s_err", t->method.c_str(), t->method.c_str());
+      out << line;
+    }
+    out << "\n";
+    size_t stations = 0;
+    for (const TrialRecord* t : records) stations = std::max(stations, t->true_distance_m.size());
+    for (size_t k = 0; k < stations; ++k) {
+      double truth = 0.0;
+      for (const TrialRecord* t : records) {
+        if (k < t->true_distance_m.size()) truth = t->true_distance_m[k];
+      }
+      std::snprintf(line, sizeof(line), "%5zu  %12.3f", k + 1, truth);
+      out << line;
+      for (const TrialRecord* t : records) {
+        if (t->ok && k < t->station_error_m.size()) {
+          std::snprintf(line, sizeof(line), " | %16.3f %16.3f", t->estimated_distance_m[k], t->station_error_m[k]);
+        } else {
+          std::snprintf(line, sizeof(line), " | %16s %16s", "failed", "-");
+        }
+        out << line;
+      }
+      out << "\n";
+    }
+  }
+  if (!FLAGS_paper_errors.empty()) out << "paper (Jin, Park and Lee, Table 1): " << FLAGS_paper_errors << "\n";
+  return out.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  app::Init(&argc, &argv,
+            "Monte Carlo experiments comparing the closed form, the refinement and OpenCV.\n"
+            "Usage: activecal_experiment --scenario=FILE [--trials=N] [--noise_px=LIST] ... --out=DIR");
+  ExperimentOptions o;
+  o.trials = FLAGS_trials;
+  o.threads = FLAGS_threads;
+  o.seed = FLAGS_seed;
+  o.outlier_loss = FLAGS_loss;
+  o.loss_scale_px = FLAGS_loss_scale_px;
+  o.compute_crlb = FLAGS_crlb;
+  o.methods = SplitNames(FLAGS_methods);
+  auto noise = ParseList<double>("noise_px", FLAGS_noise_px);
+  auto postures = ParseList<int>("postures", FLAGS_postures);
+  auto outliers = ParseList<double>("outlier_rate", FLAGS_outlier_rate);
+  auto distance = ParseList<double>("distance_m", FLAGS_distance_m);
+  for (const Status* s : {&noise.status(), &postures.status(), &outliers.status(), &distance.status()}) {
+    if (!s->ok()) return app::Fail(s->message());
+  }
+  o.noise_px = *noise;
+  o.postures = *postures;
+  o.outlier_rate = *outliers;
+  o.distance_m = *distance;
+  if (FLAGS_table != "summary" && FLAGS_table != "stations") {
+    return app::Fail("--table: expected summary or stations, got '" + FLAGS_table + "'");
+  }
+  if (FLAGS_out.empty()) return app::Fail("--out: missing (an output folder is required)");
+  const Status valid = o.Validate();
+  if (!valid.ok()) return app::Fail(valid.message());
+  auto scenario = ReadScenario(FLAGS_scenario);
+  if (!scenario.ok()) return app::Fail(scenario.message());
+
+  std::error_code ec;
+  std::filesystem::create_directories(FLAGS_out, ec);
+  if (ec) return app::Fail(FLAGS_out + ": cannot create the output folder: " + ec.message());
+
+  app::Progress progress("activecal_experiment", FLAGS_quiet);
+  int total_trials = 0;
+  auto result = RunExperiment(*scenario, o, [&](int done, int total) {
+    total_trials = total;
+    progress.Update(done, total);
+  });
+  progress.Finish(total_trials, total_trials);
+  if (!result.ok()) return app::Fail(result.message());
+
+  for (const auto& [name, text] : {std::pair<std::string, std::string>{"trials.csv", TrialsCsv(*result)},
+                                   {"summary.csv", SummaryCsv(*result)},
+                                   {"run.yaml", RunYaml(o)}}) {
+    const Status w = WriteFileAtomically(FLAGS_out + "/" + name, text);
+    if (!w.ok()) return app::Fail(w.message());
+  }
+  for (const std::string& w : DrawPlots(*result, o, FLAGS_out)) {
+    std::cerr << "activecal_experiment: warning: " << w << "\n";
+  }
+  std::cout << (FLAGS_table == "stations" ? StationsTable(*result, o) : SummaryTable(*result));
+  std::cout << "wrote " << FLAGS_out << "/trials.csv, summary.csv, run.yaml and plots\n";
+  return 0;
+}

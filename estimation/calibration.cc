@@ -1,0 +1,94 @@
+#include "estimation/calibration.h"
+
+#include <optional>
+
+#include "estimation/bundle_seed.h"
+
+namespace activecal {
+
+Status CalibrationOptions::Validate() const {
+  const Status refine_status = refine.Validate();
+  if (!refine_status.ok()) return refine_status;
+  std::string why;
+  if (!closed_form.Valid(&why)) return Status::Error("closed-form options: " + why);
+  return Status::Ok();
+}
+
+CalibrationEstimate EstimateFromClosedForm(const Dataset& dataset, const ClosedFormSeed& seed) {
+  CalibrationEstimate e = NominalCalibration(dataset);
+  e.camera = seed.camera;
+  e.camera.width = dataset.camera.width;
+  e.camera.height = dataset.camera.height;
+  e.hand_from_camera = seed.hand_from_camera;
+  e.world_from_base = seed.world_from_base;
+  return e;
+}
+
+StatusOr<ClosedFormSeed> BestClosedForm(const Dataset& dataset, const CalibrationOptions& options,
+                                        std::string* variant, std::vector<NamedSeed>* all_as_seeds) {
+  auto estimated = SeedFromClosedForm(dataset, options.closed_form);
+  std::optional<ClosedFormSeed> nominal;
+  if (options.also_try_nominal_intrinsics && options.closed_form.solver.estimate_intrinsics) {
+    ClosedFormOptions known = options.closed_form;
+    known.solver.estimate_intrinsics = false;
+    auto k = SeedFromClosedForm(dataset, known);
+    if (k.ok()) nominal = *k;
+  }
+  if (all_as_seeds != nullptr) {
+    if (estimated.ok()) {
+      all_as_seeds->push_back(NamedSeed{"closed_form", EstimateFromClosedForm(dataset, *estimated)});
+    }
+    if (nominal) {
+      all_as_seeds->push_back(
+          NamedSeed{"closed_form_nominal_intrinsics", EstimateFromClosedForm(dataset, *nominal)});
+    }
+  }
+  const bool use_nominal =
+      nominal && (!estimated.ok() || nominal->reprojection_rms_px < estimated->reprojection_rms_px);
+  if (variant != nullptr) *variant = use_nominal ? "nominal intrinsics" : "estimated intrinsics";
+  if (use_nominal) return *nominal;
+  return estimated;
+}
+
+StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const CalibrationOptions& options) {
+  const Status valid = options.Validate();
+  if (!valid.ok()) return valid;
+  CalibrationRun run;
+  std::vector<NamedSeed> seeds = DatasetSeeds(dataset, &run.unavailable_seeds);
+  std::vector<NamedSeed> variants;
+  auto closed_form = BestClosedForm(dataset, options, &run.closed_form_variant, &variants);
+  if (closed_form.ok()) {
+    run.closed_form_ok = true;
+    run.closed_form = *closed_form;
+    run.closed_form_estimate = EstimateFromClosedForm(dataset, run.closed_form);
+    if (options.seed_from_closed_form) seeds.insert(seeds.end(), variants.begin(), variants.end());
+  } else {
+    run.closed_form_message = closed_form.message();
+    run.unavailable_seeds.push_back("closed_form: " + closed_form.message());
+  }
+  if (!options.refine_every_seed) {
+    auto refined = Refine(dataset, seeds, options.refine);
+    if (!refined.ok()) return refined.status();
+    run.refine = std::move(refined).value();
+    return run;
+  }
+  std::optional<RefineResult> best;
+  Status first_failure;
+  for (const NamedSeed& seed : seeds) {
+    auto refined = Refine(dataset, {seed}, options.refine);
+    if (!refined.ok()) {
+      if (first_failure.ok()) first_failure = refined.status();
+      run.unavailable_seeds.push_back(seed.name + ": " + refined.message());
+      continue;
+    }
+    run.final_costs.emplace_back(seed.name, refined->summary.final_cost);
+    if (!best || refined->summary.final_cost < best->summary.final_cost) best = std::move(refined).value();
+  }
+  if (!best) {
+    return first_failure.ok() ? Status::Error("no usable refinement seed") : first_failure;
+  }
+  run.refine = std::move(*best);
+  return run;
+}
+
+}  // namespace activecal

@@ -1,0 +1,71 @@
+// The main job on one dataset: the paper's closed form (estimation/
+// closed_form_seed.h), then the joint refinement (estimation/bundle_analysis.h
+// Refine) seeded from it and from the dataset's own seeds (nominal values,
+// per-view PnP), the lowest-cost seed winning. activecal_calibrate, the
+// experiments and the planner all run this.
+#ifndef ACTIVECAL_ESTIMATION_CALIBRATION_H_
+#define ACTIVECAL_ESTIMATION_CALIBRATION_H_
+
+#include <string>
+#include <vector>
+
+#include "estimation/bundle_analysis.h"
+#include "estimation/closed_form_seed.h"
+#include "estimation/dataset.h"
+#include "geometry/status.h"
+
+namespace activecal {
+
+struct CalibrationOptions {
+  RefineOptions refine;
+  // The paper's closed form estimates f and S in every view. Far from a
+  // small landmark (weak perspective) a single view cannot separate f from
+  // distance, so the closed form is also run with the nominal f and S as
+  // known intrinsics, and the variant whose prediction through the whole
+  // chain (base, arm, hand-eye) reprojects best wins; both seed the refinement.
+  ClosedFormOptions closed_form;
+  bool also_try_nominal_intrinsics = true;
+  // Offer the closed form as a refinement seed (besides nominal and PnP).
+  bool seed_from_closed_form = true;
+  // Refine from every usable seed and keep the lowest final cost (multi-start),
+  // instead of refining only the seed of lowest initial cost: far from a small
+  // landmark the problem has local minima, and the seed that starts lowest is
+  // not always the one that ends lowest.
+  bool refine_every_seed = true;
+
+  Status Validate() const;
+};
+
+struct CalibrationRun {
+  // The closed form, when it succeeded (closed_form_message says why not).
+  bool closed_form_ok = false;
+  std::string closed_form_message;
+  ClosedFormSeed closed_form;
+  // "estimated intrinsics" or "nominal intrinsics": which variant won.
+  std::string closed_form_variant;
+  CalibrationEstimate closed_form_estimate;
+  // Seeds that could not be made, "name: why".
+  std::vector<std::string> unavailable_seeds;
+  // Final cost reached from each seed refined (refine_every_seed).
+  std::vector<std::pair<std::string, double>> final_costs;
+  RefineResult refine;
+};
+
+// The closed form as a full estimate: its camera and stations, the dataset's
+// nominal hand_from_camera, landmark and zero joint offsets.
+CalibrationEstimate EstimateFromClosedForm(const Dataset& dataset, const ClosedFormSeed& seed);
+
+// The closed form alone: both variants above, the better by chain
+// reprojection RMS (never by ground truth).
+StatusOr<ClosedFormSeed> BestClosedForm(const Dataset& dataset, const CalibrationOptions& options,
+                                        std::string* variant = nullptr,
+                                        std::vector<NamedSeed>* all_as_seeds = nullptr);
+
+// Closed form then refinement. Fails only when the refinement cannot run
+// (every seed bad, options invalid, the observability check refusing); a
+// failed closed form is reported in the run, not fatal.
+StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const CalibrationOptions& options);
+
+}  // namespace activecal
+
+#endif  // ACTIVECAL_ESTIMATION_CALIBRATION_H_

@@ -1,0 +1,126 @@
+// End-to-end tests of activecal_experiment: CSV columns and numbers of a tiny
+// deterministic run, thread-count independence, a missing gnuplot.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+std::string Bin() {
+  const char* bin = std::getenv("ACTIVECAL_BIN");
+  return bin ? bin : std::string(ACTIVECAL_BINARY_DIR) + "/bin";
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::vector<std::string>> Csv(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::stringstream in(Slurp(path));
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> row;
+    std::stringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) row.push_back(cell);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+int RunExperimentApp(const std::string& args, const std::string& out, const std::string& env = "") {
+  std::filesystem::remove_all(out);
+  const std::string cmd = env + " " + Bin() + "/activecal_experiment --scenario=" +
+                          std::string(ACTIVECAL_SOURCE_DIR) + "/datasets/scenarios/corridor.yaml --out=" +
+                          out + " --quiet " + args + " >" + out + ".stdout 2>" + out + ".stderr";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+const std::string kTiny = "--trials=2 --noise_px=0.3,1 --postures=3 --methods=closed_form,refined,opencv --seed=7";
+
+TEST(ExperimentApp, TinyRunWritesTheCsvColumnsAndNumbers) {
+  const std::string out = ::testing::TempDir() + "/experiment_tiny";
+  ASSERT_EQ(RunExperimentApp(kTiny, out), 0) << Slurp(out + ".stderr");
+  const auto trials = Csv(out + "/trials.csv");
+  ASSERT_EQ(trials.size(), 1u + 2 * 2 * 3);  // header + sweep points x trials x methods
+  const std::vector<std::string> header = {
+      "sweep", "noise_px", "postures", "outlier_rate", "distance_m", "trial", "seed", "method", "ok",
+      "position_error_m", "heading_error_rad", "focal_rel_error", "scale_error", "seconds",
+      "iterations", "crlb_position_m", "crlb_heading_rad", "message"};
+  EXPECT_EQ(trials[0], header);
+  for (size_t i = 1; i < trials.size(); ++i) {
+    if (trials[i][7] != "refined") continue;
+    EXPECT_EQ(trials[i][8], "1") << "refined failed: " << trials[i].back();
+    const double err = std::stod(trials[i][9]);
+    const double crlb = std::stod(trials[i][15]);
+    EXPECT_GT(crlb, 0.0);
+    EXPECT_LT(err, 10.0 * crlb + 1e-3) << "refined error far off its bound";
+  }
+  const auto summary = Csv(out + "/summary.csv");
+  ASSERT_EQ(summary.size(), 1u + 2 * 3);
+  EXPECT_EQ(summary[0][0], "noise_px");
+  EXPECT_EQ(summary[0][21], "efficiency");
+  const std::string run = Slurp(out + "/run.yaml");
+  EXPECT_NE(run.find("git_revision"), std::string::npos);
+  EXPECT_NE(run.find("seed: 7"), std::string::npos);
+  EXPECT_NE(run.find("corridor.yaml"), std::string::npos);
+}
+
+// Every column but the wall-clock time must match between thread counts.
+TEST(ExperimentApp, ThreadCountDoesNotChangeResults) {
+  const std::string a = ::testing::TempDir() + "/experiment_threads1";
+  const std::string b = ::testing::TempDir() + "/experiment_threads2";
+  ASSERT_EQ(RunExperimentApp(kTiny + " --threads=1", a), 0) << Slurp(a + ".stderr");
+  ASSERT_EQ(RunExperimentApp(kTiny + " --threads=2", b), 0) << Slurp(b + ".stderr");
+  auto ta = Csv(a + "/trials.csv"), tb = Csv(b + "/trials.csv");
+  ASSERT_EQ(ta.size(), tb.size());
+  for (size_t i = 0; i < ta.size(); ++i) {
+    ASSERT_EQ(ta[i].size(), tb[i].size());
+    for (size_t j = 0; j < ta[i].size(); ++j) {
+      if (j == 13) continue;  // seconds
+      EXPECT_EQ(ta[i][j], tb[i][j]) << "row " << i << " column " << ta[0][j];
+    }
+  }
+}
+
+TEST(ExperimentApp, MissingGnuplotIsAWarningNotAFailure) {
+  const std::string out = ::testing::TempDir() + "/experiment_no_gnuplot";
+  ASSERT_EQ(RunExperimentApp("--trials=1 --noise_px=0.3,1 --postures=2 --methods=refined", out,
+                "ACTIVECAL_GNUPLOT=/nonexistent/gnuplot"), 0);
+  EXPECT_TRUE(std::filesystem::exists(out + "/trials.csv"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/summary.csv"));
+  EXPECT_NE(Slurp(out + ".stderr").find("gnuplot not found"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(out + "/error_vs_noise.png"));
+}
+
+TEST(ExperimentApp, BadFlagsAreOneClearLine) {
+  const std::string out = ::testing::TempDir() + "/experiment_bad";
+  struct Case {
+    std::string args, expected;
+  } cases[] = {
+      {"--trials=0", "--trials"},
+      {"--noise_px=0.1,abc", "--noise_px: 'abc' is not a number"},
+      {"--methods=closed_form,magic", "unknown method 'magic'"},
+      {"--outlier_rate=1.5", "--outlier_rate"},
+      {"--table=pretty", "--table"},
+  };
+  for (const Case& c : cases) {
+    EXPECT_EQ(RunExperimentApp(c.args, out), 1) << c.args;
+    const std::string err = Slurp(out + ".stderr");
+    EXPECT_NE(err.find(c.expected), std::string::npos) << c.args << ": " << err;
+    EXPECT_EQ(err.find("Check failed"), std::string::npos);
+    EXPECT_FALSE(std::filesystem::exists(out + "/trials.csv"));
+  }
+}
+
+}  // namespace
