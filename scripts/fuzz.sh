@@ -17,7 +17,9 @@ fi
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DACTIVECAL_FUZZ=ON -DACTIVECAL_SANITIZE=ON -DACTIVECAL_BUILD_TESTS=OFF \
   -DACTIVECAL_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build build-fuzz -j"${ACTIVECAL_JOBS:-2}" --target all
+targets=$(for f in tests/fuzz/*_fuzzer.cc; do basename "$f" .cc; done)
+# shellcheck disable=SC2086
+cmake --build build-fuzz -j"${ACTIVECAL_JOBS:-2}" --target $targets
 mkdir -p build-fuzz/crashes
 status=0
 for fuzzer in build-fuzz/fuzz/*_fuzzer; do

@@ -40,7 +40,7 @@ std::string WritePlot(const Plot& plot, const std::string& gnuplot) {
     }
   }
   std::ofstream gp(script_path);
-  gp << "set terminal pngcairo size 900,600 enhanced font 'Sans,11'\n"
+  gp << "set terminal pngcairo size 900,600 noenhanced font 'Sans,11'\n"
      << "set output " << Quote(plot.path) << "\n"
      << "set title " << Quote(plot.title) << "\n"
      << "set xlabel " << Quote(plot.x_label) << "\n"
