@@ -6,6 +6,7 @@
 #include <iostream>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <gflags/gflags.h>
 
@@ -71,6 +72,16 @@ int Run() {
     std::printf("ground truth: %s (valid)\n", truth_path->c_str());
   } else {
     std::printf("ground truth: none\n");
+  }
+  // Keys outside the contract are allowed (extensions) but listed: a
+  // misspelt optional key would otherwise go unnoticed.
+  const std::vector<std::string> unknown = UnknownDatasetKeys(FLAGS_dataset);
+  if (!unknown.empty()) {
+    std::printf("unknown keys: %zu, ignored (misspelt?):", unknown.size());
+    constexpr size_t kShown = 10;
+    for (size_t i = 0; i < unknown.size() && i < kShown; ++i) std::printf(" %s", unknown[i].c_str());
+    if (unknown.size() > kShown) std::printf(" ...");
+    std::printf("\n");
   }
   std::printf("valid\n");
   return 0;

@@ -632,6 +632,83 @@ std::optional<std::string> FindFile(const std::string& dir, const char* stem) {
 }
 
 // ---------------------------------------------------------------------------
+// Keys outside the contract: ignored by the reader (the contract may be
+// extended), reported by the checker, since a misspelt optional key (say
+// `pixel_pich`) would otherwise change a dataset's meaning silently.
+
+void CollectUnknown(const YAML::Node& node, const std::string& key,
+                    std::initializer_list<const char*> known, std::vector<std::string>* out) {
+  if (!node.IsMap()) return;
+  for (const auto& kv : node) {
+    const std::string name = kv.first.IsScalar() ? kv.first.Scalar() : "(not a name)";
+    bool found = false;
+    for (const char* k : known) found = found || name == k;
+    if (!found) out->push_back(Join(key, name));
+  }
+}
+
+template <typename F>
+void ForEachItem(const YAML::Node& parent, const std::string& parent_key, const char* name, F f) {
+  if (!parent.IsMap()) return;
+  const YAML::Node list = parent[name];
+  if (!list || !list.IsSequence()) return;
+  for (size_t i = 0; i < list.size(); ++i) f(list[i], Index(Join(parent_key, name), i));
+}
+
+void CollectUnknownPose(const YAML::Node& parent, const std::string& parent_key, const char* name,
+                        std::vector<std::string>* out) {
+  if (!parent.IsMap() || !parent[name]) return;
+  CollectUnknown(parent[name], Join(parent_key, name), {"rotation", "translation"}, out);
+}
+
+std::vector<std::string> UnknownKeysOf(const YAML::Node& root) {
+  std::vector<std::string> out;
+  CollectUnknown(root, "", {"format", "name", "camera", "landmark", "robot", "stations", "observations"},
+                 &out);
+  if (!root.IsMap()) return out;
+  CollectUnknown(root["camera"], "camera",
+                 {"image_size", "pixel_pitch", "focal_length", "scale_x", "principal_point", "distortion"},
+                 &out);
+  const YAML::Node landmark = root["landmark"];
+  CollectUnknown(landmark, "landmark",
+                 {"world_from_landmark", "points", "segments", "circles", "spheres"}, &out);
+  CollectUnknownPose(landmark, "landmark", "world_from_landmark", &out);
+  ForEachItem(landmark, "landmark", "circles", [&](const YAML::Node& n, const std::string& k) {
+    CollectUnknown(n, k, {"center", "normal", "radius"}, &out);
+  });
+  ForEachItem(landmark, "landmark", "spheres", [&](const YAML::Node& n, const std::string& k) {
+    CollectUnknown(n, k, {"center", "radius"}, &out);
+  });
+  const YAML::Node robot = root["robot"];
+  CollectUnknown(robot, "robot", {"base", "base_from_arm", "arm_dh", "hand_from_camera"}, &out);
+  CollectUnknownPose(robot, "robot", "base_from_arm", &out);
+  CollectUnknownPose(robot, "robot", "hand_from_camera", &out);
+  ForEachItem(robot, "robot", "arm_dh", [&](const YAML::Node& n, const std::string& k) {
+    CollectUnknown(n, k, {"a", "alpha", "d", "theta_offset", "limits"}, &out);
+  });
+  ForEachItem(root, "", "stations", [&](const YAML::Node& n, const std::string& k) {
+    CollectUnknown(n, k, {"odometry", "world_from_base"}, &out);
+    CollectUnknownPose(n, k, "world_from_base", &out);
+  });
+  ForEachItem(root, "", "observations", [&](const YAML::Node& n, const std::string& k) {
+    CollectUnknown(n, k,
+                   {"station", "joints", "base_from_hand", "image", "points", "segments", "conics"},
+                   &out);
+    CollectUnknownPose(n, k, "base_from_hand", &out);
+    ForEachItem(n, k, "points", [&](const YAML::Node& p, const std::string& pk) {
+      CollectUnknown(p, pk, {"id", "uv"}, &out);
+    });
+    ForEachItem(n, k, "segments", [&](const YAML::Node& p, const std::string& pk) {
+      CollectUnknown(p, pk, {"id", "uv"}, &out);
+    });
+    ForEachItem(n, k, "conics", [&](const YAML::Node& p, const std::string& pk) {
+      CollectUnknown(p, pk, {"circle", "sphere", "edge"}, &out);
+    });
+  });
+  return out;
+}
+
+// ---------------------------------------------------------------------------
 // Writing.
 
 // Shortest decimal that reads back to exactly v (std::to_chars round trip).
@@ -902,6 +979,14 @@ StatusOr<Dataset> ReadDataset(const std::string& dir, const DatasetReadOptions& 
   return Guarded<Dataset>(*path, [&]() {
     return ParseDatasetRoot(ParseText(ReadText(*path), *path), dir, options);
   });
+}
+
+std::vector<std::string> UnknownDatasetKeys(const std::string& dir) {
+  const std::optional<std::string> path = FindFile(dir, "dataset");
+  if (!path) return {};
+  StatusOr<std::vector<std::string>> keys = Guarded<std::vector<std::string>>(
+      *path, [&]() { return UnknownKeysOf(ParseText(ReadText(*path), *path)); });
+  return keys.ok() ? *keys : std::vector<std::string>{};
 }
 
 std::optional<std::string> FindGroundTruth(const std::string& dir) {

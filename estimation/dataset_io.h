@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "estimation/dataset.h"
 #include "geometry/status.h"
@@ -23,6 +24,12 @@ struct DatasetReadOptions {
 // range, joint counts equal to the DH table, images present.
 // Error messages read "FILE: KEY: reason".
 StatusOr<Dataset> ReadDataset(const std::string& dir, const DatasetReadOptions& options = {});
+
+// Key paths in DIR's dataset file that the contract does not define (e.g.
+// "camera.pixel_pich"). The reader ignores them, so that the format can be
+// extended; the checker lists them, since a misspelt optional key is silent
+// otherwise. Empty when there are none or the file cannot be parsed.
+std::vector<std::string> UnknownDatasetKeys(const std::string& dir);
 
 // Path of DIR/ground_truth.yaml or .json, or nullopt when there is none.
 std::optional<std::string> FindGroundTruth(const std::string& dir);

@@ -103,6 +103,7 @@ TEST(CheckApp, AcceptsExternalJsonDataset) {
   EXPECT_NE(r.out.find("8 points, 8 segments, 1 circles, 0 spheres"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("16 points, 8 segments, 2 conics"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("ground_truth.json (valid)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("unknown keys"), std::string::npos) << r.out;
 }
 
 TEST(CheckApp, MissingFlag) {
@@ -196,6 +197,21 @@ const std::vector<Edit> kEdits = {
 
 INSTANTIATE_TEST_SUITE_P(Edits, CheckAppBadCopy, ::testing::ValuesIn(kEdits),
                          [](const ::testing::TestParamInfo<Edit>& info) { return info.param.name; });
+
+TEST(CheckApp, ListsUnknownKeysButAccepts) {
+  TempDir tmp;
+  for (const char* f : {"dataset.json", "ground_truth.json"}) {
+    fs::copy_file(kExternal + "/" + f, tmp.Sub(f));
+  }
+  std::string text = ReadAll(tmp.Sub("dataset.json"));
+  const std::string from = "\"scale_x\": 1.0,";
+  text.replace(text.find(from), from.size(), from + " \"pixel_pich\": [1e-5, 1e-5],");
+  WriteText(tmp.Sub("dataset.json"), text);
+  const Result r = CheckDataset(tmp.path());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("unknown keys: 1, ignored (misspelt?): camera.pixel_pich\n"), std::string::npos)
+      << r.out;
+}
 
 // Every dataset the project ships must pass.
 TEST(CheckApp, AcceptsEveryShippedDataset) {

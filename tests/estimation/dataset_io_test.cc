@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -438,6 +439,27 @@ TEST(DatasetIo, WriterRefusesInvalidGroundTruth) {
   EXPECT_NE(s.message().find("camera.principal_point[0]: Inf is not allowed"), std::string::npos)
       << s.message();
   EXPECT_FALSE(fs::exists(tmp.Sub("ground_truth.yaml")));
+}
+
+TEST(DatasetIo, UnknownKeysAreIgnoredAndListed) {
+  TempDir tmp;
+  WriteImage(tmp.path());
+  YAML::Node root = YAML::Load(ValidText(MakeDataset()));
+  root["camera"]["pixel_pich"] = std::vector<double>{1e-5, 1e-5};
+  root["observations"][1]["points"][0]["sigma"] = 0.5;
+  root["robot"]["hand_from_camera"]["quaternion"] = std::vector<double>{1, 0, 0, 0};
+  root["vendor"] = "x";
+  YAML::Emitter out;
+  out << root;
+  WriteText(tmp.Sub("dataset.yaml"), out.c_str());
+  EXPECT_TRUE(ReadDataset(tmp.path()).ok());
+  std::vector<std::string> unknown = UnknownDatasetKeys(tmp.path());
+  std::sort(unknown.begin(), unknown.end());
+  EXPECT_EQ(unknown, (std::vector<std::string>{"camera.pixel_pich", "observations[1].points[0].sigma",
+                                               "robot.hand_from_camera.quaternion", "vendor"}));
+  // A dataset the writer made has none.
+  WriteWithImage(MakeDataset(BaseType::kSpatial), tmp.path());
+  EXPECT_TRUE(UnknownDatasetKeys(tmp.path()).empty());
 }
 
 TEST(DatasetIo, FileInsteadOfFolder) {
