@@ -67,17 +67,32 @@ std::string ShortNumber(double v) {
   return buf;
 }
 
+// A value quoted in a message: short, and on one line whatever it holds.
+std::string Printable(const std::string& value) {
+  constexpr size_t kMaxShown = 40;
+  std::string out;
+  for (size_t i = 0; i < value.size() && i < kMaxShown; ++i) {
+    const unsigned char c = static_cast<unsigned char>(value[i]);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c < 0x20 || c == 0x7f) {
+      out += '?';
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  if (value.size() > kMaxShown) out += "...";
+  return out;
+}
+
 // What a node is, for "expected X, got Y" messages.
 std::string Describe(const YAML::Node& node) {
   switch (node.Type()) {
     case YAML::NodeType::Undefined:
     case YAML::NodeType::Null:
       return "nothing";
-    case YAML::NodeType::Scalar: {
-      std::string s = node.Scalar();
-      if (s.size() > 40) s = s.substr(0, 40) + "...";
-      return "'" + s + "'";
-    }
+    case YAML::NodeType::Scalar:
+      return "'" + Printable(node.Scalar()) + "'";
     case YAML::NodeType::Sequence:
       return "a list";
     case YAML::NodeType::Map:
@@ -324,7 +339,7 @@ BaseType ParseBaseType(const YAML::Node& node, const std::string& key) {
   const std::string base = String(node, key);
   if (base == "planar") return BaseType::kPlanar;
   if (base == "spatial") return BaseType::kSpatial;
-  Fail(key, "expected 'planar' or 'spatial', got '" + base + "'");
+  Fail(key, "expected 'planar' or 'spatial', got '" + Printable(base) + "'");
 }
 
 RobotSection ParseRobot(const YAML::Node& node, const std::string& key) {
@@ -503,7 +518,7 @@ Observation ParseObservation(const YAML::Node& node, const std::string& key, con
 void CheckFormat(const YAML::Node& root, const char* expected) {
   const std::string format = String(Required(root, "", "format"), "format");
   if (format != expected) {
-    Fail("format", "expected '" + std::string(expected) + "', got '" + format + "'");
+    Fail("format", "expected '" + std::string(expected) + "', got '" + Printable(format) + "'");
   }
 }
 
@@ -932,6 +947,7 @@ std::string EmitDataset(const Dataset& d) {
   }
   out << YAML::EndSeq;
   out << YAML::EndMap;
+  if (!out.good()) Fail("", "cannot emit YAML: " + out.GetLastError());
   return std::string(out.c_str()) + "\n";
 }
 
@@ -961,6 +977,7 @@ std::string EmitGroundTruth(const GroundTruth& t) {
   }
   out << YAML::EndSeq;
   out << YAML::EndMap;
+  if (!out.good()) Fail("", "cannot emit YAML: " + out.GetLastError());
   return std::string(out.c_str()) + "\n";
 }
 

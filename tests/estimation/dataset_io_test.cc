@@ -549,7 +549,13 @@ void EmitJson(const YAML::Node& node, std::ostream& out) {
         out << s;
       } else {
         std::string escaped;
-        for (char ch : s) escaped += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+        for (char ch : s) {
+          if (ch == '\n') {
+            escaped += "\\n";
+          } else {
+            escaped += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+          }
+        }
         out << "\"" << escaped << "\"";
       }
       break;
@@ -773,6 +779,11 @@ TEST_P(DatasetBadInput, NotANumber) {
   ExpectBad([](YAML::Node& r) { r["camera"]["focal_length"] = "eight"; },
             {"camera.focal_length", yaml ? "not a number: 'eight'"
                                          : "expected a number, got the string 'eight'"});
+}
+
+TEST_P(DatasetBadInput, MultiLineStringStaysOneLine) {
+  ExpectBad([](YAML::Node& r) { r["camera"]["focal_length"] = "eight\nnine"; },
+            {"camera.focal_length", "'eight\\nnine'"});
 }
 
 TEST_P(DatasetBadInput, NotANumberInList) {
@@ -1166,6 +1177,38 @@ TEST(DatasetIo, DeepNestingIsRefused) {
   const StatusOr<Dataset> d = ReadDataset(tmp.path());
   ASSERT_FALSE(d.ok());
   EXPECT_NE(d.message().find("nested too deeply"), std::string::npos) << d.message();
+}
+
+}  // namespace
+}  // namespace activecal
+
+namespace activecal {
+namespace {
+
+// JSON as other tools write it: tab-indented, minified, with a UTF-8 byte
+// order mark, with CRLF line ends.
+TEST(DatasetIo, ExternalJsonSpellings) {
+  const std::string original = ReadAll(ACTIVECAL_SOURCE_DIR "/tests/data/external_json/dataset.json");
+  std::string tabs, minified, crlf;
+  bool in_string = false, line_start = true;
+  for (char c : original) {
+    if (c == '"') in_string = !in_string;
+    if (line_start && c == ' ') continue;
+    if (line_start) tabs += '\t';
+    line_start = (c == '\n');
+    tabs += c;
+    if (in_string || (c != ' ' && c != '\n')) minified += c;
+    if (c == '\n') crlf += '\r';
+    crlf += c;
+  }
+  for (const std::string& text : {tabs, minified, "\xEF\xBB\xBF" + original, crlf}) {
+    TempDir tmp;
+    WriteText(tmp.Sub("dataset.json"), text);
+    const StatusOr<Dataset> d = ReadDataset(tmp.path());
+    ASSERT_TRUE(d.ok()) << d.message() << "\n" << text.substr(0, 200);
+    EXPECT_EQ(d->observations.size(), 2u);
+    EXPECT_EQ(d->observations[1].points[7].uv.x(), 128.639);
+  }
 }
 
 }  // namespace
