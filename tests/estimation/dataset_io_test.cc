@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -440,6 +441,27 @@ TEST(DatasetIo, WriterRefusesInvalidGroundTruth) {
   EXPECT_FALSE(fs::exists(tmp.Sub("ground_truth.yaml")));
 }
 
+TEST(DatasetIo, UnknownKeysAreIgnoredAndListed) {
+  TempDir tmp;
+  WriteImage(tmp.path());
+  YAML::Node root = YAML::Load(ValidText(MakeDataset()));
+  root["camera"]["pixel_pich"] = std::vector<double>{1e-5, 1e-5};
+  root["observations"][1]["points"][0]["sigma"] = 0.5;
+  root["robot"]["hand_from_camera"]["quaternion"] = std::vector<double>{1, 0, 0, 0};
+  root["vendor"] = "x";
+  YAML::Emitter out;
+  out << root;
+  WriteText(tmp.Sub("dataset.yaml"), out.c_str());
+  EXPECT_TRUE(ReadDataset(tmp.path()).ok());
+  std::vector<std::string> unknown = UnknownDatasetKeys(tmp.path());
+  std::sort(unknown.begin(), unknown.end());
+  EXPECT_EQ(unknown, (std::vector<std::string>{"camera.pixel_pich", "observations[1].points[0].sigma",
+                                               "robot.hand_from_camera.quaternion", "vendor"}));
+  // A dataset the writer made has none.
+  WriteWithImage(MakeDataset(BaseType::kSpatial), tmp.path());
+  EXPECT_TRUE(UnknownDatasetKeys(tmp.path()).empty());
+}
+
 TEST(DatasetIo, FileInsteadOfFolder) {
   TempDir tmp;
   ASSERT_TRUE(WriteDataset(MakeDataset(), tmp.path()).ok());
@@ -527,7 +549,13 @@ void EmitJson(const YAML::Node& node, std::ostream& out) {
         out << s;
       } else {
         std::string escaped;
-        for (char ch : s) escaped += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+        for (char ch : s) {
+          if (ch == '\n') {
+            escaped += "\\n";
+          } else {
+            escaped += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+          }
+        }
         out << "\"" << escaped << "\"";
       }
       break;
@@ -751,6 +779,11 @@ TEST_P(DatasetBadInput, NotANumber) {
   ExpectBad([](YAML::Node& r) { r["camera"]["focal_length"] = "eight"; },
             {"camera.focal_length", yaml ? "not a number: 'eight'"
                                          : "expected a number, got the string 'eight'"});
+}
+
+TEST_P(DatasetBadInput, MultiLineStringStaysOneLine) {
+  ExpectBad([](YAML::Node& r) { r["camera"]["focal_length"] = "eight\nnine"; },
+            {"camera.focal_length", "'eight\\nnine'"});
 }
 
 TEST_P(DatasetBadInput, NotANumberInList) {
@@ -1144,6 +1177,38 @@ TEST(DatasetIo, DeepNestingIsRefused) {
   const StatusOr<Dataset> d = ReadDataset(tmp.path());
   ASSERT_FALSE(d.ok());
   EXPECT_NE(d.message().find("nested too deeply"), std::string::npos) << d.message();
+}
+
+}  // namespace
+}  // namespace activecal
+
+namespace activecal {
+namespace {
+
+// JSON as other tools write it: tab-indented, minified, with a UTF-8 byte
+// order mark, with CRLF line ends.
+TEST(DatasetIo, ExternalJsonSpellings) {
+  const std::string original = ReadAll(ACTIVECAL_SOURCE_DIR "/tests/data/external_json/dataset.json");
+  std::string tabs, minified, crlf;
+  bool in_string = false, line_start = true;
+  for (char c : original) {
+    if (c == '"') in_string = !in_string;
+    if (line_start && c == ' ') continue;
+    if (line_start) tabs += '\t';
+    line_start = (c == '\n');
+    tabs += c;
+    if (in_string || (c != ' ' && c != '\n')) minified += c;
+    if (c == '\n') crlf += '\r';
+    crlf += c;
+  }
+  for (const std::string& text : {tabs, minified, "\xEF\xBB\xBF" + original, crlf}) {
+    TempDir tmp;
+    WriteText(tmp.Sub("dataset.json"), text);
+    const StatusOr<Dataset> d = ReadDataset(tmp.path());
+    ASSERT_TRUE(d.ok()) << d.message() << "\n" << text.substr(0, 200);
+    EXPECT_EQ(d->observations.size(), 2u);
+    EXPECT_EQ(d->observations[1].points[7].uv.x(), 128.639);
+  }
 }
 
 }  // namespace
