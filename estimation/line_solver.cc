@@ -296,7 +296,7 @@ LineSolverStatus SolveVanishingPoint(const std::vector<WorkLine>& lines, const D
     return LineSolverStatus::kAllDirectionsParallel;
   }
   const Eigen::Vector3d d2 = lines[other].d;
-  const Eigen::Vector3d& n2 = lines[other].n;
+  const Eigen::Vector3d n2 = lines[other].n.normalized();
   const double c12 = d1.dot(d2);
   // Orthonormal basis of the projecting plane of the other line.
   Eigen::Vector3d e1 = n2.unitOrthogonal();
@@ -556,7 +556,9 @@ LineSolverSummary SolveLandmarkPose(const std::vector<LineCorrespondence>& lines
   for (size_t i = 0; i < lines.size(); ++i) {
     const Eigen::Vector2d m1 = Metric(camera, lines[i].uv1), m2 = Metric(camera, lines[i].uv2);
     const Eigen::Vector3d q1(m1.x() / sx, m1.y() / sy, 1.0), q2(m2.x() / sx, m2.y() / sy, 1.0);
-    work[i].n = q1.cross(q2).normalized();
+    // Weight by segment length: the normal's error, hence the algebraic
+    // residual of eq. (20), shrinks as 1 / length.
+    work[i].n = q1.cross(q2).normalized() * (options.weight_by_length ? (q1 - q2).norm() : 1.0);
     work[i].d = lines[i].direction.normalized();
     work[i].p = lines[i].point;
   }
@@ -669,7 +671,7 @@ RobustLineSolverSummary SolveLandmarkPoseRansac(const std::vector<LineCorrespond
   const int num_data = num_lines + static_cast<int>(points.size());
   if (sample_size <= 0) {
     const bool planar = DetectLandmarkShape(lines, points, options) == LandmarkShape::kPlanar;
-    sample_size = planar ? (lines.empty() ? 4 : 6) : (lines.empty() ? 5 : 9);
+    sample_size = planar ? (lines.empty() ? 4 : 6) : (lines.empty() ? 6 : 9);
   }
   auto split = [&](const std::vector<int>& sample, std::vector<LineCorrespondence>* ls,
                    std::vector<PointCorrespondence>* ps) {

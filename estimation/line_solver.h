@@ -124,6 +124,9 @@ struct LineSolverOptions {
   double min_depth = 1e-9;
   // Scale image coordinates to unit RMS before solving (Hartley-style).
   bool normalize = true;
+  // Weight each line's row by its image length (its normal's error falls as
+  // 1 / length), a cheap step from algebraic towards geometric error.
+  bool weight_by_length = true;
   // Gauss-Newton iterations on the rotation (known intrinsics only).
   int refine_iterations = 5;
 
@@ -194,8 +197,11 @@ LandmarkShape DetectLandmarkShape(const std::vector<LineCorrespondence>& lines,
 // RANSAC (estimation/ransac.h) over the lines and points together: datum i <
 // lines.size() is line i (residual: LineResidualPx), the rest are points
 // (PointResidualPx). A sample's sampled points also give lines pairwise
-// (eqs. 16-17). sample_size 0 picks one: general 9 (5 for points only),
-// planar 6 (4 for points only). The result is the refit on all inliers.
+// (eqs. 16-17). sample_size 0 picks one: general 9 (6 for points only),
+// planar 6 (4 for points only): lines from n points fix no more than the n
+// points do (a 3 x 4 projection, as in the DLT), so a general landmark needs
+// >= 6 points, a planar one >= 4 (a homography). The result is the solve on
+// all inliers.
 struct RobustLineSolverSummary {
   LineSolverSummary solve;         // the final (refit) solve; status says why none
   std::vector<int> line_inliers;   // indices into lines

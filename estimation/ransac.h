@@ -61,8 +61,10 @@ inline int RansacIterationsNeeded(double inlier_ratio, int sample_size, double c
   const double p_good = std::pow(std::clamp(inlier_ratio, 0.0, 1.0), sample_size);
   if (p_good >= 1.0) return 0;
   if (p_good <= 0.0) return std::numeric_limits<int>::max();
-  const double n = std::log(1.0 - confidence) / std::log(1.0 - p_good);
-  return n > 1e9 ? std::numeric_limits<int>::max() : static_cast<int>(std::ceil(n));
+  const double log_miss = std::log1p(-p_good);  // < 0; -0 when p_good underflows
+  if (!(log_miss < 0.0)) return std::numeric_limits<int>::max();
+  const double n = std::log1p(-confidence) / log_miss;
+  return !(n < 1e9) ? std::numeric_limits<int>::max() : static_cast<int>(std::ceil(n));
 }
 
 template <typename Model>

@@ -274,5 +274,163 @@ TEST(LineSolverDegenerate, BehindCameraAndBadInput) {
   EXPECT_EQ(SolveLandmarkPose(s.lines, {}, s.camera, o).status, LineSolverStatus::kIllConditioned);
 }
 
+// ---- Noise: the closed forms beside OpenCV on the same scenes. ----
+namespace noise {
+
+struct Stats {
+  std::vector<double> rot, trans, focal;
+};
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
+}
+
+std::vector<cv::Point3d> ObjectPoints(const LineScene& s) {
+  std::vector<cv::Point3d> out;
+  for (const auto& p : s.endpoints) out.emplace_back(p.x(), p.y(), p.z());
+  return out;
+}
+std::vector<cv::Point2d> ImagePoints(const LineScene& s) {
+  std::vector<cv::Point2d> out;
+  for (const auto& p : s.endpoint_pixels) out.emplace_back(p.x(), p.y());
+  return out;
+}
+Rigid3d FromRvecTvec(const cv::Mat& rvec, const cv::Mat& tvec) {
+  cv::Mat r;
+  rvec.convertTo(r, CV_64F);
+  cv::Mat t;
+  tvec.convertTo(t, CV_64F);
+  return Rigid3d::FromAngleAxis(Eigen::Vector3d(r.at<double>(0), r.at<double>(1), r.at<double>(2)),
+                                Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
+}
+
+void Add(Stats* st, const LineScene& s, const Rigid3d& pose, double f, bool with_f) {
+  const PoseErrors e = testing::ErrorsOf(s, pose, f, s.camera.scale_x);
+  st->rot.push_back(e.rotation_rad);
+  st->trans.push_back(e.translation_rel);
+  if (with_f) st->focal.push_back(e.focal_rel);
+}
+
+constexpr int kNoiseTrials = 50;
+// Loose bounds (2.5-3x what the table shows) at 0.5 px, N = 32.
+constexpr double kGeneralMedianRotBoundRad = 0.06;
+constexpr double kGeneralMedianFocalBound = 0.06;
+constexpr double kPlanarMedianRotBoundRad = 0.15;
+constexpr double kPlanarMedianFocalBound = 0.25;
+constexpr double kKnownMedianRotBoundRad = 0.02;
+
+TEST(LineSolverNoise, TableBesideOpenCv) {
+  std::printf("\nmethod                 shape   N  sigma | rot med   rot p90   | t/d med   t/d p90   | f med     f p90     | fails\n");
+  for (bool planar : {false, true}) {
+    for (int n : {8, 16, 32}) {
+      for (double sigma : {0.1, 0.5, 1.0}) {
+        std::mt19937 rng(1000 + n + static_cast<int>(10 * sigma) + (planar ? 7 : 0));
+        const char* names[] = {"lines f,S unknown", "lines K known", "cv SQPNP (true K)", "cv EPNP (true K)",
+                               planar ? "cv IPPE (true K)" : "", "cv calibrateCamera"};
+        Stats st[6];
+        int fails[6] = {0, 0, 0, 0, 0, 0};
+        for (int trial = 0; trial < kNoiseTrials; ++trial) {
+          const LineScene s = MakeLineScene(rng, n, planar, sigma);
+          // Lines from the segments, translation from their end points.
+          const LineSolverSummary a = SolveLandmarkPose(s.lines, s.points, s.camera);
+          if (a.ok()) Add(&st[0], s, a.solutions[0].camera_from_landmark, a.solutions[0].focal_length, true);
+          else ++fails[0];
+          LineSolverOptions known;
+          known.estimate_intrinsics = false;
+          const LineSolverSummary b = SolveLandmarkPose(s.lines, s.points, s.camera, known);
+          if (b.ok()) Add(&st[1], s, b.solutions[0].camera_from_landmark, s.camera.focal_length, false);
+          else ++fails[1];
+          const std::vector<cv::Point3d> obj = ObjectPoints(s);
+          const std::vector<cv::Point2d> img = ImagePoints(s);
+          const cv::Mat k(ToOpenCvCameraMatrix(s.camera));
+          const cv::Mat dist = cv::Mat::zeros(5, 1, CV_64F);
+          const int methods[3] = {cv::SOLVEPNP_SQPNP, cv::SOLVEPNP_EPNP, cv::SOLVEPNP_IPPE};
+          for (int m = 0; m < 3; ++m) {
+            if (m == 2 && !planar) continue;
+            cv::Mat rvec, tvec;
+            // IPPE needs the object plane z = 0: give it the plane's own frame.
+            std::vector<cv::Point3d> o = obj;
+            Rigid3d l_from_p = Rigid3d::Identity();
+            if (m == 2) {
+              const Eigen::Vector3d c = s.endpoints[0];
+              Eigen::Vector3d e1 = (s.endpoints[1] - c).normalized();
+              Eigen::Vector3d nrm = e1.cross(s.endpoints[2] - c).normalized();
+              Eigen::Matrix3d r;
+              r << e1, nrm.cross(e1), nrm;
+              l_from_p = Rigid3d(r, c);
+              for (size_t i = 0; i < o.size(); ++i) {
+                const Eigen::Vector3d q = l_from_p.Inverse() * s.endpoints[i];
+                o[i] = cv::Point3d(q.x(), q.y(), 0.0);
+              }
+            }
+            bool ok = false;
+            try {
+              ok = cv::solvePnP(o, img, k, dist, rvec, tvec, false, methods[m]);
+            } catch (const cv::Exception&) {
+              ok = false;
+            }
+            if (ok) Add(&st[2 + m], s, FromRvecTvec(rvec, tvec) * l_from_p.Inverse(), s.camera.focal_length, false);
+            else ++fails[2 + m];
+          }
+          // Single-view calibrateCamera: f (and S) free, centre fixed, no
+          // distortion; a non-planar target needs an initial guess (+5%).
+          {
+            cv::Mat kk = k.clone();
+            int flags = cv::CALIB_FIX_PRINCIPAL_POINT | cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K1 |
+                        cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3;
+            std::vector<cv::Point3f> o;
+            Rigid3d l_from_p = Rigid3d::Identity();
+            if (planar) {
+              const Eigen::Vector3d c = s.endpoints[0];
+              Eigen::Vector3d e1 = (s.endpoints[1] - c).normalized();
+              Eigen::Vector3d nrm = e1.cross(s.endpoints[2] - c).normalized();
+              Eigen::Matrix3d r;
+              r << e1, nrm.cross(e1), nrm;
+              l_from_p = Rigid3d(r, c);
+            }
+            for (const auto& p : s.endpoints) {
+              const Eigen::Vector3d q = l_from_p.Inverse() * p;
+              o.emplace_back(q.x(), q.y(), planar ? 0.0f : static_cast<float>(q.z()));
+            }
+            std::vector<cv::Point2f> im;
+            for (const auto& p : s.endpoint_pixels) im.emplace_back(p.x(), p.y());
+            flags |= cv::CALIB_USE_INTRINSIC_GUESS;
+            kk.at<double>(0, 0) *= 1.05;
+            kk.at<double>(1, 1) *= 1.05;
+            std::vector<cv::Mat> rv, tv;
+            cv::Mat dd = cv::Mat::zeros(5, 1, CV_64F);
+            bool ok = true;
+            try {
+              cv::calibrateCamera(std::vector<std::vector<cv::Point3f>>{o}, std::vector<std::vector<cv::Point2f>>{im},
+                                  cv::Size(640, 480), kk, dd, rv, tv, flags);
+            } catch (const cv::Exception&) {
+              ok = false;
+            }
+            if (ok) Add(&st[5], s, FromRvecTvec(rv[0], tv[0]) * l_from_p.Inverse(),
+                        kk.at<double>(1, 1) * s.camera.pixel_pitch_y, true);
+            else ++fails[5];
+          }
+        }
+        for (int m = 0; m < 6; ++m) {
+          if (names[m][0] == '\0') continue;
+          std::printf("%-22s %-7s %2d  %4.1f  | %.3e %.3e | %.3e %.3e | %.3e %.3e | %d\n", names[m],
+                      planar ? "planar" : "general", n, sigma, Quantile(st[m].rot, 0.5), Quantile(st[m].rot, 0.9),
+                      Quantile(st[m].trans, 0.5), Quantile(st[m].trans, 0.9), Quantile(st[m].focal, 0.5),
+                      Quantile(st[m].focal, 0.9), fails[m]);
+        }
+        if (n == 32 && sigma == 0.5) {
+          EXPECT_LT(Quantile(st[0].rot, 0.5), planar ? kPlanarMedianRotBoundRad : kGeneralMedianRotBoundRad);
+          EXPECT_LT(Quantile(st[0].focal, 0.5), planar ? kPlanarMedianFocalBound : kGeneralMedianFocalBound);
+          EXPECT_LT(Quantile(st[1].rot, 0.5), kKnownMedianRotBoundRad);
+          EXPECT_LE(fails[0], kNoiseTrials / 10);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace noise
 }  // namespace
 }  // namespace activecal
