@@ -210,6 +210,7 @@ namespace {
 struct PlanarSolution {
   Pose2d pose;
   double rms_center_m = 0.0;
+  double cost = 0.0;  // rms_center_m plus the normals' misfit (weighted, m)
 };
 
 Eigen::Vector2d Rotate2(double theta, const Eigen::Vector2d& p) {
@@ -311,23 +312,19 @@ StatusOr<PlanarBaseFromRoundSummary> PlanarBaseFromRoundObjects(
       cos_sum += p.dot(q);
       sin_sum += p.x() * q.y() - p.y() * q.x();
     }
-    solutions.push_back(finish(std::atan2(sin_sum, cos_sum)));
-  }
-  // Best first: centre residual, then how well the normals agree.
-  auto normal_misfit = [&](const Pose2d& pose) {
-    double m = 0.0;
+    PlanarSolution solution = finish(std::atan2(sin_sum, cos_sum));
+    // Misfit of the normals with this solution's signs, in the same units.
+    double normal_sum = 0.0;
     for (int k = 0; k < num_normals; ++k) {
-      const Eigen::Vector2d r = Rotate2(pose.theta, nb[k]);
-      m += std::min((r - na[k]).norm(), (r + na[k]).norm());
+      const double sign = ((mask >> k) & 1) ? -1.0 : 1.0;
+      normal_sum += (Rotate2(solution.pose.theta, nb[k]) - sign * na[k]).squaredNorm();
     }
-    return m;
-  };
+    solution.cost = solution.rms_center_m +
+                    options.normal_weight_m * std::sqrt(normal_sum / std::max(1, num_normals));
+    solutions.push_back(solution);
+  }
   std::stable_sort(solutions.begin(), solutions.end(),
-                   [&](const PlanarSolution& x, const PlanarSolution& y) {
-                     const double fx = x.rms_center_m + normal_misfit(x.pose) * 1e-12;
-                     const double fy = y.rms_center_m + normal_misfit(y.pose) * 1e-12;
-                     return fx < fy;
-                   });
+                   [](const PlanarSolution& x, const PlanarSolution& y) { return x.cost < y.cost; });
   summary.world_from_base = solutions[0].pose;
   summary.rms_center_m = solutions[0].rms_center_m;
   summary.theta_observed = true;

@@ -510,3 +510,31 @@ TEST(CirclePose, DistortedEdgePointsThroughUndistortion) {
 
 }  // namespace
 }  // namespace activecal
+
+namespace activecal {
+namespace {
+
+TEST(PlanarBaseFromRound, LandmarkCirclesAndSpheresInTheWorld) {
+  LandmarkSection landmark;
+  landmark.world_from_landmark =
+      Rigid3d::FromAngleAxis(Eigen::Vector3d(0.0, 0.0, M_PI / 2), Eigen::Vector3d(1.0, 2.0, 0.5));
+  Circle3d c;
+  c.center = Eigen::Vector3d(1.0, 0.0, 0.0);
+  c.normal = Eigen::Vector3d(1.0, 0.0, 0.0);
+  c.radius = 0.05;
+  landmark.circles.push_back(c);
+  Sphere3d s;
+  s.center = Eigen::Vector3d(0.0, 1.0, 0.2);
+  s.radius = 0.03;
+  landmark.spheres.push_back(s);
+  const Circle3d wc = WorldCircle(landmark, 0);
+  EXPECT_LT((wc.center - Eigen::Vector3d(1.0, 3.0, 0.5)).norm(), 1e-12);
+  EXPECT_LT((wc.normal - Eigen::Vector3d(0.0, 1.0, 0.0)).norm(), 1e-12);
+  EXPECT_EQ(wc.radius, 0.05);
+  const Sphere3d ws = WorldSphere(landmark, 0);
+  EXPECT_LT((ws.center - Eigen::Vector3d(0.0, 2.0, 0.7)).norm(), 1e-12);
+  EXPECT_EQ(ws.radius, 0.03);
+}
+
+}  // namespace
+}  // namespace activecal
