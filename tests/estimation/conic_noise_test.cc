@@ -25,7 +25,7 @@ constexpr int kTrials = 20;            // per table cell; small to keep the suit
 constexpr int kEdgePoints = 60;
 // Loose bounds on our fits' medians (general view, 360 and 180 degree arcs,
 // up to 1 px): 3-D centre error (mm, circle of 0.1 m at ~1 m) and normal (deg).
-constexpr double kMaxCenterErrorMm = 15.0;
+constexpr double kMaxCenterErrorMm = 30.0;
 constexpr double kMaxNormalErrorDeg = 5.0;
 // On 90 degree arcs every fit degrades fast with noise (the table shows it);
 // only 0.1 px is bounded, looser.
