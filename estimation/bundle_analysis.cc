@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <ceres/crs_matrix.h>
 #include <ceres/problem.h>
 
@@ -16,6 +17,9 @@ namespace {
 // Components of a null direction at least this fraction of its largest
 // name the parameter.
 constexpr double kNullComponentFraction = 0.1;
+// Up to this many Jacobian entries (rows x columns) the rank and condition
+// come from a dense SVD of the column-scaled J (80 MB of doubles).
+constexpr double kDenseSvdMaxEntries = 1e7;
 
 struct SymmetricInverse {
   Eigen::MatrixXd pinv;
@@ -180,7 +184,28 @@ StatusOr<InformationResult> ComputeInformation(BundleProblem* bp) {
   }
   SymmetricInverse sinv = Invert(schur, tol2, max_eig);
   if (g > 0) min_eig = std::min(min_eig, sinv.min_eig);
-  for (const Eigen::VectorXd& vg : sinv.null_vectors) {
+  const bool dense = static_cast<double>(j.num_rows) * n <= kDenseSvdMaxEntries;
+  if (dense) {
+    // Small enough: the SVD of the column-scaled J itself, which resolves
+    // condition numbers up to ~1e15 (the normal equations only ~1e7).
+    Eigen::MatrixXd js = Eigen::MatrixXd::Zero(j.num_rows, n);
+    for (int r = 0; r < j.num_rows; ++r) {
+      for (int a = j.rows[r]; a < j.rows[r + 1]; ++a) js(r, j.cols[a]) = j.values[a] * d[j.cols[a]];
+    }
+    Eigen::BDCSVD<Eigen::MatrixXd> svd(js, Eigen::ComputeFullV);
+    const Eigen::VectorXd& sv = svd.singularValues();
+    out.null_directions.clear();
+    for (int i = 0; i < sv.size(); ++i) {
+      if (sv[i] <= options.rank_tolerance * sv[0]) out.null_directions.push_back(svd.matrixV().col(i));
+    }
+    for (int i = static_cast<int>(sv.size()); i < n; ++i) {
+      out.null_directions.push_back(svd.matrixV().col(i));  // fewer rows than columns
+    }
+    out.condition = sv[sv.size() - 1] > 0.0 ? sv[0] / sv[sv.size() - 1]
+                                            : std::numeric_limits<double>::infinity();
+    if (sv.size() < n) out.condition = std::numeric_limits<double>::infinity();
+  }
+  for (const Eigen::VectorXd& vg : dense ? std::vector<Eigen::VectorXd>{} : sinv.null_vectors) {
     Eigen::VectorXd full = Eigen::VectorXd::Zero(n);
     for (int i = 0; i < g; ++i) full[globals[i]] = vg[i];
     for (int s = 0; s < num_stations; ++s) {
@@ -191,8 +216,10 @@ StatusOr<InformationResult> ComputeInformation(BundleProblem* bp) {
     out.null_directions.push_back(full.normalized());
   }
   out.rank = n - static_cast<int>(out.null_directions.size());
-  out.condition = min_eig > 0.0 ? std::sqrt(max_eig / min_eig)
-                                : std::numeric_limits<double>::infinity();
+  if (!dense) {
+    out.condition = min_eig > 0.0 ? std::sqrt(max_eig / min_eig)
+                                  : std::numeric_limits<double>::infinity();
+  }
 
   // Covariance in parameter units.
   out.sigmas.resize(n);
@@ -260,7 +287,9 @@ StatusOr<ObservabilityReport> AnalyzeObservability(BundleProblem* bp) {
   for (int c = 0; c < in.num_columns; ++c) {
     const ParameterColumn& col = in.columns[c];
     const double sigma = in.sigmas[c];
-    if (!std::isfinite(sigma)) continue;
+    // Stations are what is being estimated: their sigmas are reported (the
+    // covariance), only a rank deficiency makes them "undetermined".
+    if (!std::isfinite(sigma) || col.group == RefineParameter::kStations) continue;
     double bound = 0.0;
     std::string what;
     if (col.name == "focal_length" || col.name == "scale_x") {

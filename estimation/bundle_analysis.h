@@ -17,13 +17,17 @@
 // direction involving both a global parameter and station headings is
 // reported with both. The condition reported is sqrt(max eigenvalue / min
 // eigenvalue) over the H_ss and S pieces, a lower bound of the condition of
-// the column-scaled J. Covariance: the global block is D S^-1 D, a station's
+// the column-scaled J. Whenever J has at most 1e7 entries the rank, the
+// null directions and the exact condition come instead from a dense SVD of
+// the column-scaled J (the normal equations square the condition and, after
+// the Schur elimination, resolve it only to ~1e6). Covariance: the global block is D S^-1 D, a station's
 // D (H_ss^-1 + H_ss^-1 H_sg S^-1 H_gs H_ss^-1) D.
 //
 // A parameter is reported as undetermined when it takes part (|component|
 // >= 0.1 of the largest) in a direction of singular value below
 // rank_tolerance, or when its predicted sigma exceeds the bounds of
-// RefineOptions (max_relative_sigma ...): the first catches exact
+// RefineOptions (max_relative_sigma ...; not applied to the stations, whose
+// sigmas are the reported result): the first catches exact
 // degeneracies (hand-eye rotation about the common axis of all postures;
 // f against distance when every view is fronto-parallel at one depth; an
 // open gauge), the second near ones (f when all views are far and nearly

@@ -32,6 +32,7 @@ struct SceneSpec {
   double outlier_rate = 0.0;  // fraction of points displaced grossly
   double outlier_px = 40.0;
   double joint_jitter_rad = 0.12;
+  double max_bearing_rad = 0.4;    // stations within this angle of the wall normal
   bool only_first_joint = false;   // every posture differs in q1 only
   bool give_base_from_hand = false;
   double k1 = 0.0;                 // true radial distortion
@@ -117,11 +118,11 @@ inline Scene MakeScene(const SceneSpec& spec) {
   const double camera_height = (base_from_hand_home * hand_from_camera_true).translation.z();
 
   // Landmark on the wall y = 0, its frame: x = world x, y = world -z (down),
-  // z = world -y (towards the robot side).
+  // z = world +y (into the wall).
   Eigen::Matrix3d w_r_l;
   w_r_l.col(0) = Eigen::Vector3d::UnitX();
   w_r_l.col(1) = -Eigen::Vector3d::UnitZ();
-  w_r_l.col(2) = -Eigen::Vector3d::UnitY();
+  w_r_l.col(2) = Eigen::Vector3d::UnitY();
   d.landmark.world_from_landmark = Rigid3d(w_r_l, Eigen::Vector3d(0.0, 0.0, camera_height));
   const double s = spec.landmark_size / 2;
   auto& pts = d.landmark.points;
@@ -136,7 +137,7 @@ inline Scene MakeScene(const SceneSpec& spec) {
     for (int q = 0; q < 2; ++q)
       for (int e = 0; e < 4; ++e) d.landmark.segments.push_back({4 * q + e, 4 * q + (e + 1) % 4});
   } else {
-    for (double z : {0.0, s}) {
+    for (double z : {0.0, -s}) {  // the box stands out of the wall
       pts.push_back({-s, -s, z});
       pts.push_back({s, -s, z});
       pts.push_back({s, s, z});
@@ -159,7 +160,7 @@ inline Scene MakeScene(const SceneSpec& spec) {
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (int k = 0; k < spec.num_stations; ++k) {
     const double dist = spec.distance_min + (spec.distance_max - spec.distance_min) * u01(rng);
-    const double bearing = 0.4 * unit(rng);  // around the wall normal
+    const double bearing = spec.max_bearing_rad * unit(rng);  // around the wall normal
     // Camera home position, then the base behind it.
     const Eigen::Vector2d cam(dist * std::sin(bearing), -dist * std::cos(bearing));
     const double theta = M_PI / 2 + bearing + 0.02 * unit(rng);

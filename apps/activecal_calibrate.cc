@@ -1,0 +1,344 @@
+// activecal_calibrate --dataset=DIR --out=FILE(.json|.yaml)
+//
+// Runs the seed (the closed form when available, else the best of the
+// dataset's nominal values and per-view PnP) and the joint refinement
+// (estimation/bundle_problem.h) on a dataset and writes the result in the
+// format of issue 5 (`format: activecal-result/1`), plus an OpenCV camera
+// file (camera_matrix, distortion_coefficients; cv::FileStorage) beside it
+// as FILE's stem + "_camera.yml". With DIR/ground_truth.* present, the errors
+// of both methods against it are printed and written under `errors`.
+// Outputs are written atomically; on any error nothing is written, one line
+// goes to stderr and the exit status is 1.
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include <gflags/gflags.h>
+#include <opencv2/core.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "apps/common/app.h"
+#include "estimation/bundle_analysis.h"
+#include "estimation/bundle_problem.h"
+#include "estimation/bundle_seed.h"
+#include "estimation/dataset_io.h"
+
+DEFINE_string(dataset, "", "dataset folder (dataset.yaml or dataset.json)");
+DEFINE_string(out, "", "result file, .json or .yaml");
+DEFINE_string(free, "", "comma-separated parameters to free (focal_length, scale_x, "
+                        "principal_point, distortion, hand_from_camera, joint_offsets, stations, "
+                        "landmark)");
+DEFINE_string(fix, "", "comma-separated parameters to fix (names as for --free)");
+DEFINE_string(loss, "none", "robust loss: none, huber, cauchy or tukey");
+DEFINE_double(loss_scale_px, 2.0, "robust loss scale, pixels");
+DEFINE_double(sigma_px, 1.0, "pixel noise sigma of the features");
+DEFINE_int32(threads, 1, "solver threads");
+DEFINE_int32(max_iterations, 200, "solver iteration limit");
+DEFINE_bool(fix_unobservable, false,
+            "fix parameters the data cannot determine instead of refusing to solve");
+
+namespace activecal {
+namespace {
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// --- A YAML::Node tree emitted as YAML or as JSON ---------------------------
+
+bool IsNumber(const std::string& s) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  std::strtod(s.c_str(), &end);
+  return end != nullptr && *end == '\0';
+}
+
+void EmitJson(const YAML::Node& n, std::ostream& out, int indent) {
+  const std::string pad(indent, ' ');
+  if (n.IsMap()) {
+    out << "{";
+    bool first = true;
+    for (const auto& kv : n) {
+      out << (first ? "\n" : ",\n") << pad << "  \"" << kv.first.as<std::string>() << "\": ";
+      EmitJson(kv.second, out, indent + 2);
+      first = false;
+    }
+    out << (first ? "}" : "\n" + pad + "}");
+  } else if (n.IsSequence()) {
+    bool scalars = true;
+    for (const auto& e : n) scalars = scalars && e.IsScalar();
+    out << "[";
+    bool first = true;
+    for (const auto& e : n) {
+      out << (first ? "" : ", ");
+      if (!scalars) out << "\n" << pad << "  ";
+      EmitJson(e, out, indent + 2);
+      first = false;
+    }
+    out << (!scalars && !first ? "\n" + pad + "]" : "]");
+  } else if (n.IsScalar()) {
+    const std::string s = n.as<std::string>();
+    if (IsNumber(s) || s == "true" || s == "false") {
+      out << s;
+    } else {
+      out << '"';
+      for (char c : s) {
+        if (c == '"' || c == '\\') out << '\\';
+        out << c;
+      }
+      out << '"';
+    }
+  } else {
+    out << "null";
+  }
+}
+
+YAML::Node Flow(YAML::Node n) {
+  n.SetStyle(YAML::EmitterStyle::Flow);
+  return n;
+}
+
+YAML::Node Vector(const std::vector<double>& v) {
+  YAML::Node n;
+  for (double x : v) n.push_back(x);
+  return Flow(n);
+}
+
+YAML::Node Matrix(const Eigen::MatrixXd& m) {
+  YAML::Node n;
+  for (int i = 0; i < m.rows(); ++i) {
+    YAML::Node row;
+    for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    n.push_back(Flow(row));
+  }
+  return Flow(n);
+}
+
+YAML::Node Pose(const Rigid3d& p) {
+  YAML::Node n;
+  n["rotation"] = Matrix(p.RotationMatrix());
+  n["translation"] = Vector({p.translation.x(), p.translation.y(), p.translation.z()});
+  return n;
+}
+
+YAML::Node CameraNode(const CalibrationEstimate& e) {
+  YAML::Node n;
+  n["focal_length"] = e.camera.focal_length;
+  n["scale_x"] = e.camera.scale_x;
+  n["principal_point"] = Vector({e.camera.cx, e.camera.cy});
+  std::vector<double> d(e.camera.distortion.begin(),
+                        e.camera.distortion.begin() + (e.num_distortion == 5 ? 5 : 2));
+  n["distortion"] = Vector(d);
+  return n;
+}
+
+YAML::Node StationsNode(const Dataset& dataset, const CalibrationEstimate& e,
+                        const RefineSummary* summary) {
+  YAML::Node list;
+  for (size_t k = 0; k < e.world_from_base.size(); ++k) {
+    const Pose2d p = Rigid3ToPlanar(e.world_from_base[k]);
+    YAML::Node s;
+    s["x"] = p.x;
+    s["y"] = p.y;
+    s["theta"] = p.theta;
+    if (dataset.robot.model.base == BaseType::kSpatial) {
+      s["world_from_base"] = Pose(e.world_from_base[k]);
+    }
+    if (summary && summary->has_covariance && k < summary->station_covariance.size() &&
+        summary->station_covariance[k].size() > 0) {
+      const Eigen::MatrixXd& c = summary->station_covariance[k];
+      s[c.rows() == 3 ? "covariance" : "covariance_tangent"] = Matrix(c);
+    }
+    list.push_back(s);
+  }
+  return list;
+}
+
+struct MethodErrors {
+  std::vector<double> position_m, heading_rad;
+  double position_rms_m = 0, heading_rms_rad = 0, focal_length = 0, scale_x = 0;
+};
+
+MethodErrors Errors(const CalibrationEstimate& e, const GroundTruth& t) {
+  MethodErrors r;
+  double sp = 0, sh = 0;
+  for (size_t k = 0; k < t.num_stations() && k < e.world_from_base.size(); ++k) {
+    const Rigid3d truth = t.WorldFromBase(k);
+    const Pose2d a = Rigid3ToPlanar(e.world_from_base[k]), b = Rigid3ToPlanar(truth);
+    const double dp = t.base == BaseType::kPlanar
+                          ? std::hypot(a.x - b.x, a.y - b.y)
+                          : (e.world_from_base[k].translation - truth.translation).norm();
+    const double dh = t.base == BaseType::kPlanar
+                          ? std::abs(WrapAngle(a.theta - b.theta))
+                          : RotationAngleBetween(e.world_from_base[k].rotation, truth.rotation);
+    r.position_m.push_back(dp);
+    r.heading_rad.push_back(dh);
+    sp += dp * dp;
+    sh += dh * dh;
+  }
+  const double n = std::max<size_t>(1, r.position_m.size());
+  r.position_rms_m = std::sqrt(sp / n);
+  r.heading_rms_rad = std::sqrt(sh / n);
+  r.focal_length = e.camera.focal_length - t.camera.focal_length;
+  r.scale_x = e.camera.scale_x - t.camera.scale_x;
+  return r;
+}
+
+YAML::Node ErrorsNode(const MethodErrors& e) {
+  YAML::Node n;
+  n["station_position_m"] = Vector(e.position_m);
+  n["station_heading_rad"] = Vector(e.heading_rad);
+  n["station_position_rms_m"] = e.position_rms_m;
+  n["station_heading_rms_rad"] = e.heading_rms_rad;
+  n["focal_length"] = e.focal_length;
+  n["scale_x"] = e.scale_x;
+  return n;
+}
+
+std::string CameraFile(const CalibrationEstimate& e) {
+  cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  fs << "image_width" << e.camera.width;
+  fs << "image_height" << e.camera.height;
+  fs << "camera_matrix" << cv::Mat(ToOpenCvCameraMatrix(e.camera));
+  const std::vector<double> d = ToOpenCvDistortion(e.camera);
+  fs << "distortion_coefficients" << cv::Mat(d).reshape(1, 1);
+  return fs.releaseAndGetString();
+}
+
+int Run() {
+  if (FLAGS_dataset.empty()) return app::Fail("--dataset: missing (a dataset folder is required)");
+  if (FLAGS_out.empty()) return app::Fail("--out: missing (a result file is required)");
+  const bool json = EndsWith(FLAGS_out, ".json");
+  if (!json && !EndsWith(FLAGS_out, ".yaml") && !EndsWith(FLAGS_out, ".yml")) {
+    return app::Fail("--out: '" + FLAGS_out + "' must end in .json or .yaml");
+  }
+  RefineOptions options;
+  if (Status s = options.parameters.Apply(FLAGS_free, true); !s.ok()) {
+    return app::Fail("--free: " + s.message());
+  }
+  if (Status s = options.parameters.Apply(FLAGS_fix, false); !s.ok()) {
+    return app::Fail("--fix: " + s.message());
+  }
+  const auto loss = ParseLossType(FLAGS_loss);
+  if (!loss.ok()) return app::Fail("--loss: " + loss.message());
+  options.SetAllLosses(*loss, FLAGS_loss_scale_px);
+  options.sigma_px = FLAGS_sigma_px;
+  options.threads = FLAGS_threads;
+  options.max_iterations = FLAGS_max_iterations;
+  options.fix_unobservable = FLAGS_fix_unobservable;
+  if (Status s = options.Validate(); !s.ok()) return app::Fail(s.message());
+
+  auto dataset = ReadDataset(FLAGS_dataset);
+  if (!dataset.ok()) return app::Fail(dataset.message());
+
+  // Seeds and the first method's result.
+  std::vector<std::string> unavailable;
+  std::vector<NamedSeed> seeds = DatasetSeeds(*dataset, &unavailable);
+  if (seeds.empty()) {
+    std::string why;
+    for (const std::string& u : unavailable) why += (why.empty() ? "" : "; ") + u;
+    return app::Fail(FLAGS_dataset + ": no seed can be made (" + why + ")");
+  }
+  auto result = Refine(*dataset, seeds, options);
+  if (!result.ok()) return app::Fail(FLAGS_dataset + ": " + result.message());
+  const NamedSeed* seed = nullptr;
+  for (const NamedSeed& s : seeds) {
+    if (s.name == result->seed) seed = &s;
+  }
+  double seed_rms = 0.0;
+  {
+    RefineOptions plain = options;
+    plain.SetAllLosses(LossType::kNone, 1.0);
+    auto bp = BuildProblem(*dataset, seed->estimate, plain);
+    if (bp.ok()) seed_rms = (*bp)->ReprojectionRmsPx();
+  }
+  const RefineSummary& summary = result->summary;
+
+  YAML::Node doc;
+  doc["format"] = "activecal-result/1";
+  doc["dataset"] = FLAGS_dataset;
+  YAML::Node cf;
+  cf["method"] = result->seed;  // the paper's closed form joins once available
+  cf["stations"] = StationsNode(*dataset, seed->estimate, nullptr);
+  cf["camera"] = CameraNode(seed->estimate);
+  cf["hand_from_camera"] = Pose(seed->estimate.hand_from_camera);
+  cf["reprojection_rms_px"] = seed_rms;
+  doc["closed_form"] = cf;
+  YAML::Node rf;
+  rf["stations"] = StationsNode(*dataset, summary.estimate, &summary);
+  rf["camera"] = CameraNode(summary.estimate);
+  rf["hand_from_camera"] = Pose(summary.estimate.hand_from_camera);
+  rf["reprojection_rms_px"] = summary.reprojection_rms_px;
+  rf["iterations"] = summary.iterations;
+  rf["solve_seconds"] = summary.solve_seconds;
+  rf["termination"] = summary.termination;
+  YAML::Node outliers = YAML::Node(YAML::NodeType::Sequence);
+  for (const OutlierReport& o : summary.outliers) {
+    YAML::Node n;
+    n["observation"] = o.observation;
+    n["feature"] = o.feature;
+    n["residual_px"] = o.residual_px;
+    outliers.push_back(Flow(n));
+  }
+  rf["outliers"] = outliers;
+  rf["final_cost"] = summary.final_cost;
+  rf["jacobian_rank"] = result->observability.information.rank;
+  rf["jacobian_columns"] = result->observability.information.num_columns;
+  rf["jacobian_condition"] = result->observability.information.condition;
+  YAML::Node fixed = YAML::Node(YAML::NodeType::Sequence);
+  for (RefineParameter p : result->fixed_by_observability) fixed.push_back(RefineParameterName(p));
+  rf["fixed_unobservable"] = Flow(fixed);
+  if (!summary.covariance_message.empty()) rf["covariance_message"] = summary.covariance_message;
+  doc["refined"] = rf;
+
+  std::ostringstream report;
+  report << "seed '" << result->seed << "': reprojection RMS " << seed_rms << " px\n"
+         << "refined: reprojection RMS " << summary.reprojection_rms_px << " px, "
+         << summary.iterations << " iterations, " << summary.solve_seconds << " s, "
+         << summary.termination << ", " << summary.outliers.size() << " outliers\n";
+  if (FindGroundTruth(FLAGS_dataset)) {
+    auto truth = ReadGroundTruth(FLAGS_dataset, *dataset);
+    if (!truth.ok()) return app::Fail(truth.message());
+    const MethodErrors a = Errors(seed->estimate, *truth), b = Errors(summary.estimate, *truth);
+    YAML::Node errors;
+    errors["closed_form"] = ErrorsNode(a);
+    errors["refined"] = ErrorsNode(b);
+    doc["errors"] = errors;
+    report << "errors vs ground truth (station position RMS m, heading RMS rad, f, S):\n"
+           << "  " << result->seed << ": " << a.position_rms_m << " " << a.heading_rms_rad << " "
+           << a.focal_length << " " << a.scale_x << "\n"
+           << "  refined: " << b.position_rms_m << " " << b.heading_rms_rad << " "
+           << b.focal_length << " " << b.scale_x << "\n";
+  }
+
+  std::string text;
+  if (json) {
+    std::ostringstream s;
+    EmitJson(doc, s, 0);
+    s << "\n";
+    text = s.str();
+  } else {
+    YAML::Emitter e;
+    e.SetDoublePrecision(17);
+    e << doc;
+    text = std::string(e.c_str()) + "\n";
+  }
+  const std::string stem = FLAGS_out.substr(0, FLAGS_out.find_last_of('.'));
+  const std::string camera_path = stem + "_camera.yml";
+  if (Status s = WriteFileAtomically(camera_path, CameraFile(summary.estimate)); !s.ok()) {
+    return app::Fail(s.message());
+  }
+  if (Status s = WriteFileAtomically(FLAGS_out, text); !s.ok()) return app::Fail(s.message());
+  std::cout << report.str() << "wrote " << FLAGS_out << " and " << camera_path << "\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace activecal
+
+int main(int argc, char** argv) {
+  activecal::app::Init(&argc, &argv,
+                       "Joint calibration of camera, hand-eye and station poses.\n"
+                       "Usage: activecal_calibrate --dataset=DIR --out=FILE(.json|.yaml)");
+  return activecal::Run();
+}

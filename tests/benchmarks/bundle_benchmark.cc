@@ -1,0 +1,168 @@
+// Solve time of the joint refinement: the corridor scenario (simulator,
+// datasets/scenarios/corridor.yaml) and synthetic scenes of ~1k, 10k and
+// 100k observations (6 postures per station, 8 points + 8 segments each),
+// beside the OpenCV pipeline (calibrateCamera + calibrateRobotWorldHandEye,
+// estimation/opencv_baseline.h) on the same data, with both accuracies.
+// Counters: observations, residuals, iterations, station position RMS vs
+// truth (m), peak resident memory (MiB, process high-water mark so far).
+//
+//   build/bench/bundle_benchmark --benchmark_filter=Refine
+// The exponent of time against size is fitted from the 1k/10k/100k rows.
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <random>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "estimation/bundle_analysis.h"
+#include "estimation/bundle_problem.h"
+#include "estimation/bundle_seed.h"
+#include "estimation/opencv_baseline.h"
+#include "estimation/simulate.h"
+#include "tests/estimation/bundle_scene.h"
+
+namespace activecal {
+namespace {
+
+// The source tree, from this file's path (benchmarks get no
+// ACTIVECAL_SOURCE_DIR definition; this avoids a CMake edit).
+std::string SourceDir() {
+  const std::string file = __FILE__;
+  const std::string tail = "/tests/benchmarks/bundle_benchmark.cc";
+  return file.size() > tail.size() ? file.substr(0, file.size() - tail.size()) : ".";
+}
+
+double PeakRssMiB() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return 0.0;
+}
+
+struct BenchScene {
+  Dataset dataset;
+  GroundTruth truth;
+};
+
+const BenchScene& Corridor() {
+  static const BenchScene scene = [] {
+    auto scenario =
+        ReadScenario(SourceDir() + "/datasets/scenarios/corridor.yaml");
+    if (!scenario.ok()) std::abort();
+    auto sim = Simulate(*scenario, 1);
+    if (!sim.ok()) std::abort();
+    return BenchScene{sim->dataset, sim->truth};
+  }();
+  return scene;
+}
+
+// Synthetic scene with about `observations` observations.
+const BenchScene& Synthetic(int observations) {
+  static std::map<int, BenchScene> cache;
+  auto it = cache.find(observations);
+  if (it != cache.end()) return it->second;
+  testing::SceneSpec spec;
+  spec.segments = true;
+  spec.noise_px = 0.5;
+  spec.postures = 6;
+  spec.num_stations = std::max(1, observations / spec.postures);
+  const testing::Scene s = testing::MakeScene(spec);
+  return cache.emplace(observations, BenchScene{s.dataset, s.truth}).first->second;
+}
+
+// The truth perturbed (a seed of the quality the closed form gives).
+CalibrationEstimate Seed(const BenchScene& scene) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  CalibrationEstimate e = EstimateFromTruth(scene.dataset, scene.truth);
+  e.camera.focal_length *= 1.0 + 0.02 * u(rng);
+  e.hand_from_camera =
+      e.hand_from_camera * Rigid3d::FromAngleAxis(0.01 * Eigen::Vector3d(u(rng), u(rng), u(rng)),
+                                                  0.005 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+  for (Rigid3d& w : e.world_from_base) {
+    Pose2d p = Rigid3ToPlanar(w);
+    p.x += 0.05 * u(rng);
+    p.y += 0.05 * u(rng);
+    p.theta += 0.02 * u(rng);
+    w = PlanarToRigid3(p);
+  }
+  return e;
+}
+
+double StationRms(const std::vector<Rigid3d>& est, const GroundTruth& t) {
+  double s = 0;
+  for (size_t k = 0; k < t.planar_stations.size(); ++k) {
+    const Pose2d p = Rigid3ToPlanar(est[k]);
+    s += std::pow(p.x - t.planar_stations[k].x, 2) + std::pow(p.y - t.planar_stations[k].y, 2);
+  }
+  return std::sqrt(s / std::max<size_t>(1, t.planar_stations.size()));
+}
+
+void RunRefine(benchmark::State& state, const BenchScene& scene) {
+  RefineOptions options;
+  options.sigma_px = scene.dataset.observations.size() > 0 ? 0.5 : 1.0;
+  options.compute_covariance = false;
+  const CalibrationEstimate seed = Seed(scene);
+  RefineSummary summary;
+  int residuals = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto bp = BuildProblem(scene.dataset, seed, options);
+    if (!bp.ok()) {
+      state.SkipWithError(bp.message().c_str());
+      return;
+    }
+    residuals = (*bp)->problem().NumResiduals();
+    state.ResumeTiming();
+    summary = Solve(bp->get());
+  }
+  state.counters["observations"] = static_cast<double>(scene.dataset.observations.size());
+  state.counters["residuals"] = residuals;
+  state.counters["iterations"] = summary.iterations;
+  state.counters["station_rms_m"] = StationRms(summary.estimate.world_from_base, scene.truth);
+  state.counters["peak_rss_MiB"] = PeakRssMiB();
+}
+
+void BM_RefineCorridor(benchmark::State& state) { RunRefine(state, Corridor()); }
+BENCHMARK(BM_RefineCorridor)->Unit(benchmark::kMillisecond);
+
+void BM_RefineObservations(benchmark::State& state) {
+  RunRefine(state, Synthetic(static_cast<int>(state.range(0))));
+}
+BENCHMARK(BM_RefineObservations)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+void RunOpenCv(benchmark::State& state, const BenchScene& scene) {
+  OpenCvBaselineSummary summary;
+  for (auto _ : state) {
+    auto r = RunOpenCvBaseline(scene.dataset);
+    if (!r.ok()) {
+      state.SkipWithError(r.message().c_str());
+      return;
+    }
+    summary = *r;
+  }
+  state.counters["observations"] = static_cast<double>(scene.dataset.observations.size());
+  state.counters["station_rms_m"] = StationRms(summary.world_from_base, scene.truth);
+  state.counters["focal_rel_err"] =
+      std::abs(summary.camera.focal_length / scene.truth.camera.focal_length - 1.0);
+}
+
+void BM_OpenCvCorridor(benchmark::State& state) { RunOpenCv(state, Corridor()); }
+BENCHMARK(BM_OpenCvCorridor)->Unit(benchmark::kMillisecond);
+
+void BM_OpenCvObservations(benchmark::State& state) {
+  RunOpenCv(state, Synthetic(static_cast<int>(state.range(0))));
+}
+BENCHMARK(BM_OpenCvObservations)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+}  // namespace activecal
