@@ -298,6 +298,20 @@ StatusOr<TargetDetection> DetectCircleGrid(const cv::Mat& grey, const TargetDesc
 
 }  // namespace
 
+bool IsHalfTurnSymmetric(const TargetDescription& t) {
+  return t.type == TargetType::kChessboard && (t.rows + t.cols) % 2 == 0;
+}
+
+TargetDetection ReverseChessboardOrder(const TargetDescription& t, const TargetDetection& d) {
+  CHECK(t.type == TargetType::kChessboard);
+  TargetDetection r;
+  r.detector = d.detector;
+  const int n = t.rows * t.cols;
+  for (auto it = d.points.rbegin(); it != d.points.rend(); ++it) r.points.push_back({n - 1 - it->id, it->uv});
+  if (!d.segments.empty()) GridSegmentObservations(t.rows, t.cols, r.points, &r.segments);
+  return r;
+}
+
 StatusOr<TargetDetection> DetectTarget(const cv::Mat& image, const TargetDescription& target,
                                        const TargetDetectOptions& options) {
   const Status valid = ValidateTarget(target);

@@ -96,6 +96,13 @@ struct TargetDetection {
 StatusOr<TargetDetection> DetectTarget(const cv::Mat& image, const TargetDescription& target,
                                        const TargetDetectOptions& options = {});
 
+// A chessboard whose pattern is symmetric under a half turn (rows + cols
+// even) looks the same with its corner order reversed. True for such boards.
+bool IsHalfTurnSymmetric(const TargetDescription& target);
+// The same chessboard detection with the corner order reversed (point id i
+// becomes rows * cols - 1 - i, segments rebuilt). Chessboards only (checked).
+TargetDetection ReverseChessboardOrder(const TargetDescription& target, const TargetDetection& detection);
+
 }  // namespace activecal
 
 #endif  // ACTIVECAL_ESTIMATION_TARGETS_H_

@@ -1,0 +1,67 @@
+// activecal_import --source=tabb|visp_eye_in_hand|visp_chessboard --input=DIR
+// --out=DIR: turns one of the real image sets (../shared/datasets/real/*, see
+// each SOURCE.md and estimation/real_import.h) into a dataset in our format:
+// the target's landmark points and segments, one spatial station (a fixed
+// arm) or one per image (no robot), and per image its base_from_hand, its
+// path and the detected features. Images that cannot be used are reported
+// one line each on stderr and left out; the summary counts them.
+#include <cstdio>
+#include <string>
+
+#include <gflags/gflags.h>
+
+#include "apps/common/app.h"
+#include "estimation/dataset_io.h"
+#include "estimation/real_import.h"
+
+DEFINE_string(source, "", "tabb, visp_eye_in_hand or visp_chessboard (required)");
+DEFINE_string(input, "", "the source's folder, e.g. ../shared/datasets/real/tabb_rwhec_dataset1 (required)");
+DEFINE_string(out, "", "output dataset folder (created; required)");
+DEFINE_bool(absolute_image_paths, false,
+            "write absolute image paths (default: relative to --out, so the images may stay where they are)");
+
+namespace activecal {
+namespace {
+
+int Run() {
+  if (FLAGS_source.empty()) return app::Fail("--source is required (tabb, visp_eye_in_hand, visp_chessboard)");
+  if (FLAGS_input.empty()) return app::Fail("--input is required: the source's folder");
+  if (FLAGS_out.empty()) return app::Fail("--out is required: the dataset folder to write");
+  const auto source = ParseRealSource(FLAGS_source);
+  if (!source.ok()) return app::Fail("--source: " + source.message());
+  RealImportOptions options;
+  options.dataset_dir = FLAGS_out;
+  options.absolute_image_paths = FLAGS_absolute_image_paths;
+  const auto result = ImportRealSet(*source, FLAGS_input, options);
+  if (!result.ok()) return app::Fail(result.message());
+  for (const std::string& w : result->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  const Status written = WriteDataset(result->dataset, FLAGS_out);
+  if (!written.ok()) return app::Fail(written.message());
+  // Read it back as every tool will: the written dataset must be valid.
+  const auto check = ReadDataset(FLAGS_out);
+  if (!check.ok()) return app::Fail("the written dataset does not read back: " + check.message());
+  size_t points = 0, segments = 0;
+  for (const auto& o : result->dataset.observations) {
+    points += o.points.size();
+    segments += o.segments.size();
+  }
+  std::printf("source:       %s (%s %dx%d, square %g m)\n", FLAGS_source.c_str(),
+              TargetTypeName(result->target.type), result->target.cols, result->target.rows,
+              result->target.square);
+  std::printf("images:       %d used, %d left out (of %d)\n", result->images_used,
+              result->images_total - result->images_used, result->images_total);
+  if (result->boards_flipped > 0)
+    std::printf("corner order: reversed in %d views to agree with the robot poses\n", result->boards_flipped);
+  std::printf("features:     %zu points, %zu segments\n", points, segments);
+  std::printf("dataset:      %s/dataset.yaml\n", FLAGS_out.c_str());
+  return 0;
+}
+
+}  // namespace
+}  // namespace activecal
+
+int main(int argc, char** argv) {
+  activecal::app::Init(&argc, &argv,
+                       "activecal_import --source=tabb|visp_eye_in_hand|visp_chessboard --input=DIR --out=DIR");
+  return activecal::Run();
+}

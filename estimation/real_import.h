@@ -1,0 +1,80 @@
+// Importers for the real image sets in ../shared/datasets/real/ (each has a
+// SOURCE.md): every image is read, its target detected, and the robot pose
+// converted to base_from_hand, giving a dataset in our format
+// (estimation/dataset.h) whose observations carry the detected features and
+// the image's path.
+//
+//   tabb             Tabb & Ahmad Yousef "Dataset 1": 88 images, 8 x 6 inner
+//                    corners, 28.5 mm squares. robot_cali.txt holds Tabb's B_i
+//                    = base -> gripper, i.e. the base's pose in the hand frame
+//                    (hand_from_base, translation in mm), so base_from_hand =
+//                    inverse(B_i), in metres. One station (a fixed arm, base:
+//                    spatial).
+//   visp_eye_in_hand ViSP's Franka eye-in-hand set: 8 images, 9 x 6 inner
+//                    corners, 23.6 mm squares; franka_pose_rPe_N.yaml is rMe =
+//                    base_from_hand already ([t (m), theta-u (rad)]). Nominal
+//                    intrinsics from franka_camera.xml (RealSense factory values).
+//                    One station, base: spatial.
+//   visp_chessboard  ViSP's copy of OpenCV's left*.jpg: 13 images, 9 x 6
+//                    inner corners, 25 mm squares, no robot: every image is its
+//                    own station (unknown world_from_base) with base_from_hand
+//                    identity, so only the intrinsics and the per-view poses
+//                    are observable.
+//
+// Nominal intrinsics where the source gives none: f = image width in pixels
+// (a 53 degree field of view), principal point at the image centre, no
+// distortion; the OpenCV 5-coefficient model (num_distortion 5). They are
+// starting guesses, never the published results.
+//
+// Bad images (unreadable, empty, a size other than the first image's, target
+// not found) give one warning each and are left out; the count is reported.
+#ifndef ACTIVECAL_ESTIMATION_REAL_IMPORT_H_
+#define ACTIVECAL_ESTIMATION_REAL_IMPORT_H_
+
+#include <string>
+#include <vector>
+
+#include "estimation/dataset.h"
+#include "estimation/targets.h"
+#include "geometry/status.h"
+
+namespace activecal {
+
+enum class RealSource { kTabb, kVispEyeInHand, kVispChessboard };
+
+// "tabb", "visp_eye_in_hand", "visp_chessboard".
+StatusOr<RealSource> ParseRealSource(const std::string& name);
+// The target each source uses (from its SOURCE.md and config files).
+TargetDescription RealSourceTarget(RealSource source);
+
+struct RealImportOptions {
+  // Image paths in the dataset: relative to `dataset_dir` (so they resolve
+  // from the dataset folder wherever the images lie) or absolute.
+  std::string dataset_dir;
+  bool absolute_image_paths = false;
+  TargetDetectOptions detect;
+  // Half-turn-symmetric chessboards (Tabb's 9 x 7 squares) let the detector
+  // start its corner order at either end. With robot poses, each view's order
+  // is chosen so that its rotation relative to the first view agrees with
+  // the robot's (rotation angles are invariant to the unknown hand-eye).
+  bool disambiguate_symmetric_boards = true;
+};
+
+struct RealImportResult {
+  Dataset dataset;
+  TargetDescription target;
+  int images_total = 0;
+  int images_used = 0;
+  int boards_flipped = 0;  // views whose corner order was reversed (see above)
+  std::vector<std::string> warnings;  // one per image left out, and others
+  std::vector<std::string> image_files;  // absolute paths, in observation order
+};
+
+// Imports the set in `input_dir`. Fails (one line) when the folder or its
+// pose file is missing or malformed, or when no image is usable.
+StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& input_dir,
+                                         const RealImportOptions& options);
+
+}  // namespace activecal
+
+#endif  // ACTIVECAL_ESTIMATION_REAL_IMPORT_H_
