@@ -17,6 +17,9 @@
 DEFINE_string(source, "", "tabb, visp_eye_in_hand or visp_chessboard (required)");
 DEFINE_string(input, "", "the source's folder, e.g. ../shared/datasets/real/tabb_rwhec_dataset1 (required)");
 DEFINE_string(out, "", "output dataset folder (created; required)");
+DEFINE_string(chessboard_detector, "classic",
+              "classic: findChessboardCorners + cornerSubPix (reproduces the published calibrations); sb: "
+              "cv::findChessboardCornersSB (lower reprojection RMS, but see estimation/real_import.h)");
 DEFINE_bool(absolute_image_paths, false,
             "write absolute image paths (default: relative to --out, so the images may stay where they are)");
 
@@ -30,6 +33,11 @@ int Run() {
   const auto source = ParseRealSource(FLAGS_source);
   if (!source.ok()) return app::Fail("--source: " + source.message());
   RealImportOptions options;
+  if (FLAGS_chessboard_detector == "sb") {
+    options.detect.chessboard_detector = ChessboardDetector::kSectorBased;
+  } else if (FLAGS_chessboard_detector != "classic") {
+    return app::Fail("--chessboard_detector: expected sb or classic, got '" + FLAGS_chessboard_detector + "'");
+  }
   options.dataset_dir = FLAGS_out;
   options.absolute_image_paths = FLAGS_absolute_image_paths;
   const auto result = ImportRealSet(*source, FLAGS_input, options);

@@ -52,7 +52,17 @@ struct RealImportOptions {
   // from the dataset folder wherever the images lie) or absolute.
   std::string dataset_dir;
   bool absolute_image_paths = false;
-  TargetDetectOptions detect;
+  // Chessboards: the classic detector by default. On these sets it
+  // reproduces the published calibrations (Tabb fx 1082.1 vs 1081.6; OpenCV's
+  // left*.jpg fx 536.1 vs 535.9), while findChessboardCornersSB's corners,
+  // though of lower RMS, pull calibrateCamera to distortions that are not
+  // physical (Tabb: k3 = -5.5, cx 12 px off). See tests/estimation/real_data_test.cc.
+  TargetDetectOptions detect = ClassicChessboard();
+  static TargetDetectOptions ClassicChessboard() {
+    TargetDetectOptions o;
+    o.chessboard_detector = ChessboardDetector::kClassic;
+    return o;
+  }
   // Half-turn-symmetric chessboards (Tabb's 9 x 7 squares) let the detector
   // start its corner order at either end. With robot poses, each view's order
   // is chosen so that its rotation relative to the first view agrees with

@@ -173,12 +173,14 @@ StatusOr<TargetDetection> DetectChessboard(const cv::Mat& grey, const TargetDesc
   TargetDetection det;
   std::vector<cv::Point2f> corners;
   const cv::Size size(t.cols, t.rows);
-  if (cv::findChessboardCornersSB(grey, size, corners, cv::CALIB_CB_ACCURACY | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+  const bool sb = options.chessboard_detector == ChessboardDetector::kSectorBased;
+  if (sb && cv::findChessboardCornersSB(grey, size, corners, cv::CALIB_CB_ACCURACY | cv::CALIB_CB_NORMALIZE_IMAGE)) {
     det.detector = "findChessboardCornersSB";
-  } else if (options.chessboard_fallback &&
+  } else if ((!sb || options.chessboard_fallback) &&
              cv::findChessboardCorners(grey, size, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
-    cv::cornerSubPix(grey, corners, cv::Size(5, 5), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
+    // As OpenCV's samples/cpp/calibration.cpp: winSize 11 (a 23 x 23 window).
+    cv::cornerSubPix(grey, corners, cv::Size(11, 11), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
     det.detector = "findChessboardCorners+cornerSubPix";
   } else {
     return Status::Error("chessboard not found");

@@ -74,8 +74,18 @@ const char* TargetTypeName(TargetType type);
 // identity). The target must be valid (checked).
 LandmarkSection TargetLandmark(const TargetDescription& target);
 
+enum class ChessboardDetector {
+  // cv::findChessboardCornersSB (CALIB_CB_ACCURACY): the lower reprojection
+  // error on the real sets (0.26 px against 0.41 px on OpenCV's left*.jpg).
+  kSectorBased,
+  // cv::findChessboardCorners + cornerSubPix (winSize 11): the pipeline
+  // of OpenCV's own samples, which reproduces their published calibrations.
+  kClassic,
+};
+
 struct TargetDetectOptions {
-  bool chessboard_fallback = true;   // findChessboardCorners + cornerSubPix when SB fails
+  ChessboardDetector chessboard_detector = ChessboardDetector::kSectorBased;
+  bool chessboard_fallback = true;   // kSectorBased: try kClassic when SB fails
   int min_charuco_corners = 4;       // fewer is "not found"
   int conic_edge_points = 48;        // circle_grid: edge points per circle
   bool segments = true;              // emit line observations (chessboard, charuco, apriltag)
