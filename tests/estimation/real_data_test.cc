@@ -14,6 +14,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "estimation/real_import.h"
+#include "geometry/rigid3.h"
 
 namespace activecal {
 namespace {
@@ -38,6 +39,41 @@ constexpr double kTabbK1 = -0.223875, kTabbK2 = 0.164635;
 constexpr double kTabbFocalTolerancePx = 2.0;
 constexpr double kTabbCenterTolerancePx = 2.0;
 constexpr double kTabbK1Tolerance = 0.005;
+
+// The authors' X (base -> world: board_from_base) and Z (gripper -> camera:
+// camera_from_hand), SOURCE.md, in metres.
+const Rigid3d kTabbX(
+    ProjectToRotation((Eigen::Matrix3d() << 0.00471733, 0.00619057, 0.99997, -0.038563, 0.999238, -0.00600412,
+                       -0.999245, -0.0385335, 0.00495246).finished()),
+    Eigen::Vector3d(-0.382141, 0.0447342, -2.20157));
+const Rigid3d kTabbZ(
+    ProjectToRotation((Eigen::Matrix3d() << 0.997365, -0.0725279, 0.00171889, 0.072544, 0.997283, -0.0128158,
+                       -0.000784715, 0.0129068, 0.999916).finished()),
+    Eigen::Vector3d(0.00898549, 0.029718, -0.00296242));
+constexpr double kTabbHandEyeRotationTolerance = 1.0 * M_PI / 180.0;
+constexpr double kTabbHandEyeTranslationTolerance = 0.050;
+
+// ViSP's published eMc (hand_from_camera) for the eye-in-hand set.
+const Rigid3d kVispEmc = Rigid3d::FromAngleAxis(Eigen::Vector3d(0.001783530191, 0.009173747947, 1.581782359),
+                                                Eigen::Vector3d(0.05771519632, -0.03392488515, -0.04227690244));
+constexpr double kVispHandEyeTranslationTolerance = 0.001;        // m
+constexpr double kVispHandEyeRotationTolerance = 0.1 * M_PI / 180.0;
+
+cv::Mat ToCv(const Eigen::Matrix3d& r) {
+  cv::Mat m(3, 3, CV_64F);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) m.at<double>(a, b) = r(a, b);
+  return m;
+}
+cv::Mat ToCv(const Eigen::Vector3d& t) { return (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z()); }
+Rigid3d FromCv(const cv::Mat& r, const cv::Mat& t) {
+  cv::Mat rm = r;
+  if (r.total() == 3) cv::Rodrigues(r, rm);
+  Eigen::Matrix3d e;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) e(a, b) = rm.at<double>(a, b);
+  return Rigid3d(ProjectToRotation(e), Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
+}
 
 bool HaveRealData(const std::string& sub) {
   return fs::is_directory(fs::path(kRealDir) / sub);
@@ -129,13 +165,82 @@ TEST(RealData, TabbIntrinsicsMatchAuthors) {
     Row("k2", c.dist.at<double>(1), kTabbK2);
     std::printf("  %-26s ours %12.5f   (the authors publish a summed error only)\n", "RMS reprojection (px)", c.rms);
     std::printf("  views whose corner order was reversed to agree with the robot: %d\n", r->boards_flipped);
+    // OpenCV's robot-world hand-eye (Shah) on the same detections and views:
+    // A_i X = Z B_i with A_i = camera_from_board (calibrateCamera's poses),
+    // B_i = hand_from_base (Tabb's B_i), X = board_from_base, Z = camera_from_hand.
+    std::vector<cv::Mat> rb, tb;
+    for (const auto& o : r->dataset.observations) {
+      const Rigid3d hand_from_base = o.base_from_hand->Inverse();
+      rb.push_back(ToCv(hand_from_base.RotationMatrix()));
+      tb.push_back(ToCv(hand_from_base.translation));
+    }
+    cv::Mat rx, tx, rz, tz;
+    cv::calibrateRobotWorldHandEye(c.rvecs, c.tvecs, rb, tb, rx, tx, rz, tz, cv::CALIB_ROBOT_WORLD_HAND_EYE_SHAH);
+    const Rigid3d x = FromCv(rx, tx), z = FromCv(rz, tz);
+    std::printf("  calibrateRobotWorldHandEye (Shah) on our detections vs the authors' X and Z:\n");
+    std::printf("  %-26s ours (%8.1f %8.1f %8.1f) mm  theirs (%8.1f %8.1f %8.1f) mm  difference %6.1f mm, %5.2f deg\n",
+                "X = board_from_base", 1e3 * x.translation.x(), 1e3 * x.translation.y(), 1e3 * x.translation.z(),
+                1e3 * kTabbX.translation.x(), 1e3 * kTabbX.translation.y(), 1e3 * kTabbX.translation.z(),
+                1e3 * (x.translation - kTabbX.translation).norm(),
+                RotationAngleBetween(x.rotation, kTabbX.rotation) * 180 / M_PI);
+    std::printf("  %-26s ours (%8.1f %8.1f %8.1f) mm  theirs (%8.1f %8.1f %8.1f) mm  difference %6.1f mm, %5.2f deg\n",
+                "Z = camera_from_hand", 1e3 * z.translation.x(), 1e3 * z.translation.y(), 1e3 * z.translation.z(),
+                1e3 * kTabbZ.translation.x(), 1e3 * kTabbZ.translation.y(), 1e3 * kTabbZ.translation.z(),
+                1e3 * (z.translation - kTabbZ.translation).norm(),
+                RotationAngleBetween(z.rotation, kTabbZ.rotation) * 180 / M_PI);
     if (!classic) continue;
+    // OpenCV's own regression test accepts Shah/Li within 1 deg and 50 mm.
+    EXPECT_LT(RotationAngleBetween(x.rotation, kTabbX.rotation), kTabbHandEyeRotationTolerance);
+    EXPECT_LT(RotationAngleBetween(z.rotation, kTabbZ.rotation), kTabbHandEyeRotationTolerance);
+    EXPECT_LT((x.translation - kTabbX.translation).norm(), kTabbHandEyeTranslationTolerance);
+    EXPECT_LT((z.translation - kTabbZ.translation).norm(), kTabbHandEyeTranslationTolerance);
     EXPECT_NEAR(c.k.at<double>(0, 0), kTabbFx, kTabbFocalTolerancePx);
     EXPECT_NEAR(c.k.at<double>(1, 1), kTabbFy, kTabbFocalTolerancePx);
     EXPECT_NEAR(c.k.at<double>(0, 2), kTabbCx, kTabbCenterTolerancePx);
     EXPECT_NEAR(c.k.at<double>(1, 2), kTabbCy, kTabbCenterTolerancePx);
     EXPECT_NEAR(c.dist.at<double>(0), kTabbK1, kTabbK1Tolerance);
   }
+}
+
+// OpenCV's hand-eye (Park) on our detections: solvePnP with the set's
+// nominal (factory) intrinsics, as ViSP's tutorial run used them.
+TEST(RealData, VispEyeInHandOpenCvHandEyeMatchesViSP) {
+  if (!HaveRealData("visp_hand_eye/eye_in_hand")) GTEST_SKIP() << "no " << kRealDir << "/visp_hand_eye/eye_in_hand";
+  const auto r = ImportRealSet(RealSource::kVispEyeInHand, kRealDir + "/visp_hand_eye/eye_in_hand", {});
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_EQ(r->images_used, 8);
+  const Camera& cam = r->dataset.camera.camera;
+  EXPECT_NEAR(cam.fx(), 607.5931396484375, 1e-9);
+  const cv::Mat k = cv::Mat(ToOpenCvCameraMatrix(cam));
+  const std::vector<double> dist = ToOpenCvDistortion(cam);
+  std::vector<cv::Mat> rg, tg, rt, tt;
+  for (const auto& o : r->dataset.observations) {
+    std::vector<cv::Point3f> obj;
+    std::vector<cv::Point2f> img;
+    for (const auto& p : o.points) {
+      const Eigen::Vector3d& x = r->dataset.landmark.points[p.id];
+      obj.emplace_back(x.x(), x.y(), x.z());
+      img.emplace_back(p.uv.x(), p.uv.y());
+    }
+    cv::Mat rvec, tvec;
+    ASSERT_TRUE(cv::solvePnP(obj, img, k, dist, rvec, tvec));
+    rt.push_back(rvec);
+    tt.push_back(tvec);
+    rg.push_back(ToCv(o.base_from_hand->RotationMatrix()));
+    tg.push_back(ToCv(o.base_from_hand->translation));
+  }
+  cv::Mat rc, tc;
+  cv::calibrateHandEye(rg, tg, rt, tt, rc, tc, cv::CALIB_HAND_EYE_PARK);
+  const Rigid3d hand_from_camera = FromCv(rc, tc);
+  const double dt = (hand_from_camera.translation - kVispEmc.translation).norm();
+  const double dr = RotationAngleBetween(hand_from_camera.rotation, kVispEmc.rotation);
+  std::printf("ViSP eye-in-hand, 8 images, calibrateHandEye (Park) on our detections vs ViSP's eMc:\n");
+  std::printf("  %-26s ours (%8.3f %8.3f %8.3f) mm  theirs (%8.3f %8.3f %8.3f) mm  difference %.3f mm, %.3f deg\n",
+              "hand_from_camera t", 1e3 * hand_from_camera.translation.x(), 1e3 * hand_from_camera.translation.y(),
+              1e3 * hand_from_camera.translation.z(), 1e3 * kVispEmc.translation.x(), 1e3 * kVispEmc.translation.y(),
+              1e3 * kVispEmc.translation.z(), 1e3 * dt, dr * 180 / M_PI);
+  EXPECT_LT(dt, kVispHandEyeTranslationTolerance);
+  EXPECT_LT(dr, kVispHandEyeRotationTolerance);
 }
 
 }  // namespace
