@@ -114,7 +114,7 @@ TEST(IrlDetector, CornerAccuracyOnRenders) {
   const LandmarkSection landmark = Irl2001Landmark();
   const PlanarPattern pattern = Irl2001Pattern();
   std::mt19937 rng(2001);
-  std::uniform_real_distribution<double> size(40.0, 200.0);
+  std::uniform_real_distribution<double> size(0.0, 1.0);
   IrlDetectorOptions edge_lines;
   edge_lines.camera = cam;
   IrlDetectorOptions edge_lines_no_camera;
@@ -127,7 +127,9 @@ TEST(IrlDetector, CornerAccuracyOnRenders) {
   int renders[4] = {0, 0, 0, 0};
   for (int i = 0; i < kAccuracyRenders; ++i) {
     Rigid3d pose;
-    ASSERT_TRUE(RandomPose(cam, landmark.points, Eigen::Vector3d(0.10, 0.05, 0), 0.20, size(rng), &rng, &pose));
+    // Sizes stratified over 40-200 px so that every bucket gets renders.
+    const double extent = 40.0 + 160.0 * (i + size(rng)) / kAccuracyRenders;
+    ASSERT_TRUE(RandomPose(cam, landmark.points, Eigen::Vector3d(0.10, 0.05, 0), 0.20, extent, &rng, &pose));
     const cv::Mat img = RenderObservation(cam, pose, pattern, TestRenderOptions(), 100 + i);
     const std::vector<Eigen::Vector2d> truth = TrueCorners(cam, pose, landmark.points);
     const int bucket = Bucket((truth[5] - truth[0]).norm());
@@ -175,27 +177,41 @@ TEST(IrlDetector, ChessboardBaselineOnRenders) {
                                           {kCols * kSquare, kRows * kSquare, 0}, {-kSquare, kRows * kSquare, 0}};
   const double width = (kCols + 1) * kSquare;
   std::mt19937 rng(2002);
-  std::uniform_real_distribution<double> size(40.0, 200.0);
-  Errors errors[2][4];
-  int renders[4] = {0, 0, 0, 0}, found[4] = {0, 0, 0, 0};
+  std::uniform_real_distribution<double> size(0.0, 1.0);
+  Errors errors[3][4];
+  int renders[4] = {0, 0, 0, 0}, found[4] = {0, 0, 0, 0}, found_classic[4] = {0, 0, 0, 0};
   for (int i = 0; i < kChessboardRenders; ++i) {
     Rigid3d pose;
+    const double extent = 40.0 + 160.0 * (i + size(rng)) / kChessboardRenders;
     ASSERT_TRUE(RandomPose(cam, extent3, Eigen::Vector3d((kCols - 1) * kSquare / 2, (kRows - 1) * kSquare / 2, 0),
-                           width, size(rng), &rng, &pose));
+                           width, extent, &rng, &pose));
     const cv::Mat img = RenderObservation(cam, pose, pattern, TestRenderOptions(), 300 + i);
     const std::vector<Eigen::Vector2d> truth = TrueCorners(cam, pose, corners3);
     const int bucket = Bucket((TrueCorners(cam, pose, extent3)[1] - TrueCorners(cam, pose, extent3)[0]).norm());
     ++renders[bucket];
     ++renders[3];
+    std::vector<cv::Point2f> classic;
+    if (cv::findChessboardCorners(img, cv::Size(kCols, kRows), classic,
+                                  cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+      ++found_classic[bucket];
+      ++found_classic[3];
+      cv::cornerSubPix(img, classic, cv::Size(3, 3), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
+    } else {
+      classic.clear();
+    }
     std::vector<cv::Point2f> sb;
-    if (!cv::findChessboardCornersSB(img, cv::Size(kCols, kRows), sb, cv::CALIB_CB_ACCURACY)) continue;
-    ++found[bucket];
-    ++found[3];
+    if (!cv::findChessboardCornersSB(img, cv::Size(kCols, kRows), sb, cv::CALIB_CB_ACCURACY)) sb.clear();
+    if (!sb.empty()) {
+      ++found[bucket];
+      ++found[3];
+    }
     std::vector<cv::Point2f> refined = sb;
-    cv::cornerSubPix(img, refined, cv::Size(3, 3), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
-    for (int m = 0; m < 2; ++m) {
-      for (const auto& p : (m == 0 ? sb : refined)) {
+    if (!refined.empty())
+      cv::cornerSubPix(img, refined, cv::Size(3, 3), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
+    for (int m = 0; m < 3; ++m) {
+      for (const auto& p : (m == 0 ? sb : m == 1 ? refined : classic)) {
         // Corner order may start at either end of the board: match by nearest.
         Eigen::Vector2d best(1e9, 1e9);
         for (const auto& t : truth)
@@ -209,8 +225,11 @@ TEST(IrlDetector, ChessboardBaselineOnRenders) {
   std::printf("  %-46s %10s %10s %10s %10s\n", "extent (px) [found/renders]", "40-80", "80-140", "140-200", "all");
   std::printf("  %-46s %6d/%-3d %6d/%-3d %6d/%-3d %6d/%-3d\n", "", found[0], renders[0], found[1], renders[1],
               found[2], renders[2], found[3], renders[3]);
-  const char* names[2] = {"cv::findChessboardCornersSB (ACCURACY)", "  then cv::cornerSubPix (3x3 half-window)"};
-  for (int m = 0; m < 2; ++m)
+  std::printf("  %-46s %6d/%-3d %6d/%-3d %6d/%-3d %6d/%-3d\n", "  (classic found)", found_classic[0], renders[0],
+              found_classic[1], renders[1], found_classic[2], renders[2], found_classic[3], renders[3]);
+  const char* names[3] = {"cv::findChessboardCornersSB (ACCURACY)", "  then cv::cornerSubPix (3x3 half-window)",
+                          "findChessboardCorners + cornerSubPix (3x3)"};
+  for (int m = 0; m < 3; ++m)
     std::printf("  %-46s %10.4f %10.4f %10.4f %10.4f\n", names[m], errors[m][0].Rms(), errors[m][1].Rms(),
                 errors[m][2].Rms(), errors[m][3].Rms());
   EXPECT_GT(found[3], 0);
