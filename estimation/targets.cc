@@ -173,12 +173,14 @@ StatusOr<TargetDetection> DetectChessboard(const cv::Mat& grey, const TargetDesc
   TargetDetection det;
   std::vector<cv::Point2f> corners;
   const cv::Size size(t.cols, t.rows);
-  if (cv::findChessboardCornersSB(grey, size, corners, cv::CALIB_CB_ACCURACY | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+  const bool sb = options.chessboard_detector == ChessboardDetector::kSectorBased;
+  if (sb && cv::findChessboardCornersSB(grey, size, corners, cv::CALIB_CB_ACCURACY | cv::CALIB_CB_NORMALIZE_IMAGE)) {
     det.detector = "findChessboardCornersSB";
-  } else if (options.chessboard_fallback &&
+  } else if ((!sb || options.chessboard_fallback) &&
              cv::findChessboardCorners(grey, size, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
-    cv::cornerSubPix(grey, corners, cv::Size(5, 5), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
+    // As OpenCV's samples/cpp/calibration.cpp: winSize 11 (a 23 x 23 window).
+    cv::cornerSubPix(grey, corners, cv::Size(11, 11), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
     det.detector = "findChessboardCorners+cornerSubPix";
   } else {
     return Status::Error("chessboard not found");
@@ -297,6 +299,20 @@ StatusOr<TargetDetection> DetectCircleGrid(const cv::Mat& grey, const TargetDesc
 }
 
 }  // namespace
+
+bool IsHalfTurnSymmetric(const TargetDescription& t) {
+  return t.type == TargetType::kChessboard && (t.rows + t.cols) % 2 == 0;
+}
+
+TargetDetection ReverseChessboardOrder(const TargetDescription& t, const TargetDetection& d) {
+  CHECK(t.type == TargetType::kChessboard);
+  TargetDetection r;
+  r.detector = d.detector;
+  const int n = t.rows * t.cols;
+  for (auto it = d.points.rbegin(); it != d.points.rend(); ++it) r.points.push_back({n - 1 - it->id, it->uv});
+  if (!d.segments.empty()) GridSegmentObservations(t.rows, t.cols, r.points, &r.segments);
+  return r;
+}
 
 StatusOr<TargetDetection> DetectTarget(const cv::Mat& image, const TargetDescription& target,
                                        const TargetDetectOptions& options) {

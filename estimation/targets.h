@@ -74,8 +74,18 @@ const char* TargetTypeName(TargetType type);
 // identity). The target must be valid (checked).
 LandmarkSection TargetLandmark(const TargetDescription& target);
 
+enum class ChessboardDetector {
+  // cv::findChessboardCornersSB (CALIB_CB_ACCURACY): the lower reprojection
+  // error on the real sets (0.26 px against 0.41 px on OpenCV's left*.jpg).
+  kSectorBased,
+  // cv::findChessboardCorners + cornerSubPix (winSize 11): the pipeline
+  // of OpenCV's own samples, which reproduces their published calibrations.
+  kClassic,
+};
+
 struct TargetDetectOptions {
-  bool chessboard_fallback = true;   // findChessboardCorners + cornerSubPix when SB fails
+  ChessboardDetector chessboard_detector = ChessboardDetector::kSectorBased;
+  bool chessboard_fallback = true;   // kSectorBased: try kClassic when SB fails
   int min_charuco_corners = 4;       // fewer is "not found"
   int conic_edge_points = 48;        // circle_grid: edge points per circle
   bool segments = true;              // emit line observations (chessboard, charuco, apriltag)
@@ -95,6 +105,13 @@ struct TargetDetection {
 // and AprilTag corners carry the ids decoded from the markers.
 StatusOr<TargetDetection> DetectTarget(const cv::Mat& image, const TargetDescription& target,
                                        const TargetDetectOptions& options = {});
+
+// A chessboard whose pattern is symmetric under a half turn (rows + cols
+// even) looks the same with its corner order reversed. True for such boards.
+bool IsHalfTurnSymmetric(const TargetDescription& target);
+// The same chessboard detection with the corner order reversed (point id i
+// becomes rows * cols - 1 - i, segments rebuilt). Chessboards only (checked).
+TargetDetection ReverseChessboardOrder(const TargetDescription& target, const TargetDetection& detection);
 
 }  // namespace activecal
 
