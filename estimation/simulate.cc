@@ -7,34 +7,14 @@
 
 #include <Eigen/Dense>
 
+#include "estimation/posture_sampling.h"
 #include "estimation/yaml_util.h"
 #include "kinematics/frame_chain.h"
 
 namespace activecal {
 namespace {
 
-// A portable generator: mt19937_64 is specified bit for bit by the standard,
-// while std::normal_distribution is not, so same seed gives same bytes on
-// every standard library.
-class Rng {
- public:
-  explicit Rng(uint64_t seed) : engine_(seed) {}
-  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
-  double Normal() {  // Box-Muller
-    const double u1 = 1.0 - Uniform();  // (0, 1]
-    const double u2 = Uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-  }
-  Eigen::Vector3d UnitVector() {
-    Eigen::Vector3d v(Normal(), Normal(), Normal());
-    const double n = v.norm();
-    return n > 0.0 ? Eigen::Vector3d(v / n) : Eigen::Vector3d::UnitX();
-  }
-
- private:
-  std::mt19937_64 engine_;
-};
+using Rng = PortableRng;
 
 // The IRL-2001 landmark of the paper: a 0.10 m black square and a 0.05 m
 // black square on white, in the landmark frame (x right, y down, z into the
@@ -255,105 +235,109 @@ Scenario ParseScenario(const yaml::Node& root) {
   return s;
 }
 
-// Centre of everything the landmark shows, in the world.
-Eigen::Vector3d LandmarkCentreWorld(const LandmarkSection& l) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  int n = 0;
-  for (const auto& p : l.points) sum += p, ++n;
-  for (const auto& c : l.circles) sum += c.center, ++n;
-  for (const auto& s : l.spheres) sum += s.center, ++n;
-  return l.world_from_landmark * (sum / std::max(n, 1));
-}
-
-// Every 3-D point whose image must lie in view: landmark points, samples of
-// each circle, and the sphere's occluding contour (as seen from this camera).
-std::vector<Eigen::Vector3d> VisibilityPointsCamera(const LandmarkSection& l,
-                                                    const Rigid3d& camera_from_landmark) {
-  std::vector<Eigen::Vector3d> pts;
-  for (const auto& p : l.points) pts.push_back(camera_from_landmark * p);
-  for (const auto& c : l.circles) {
-    const Eigen::Vector3d e1 = c.normal.unitOrthogonal(), e2 = c.normal.cross(e1);
-    for (int k = 0; k < 16; ++k) {
-      const double a = 2.0 * M_PI * k / 16;
-      pts.push_back(camera_from_landmark * (c.center + c.radius * (std::cos(a) * e1 + std::sin(a) * e2)));
-    }
-  }
-  for (const auto& s : l.spheres) {
-    const Eigen::Vector3d c = camera_from_landmark * s.center;
-    const Eigen::Vector3d e1 = c.unitOrthogonal(), e2 = c.normalized().cross(e1);
-    for (int k = 0; k < 16; ++k) {
-      const double a = 2.0 * M_PI * k / 16;
-      pts.push_back(c + s.radius * (std::cos(a) * e1 + std::sin(a) * e2));
-    }
-  }
-  return pts;
-}
-
-// Whether the whole landmark is in view at a usable scale.
-bool LandmarkInView(const Scenario& s, const Rigid3d& camera_from_landmark) {
-  const Camera& cam = s.camera.camera;
-  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-  for (const auto& p : VisibilityPointsCamera(s.landmark, camera_from_landmark)) {
-    Eigen::Vector2d uv = Eigen::Vector2d::Zero();
-    if (!cam.Project(p, &uv, 1e-3) || !cam.InImage(uv, s.border_px)) return false;
-    lo = lo.cwiseMin(uv);
-    hi = hi.cwiseMax(uv);
-  }
-  for (const auto& sphere : s.landmark.spheres) {  // the camera must be outside each sphere
-    if ((camera_from_landmark * sphere.center).norm() <= sphere.radius * 1.5) return false;
-  }
-  return (hi - lo).maxCoeff() >= s.min_extent_px;
-}
-
-double ClampToLimits(const DhJoint& j, double q) {
-  return j.HasLimits() ? std::clamp(q, j.min_angle, j.max_angle) : q;
-}
-
-// Steers the joints so that the camera's optical axis points along
-// `direction_camera` (a unit vector in the camera frame) at the target: the
-// residual is the unit direction to the target in the camera frame minus the
-// wanted one, minimised by damped Gauss-Newton with numeric derivatives and
-// the joints clamped to their limits.
-Eigen::VectorXd SteerToward(const RobotModel& robot, const Rigid3d& world_from_base,
-                            const Eigen::Vector3d& target_world,
-                            const Eigen::Vector3d& direction_camera, Eigen::VectorXd q) {
-  const int n = robot.arm.num_joints();
-  auto residual = [&](const Eigen::VectorXd& qq) {
-    const Rigid3d world_from_camera =
-        WorldFromCamera(world_from_base, BaseFromHand(robot, qq), robot.hand_from_camera);
-    const Eigen::Vector3d d = (world_from_camera.Inverse() * target_world).normalized();
-    return Eigen::Vector3d(d - direction_camera);
-  };
-  double lambda = 1e-3;
-  Eigen::Vector3d r = residual(q);
-  for (int it = 0; it < 100 && r.norm() > 1e-12; ++it) {
-    Eigen::Matrix<double, 3, Eigen::Dynamic> j(3, n);
-    for (int k = 0; k < n; ++k) {
-      Eigen::VectorXd qp = q;
-      qp[k] += 1e-7;
-      j.col(k) = (residual(qp) - r) / 1e-7;
-    }
-    const Eigen::MatrixXd h = j.transpose() * j + lambda * Eigen::MatrixXd::Identity(n, n);
-    Eigen::VectorXd step = -h.ldlt().solve(j.transpose() * r);
-    Eigen::VectorXd candidate = q + step;
-    for (int k = 0; k < n; ++k) candidate[k] = ClampToLimits(robot.arm.joints()[k], candidate[k]);
-    const Eigen::Vector3d rc = residual(candidate);
-    if (rc.norm() < r.norm()) {
-      q = candidate;
-      r = rc;
-      lambda = std::max(lambda * 0.3, 1e-9);
-    } else {
-      lambda *= 10.0;
-      if (lambda > 1e8) break;
-    }
-  }
-  return q;
-}
-
 Eigen::Vector2d Displacement(Rng& rng, double magnitude) {
   const double a = rng.Uniform(0.0, 2.0 * M_PI);
   const double m = rng.Uniform(0.5, 1.0) * magnitude;
   return Eigen::Vector2d(m * std::cos(a), m * std::sin(a));
+}
+
+// The features of one observation from the posture `view` (truth), with the
+// scenario's noise and outliers, drawing from `rng` in a fixed order: joint
+// noise, points, segments, conics.
+Observation MakeObservation(const Scenario& s, int station, const Eigen::VectorXd& q,
+                            const PostureView& view, Rng& rng, int obs_index,
+                            std::vector<Simulation::Outlier>* outliers) {
+  const Camera& cam = s.camera.camera;
+  const int n = s.robot.arm.num_joints();
+  Observation obs;
+  obs.station = station;
+  if (s.give_base_from_hand) {
+    obs.base_from_hand = view.base_from_hand;
+  } else {
+    Eigen::VectorXd reported = q;
+    for (int j = 0; j < n; ++j) reported[j] += s.joint_noise_rad * rng.Normal();
+    obs.joints = reported;
+  }
+  auto project = [&](const Eigen::Vector3d& p_landmark) {
+    Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+    cam.Project(view.camera_from_landmark * p_landmark, &uv);
+    return Eigen::Vector2d(uv + s.noise_px * Eigen::Vector2d(rng.Normal(), rng.Normal()));
+  };
+  auto is_outlier = [&](const char* kind, int index) {
+    const bool outlier = s.outlier_rate > 0.0 && rng.Uniform() < s.outlier_rate;
+    if (outlier && outliers != nullptr) outliers->push_back({obs_index, kind, index});
+    return outlier;
+  };
+  if (s.points) {
+    for (size_t i = 0; i < s.landmark.points.size(); ++i) {
+      PointObservation po;
+      po.id = static_cast<int>(i);
+      po.uv = project(s.landmark.points[i]);
+      if (is_outlier("point", po.id)) po.uv += Displacement(rng, s.outlier_px);
+      obs.points.push_back(po);
+    }
+  }
+  if (s.segments) {
+    for (size_t i = 0; i < s.landmark.segments.size(); ++i) {
+      const Eigen::Vector3d a = s.landmark.points[s.landmark.segments[i].first];
+      const Eigen::Vector3d b = s.landmark.points[s.landmark.segments[i].second];
+      // Two points anywhere on the imaged line, as a line detector reports.
+      const double t1 = rng.Uniform(0.1, 0.4), t2 = rng.Uniform(0.6, 0.9);
+      SegmentObservation so;
+      so.id = static_cast<int>(i);
+      so.uv1 = project(a + t1 * (b - a));
+      so.uv2 = project(a + t2 * (b - a));
+      if (is_outlier("segment", so.id)) {
+        so.uv1 += Displacement(rng, s.outlier_px);
+        so.uv2 += Displacement(rng, s.outlier_px);
+      }
+      obs.segments.push_back(so);
+    }
+  }
+  if (s.conics) {
+    for (size_t i = 0; i < s.landmark.circles.size(); ++i) {
+      const Circle3d& c = s.landmark.circles[i];
+      const Eigen::Vector3d e1 = c.normal.unitOrthogonal(), e2 = c.normal.cross(e1);
+      ConicObservation co;
+      co.kind = ConicObservation::Kind::kCircle;
+      co.id = static_cast<int>(i);
+      for (int e = 0; e < s.conic_edge_points; ++e) {
+        const double a = 2.0 * M_PI * (e + rng.Uniform()) / s.conic_edge_points;
+        co.edge.push_back(project(c.center + c.radius * (std::cos(a) * e1 + std::sin(a) * e2)));
+      }
+      if (is_outlier("conic", static_cast<int>(obs.conics.size()))) {
+        const Eigen::Vector2d shift = Displacement(rng, s.outlier_px);
+        for (auto& uv : co.edge) uv += shift;
+      }
+      obs.conics.push_back(co);
+    }
+    for (size_t i = 0; i < s.landmark.spheres.size(); ++i) {
+      // The occluding contour: the circle where the tangent cone from the
+      // optical centre touches the sphere.
+      const Sphere3d& sp = s.landmark.spheres[i];
+      const Eigen::Vector3d c = view.camera_from_landmark * sp.center;
+      const double dist = c.norm();
+      const Eigen::Vector3d axis = c / dist;
+      const Eigen::Vector3d centre = c * (1.0 - sp.radius * sp.radius / (dist * dist));
+      const double radius = sp.radius * std::sqrt(dist * dist - sp.radius * sp.radius) / dist;
+      const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
+      const Rigid3d landmark_from_camera = view.camera_from_landmark.Inverse();
+      ConicObservation co;
+      co.kind = ConicObservation::Kind::kSphere;
+      co.id = static_cast<int>(i);
+      for (int e = 0; e < s.conic_edge_points; ++e) {
+        const double a = 2.0 * M_PI * (e + rng.Uniform()) / s.conic_edge_points;
+        co.edge.push_back(project(landmark_from_camera *
+                                  (centre + radius * (std::cos(a) * e1 + std::sin(a) * e2))));
+      }
+      if (is_outlier("conic", static_cast<int>(obs.conics.size()))) {
+        const Eigen::Vector2d shift = Displacement(rng, s.outlier_px);
+        for (auto& uv : co.edge) uv += shift;
+      }
+      obs.conics.push_back(co);
+    }
+  }
+  return obs;
 }
 
 }  // namespace
@@ -404,7 +388,6 @@ StatusOr<Simulation> Simulate(const Scenario& s, uint64_t seed) {
   sim.truth.planar_stations = planar ? s.stations : std::vector<Pose2d>{};
   sim.truth.spatial_stations = planar ? std::vector<Rigid3d>{} : s.spatial_stations;
 
-  const int n = s.robot.arm.num_joints();
   for (size_t k = 0; k < num_stations; ++k) {
     Station station;
     if (planar) {
@@ -418,118 +401,16 @@ StatusOr<Simulation> Simulate(const Scenario& s, uint64_t seed) {
 
     int found = 0;
     for (int attempt = 0; attempt < 400 && found < s.postures_per_station; ++attempt) {
-      Eigen::VectorXd q(n);
-      for (int j = 0; j < n; ++j) {
-        const DhJoint& joint = s.robot.arm.joints()[j];
-        q[j] = joint.HasLimits() ? rng.Uniform(joint.min_angle, joint.max_angle)
-                                 : rng.Uniform(-M_PI, M_PI);
-      }
-      const double jitter = s.aim_jitter_rad;
-      const Eigen::Vector3d wanted =
-          Eigen::Vector3d(std::tan(jitter * rng.Uniform(-1.0, 1.0)),
-                          std::tan(jitter * rng.Uniform(-1.0, 1.0)), 1.0)
-              .normalized();
-      q = SteerToward(s.robot, world_from_base, target, wanted, q);
-      if (!s.robot.arm.WithinLimits(q)) continue;
-      const Rigid3d base_from_hand = BaseFromHand(s.robot, q);
-      const Rigid3d world_from_camera =
-          WorldFromCamera(world_from_base, base_from_hand, s.robot.hand_from_camera);
-      const Rigid3d camera_from_landmark =
-          world_from_camera.Inverse() * s.landmark.world_from_landmark;
-      if (!LandmarkInView(s, camera_from_landmark)) continue;
+      const Eigen::VectorXd q =
+          DrawSteeredPosture(rng, s.robot, world_from_base, target, s.aim_jitter_rad);
+      const PostureView view = CheckPosture(s.robot, world_from_base, cam, s.landmark,
+                                            s.border_px, s.min_extent_px, q);
+      if (view.check != PostureCheck::kAccepted) continue;
       ++found;
-
-      Observation obs;
-      obs.station = static_cast<int>(k);
-      if (s.give_base_from_hand) {
-        obs.base_from_hand = base_from_hand;
-      } else {
-        Eigen::VectorXd reported = q;
-        for (int j = 0; j < n; ++j) reported[j] += s.joint_noise_rad * rng.Normal();
-        obs.joints = reported;
-      }
       const int obs_index = static_cast<int>(d.observations.size());
-      auto project = [&](const Eigen::Vector3d& p_landmark) {
-        Eigen::Vector2d uv = Eigen::Vector2d::Zero();
-        cam.Project(camera_from_landmark * p_landmark, &uv);
-        return Eigen::Vector2d(uv + s.noise_px * Eigen::Vector2d(rng.Normal(), rng.Normal()));
-      };
-      auto is_outlier = [&](const char* kind, int index) {
-        const bool outlier = s.outlier_rate > 0.0 && rng.Uniform() < s.outlier_rate;
-        if (outlier) sim.outliers.push_back({obs_index, kind, index});
-        return outlier;
-      };
-      if (s.points) {
-        for (size_t i = 0; i < s.landmark.points.size(); ++i) {
-          PointObservation po;
-          po.id = static_cast<int>(i);
-          po.uv = project(s.landmark.points[i]);
-          if (is_outlier("point", po.id)) po.uv += Displacement(rng, s.outlier_px);
-          obs.points.push_back(po);
-        }
-      }
-      if (s.segments) {
-        for (size_t i = 0; i < s.landmark.segments.size(); ++i) {
-          const Eigen::Vector3d a = s.landmark.points[s.landmark.segments[i].first];
-          const Eigen::Vector3d b = s.landmark.points[s.landmark.segments[i].second];
-          // Two points anywhere on the imaged line, as a line detector reports.
-          const double t1 = rng.Uniform(0.1, 0.4), t2 = rng.Uniform(0.6, 0.9);
-          SegmentObservation so;
-          so.id = static_cast<int>(i);
-          so.uv1 = project(a + t1 * (b - a));
-          so.uv2 = project(a + t2 * (b - a));
-          if (is_outlier("segment", so.id)) {
-            so.uv1 += Displacement(rng, s.outlier_px);
-            so.uv2 += Displacement(rng, s.outlier_px);
-          }
-          obs.segments.push_back(so);
-        }
-      }
-      if (s.conics) {
-        for (size_t i = 0; i < s.landmark.circles.size(); ++i) {
-          const Circle3d& c = s.landmark.circles[i];
-          const Eigen::Vector3d e1 = c.normal.unitOrthogonal(), e2 = c.normal.cross(e1);
-          ConicObservation co;
-          co.kind = ConicObservation::Kind::kCircle;
-          co.id = static_cast<int>(i);
-          for (int e = 0; e < s.conic_edge_points; ++e) {
-            const double a = 2.0 * M_PI * (e + rng.Uniform()) / s.conic_edge_points;
-            co.edge.push_back(project(c.center + c.radius * (std::cos(a) * e1 + std::sin(a) * e2)));
-          }
-          if (is_outlier("conic", static_cast<int>(obs.conics.size()))) {
-            const Eigen::Vector2d shift = Displacement(rng, s.outlier_px);
-            for (auto& uv : co.edge) uv += shift;
-          }
-          obs.conics.push_back(co);
-        }
-        for (size_t i = 0; i < s.landmark.spheres.size(); ++i) {
-          // The occluding contour: the circle where the tangent cone from the
-          // optical centre touches the sphere.
-          const Sphere3d& sp = s.landmark.spheres[i];
-          const Eigen::Vector3d c = camera_from_landmark * sp.center;
-          const double dist = c.norm();
-          const Eigen::Vector3d axis = c / dist;
-          const Eigen::Vector3d centre = c * (1.0 - sp.radius * sp.radius / (dist * dist));
-          const double radius = sp.radius * std::sqrt(dist * dist - sp.radius * sp.radius) / dist;
-          const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
-          const Rigid3d landmark_from_camera = camera_from_landmark.Inverse();
-          ConicObservation co;
-          co.kind = ConicObservation::Kind::kSphere;
-          co.id = static_cast<int>(i);
-          for (int e = 0; e < s.conic_edge_points; ++e) {
-            const double a = 2.0 * M_PI * (e + rng.Uniform()) / s.conic_edge_points;
-            co.edge.push_back(project(landmark_from_camera *
-                                      (centre + radius * (std::cos(a) * e1 + std::sin(a) * e2))));
-          }
-          if (is_outlier("conic", static_cast<int>(obs.conics.size()))) {
-            const Eigen::Vector2d shift = Displacement(rng, s.outlier_px);
-            for (auto& uv : co.edge) uv += shift;
-          }
-          obs.conics.push_back(co);
-        }
-      }
-      d.observations.push_back(std::move(obs));
-      sim.world_from_camera.push_back(world_from_camera);
+      d.observations.push_back(
+          MakeObservation(s, static_cast<int>(k), q, view, rng, obs_index, &sim.outliers));
+      sim.world_from_camera.push_back(view.world_from_camera);
     }
     if (found < s.postures_per_station) {
       return Status::Error("scenario '" + s.name + "': station " + std::to_string(k) + " found only " +
@@ -539,6 +420,19 @@ StatusOr<Simulation> Simulate(const Scenario& s, uint64_t seed) {
     }
   }
   return sim;
+}
+
+Observation SimulateObservation(const Scenario& s, int station, const Eigen::VectorXd& q,
+                                PortableRng& rng) {
+  const bool planar = s.robot.base == BaseType::kPlanar;
+  const Rigid3d world_from_base =
+      planar ? PlanarToRigid3(s.stations.at(station)) : s.spatial_stations.at(station);
+  PostureView view;
+  view.base_from_hand = BaseFromHand(s.robot, q);
+  view.world_from_camera =
+      WorldFromCamera(world_from_base, view.base_from_hand, s.robot.hand_from_camera);
+  view.camera_from_landmark = view.world_from_camera.Inverse() * s.landmark.world_from_landmark;
+  return MakeObservation(s, station, q, view, rng, 0, nullptr);
 }
 
 }  // namespace activecal

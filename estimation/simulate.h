@@ -12,7 +12,10 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "estimation/dataset.h"
+#include "estimation/posture_sampling.h"
 #include "geometry/status.h"
 
 namespace activecal {
@@ -79,6 +82,14 @@ struct Simulation {
 // Simulates the scenario with the given seed. Fails (with a message) when no
 // posture with the landmark in view can be found for a station.
 StatusOr<Simulation> Simulate(const Scenario& scenario, uint64_t seed);
+
+// One more observation of the scenario from station `station` with the arm
+// at joints `q` (the true robot, camera and station; no posture check): the
+// features Simulate would record there, with the scenario's noise (pixel and
+// joint) and outliers, drawn from `rng`. Used to take the image a planner
+// asks for (estimation/posture_loop.h).
+Observation SimulateObservation(const Scenario& scenario, int station, const Eigen::VectorXd& q,
+                                PortableRng& rng);
 
 }  // namespace activecal
 

@@ -1,0 +1,188 @@
+// activecal_plan --dataset=DIR --station=K --candidates=N --out=FILE(.yaml|.json)
+//                [--criterion=trace_xy|det|heading] [--seed=N] [--top=M]
+//
+// Active calibration (issue 9): which arm posture to take next at station K.
+// Estimates the current state with the joint refinement (Refine from the
+// dataset's seeds, estimation/bundle_seed.h), draws N postures within the
+// joint limits (the dataset's `robot.arm_dh[j].limits`, +-pi where a joint
+// has none) that keep the whole landmark in view at a usable scale as the
+// estimate predicts, predicts the station's covariance after adding each
+// (estimation/posture_planner.h) and writes them ranked by the criterion,
+// best first, with their predicted sigmas. FILE is written atomically; on
+// any error nothing is written, one line goes to stderr, exit status 1.
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include <gflags/gflags.h>
+#include <yaml-cpp/yaml.h>
+
+#include "apps/common/app.h"
+#include "estimation/bundle_analysis.h"
+#include "estimation/bundle_seed.h"
+#include "estimation/dataset_io.h"
+#include "estimation/posture_planner.h"
+
+DEFINE_string(dataset, "", "dataset folder (dataset.yaml or dataset.json)");
+DEFINE_int32(station, -1, "the station to plan for (0-based index into the dataset's stations)");
+DEFINE_int32(candidates, 50, "candidate postures to draw and rank (at least 1)");
+DEFINE_string(out, "", "result file, .yaml or .json");
+DEFINE_string(criterion, "trace_xy",
+              "ranking: trace_xy (sigma_x^2 + sigma_y^2), det (det of the x, y, theta "
+              "covariance) or heading (sigma_theta)");
+DEFINE_uint64(seed, 1, "sampler seed: same seed, same candidates and ranking");
+DEFINE_int32(top, 0, "write only the best M candidates; 0 writes all");
+DEFINE_double(sigma_px, 1.0, "pixel noise sigma of the features (scales every sigma)");
+DEFINE_double(aim_jitter_rad, 0.15, "aim the optical axis within this of the landmark's centre");
+DEFINE_double(border_px, 10.0, "every landmark point at least this far inside the image");
+DEFINE_double(min_extent_px, 8.0, "the landmark at least this many pixels across");
+
+namespace activecal {
+namespace {
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+void EmitSigmas(YAML::Emitter& e, const StationSigmas& s) {
+  e << YAML::Key << "sigma_x_m" << YAML::Value << s.sigma_x;
+  e << YAML::Key << "sigma_y_m" << YAML::Value << s.sigma_y;
+  e << YAML::Key << "sigma_theta_rad" << YAML::Value << s.sigma_theta;
+  e << YAML::Key << "sigma_position_m" << YAML::Value << s.sigma_position;
+}
+
+void EmitVector(YAML::Emitter& e, const Eigen::VectorXd& v) {
+  e << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < v.size(); ++i) e << v[i];
+  e << YAML::EndSeq;
+}
+
+// YAML, or JSON when every collection is in flow style and every string
+// double-quoted (yaml-cpp's flow output is then JSON).
+std::string Emit(const PosturePlanSummary& plan, const RefineResult& refined, bool json, int top) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(10);
+  if (json) {
+    e.SetMapFormat(YAML::Flow);
+    e.SetSeqFormat(YAML::Flow);
+    e.SetStringFormat(YAML::DoubleQuoted);
+  }
+  e << YAML::BeginMap;
+  e << YAML::Key << "format" << YAML::Value << "activecal-plan/1";
+  e << YAML::Key << "dataset" << YAML::Value << FLAGS_dataset;
+  e << YAML::Key << "station" << YAML::Value << plan.station;
+  e << YAML::Key << "criterion" << YAML::Value << PostureCriterionName(plan.criterion);
+  e << YAML::Key << "seed" << YAML::Value << static_cast<unsigned long long>(FLAGS_seed);
+  e << YAML::Key << "sigma_px" << YAML::Value << FLAGS_sigma_px;
+  e << YAML::Key << "refinement" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "seed" << YAML::Value << refined.seed;
+  e << YAML::Key << "reprojection_rms_px" << YAML::Value << refined.summary.reprojection_rms_px;
+  e << YAML::Key << "converged" << YAML::Value << refined.summary.converged;
+  e << YAML::EndMap;
+  e << YAML::Key << "current" << YAML::Value << YAML::BeginMap;
+  EmitSigmas(e, plan.current);
+  e << YAML::Key << "criterion_value" << YAML::Value << plan.current_criterion;
+  e << YAML::EndMap;
+  e << YAML::Key << "sampling" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "drawn" << YAML::Value << plan.draws;
+  e << YAML::Key << "accepted" << YAML::Value << static_cast<int>(plan.ranked.size());
+  e << YAML::Key << "rejected_outside_limits" << YAML::Value << plan.rejected_limits;
+  e << YAML::Key << "rejected_not_in_view" << YAML::Value << plan.rejected_not_in_view;
+  e << YAML::EndMap;
+  e << YAML::Key << "ranked" << YAML::Value << YAML::BeginSeq;
+  int rank = 0;
+  for (const PostureCandidate& c : plan.ranked) {
+    if (top > 0 && rank >= top) break;
+    if (!c.predicted.observable) continue;  // never with a determined current state
+    e << YAML::BeginMap;
+    e << YAML::Key << "rank" << YAML::Value << ++rank;
+    e << YAML::Key << "draw" << YAML::Value << c.draw;
+    e << YAML::Key << "joints" << YAML::Value;
+    EmitVector(e, c.joints);
+    e << YAML::Key << "criterion_value" << YAML::Value << c.criterion_value;
+    EmitSigmas(e, c.predicted);
+    e << YAML::Key << "camera_position" << YAML::Value;
+    EmitVector(e, c.world_from_camera.translation);
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq;
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+int Run() {
+  if (FLAGS_dataset.empty()) return app::Fail("--dataset: missing (a dataset folder is required)");
+  if (FLAGS_out.empty()) return app::Fail("--out: missing (a result file is required)");
+  const bool json = EndsWith(FLAGS_out, ".json");
+  if (!json && !EndsWith(FLAGS_out, ".yaml") && !EndsWith(FLAGS_out, ".yml")) {
+    return app::Fail("--out: '" + FLAGS_out + "' must end in .yaml or .json");
+  }
+  if (FLAGS_station < 0) return app::Fail("--station: missing or negative (a station index is required)");
+  if (FLAGS_candidates < 1) {
+    return app::Fail("--candidates: must be at least 1, got " + std::to_string(FLAGS_candidates));
+  }
+  if (FLAGS_top < 0) return app::Fail("--top: must not be negative");
+  if (!(FLAGS_sigma_px > 0.0)) return app::Fail("--sigma_px: must be positive");
+  const auto criterion = ParsePostureCriterion(FLAGS_criterion);
+  if (!criterion.ok()) return app::Fail("--criterion: " + criterion.message());
+
+  PosturePlannerOptions options;
+  options.num_candidates = FLAGS_candidates;
+  options.seed = FLAGS_seed;
+  options.criterion = *criterion;
+  options.aim_jitter_rad = FLAGS_aim_jitter_rad;
+  options.border_px = FLAGS_border_px;
+  options.min_extent_px = FLAGS_min_extent_px;
+  options.refine.sigma_px = FLAGS_sigma_px;
+  options.refine.compute_covariance = false;  // the planner's information gives the sigmas
+  if (Status s = options.Validate(); !s.ok()) return app::Fail(s.message());
+
+  auto dataset = ReadDataset(FLAGS_dataset);
+  if (!dataset.ok()) return app::Fail(dataset.message());
+  const int num_stations = static_cast<int>(dataset->stations.size());
+  if (FLAGS_station >= num_stations) {
+    return app::Fail("--station: " + std::to_string(FLAGS_station) + " is out of range: " +
+                     FLAGS_dataset + " has " + std::to_string(num_stations) + " station" +
+                     (num_stations == 1 ? "" : "s") + " (0 to " + std::to_string(num_stations - 1) +
+                     ")");
+  }
+
+  std::vector<std::string> unavailable;
+  const std::vector<NamedSeed> seeds = DatasetSeeds(*dataset, &unavailable);
+  if (seeds.empty()) {
+    std::string why;
+    for (const std::string& u : unavailable) why += (why.empty() ? "" : "; ") + u;
+    return app::Fail(FLAGS_dataset + ": the current state cannot be estimated: no seed (" + why + ")");
+  }
+  auto refined = Refine(*dataset, seeds, options.refine);
+  if (!refined.ok()) {
+    return app::Fail(FLAGS_dataset + ": the current state cannot be estimated: " + refined.message());
+  }
+
+  auto plan = PlanNextPosture(*dataset, refined->summary.estimate, FLAGS_station, options);
+  if (!plan.ok()) return app::Fail(FLAGS_dataset + ": " + plan.message());
+
+  const Status written = WriteFileAtomically(FLAGS_out, Emit(*plan, *refined, json, FLAGS_top));
+  if (!written.ok()) return app::Fail(written.message());
+
+  const PostureCandidate& best = plan->ranked.front();
+  std::cout << std::setprecision(4) << "station " << FLAGS_station << ": sigma_position "
+            << plan->current.sigma_position << " m, sigma_theta " << plan->current.sigma_theta
+            << " rad now; best of " << plan->ranked.size() << " postures ("
+            << PostureCriterionName(*criterion) << "): " << best.predicted.sigma_position
+            << " m, " << best.predicted.sigma_theta << " rad\n"
+            << "wrote " << FLAGS_out << "\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace activecal
+
+int main(int argc, char** argv) {
+  activecal::app::Init(&argc, &argv,
+                       "Ranks candidate arm postures by the predicted base pose uncertainty.\n"
+                       "Usage: activecal_plan --dataset=DIR --station=K --candidates=N --out=FILE "
+                       "[--criterion=trace_xy|det|heading] [--seed=N] [--top=M]");
+  return activecal::Run();
+}
