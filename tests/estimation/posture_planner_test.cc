@@ -75,7 +75,9 @@ TEST(PosturePlanner, RankingIsDeterministicForASeed) {
     EXPECT_EQ(a->ranked[i].draw, b->ranked[i].draw);
     EXPECT_EQ(a->ranked[i].joints, b->ranked[i].joints);
     EXPECT_EQ(a->ranked[i].criterion_value, b->ranked[i].criterion_value);
-    if (i > 0) EXPECT_LE(a->ranked[i - 1].criterion_value, a->ranked[i].criterion_value);
+    if (i > 0) {
+      EXPECT_LE(a->ranked[i - 1].criterion_value, a->ranked[i].criterion_value);
+    }
     // Adding an image never loses information.
     EXPECT_LE(a->ranked[i].criterion_value, a->current_criterion * (1.0 + 1e-9));
   }
@@ -275,7 +277,7 @@ TEST(PostureLoop, OptionsAreChecked) {
 // images ratio and writes the sigma-against-images curves as CSV to
 // $ACTIVECAL_PLAN_CSV (default posture_loop.csv in the working folder).
 // $ACTIVECAL_PLAN_TRIALS overrides the number of trials. Run with
-//   ./build/tests/estimation_tests --gtest_also_run_disabled_tests \
+//   ./build/tests/estimation_tests --gtest_also_run_disabled_tests
 //       --gtest_filter='PostureLoop.DISABLED_PlannedVsRandomCorridor'
 TEST(PostureLoop, DISABLED_PlannedVsRandomCorridor) {
   const char* trials_env = std::getenv("ACTIVECAL_PLAN_TRIALS");
