@@ -136,6 +136,11 @@ int Run() {
   options.min_extent_px = FLAGS_min_extent_px;
   options.refine.sigma_px = FLAGS_sigma_px;
   options.refine.compute_covariance = false;  // the planner's information gives the sigmas
+  // A station that is still poorly determined is what the planner is for:
+  // only rank deficiencies (and absurd sigmas) stop the estimate, not the
+  // refinement's default bounds on the predicted sigmas.
+  options.refine.max_sigma_m = 100.0;
+  options.refine.max_sigma_rad = M_PI;
   if (Status s = options.Validate(); !s.ok()) return app::Fail(s.message());
 
   auto dataset = ReadDataset(FLAGS_dataset);

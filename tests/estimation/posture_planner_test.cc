@@ -27,7 +27,7 @@ constexpr double kPredictionTolerance = 0.10;
 // block elimination in ComputeInformation): equal to rounding.
 constexpr double kSameInformationRelative = 1e-6;
 // Few trials in ctest; DISABLED_PlannedVsRandomCorridor runs the 100.
-constexpr int kPredictionTrials = 3;
+constexpr int kPredictionTrials = 5;
 constexpr int kLoopTrials = 2;
 
 Scenario Corridor() {
@@ -193,8 +193,7 @@ TEST(PosturePlanner, PredictedSigmaMatchesTheRefinementWithTheNewImage) {
   const Scenario scenario = Corridor();
   std::vector<double> errors;
   for (int trial = 0; trial < kPredictionTrials; ++trial) {
-    Scenario s = scenario;
-    s.postures_per_station = 3;
+    const Scenario& s = scenario;  // 6 postures per station
     auto sim = Simulate(s, 100 + trial);
     ASSERT_TRUE(sim.ok()) << sim.message();
     PosturePlannerOptions o = SmallPlan(10, 20 + trial);
@@ -212,10 +211,15 @@ TEST(PosturePlanner, PredictedSigmaMatchesTheRefinementWithTheNewImage) {
     ASSERT_TRUE(again.ok()) << again.message();
     auto actual = StationSigmasFromInformation(with, again->summary.estimate, station, o.refine);
     ASSERT_TRUE(actual.ok()) << actual.message();
+    // The same observation's information at the estimate before it: what
+    // is left of the difference is the estimate's move (linearisation).
+    auto at_old = StationSigmasFromInformation(with, refined->summary.estimate, station, o.refine);
+    ASSERT_TRUE(at_old.ok()) << at_old.message();
     const double predicted = plan->ranked[0].predicted.sigma_position;
     errors.push_back(RelativeDifference(predicted, actual->sigma_position));
     std::cout << "trial " << trial << ": predicted " << predicted << " m, refinement "
-              << actual->sigma_position << " m (before " << plan->current.sigma_position << ")\n";
+              << actual->sigma_position << " m (before " << plan->current.sigma_position
+              << " m; the noisy image at the old estimate " << at_old->sigma_position << " m)\n";
   }
   EXPECT_LT(Median(errors), kPredictionTolerance);
 }
@@ -228,8 +232,8 @@ TEST(PostureLoop, PlannedPosturesReduceTheSigmaFasterThanRandomOnes) {
   for (int trial = 0; trial < kLoopTrials; ++trial) {
     PostureLoopOptions o;
     o.station = 0;
-    o.budget = 6;
-    o.planner.num_candidates = 15;
+    o.budget = 5;
+    o.planner.num_candidates = 10;
     o.planner.refine.sigma_px = 0.3;
     Scenario s = scenario;
     s.postures_per_station = 3;
@@ -239,8 +243,8 @@ TEST(PostureLoop, PlannedPosturesReduceTheSigmaFasterThanRandomOnes) {
     auto random = RunPostureLoop(s, 40 + trial, o);
     ASSERT_TRUE(planned.ok()) << planned.message();
     ASSERT_TRUE(random.ok()) << random.message();
-    ASSERT_EQ(planned->steps.size(), 5u);
-    ASSERT_EQ(random->steps.size(), 5u);
+    ASSERT_EQ(planned->steps.size(), 4u);
+    ASSERT_EQ(random->steps.size(), 4u);
     EXPECT_EQ(planned->steps[0].sigmas.sigma_position, random->steps[0].sigmas.sigma_position)
         << "same start";
     const double target = random->steps.back().sigmas.sigma_position;
@@ -276,7 +280,10 @@ TEST(PostureLoop, OptionsAreChecked) {
 // with 2 postures, a budget of 12, planned against random; prints the median
 // images ratio and writes the sigma-against-images curves as CSV to
 // $ACTIVECAL_PLAN_CSV (default posture_loop.csv in the working folder).
-// $ACTIVECAL_PLAN_TRIALS overrides the number of trials. Run with
+// $ACTIVECAL_PLAN_TRIALS overrides the number of trials (from
+// $ACTIVECAL_PLAN_FIRST_TRIAL, default 0: seeds 1000 + trial, so runs can be
+// split), $ACTIVECAL_PLAN_BUDGET the budget, $ACTIVECAL_PLAN_CANDIDATES the
+// candidates per step. Run with
 //   ./build/tests/estimation_tests --gtest_also_run_disabled_tests
 //       --gtest_filter='PostureLoop.DISABLED_PlannedVsRandomCorridor'
 TEST(PostureLoop, DISABLED_PlannedVsRandomCorridor) {
@@ -295,7 +302,9 @@ TEST(PostureLoop, DISABLED_PlannedVsRandomCorridor) {
   csv.precision(8);
   std::vector<double> ratio_total, ratio_added, final_planned, final_random;
   std::vector<std::vector<double>> sigma[2];
-  for (int trial = 0; trial < trials; ++trial) {
+  const char* first_env = std::getenv("ACTIVECAL_PLAN_FIRST_TRIAL");
+  const int first_trial = first_env != nullptr ? std::atoi(first_env) : 0;
+  for (int trial = first_trial; trial < first_trial + trials; ++trial) {
     PostureLoopOptions o;
     o.station = 0;
     o.budget = budget;
