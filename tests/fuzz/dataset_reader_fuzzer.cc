@@ -24,14 +24,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   activecal::DatasetReadOptions options;
   options.check_images = false;
+  // Writing back is left to the round-trip tests: the atomic writer's fsync
+  // would cut the fuzzer's rate tenfold.
   auto dataset = activecal::ReadDataset(dir, options);
-  if (dataset.ok()) {
-    // A dataset that reads must also write and read back.
-    const activecal::Status written = activecal::WriteDataset(*dataset, dir + "/rewrite");
-    if (written.ok()) {
-      auto again = activecal::ReadDataset(dir + "/rewrite", options);
-      if (!again.ok()) __builtin_trap();
-    }
-  }
+  (void)dataset;
   return 0;
 }
