@@ -332,6 +332,9 @@ TEST(PostureLoop, DISABLED_PlannedVsRandomCorridor) {
     ratio_added.push_back((budget - o.start_postures) / (n_planned - o.start_postures));
     final_planned.push_back(results[0].steps.back().sigmas.sigma_position);
     final_random.push_back(target);
+    csv.flush();  // a long run can be read while it goes
+    std::cout << "trial " << trial << ": random " << target << " m at " << budget
+              << " images, planned reaches it at " << n_planned << " images" << std::endl;
   }
   std::cout << "trials " << trials << ", budget " << budget << " images, " << candidates
             << " candidates per step\n";
