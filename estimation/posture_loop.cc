@@ -16,8 +16,8 @@ namespace {
 // simulation's draws and from each other.
 constexpr uint64_t kImageNoiseSalt = 0x9e3779b97f4a7c15ULL;
 constexpr uint64_t kPlannerSalt = 0xbf58476d1ce4e5b9ULL;
-// Draws of the sampler tried per step before giving up on finding a posture
-// that is in view both as predicted and in truth.
+// Plans (each with fresh candidates) tried per step before giving up on
+// finding a posture that is in view both as predicted and in truth.
 constexpr int kMaxRetriesPerStep = 10;
 
 struct Estimated {

@@ -7,7 +7,9 @@
 // dataset's `robot.arm_dh[j].limits`, +-pi where a joint has none), steered
 // so that the camera looks at the landmark, kept when the whole landmark
 // projects inside the image with a border and at a usable scale, all as
-// predicted by the current estimate.
+// predicted by the current estimate (its camera, hand-eye, station and
+// landmark pose; joint offsets, when estimated, enter the prediction of the
+// observations but not the aiming).
 //
 // Prediction. With residuals whitened to sigmas, the Fisher information of
 // the refinement (estimation/bundle_problem.h, the frame chain of eqs. 6-8
