@@ -15,6 +15,8 @@
 #include "estimation/calibration.h"
 #include "estimation/opencv_baseline.h"
 
+#include <opencv2/core/utility.hpp>
+
 namespace activecal {
 namespace {
 
@@ -237,6 +239,11 @@ StatusOr<ExperimentResult> RunExperiment(const Scenario& scenario, const Experim
   const int total = static_cast<int>(result.sweep.size()) * options.trials;
   result.trials.resize(static_cast<size_t>(total) * num_methods);
 
+  // OpenCV's own thread pool splits reductions by the threads it finds
+  // free, so with trials already in parallel its results could depend on the
+  // load; serial OpenCV keeps every number independent of --threads.
+  const int opencv_threads = cv::getNumThreads();
+  cv::setNumThreads(1);
   std::atomic<int> next{0};
   std::mutex progress_mutex;
   int done = 0;
@@ -280,6 +287,7 @@ StatusOr<ExperimentResult> RunExperiment(const Scenario& scenario, const Experim
   for (int t = 1; t < std::min(options.threads, total); ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
+  cv::setNumThreads(opencv_threads);
 
   result.summary = Summarize(result.sweep, result.trials, options.methods);
   return result;
