@@ -7,6 +7,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include "geometry/lines.h"
@@ -100,6 +101,21 @@ RankCheck CheckRank(const Eigen::VectorXd& sv, int used, double rank_tolerance) 
   return c;
 }
 
+// The R factor of a tall N x C matrix, padded to C x C: same singular
+// values and right singular vectors, so the SVD runs on a small fixed-size
+// matrix (cost O(N C^2) for the QR instead of a Jacobi sweep over N rows).
+template <int C>
+Eigen::Matrix<double, C, C> SquareFactor(const Eigen::Matrix<double, Eigen::Dynamic, C>& a) {
+  Eigen::Matrix<double, C, C> r = Eigen::Matrix<double, C, C>::Zero();
+  if (a.rows() <= C) {
+    r.topRows(a.rows()) = a;
+    return r;
+  }
+  Eigen::HouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, C>> qr(a);
+  r = qr.matrixQR().template topRows<C>().template triangularView<Eigen::Upper>();
+  return r;
+}
+
 // General landmark: vec(M), M = diag(S, 1, 1/f) R, from kron(d, n)^T vec(M) = 0 (eq. 20).
 LineSolverStatus SolveGeneral(const std::vector<WorkLine>& lines, const LineSolverOptions& options,
                               bool estimate_intrinsics, std::vector<Candidate>* out,
@@ -115,7 +131,7 @@ LineSolverStatus SolveGeneral(const std::vector<WorkLine>& lines, const LineSolv
   }
   Eigen::Matrix<double, 9, 1> h;
   if (!options.use_paper_r5_form) {
-    Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, 9>> svd(a, Eigen::ComputeFullV);
+    Eigen::JacobiSVD<Eigen::Matrix<double, 9, 9>> svd(SquareFactor<9>(a), Eigen::ComputeFullV);
     const RankCheck rc = CheckRank(svd.singularValues(), 8, options.rank_tolerance);
     *condition = rc.condition;
     if (!rc.rank_ok) {
@@ -194,7 +210,7 @@ LineSolverStatus SolvePlanar(const std::vector<WorkLine>& lines, const Direction
     a.block<1, 3>(i, 0) = dp(0) * lines[i].n.transpose();
     a.block<1, 3>(i, 3) = dp(1) * lines[i].n.transpose();
   }
-  Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, 6>> svd(a, Eigen::ComputeFullV);
+  Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(SquareFactor<6>(a), Eigen::ComputeFullV);
   const RankCheck rc = CheckRank(svd.singularValues(), 5, options.rank_tolerance);
   *condition = rc.condition;
   if (!rc.rank_ok) {
@@ -437,19 +453,23 @@ double ReprojectionRmsPx(const Camera& camera, const Rigid3d& camera_from_landma
                          const std::vector<PointCorrespondence>& points) {
   double sum = 0.0;
   int count = 0;
+  // Image line l ~ K^-T N, N the projecting plane's normal (eq. 12).
+  const Eigen::Matrix3d k_inv_t = CalibrationMatrix(camera).inverse().transpose();
+  const Eigen::Matrix3d r = camera_from_landmark.RotationMatrix();
+  const Eigen::Vector3d& t = camera_from_landmark.translation;
   for (const auto& line : lines) {
-    Line3d l3;
-    l3.point = line.point;
-    l3.direction = line.direction.normalized();
-    const auto image = ProjectLine(camera, camera_from_landmark, l3);
-    if (!image) return kInf;
-    sum += image->SignedDistance(line.uv1) * image->SignedDistance(line.uv1) +
-           image->SignedDistance(line.uv2) * image->SignedDistance(line.uv2);
+    const Eigen::Vector3d n = (r * line.point + t).cross(r * line.direction);
+    const Eigen::Vector3d l = k_inv_t * n;
+    const double ln = l.head<2>().norm();
+    if (!(ln > 0)) return kInf;
+    const double d1 = (l.x() * line.uv1.x() + l.y() * line.uv1.y() + l.z()) / ln;
+    const double d2 = (l.x() * line.uv2.x() + l.y() * line.uv2.y() + l.z()) / ln;
+    sum += d1 * d1 + d2 * d2;
     count += 2;
   }
   for (const auto& p : points) {
     Eigen::Vector2d uv;
-    if (!camera.Project(camera_from_landmark * p.point, &uv)) return kInf;
+    if (!camera.Project(r * p.point + t, &uv)) return kInf;
     sum += (uv - p.uv).squaredNorm();
     count += 2;
   }
@@ -501,13 +521,20 @@ TranslationResult SolveTranslation(const Eigen::Matrix3d& r, const Camera& camer
     a.row(row) = n.transpose();
     b(row++) = -n.dot(r * (l.point - centroid));
   }
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const RankCheck rc = CheckRank(svd.singularValues(), 3, rank_tolerance);
-  if (!rc.rank_ok) {
+  // 3 unknowns: the normal equations suffice (their singular values are the
+  // squares of A's, so the rank test uses sqrt of the eigenvalue ratio with
+  // a tolerance no finer than 1e-6).
+  const Eigen::Matrix3d h = a.transpose() * a;
+  const Eigen::Vector3d g = a.transpose() * b;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(h);
+  const Eigen::Vector3d ev = es.eigenvalues();
+  const double tol = std::max(rank_tolerance, 1e-6);
+  if (!(ev(2) > 0) || !(std::sqrt(std::max(ev(0), 0.0) / ev(2)) > tol)) {
     result.status = LineSolverStatus::kRankDeficient;
     return result;
   }
-  result.translation = Eigen::Vector3d(svd.solve(b)) - r * centroid;
+  result.translation = es.eigenvectors() * (ev.cwiseInverse().asDiagonal() * (es.eigenvectors().transpose() * g)) -
+                       r * centroid;
   if (!result.translation.allFinite()) result.status = LineSolverStatus::kRankDeficient;
   return result;
 }
