@@ -1,0 +1,247 @@
+// Real image sets (../shared/datasets/real/, see each SOURCE.md) against
+// published results: our importer's detections fed to OpenCV's calibration,
+// printed as rows "ours, theirs, difference". Skips with a message when the
+// sets are absent. The joint refinement's comparisons (hand_from_camera, base
+// pose) live with the refinement.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
+
+#include "estimation/real_import.h"
+#include "geometry/rigid3.h"
+
+namespace activecal {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kRealDir = ACTIVECAL_SOURCE_DIR "/../shared/datasets/real";
+
+// ViSP's copy of OpenCV's left*.jpg against left_intrinsics.yml (nframes 13,
+// CALIB_FIX_ASPECT_RATIO). The published file came from an older OpenCV and
+// its own corner detector, so the intrinsics agree to a pixel or two.
+constexpr double kLeftFocal = 535.91573396163199;
+constexpr double kLeftCx = 342.28315473308373;
+constexpr double kLeftCy = 235.57082909788173;
+constexpr double kLeftRms = 0.39259098975581364;
+constexpr double kLeftFocalTolerancePx = 2.0;
+constexpr double kLeftCenterTolerancePx = 2.0;
+constexpr double kLeftRmsTolerancePx = 0.05;
+
+// Tabb Dataset 1, authors' intrinsics (details.txt / cali.txt, all 88 images).
+constexpr double kTabbFx = 1081.59, kTabbFy = 1083.49, kTabbCx = 317.249, kTabbCy = 245.791;
+constexpr double kTabbK1 = -0.223875, kTabbK2 = 0.164635;
+constexpr double kTabbFocalTolerancePx = 2.0;
+constexpr double kTabbCenterTolerancePx = 2.0;
+constexpr double kTabbK1Tolerance = 0.005;
+
+// The authors' X (base -> world: board_from_base) and Z (gripper -> camera:
+// camera_from_hand), SOURCE.md, in metres.
+const Rigid3d kTabbX(
+    ProjectToRotation((Eigen::Matrix3d() << 0.00471733, 0.00619057, 0.99997, -0.038563, 0.999238, -0.00600412,
+                       -0.999245, -0.0385335, 0.00495246).finished()),
+    Eigen::Vector3d(-0.382141, 0.0447342, -2.20157));
+const Rigid3d kTabbZ(
+    ProjectToRotation((Eigen::Matrix3d() << 0.997365, -0.0725279, 0.00171889, 0.072544, 0.997283, -0.0128158,
+                       -0.000784715, 0.0129068, 0.999916).finished()),
+    Eigen::Vector3d(0.00898549, 0.029718, -0.00296242));
+constexpr double kTabbHandEyeRotationTolerance = 1.0 * M_PI / 180.0;
+constexpr double kTabbHandEyeTranslationTolerance = 0.050;
+
+// ViSP's published eMc (hand_from_camera) for the eye-in-hand set.
+const Rigid3d kVispEmc = Rigid3d::FromAngleAxis(Eigen::Vector3d(0.001783530191, 0.009173747947, 1.581782359),
+                                                Eigen::Vector3d(0.05771519632, -0.03392488515, -0.04227690244));
+constexpr double kVispHandEyeTranslationTolerance = 0.001;        // m
+constexpr double kVispHandEyeRotationTolerance = 0.1 * M_PI / 180.0;
+
+cv::Mat ToCv(const Eigen::Matrix3d& r) {
+  cv::Mat m(3, 3, CV_64F);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) m.at<double>(a, b) = r(a, b);
+  return m;
+}
+cv::Mat ToCv(const Eigen::Vector3d& t) { return (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z()); }
+Rigid3d FromCv(const cv::Mat& r, const cv::Mat& t) {
+  cv::Mat rm = r;
+  if (r.total() == 3) cv::Rodrigues(r, rm);
+  Eigen::Matrix3d e;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) e(a, b) = rm.at<double>(a, b);
+  return Rigid3d(ProjectToRotation(e), Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
+}
+
+bool HaveRealData(const std::string& sub) {
+  return fs::is_directory(fs::path(kRealDir) / sub);
+}
+
+struct Calibration {
+  cv::Mat k, dist;
+  double rms = 0.0;
+  std::vector<cv::Mat> rvecs, tvecs;
+};
+
+Calibration Calibrate(const RealImportResult& r, int flags) {
+  std::vector<std::vector<cv::Point3f>> obj;
+  std::vector<std::vector<cv::Point2f>> img;
+  for (size_t i = 0; i < r.dataset.observations.size(); ++i) {
+    const auto& o = r.dataset.observations[i];
+    std::vector<cv::Point3f> ov;
+    std::vector<cv::Point2f> iv;
+    for (const auto& p : o.points) {
+      const Eigen::Vector3d& x = r.dataset.landmark.points[p.id];
+      ov.emplace_back(x.x(), x.y(), x.z());
+      iv.emplace_back(p.uv.x(), p.uv.y());
+    }
+    obj.push_back(ov);
+    img.push_back(iv);
+  }
+  Calibration c;
+  c.k = cv::Mat::eye(3, 3, CV_64F);
+  c.rms = cv::calibrateCamera(obj, img, cv::Size(r.dataset.camera.width, r.dataset.camera.height), c.k, c.dist,
+                              c.rvecs, c.tvecs, flags);
+  return c;
+}
+
+void Row(const char* name, double ours, double theirs) {
+  std::printf("  %-26s ours %12.5f   theirs %12.5f   difference %+10.5f\n", name, ours, theirs, ours - theirs);
+}
+
+RealImportOptions WithDetector(ChessboardDetector d) {
+  RealImportOptions o;
+  o.detect.chessboard_detector = d;
+  return o;
+}
+
+TEST(RealData, VispChessboardIntrinsicsMatchOpenCvPublished) {
+  if (!HaveRealData("visp_intrinsic/chessboard")) GTEST_SKIP() << "no " << kRealDir << "/visp_intrinsic/chessboard";
+  for (const ChessboardDetector d : {ChessboardDetector::kClassic, ChessboardDetector::kSectorBased}) {
+    const bool classic = d == ChessboardDetector::kClassic;
+    const auto r = ImportRealSet(RealSource::kVispChessboard, kRealDir + "/visp_intrinsic/chessboard", WithDetector(d));
+    ASSERT_TRUE(r.ok()) << r.message();
+    EXPECT_EQ(r->images_used, 13);
+    const Calibration c = Calibrate(*r, cv::CALIB_FIX_ASPECT_RATIO);
+    std::printf("ViSP chessboard (OpenCV left*.jpg), %d images, detector %s, calibrateCamera(FIX_ASPECT_RATIO) "
+                "vs left_intrinsics.yml:\n", r->images_used,
+                classic ? "findChessboardCorners+cornerSubPix (importer default)" : "findChessboardCornersSB");
+    Row("fx = fy (px)", c.k.at<double>(0, 0), kLeftFocal);
+    Row("cx (px)", c.k.at<double>(0, 2), kLeftCx);
+    Row("cy (px)", c.k.at<double>(1, 2), kLeftCy);
+    Row("k1", c.dist.at<double>(0), -0.26637260909660682);
+    Row("k3", c.dist.at<double>(4), 0.23839153080878486);
+    Row("RMS reprojection (px)", c.rms, kLeftRms);
+    EXPECT_DOUBLE_EQ(c.k.at<double>(0, 0), c.k.at<double>(1, 1));
+    if (!classic) continue;  // SB's rows are printed for comparison only
+    EXPECT_NEAR(c.k.at<double>(0, 0), kLeftFocal, kLeftFocalTolerancePx);
+    EXPECT_NEAR(c.k.at<double>(0, 2), kLeftCx, kLeftCenterTolerancePx);
+    EXPECT_NEAR(c.k.at<double>(1, 2), kLeftCy, kLeftCenterTolerancePx);
+    EXPECT_NEAR(c.rms, kLeftRms, kLeftRmsTolerancePx);
+  }
+}
+
+TEST(RealData, TabbIntrinsicsMatchAuthors) {
+  if (!HaveRealData("tabb_rwhec_dataset1")) GTEST_SKIP() << "no " << kRealDir << "/tabb_rwhec_dataset1";
+  // The importer's default (classic) detector; ACTIVECAL_REAL_SB=1 adds
+  // findChessboardCornersSB's rows (another ~30 s of CPU).
+  std::vector<ChessboardDetector> detectors = {ChessboardDetector::kClassic};
+  if (std::getenv("ACTIVECAL_REAL_SB") != nullptr) detectors.push_back(ChessboardDetector::kSectorBased);
+  for (const ChessboardDetector d : detectors) {
+    const bool classic = d == ChessboardDetector::kClassic;
+    const auto r = ImportRealSet(RealSource::kTabb, kRealDir + "/tabb_rwhec_dataset1", WithDetector(d));
+    ASSERT_TRUE(r.ok()) << r.message();
+    EXPECT_EQ(r->images_used, 88);
+    const Calibration c = Calibrate(*r, 0);
+    std::printf("Tabb Dataset 1, %d images, detector %s, calibrateCamera (5 coefficients) vs the authors' "
+                "intrinsics:\n", r->images_used, classic ? "findChessboardCorners+cornerSubPix" : "findChessboardCornersSB");
+    Row("fx (px)", c.k.at<double>(0, 0), kTabbFx);
+    Row("fy (px)", c.k.at<double>(1, 1), kTabbFy);
+    Row("cx (px)", c.k.at<double>(0, 2), kTabbCx);
+    Row("cy (px)", c.k.at<double>(1, 2), kTabbCy);
+    Row("k1", c.dist.at<double>(0), kTabbK1);
+    Row("k2", c.dist.at<double>(1), kTabbK2);
+    std::printf("  %-26s ours %12.5f   (the authors publish a summed error only)\n", "RMS reprojection (px)", c.rms);
+    std::printf("  views whose corner order was reversed to agree with the robot: %d\n", r->boards_flipped);
+    // OpenCV's robot-world hand-eye (Shah) on the same detections and views:
+    // A_i X = Z B_i with A_i = camera_from_board (calibrateCamera's poses),
+    // B_i = hand_from_base (Tabb's B_i), X = board_from_base, Z = camera_from_hand.
+    std::vector<cv::Mat> rb, tb;
+    for (const auto& o : r->dataset.observations) {
+      const Rigid3d hand_from_base = o.base_from_hand->Inverse();
+      rb.push_back(ToCv(hand_from_base.RotationMatrix()));
+      tb.push_back(ToCv(hand_from_base.translation));
+    }
+    cv::Mat rx, tx, rz, tz;
+    cv::calibrateRobotWorldHandEye(c.rvecs, c.tvecs, rb, tb, rx, tx, rz, tz, cv::CALIB_ROBOT_WORLD_HAND_EYE_SHAH);
+    const Rigid3d x = FromCv(rx, tx), z = FromCv(rz, tz);
+    std::printf("  calibrateRobotWorldHandEye (Shah) on our detections vs the authors' X and Z:\n");
+    std::printf("  %-26s ours (%8.1f %8.1f %8.1f) mm  theirs (%8.1f %8.1f %8.1f) mm  difference %6.1f mm, %5.2f deg\n",
+                "X = board_from_base", 1e3 * x.translation.x(), 1e3 * x.translation.y(), 1e3 * x.translation.z(),
+                1e3 * kTabbX.translation.x(), 1e3 * kTabbX.translation.y(), 1e3 * kTabbX.translation.z(),
+                1e3 * (x.translation - kTabbX.translation).norm(),
+                RotationAngleBetween(x.rotation, kTabbX.rotation) * 180 / M_PI);
+    std::printf("  %-26s ours (%8.1f %8.1f %8.1f) mm  theirs (%8.1f %8.1f %8.1f) mm  difference %6.1f mm, %5.2f deg\n",
+                "Z = camera_from_hand", 1e3 * z.translation.x(), 1e3 * z.translation.y(), 1e3 * z.translation.z(),
+                1e3 * kTabbZ.translation.x(), 1e3 * kTabbZ.translation.y(), 1e3 * kTabbZ.translation.z(),
+                1e3 * (z.translation - kTabbZ.translation).norm(),
+                RotationAngleBetween(z.rotation, kTabbZ.rotation) * 180 / M_PI);
+    if (!classic) continue;
+    // OpenCV's own regression test accepts Shah/Li within 1 deg and 50 mm.
+    EXPECT_LT(RotationAngleBetween(x.rotation, kTabbX.rotation), kTabbHandEyeRotationTolerance);
+    EXPECT_LT(RotationAngleBetween(z.rotation, kTabbZ.rotation), kTabbHandEyeRotationTolerance);
+    EXPECT_LT((x.translation - kTabbX.translation).norm(), kTabbHandEyeTranslationTolerance);
+    EXPECT_LT((z.translation - kTabbZ.translation).norm(), kTabbHandEyeTranslationTolerance);
+    EXPECT_NEAR(c.k.at<double>(0, 0), kTabbFx, kTabbFocalTolerancePx);
+    EXPECT_NEAR(c.k.at<double>(1, 1), kTabbFy, kTabbFocalTolerancePx);
+    EXPECT_NEAR(c.k.at<double>(0, 2), kTabbCx, kTabbCenterTolerancePx);
+    EXPECT_NEAR(c.k.at<double>(1, 2), kTabbCy, kTabbCenterTolerancePx);
+    EXPECT_NEAR(c.dist.at<double>(0), kTabbK1, kTabbK1Tolerance);
+  }
+}
+
+// OpenCV's hand-eye (Park) on our detections: solvePnP with the set's
+// nominal (factory) intrinsics, as ViSP's tutorial run used them.
+TEST(RealData, VispEyeInHandOpenCvHandEyeMatchesViSP) {
+  if (!HaveRealData("visp_hand_eye/eye_in_hand")) GTEST_SKIP() << "no " << kRealDir << "/visp_hand_eye/eye_in_hand";
+  const auto r = ImportRealSet(RealSource::kVispEyeInHand, kRealDir + "/visp_hand_eye/eye_in_hand", {});
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_EQ(r->images_used, 8);
+  const Camera& cam = r->dataset.camera.camera;
+  EXPECT_NEAR(cam.fx(), 607.5931396484375, 1e-9);
+  const cv::Mat k = cv::Mat(ToOpenCvCameraMatrix(cam));
+  const std::vector<double> dist = ToOpenCvDistortion(cam);
+  std::vector<cv::Mat> rg, tg, rt, tt;
+  for (const auto& o : r->dataset.observations) {
+    std::vector<cv::Point3f> obj;
+    std::vector<cv::Point2f> img;
+    for (const auto& p : o.points) {
+      const Eigen::Vector3d& x = r->dataset.landmark.points[p.id];
+      obj.emplace_back(x.x(), x.y(), x.z());
+      img.emplace_back(p.uv.x(), p.uv.y());
+    }
+    cv::Mat rvec, tvec;
+    ASSERT_TRUE(cv::solvePnP(obj, img, k, dist, rvec, tvec));
+    rt.push_back(rvec);
+    tt.push_back(tvec);
+    rg.push_back(ToCv(o.base_from_hand->RotationMatrix()));
+    tg.push_back(ToCv(o.base_from_hand->translation));
+  }
+  cv::Mat rc, tc;
+  cv::calibrateHandEye(rg, tg, rt, tt, rc, tc, cv::CALIB_HAND_EYE_PARK);
+  const Rigid3d hand_from_camera = FromCv(rc, tc);
+  const double dt = (hand_from_camera.translation - kVispEmc.translation).norm();
+  const double dr = RotationAngleBetween(hand_from_camera.rotation, kVispEmc.rotation);
+  std::printf("ViSP eye-in-hand, 8 images, calibrateHandEye (Park) on our detections vs ViSP's eMc:\n");
+  std::printf("  %-26s ours (%8.3f %8.3f %8.3f) mm  theirs (%8.3f %8.3f %8.3f) mm  difference %.3f mm, %.3f deg\n",
+              "hand_from_camera t", 1e3 * hand_from_camera.translation.x(), 1e3 * hand_from_camera.translation.y(),
+              1e3 * hand_from_camera.translation.z(), 1e3 * kVispEmc.translation.x(), 1e3 * kVispEmc.translation.y(),
+              1e3 * kVispEmc.translation.z(), 1e3 * dt, dr * 180 / M_PI);
+  EXPECT_LT(dt, kVispHandEyeTranslationTolerance);
+  EXPECT_LT(dr, kVispHandEyeRotationTolerance);
+}
+
+}  // namespace
+}  // namespace activecal
