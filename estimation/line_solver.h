@@ -40,8 +40,11 @@
 //     square's edges alone (2 directions) leave f and S undetermined.
 //   * Known intrinsics (camera already calibrated): rotation only from the
 //     same constraints in normalised coordinates; linear when the directions
-//     allow, otherwise from a vanishing point and one more line (>= 3 lines in
-//     >= 2 directions), then Gauss-Newton on the direction constraints.
+//     allow (>= 8 lines general, >= 5 lines in >= 3 directions planar),
+//     otherwise from a vanishing point and one more line (>= 3 lines in >= 2
+//     directions, two of them parallel), then Gauss-Newton on the direction
+//     constraints. 3-7 lines in as many distinct directions (the P3L
+//     polynomial case) are not solved: kTooFewCorrespondences.
 // Then the translation from points (eqs. 23-26: two linear equations a point)
 // and from the point constraint of each line, by least squares. The sign of M
 // is fixed by det R = +1 (general case) and by the points lying in front of
