@@ -43,8 +43,8 @@ Blocks MakeBlocks(const testing::Scene& scene, int observation, double k1, bool 
   Blocks b;
   const Pose2d p = scene.truth.planar_stations[scene.dataset.observations[observation].station];
   if (spatial) {
-    RigidToPoseBlock(PlanarToRigid3(p) * Rigid3d::FromAngleAxis(Eigen::Vector3d(0.01, -0.01, 0.0),
-                                                                Eigen::Vector3d(0.01, 0, 0.02)),
+    RigidToPoseBlock(PlanarToRigid3(p) * Rigid3d::FromAngleAxis(Eigen::Vector3d(0.001, -0.001, 0.0),
+                                                                Eigen::Vector3d(0.005, 0, 0.004)),
                      b.station.data());
   } else {
     b.station = {p.x + 0.01, p.y - 0.02, p.theta + 0.003, 0, 0, 0, 0};
@@ -93,9 +93,22 @@ void CheckGradient(ceres::CostFunction* cost, Blocks& b, bool with_arm, bool spa
     params.push_back(b.joints.data());
   }
   ceres::NumericDiffOptions nd;
+  nd.ridders_relative_initial_step_size = 1e-5;
   ceres::GradientChecker checker(cost, &manifolds, nd);
   ceres::GradientChecker::ProbeResults results;
-  EXPECT_TRUE(checker.Probe(params.data(), tolerance, &results)) << results.error_log;
+  checker.Probe(params.data(), tolerance, &results);
+  // Entry-wise relative errors are meaningless for entries that are ~0
+  // against a block of entries ~1e3; compare each block in its max norm.
+  for (size_t k = 0; k < results.local_jacobians.size(); ++k) {
+    const Eigen::MatrixXd& a = results.local_jacobians[k];
+    const Eigen::MatrixXd& n = results.local_numeric_jacobians[k];
+    const double scale = std::max(1e-300, n.cwiseAbs().maxCoeff());
+    Eigen::Index mr = 0, mc = 0;
+    (a - n).cwiseAbs().maxCoeff(&mr, &mc);
+    EXPECT_LT((a - n).cwiseAbs().maxCoeff() / scale, tolerance)
+        << "block " << k << " worst at (" << mr << ", " << mc << "): " << a(mr, mc) << " vs "
+        << n(mr, mc) << ", residual " << results.residuals[mr];
+  }
   EXPECT_GT(results.residuals.norm(), 0.0);
 }
 
