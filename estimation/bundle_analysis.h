@@ -95,9 +95,11 @@ StatusOr<CramerRaoBound> ComputeCramerRaoBound(const Dataset& dataset, const Gro
 CalibrationEstimate EstimateFromTruth(const Dataset& dataset, const GroundTruth& truth);
 
 // The whole refinement: each candidate seed is checked (a bad one is
-// reported, never used silently) and costed, the lowest-cost one is
-// refined after the observability check (which refuses, or fixes the named
-// parameters when options.fix_unobservable), then the covariance.
+// reported, never used silently) and costed; the observability check runs at
+// the lowest-cost one (it refuses, or fixes the named parameters when
+// options.fix_unobservable); then the solve runs from every usable seed
+// (options.refine_every_seed, default) or from the lowest-cost one only, and
+// the lowest final cost wins; then the covariance.
 struct NamedSeed {
   std::string name;
   CalibrationEstimate estimate;

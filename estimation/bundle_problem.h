@@ -119,6 +119,10 @@ struct RefineOptions {
   // are reported as outliers.
   double outlier_threshold_sigmas = 4.0;
   bool compute_covariance = true;
+  // Solve from every usable seed and keep the lowest final cost (true), or
+  // only from the seed of lowest initial cost (false: cheaper for huge
+  // problems).
+  bool refine_every_seed = true;
 
   // Observability (estimation/bundle_analysis.h), checked before solving.
   bool check_observability = true;
