@@ -66,28 +66,9 @@ StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const Calibrat
     run.closed_form_message = closed_form.message();
     run.unavailable_seeds.push_back("closed_form: " + closed_form.message());
   }
-  if (!options.refine_every_seed) {
-    auto refined = Refine(dataset, seeds, options.refine);
-    if (!refined.ok()) return refined.status();
-    run.refine = std::move(refined).value();
-    return run;
-  }
-  std::optional<RefineResult> best;
-  Status first_failure;
-  for (const NamedSeed& seed : seeds) {
-    auto refined = Refine(dataset, {seed}, options.refine);
-    if (!refined.ok()) {
-      if (first_failure.ok()) first_failure = refined.status();
-      run.unavailable_seeds.push_back(seed.name + ": " + refined.message());
-      continue;
-    }
-    run.final_costs.emplace_back(seed.name, refined->summary.final_cost);
-    if (!best || refined->summary.final_cost < best->summary.final_cost) best = std::move(refined).value();
-  }
-  if (!best) {
-    return first_failure.ok() ? Status::Error("no usable refinement seed") : first_failure;
-  }
-  run.refine = std::move(*best);
+  auto refined = Refine(dataset, seeds, options.refine);
+  if (!refined.ok()) return refined.status();
+  run.refine = std::move(refined).value();
   return run;
 }
 

@@ -26,12 +26,8 @@ struct CalibrationOptions {
   ClosedFormOptions closed_form;
   bool also_try_nominal_intrinsics = true;
   // Offer the closed form as a refinement seed (besides nominal and PnP).
+  // Which seeds are all refined (multi-start) is refine.refine_every_seed.
   bool seed_from_closed_form = true;
-  // Refine from every usable seed and keep the lowest final cost (multi-start),
-  // instead of refining only the seed of lowest initial cost: far from a small
-  // landmark the problem has local minima, and the seed that starts lowest is
-  // not always the one that ends lowest.
-  bool refine_every_seed = true;
 
   Status Validate() const;
 };
@@ -46,8 +42,6 @@ struct CalibrationRun {
   CalibrationEstimate closed_form_estimate;
   // Seeds that could not be made, "name: why".
   std::vector<std::string> unavailable_seeds;
-  // Final cost reached from each seed refined (refine_every_seed).
-  std::vector<std::pair<std::string, double>> final_costs;
   RefineResult refine;
 };
 
