@@ -9,6 +9,7 @@
 //   build/bench/bundle_benchmark --benchmark_filter=Refine
 // The exponent of time against size is fitted from the 1k/10k/100k rows.
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <random>
@@ -52,9 +53,15 @@ const BenchScene& Corridor() {
   static const BenchScene scene = [] {
     auto scenario =
         ReadScenario(SourceDir() + "/datasets/scenarios/corridor.yaml");
-    if (!scenario.ok()) std::abort();
+    if (!scenario.ok()) {
+      std::fprintf(stderr, "%s (source dir %s)\n", scenario.message().c_str(), SourceDir().c_str());
+      std::abort();
+    }
     auto sim = Simulate(*scenario, 1);
-    if (!sim.ok()) std::abort();
+    if (!sim.ok()) {
+      std::fprintf(stderr, "%s\n", sim.message().c_str());
+      std::abort();
+    }
     return BenchScene{sim->dataset, sim->truth};
   }();
   return scene;

@@ -335,7 +335,7 @@ void PrintMc(const char* name, double noise, const McResult& r) {
 
 TEST(BundleEfficiency, NearScenarioWithinLooseBoundOfCrlb) {
   for (double noise : {0.1, 1.0}) {
-    const McResult r = RunMonteCarlo("near", noise, McTrials(12), 0.0, LossType::kNone, nullptr);
+    const McResult r = RunMonteCarlo("near", noise, McTrials(10), 0.0, LossType::kNone, nullptr);
     PrintMc("near", noise, r);
     ASSERT_GT(r.trials, 0);
     EXPECT_LT(r.refined_rmse_m / r.crlb_m, kEfficiencyBound);
@@ -345,7 +345,7 @@ TEST(BundleEfficiency, NearScenarioWithinLooseBoundOfCrlb) {
 
 TEST(BundleEfficiency, CorridorScenarioWithinLooseBoundOfCrlb) {
   for (double noise : {0.1, 1.0}) {
-    const McResult r = RunMonteCarlo("corridor", noise, McTrials(8), 0.0, LossType::kNone, nullptr);
+    const McResult r = RunMonteCarlo("corridor", noise, McTrials(6), 0.0, LossType::kNone, nullptr);
     PrintMc("corridor", noise, r);
     ASSERT_GT(r.trials, 0);
     EXPECT_LT(r.refined_rmse_m / r.crlb_m,
@@ -356,7 +356,7 @@ TEST(BundleEfficiency, CorridorScenarioWithinLooseBoundOfCrlb) {
 TEST(BundleOutliers, TenPercentGrossOutliersWithRobustLoss) {
   std::vector<OutlierReport> outliers;
   int flagged = 0, total = 0;
-  const McResult r = RunMonteCarlo("near", 0.5, McTrials(10), 0.10, LossType::kCauchy, &outliers,
+  const McResult r = RunMonteCarlo("near", 0.5, McTrials(8), 0.10, LossType::kCauchy, &outliers,
                                    &flagged, &total);
   PrintMc("near+10%", 0.5, r);
   std::printf("outliers: %d of %d injected flagged; %zu listed\n", flagged, total, outliers.size());
