@@ -10,6 +10,8 @@
 // The exponent of time against size is fitted from the 1k/10k/100k rows.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <random>
@@ -29,10 +31,16 @@ namespace {
 
 // The source tree, from this file's path (benchmarks get no
 // ACTIVECAL_SOURCE_DIR definition; this avoids a CMake edit).
+// __FILE__ may be relative to the build folder, so fall back to the working
+// directory (run from the repository root) or $ACTIVECAL_SOURCE_DIR.
 std::string SourceDir() {
+  if (const char* env = std::getenv("ACTIVECAL_SOURCE_DIR")) return env;
   const std::string file = __FILE__;
   const std::string tail = "/tests/benchmarks/bundle_benchmark.cc";
-  return file.size() > tail.size() ? file.substr(0, file.size() - tail.size()) : ".";
+  const std::string from_file =
+      file.size() > tail.size() ? file.substr(0, file.size() - tail.size()) : ".";
+  if (std::filesystem::exists(from_file + "/datasets/scenarios/corridor.yaml")) return from_file;
+  return ".";
 }
 
 double PeakRssMiB() {
