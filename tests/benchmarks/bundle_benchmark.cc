@@ -9,6 +9,9 @@
 //   build/bench/bundle_benchmark --benchmark_filter=Refine
 // The exponent of time against size is fitted from the 1k/10k/100k rows.
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <random>
@@ -28,10 +31,16 @@ namespace {
 
 // The source tree, from this file's path (benchmarks get no
 // ACTIVECAL_SOURCE_DIR definition; this avoids a CMake edit).
+// __FILE__ may be relative to the build folder, so fall back to the working
+// directory (run from the repository root) or $ACTIVECAL_SOURCE_DIR.
 std::string SourceDir() {
+  if (const char* env = std::getenv("ACTIVECAL_SOURCE_DIR")) return env;
   const std::string file = __FILE__;
   const std::string tail = "/tests/benchmarks/bundle_benchmark.cc";
-  return file.size() > tail.size() ? file.substr(0, file.size() - tail.size()) : ".";
+  const std::string from_file =
+      file.size() > tail.size() ? file.substr(0, file.size() - tail.size()) : ".";
+  if (std::filesystem::exists(from_file + "/datasets/scenarios/corridor.yaml")) return from_file;
+  return ".";
 }
 
 double PeakRssMiB() {
@@ -52,9 +61,15 @@ const BenchScene& Corridor() {
   static const BenchScene scene = [] {
     auto scenario =
         ReadScenario(SourceDir() + "/datasets/scenarios/corridor.yaml");
-    if (!scenario.ok()) std::abort();
+    if (!scenario.ok()) {
+      std::fprintf(stderr, "%s (source dir %s)\n", scenario.message().c_str(), SourceDir().c_str());
+      std::abort();
+    }
     auto sim = Simulate(*scenario, 1);
-    if (!sim.ok()) std::abort();
+    if (!sim.ok()) {
+      std::fprintf(stderr, "%s\n", sim.message().c_str());
+      std::abort();
+    }
     return BenchScene{sim->dataset, sim->truth};
   }();
   return scene;
