@@ -21,6 +21,7 @@
 #include "estimation/bundle_analysis.h"
 #include "estimation/bundle_problem.h"
 #include "estimation/bundle_seed.h"
+#include "estimation/calibration.h"
 #include "estimation/dataset_io.h"
 
 DEFINE_string(dataset, "", "dataset folder (dataset.yaml or dataset.json)");
@@ -231,25 +232,34 @@ int Run() {
   auto dataset = ReadDataset(FLAGS_dataset);
   if (!dataset.ok()) return app::Fail(dataset.message());
 
-  // Seeds and the first method's result.
-  std::vector<std::string> unavailable;
-  std::vector<NamedSeed> seeds = DatasetSeeds(*dataset, &unavailable);
-  if (seeds.empty()) {
-    std::string why;
-    for (const std::string& u : unavailable) why += (why.empty() ? "" : "; ") + u;
-    return app::Fail(FLAGS_dataset + ": no seed can be made (" + why + ")");
+  // The paper's closed form, then the joint refinement seeded from it and
+  // from the dataset's own seeds (estimation/calibration.h).
+  CalibrationOptions calibration;
+  calibration.refine = options;
+  auto run = CalibrateDataset(*dataset, calibration);
+  if (!run.ok()) return app::Fail(FLAGS_dataset + ": " + run.message());
+  const RefineResult* result = &run->refine;
+  // The closed_form section: the paper's closed form when it succeeded,
+  // otherwise the seed the refinement started from (named under `method`).
+  const CalibrationEstimate* closed = nullptr;
+  std::string closed_method;
+  if (run->closed_form_ok) {
+    closed = &run->closed_form_estimate;
+    closed_method = "closed form (" + run->closed_form_variant + ")";
+  } else {
+    for (const NamedSeed& s : run->seeds) {
+      if (s.name == result->seed) closed = &s.estimate;
+    }
+    closed_method = result->seed + " (closed form failed: " + run->closed_form_message + ")";
   }
-  auto result = Refine(*dataset, seeds, options);
-  if (!result.ok()) return app::Fail(FLAGS_dataset + ": " + result.message());
-  const NamedSeed* seed = nullptr;
-  for (const NamedSeed& s : seeds) {
-    if (s.name == result->seed) seed = &s;
-  }
-  double seed_rms = 0.0;
-  {
+  if (closed == nullptr) return app::Fail(FLAGS_dataset + ": internal: the winning seed is missing");
+  // The closed form reports its own RMS through the whole chain; a seed's
+  // is evaluated on the refinement's problem.
+  double seed_rms = run->closed_form_ok ? run->closed_form.reprojection_rms_px : 0.0;
+  if (!run->closed_form_ok) {
     RefineOptions plain = options;
     plain.SetAllLosses(LossType::kNone, 1.0);
-    auto bp = BuildProblem(*dataset, seed->estimate, plain);
+    auto bp = BuildProblem(*dataset, *closed, plain);
     if (bp.ok()) seed_rms = (*bp)->ReprojectionRmsPx();
   }
   const RefineSummary& summary = result->summary;
@@ -258,10 +268,10 @@ int Run() {
   doc["format"] = "activecal-result/1";
   doc["dataset"] = FLAGS_dataset;
   YAML::Node cf;
-  cf["method"] = result->seed;  // the paper's closed form joins once available
-  cf["stations"] = StationsNode(*dataset, seed->estimate, nullptr);
-  cf["camera"] = CameraNode(seed->estimate);
-  cf["hand_from_camera"] = Pose(seed->estimate.hand_from_camera);
+  cf["method"] = closed_method;
+  cf["stations"] = StationsNode(*dataset, *closed, nullptr);
+  cf["camera"] = CameraNode(*closed);
+  cf["hand_from_camera"] = Pose(closed->hand_from_camera);
   cf["reprojection_rms_px"] = seed_rms;
   doc["closed_form"] = cf;
   YAML::Node rf;
@@ -292,20 +302,21 @@ int Run() {
   doc["refined"] = rf;
 
   std::ostringstream report;
-  report << "seed '" << result->seed << "': reprojection RMS " << seed_rms << " px\n"
+  report << closed_method << ": reprojection RMS " << seed_rms << " px\n"
+         << "refinement started from seed '" << result->seed << "'\n"
          << "refined: reprojection RMS " << summary.reprojection_rms_px << " px, "
          << summary.iterations << " iterations, " << summary.solve_seconds << " s, "
          << summary.termination << ", " << summary.outliers.size() << " outliers\n";
   if (FindGroundTruth(FLAGS_dataset)) {
     auto truth = ReadGroundTruth(FLAGS_dataset, *dataset);
     if (!truth.ok()) return app::Fail(truth.message());
-    const MethodErrors a = Errors(seed->estimate, *truth), b = Errors(summary.estimate, *truth);
+    const MethodErrors a = Errors(*closed, *truth), b = Errors(summary.estimate, *truth);
     YAML::Node errors;
     errors["closed_form"] = ErrorsNode(a);
     errors["refined"] = ErrorsNode(b);
     doc["errors"] = errors;
     report << "errors vs ground truth (station position RMS m, heading RMS rad, f, S):\n"
-           << "  " << result->seed << ": " << a.position_rms_m << " " << a.heading_rms_rad << " "
+           << "  closed form: " << a.position_rms_m << " " << a.heading_rms_rad << " "
            << a.focal_length << " " << a.scale_x << "\n"
            << "  refined: " << b.position_rms_m << " " << b.heading_rms_rad << " "
            << b.focal_length << " " << b.scale_x << "\n";

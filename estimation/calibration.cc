@@ -66,9 +66,15 @@ StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const Calibrat
     run.closed_form_message = closed_form.message();
     run.unavailable_seeds.push_back("closed_form: " + closed_form.message());
   }
+  if (seeds.empty()) {
+    std::string why;
+    for (const std::string& u : run.unavailable_seeds) why += (why.empty() ? "" : "; ") + u;
+    return Status::Error("no seed can be made (" + why + ")");
+  }
   auto refined = Refine(dataset, seeds, options.refine);
   if (!refined.ok()) return refined.status();
   run.refine = std::move(refined).value();
+  run.seeds = std::move(seeds);
   return run;
 }
 

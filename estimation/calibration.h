@@ -40,7 +40,9 @@ struct CalibrationRun {
   // "estimated intrinsics" or "nominal intrinsics": which variant won.
   std::string closed_form_variant;
   CalibrationEstimate closed_form_estimate;
-  // Seeds that could not be made, "name: why".
+  // Every seed offered to the refinement, and those that could not be made
+  // ("name: why").
+  std::vector<NamedSeed> seeds;
   std::vector<std::string> unavailable_seeds;
   RefineResult refine;
 };
