@@ -37,7 +37,7 @@ DEFINE_bool(quiet, false, "no progress bar");
 DEFINE_string(loss, "huber", "robust loss of the refinement at sweep points with outliers");
 DEFINE_double(loss_scale_px, 2.0, "robust loss scale (px)");
 DEFINE_bool(crlb, true, "compute the Cramer-Rao bound of every trial");
-DEFINE_string(table, "summary", "printed table: summary, or stations (the paper's Table 1, trial 0)");
+DEFINE_string(table, "summary", "printed table: summary, or stations (the paper's Table 1 for trial 0, then the summary)");
 DEFINE_string(paper_errors, "", "the paper's own figures to print beside the stations table");
 
 namespace {
@@ -301,7 +301,8 @@ int main(int argc, char** argv) {
   for (const std::string& w : DrawPlots(*result, o, FLAGS_out)) {
     std::cerr << "activecal_experiment: warning: " << w << "\n";
   }
-  std::cout << (FLAGS_table == "stations" ? StationsTable(*result, o) : SummaryTable(*result));
+  if (FLAGS_table == "stations") std::cout << StationsTable(*result, o) << "\nover all trials:\n";
+  std::cout << SummaryTable(*result);
   std::cout << "wrote " << FLAGS_out << "/trials.csv, summary.csv, run.yaml and plots\n";
   return 0;
 }
