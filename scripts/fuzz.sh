@@ -14,7 +14,9 @@ if ! echo 'extern "C" int LLVMFuzzerTestOneInput(const char*, unsigned long) { r
      clang++ -x c++ -fsanitize=fuzzer - -o /tmp/activecal-fuzz-probe 2>/dev/null; then
   echo "fuzz: clang's libFuzzer runtime (libclang-rt-14-dev) not found, fuzzing skipped"; exit 0
 fi
-cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+launcher=()
+if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" \
   -DACTIVECAL_FUZZ=ON -DACTIVECAL_SANITIZE=ON -DACTIVECAL_BUILD_TESTS=OFF \
   -DACTIVECAL_BUILD_BENCHMARKS=OFF >/dev/null
 targets=$(for f in tests/fuzz/*_fuzzer.cc; do basename "$f" .cc; done)
