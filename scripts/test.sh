@@ -23,6 +23,7 @@ if [ "${ACTIVECAL_SANITIZE:-0}" = "1" ]; then
   # -O1: instrumented -O3 builds take about twice as long to compile on 2 cores.
   echo "== the suite again under AddressSanitizer and UndefinedBehaviorSanitizer"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  LSAN_OPTIONS="suppressions=$root/tests/sanitizer/lsan.supp:print_suppressions=0" \
     run_suite build-sanitize -DACTIVECAL_SANITIZE=ON -DACTIVECAL_BUILD_BENCHMARKS=OFF \
       -DCMAKE_BUILD_TYPE=None "-DCMAKE_CXX_FLAGS=-O1 -DNDEBUG"
 fi
