@@ -15,6 +15,14 @@
 namespace activecal {
 namespace {
 
+// Finite and of a magnitude that cannot overflow the products below: the
+// non-finite and absurd inputs are rejected up front (pixels or metres of
+// 1e12 are not data).
+template <typename V>
+bool Plausible(const V& v) {
+  return v.allFinite() && v.cwiseAbs().maxCoeff() < 1e12;
+}
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // A line in the solver's working image coordinates: unit normal n of the
@@ -230,6 +238,10 @@ LineSolverStatus SolvePlanar(const std::vector<WorkLine>& lines, const Direction
     Eigen::Matrix2d m;
     m << ca(0) * cb(0), ca(2) * cb(2), ca(0) * ca(0) - cb(0) * cb(0), ca(2) * ca(2) - cb(2) * cb(2);
     const Eigen::Vector2d rhs(-ca(1) * cb(1), -(ca(1) * ca(1) - cb(1) * cb(1)));
+    if (!m.allFinite() || !rhs.allFinite()) {  // found by the solvers fuzzer: SVD of NaN crashes
+      *message = "planar landmark: the intrinsics system overflowed";
+      return LineSolverStatus::kRankDeficient;
+    }
     Eigen::JacobiSVD<Eigen::Matrix2d> s2(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
     const double cond2 = s2.singularValues()(1) > 0 ? s2.singularValues()(0) / s2.singularValues()(1) : kInf;
     if (!(cond2 < options.max_condition_number)) {
@@ -553,7 +565,7 @@ LineSolverSummary SolveLandmarkPose(const std::vector<LineCorrespondence>& lines
     return Fail(summary, LineSolverStatus::kInvalidInput, "known intrinsics: f and S must be > 0");
   for (size_t i = 0; i < lines.size(); ++i) {
     const auto& l = lines[i];
-    if (!l.uv1.allFinite() || !l.uv2.allFinite() || !l.point.allFinite() || !l.direction.allFinite() ||
+    if (!Plausible(l.uv1) || !Plausible(l.uv2) || !Plausible(l.point) || !Plausible(l.direction) ||
         !(l.direction.norm() > 0))
       return Fail(summary, LineSolverStatus::kInvalidInput,
                   "line " + std::to_string(i) + ": non-finite value or zero direction");
@@ -562,7 +574,7 @@ LineSolverSummary SolveLandmarkPose(const std::vector<LineCorrespondence>& lines
                   "line " + std::to_string(i) + ": its two image points coincide");
   }
   for (size_t i = 0; i < points.size(); ++i)
-    if (!points[i].uv.allFinite() || !points[i].point.allFinite())
+    if (!Plausible(points[i].uv) || !Plausible(points[i].point))
       return Fail(summary, LineSolverStatus::kInvalidInput, "point " + std::to_string(i) + ": non-finite value");
   if (lines.size() < 3)
     return Fail(summary, LineSolverStatus::kTooFewCorrespondences,
@@ -661,7 +673,7 @@ LineSolverSummary SolveLandmarkPoseFromPoints(const std::vector<PointCorresponde
                                               const Camera& camera, const LineSolverOptions& options) {
   LineSolverSummary summary;
   for (size_t i = 0; i < points.size(); ++i) {
-    if (!points[i].uv.allFinite() || !points[i].point.allFinite())
+    if (!Plausible(points[i].uv) || !Plausible(points[i].point))
       return Fail(summary, LineSolverStatus::kInvalidInput, "point " + std::to_string(i) + ": non-finite value");
     for (size_t j = 0; j < i; ++j) {
       if ((points[i].point - points[j].point).norm() <= 1e-12 * std::max(1.0, points[i].point.norm()) ||
