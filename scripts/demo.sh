@@ -21,4 +21,9 @@ if [ -x "$bin/activecal_calibrate" ]; then
   "$bin/activecal_calibrate" --dataset=datasets/corridor --out="$out/corridor_result.yaml"
   echo "result: $out/corridor_result.yaml"
 fi
+if [ -x "$bin/activecal_experiment" ]; then
+  echo "== 4. the paper's Table 1 on the simulated corridor (5 trials; the flag file runs 20)"
+  "$bin/activecal_experiment" --flagfile=datasets/experiments/corridor_table1.flags --trials=5 \
+    --out="$out/corridor_table1" --quiet
+fi
 echo "demo outputs are under $out"
