@@ -11,17 +11,27 @@ jobs="${ACTIVECAL_JOBS:-2}"
 launcher=()
 if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 
+exclude=""  # ctest -E pattern of tests left out of a suite
 run_suite() {  # build_dir, extra cmake args...
   local dir="$1"; shift
   cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" "$@" >/dev/null
   cmake --build "$dir" -j"$jobs"
-  (cd "$dir" && ctest --output-on-failure -j"$jobs" --timeout 900)
+  if [ -n "$exclude" ]; then
+    (cd "$dir" && ctest --output-on-failure -j"$jobs" --timeout 900 -E "$exclude")
+  else
+    (cd "$dir" && ctest --output-on-failure -j"$jobs" --timeout 900)
+  fi
 }
 
 run_suite build
 if [ "${ACTIVECAL_SANITIZE:-0}" = "1" ]; then
   # -O1: instrumented -O3 builds take about twice as long to compile on 2 cores.
-  echo "== the suite again under AddressSanitizer and UndefinedBehaviorSanitizer"
+  # ceres::GradientChecker's ProbeResults is allocated inside Debian's
+  # uninstrumented libceres and destroyed in our instrumented code, which ASan
+  # reports as a heap-buffer-overflow; the same tests are clean under valgrind
+  # in the plain build, so the gradient checks are left out of this suite only.
+  exclude="Gradient"
+  echo "== the suite again under AddressSanitizer and UndefinedBehaviorSanitizer (without the gradient checks)"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   LSAN_OPTIONS="suppressions=$root/tests/sanitizer/lsan.supp:print_suppressions=0" \
     run_suite build-sanitize -DACTIVECAL_SANITIZE=ON -DACTIVECAL_BUILD_BENCHMARKS=OFF \
