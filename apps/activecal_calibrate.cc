@@ -10,6 +10,8 @@
 // Outputs are written atomically; on any error nothing is written, one line
 // goes to stderr and the exit status is 1.
 #include <cmath>
+#include <filesystem>
+#include <optional>
 #include <iostream>
 #include <sstream>
 
@@ -18,11 +20,15 @@
 #include <yaml-cpp/yaml.h>
 
 #include "apps/common/app.h"
+#include "apps/common/plot.h"
+#include "apps/common/report.h"
 #include "estimation/bundle_analysis.h"
 #include "estimation/bundle_problem.h"
 #include "estimation/bundle_seed.h"
 #include "estimation/calibration.h"
 #include "estimation/dataset_io.h"
+#include "estimation/image_detection.h"
+#include "estimation/json_emit.h"
 
 DEFINE_string(dataset, "", "dataset folder (dataset.yaml or dataset.json)");
 DEFINE_string(out, "", "result file, .json or .yaml");
@@ -35,6 +41,8 @@ DEFINE_double(loss_scale_px, 2.0, "robust loss scale, pixels");
 DEFINE_double(sigma_px, 1.0, "pixel noise sigma of the features");
 DEFINE_int32(threads, 1, "solver threads");
 DEFINE_int32(max_iterations, 200, "solver iteration limit");
+DEFINE_string(report, "", "also write a report into this folder: report.md, 3-D views, residual "
+                          "histograms, image overlays, cameras.ply (apps/common/report.h)");
 DEFINE_bool(fix_unobservable, false,
             "fix parameters the data cannot determine instead of refusing to solve");
 
@@ -43,55 +51,6 @@ namespace {
 
 bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-// --- A YAML::Node tree emitted as YAML or as JSON ---------------------------
-
-bool IsNumber(const std::string& s) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  std::strtod(s.c_str(), &end);
-  return end != nullptr && *end == '\0';
-}
-
-void EmitJson(const YAML::Node& n, std::ostream& out, int indent) {
-  const std::string pad(indent, ' ');
-  if (n.IsMap()) {
-    out << "{";
-    bool first = true;
-    for (const auto& kv : n) {
-      out << (first ? "\n" : ",\n") << pad << "  \"" << kv.first.as<std::string>() << "\": ";
-      EmitJson(kv.second, out, indent + 2);
-      first = false;
-    }
-    out << (first ? "}" : "\n" + pad + "}");
-  } else if (n.IsSequence()) {
-    bool scalars = true;
-    for (const auto& e : n) scalars = scalars && e.IsScalar();
-    out << "[";
-    bool first = true;
-    for (const auto& e : n) {
-      out << (first ? "" : ", ");
-      if (!scalars) out << "\n" << pad << "  ";
-      EmitJson(e, out, indent + 2);
-      first = false;
-    }
-    out << (!scalars && !first ? "\n" + pad + "]" : "]");
-  } else if (n.IsScalar()) {
-    const std::string s = n.as<std::string>();
-    if (IsNumber(s) || s == "true" || s == "false") {
-      out << s;
-    } else {
-      out << '"';
-      for (char c : s) {
-        if (c == '"' || c == '\\') out << '\\';
-        out << c;
-      }
-      out << '"';
-    }
-  } else {
-    out << "null";
-  }
 }
 
 YAML::Node Flow(YAML::Node n) {
@@ -232,6 +191,19 @@ int Run() {
   auto dataset = ReadDataset(FLAGS_dataset);
   if (!dataset.ok()) return app::Fail(dataset.message());
 
+  // An image dataset: detect the target first (estimation/image_detection.h),
+  // caching the detections beside the result.
+  ImageDetectionSummary detections;
+  const bool detected = NeedsDetection(*dataset);
+  if (detected) {
+    ImageDetectionOptions detect;
+    detect.cache_path = (std::filesystem::path(FLAGS_out).parent_path() / "detections.json").string();
+    auto found = DetectDatasetImages(&*dataset, FLAGS_dataset, detect);
+    if (!found.ok()) return app::Fail(FLAGS_dataset + ": " + found.message());
+    detections = std::move(*found);
+    for (const std::string& w : detections.warnings) std::cerr << "warning: " << w << "\n";
+  }
+
   // The paper's closed form, then the joint refinement seeded from it and
   // from the dataset's own seeds (estimation/calibration.h).
   CalibrationOptions calibration;
@@ -267,6 +239,15 @@ int Run() {
   YAML::Node doc;
   doc["format"] = "activecal-result/1";
   doc["dataset"] = FLAGS_dataset;
+  if (detected) {
+    YAML::Node images;
+    images["total"] = detections.images_total;
+    images["detected"] = detections.images_detected;
+    images["left_out"] = detections.images_left_out;
+    images["reused_detections"] = detections.reused;
+    images["detections"] = (std::filesystem::path(FLAGS_out).parent_path() / "detections.json").string();
+    doc["images"] = images;
+  }
   YAML::Node cf;
   cf["method"] = closed_method;
   cf["stations"] = StationsNode(*dataset, *closed, nullptr);
@@ -302,6 +283,11 @@ int Run() {
   doc["refined"] = rf;
 
   std::ostringstream report;
+  if (detected) {
+    report << "images: " << detections.images_detected << " of " << detections.images_total
+           << " with the target found (" << detections.reused << " detections reused, "
+           << detections.images_left_out << " left out)\n";
+  }
   report << closed_method << ": reprojection RMS " << seed_rms << " px\n"
          << "refinement started from seed '" << result->seed << "'\n"
          << "refined: reprojection RMS " << summary.reprojection_rms_px << " px, "
@@ -324,15 +310,37 @@ int Run() {
 
   std::string text;
   if (json) {
-    std::ostringstream s;
-    EmitJson(doc, s, 0);
-    s << "\n";
-    text = s.str();
+    text = ToJson(doc) + "\n";
   } else {
     YAML::Emitter e;
     e.SetDoublePrecision(17);
     e << doc;
     text = std::string(e.c_str()) + "\n";
+  }
+  // The report before the result: a result file on disk means the whole run
+  // finished.
+  if (!FLAGS_report.empty()) {
+    app::ReportInput in;
+    in.dataset = &*dataset;
+    in.dataset_dir = FLAGS_dataset;
+    in.closed_method = closed_method;
+    in.closed = closed;
+    in.closed_rms_px = seed_rms;
+    in.refined = result;
+    in.options = &options;
+    std::optional<GroundTruth> truth;
+    if (FindGroundTruth(FLAGS_dataset)) {
+      auto t = ReadGroundTruth(FLAGS_dataset, *dataset);
+      if (t.ok()) truth = std::move(*t);
+    }
+    in.truth = truth ? &*truth : nullptr;
+    in.images_total = detections.images_total;
+    in.images_left_out = detections.images_left_out;
+    in.gnuplot = app::FindGnuplot();
+    auto written = app::WriteCalibrationReport(in, FLAGS_report);
+    if (!written.ok()) return app::Fail("--report: " + written.message());
+    for (const std::string& w : written->warnings) std::cerr << "warning: " << w << "\n";
+    report << "report: " << FLAGS_report << "/report.md (" << written->files.size() << " files)\n";
   }
   const std::string stem = FLAGS_out.substr(0, FLAGS_out.find_last_of('.'));
   const std::string camera_path = stem + "_camera.yml";

@@ -2,13 +2,16 @@
 //
 // Writes a dataset (DIR/dataset.yaml) and its ground truth
 // (DIR/ground_truth.yaml) simulated from a scenario file. Same scenario and
-// seed, same bytes.
+// seed, same bytes. With --render, every observation's image is rendered
+// (estimation/render_dataset.h) into DIR/images/ and the features dropped,
+// giving an image dataset (the outliers of the scenario do not apply to it).
 #include <iostream>
 
 #include <gflags/gflags.h>
 
 #include "apps/common/app.h"
 #include "estimation/dataset_io.h"
+#include "estimation/render_dataset.h"
 #include "estimation/simulate.h"
 
 DEFINE_string(scenario, "", "scenario file (datasets/scenarios/*.yaml)");
@@ -17,6 +20,14 @@ DEFINE_uint64(seed, 1, "random seed: same seed, same dataset");
 DEFINE_double(noise_px, -1.0, "override the scenario's pixel noise sigma (px); < 0 keeps it");
 DEFINE_double(outlier_rate, -1.0, "override the scenario's outlier rate in [0, 1]; < 0 keeps it");
 DEFINE_int32(postures, 0, "override postures per station; 0 keeps the scenario's");
+DEFINE_bool(render, false,
+            "also render every observation's image (DIR/images/NNN.png) from the truth, and drop the "
+            "features: an image dataset for activecal_calibrate to detect in");
+DEFINE_bool(render_keep_features, false, "with --render, keep the simulated features beside the images");
+DEFINE_double(render_blur_px, 0.8, "with --render: Gaussian optical blur sigma (px)");
+DEFINE_double(render_noise, 2.0, "with --render: sensor noise sigma (grey levels)");
+DEFINE_double(render_vignetting, 0.0, "with --render: fall-off at the farthest corner, 0..1");
+DEFINE_int32(render_supersampling, 4, "with --render: samples per pixel along each axis");
 
 int main(int argc, char** argv) {
   using namespace activecal;
@@ -27,6 +38,12 @@ int main(int argc, char** argv) {
   if (FLAGS_out.empty()) return app::Fail("--out: missing (an output folder is required)");
   if (FLAGS_outlier_rate > 1.0) return app::Fail("--outlier_rate: must be at most 1");
   if (FLAGS_postures < 0) return app::Fail("--postures: must not be negative");
+  if (!(FLAGS_render_blur_px >= 0.0)) return app::Fail("--render_blur_px: must not be negative");
+  if (!(FLAGS_render_noise >= 0.0)) return app::Fail("--render_noise: must not be negative");
+  if (!(FLAGS_render_vignetting >= 0.0 && FLAGS_render_vignetting <= 1.0))
+    return app::Fail("--render_vignetting: must be in [0, 1]");
+  if (FLAGS_render_supersampling < 1 || FLAGS_render_supersampling > 16)
+    return app::Fail("--render_supersampling: must be in [1, 16]");
 
   auto scenario = ReadScenario(FLAGS_scenario);
   if (!scenario.ok()) return app::Fail(scenario.message());
@@ -37,6 +54,19 @@ int main(int argc, char** argv) {
   auto sim = Simulate(*scenario, FLAGS_seed);
   if (!sim.ok()) return app::Fail(FLAGS_scenario + ": " + sim.message());
 
+  int rendered = 0;
+  if (FLAGS_render) {
+    DatasetRenderOptions render;
+    render.keep_features = FLAGS_render_keep_features;
+    render.render.blur_sigma_px = FLAGS_render_blur_px;
+    render.render.noise_sigma = FLAGS_render_noise;
+    render.render.vignetting = FLAGS_render_vignetting;
+    render.render.supersampling = FLAGS_render_supersampling;
+    auto images = RenderDatasetImages(&*sim, FLAGS_out, render, FLAGS_seed);
+    if (!images.ok()) return app::Fail(FLAGS_scenario + ": --render: " + images.message());
+    rendered = images->images;
+  }
+
   // Ground truth first: a dataset folder never holds a dataset without the
   // truth it was made from.
   const Status truth = WriteGroundTruth(sim->truth, FLAGS_out);
@@ -46,7 +76,9 @@ int main(int argc, char** argv) {
 
   std::cout << "simulated '" << scenario->name << "' (seed " << FLAGS_seed << "): "
             << sim->truth.num_stations() << " stations, " << sim->dataset.observations.size()
-            << " observations, " << sim->outliers.size() << " outliers\n"
+            << " observations, " << sim->outliers.size() << " outliers";
+  if (FLAGS_render) std::cout << ", " << rendered << " images rendered to " << FLAGS_out << "/images";
+  std::cout << "\n"
             << "wrote " << FLAGS_out << "/dataset.yaml and " << FLAGS_out << "/ground_truth.yaml\n";
   return 0;
 }

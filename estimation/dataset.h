@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "estimation/target_description.h"
 #include "geometry/camera.h"
 #include "geometry/rigid3.h"
 #include "kinematics/frame_chain.h"
@@ -47,6 +48,10 @@ struct Sphere3d {
 // landmark: known a priori, in the landmark's own frame.
 struct LandmarkSection {
   Rigid3d world_from_landmark;
+  // The calibration target the features below were expanded from (the
+  // `landmark.target` extension): it tells an image dataset's detector what to
+  // look for. The points, segments and circles are always filled in.
+  std::optional<TargetDescription> target;
   std::vector<Eigen::Vector3d> points;           // index = point id
   std::vector<std::pair<int, int>> segments;     // point ids; index = segment id
   std::vector<Circle3d> circles;

@@ -18,6 +18,7 @@
 #include <array>
 #include <cerrno>
 #include <charconv>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -31,6 +32,8 @@
 
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
+
+#include "estimation/targets.h"
 
 namespace activecal {
 namespace {
@@ -287,11 +290,58 @@ CameraSection ParseCamera(const YAML::Node& node, const std::string& key) {
   return section;
 }
 
-LandmarkSection ParseLandmark(const YAML::Node& node, const std::string& key) {
+LandmarkSection ParseLandmark(const YAML::Node& node, const std::string& key, bool with_target = true);
+
+// `landmark.target` (a FORMAT.md extension): the target expands to points,
+// segments and circles. Lists given beside it (our writer emits them, for
+// readers that do not know targets) must be the expansion exactly.
+LandmarkSection ParseLandmarkTarget(const YAML::Node& node, const std::string& key,
+                                    const Rigid3d& world_from_landmark) {
+  const std::string target_key = Join(key, "target");
+  const auto target = ParseTarget(node["target"], target_key);
+  if (!target.ok()) {
+    // ParseTarget's messages are "KEY: reason".
+    const std::string& m = target.message();
+    const size_t colon = m.find(": ");
+    if (colon == std::string::npos) Fail(target_key, m);
+    Fail(m.substr(0, colon), m.substr(colon + 2));
+  }
+  LandmarkSection expanded = TargetLandmark(*target);
+  expanded.world_from_landmark = world_from_landmark;
+  expanded.target = *target;
+  if (node["spheres"] && ListSize(OptionalList(node, key, "spheres")) > 0) {
+    Fail(Join(key, "spheres"), "not allowed beside landmark.target (a target has no spheres)");
+  }
+  LandmarkSection listed = ParseLandmark(YAML::Clone(node), key, /*with_target=*/false);
+  const auto mismatch = [&](const char* what) {
+    Fail(Join(key, what), std::string("differs from the expansion of landmark.target (") +
+                              TargetTypeName(target->type) + "); give the target alone or its exact " + what);
+  };
+  constexpr double kTolerance = 1e-9;  // metres: the writer's numbers round-trip exactly
+  if (!listed.points.empty()) {
+    if (listed.points.size() != expanded.points.size()) mismatch("points");
+    for (size_t i = 0; i < listed.points.size(); ++i)
+      if ((listed.points[i] - expanded.points[i]).norm() > kTolerance) mismatch("points");
+  }
+  if (!listed.segments.empty() && listed.segments != expanded.segments) mismatch("segments");
+  if (!listed.circles.empty()) {
+    if (listed.circles.size() != expanded.circles.size()) mismatch("circles");
+    for (size_t i = 0; i < listed.circles.size(); ++i) {
+      const Circle3d &a = listed.circles[i], &b = expanded.circles[i];
+      if ((a.center - b.center).norm() > kTolerance || (a.normal.normalized() - b.normal).norm() > kTolerance ||
+          std::abs(a.radius - b.radius) > kTolerance)
+        mismatch("circles");
+    }
+  }
+  return expanded;
+}
+
+LandmarkSection ParseLandmark(const YAML::Node& node, const std::string& key, bool with_target) {
   RequireMap(node, key);
   LandmarkSection landmark;
   landmark.world_from_landmark =
       Pose(Required(node, key, "world_from_landmark"), Join(key, "world_from_landmark"));
+  if (with_target && node["target"]) return ParseLandmarkTarget(node, key, landmark.world_from_landmark);
 
   const YAML::Node points = OptionalList(node, key, "points");
   for (size_t i = 0; i < ListSize(points); ++i) {
@@ -686,8 +736,12 @@ std::vector<std::string> UnknownKeysOf(const YAML::Node& root) {
                  &out);
   const YAML::Node landmark = root["landmark"];
   CollectUnknown(landmark, "landmark",
-                 {"world_from_landmark", "points", "segments", "circles", "spheres"}, &out);
+                 {"world_from_landmark", "target", "points", "segments", "circles", "spheres"}, &out);
   CollectUnknownPose(landmark, "landmark", "world_from_landmark", &out);
+  if (landmark.IsMap() && landmark["target"]) {
+    CollectUnknown(landmark["target"], "landmark.target",
+                   {"type", "rows", "cols", "square", "marker", "radius", "dictionary", "first_id"}, &out);
+  }
   ForEachItem(landmark, "landmark", "circles", [&](const YAML::Node& n, const std::string& k) {
     CollectUnknown(n, k, {"center", "normal", "radius"}, &out);
   });
@@ -763,6 +817,28 @@ void EmitPose(YAML::Emitter& out, const Rigid3d& pose) {
   out << YAML::EndMap;
 }
 
+// landmark.target, with only the keys its type uses.
+void EmitTarget(YAML::Emitter& out, const TargetDescription& t) {
+  out << YAML::Key << "target" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "type" << YAML::Value << TargetTypeName(t.type);
+  if (t.type != TargetType::kIrl2001) {
+    out << YAML::Key << "rows" << YAML::Value << t.rows << YAML::Key << "cols" << YAML::Value << t.cols;
+    out << YAML::Key << "square" << YAML::Value;
+    EmitNumber(out, t.square);
+  }
+  if (t.type == TargetType::kCharuco || t.type == TargetType::kAprilTag) {
+    out << YAML::Key << "marker" << YAML::Value;
+    EmitNumber(out, t.marker);
+  }
+  if (t.type == TargetType::kCircleGrid) {
+    out << YAML::Key << "radius" << YAML::Value;
+    EmitNumber(out, t.radius);
+  }
+  if (t.type == TargetType::kCharuco) out << YAML::Key << "dictionary" << YAML::Value << t.dictionary;
+  if (t.type == TargetType::kAprilTag) out << YAML::Key << "first_id" << YAML::Value << t.first_id;
+  out << YAML::EndMap;
+}
+
 // The distortion as written: 2 numbers when asked for and nothing is lost.
 void EmitDistortion(YAML::Emitter& out, const Camera& c, int num_distortion) {
   const bool radial_only = c.distortion[2] == 0.0 && c.distortion[3] == 0.0 && c.distortion[4] == 0.0;
@@ -811,6 +887,7 @@ std::string EmitDataset(const Dataset& d) {
   out << YAML::Key << "landmark" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "world_from_landmark" << YAML::Value;
   EmitPose(out, lm.world_from_landmark);
+  if (lm.target) EmitTarget(out, *lm.target);
   out << YAML::Key << "points" << YAML::Value;
   BeginList(out, lm.points.empty());
   for (const Eigen::Vector3d& p : lm.points) EmitVector(out, p);
@@ -1092,6 +1169,22 @@ Status WriteFileAtomically(const std::string& path, const std::string& contents)
     return Status::Error(path + ": cannot rename into place: " + reason);
   }
   return Status::Ok();
+}
+
+std::string HashFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "missing";
+  uint64_t h = 1469598103934665603ULL;
+  char buf[65536];
+  while (in.read(buf, sizeof(buf)) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 1099511628211ULL;
+    }
+  }
+  char out[17];
+  std::snprintf(out, sizeof(out), "%016llx", static_cast<unsigned long long>(h));
+  return out;
 }
 
 }  // namespace activecal

@@ -45,6 +45,11 @@ Status WriteGroundTruth(const GroundTruth& truth, const std::string& dir);
 // a rename, so a reader sees the old file or the new one, never half of one.
 Status WriteFileAtomically(const std::string& path, const std::string& contents);
 
+// FNV-1a 64-bit hash of a file's bytes as 16 hex digits, or "missing" when it
+// cannot be read: cheap, and enough to tell a changed input (run.yaml,
+// detections.json), not a cryptographic hash.
+std::string HashFile(const std::string& path);
+
 }  // namespace activecal
 
 #endif  // ACTIVECAL_ESTIMATION_DATASET_IO_H_

@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 
 #include "estimation/posture_sampling.h"
+#include "estimation/render.h"
 #include "estimation/yaml_util.h"
 #include "kinematics/frame_chain.h"
 
@@ -16,24 +17,13 @@ namespace {
 
 using Rng = PortableRng;
 
-// The IRL-2001 landmark of the paper: a 0.10 m black square and a 0.05 m
-// black square on white, in the landmark frame (x right, y down, z into the
-// wall; the pattern lies in z = 0). Point ids: big square corners 0-3, small
-// square corners 4-7, each clockwise from the top-left as seen from the front.
+// The IRL-2001 landmark of the paper (estimation/render.h, Irl2001Landmark),
+// appended after any features already there.
 void AddIrl2001(LandmarkSection* landmark) {
   const int base = static_cast<int>(landmark->points.size());
-  const double big = 0.10, small = 0.05, gap = 0.05;
-  const double sx = big + gap, sy = (big - small) / 2.0;
-  const Eigen::Vector3d corners[8] = {
-      {0.0, 0.0, 0.0},         {big, 0.0, 0.0},          {big, big, 0.0},
-      {0.0, big, 0.0},         {sx, sy, 0.0},            {sx + small, sy, 0.0},
-      {sx + small, sy + small, 0.0}, {sx, sy + small, 0.0}};
-  for (const auto& c : corners) landmark->points.push_back(c);
-  for (int square = 0; square < 2; ++square) {
-    for (int i = 0; i < 4; ++i) {
-      landmark->segments.emplace_back(base + 4 * square + i, base + 4 * square + (i + 1) % 4);
-    }
-  }
+  const LandmarkSection irl = Irl2001Landmark();
+  for (const auto& p : irl.points) landmark->points.push_back(p);
+  for (const auto& [a, b] : irl.segments) landmark->segments.emplace_back(base + a, base + b);
 }
 
 Camera ReadCamera(const yaml::Node& n, CameraSection* section) {
@@ -130,6 +120,12 @@ LandmarkSection ReadLandmark(const yaml::Node& n) {
   }
   if (l.points.empty() && l.circles.empty() && l.spheres.empty()) {
     throw yaml::YamlError(n.path, "no points, circles or spheres");
+  }
+  // The preset alone is the irl2001 target: the dataset then says so, which
+  // lets a detector run on its rendered images.
+  if (n.Has("preset") && !n.Has("points") && !n.Has("segments") && !n.Has("circles") && !n.Has("spheres")) {
+    l.target = TargetDescription{};
+    l.target->type = TargetType::kIrl2001;
   }
   return l;
 }

@@ -12,6 +12,8 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "estimation/irl_detector.h"
+#include "estimation/render.h"
 #include "estimation/subpixel_edges.h"
 
 namespace activecal {
@@ -26,6 +28,8 @@ const char* TargetTypeName(TargetType type) {
       return "apriltag";
     case TargetType::kCircleGrid:
       return "circle_grid";
+    case TargetType::kIrl2001:
+      return "irl2001";
   }
   return "?";
 }
@@ -44,9 +48,13 @@ StatusOr<TargetDescription> ParseTarget(const YAML::Node& node, const std::strin
       t.type = TargetType::kAprilTag;
     } else if (type == "circle_grid") {
       t.type = TargetType::kCircleGrid;
+    } else if (type == "irl2001") {
+      // The paper's landmark has a fixed layout: nothing else to read.
+      t.type = TargetType::kIrl2001;
+      return t;
     } else {
       return Status::Error(key_path + ".type: unknown target type '" + type +
-                           "' (known: chessboard, charuco, apriltag, circle_grid)");
+                           "' (known: chessboard, charuco, apriltag, circle_grid, irl2001)");
     }
     const auto get_int = [&](const char* key, int* value, bool required) -> Status {
       if (!node[key]) return required ? Status::Error(key_path + "." + key + ": missing") : Status::Ok();
@@ -75,6 +83,7 @@ StatusOr<TargetDescription> ParseTarget(const YAML::Node& node, const std::strin
 }
 
 Status ValidateTarget(const TargetDescription& t) {
+  if (t.type == TargetType::kIrl2001) return Status::Ok();
   const int min_count = t.type == TargetType::kChessboard || t.type == TargetType::kCircleGrid ? 2
                         : t.type == TargetType::kCharuco                                      ? 3
                                                                                               : 1;
@@ -162,6 +171,9 @@ LandmarkSection TargetLandmark(const TargetDescription& t) {
         for (int i = 0; i < 4; ++i) l.segments.emplace_back(4 * k + i, 4 * k + (i + 1) % 4);
       break;
     }
+    case TargetType::kIrl2001:
+      l = Irl2001Landmark();
+      break;
   }
   return l;
 }
@@ -338,6 +350,17 @@ StatusOr<TargetDetection> DetectTarget(const cv::Mat& image, const TargetDescrip
       return DetectAprilTags(grey, target, options);
     case TargetType::kCircleGrid:
       return DetectCircleGrid(grey, target, options);
+    case TargetType::kIrl2001: {
+      IrlDetectorOptions irl;
+      irl.camera = options.camera;
+      auto found = DetectIrlLandmark(grey, irl);
+      if (!found.ok()) return found.status();
+      TargetDetection det;
+      det.points = std::move(found->points);
+      if (options.segments) det.segments = std::move(found->segments);
+      det.detector = "DetectIrlLandmark";
+      return det;
+    }
   }
   return Status::Error("unknown target type");
 }

@@ -33,15 +33,20 @@
 //                sub-pixel ellipse edge points per circle (conic observations).
 //                The imaged centre of a circle is not the image of its centre
 //                (perspective); the conics carry the exact information.
+//   irl2001      the paper's landmark (a 0.10 m and a 0.05 m black square;
+//                layout and ids in estimation/render.h, Irl2001Landmark); no
+//                other keys. Detector: estimation/irl_detector.h.
 #ifndef ACTIVECAL_ESTIMATION_TARGETS_H_
 #define ACTIVECAL_ESTIMATION_TARGETS_H_
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
 
 #include "estimation/dataset.h"
+#include "estimation/target_description.h"
 #include "geometry/status.h"
 
 namespace YAML {
@@ -50,19 +55,8 @@ class Node;
 
 namespace activecal {
 
-enum class TargetType { kChessboard, kCharuco, kAprilTag, kCircleGrid };
 
-struct TargetDescription {
-  TargetType type = TargetType::kChessboard;
-  int rows = 0, cols = 0;  // see the header comment for what they count
-  double square = 0.0;     // square side or centre spacing, m
-  double marker = 0.0;     // charuco marker side / apriltag tag side, m
-  double radius = 0.0;     // circle_grid circle radius, m
-  int dictionary = 0;      // charuco: OpenCV aruco dictionary id (0 = DICT_4X4_50)
-  int first_id = 0;        // apriltag: id of the first tag
-};
-
-// The dataset's `target: {type: chessboard|charuco|apriltag|circle_grid,
+// The dataset's `target: {type: chessboard|charuco|apriltag|circle_grid|irl2001,
 // rows:, cols:, square:, marker:, radius:, dictionary:, first_id:}`.
 // Errors name key_path (e.g. "landmark.target.rows") and the reason.
 StatusOr<TargetDescription> ParseTarget(const YAML::Node& node, const std::string& key_path);
@@ -90,6 +84,9 @@ struct TargetDetectOptions {
   int conic_edge_points = 48;        // circle_grid: edge points per circle
   bool segments = true;              // emit line observations (chessboard, charuco, apriltag)
   bool conics = true;                // emit ellipse edge points (circle_grid)
+  // irl2001: the camera, when known, lets the detector undistort edge points
+  // before fitting its lines (IrlDetectorOptions::camera).
+  std::optional<Camera> camera;
 };
 
 struct TargetDetection {

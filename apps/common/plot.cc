@@ -7,9 +7,8 @@
 #include <sstream>
 
 namespace activecal::app {
-namespace {
 
-std::string Quote(const std::string& s) {
+std::string GnuplotQuote(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
     if (c == '"' || c == '\\') out += '\\';
@@ -18,6 +17,8 @@ std::string Quote(const std::string& s) {
   return out + "\"";
 }
 
+namespace {
+std::string Quote(const std::string& s) { return GnuplotQuote(s); }
 }  // namespace
 
 std::string FindGnuplot() {
@@ -30,7 +31,6 @@ std::string FindGnuplot() {
 
 std::string WritePlot(const Plot& plot, const std::string& gnuplot) {
   if (gnuplot.empty()) return "gnuplot not found: " + plot.path + " not drawn (the CSVs hold the data)";
-  const std::string script_path = plot.path + ".gp";
   const std::string data_path = plot.path + ".dat";
   {
     std::ofstream data(data_path);
@@ -39,7 +39,7 @@ std::string WritePlot(const Plot& plot, const std::string& gnuplot) {
       data << "\n\n";  // gnuplot data blocks, addressed by index
     }
   }
-  std::ofstream gp(script_path);
+  std::ostringstream gp;
   gp << "set terminal pngcairo size 900,600 noenhanced font 'Sans,11'\n"
      << "set output " << Quote(plot.path) << "\n"
      << "set title " << Quote(plot.title) << "\n"
@@ -56,14 +56,26 @@ std::string WritePlot(const Plot& plot, const std::string& gnuplot) {
        << Quote(plot.series[i].title);
   }
   gp << "\n";
-  gp.close();
-  const std::string command = gnuplot + " " + Quote(script_path) + " 2>" + Quote(plot.path + ".log");
+  const std::string warning = RunGnuplot(gp.str(), plot.path, gnuplot);
+  std::error_code ec;
+  std::filesystem::remove(data_path, ec);
+  return warning;
+}
+
+std::string RunGnuplot(const std::string& script, const std::string& png, const std::string& gnuplot) {
+  if (gnuplot.empty()) return "gnuplot not found: " + png + " not drawn";
+  const std::string script_path = png + ".gp";
+  {
+    std::ofstream gp(script_path);
+    gp << script;
+    if (!gp) return "cannot write " + script_path + ": " + png + " not drawn";
+  }
+  const std::string command = gnuplot + " " + Quote(script_path) + " 2>" + Quote(png + ".log");
   const int rc = std::system(command.c_str());
+  if (rc != 0) return "gnuplot failed on " + png + " (see " + png + ".log and " + script_path + ")";
   std::error_code ec;
   std::filesystem::remove(script_path, ec);
-  std::filesystem::remove(data_path, ec);
-  if (rc != 0) return "gnuplot failed on " + plot.path + " (see " + plot.path + ".log)";
-  std::filesystem::remove(plot.path + ".log", ec);
+  std::filesystem::remove(png + ".log", ec);
   return "";
 }
 

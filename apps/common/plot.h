@@ -29,6 +29,15 @@ std::string FindGnuplot();
 // Writes the plot; returns an empty string on success, else a warning.
 std::string WritePlot(const Plot& plot, const std::string& gnuplot);
 
+// Runs a whole gnuplot script (which sets its own terminal and output) that
+// draws `png`; the script is kept only when gnuplot fails (beside the log).
+// Returns an empty string on success, else a warning. For figures that Plot
+// does not cover (3-D views, histograms).
+std::string RunGnuplot(const std::string& script, const std::string& png, const std::string& gnuplot);
+
+// `s` quoted for a gnuplot script.
+std::string GnuplotQuote(const std::string& s);
+
 }  // namespace activecal::app
 
 #endif  // ACTIVECAL_APPS_COMMON_PLOT_H_
