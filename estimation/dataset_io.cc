@@ -312,7 +312,18 @@ LandmarkSection ParseLandmarkTarget(const YAML::Node& node, const std::string& k
   if (node["spheres"] && ListSize(OptionalList(node, key, "spheres")) > 0) {
     Fail(Join(key, "spheres"), "not allowed beside landmark.target (a target has no spheres)");
   }
-  LandmarkSection listed = ParseLandmark(YAML::Clone(node), key, /*with_target=*/false);
+  // Segments listed without points refer to the target's points.
+  YAML::Node copy = YAML::Clone(node);
+  if (!copy["points"] || ListSize(OptionalList(node, key, "points")) == 0) {
+    YAML::Node points(YAML::NodeType::Sequence);
+    for (const Eigen::Vector3d& p : expanded.points) {
+      YAML::Node xyz(YAML::NodeType::Sequence);
+      for (int k = 0; k < 3; ++k) xyz.push_back(p[k]);
+      points.push_back(xyz);
+    }
+    copy["points"] = points;
+  }
+  LandmarkSection listed = ParseLandmark(copy, key, /*with_target=*/false);
   const auto mismatch = [&](const char* what) {
     Fail(Join(key, what), std::string("differs from the expansion of landmark.target (") +
                               TargetTypeName(target->type) + "); give the target alone or its exact " + what);
