@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The main job on the bundled corridor dataset: installs the dependencies,
 # builds activecal (Release, -j2), checks the bundled dataset, calibrates it
-# (closed form, then the joint refinement) and prints where the results are.
+# (closed form, then the joint refinement), prints the paper's Table 1 on the
+# simulated corridor, then calibrates the bundled rendered corridor image set
+# (detection, refinement, report) and prints where the report is.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -26,4 +28,10 @@ if [ -x "$bin/activecal_experiment" ]; then
   "$bin/activecal_experiment" --flagfile=datasets/experiments/corridor_table1.flags --trials=5 \
     --out="$out/corridor_table1" --quiet
 fi
+echo "== 5. the bundled corridor IMAGE set (36 rendered images): detect the landmark, calibrate, report"
+"$bin/activecal_check" --dataset=datasets/corridor_images
+"$bin/activecal_calibrate" --dataset=datasets/corridor_images --sigma_px=0.05 \
+  --out="$out/corridor_images/result.yaml" --report="$out/corridor_images/report"
+echo
 echo "demo outputs are under $out"
+echo "the report (open in any Markdown viewer): $out/corridor_images/report/report.md"

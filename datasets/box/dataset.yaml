@@ -35,10 +35,8 @@ landmark:
     - [4, 6]
     - [5, 7]
     - [6, 7]
-  circles:
-    []
-  spheres:
-    []
+  circles: []
+  spheres: []
 robot:
   base: planar
   base_from_arm:

@@ -19,8 +19,7 @@ landmark:
     - [-0.3, 0.25, 0]
     - [0.3, -0.1, 0]
     - [-0.3, -0.1, 0]
-  segments:
-    []
+  segments: []
   circles:
     - {center: [0, 0, 0], normal: [0, 0, -1], radius: 0.1}
     - {center: [0.3, 0.25, -0.2], normal: [0, 1, 0], radius: 0.08}
