@@ -1,5 +1,7 @@
 #include "estimation/calibration.h"
 
+#include "estimation/opencv_baseline.h"
+
 #include <optional>
 
 #include "estimation/bundle_seed.h"
@@ -65,6 +67,23 @@ StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const Calibrat
   } else {
     run.closed_form_message = closed_form.message();
     run.unavailable_seeds.push_back("closed_form: " + closed_form.message());
+  }
+  if (options.seed_from_opencv) {
+    auto opencv = RunOpenCvBaseline(dataset);
+    bool all_stations = opencv.ok();
+    if (opencv.ok()) {
+      for (bool ok : opencv->station_ok) all_stations = all_stations && ok;
+    }
+    if (all_stations) {
+      CalibrationEstimate e = NominalCalibration(dataset);
+      e.camera = opencv->camera;
+      e.hand_from_camera = opencv->hand_from_camera;
+      e.world_from_base = opencv->world_from_base;
+      seeds.push_back(NamedSeed{"opencv", e});
+    } else {
+      run.unavailable_seeds.push_back("opencv: " + (opencv.ok() ? std::string("a station has too few usable views")
+                                                                : opencv.message()));
+    }
   }
   if (seeds.empty()) {
     std::string why;

@@ -28,6 +28,12 @@ struct CalibrationOptions {
   // Offer the closed form as a refinement seed (besides nominal and PnP).
   // Which seeds are all refined (multi-start) is refine.refine_every_seed.
   bool seed_from_closed_form = true;
+  // Also offer the OpenCV pipeline's estimate (estimation/opencv_baseline.h:
+  // calibrateCamera, then calibrateRobotWorldHandEye) as a seed. Where the
+  // nominal hand-eye is far from the truth and the closed form fails (a real
+  // arm with its camera mounted at 90 degrees), it is the seed near the
+  // global minimum; elsewhere its higher cost leaves it unused.
+  bool seed_from_opencv = true;
 
   Status Validate() const;
 };

@@ -1,8 +1,8 @@
 // Real image sets (../shared/datasets/real/, see each SOURCE.md) against
 // published results: our importer's detections fed to OpenCV's calibration,
-// printed as rows "ours, theirs, difference". Skips with a message when the
-// sets are absent. The joint refinement's comparisons (hand_from_camera, base
-// pose) live with the refinement.
+// printed as rows "ours, theirs, difference", and our joint refinement
+// (estimation/calibration.h) on the same detections. Skips with a message
+// when the sets are absent.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,6 +13,9 @@
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
 
+#include "estimation/bundle_problem.h"
+#include "estimation/bundle_seed.h"
+#include "estimation/calibration.h"
 #include "estimation/real_import.h"
 #include "geometry/rigid3.h"
 
@@ -241,6 +244,115 @@ TEST(RealData, VispEyeInHandOpenCvHandEyeMatchesViSP) {
               1e3 * kVispEmc.translation.z(), 1e3 * dt, dr * 180 / M_PI);
   EXPECT_LT(dt, kVispHandEyeTranslationTolerance);
   EXPECT_LT(dr, kVispHandEyeRotationTolerance);
+}
+
+void PoseRow(const char* name, const Rigid3d& ours, const Rigid3d& theirs) {
+  std::printf("  %-26s ours (%8.2f %8.2f %8.2f) mm  theirs (%8.2f %8.2f %8.2f) mm  difference %6.2f mm, %5.2f deg\n",
+              name, 1e3 * ours.translation.x(), 1e3 * ours.translation.y(), 1e3 * ours.translation.z(),
+              1e3 * theirs.translation.x(), 1e3 * theirs.translation.y(), 1e3 * theirs.translation.z(),
+              1e3 * (ours.translation - theirs.translation).norm(),
+              RotationAngleBetween(ours.rotation, theirs.rotation) * 180 / M_PI);
+}
+
+// Our joint refinement on Tabb Dataset 1: one spatial station (the fixed
+// robot base), 88 views tied by the robot's poses. The robot's poses and the
+// images disagree by about a pixel, and with the intrinsics free the chain
+// pulls them (k2 changes sign), so, as a user would, the intrinsics come
+// from the images alone first (cv::calibrateCamera, 5 coefficients) and are
+// held while the refinement estimates the base pose and the hand-eye. Judged
+// by OpenCV's own regression criterion for this set (1 deg, 50 mm from the
+// authors' X and Z); the free-intrinsics run is printed beside it.
+TEST(RealData, TabbJointRefinementMatchesAuthors) {
+  if (!HaveRealData("tabb_rwhec_dataset1")) GTEST_SKIP() << "no " << kRealDir << "/tabb_rwhec_dataset1";
+  auto r = ImportRealSet(RealSource::kTabb, kRealDir + "/tabb_rwhec_dataset1", {});
+  ASSERT_TRUE(r.ok()) << r.message();
+  const Calibration c = Calibrate(*r, 0);
+  Dataset d = r->dataset;
+  const auto camera = FromOpenCv(cv::Matx33d(c.k), c.dist, d.camera.camera.pixel_pitch_x,
+                                 d.camera.camera.pixel_pitch_y, d.camera.width, d.camera.height);
+  ASSERT_TRUE(camera.has_value());
+  d.camera.camera = *camera;
+  d.camera.num_distortion = 5;
+  CalibrationOptions options;
+  options.refine.sigma_px = 0.5;
+  for (RefineParameter p : {RefineParameter::kFocalLength, RefineParameter::kScaleX, RefineParameter::kPrincipalPoint})
+    options.refine.parameters.Set(p, false);
+  auto run = CalibrateDataset(d, options);
+  ASSERT_TRUE(run.ok()) << run.message();
+  const RefineSummary& s = run->refine.summary;
+  const Rigid3d x = s.estimate.world_from_base[0];         // board_from_base: the authors' X
+  const Rigid3d z = s.estimate.hand_from_camera.Inverse();  // camera_from_hand: the authors' Z
+  std::printf("Tabb Dataset 1, our joint refinement (intrinsics from calibrateCamera, held; seed %s, RMS %.3f px) "
+              "vs the authors' X and Z:\n", run->refine.seed.c_str(), s.reprojection_rms_px);
+  PoseRow("X = board_from_base", x, kTabbX);
+  PoseRow("Z = camera_from_hand", z, kTabbZ);
+  EXPECT_LT(RotationAngleBetween(x.rotation, kTabbX.rotation), kTabbHandEyeRotationTolerance);
+  EXPECT_LT(RotationAngleBetween(z.rotation, kTabbZ.rotation), kTabbHandEyeRotationTolerance);
+  EXPECT_LT((x.translation - kTabbX.translation).norm(), kTabbHandEyeTranslationTolerance);
+  EXPECT_LT((z.translation - kTabbZ.translation).norm(), kTabbHandEyeTranslationTolerance);
+
+  // Everything free (k1, k2 only: k3 and the tangential terms are not
+  // observable here), printed for the record: ACTIVECAL_REAL_FREE=1 (another
+  // ~25 s of CPU).
+  if (std::getenv("ACTIVECAL_REAL_FREE") == nullptr) return;
+  Dataset free = r->dataset;
+  free.camera.num_distortion = 2;
+  CalibrationOptions all;
+  all.refine.sigma_px = 0.5;
+  all.refine.parameters.Set(RefineParameter::kDistortion, true);
+  auto joint = CalibrateDataset(free, all);
+  ASSERT_TRUE(joint.ok()) << joint.message();
+  const RefineSummary& j = joint->refine.summary;
+  std::printf("  with the intrinsics free too (RMS %.3f px):\n", j.reprojection_rms_px);
+  Row("fx (px)", j.estimate.camera.fx(), kTabbFx);
+  Row("fy (px)", j.estimate.camera.fy(), kTabbFy);
+  Row("cx (px)", j.estimate.camera.cx, kTabbCx);
+  Row("cy (px)", j.estimate.camera.cy, kTabbCy);
+  Row("k1", j.estimate.camera.distortion[0], kTabbK1);
+  Row("k2", j.estimate.camera.distortion[1], kTabbK2);
+  PoseRow("X = board_from_base", j.estimate.world_from_base[0], kTabbX);
+  PoseRow("Z = camera_from_hand", j.estimate.hand_from_camera.Inverse(), kTabbZ);
+}
+
+// Our joint refinement on ViSP's eye-in-hand set, with the factory
+// intrinsics held fixed as in ViSP's tutorial run. The robot's poses and the
+// images disagree by a few pixels (ViSP reports 0.46 deg and 5.4 mm of
+// residual per view), so the reprojection optimum and ViSP's AX = XB
+// solution differ: we check that ours reprojects better than ViSP's own
+// solution on the same detections, and that the two eMc agree loosely.
+constexpr double kVispJointTranslationTolerance = 0.010;  // m
+constexpr double kVispJointRotationTolerance = 5.0 * M_PI / 180.0;
+
+TEST(RealData, VispEyeInHandJointRefinement) {
+  if (!HaveRealData("visp_hand_eye/eye_in_hand")) GTEST_SKIP() << "no " << kRealDir << "/visp_hand_eye/eye_in_hand";
+  auto r = ImportRealSet(RealSource::kVispEyeInHand, kRealDir + "/visp_hand_eye/eye_in_hand", {});
+  ASSERT_TRUE(r.ok()) << r.message();
+  const Dataset& d = r->dataset;
+  CalibrationOptions options;
+  options.refine.sigma_px = 3.0;
+  for (RefineParameter p : {RefineParameter::kFocalLength, RefineParameter::kScaleX, RefineParameter::kPrincipalPoint})
+    options.refine.parameters.Set(p, false);
+  auto run = CalibrateDataset(d, options);
+  ASSERT_TRUE(run.ok()) << run.message();
+  const RefineSummary& s = run->refine.summary;
+  // ViSP's published solution, evaluated on the same problem.
+  CalibrationEstimate visp = NominalCalibration(d);
+  visp.hand_from_camera = kVispEmc;
+  visp.world_from_base = {Rigid3d::FromAngleAxis(Eigen::Vector3d(2.22636085, -2.213916548, 0.02071766945),
+                                                 Eigen::Vector3d(0.5364858483, 0.123945742, 0.09155742609))
+                              .Inverse()};
+  RefineOptions plain = options.refine;
+  auto problem = BuildProblem(d, visp, plain);
+  ASSERT_TRUE(problem.ok()) << problem.message();
+  const double visp_rms = (*problem)->ReprojectionRmsPx();
+  std::printf("ViSP eye-in-hand, our joint refinement (seed %s, factory intrinsics fixed) vs ViSP's eMc:\n",
+              run->refine.seed.c_str());
+  PoseRow("hand_from_camera", s.estimate.hand_from_camera, kVispEmc);
+  std::printf("  %-26s ours %8.3f px   at ViSP's eMc and rMo %8.3f px\n", "reprojection RMS", s.reprojection_rms_px,
+              visp_rms);
+  EXPECT_LT(s.reprojection_rms_px, visp_rms);
+  EXPECT_LT((s.estimate.hand_from_camera.translation - kVispEmc.translation).norm(), kVispJointTranslationTolerance);
+  EXPECT_LT(RotationAngleBetween(s.estimate.hand_from_camera.rotation, kVispEmc.rotation), kVispJointRotationTolerance);
 }
 
 }  // namespace
