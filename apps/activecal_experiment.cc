@@ -37,6 +37,9 @@ DEFINE_bool(quiet, false, "no progress bar");
 DEFINE_string(loss, "huber", "robust loss of the refinement at sweep points with outliers");
 DEFINE_double(loss_scale_px, 2.0, "robust loss scale (px)");
 DEFINE_bool(crlb, true, "compute the Cramer-Rao bound of every trial");
+DEFINE_bool(convergence, false,
+            "refined: also refine from the truth and count the trials whose seeded run reached that global "
+            "minimum (doubles the refinement's time)");
 DEFINE_string(table, "summary", "printed table: summary, or stations (the paper's Table 1 for trial 0, then the summary)");
 DEFINE_string(paper_errors, "", "the paper's own figures to print beside the stations table");
 
@@ -258,6 +261,7 @@ int main(int argc, char** argv) {
   o.outlier_loss = FLAGS_loss;
   o.loss_scale_px = FLAGS_loss_scale_px;
   o.compute_crlb = FLAGS_crlb;
+  o.check_convergence = FLAGS_convergence;
   o.methods = SplitNames(FLAGS_methods);
   auto noise = ParseList<double>("noise_px", FLAGS_noise_px);
   auto postures = ParseList<int>("postures", FLAGS_postures);

@@ -204,6 +204,21 @@ TrialRecord RunMethod(const std::string& method, const Simulation& sim,
       r.iterations = result->refine.summary.iterations;
       const CalibrationEstimate& e = result->refine.summary.estimate;
       ScoreEstimate(sim, e.camera, e.PlanarStations(), &r);
+      r.final_cost = result->refine.summary.final_cost;
+      if (options.check_convergence) {
+        // The minimum nearest the truth: seeded with the truth itself.
+        RefineOptions ro = co.refine;
+        ro.compute_covariance = false;
+        auto truth = Refine(d, {NamedSeed{"truth", EstimateFromTruth(d, sim.truth)}}, ro);
+        if (truth.ok()) {
+          r.truth_seeded_cost = truth->summary.final_cost;
+          TrialRecord scored;
+          ScoreEstimate(sim, truth->summary.estimate.camera, truth->summary.estimate.PlanarStations(), &scored);
+          r.truth_seeded_position_error_m = scored.position_error_m;
+          r.reached_global =
+              r.final_cost <= r.truth_seeded_cost * (1.0 + kConvergenceCostTolerance) + 1e-12 ? 1 : 0;
+        }
+      }
     }
   } else if (method == "opencv") {
     auto result = RunOpenCvBaseline(d);
@@ -307,6 +322,10 @@ std::vector<SummaryRow> Summarize(const std::vector<SweepPoint>& sweep,
         if (t.sweep != static_cast<int>(s) || t.method != method) continue;
         if (t.crlb_position_m > 0.0) crlb_pos.push_back(t.crlb_position_m);
         if (t.crlb_heading_rad > 0.0) crlb_head.push_back(t.crlb_heading_rad);
+        if (t.reached_global >= 0) {
+          ++row.convergence_checked;
+          row.convergence_reached += t.reached_global;
+        }
         if (!t.ok) {
           ++row.trials_failed;
           continue;
@@ -345,7 +364,8 @@ std::string TrialsCsv(const ExperimentResult& result) {
   std::ostringstream out;
   out << "sweep,noise_px,postures,outlier_rate,distance_m,trial,seed,method,ok,position_error_m,"
          "heading_error_rad,focal_rel_error,scale_error,seconds,iterations,crlb_position_m,"
-         "crlb_heading_rad,message\n";
+         "crlb_heading_rad,message,final_cost,truth_seeded_cost,truth_seeded_position_error_m,"
+         "reached_global_minimum\n";
   for (const TrialRecord& t : result.trials) {
     const SweepPoint& p = result.sweep[t.sweep];
     out << t.sweep << ',' << Num(p.noise_px) << ',' << p.postures << ',' << Num(p.outlier_rate) << ','
@@ -353,7 +373,8 @@ std::string TrialsCsv(const ExperimentResult& result) {
         << (t.ok ? 1 : 0) << ',' << Num(t.position_error_m) << ',' << Num(t.heading_error_rad) << ','
         << Num(t.focal_rel_error) << ',' << Num(t.scale_error) << ',' << Num(t.seconds) << ','
         << t.iterations << ',' << Num(t.crlb_position_m) << ',' << Num(t.crlb_heading_rad) << ','
-        << CsvField(t.message) << '\n';
+        << CsvField(t.message) << ',' << Num(t.final_cost) << ',' << Num(t.truth_seeded_cost) << ','
+        << Num(t.truth_seeded_position_error_m) << ',' << t.reached_global << '\n';
   }
   return out.str();
 }
@@ -363,7 +384,8 @@ std::string SummaryCsv(const ExperimentResult& result) {
   out << "noise_px,postures,outlier_rate,distance_m,method,trials_ok,trials_failed,"
          "position_median_m,position_p90_m,position_rmse_m,heading_median_rad,heading_p90_rad,"
          "heading_rmse_rad,focal_median,focal_p90,focal_rmse,scale_median,scale_p90,scale_rmse,"
-         "sqrt_crlb_position_m,sqrt_crlb_heading_rad,efficiency,seconds_median\n";
+         "sqrt_crlb_position_m,sqrt_crlb_heading_rad,efficiency,seconds_median,convergence_checked,"
+         "convergence_reached\n";
   for (const SummaryRow& r : result.summary) {
     out << Num(r.point.noise_px) << ',' << r.point.postures << ',' << Num(r.point.outlier_rate) << ','
         << Num(r.point.distance_m) << ',' << r.method << ',' << r.trials_ok << ',' << r.trials_failed
@@ -373,7 +395,7 @@ std::string SummaryCsv(const ExperimentResult& result) {
         << ',' << Num(r.focal_p90) << ',' << Num(r.focal_rmse) << ',' << Num(r.scale_median) << ','
         << Num(r.scale_p90) << ',' << Num(r.scale_rmse) << ',' << Num(r.sqrt_crlb_position_m) << ','
         << Num(r.sqrt_crlb_heading_rad) << ',' << Num(r.efficiency) << ','
-        << Num(r.seconds_median) << '\n';
+        << Num(r.seconds_median) << ',' << r.convergence_checked << ',' << r.convergence_reached << '\n';
   }
   return out.str();
 }
@@ -392,6 +414,15 @@ std::string SummaryTable(const ExperimentResult& result) {
                   r.method.c_str(), r.trials_ok, r.trials_ok + r.trials_failed, r.position_median_m,
                   r.position_p90_m, r.position_rmse_m, r.heading_median_rad, r.heading_rmse_rad,
                   r.focal_median, r.scale_median, r.sqrt_crlb_position_m, r.efficiency);
+    out << line;
+  }
+  for (const SummaryRow& r : result.summary) {
+    if (r.convergence_checked == 0) continue;
+    std::snprintf(line, sizeof(line),
+                  "convergence at noise %.3g px, %d postures: %d of %d trials reached the global minimum "
+                  "(the one found from the truth, cost to %.0e relative)\n",
+                  r.point.noise_px, r.point.postures, r.convergence_reached, r.convergence_checked,
+                  kConvergenceCostTolerance);
     out << line;
   }
   return out.str();

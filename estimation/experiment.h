@@ -42,9 +42,17 @@ struct ExperimentOptions {
   std::string outlier_loss = "huber";
   double loss_scale_px = 2.0;
   bool compute_crlb = true;
+  // "refined" also refines from the truth, and records whether the seeded
+  // run reached that global minimum: its final cost no higher than the
+  // truth-seeded one's (to kConvergenceCostTolerance relative). Doubles the
+  // refinement's time; off by default.
+  bool check_convergence = false;
 
   Status Validate() const;
 };
+
+// Relative cost tolerance of ExperimentOptions::check_convergence.
+inline constexpr double kConvergenceCostTolerance = 1e-6;
 
 struct SweepPoint {
   double noise_px = 0.0;
@@ -76,6 +84,13 @@ struct TrialRecord {
   // heading's; 0 when not computed.
   double crlb_position_m = 0.0;
   double crlb_heading_rad = 0.0;
+  // check_convergence (refined only): the final cost, that of the
+  // refinement seeded with the truth and its position error, and whether the
+  // seeded run reached the global minimum (1, 0; -1 when not checked).
+  double final_cost = 0.0;
+  double truth_seeded_cost = 0.0;
+  double truth_seeded_position_error_m = 0.0;
+  int reached_global = -1;
 };
 
 struct SummaryRow {
@@ -90,6 +105,8 @@ struct SummaryRow {
   double sqrt_crlb_position_m = 0.0;  // over the trials of this point
   double sqrt_crlb_heading_rad = 0.0;
   double efficiency = 0.0;            // position RMSE / sqrt(CRLB); 0 if no bound
+  int convergence_checked = 0;        // trials with reached_global >= 0
+  int convergence_reached = 0;        // of which reached_global == 1
   double seconds_median = 0.0;
 };
 

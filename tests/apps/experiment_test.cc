@@ -49,6 +49,27 @@ int RunExperimentApp(const std::string& args, const std::string& out, const std:
 
 const std::string kTiny = "--trials=2 --noise_px=0.3,1 --postures=3 --methods=closed_form,refined,opencv --seed=7";
 
+// --convergence: every refined trial is also refined from the truth; on this
+// fixed-seed corridor run at 0.3 px each seeded run reaches that minimum.
+TEST(ExperimentApp, ConvergenceIsCheckedAgainstTheTruthSeededMinimum) {
+  const std::string out = ::testing::TempDir() + "/experiment_convergence";
+  ASSERT_EQ(RunExperimentApp("--trials=3 --postures=3 --methods=refined --seed=11 --convergence --crlb=false", out), 0)
+      << Slurp(out + ".stderr");
+  const auto trials = Csv(out + "/trials.csv");
+  ASSERT_EQ(trials.size(), 4u);
+  for (size_t i = 1; i < trials.size(); ++i) {
+    EXPECT_EQ(trials[i][21], "1") << "trial " << i << ": cost " << trials[i][18] << " vs truth-seeded " << trials[i][19];
+    EXPECT_GT(std::stod(trials[i][19]), 0.0);
+  }
+  const auto summary = Csv(out + "/summary.csv");
+  ASSERT_EQ(summary.size(), 2u);
+  EXPECT_EQ(summary[0][23], "convergence_checked");
+  EXPECT_EQ(summary[1][23], "3");
+  EXPECT_EQ(summary[1][24], "3");
+  EXPECT_NE(Slurp(out + ".stdout").find("3 of 3 trials reached the global minimum"), std::string::npos)
+      << Slurp(out + ".stdout");
+}
+
 TEST(ExperimentApp, TinyRunWritesTheCsvColumnsAndNumbers) {
   const std::string out = ::testing::TempDir() + "/experiment_tiny";
   ASSERT_EQ(RunExperimentApp(kTiny, out), 0) << Slurp(out + ".stderr");
@@ -57,11 +78,13 @@ TEST(ExperimentApp, TinyRunWritesTheCsvColumnsAndNumbers) {
   const std::vector<std::string> header = {
       "sweep", "noise_px", "postures", "outlier_rate", "distance_m", "trial", "seed", "method", "ok",
       "position_error_m", "heading_error_rad", "focal_rel_error", "scale_error", "seconds",
-      "iterations", "crlb_position_m", "crlb_heading_rad", "message"};
+      "iterations", "crlb_position_m", "crlb_heading_rad", "message", "final_cost", "truth_seeded_cost",
+      "truth_seeded_position_error_m", "reached_global_minimum"};
   EXPECT_EQ(trials[0], header);
   for (size_t i = 1; i < trials.size(); ++i) {
     if (trials[i][7] != "refined") continue;
-    EXPECT_EQ(trials[i][8], "1") << "refined failed: " << trials[i].back();
+    EXPECT_EQ(trials[i][8], "1") << "refined failed: " << trials[i][17];
+    EXPECT_EQ(trials[i][21], "-1");  // convergence not checked
     const double err = std::stod(trials[i][9]);
     const double crlb = std::stod(trials[i][15]);
     EXPECT_GT(crlb, 0.0);
