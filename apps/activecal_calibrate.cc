@@ -40,6 +40,10 @@ DEFINE_string(loss, "none", "robust loss: none, huber, cauchy or tukey");
 DEFINE_double(loss_scale_px, 2.0, "robust loss scale, pixels");
 DEFINE_double(sigma_px, 1.0, "pixel noise sigma of the features");
 DEFINE_int32(threads, 1, "solver threads");
+DEFINE_double(floor_sigma_m, 0.0, "base: spatial: prior holding each base's height at --floor_height_m (m); "
+                                  "with --floor_sigma_rad, 0 for off");
+DEFINE_double(floor_sigma_rad, 0.0, "base: spatial: prior holding each base level (rad)");
+DEFINE_double(floor_height_m, 0.0, "base: spatial: the floor's height in the world frame (m)");
 DEFINE_int32(max_iterations, 200, "solver iteration limit");
 DEFINE_string(report, "", "also write a report into this folder: report.md, 3-D views, residual "
                           "histograms, image overlays, cameras.ply (apps/common/report.h)");
@@ -184,6 +188,9 @@ int Run() {
   options.SetAllLosses(*loss, FLAGS_loss_scale_px);
   options.sigma_px = FLAGS_sigma_px;
   options.threads = FLAGS_threads;
+  options.floor_sigma_m = FLAGS_floor_sigma_m;
+  options.floor_sigma_rad = FLAGS_floor_sigma_rad;
+  options.floor_height_m = FLAGS_floor_height_m;
   options.max_iterations = FLAGS_max_iterations;
   options.fix_unobservable = FLAGS_fix_unobservable;
   if (Status s = options.Validate(); !s.ok()) return app::Fail(s.message());

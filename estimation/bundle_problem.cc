@@ -10,6 +10,7 @@
 
 #include "estimation/conic_sampson_cost.h"
 #include "estimation/line_reprojection_cost.h"
+#include "estimation/floor_prior_cost.h"
 #include "estimation/odometry_prior_cost.h"
 #include "estimation/point_reprojection_cost.h"
 #include "estimation/vector_prior_cost.h"
@@ -110,6 +111,11 @@ Status RefineOptions::Validate() const {
   if (!non_negative(odometry_sigma_xy_m) || !non_negative(odometry_sigma_theta_rad) ||
       ((odometry_sigma_xy_m > 0.0) != (odometry_sigma_theta_rad > 0.0))) {
     return Status::Error("odometry sigmas must both be positive (prior on) or both 0 (off)");
+  }
+  if (!non_negative(floor_sigma_m) || !non_negative(floor_sigma_rad) ||
+      ((floor_sigma_m > 0.0) != (floor_sigma_rad > 0.0)) || !std::isfinite(floor_height_m)) {
+    return Status::Error("floor prior sigmas must both be positive (prior on) or both 0 (off), and the "
+                         "floor height finite");
   }
   if (!non_negative(joint_sigma_rad)) return Status::Error("joint_sigma_rad must be >= 0");
   if (!non_negative(joint_offset_sigma_rad)) {
@@ -358,6 +364,15 @@ StatusOr<std::unique_ptr<BundleProblem>> BuildProblem(const Dataset& dataset,
                                                          options.odometry_sigma_xy_m,
                                                          options.odometry_sigma_theta_rad),
                                nullptr, bp->stations_[k].data());
+    }
+  }
+
+  // Floor priors: a spatial base stays near the floor, level.
+  if (options.floor_sigma_m > 0.0 && robot.base == BaseType::kSpatial) {
+    for (int k = 0; k < num_stations; ++k) {
+      problem.AddResidualBlock(
+          FloorPriorCost::Create(options.floor_height_m, options.floor_sigma_m, options.floor_sigma_rad), nullptr,
+          bp->stations_[k].data());
     }
   }
 

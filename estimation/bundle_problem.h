@@ -105,6 +105,13 @@ struct RefineOptions {
   // parameter block held to the reported angles by this sigma.
   double joint_sigma_rad = 0.0;
   double joint_offset_sigma_rad = 0.05;  // prior on joint offsets when freed; 0: none
+  // Floor prior on spatial bases (estimation/floor_prior_cost.h): the base's
+  // origin at floor_height_m and its z axis vertical, within these sigmas.
+  // Both 0: off; both positive: on (ignored for planar bases, which are on
+  // the floor by construction).
+  double floor_sigma_m = 0.0;
+  double floor_sigma_rad = 0.0;
+  double floor_height_m = 0.0;
 
   // Solver.
   int threads = 1;

@@ -12,6 +12,7 @@
 #include "estimation/bundle_analysis.h"
 #include "estimation/conic_sampson_cost.h"
 #include "estimation/line_reprojection_cost.h"
+#include "estimation/floor_prior_cost.h"
 #include "estimation/odometry_prior_cost.h"
 #include "estimation/point_reprojection_cost.h"
 #include "estimation/vector_prior_cost.h"
@@ -184,6 +185,27 @@ TEST(PriorGradient, Odometry) {
   EXPECT_NEAR(results.residuals[0], 0.5, 1e-12);
   EXPECT_NEAR(results.residuals[1], -1.0, 1e-12);
   EXPECT_NEAR(results.residuals[2], WrapAngle(-6.2) / 0.03, 1e-9);
+}
+
+TEST(PriorGradient, Floor) {
+  std::unique_ptr<ceres::CostFunction> cost(FloorPriorCost::Create(0.02, 0.01, 0.005));
+  // A base 3 cm above the floor and tilted by a few hundredths of a radian.
+  double station[7];
+  RigidToPoseBlock(Rigid3d::FromAngleAxis(Eigen::Vector3d(0.02, -0.015, 0.7), Eigen::Vector3d(1.0, 2.0, 0.05)), station);
+  const double* params[1] = {station};
+  // In the ambient (quaternion, translation) coordinates: on the tangent
+  // space some derivatives are structurally zero (a turn about the vertical
+  // leaves the tilt alone) and the checker's relative test fails on 1e-14 noise.
+  ceres::NumericDiffOptions nd;
+  ceres::GradientChecker checker(cost.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), nd);
+  ceres::GradientChecker::ProbeResults results;
+  EXPECT_TRUE(checker.Probe(params, kGradientTolerance, &results)) << results.error_log;
+  // Hand computation: (0.05 - 0.02) / 0.01, and the horizontal part of the
+  // rotated z axis over 0.005.
+  const Eigen::Matrix3d r = Rigid3d::FromAngleAxis(Eigen::Vector3d(0.02, -0.015, 0.7), Eigen::Vector3d::Zero()).RotationMatrix();
+  EXPECT_NEAR(results.residuals[0], 3.0, 1e-12);
+  EXPECT_NEAR(results.residuals[1], r(0, 2) / 0.005, 1e-9);
+  EXPECT_NEAR(results.residuals[2], r(1, 2) / 0.005, 1e-9);
 }
 
 TEST(PriorGradient, Vector) {

@@ -434,6 +434,62 @@ TEST(BundleCovariance, StationCovarianceMatchesInformation) {
   }
 }
 
+// The scene with its bases made spatial (full SE(3) each), on the floor.
+Scene SpatialScene(const SceneSpec& spec) {
+  Scene scene = MakeScene(spec);
+  scene.dataset.robot.model.base = BaseType::kSpatial;
+  scene.truth.base = BaseType::kSpatial;
+  scene.truth.spatial_stations.clear();
+  for (size_t k = 0; k < scene.dataset.stations.size(); ++k) {
+    const Rigid3d pose = PlanarToRigid3(scene.truth.planar_stations[k]);
+    scene.truth.spatial_stations.push_back(pose);
+    scene.dataset.stations[k].odometry.reset();
+    scene.dataset.stations[k].world_from_base = pose;
+  }
+  return scene;
+}
+
+// Floor prior on spatial bases: exact data on a level floor still give the
+// truth; with noise the prior holds each base's height and tilt within its
+// sigmas, where without it they are only as good as the images make them.
+TEST(BundlePriors, FloorPriorHoldsSpatialBasesNearTheFloor) {
+  constexpr double kFloorSigmaM = 0.005, kFloorSigmaRad = 0.002;
+  SceneSpec spec;
+  const Scene exact = SpatialScene(spec);
+  RefineOptions options;
+  options.floor_sigma_m = kFloorSigmaM;
+  options.floor_sigma_rad = kFloorSigmaRad;
+  auto r = Refine(exact.dataset, {NamedSeed{"truth", Truth(exact)}}, options);
+  ASSERT_TRUE(r.ok()) << r.message();
+  for (size_t k = 0; k < exact.dataset.stations.size(); ++k)
+    EXPECT_LT((r->summary.estimate.world_from_base[k].translation - exact.truth.spatial_stations[k].translation).norm(),
+              1e-8);
+
+  spec.noise_px = 1.0;
+  const Scene noisy = SpatialScene(spec);
+  options.sigma_px = 1.0;
+  auto with = Refine(noisy.dataset, {NamedSeed{"truth", Truth(noisy)}}, options);
+  RefineOptions free = options;
+  free.floor_sigma_m = free.floor_sigma_rad = 0.0;
+  auto without = Refine(noisy.dataset, {NamedSeed{"truth", Truth(noisy)}}, free);
+  ASSERT_TRUE(with.ok()) << with.message();
+  ASSERT_TRUE(without.ok()) << without.message();
+  ASSERT_TRUE(with->summary.has_covariance && without->summary.has_covariance);
+  for (size_t k = 0; k < noisy.dataset.stations.size(); ++k) {
+    // Tangent covariance order: rotation (3), translation (3).
+    const Eigen::MatrixXd& a = with->summary.station_covariance[k];
+    const Eigen::MatrixXd& b = without->summary.station_covariance[k];
+    ASSERT_EQ(a.rows(), 6);
+    EXPECT_LT(std::sqrt(a(5, 5)), kFloorSigmaM);
+    EXPECT_LT(std::sqrt(a(5, 5)), std::sqrt(b(5, 5)));
+    EXPECT_LT(std::sqrt(a(0, 0)), std::sqrt(b(0, 0)));
+    EXPECT_LT(std::abs(with->summary.estimate.world_from_base[k].translation.z()), 4.0 * kFloorSigmaM);
+  }
+  RefineOptions bad;
+  bad.floor_sigma_m = 0.01;  // the tilt sigma missing
+  EXPECT_FALSE(bad.Validate().ok());
+}
+
 // Odometry prior and joint offsets: the problem accepts them and exact data
 // still give the truth.
 TEST(BundlePriors, OdometryPriorAndJointOffsetsOnExactData) {
