@@ -19,7 +19,9 @@ StatusOr<RealSource> ParseRealSource(const std::string& name) {
   if (name == "tabb") return RealSource::kTabb;
   if (name == "visp_eye_in_hand") return RealSource::kVispEyeInHand;
   if (name == "visp_chessboard") return RealSource::kVispChessboard;
-  return Status::Error("unknown source '" + name + "' (known: tabb, visp_eye_in_hand, visp_chessboard)");
+  if (name == "visp_circles") return RealSource::kVispCircles;
+  return Status::Error("unknown source '" + name +
+                       "' (known: tabb, visp_eye_in_hand, visp_chessboard, visp_circles)");
 }
 
 TargetDescription RealSourceTarget(RealSource source) {
@@ -40,6 +42,14 @@ TargetDescription RealSourceTarget(RealSource source) {
       t.cols = 9;
       t.rows = 6;
       t.square = 0.025;
+      break;
+    case RealSource::kVispCircles:  // default-circles.cfg: 6 x 6 circles, 0.034 m apart
+      t.type = TargetType::kCircleGrid;
+      t.cols = 6;
+      t.rows = 6;
+      t.square = 0.034;
+      // grid2d.fig draws radius 450 at spacing 1350 (xfig units): a third.
+      t.radius = 0.034 / 3.0;
       break;
   }
   return t;
@@ -247,6 +257,9 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
     case RealSource::kVispChessboard:
       for (const auto& [n, image] : NumberedFiles(dir, R"(chessboard-(\d+)\.jpg)")) raw.push_back({image.string(), {}});
       break;
+    case RealSource::kVispCircles:
+      for (const auto& [n, image] : NumberedFiles(dir, R"(circles-(\d+)\.jpg)")) raw.push_back({image.string(), {}});
+      break;
   }
   if (raw.empty()) return Status::Error(input_dir + ": no images of this source's naming found");
   result.images_total = static_cast<int>(raw.size());
@@ -295,6 +308,7 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
   Dataset& d = result.dataset;
   d.name = source == RealSource::kTabb             ? "tabb_rwhec_dataset1"
            : source == RealSource::kVispEyeInHand ? "visp_eye_in_hand"
+           : source == RealSource::kVispCircles   ? "visp_circles"
                                                     : "visp_chessboard";
   d.camera.width = size.width;
   d.camera.height = size.height;
@@ -312,8 +326,9 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
   cam.height = size.height;
   d.camera.camera = cam;
   d.landmark = TargetLandmark(result.target);
+  d.landmark.target = result.target;
   d.robot.model.base = BaseType::kSpatial;
-  const bool per_view_stations = source == RealSource::kVispChessboard;
+  const bool per_view_stations = source == RealSource::kVispChessboard || source == RealSource::kVispCircles;
   d.stations.resize(per_view_stations ? used.size() : 1);
   const fs::path out_dir = fs::absolute(options.dataset_dir.empty() ? "." : options.dataset_dir);
   for (size_t i = 0; i < used.size(); ++i) {

@@ -20,6 +20,11 @@
 //                    own station (unknown world_from_base) with base_from_hand
 //                    identity, so only the intrinsics and the per-view poses
 //                    are observable.
+//   visp_circles     ViSP's circle-grid set: 5 images (320 x 240), 6 x 6
+//                    circles 0.034 m apart, radius a third of that (the
+//                    printed pattern grid2d.fig); the circles' edge points
+//                    are conic observations, beside their imaged centres.
+//                    As visp_chessboard, every image is its own station.
 //
 // Nominal intrinsics where the source gives none: f = image width in pixels
 // (a 53 degree field of view), principal point at the image centre, no
@@ -40,9 +45,9 @@
 
 namespace activecal {
 
-enum class RealSource { kTabb, kVispEyeInHand, kVispChessboard };
+enum class RealSource { kTabb, kVispEyeInHand, kVispChessboard, kVispCircles };
 
-// "tabb", "visp_eye_in_hand", "visp_chessboard".
+// "tabb", "visp_eye_in_hand", "visp_chessboard", "visp_circles".
 StatusOr<RealSource> ParseRealSource(const std::string& name);
 // The target each source uses (from its SOURCE.md and config files).
 TargetDescription RealSourceTarget(RealSource source);

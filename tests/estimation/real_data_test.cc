@@ -355,5 +355,75 @@ TEST(RealData, VispEyeInHandJointRefinement) {
   EXPECT_LT(RotationAngleBetween(s.estimate.hand_from_camera.rotation, kVispEmc.rotation), kVispJointRotationTolerance);
 }
 
+// Our refinement as a plain intrinsic calibration: every image its own
+// station (world_from_base per view), hand_from_camera held (it is a gauge
+// freedom there), the OpenCV 5-coefficient distortion free.
+constexpr double kOursLeftFocalTolerancePx = 1.0;
+constexpr double kOursLeftCenterTolerancePx = 1.0;
+
+TEST(RealData, VispChessboardOurRefinementMatchesOpenCvPublished) {
+  if (!HaveRealData("visp_intrinsic/chessboard")) GTEST_SKIP() << "no " << kRealDir << "/visp_intrinsic/chessboard";
+  auto r = ImportRealSet(RealSource::kVispChessboard, kRealDir + "/visp_intrinsic/chessboard", {});
+  ASSERT_TRUE(r.ok()) << r.message();
+  CalibrationOptions options;
+  options.refine.sigma_px = 0.4;
+  options.refine.parameters.Set(RefineParameter::kHandFromCamera, false);
+  options.refine.parameters.Set(RefineParameter::kDistortion, true);
+  auto run = CalibrateDataset(r->dataset, options);
+  ASSERT_TRUE(run.ok()) << run.message();
+  const Camera& c = run->refine.summary.estimate.camera;
+  std::printf("OpenCV's left*.jpg (ViSP copy), %d images, our refinement (points and segments) vs left_intrinsics.yml:\n",
+              r->images_used);
+  Row("fx (px)", c.fx(), kLeftFocal);
+  Row("fy (px)", c.fy(), kLeftFocal);
+  Row("cx (px)", c.cx, kLeftCx);
+  Row("cy (px)", c.cy, kLeftCy);
+  Row("RMS reprojection (px)", run->refine.summary.reprojection_rms_px, kLeftRms);
+  EXPECT_NEAR(c.fx(), kLeftFocal, kOursLeftFocalTolerancePx);
+  EXPECT_NEAR(c.fy(), kLeftFocal, kOursLeftFocalTolerancePx);
+  EXPECT_NEAR(c.cx, kLeftCx, kOursLeftCenterTolerancePx);
+  EXPECT_NEAR(c.cy, kLeftCy, kOursLeftCenterTolerancePx);
+  EXPECT_LT(run->refine.summary.reprojection_rms_px, kLeftRms);
+}
+
+// ViSP's circle grid (5 images, 320 x 240): the circles as conics (ellipse
+// edge points) and their imaged centres, k1 and k2 free, against ViSP's
+// published calibration with distortion (its kud plays OpenCV's k1).
+constexpr double kVispCirclesPx = 272.3968612, kVispCirclesPy = 268.6672142;
+constexpr double kVispCirclesU0 = 163.1810262, kVispCirclesV0 = 112.9659689;
+constexpr double kVispCirclesFocalTolerancePx = 3.0;   // about 1%
+constexpr double kVispCirclesCenterTolerancePx = 1.0;
+
+TEST(RealData, VispCirclesOurRefinementMatchesViSP) {
+  if (!HaveRealData("visp_intrinsic/circles")) GTEST_SKIP() << "no " << kRealDir << "/visp_intrinsic/circles";
+  auto r = ImportRealSet(RealSource::kVispCircles, kRealDir + "/visp_intrinsic/circles", {});
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_EQ(r->images_used, 5);
+  Dataset d = r->dataset;
+  d.camera.num_distortion = 2;
+  size_t conics = 0;
+  for (const Observation& o : d.observations) conics += o.conics.size();
+  EXPECT_EQ(conics, 5u * 36u);
+  CalibrationOptions options;
+  options.refine.sigma_px = 0.3;
+  options.refine.parameters.Set(RefineParameter::kHandFromCamera, false);
+  options.refine.parameters.Set(RefineParameter::kDistortion, true);
+  auto run = CalibrateDataset(d, options);
+  ASSERT_TRUE(run.ok()) << run.message();
+  const Camera& c = run->refine.summary.estimate.camera;
+  std::printf("ViSP circle grid, 5 images, our refinement (conics and centres) vs ViSP's published calibration:\n");
+  Row("px = fx (px)", c.fx(), kVispCirclesPx);
+  Row("py = fy (px)", c.fy(), kVispCirclesPy);
+  Row("u0 = cx (px)", c.cx, kVispCirclesU0);
+  Row("v0 = cy (px)", c.cy, kVispCirclesV0);
+  Row("k1 (vs kud)", c.distortion[0], 0.03120756464);
+  std::printf("  %-26s ours %12.5f   theirs %12.5f (their global error)\n", "RMS reprojection (px)",
+              run->refine.summary.reprojection_rms_px, 0.3008977558);
+  EXPECT_NEAR(c.fx(), kVispCirclesPx, kVispCirclesFocalTolerancePx);
+  EXPECT_NEAR(c.fy(), kVispCirclesPy, kVispCirclesFocalTolerancePx);
+  EXPECT_NEAR(c.cx, kVispCirclesU0, kVispCirclesCenterTolerancePx);
+  EXPECT_NEAR(c.cy, kVispCirclesV0, kVispCirclesCenterTolerancePx);
+}
+
 }  // namespace
 }  // namespace activecal
