@@ -7,6 +7,13 @@
 // OUT/run.yaml (every flag, the seed, the git revision, input hashes), PNG
 // plots beside them through gnuplot, and prints the summary table. Same
 // flags and seed, same numbers, whatever --threads.
+//
+// With --postures_policy=planned,random (issue 9) it runs the active-
+// calibration loop instead (estimation/posture_experiment.h): station
+// --policy_station starts with --policy_start images and adds one posture at
+// a time, planned or random, up to --policy_budget; writes OUT/postures.csv,
+// OUT/postures_summary.csv, OUT/postures_reach.csv, OUT/run.yaml and
+// OUT/sigma_vs_images.png, and prints the summary.
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -22,6 +29,7 @@
 #include "apps/common/run_info.h"
 #include "estimation/dataset_io.h"
 #include "estimation/experiment.h"
+#include "estimation/posture_experiment.h"
 
 DEFINE_string(scenario, "datasets/scenarios/corridor.yaml", "scenario file");
 DEFINE_int32(trials, 10, "Monte Carlo trials per sweep point");
@@ -39,6 +47,19 @@ DEFINE_double(loss_scale_px, 2.0, "robust loss scale (px)");
 DEFINE_bool(crlb, true, "compute the Cramer-Rao bound of every trial");
 DEFINE_string(table, "summary", "printed table: summary, or stations (the paper's Table 1 for trial 0, then the summary)");
 DEFINE_string(paper_errors, "", "the paper's own figures to print beside the stations table");
+DEFINE_string(postures_policy, "",
+              "active calibration instead of the methods: planned, random or planned,random (same "
+              "seeds); writes postures.csv (a row per trial, policy and step), postures_summary.csv "
+              "(median and 10-90 % sigma and error RMSE per policy and images), postures_reach.csv "
+              "(median images to the target sigma per policy, their ratio) and sigma_vs_images.png");
+DEFINE_int32(policy_station, 0, "--postures_policy: the station whose postures are chosen");
+DEFINE_int32(policy_start, 2, "--postures_policy: images at the station before the first choice");
+DEFINE_int32(policy_budget, 12, "--postures_policy: images at the station at the end (start included)");
+DEFINE_int32(policy_candidates, 30, "--postures_policy: candidate postures ranked per planned step");
+DEFINE_string(policy_criterion, "trace_xy", "--postures_policy: planner criterion, trace_xy, det or heading");
+DEFINE_double(policy_target_sigma_m, 0.0,
+              "--postures_policy: station position sigma (m) to count images to; 0: the median "
+              "sigma the random policy reaches at the budget");
 
 namespace {
 
@@ -245,12 +266,120 @@ std::string StationsTable(const ExperimentResult& r, const ExperimentOptions& o)
   return out.str();
 }
 
+// Station position sigma against images, one line per policy (median) with
+// its 10-90 % band.
+std::string DrawPosturesPlot(const PostureExperimentResult& r, const PostureExperimentOptions& o,
+                             const std::string& dir) {
+  const std::string gnuplot = app::FindGnuplot();
+  if (gnuplot.empty()) return "gnuplot not found: no plots drawn (the CSVs hold every number)";
+  app::Plot plot;
+  plot.path = dir + "/sigma_vs_images.png";
+  plot.title = "station " + std::to_string(o.loop.station) +
+               " position sigma against images (median over trials, 10-90 % band)";
+  plot.x_label = "images at the station (start " + std::to_string(o.loop.start_postures) + " included)";
+  plot.y_label = "station position sigma (m)";
+  plot.log_y = true;
+  for (PosturePolicy p : o.policies) {
+    app::PlotSeries s;
+    s.title = std::string(PosturePolicyName(p)) + " (median)";
+    app::PlotBand band;
+    for (const PostureSummaryRow& row : r.summary) {
+      if (row.policy != p || row.trials == 0) continue;
+      s.x.push_back(row.images);
+      s.y.push_back(row.sigma_median_m);
+      band.low.push_back(row.sigma_p10_m);
+      band.high.push_back(row.sigma_p90_m);
+    }
+    if (s.x.empty()) continue;
+    band.series = plot.series.size();
+    band.title = std::string(PosturePolicyName(p)) + " 10-90 %";
+    plot.series.push_back(s);
+    plot.bands.push_back(band);
+  }
+  if (r.target_sigma_m > 0.0 && !plot.series.empty()) {
+    app::PlotSeries target;
+    target.title = "target sigma";
+    target.x = {double(o.loop.start_postures), double(o.loop.budget)};
+    target.y = {r.target_sigma_m, r.target_sigma_m};
+    plot.series.push_back(target);
+  }
+  if (plot.series.empty()) return "no successful trial: sigma_vs_images.png not drawn";
+  return app::WritePlot(plot, gnuplot);
+}
+
+int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
+  PostureExperimentOptions o;
+  auto policies = ParsePosturePolicies(FLAGS_postures_policy);
+  if (!policies.ok()) return app::Fail(policies.message());
+  o.policies = *policies;
+  o.trials = FLAGS_trials;
+  o.threads = FLAGS_threads;
+  o.seed = FLAGS_seed;
+  o.loop.station = FLAGS_policy_station;
+  o.loop.start_postures = FLAGS_policy_start;
+  o.loop.budget = FLAGS_policy_budget;
+  o.loop.planner.num_candidates = FLAGS_policy_candidates;
+  auto criterion = ParsePostureCriterion(FLAGS_policy_criterion);
+  if (!criterion.ok()) return app::Fail("--policy_criterion: " + criterion.message());
+  o.loop.planner.criterion = *criterion;
+  o.target_sigma_m = FLAGS_policy_target_sigma_m;
+  const Status valid = o.Validate();
+  if (!valid.ok()) return app::Fail(valid.message());
+  // One condition: the loop runs at a single sweep point.
+  const std::vector<SweepPoint> sweep = BuildSweep(scenario_in, eo);
+  if (sweep.size() != 1) {
+    return app::Fail("--postures_policy runs at one sweep point; give at most one value to "
+                     "--noise_px, --postures, --outlier_rate and --distance_m");
+  }
+  auto scenario = ScenarioAt(scenario_in, sweep.front());
+  if (!scenario.ok()) return app::Fail(scenario.message());
+
+  std::error_code ec;
+  std::filesystem::create_directories(FLAGS_out, ec);
+  if (ec) return app::Fail(FLAGS_out + ": cannot create the output folder: " + ec.message());
+  app::Progress progress("activecal_experiment", FLAGS_quiet);
+  int total_loops = 0;
+  auto result = RunPostureExperiment(*scenario, o, [&](int done, int total) {
+    total_loops = total;
+    progress.Update(done, total);
+  });
+  progress.Finish(total_loops, total_loops);
+  if (!result.ok()) return app::Fail(result.message());
+  int failed = 0;
+  for (const PostureTrialRecord& t : result->trials) failed += t.ok ? 0 : 1;
+  for (const auto& [name, text] :
+       {std::pair<std::string, std::string>{"postures.csv", PosturesCsv(*result)},
+        {"postures_summary.csv", PosturesSummaryCsv(*result)},
+        {"postures_reach.csv", PosturesReachCsv(*result)},
+        {"run.yaml", RunYaml(eo)}}) {
+    const Status w = WriteFileAtomically(FLAGS_out + "/" + name, text);
+    if (!w.ok()) return app::Fail(w.message());
+  }
+  const std::string w = DrawPosturesPlot(*result, o, FLAGS_out);
+  if (!w.empty()) std::cerr << "activecal_experiment: warning: " << w << "\n";
+  if (failed > 0) {
+    std::cerr << "activecal_experiment: warning: " << failed
+              << " loop(s) failed (see the message column of postures.csv)\n";
+  }
+  std::cout << PosturesSummaryTable(*result);
+  std::cout << "wrote " << FLAGS_out
+            << "/postures.csv, postures_summary.csv, postures_reach.csv, run.yaml and "
+               "sigma_vs_images.png\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   app::Init(&argc, &argv,
             "Monte Carlo experiments comparing the closed form, the refinement and OpenCV.\n"
-            "Usage: activecal_experiment --scenario=FILE [--trials=N] [--noise_px=LIST] ... --out=DIR");
+            "Usage: activecal_experiment --scenario=FILE [--trials=N] [--noise_px=LIST] ... --out=DIR\n"
+            "Writes OUT/trials.csv, summary.csv, run.yaml and PNG plots (error_vs_*, efficiency_vs_*,\n"
+            "closed_form_vs_refined).\n"
+            "Active calibration: activecal_experiment --postures_policy=planned,random [--policy_budget=N\n"
+            "  --policy_candidates=N --policy_criterion=trace_xy|det|heading ...] --out=DIR runs the\n"
+            "  closed loop per trial (both policies on the same seeds) and writes OUT/postures.csv,\n"
+            "  postures_summary.csv, postures_reach.csv, run.yaml and sigma_vs_images.png.");
   ExperimentOptions o;
   o.trials = FLAGS_trials;
   o.threads = FLAGS_threads;
@@ -278,6 +407,7 @@ int main(int argc, char** argv) {
   if (!valid.ok()) return app::Fail(valid.message());
   auto scenario = ReadScenario(FLAGS_scenario);
   if (!scenario.ok()) return app::Fail(scenario.message());
+  if (!FLAGS_postures_policy.empty()) return RunPosturesMode(*scenario, o);
 
   std::error_code ec;
   std::filesystem::create_directories(FLAGS_out, ec);

@@ -111,6 +111,8 @@ std::string CsvField(const std::string& s) {
 
 }  // namespace
 
+uint64_t ExperimentTrialSeed(uint64_t seed, int sweep, int trial) { return TrialSeed(seed, sweep, trial); }
+
 Status ExperimentOptions::Validate() const {
   if (trials < 1) return Status::Error("--trials: must be at least 1");
   if (threads < 1) return Status::Error("--threads: must be at least 1");

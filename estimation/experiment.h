@@ -99,6 +99,10 @@ struct ExperimentResult {
   std::vector<SummaryRow> summary;
 };
 
+// The seed of one trial at one sweep point, derived from the experiment seed
+// (also used by the posture loop's Monte Carlo, estimation/posture_experiment.h).
+uint64_t ExperimentTrialSeed(uint64_t seed, int sweep, int trial);
+
 // Builds the sweep (Cartesian product) for a scenario.
 std::vector<SweepPoint> BuildSweep(const Scenario& scenario, const ExperimentOptions& options);
 

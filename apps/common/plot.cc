@@ -29,6 +29,9 @@ std::string FindGnuplot() {
 }
 
 std::string WritePlot(const Plot& plot, const std::string& gnuplot) {
+  for (const PlotBand& b : plot.bands) {
+    if (b.series >= plot.series.size()) return "plot " + plot.path + ": a band names a missing series";
+  }
   if (gnuplot.empty()) return "gnuplot not found: " + plot.path + " not drawn (the CSVs hold the data)";
   const std::string script_path = plot.path + ".gp";
   const std::string data_path = plot.path + ".dat";
@@ -37,6 +40,13 @@ std::string WritePlot(const Plot& plot, const std::string& gnuplot) {
     for (const PlotSeries& s : plot.series) {
       for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) data << s.x[i] << ' ' << s.y[i] << '\n';
       data << "\n\n";  // gnuplot data blocks, addressed by index
+    }
+    for (const PlotBand& b : plot.bands) {  // blocks after the series'
+      const PlotSeries& s = plot.series[b.series];
+      for (size_t i = 0; i < s.x.size() && i < b.low.size() && i < b.high.size(); ++i) {
+        data << s.x[i] << ' ' << b.low[i] << ' ' << b.high[i] << '\n';
+      }
+      data << "\n\n";
     }
   }
   std::ofstream gp(script_path);
@@ -49,11 +59,19 @@ std::string WritePlot(const Plot& plot, const std::string& gnuplot) {
   if (plot.log_x) gp << "set logscale x\n";
   if (plot.log_y) gp << "set logscale y\n";
   gp << "plot ";
+  // Colours set per series (linetype i + 1, gnuplot's own default order) so
+  // that a band takes its series' colour.
+  for (size_t k = 0; k < plot.bands.size(); ++k) {
+    const PlotBand& b = plot.bands[k];
+    gp << Quote(data_path) << " index " << plot.series.size() + k
+       << " using 1:2:3 with filledcurves fs transparent solid 0.2 noborder lc " << b.series + 1
+       << " title " << Quote(b.title) << ", ";
+  }
   for (size_t i = 0; i < plot.series.size(); ++i) {
     if (i) gp << ", ";
     gp << Quote(data_path) << " index " << i << " using 1:2 with "
-       << (plot.series[i].points_only ? "points pt 7 ps 0.8" : "linespoints lw 2 pt 7") << " title "
-       << Quote(plot.series[i].title);
+       << (plot.series[i].points_only ? "points pt 7 ps 0.8" : "linespoints lw 2 pt 7") << " lc "
+       << i + 1 << " title " << Quote(plot.series[i].title);
   }
   gp << "\n";
   gp.close();

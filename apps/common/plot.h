@@ -14,12 +14,21 @@ struct PlotSeries {
   bool points_only = false;        // a scatter instead of a line
 };
 
+// A shaded range behind series `series` (e.g. its 10-90 % band), in its
+// colour; low and high have the size of that series' x.
+struct PlotBand {
+  size_t series = 0;
+  std::string title;               // legend entry
+  std::vector<double> low, high;
+};
+
 struct Plot {
   std::string path;                // output PNG
   std::string title;
   std::string x_label, y_label;    // with units, e.g. "pixel noise sigma (px)"
   bool log_x = false, log_y = false;
   std::vector<PlotSeries> series;
+  std::vector<PlotBand> bands;     // drawn first, behind every line
 };
 
 // The gnuplot program to use: $ACTIVECAL_GNUPLOT when set (tests point it at
