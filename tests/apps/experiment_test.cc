@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -123,6 +124,11 @@ TEST(ExperimentApp, BadFlagsAreOneClearLine) {
       {"--methods=closed_form,magic", "unknown method 'magic'"},
       {"--outlier_rate=1.5", "--outlier_rate"},
       {"--table=pretty", "--table"},
+      {"--postures_policy=greedy", "unknown postures policy 'greedy'"},
+      {"--postures_policy=planned,planned", "'planned' given twice"},
+      {"--postures_policy=planned --policy_budget=1", "budget must be at least start_postures"},
+      {"--postures_policy=random --policy_criterion=best", "unknown criterion 'best'"},
+      {"--postures_policy=random --noise_px=0.1,1", "one sweep point"},
   };
   for (const Case& c : cases) {
     EXPECT_EQ(RunExperimentApp(c.args, out), 1) << c.args;
@@ -130,7 +136,96 @@ TEST(ExperimentApp, BadFlagsAreOneClearLine) {
     EXPECT_NE(err.find(c.expected), std::string::npos) << c.args << ": " << err;
     EXPECT_EQ(err.find("Check failed"), std::string::npos);
     EXPECT_FALSE(std::filesystem::exists(out + "/trials.csv"));
+    EXPECT_FALSE(std::filesystem::exists(out + "/postures.csv"));
   }
+}
+
+// The active-calibration loop (--postures_policy, issue 9), tiny: 3 trials,
+// station 0 from 2 to 4 images, 8 candidates per planned step.
+const std::string kTinyPolicies =
+    "--postures_policy=planned,random --trials=3 --policy_budget=4 --policy_candidates=8 --seed=7";
+constexpr int kTinyTrials = 3, kTinyStart = 2, kTinyBudget = 4;
+// Relinearising at a new estimate may move a sigma a little even though the
+// added image only adds information: the median sigma may rise this much
+// (relative) from one image to the next and still count as non-increasing.
+constexpr double kSigmaRiseTolerance = 0.02;
+
+std::map<std::pair<std::string, int>, std::vector<std::string>> ByPolicyAndImages(
+    const std::vector<std::vector<std::string>>& summary) {
+  std::map<std::pair<std::string, int>, std::vector<std::string>> rows;
+  for (size_t i = 1; i < summary.size(); ++i) rows[{summary[i][0], std::stoi(summary[i][1])}] = summary[i];
+  return rows;
+}
+
+TEST(ExperimentApp, PosturePoliciesTinyRun) {
+  const std::string a = ::testing::TempDir() + "/experiment_policies1";
+  const std::string b = ::testing::TempDir() + "/experiment_policies2";
+  ASSERT_EQ(RunExperimentApp(kTinyPolicies + " --threads=1", a), 0) << Slurp(a + ".stderr");
+  ASSERT_EQ(RunExperimentApp(kTinyPolicies + " --threads=2", b), 0) << Slurp(b + ".stderr");
+
+  // Columns and one row per trial, policy and step, every loop succeeded.
+  const auto rows = Csv(a + "/postures.csv");
+  const int steps = kTinyBudget - kTinyStart + 1;
+  ASSERT_EQ(rows.size(), 1u + kTinyTrials * 2 * steps);
+  const std::vector<std::string> header = {
+      "trial", "seed", "policy", "ok", "step", "images", "sigma_position_m", "sigma_theta_rad",
+      "predicted_sigma_position_m", "position_error_m", "heading_error_rad", "joints_rad", "message"};
+  EXPECT_EQ(rows[0], header);
+  for (size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_GE(rows[i].size(), 11u);
+    EXPECT_EQ(rows[i][3], "1") << "loop failed: " << rows[i].back();
+    EXPECT_TRUE(rows[i][2] == "planned" || rows[i][2] == "random");
+    EXPECT_GT(std::stod(rows[i][6]), 0.0);
+    if (std::stoi(rows[i][5]) > kTinyStart) {
+      EXPECT_GT(std::stod(rows[i][8]), 0.0) << "predicted sigma";
+    }
+  }
+
+  // Same numbers whatever the thread count (the loop is ours, serial inside).
+  for (const char* file : {"/postures.csv", "/postures_summary.csv", "/postures_reach.csv"}) {
+    EXPECT_EQ(Slurp(a + file), Slurp(b + file)) << file;
+  }
+
+  // The median sigma does not grow with images; both policies share the
+  // start; planned is not worse than random at the budget.
+  const auto summary = Csv(a + "/postures_summary.csv");
+  ASSERT_EQ(summary.size(), 1u + 2 * steps);
+  EXPECT_EQ(summary[0][3], "sigma_position_median_m");
+  EXPECT_EQ(summary[0][8], "position_error_rmse_m");
+  auto by = ByPolicyAndImages(summary);
+  auto median_sigma = [&](const std::string& policy, int images) {
+    const auto it = by.find({policy, images});
+    return it == by.end() ? std::nan("") : std::stod(it->second[3]);
+  };
+  for (const std::string policy : {"planned", "random"}) {
+    for (int n = kTinyStart + 1; n <= kTinyBudget; ++n) {
+      EXPECT_LE(median_sigma(policy, n), (1.0 + kSigmaRiseTolerance) * median_sigma(policy, n - 1))
+          << policy << " at " << n << " images";
+    }
+  }
+  EXPECT_EQ(median_sigma("planned", kTinyStart), median_sigma("random", kTinyStart)) << "same start";
+  EXPECT_LE(median_sigma("planned", kTinyBudget), median_sigma("random", kTinyBudget));
+
+  const auto reach = Csv(a + "/postures_reach.csv");
+  ASSERT_EQ(reach.size(), 3u);
+  EXPECT_EQ(reach[0][5], "median_images_to_target");
+  EXPECT_EQ(reach[1][0], "planned");
+  EXPECT_EQ(reach[1][2], "random_median_at_budget");
+  EXPECT_GT(std::stod(reach[1][1]), 0.0) << "target sigma";
+  EXPECT_LE(std::stod(reach[1][5]), kTinyBudget) << "planned reaches random's median sigma";
+  EXPECT_TRUE(std::filesystem::exists(a + "/run.yaml"));
+  EXPECT_NE(Slurp(a + "/run.yaml").find("postures_policy: planned,random"), std::string::npos);
+}
+
+TEST(ExperimentApp, PosturePoliciesWithoutGnuplotWriteTheCsvs) {
+  const std::string out = ::testing::TempDir() + "/experiment_policies_no_gnuplot";
+  ASSERT_EQ(RunExperimentApp("--postures_policy=random --trials=1 --policy_budget=3", out,
+                             "ACTIVECAL_GNUPLOT=/nonexistent/gnuplot"), 0)
+      << Slurp(out + ".stderr");
+  EXPECT_TRUE(std::filesystem::exists(out + "/postures.csv"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/postures_summary.csv"));
+  EXPECT_NE(Slurp(out + ".stderr").find("gnuplot not found"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(out + "/sigma_vs_images.png"));
 }
 
 }  // namespace
