@@ -56,6 +56,9 @@ DEFINE_int32(policy_station, 0, "--postures_policy: the station whose postures a
 DEFINE_int32(policy_start, 2, "--postures_policy: images at the station before the first choice");
 DEFINE_int32(policy_budget, 12, "--postures_policy: images at the station at the end (start included)");
 DEFINE_int32(policy_candidates, 30, "--postures_policy: candidate postures ranked per planned step");
+DEFINE_int32(policy_search_rounds, 0,
+              "--postures_policy: planner's local search rounds after the first ranking (each "
+              "draws --policy_candidates more postures around the best 5 so far); 0: none");
 DEFINE_string(policy_criterion, "trace_xy", "--postures_policy: planner criterion, trace_xy, det or heading");
 DEFINE_double(policy_target_sigma_m, 0.0,
               "--postures_policy: station position sigma (m) to count images to; 0: the median "
@@ -319,6 +322,7 @@ int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
   o.loop.start_postures = FLAGS_policy_start;
   o.loop.budget = FLAGS_policy_budget;
   o.loop.planner.num_candidates = FLAGS_policy_candidates;
+  o.loop.planner.search_rounds = FLAGS_policy_search_rounds;
   auto criterion = ParsePostureCriterion(FLAGS_policy_criterion);
   if (!criterion.ok()) return app::Fail("--policy_criterion: " + criterion.message());
   o.loop.planner.criterion = *criterion;

@@ -128,7 +128,11 @@ StatusOr<PostureLoopResult> RunPostureLoop(const Scenario& scenario, uint64_t se
     for (int retry = 0; retry < kMaxRetriesPerStep && !taken; ++retry) {
       PosturePlannerOptions po = options.planner;
       po.seed = (seed ^ kPlannerSalt) + 1000003ULL * images + 7919ULL * retry;
-      if (options.policy == PosturePolicy::kRandom) po.num_candidates = 1;
+      if (options.policy == PosturePolicy::kRandom) {
+        // The sampler's first posture in view, no search: a fair random pick.
+        po.num_candidates = 1;
+        po.search_rounds = 0;
+      }
       auto plan = PlanNextPosture(dataset, current.estimate, options.station, po);
       if (!plan.ok()) {
         return Status::Error("step " + std::to_string(images) + ": " + plan.message());

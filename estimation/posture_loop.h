@@ -11,7 +11,8 @@
 // noise (SimulateObservation in estimation/simulate.h). Both policies draw
 // their candidates from the same seeded sampler at each step: the random
 // policy takes the first posture whose landmark is predicted in view, the
-// planned one the best of num_candidates by the criterion.
+// planned one the best of num_candidates by the criterion (after the
+// planner's local search, planner.search_rounds, when asked for).
 #ifndef ACTIVECAL_ESTIMATION_POSTURE_LOOP_H_
 #define ACTIVECAL_ESTIMATION_POSTURE_LOOP_H_
 

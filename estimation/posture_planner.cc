@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <set>
@@ -118,6 +119,9 @@ Status PosturePlannerOptions::Validate() const {
   }
   if (!(border_px >= 0.0)) return Status::Error("border_px must not be negative");
   if (!(min_extent_px >= 0.0)) return Status::Error("min_extent_px must not be negative");
+  if (search_rounds < 0) return Status::Error("search_rounds must not be negative");
+  if (search_keep < 1) return Status::Error("search_keep must be at least 1");
+  if (!(search_step_rad > 0.0)) return Status::Error("search_step_rad must be positive");
   if (conic_edge_points != 0 && conic_edge_points < 5) {
     return Status::Error("conic_edge_points must be 0 (as observed) or at least 5");
   }
@@ -424,57 +428,93 @@ StatusOr<PosturePlanSummary> PlanNextPosture(const Dataset& dataset,
   summary.criterion = options.criterion;
   PortableRng rng(options.seed);
   std::vector<PostureCandidate> candidates;
-  std::vector<Observation> predicted;
-  const long max_draws =
-      static_cast<long>(options.num_candidates) * options.max_attempts_per_candidate;
-  for (long draw = 0; draw < max_draws &&
-                      static_cast<int>(candidates.size()) < options.num_candidates;
-       ++draw) {
-    const Eigen::VectorXd q =
-        DrawSteeredPosture(rng, robot, world_from_base, target, options.aim_jitter_rad);
-    ++summary.draws;
-    const PostureView view = CheckPosture(robot, world_from_base, camera, landmark,
-                                          options.border_px, options.min_extent_px, q);
-    if (view.check == PostureCheck::kOutsideLimits) {
-      ++summary.rejected_limits;
-      continue;
+  // Draws until `wanted` more postures are accepted (or the attempts run
+  // out); `propose` gives the joints of one draw. Returns the new ones.
+  auto draw_candidates = [&](int wanted, const std::function<Eigen::VectorXd()>& propose) {
+    std::vector<PostureCandidate> fresh;
+    const long max_draws = static_cast<long>(wanted) * options.max_attempts_per_candidate;
+    for (long k = 0; k < max_draws && static_cast<int>(fresh.size()) < wanted; ++k) {
+      const Eigen::VectorXd q = propose();
+      const int draw = summary.draws++;
+      const PostureView view = CheckPosture(robot, world_from_base, camera, landmark,
+                                            options.border_px, options.min_extent_px, q);
+      if (view.check == PostureCheck::kOutsideLimits) {
+        ++summary.rejected_limits;
+        continue;
+      }
+      if (view.check == PostureCheck::kNotInView) {
+        ++summary.rejected_not_in_view;
+        continue;
+      }
+      PostureCandidate c;
+      c.draw = draw;
+      c.joints = q;
+      c.world_from_camera = view.world_from_camera;
+      fresh.push_back(c);
     }
-    if (view.check == PostureCheck::kNotInView) {
-      ++summary.rejected_not_in_view;
-      continue;
+    return fresh;
+  };
+  // Predicts and scores `fresh`, appends them to the candidates, re-ranks.
+  auto rank = [&](std::vector<PostureCandidate> fresh) -> Status {
+    std::vector<Observation> predicted;
+    for (const PostureCandidate& c : fresh) {
+      predicted.push_back(
+          PredictObservation(dataset, estimate, station, c.joints, options.conic_edge_points));
     }
-    PostureCandidate c;
-    c.draw = static_cast<int>(draw);
-    c.joints = q;
-    c.world_from_camera = view.world_from_camera;
-    candidates.push_back(c);
-    predicted.push_back(
-        PredictObservation(dataset, estimate, station, q, options.conic_edge_points));
-  }
-  if (candidates.empty()) {
+    auto covariances = PredictStationCovariances(dataset, estimate, station, predicted, options.refine);
+    if (!covariances.ok()) return covariances.status();
+    summary.current = covariances->current;
+    summary.current_criterion = summary.current.observable
+                                    ? CriterionValue(options.criterion, summary.current.covariance)
+                                    : std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < fresh.size(); ++i) {
+      fresh[i].predicted = covariances->with_candidate[i];
+      fresh[i].criterion_value =
+          fresh[i].predicted.observable
+              ? CriterionValue(options.criterion, fresh[i].predicted.covariance)
+              : std::numeric_limits<double>::infinity();
+      candidates.push_back(fresh[i]);
+    }
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const PostureCandidate& a, const PostureCandidate& b) {
+                       return a.criterion_value < b.criterion_value ||
+                              (a.criterion_value == b.criterion_value && a.draw < b.draw);
+                     });
+    return Status::Ok();
+  };
+
+  std::vector<PostureCandidate> first = draw_candidates(options.num_candidates, [&]() {
+    return DrawSteeredPosture(rng, robot, world_from_base, target, options.aim_jitter_rad);
+  });
+  if (first.empty()) {
     return Status::Error("no posture keeps the whole landmark in view from station " +
                          std::to_string(station) + " (" + std::to_string(summary.draws) +
                          " drawn: " + std::to_string(summary.rejected_limits) +
                          " outside the joint limits, " +
                          std::to_string(summary.rejected_not_in_view) + " not in view)");
   }
-  auto covariances = PredictStationCovariances(dataset, estimate, station, predicted, options.refine);
-  if (!covariances.ok()) return covariances.status();
-  summary.current = covariances->current;
-  summary.current_criterion = summary.current.observable
-                                  ? CriterionValue(options.criterion, summary.current.covariance)
-                                  : std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < candidates.size(); ++i) {
-    candidates[i].predicted = covariances->with_candidate[i];
-    candidates[i].criterion_value =
-        candidates[i].predicted.observable
-            ? CriterionValue(options.criterion, candidates[i].predicted.covariance)
-            : std::numeric_limits<double>::infinity();
+  if (Status s = rank(std::move(first)); !s.ok()) return s;
+
+  const std::vector<DhJoint>& joints = robot.arm.joints();
+  for (int round = 0; round < options.search_rounds; ++round) {
+    const int keep = std::min<int>(options.search_keep, static_cast<int>(candidates.size()));
+    std::vector<Eigen::VectorXd> parents;
+    for (int i = 0; i < keep; ++i) parents.push_back(candidates[i].joints);
+    int next_parent = 0;
+    std::vector<PostureCandidate> fresh = draw_candidates(options.num_candidates, [&]() {
+      Eigen::VectorXd q = parents[next_parent++ % keep];
+      for (int j = 0; j < q.size(); ++j) {
+        q[j] += options.search_step_rad * rng.Normal();
+        if (joints[j].HasLimits()) q[j] = std::clamp(q[j], joints[j].min_angle, joints[j].max_angle);
+      }
+      const double jitter = options.aim_jitter_rad;
+      const double ax = std::tan(jitter * rng.Uniform(-1.0, 1.0));
+      const double ay = std::tan(jitter * rng.Uniform(-1.0, 1.0));
+      return SteerToward(robot, world_from_base, target, Eigen::Vector3d(ax, ay, 1.0).normalized(), q);
+    });
+    if (fresh.empty()) break;
+    if (Status s = rank(std::move(fresh)); !s.ok()) return s;
   }
-  std::stable_sort(candidates.begin(), candidates.end(),
-                   [](const PostureCandidate& a, const PostureCandidate& b) {
-                     return a.criterion_value < b.criterion_value;
-                   });
   summary.ranked = std::move(candidates);
   return summary;
 }

@@ -68,6 +68,17 @@ struct PosturePlannerOptions {
   double border_px = 10.0;       // every landmark point this far inside the image
   double min_extent_px = 8.0;    // the landmark at least this many pixels across
 
+  // Local search after the first ranking (0: none, the plain best of
+  // num_candidates). Each round draws num_candidates new postures around the
+  // best search_keep so far (every joint moved by a normal step of
+  // search_step_rad, clamped to its limits, then steered at the landmark
+  // with a fresh aim jitter and checked as any draw) and ranks them with the
+  // rest: the feasible set is searched more densely where the criterion is
+  // small, at the cost of one more prediction per round.
+  int search_rounds = 0;
+  int search_keep = 5;
+  double search_step_rad = 0.25;
+
   // Predicted observations: edge points per circle or sphere; 0 takes the
   // mean of the station's existing conic observations (40 when it has none).
   int conic_edge_points = 0;

@@ -145,6 +145,52 @@ TEST(PosturePlanner, ProposesOnlyPosturesWithinLimitsAndInView) {
   }
 }
 
+// The local search (search_rounds) starts from the plain ranking of the same
+// seed, so its best is never worse; every posture it adds is within the
+// limits and has the landmark in view (as the estimate predicts); the same
+// seed gives the same ranking.
+TEST(PosturePlanner, LocalSearchOnlyImprovesAndKeepsPosturesValid) {
+  const Simulation sim = SimulateCorridor(6, 3);
+  const CalibrationEstimate truth = EstimateFromTruth(sim.dataset, sim.truth);
+  const PosturePlannerOptions plain_options = SmallPlan(10, 4);
+  PosturePlannerOptions search_options = plain_options;
+  search_options.search_rounds = 2;
+  search_options.search_keep = 3;
+  auto plain = PlanNextPosture(sim.dataset, truth, 0, plain_options);
+  auto searched = PlanNextPosture(sim.dataset, truth, 0, search_options);
+  auto again = PlanNextPosture(sim.dataset, truth, 0, search_options);
+  ASSERT_TRUE(plain.ok()) << plain.message();
+  ASSERT_TRUE(searched.ok()) << searched.message();
+  ASSERT_TRUE(again.ok());
+  ASSERT_EQ(searched->ranked.size(), 30u);  // 10 drawn, 10 more per round
+  EXPECT_LE(searched->ranked.front().criterion_value, plain->ranked.front().criterion_value);
+  EXPECT_EQ(searched->draws, static_cast<int>(searched->ranked.size()) +
+                                 searched->rejected_not_in_view + searched->rejected_limits);
+  RobotModel robot = sim.dataset.robot.model;
+  robot.hand_from_camera = truth.hand_from_camera;
+  Camera camera = truth.camera;
+  camera.width = sim.dataset.camera.width;
+  camera.height = sim.dataset.camera.height;
+  LandmarkSection landmark = sim.dataset.landmark;
+  landmark.world_from_landmark = truth.world_from_landmark;
+  ASSERT_EQ(again->ranked.size(), searched->ranked.size());
+  for (size_t i = 0; i < searched->ranked.size(); ++i) {
+    const PostureCandidate& c = searched->ranked[i];
+    EXPECT_EQ(c.joints, again->ranked[i].joints) << "same seed, same ranking";
+    EXPECT_TRUE(sim.dataset.robot.model.arm.WithinLimits(c.joints)) << c.joints.transpose();
+    EXPECT_EQ(CheckPosture(robot, truth.world_from_base[0], camera, landmark, search_options.border_px,
+                           search_options.min_extent_px, c.joints)
+                  .check,
+              PostureCheck::kAccepted);
+    if (i > 0) {
+      EXPECT_LE(searched->ranked[i - 1].criterion_value, c.criterion_value);
+    }
+  }
+  PosturePlannerOptions bad = search_options;
+  bad.search_step_rad = 0.0;
+  EXPECT_FALSE(bad.Validate().ok());
+}
+
 TEST(PosturePlanner, NoPostureInViewIsAClearError) {
   const Simulation sim = SimulateCorridor(6, 2);
   const CalibrationEstimate truth = EstimateFromTruth(sim.dataset, sim.truth);
@@ -254,6 +300,27 @@ TEST(PostureLoop, PlannedPosturesReduceTheSigmaFasterThanRandomOnes) {
               << " m; images ratio " << ratios.back() << "\n";
   }
   EXPECT_GT(Median(ratios), 1.0);
+}
+
+// The random policy stays the sampler's first posture in view: the
+// planner's search options do not change it.
+TEST(PostureLoop, RandomPolicyIgnoresTheSearch) {
+  Scenario s = Corridor();
+  s.postures_per_station = 3;
+  PostureLoopOptions o;
+  o.policy = PosturePolicy::kRandom;
+  o.budget = 3;
+  o.planner.refine.sigma_px = 0.3;
+  auto plain = RunPostureLoop(s, 21, o);
+  o.planner.search_rounds = 3;
+  auto searched = RunPostureLoop(s, 21, o);
+  ASSERT_TRUE(plain.ok()) << plain.message();
+  ASSERT_TRUE(searched.ok()) << searched.message();
+  ASSERT_EQ(plain->steps.size(), searched->steps.size());
+  for (size_t i = 0; i < plain->steps.size(); ++i) {
+    EXPECT_EQ(plain->steps[i].joints, searched->steps[i].joints);
+    EXPECT_EQ(plain->steps[i].sigmas.sigma_position, searched->steps[i].sigmas.sigma_position);
+  }
 }
 
 TEST(PostureLoop, OptionsAreChecked) {
