@@ -1,5 +1,5 @@
 // activecal_plan --dataset=DIR --station=K --candidates=N --out=FILE(.yaml|.json)
-//                [--criterion=trace_xy|det|heading] [--seed=N] [--top=M]
+//                [--criterion=trace_xy|det|heading] [--seed=N] [--top=M] [--search_rounds=R]
 //
 // Active calibration (issue 9): which arm posture to take next at station K.
 // Estimates the current state with the joint refinement (Refine from the
@@ -37,6 +37,9 @@ DEFINE_double(sigma_px, 1.0, "pixel noise sigma of the features (scales every si
 DEFINE_double(aim_jitter_rad, 0.15, "aim the optical axis within this of the landmark's centre");
 DEFINE_double(border_px, 10.0, "every landmark point at least this far inside the image");
 DEFINE_double(min_extent_px, 8.0, "the landmark at least this many pixels across");
+DEFINE_int32(search_rounds, 0,
+             "local search rounds after the first ranking: each draws --candidates more postures "
+             "around the best 5 so far (0: the plain best of --candidates)");
 
 namespace activecal {
 namespace {
@@ -123,6 +126,7 @@ int Run() {
     return app::Fail("--candidates: must be at least 1, got " + std::to_string(FLAGS_candidates));
   }
   if (FLAGS_top < 0) return app::Fail("--top: must not be negative");
+  if (FLAGS_search_rounds < 0) return app::Fail("--search_rounds: must not be negative");
   if (!(FLAGS_sigma_px > 0.0)) return app::Fail("--sigma_px: must be positive");
   const auto criterion = ParsePostureCriterion(FLAGS_criterion);
   if (!criterion.ok()) return app::Fail("--criterion: " + criterion.message());
@@ -134,6 +138,7 @@ int Run() {
   options.aim_jitter_rad = FLAGS_aim_jitter_rad;
   options.border_px = FLAGS_border_px;
   options.min_extent_px = FLAGS_min_extent_px;
+  options.search_rounds = FLAGS_search_rounds;
   options.refine.sigma_px = FLAGS_sigma_px;
   options.refine.compute_covariance = false;  // the planner's information gives the sigmas
   // A station that is still poorly determined is what the planner is for:
