@@ -63,6 +63,8 @@ int PolicyIndex(const std::vector<PosturePolicy>& policies, PosturePolicy p) {
 }
 
 void Summarize(const PostureExperimentOptions& o, PostureExperimentResult* r) {
+  r->start_postures = o.loop.start_postures;
+  r->budget = o.loop.budget;
   const int num_policies = static_cast<int>(o.policies.size());
   // Curves: per policy and number of images.
   for (PosturePolicy policy : o.policies) {
@@ -136,9 +138,14 @@ void Summarize(const PostureExperimentOptions& o, PostureExperimentResult* r) {
   }
   const int planned = PolicyIndex(o.policies, PosturePolicy::kPlanned);
   r->images_ratio = 0.0;
+  r->added_images_ratio = 0.0;
   if (planned >= 0 && random >= 0) {
     const double np = r->reach[planned].median_images, nr = r->reach[random].median_images;
     if (std::isfinite(np) && std::isfinite(nr) && np > 0.0) r->images_ratio = nr / np;
+    const double start = o.loop.start_postures;
+    if (std::isfinite(np) && std::isfinite(nr) && np > start) {
+      r->added_images_ratio = (nr - start) / (np - start);
+    }
   }
 }
 
@@ -257,12 +264,13 @@ std::string PosturesSummaryCsv(const PostureExperimentResult& result) {
 std::string PosturesReachCsv(const PostureExperimentResult& result) {
   std::ostringstream out;
   out << "policy,target_sigma_m,target_from,trials,trials_reaching,median_images_to_target,"
-         "images_ratio_random_over_planned,paired_ratio_median\n";
+         "images_ratio_random_over_planned,added_images_ratio_random_over_planned,"
+         "paired_ratio_median\n";
   for (const PostureReachRow& r : result.reach) {
     out << PosturePolicyName(r.policy) << ',' << Num(result.target_sigma_m) << ','
         << (result.target_from_flag ? "flag" : "random_median_at_budget") << ',' << r.trials << ','
         << r.trials_reaching << ',' << Num(r.median_images) << ',' << Num(result.images_ratio)
-        << ',' << Num(r.paired_ratio_median) << '\n';
+        << ',' << Num(result.added_images_ratio) << ',' << Num(r.paired_ratio_median) << '\n';
   }
   return out.str();
 }
@@ -302,8 +310,10 @@ std::string PosturesSummaryTable(const PostureExperimentResult& result) {
     out << "\n";
   }
   if (result.images_ratio > 0.0) {
-    std::snprintf(line, sizeof(line), "images ratio random / planned (medians): %.3g\n",
-                  result.images_ratio);
+    std::snprintf(line, sizeof(line),
+                  "images ratio random / planned (medians): %.3g; added images only (the %d "
+                  "starting images left out): %.3g\n",
+                  result.images_ratio, result.start_postures, result.added_images_ratio);
     out << line;
   }
   return out.str();

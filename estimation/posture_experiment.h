@@ -76,12 +76,16 @@ struct PostureReachRow {
 struct PostureExperimentResult {
   std::vector<PostureTrialRecord> trials;  // trial-major, then policy in the options' order
   std::vector<PostureSummaryRow> summary;  // policy-major, then images
+  int start_postures = 0, budget = 0;  // images at the station: start, end
   double target_sigma_m = 0.0;
   bool target_from_flag = false;
   std::vector<PostureReachRow> reach;  // one per policy
   // Median images to the target of random over planned's; 0 when either is
-  // missing or infinite.
+  // missing or infinite. images_ratio counts every image at the station,
+  // added_images_ratio only those the policies chose (the start's images,
+  // shared by both, left out).
   double images_ratio = 0.0;
+  double added_images_ratio = 0.0;
 };
 
 // Parses "planned,random" (any order, no repeats).
