@@ -1,4 +1,4 @@
-// activecal_import --source=tabb|visp_eye_in_hand|visp_chessboard|visp_circles --input=DIR
+// activecal_import --source=tabb|visp_eye_in_hand|visp_eye_to_hand|visp_chessboard|visp_circles --input=DIR
 // --out=DIR: turns one of the real image sets (../shared/datasets/real/*, see
 // each SOURCE.md and estimation/real_import.h) into a dataset in our format:
 // the target's landmark points and segments, one spatial station (a fixed
@@ -14,7 +14,7 @@
 #include "estimation/dataset_io.h"
 #include "estimation/real_import.h"
 
-DEFINE_string(source, "", "tabb, visp_eye_in_hand, visp_chessboard or visp_circles (required)");
+DEFINE_string(source, "", "tabb, visp_eye_in_hand, visp_eye_to_hand, visp_chessboard or visp_circles (required)");
 DEFINE_string(input, "", "the source's folder, e.g. ../shared/datasets/real/tabb_rwhec_dataset1 (required)");
 DEFINE_string(out, "", "output dataset folder (created; required)");
 DEFINE_string(chessboard_detector, "classic",
@@ -27,7 +27,7 @@ namespace activecal {
 namespace {
 
 int Run() {
-  if (FLAGS_source.empty()) return app::Fail("--source is required (tabb, visp_eye_in_hand, visp_chessboard, visp_circles)");
+  if (FLAGS_source.empty()) return app::Fail("--source is required (tabb, visp_eye_in_hand, visp_eye_to_hand, visp_chessboard, visp_circles)");
   if (FLAGS_input.empty()) return app::Fail("--input is required: the source's folder");
   if (FLAGS_out.empty()) return app::Fail("--out is required: the dataset folder to write");
   const auto source = ParseRealSource(FLAGS_source);
@@ -70,6 +70,6 @@ int Run() {
 
 int main(int argc, char** argv) {
   activecal::app::Init(&argc, &argv,
-                       "activecal_import --source=tabb|visp_eye_in_hand|visp_chessboard|visp_circles --input=DIR --out=DIR");
+                       "activecal_import --source=tabb|visp_eye_in_hand|visp_eye_to_hand|visp_chessboard|visp_circles --input=DIR --out=DIR");
   return activecal::Run();
 }

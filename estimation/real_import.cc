@@ -20,8 +20,9 @@ StatusOr<RealSource> ParseRealSource(const std::string& name) {
   if (name == "visp_eye_in_hand") return RealSource::kVispEyeInHand;
   if (name == "visp_chessboard") return RealSource::kVispChessboard;
   if (name == "visp_circles") return RealSource::kVispCircles;
+  if (name == "visp_eye_to_hand") return RealSource::kVispEyeToHand;
   return Status::Error("unknown source '" + name +
-                       "' (known: tabb, visp_eye_in_hand, visp_chessboard, visp_circles)");
+                       "' (known: tabb, visp_eye_in_hand, visp_eye_to_hand, visp_chessboard, visp_circles)");
 }
 
 TargetDescription RealSourceTarget(RealSource source) {
@@ -51,6 +52,11 @@ TargetDescription RealSourceTarget(RealSource source) {
       // grid2d.fig draws radius 450 at spacing 1350 (xfig units): a third.
       t.radius = 0.034 / 3.0;
       break;
+    case RealSource::kVispEyeToHand:  // apriltag-data.txt: one 36h11 tag, 0.048 m
+      t.type = TargetType::kAprilTag;
+      t.rows = t.cols = 1;
+      t.marker = t.square = 0.048;
+      break;  // first_id: found in the first image (ImportRealSet)
   }
   return t;
 }
@@ -254,6 +260,29 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
       nominal = ReadVispCamera(dir / "franka_camera.xml");
       break;
     }
+    case RealSource::kVispEyeToHand: {
+      // The duality of header comment: base_from_hand := inverse(rMe).
+      auto v = ReadVispEyeInHand(dir);
+      if (!v.ok()) return v.status();
+      raw = *v;
+      for (RawView& view : raw) view.base_from_hand = view.base_from_hand->Inverse();
+      nominal = ReadVispCamera(dir / "franka_camera.xml");
+      // The tag's id is not in apriltag-data.txt: the first image that shows
+      // one 36h11 tag names it.
+      TargetDescription probe = result.target;
+      probe.cols = 587;  // every 36h11 id, 0-586
+      probe.square = 2.0 * probe.marker;
+      for (const RawView& view : raw) {
+        const cv::Mat img = cv::imread(view.file, cv::IMREAD_GRAYSCALE);
+        if (img.empty()) continue;
+        auto det = DetectTarget(img, probe, options.detect);
+        if (det.ok() && det->points.size() == 4) {
+          result.target.first_id = det->points[0].id / 4;
+          break;
+        }
+      }
+      break;
+    }
     case RealSource::kVispChessboard:
       for (const auto& [n, image] : NumberedFiles(dir, R"(chessboard-(\d+)\.jpg)")) raw.push_back({image.string(), {}});
       break;
@@ -309,6 +338,7 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
   d.name = source == RealSource::kTabb             ? "tabb_rwhec_dataset1"
            : source == RealSource::kVispEyeInHand ? "visp_eye_in_hand"
            : source == RealSource::kVispCircles   ? "visp_circles"
+           : source == RealSource::kVispEyeToHand ? "visp_eye_to_hand"
                                                     : "visp_chessboard";
   d.camera.width = size.width;
   d.camera.height = size.height;

@@ -20,6 +20,15 @@
 //                    own station (unknown world_from_base) with base_from_hand
 //                    identity, so only the intrinsics and the per-view poses
 //                    are observable.
+//   visp_eye_to_hand ViSP's Franka eye-to-hand set: 8 images of one AprilTag
+//                    36h11 (0.048 m; its id found in the first image) on the
+//                    hand, seen by a fixed camera. The chain
+//                      camera_from_tag = camera_from_base * rMe_i * hand_from_tag
+//                    is our eye-in-hand chain read backwards, so the dataset
+//                    gives base_from_hand := inverse(rMe_i) = hand_from_base,
+//                    and then our hand_from_camera is ViSP's rMc (the camera
+//                    in the robot base) and our world_from_base the tag's
+//                    tag_from_hand = inverse(eMo). One station, base: spatial.
 //   visp_circles     ViSP's circle-grid set: 5 images (320 x 240), 6 x 6
 //                    circles 0.034 m apart, radius a third of that (the
 //                    printed pattern grid2d.fig); the circles' edge points
@@ -45,9 +54,9 @@
 
 namespace activecal {
 
-enum class RealSource { kTabb, kVispEyeInHand, kVispChessboard, kVispCircles };
+enum class RealSource { kTabb, kVispEyeInHand, kVispChessboard, kVispCircles, kVispEyeToHand };
 
-// "tabb", "visp_eye_in_hand", "visp_chessboard", "visp_circles".
+// "tabb", "visp_eye_in_hand", "visp_eye_to_hand", "visp_chessboard", "visp_circles".
 StatusOr<RealSource> ParseRealSource(const std::string& name);
 // The target each source uses (from its SOURCE.md and config files).
 TargetDescription RealSourceTarget(RealSource source);

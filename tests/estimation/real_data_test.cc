@@ -425,5 +425,40 @@ TEST(RealData, VispCirclesOurRefinementMatchesViSP) {
   EXPECT_NEAR(c.cy, kVispCirclesV0, kVispCirclesCenterTolerancePx);
 }
 
+// ViSP's eye-to-hand set through the importer's duality (real_import.h):
+// our hand_from_camera is ViSP's rMc. ViSP's published run used its own
+// calibrated intrinsics (quoted in SOURCE.md), held here as there.
+const Rigid3d kVispRmc = Rigid3d::FromAngleAxis(Eigen::Vector3d(-1.104108108, -1.112745553, 1.289540899),
+                                                Eigen::Vector3d(0.9540358034, -0.05123574465, 0.4762201018));
+constexpr double kVispEyeToHandTranslationTolerance = 0.010;  // m
+constexpr double kVispEyeToHandRotationTolerance = 2.0 * M_PI / 180.0;
+
+TEST(RealData, VispEyeToHandJointRefinement) {
+  if (!HaveRealData("visp_hand_eye/eye_to_hand")) GTEST_SKIP() << "no " << kRealDir << "/visp_hand_eye/eye_to_hand";
+  auto r = ImportRealSet(RealSource::kVispEyeToHand, kRealDir + "/visp_hand_eye/eye_to_hand", {});
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_EQ(r->images_used, 8);
+  Dataset d = r->dataset;
+  Camera& c = d.camera.camera;
+  c.focal_length = 602.4186662;
+  c.scale_x = 601.0670294 / 602.4186662;
+  c.cx = 321.3921431;
+  c.cy = 236.8025954;
+  c.distortion = {0.05663697965, 0.0, 0.0, 0.0, 0.0};  // kud as k1
+  CalibrationOptions options;
+  options.refine.sigma_px = 0.5;
+  for (RefineParameter p : {RefineParameter::kFocalLength, RefineParameter::kScaleX, RefineParameter::kPrincipalPoint})
+    options.refine.parameters.Set(p, false);
+  auto run = CalibrateDataset(d, options);
+  ASSERT_TRUE(run.ok()) << run.message();
+  const RefineSummary& s = run->refine.summary;
+  std::printf("ViSP eye-to-hand (tag id %d), our joint refinement (seed %s, RMS %.3f px) vs ViSP's rMc:\n",
+              r->target.first_id, run->refine.seed.c_str(), s.reprojection_rms_px);
+  PoseRow("rMc = our hand_from_camera", s.estimate.hand_from_camera, kVispRmc);
+  EXPECT_LT((s.estimate.hand_from_camera.translation - kVispRmc.translation).norm(), kVispEyeToHandTranslationTolerance);
+  EXPECT_LT(RotationAngleBetween(s.estimate.hand_from_camera.rotation, kVispRmc.rotation),
+            kVispEyeToHandRotationTolerance);
+}
+
 }  // namespace
 }  // namespace activecal
