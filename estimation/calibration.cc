@@ -68,7 +68,8 @@ StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const Calibrat
     run.closed_form_message = closed_form.message();
     run.unavailable_seeds.push_back("closed_form: " + closed_form.message());
   }
-  if (options.seed_from_opencv) {
+  if (options.seed_from_opencv &&
+      static_cast<int>(dataset.observations.size()) <= options.opencv_seed_max_observations) {
     auto opencv = RunOpenCvBaseline(dataset);
     bool all_stations = opencv.ok();
     if (opencv.ok()) {

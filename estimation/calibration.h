@@ -34,6 +34,10 @@ struct CalibrationOptions {
   // arm with its camera mounted at 90 degrees), it is the seed near the
   // global minimum; elsewhere its higher cost leaves it unused.
   bool seed_from_opencv = true;
+  // ... on datasets of at most this many observations: calibrateCamera's
+  // normal equations are dense in every view's pose, so its time grows with
+  // the cube of the views (240 corridor views: minutes).
+  int opencv_seed_max_observations = 100;
 
   Status Validate() const;
 };
