@@ -18,6 +18,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "apps/common/app.h"
+#include "apps/common/interrupt.h"
 #include "estimation/bundle_analysis.h"
 #include "estimation/bundle_problem.h"
 #include "estimation/bundle_seed.h"
@@ -227,6 +228,7 @@ int Run() {
   options.threads = FLAGS_threads;
   options.max_iterations = FLAGS_max_iterations;
   options.fix_unobservable = FLAGS_fix_unobservable;
+  options.should_stop = app::StopRequested();
   if (Status s = options.Validate(); !s.ok()) return app::Fail(s.message());
 
   auto dataset = ReadDataset(FLAGS_dataset);
@@ -237,6 +239,7 @@ int Run() {
   CalibrationOptions calibration;
   calibration.refine = options;
   auto run = CalibrateDataset(*dataset, calibration);
+  if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
   if (!run.ok()) return app::Fail(FLAGS_dataset + ": " + run.message());
   const RefineResult* result = &run->refine;
   // The closed_form section: the paper's closed form when it succeeded,
@@ -334,6 +337,9 @@ int Run() {
     e << doc;
     text = std::string(e.c_str()) + "\n";
   }
+  // The last point at which a signal stops the run: once the first file is
+  // being written, both are.
+  if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
   const std::string stem = FLAGS_out.substr(0, FLAGS_out.find_last_of('.'));
   const std::string camera_path = stem + "_camera.yml";
   if (Status s = WriteFileAtomically(camera_path, CameraFile(summary.estimate)); !s.ok()) {
@@ -351,5 +357,6 @@ int main(int argc, char** argv) {
   activecal::app::Init(&argc, &argv,
                        "Joint calibration of camera, hand-eye and station poses.\n"
                        "Usage: activecal_calibrate --dataset=DIR --out=FILE(.json|.yaml)");
+  activecal::app::InstallInterruptHandler();
   return activecal::Run();
 }

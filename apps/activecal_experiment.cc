@@ -17,6 +17,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "apps/common/app.h"
+#include "apps/common/interrupt.h"
 #include "apps/common/plot.h"
 #include "apps/common/progress.h"
 #include "apps/common/run_info.h"
@@ -251,7 +252,9 @@ int main(int argc, char** argv) {
   app::Init(&argc, &argv,
             "Monte Carlo experiments comparing the closed form, the refinement and OpenCV.\n"
             "Usage: activecal_experiment --scenario=FILE [--trials=N] [--noise_px=LIST] ... --out=DIR");
+  app::InstallInterruptHandler();
   ExperimentOptions o;
+  o.should_stop = app::StopRequested();
   o.trials = FLAGS_trials;
   o.threads = FLAGS_threads;
   o.seed = FLAGS_seed;
@@ -289,6 +292,7 @@ int main(int argc, char** argv) {
     total_trials = total;
     progress.Update(done, total);
   });
+  if (app::Interrupted()) return app::FailInterrupted(FLAGS_out + "/trials.csv, summary.csv, run.yaml");
   progress.Finish(total_trials, total_trials);
   if (!result.ok()) return app::Fail(result.message());
 

@@ -19,6 +19,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "apps/common/app.h"
+#include "apps/common/interrupt.h"
 #include "estimation/bundle_analysis.h"
 #include "estimation/bundle_seed.h"
 #include "estimation/dataset_io.h"
@@ -141,6 +142,7 @@ int Run() {
   // refinement's default bounds on the predicted sigmas.
   options.refine.max_sigma_m = 100.0;
   options.refine.max_sigma_rad = M_PI;
+  options.refine.should_stop = app::StopRequested();
   if (Status s = options.Validate(); !s.ok()) return app::Fail(s.message());
 
   auto dataset = ReadDataset(FLAGS_dataset);
@@ -161,6 +163,7 @@ int Run() {
     return app::Fail(FLAGS_dataset + ": the current state cannot be estimated: no seed (" + why + ")");
   }
   auto refined = Refine(*dataset, seeds, options.refine);
+  if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
   if (!refined.ok()) {
     return app::Fail(FLAGS_dataset + ": the current state cannot be estimated: " + refined.message());
   }
@@ -168,6 +171,7 @@ int Run() {
   auto plan = PlanNextPosture(*dataset, refined->summary.estimate, FLAGS_station, options);
   if (!plan.ok()) return app::Fail(FLAGS_dataset + ": " + plan.message());
 
+  if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
   const Status written = WriteFileAtomically(FLAGS_out, Emit(*plan, *refined, json, FLAGS_top));
   if (!written.ok()) return app::Fail(written.message());
 
@@ -189,5 +193,6 @@ int main(int argc, char** argv) {
                        "Ranks candidate arm postures by the predicted base pose uncertainty.\n"
                        "Usage: activecal_plan --dataset=DIR --station=K --candidates=N --out=FILE "
                        "[--criterion=trace_xy|det|heading] [--seed=N] [--top=M]");
+  activecal::app::InstallInterruptHandler();
   return activecal::Run();
 }

@@ -434,7 +434,9 @@ StatusOr<RefineResult> Refine(const Dataset& dataset, const std::vector<NamedSee
   // basin it lies in (e.g. per-view PnP vs odometry at 6 m).
   double best_cost = std::numeric_limits<double>::infinity();
   for (auto& c : candidates) {
+    if (options.should_stop && options.should_stop()) return Status::Error("interrupted");
     RefineSummary s = Solve(c.first.get());
+    if (s.interrupted) return Status::Error("interrupted");
     if (s.final_cost < best_cost) {
       best_cost = s.final_cost;
       result.summary = std::move(s);

@@ -99,7 +99,8 @@ CalibrationEstimate EstimateFromTruth(const Dataset& dataset, const GroundTruth&
 // the lowest-cost one (it refuses, or fixes the named parameters when
 // options.fix_unobservable); then the solve runs from every usable seed
 // (options.refine_every_seed, default) or from the lowest-cost one only, and
-// the lowest final cost wins; then the covariance.
+// the lowest final cost wins; then the covariance. When options.should_stop
+// fires, the result is the error "interrupted", never a partial estimate.
 struct NamedSeed {
   std::string name;
   CalibrationEstimate estimate;

@@ -629,6 +629,19 @@ RefineSummary Solve(BundleProblem* bp) {
     out.converged = true;
     return out;
   }
+  // Cooperative interruption: Ceres calls this after every iteration.
+  class StopCallback : public ceres::IterationCallback {
+   public:
+    explicit StopCallback(const std::function<bool()>& stop) : stop_(stop) {}
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+      return stop_() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+    }
+
+   private:
+    const std::function<bool()>& stop_;
+  };
+  StopCallback stop_callback(options.should_stop);
+  if (options.should_stop) solver.callbacks.push_back(&stop_callback);
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
   out.estimate = bp->Estimate();
@@ -642,6 +655,11 @@ RefineSummary Solve(BundleProblem* bp) {
                   summary.termination_type == ceres::USER_SUCCESS;
   if (summary.termination_type == ceres::NO_CONVERGENCE) {
     out.converged = false;  // iteration limit: reported, the estimate is still the best found
+  }
+  if (options.should_stop && options.should_stop()) {
+    out.interrupted = true;
+    out.converged = false;
+    return out;  // no outlier list or covariance for an abandoned solve
   }
   out.reprojection_rms_px = bp->ReprojectionRmsPx();
   for (const FeatureBlock& f : bp->features()) {

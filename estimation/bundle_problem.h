@@ -32,6 +32,7 @@
 #define ACTIVECAL_ESTIMATION_BUNDLE_PROBLEM_H_
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -114,6 +115,11 @@ struct RefineOptions {
   double gradient_tolerance = 1e-14;
   double parameter_tolerance = 1e-12;
   bool verbose = false;  // Ceres' per-iteration log to stderr
+  // Polled after every solver iteration (and between seeds); returning true
+  // aborts the solve, e.g. when the program got SIGINT. The summary then
+  // says `interrupted` and Refine returns an error: an interrupted estimate
+  // is never passed off as a result. Empty: never stop.
+  std::function<bool()> should_stop;
 
   // After the solve: features whose RMS residual exceeds this many sigmas
   // are reported as outliers.
@@ -265,6 +271,7 @@ struct RefineSummary {
   double solve_seconds = 0.0;
   std::string termination;  // Ceres' termination type and message
   bool converged = false;
+  bool interrupted = false;  // options.should_stop fired during the solve
   std::vector<OutlierReport> outliers;
 
   // Covariance of the free parameters (ceres::Covariance), when computed.

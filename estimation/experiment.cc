@@ -70,6 +70,7 @@ RefineOptions RefineOptionsFor(const ExperimentOptions& options, const SweepPoin
   const bool has_outliers = point.outlier_rate > 0.0;
   ro.compute_covariance = false;  // the Monte Carlo spread is the measured quantity
   ro.threads = 1;                 // parallelism is over trials
+  ro.should_stop = options.should_stop;
   if (has_outliers) {
     auto loss = ParseLossType(options.outlier_loss);
     if (loss.ok()) ro.SetAllLosses(*loss, options.loss_scale_px);
@@ -249,6 +250,7 @@ StatusOr<ExperimentResult> RunExperiment(const Scenario& scenario, const Experim
   int done = 0;
   auto worker = [&]() {
     for (int job = next++; job < total; job = next++) {
+      if (options.should_stop && options.should_stop()) break;
       const int sweep = job / options.trials, trial = job % options.trials;
       const uint64_t seed = TrialSeed(options.seed, sweep, trial);
       auto sim = Simulate(scenarios[sweep], seed);
@@ -288,6 +290,8 @@ StatusOr<ExperimentResult> RunExperiment(const Scenario& scenario, const Experim
   worker();
   for (auto& t : pool) t.join();
   cv::setNumThreads(opencv_threads);
+  // Some trials were skipped or cut short: no half-filled table.
+  if (options.should_stop && options.should_stop()) return Status::Error("interrupted");
 
   result.summary = Summarize(result.sweep, result.trials, options.methods);
   return result;

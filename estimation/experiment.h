@@ -42,6 +42,9 @@ struct ExperimentOptions {
   std::string outlier_loss = "huber";
   double loss_scale_px = 2.0;
   bool compute_crlb = true;
+  // Polled between trials and inside every refinement; true stops the run
+  // and RunExperiment returns the error "interrupted" (e.g. on SIGINT).
+  std::function<bool()> should_stop;
 
   Status Validate() const;
 };

@@ -19,6 +19,8 @@ void Init(int* argc, char*** argv, const std::string& usage) {
   google::InitGoogleLogging(g_program.c_str());
 }
 
+const std::string& ProgramName() { return g_program; }
+
 int Fail(const std::string& message) {
   std::cerr << g_program << ": error: " << message << std::endl;
   return 1;

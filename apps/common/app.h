@@ -15,6 +15,9 @@ void Init(int* argc, char*** argv, const std::string& usage);
 // so that callers write `return app::Fail(...)`.
 int Fail(const std::string& message);
 
+// The program's name as Init found it (argv[0] without its folder).
+const std::string& ProgramName();
+
 }  // namespace activecal::app
 
 #endif  // ACTIVECAL_APPS_COMMON_APP_H_
