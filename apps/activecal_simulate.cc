@@ -3,6 +3,7 @@
 // Writes a dataset (DIR/dataset.yaml) and its ground truth
 // (DIR/ground_truth.yaml) simulated from a scenario file. Same scenario and
 // seed, same bytes.
+#include <cmath>
 #include <iostream>
 
 #include <gflags/gflags.h>
@@ -25,6 +26,10 @@ int main(int argc, char** argv) {
             "Usage: activecal_simulate --scenario=FILE --out=DIR [--seed=N]");
   if (FLAGS_scenario.empty()) return app::Fail("--scenario: missing (a scenario file is required)");
   if (FLAGS_out.empty()) return app::Fail("--out: missing (an output folder is required)");
+  // gflags reads "nan" and "inf" as doubles; a NaN would fail every comparison
+  // below and silently keep the scenario's value.
+  if (!std::isfinite(FLAGS_noise_px)) return app::Fail("--noise_px: must be a finite number");
+  if (!std::isfinite(FLAGS_outlier_rate)) return app::Fail("--outlier_rate: must be a finite number");
   if (FLAGS_outlier_rate > 1.0) return app::Fail("--outlier_rate: must be at most 1");
   if (FLAGS_postures < 0) return app::Fail("--postures: must not be negative");
 
