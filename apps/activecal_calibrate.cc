@@ -207,6 +207,50 @@ std::string CameraFile(const CalibrationEstimate& e) {
   return fs.releaseAndGetString();
 }
 
+// A refinement that has the data against it still gives an estimate; these
+// say why it should not be trusted (issue 8: degenerate data gets a result
+// with a warning, or a refusal). One line each, also written under
+// `warnings` in the result.
+constexpr double kMisfitFactor = 3.0;          // RMS above this many sigmas: the data do not fit
+constexpr double kOutlierFractionWarn = 0.2;   // more outliers than this: say so
+
+std::vector<std::string> Warnings(const Dataset& dataset, const RefineResult& result, double sigma_px) {
+  std::vector<std::string> out;
+  const RefineSummary& summary = result.summary;
+  if (!result.fixed_by_observability.empty()) {
+    std::string names;
+    for (RefineParameter p : result.fixed_by_observability) {
+      names += (names.empty() ? "" : ", ") + std::string(RefineParameterName(p));
+    }
+    out.push_back("the data cannot determine " + names +
+                  ": fixed at the seed's values (--fix_unobservable), so they are not estimated");
+  }
+  if (!summary.converged) out.push_back("the refinement did not converge: " + summary.termination);
+  if (summary.reprojection_rms_px > kMisfitFactor * sigma_px) {
+    std::ostringstream w;
+    w << "reprojection RMS " << summary.reprojection_rms_px << " px is "
+      << summary.reprojection_rms_px / sigma_px << " times --sigma_px=" << sigma_px
+      << ": the data do not fit the model (outliers, a wrong --sigma_px or bad features)";
+    out.push_back(w.str());
+  }
+  size_t features = 0;
+  for (const Observation& o : dataset.observations) {
+    features += o.points.size() + o.segments.size() + o.conics.size();
+  }
+  if (features > 0 && summary.outliers.size() > kOutlierFractionWarn * features) {
+    std::ostringstream w;
+    w << summary.outliers.size() << " of " << features << " features ("
+      << std::lround(100.0 * summary.outliers.size() / features)
+      << "%) are outliers (residual above 4 sigma)";
+    out.push_back(w.str());
+  }
+  if (result.observability.information.num_columns > 0 &&
+      !std::isfinite(result.observability.information.condition)) {
+    out.push_back("the Jacobian is rank deficient at the seed (condition number infinite)");
+  }
+  return out;
+}
+
 int Run() {
   if (FLAGS_dataset.empty()) return app::Fail("--dataset: missing (a dataset folder is required)");
   if (FLAGS_out.empty()) return app::Fail("--out: missing (a result file is required)");
@@ -238,6 +282,7 @@ int Run() {
   // from the dataset's own seeds (estimation/calibration.h).
   CalibrationOptions calibration;
   calibration.refine = options;
+  calibration.closed_form.ransac.should_stop = app::StopRequested();
   auto run = CalibrateDataset(*dataset, calibration);
   if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
   if (!run.ok()) return app::Fail(FLAGS_dataset + ": " + run.message());
@@ -266,6 +311,11 @@ int Run() {
     if (bp.ok()) seed_rms = (*bp)->ReprojectionRmsPx();
   }
   const RefineSummary& summary = result->summary;
+  // Never write a non-finite estimate as if it were one.
+  if (Status s = CheckEstimate(*dataset, summary.estimate); !s.ok()) {
+    return app::Fail(FLAGS_dataset + ": the refinement gave no usable estimate: " + s.message());
+  }
+  const std::vector<std::string> warnings = Warnings(*dataset, *result, FLAGS_sigma_px);
 
   YAML::Node doc;
   doc["format"] = "activecal-result/1";
@@ -297,12 +347,21 @@ int Run() {
   rf["final_cost"] = summary.final_cost;
   rf["jacobian_rank"] = result->observability.information.rank;
   rf["jacobian_columns"] = result->observability.information.num_columns;
-  rf["jacobian_condition"] = result->observability.information.condition;
+  // An infinite condition number (a rank deficiency that was fixed) is
+  // left out rather than written as .inf.
+  if (std::isfinite(result->observability.information.condition)) {
+    rf["jacobian_condition"] = result->observability.information.condition;
+  }
   YAML::Node fixed = YAML::Node(YAML::NodeType::Sequence);
   for (RefineParameter p : result->fixed_by_observability) fixed.push_back(RefineParameterName(p));
   rf["fixed_unobservable"] = Flow(fixed);
   if (!summary.covariance_message.empty()) rf["covariance_message"] = summary.covariance_message;
   doc["refined"] = rf;
+  if (!warnings.empty()) {
+    YAML::Node w = YAML::Node(YAML::NodeType::Sequence);
+    for (const std::string& text : warnings) w.push_back(text);
+    doc["warnings"] = w;
+  }
 
   std::ostringstream report;
   report << closed_method << ": reprojection RMS " << seed_rms << " px\n"
@@ -346,6 +405,7 @@ int Run() {
     return app::Fail(s.message());
   }
   if (Status s = WriteFileAtomically(FLAGS_out, text); !s.ok()) return app::Fail(s.message());
+  for (const std::string& w : warnings) std::cerr << app::ProgramName() << ": warning: " << w << "\n";
   std::cout << report.str() << "wrote " << FLAGS_out << " and " << camera_path << "\n";
   return 0;
 }

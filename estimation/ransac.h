@@ -30,6 +30,9 @@ struct RansacOptions {
   double confidence = 0.999;         // adaptive stop: P(an all-inlier sample drawn)
   uint64_t seed = 42;                // fixed seed: same data, same result
   bool refit = true;                 // final refit on all inliers of the best model
+  // Polled before every sample; true ends the search with "interrupted"
+  // (e.g. on SIGINT: a hopeless view draws all max_iterations samples).
+  std::function<bool()> should_stop;
 
   bool Valid(std::string* why = nullptr) const {
     auto fail = [&](const char* m) {
@@ -110,6 +113,11 @@ RansacSummary<Model> Ransac(
   std::vector<int> sample(sample_size);
   for (int it = 0; it < options.max_iterations; ++it) {
     if (it >= options.min_iterations && it >= needed) break;
+    if (options.should_stop && options.should_stop()) {
+      summary.found = false;
+      summary.message = "interrupted";
+      return summary;
+    }
     ++summary.iterations;
     // Partial Fisher-Yates: the first sample_size entries become the sample.
     for (int k = 0; k < sample_size; ++k) {
