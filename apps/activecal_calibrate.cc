@@ -34,6 +34,10 @@ DEFINE_string(fix, "", "comma-separated parameters to fix (names as for --free)"
 DEFINE_string(loss, "none", "robust loss: none, huber, cauchy or tukey");
 DEFINE_double(loss_scale_px, 2.0, "robust loss scale, pixels");
 DEFINE_double(sigma_px, 1.0, "pixel noise sigma of the features");
+DEFINE_double(odometry_sigma_xy_m, 0.0,
+              "odometry prior on the stations' x, y (m; planar bases; 0: none). With "
+              "--odometry_sigma_theta_rad; both or neither");
+DEFINE_double(odometry_sigma_theta_rad, 0.0, "odometry prior on the stations' heading (rad; 0: none)");
 DEFINE_int32(threads, 1, "solver threads");
 DEFINE_int32(max_iterations, 200, "solver iteration limit");
 DEFINE_bool(fix_unobservable, false,
@@ -270,6 +274,8 @@ int Run() {
   options.SetAllLosses(*loss, FLAGS_loss_scale_px);
   options.sigma_px = FLAGS_sigma_px;
   options.threads = FLAGS_threads;
+  options.odometry_sigma_xy_m = FLAGS_odometry_sigma_xy_m;
+  options.odometry_sigma_theta_rad = FLAGS_odometry_sigma_theta_rad;
   options.max_iterations = FLAGS_max_iterations;
   options.fix_unobservable = FLAGS_fix_unobservable;
   options.should_stop = app::StopRequested();

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -161,6 +162,22 @@ inline void ExpectCleanFailure(const Result& r, const std::string& program,
   EXPECT_EQ(r.err.rfind(program + ": error: ", 0), 0u) << r.err;
   EXPECT_GT(r.err.size(), program.size() + 9 + 1) << "empty message: " << r.err;
   for (const std::string& e : expected) EXPECT_NE(r.err.find(e), std::string::npos) << e << "\n" << r.err;
+}
+
+// True when the text holds a NaN or an infinity as YAML or JSON writes them
+// (.nan, nan, NaN, .inf, inf, Infinity), as a whole word.
+inline bool HasNonFinite(const std::string& text) {
+  std::string lower;
+  for (char c : text) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const std::string word : {"nan", "inf", "infinity"}) {
+    for (size_t at = lower.find(word); at != std::string::npos; at = lower.find(word, at + 1)) {
+      const bool start = at == 0 || !std::isalnum(static_cast<unsigned char>(lower[at - 1]));
+      const size_t end = at + word.size();
+      const bool stop = end == lower.size() || !std::isalnum(static_cast<unsigned char>(lower[end]));
+      if (start && stop) return true;
+    }
+  }
+  return false;
 }
 
 // Every entry under `dir`, recursively, as paths relative to it (for "no

@@ -4,7 +4,6 @@
 // result with a warning on stderr or a clear one-line refusal with exit 1,
 // never an abort and never NaN or Inf in the output. The datasets are a
 // small simulated corridor edited in memory (estimation/dataset_io.h).
-#include <cctype>
 #include <functional>
 #include <random>
 #include <string>
@@ -28,22 +27,6 @@ Dataset Corridor(int postures) {
   auto sim = Simulate(*scenario, 21);
   EXPECT_TRUE(sim.ok()) << sim.message();
   return sim->dataset;
-}
-
-// True when the text holds a NaN or an infinity as YAML or JSON writes them
-// (.nan, nan, NaN, .inf, inf, Infinity), as a whole word.
-bool HasNonFinite(const std::string& text) {
-  std::string lower;
-  for (char c : text) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  for (const std::string word : {"nan", "inf", "infinity"}) {
-    for (size_t at = lower.find(word); at != std::string::npos; at = lower.find(word, at + 1)) {
-      const bool start = at == 0 || !std::isalnum(static_cast<unsigned char>(lower[at - 1]));
-      const size_t end = at + word.size();
-      const bool stop = end == lower.size() || !std::isalnum(static_cast<unsigned char>(lower[end]));
-      if (start && stop) return true;
-    }
-  }
-  return false;
 }
 
 // Runs activecal_calibrate on `dataset` and checks the outcome: a result
