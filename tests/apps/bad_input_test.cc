@@ -13,6 +13,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "estimation/dataset_io.h"
@@ -571,6 +573,8 @@ std::vector<UnwritableCase> UnwritableCases() {
   return {
       {"Calibrate", "activecal_calibrate", "--dataset={D} --out={OUT}", "result.yaml"},
       {"CalibrateJson", "activecal_calibrate", "--dataset={D} --out={OUT}", "result.json"},
+      // The report folder: no report, and then no result either.
+      {"CalibrateReport", "activecal_calibrate", "--dataset={D} --out={T}/result.yaml --report={OUT}", "report"},
       {"Plan", "activecal_plan", "--dataset={D} --station=0 --candidates=2 --out={OUT}", "plan.yaml"},
       {"Simulate", "activecal_simulate", "--scenario={S} --postures=2 --out={OUT}", "sim"},
       {"Experiment", "activecal_experiment",
@@ -601,6 +605,7 @@ TEST_P(ProgramOnUnwritableOutput, RefusesCleanly) {
   args = Substitute(args, "{S}", Quote(kCorridor));
   args = Substitute(args, "{V}", Quote(kVisp));
   args = Substitute(args, "{OUT}", Quote(out));
+  args = Substitute(args, "{T}", tmp.path());
   const Result r = RunProgram(c.program, args);
   // The import also prints one warning line per image it leaves out; the
   // refusal is its last line.
@@ -608,6 +613,8 @@ TEST_P(ProgramOnUnwritableOutput, RefusesCleanly) {
   if (where == "UnderAFile") {
     EXPECT_EQ(ListTree(tmp.path()), std::vector<std::string>{"plain.txt"});
     EXPECT_EQ(ReadAll(tmp.Sub("plain.txt")), "a file, not a folder\n");
+  } else {
+    EXPECT_TRUE(ListTree(tmp.path()).empty()) << ListTree(tmp.path()).front();
   }
 }
 
@@ -618,16 +625,95 @@ INSTANTIATE_TEST_SUITE_P(
       return std::get<0>(info.param).name + "_" + std::get<1>(info.param);
     });
 
+// --- Bad images in an image dataset (activecal_simulate --render) ---------------
+//
+// A bad image is left out with a warning naming it (the rest calibrates),
+// or, when the reader refuses it (a missing file), one clean error line.
+// Never a crash, and never a result when refused.
+
+struct ImageCase {
+  std::string name;
+  std::function<void(const std::string& png)> spoil;  // spoils this image file
+  std::string reason;
+};
+
+// A grey PNG of the given size, written by OpenCV.
+void WriteGreyPng(const std::string& path, int width, int height) {
+  cv::imwrite(path, cv::Mat(height, width, CV_8UC1, cv::Scalar(128)));
+}
+
+std::vector<ImageCase> ImageCases() {
+  return {
+      {"Missing", [](const std::string& f) { fs::remove(f); }, "image file not found"},
+      {"Empty", [](const std::string& f) { WriteText(f, ""); }, "empty file"},
+      {"Truncated",
+       [](const std::string& f) {
+         const std::string bytes = ReadAll(f);
+         WriteText(f, bytes.substr(0, bytes.size() / 2));
+       },
+       "cannot be decoded"},
+      {"NotAnImage", [](const std::string& f) { WriteText(f, "not a png\n"); }, "cannot be decoded"},
+      {"OneByOne", [](const std::string& f) { WriteGreyPng(f, 1, 1); }, "is 1x1"},
+      {"WrongSize", [](const std::string& f) { WriteGreyPng(f, 1280, 960); }, "is 1280x960"},
+  };
+}
+
+void PrintTo(const ImageCase& c, std::ostream* os) { *os << c.name; }
+
+class CalibrateOnBadImage : public ::testing::TestWithParam<ImageCase> {
+ protected:
+  // 6 stations x 2 postures rendered once for the suite.
+  static void SetUpTestSuite() {
+    tmp_ = new TempDir("activecal_bad_image");
+    const Result r = RunProgram("activecal_simulate", "--scenario=" + Quote(kCorridor) +
+                                                          " --postures=2 --render --out=" + Quote(tmp_->Sub("images")));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() {
+    delete tmp_;
+    tmp_ = nullptr;
+  }
+  static TempDir* tmp_;
+};
+TempDir* CalibrateOnBadImage::tmp_ = nullptr;
+
+TEST_P(CalibrateOnBadImage, LeavesItOutWithAWarningOrRefuses) {
+  const ImageCase& c = GetParam();
+  TempDir tmp("activecal_bad_image_case");
+  const std::string dataset = tmp.Sub("dataset");
+  fs::copy(tmp_->Sub("images"), dataset, fs::copy_options::recursive);
+  const std::string image = dataset + "/images/003.png";
+  ASSERT_TRUE(fs::exists(image));
+  c.spoil(image);
+  const std::string out_dir = tmp.Sub("out");
+  const Result r = RunProgram("activecal_calibrate", "--dataset=" + Quote(dataset) + " --out=" + Quote(out_dir + "/result.yaml"));
+  EXPECT_FALSE(r.signaled) << r.err;
+  if (r.exit_code == 0) {
+    EXPECT_NE(r.err.find("warning: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(image), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.reason), std::string::npos) << r.err;
+    EXPECT_FALSE(HasNonFinite(ReadAll(out_dir + "/result.yaml")));
+  } else {
+    ExpectCleanFailure(r, "activecal_calibrate", {image, c.reason});
+    EXPECT_TRUE(ListTree(out_dir).empty()) << ListTree(out_dir).front();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, CalibrateOnBadImage, ::testing::ValuesIn(ImageCases()),
+                         [](const ::testing::TestParamInfo<ImageCase>& info) { return info.param.name; });
+
 // The number of bad inputs above, printed for the closing note.
 TEST(BadInput, Count) {
   const size_t dataset_cases = AllDatasetCases().size() * 2;  // calibrate and plan
   const size_t flag_cases = FlagCases().size();
   const size_t scenario_cases = ScenarioCases().size() * 2;   // simulate and experiment
   const size_t unwritable_cases = UnwritableCases().size() * 2;
-  const size_t total = dataset_cases + flag_cases + scenario_cases + unwritable_cases;
+  const size_t image_cases = ImageCases().size();
+  const size_t total = dataset_cases + flag_cases + scenario_cases + unwritable_cases + image_cases;
   std::printf("bad inputs: %zu dataset runs (%zu cases x 2 programs), %zu flag runs, %zu scenario runs, "
-              "%zu unwritable-output runs: %zu in all\n",
-              dataset_cases, AllDatasetCases().size(), flag_cases, scenario_cases, unwritable_cases, total);
+              "%zu unwritable-output runs, %zu bad images: %zu in all\n",
+              dataset_cases, AllDatasetCases().size(), flag_cases, scenario_cases, unwritable_cases, image_cases,
+              total);
   EXPECT_GT(total, 100u);
 }
 
