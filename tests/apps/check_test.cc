@@ -1,95 +1,25 @@
 // End to end: activecal_check accepts the hand-written JSON dataset from "a
 // tool outside the project" and every shipped dataset, and rejects bad copies
 // with exit 1 and one stderr line naming the file, the key and the reason.
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-namespace {
+#include "tests/apps/app_runner.h"
 
-namespace fs = std::filesystem;
+namespace activecal::apptest {
+namespace {
 
 const std::string kExternal = ACTIVECAL_SOURCE_DIR "/tests/data/external_json";
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
-class TempDir {
- public:
-  TempDir() {
-    std::string templ = (fs::temp_directory_path() / "activecal_check_XXXXXX").string();
-    EXPECT_NE(::mkdtemp(templ.data()), nullptr);
-    path_ = templ;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string Sub(const std::string& name) const { return (fs::path(path_) / name).string(); }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
-
-struct Result {
-  int exit_code = -1;
-  bool signaled = false;
-  std::string out, err;
-};
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-Result RunCheck(const std::string& args) {
-  const char* bin = std::getenv("ACTIVECAL_BIN");
-  const std::string dir = bin != nullptr ? bin : ACTIVECAL_BINARY_DIR "/bin";
-  TempDir tmp;
-  const std::string out = tmp.Sub("stdout"), err = tmp.Sub("stderr");
-  const std::string command =
-      Quote(dir + "/activecal_check") + " " + args + " >" + Quote(out) + " 2>" + Quote(err);
-  const int status = std::system(command.c_str());
-  Result r;
-  r.signaled = WIFSIGNALED(status);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ReadAll(out);
-  r.err = ReadAll(err);
-  return r;
-}
+Result RunCheck(const std::string& args) { return RunProgram("activecal_check", args); }
 
 Result CheckDataset(const std::string& dir) { return RunCheck("--dataset=" + Quote(dir)); }
 
 // One line, naming everything expected, and no sign of a crash.
 void ExpectCleanFailure(const Result& r, const std::vector<std::string>& expected) {
-  EXPECT_FALSE(r.signaled);
-  EXPECT_EQ(r.exit_code, 1) << r.err;
-  ASSERT_FALSE(r.err.empty());
-  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "expected one stderr line, got:\n" << r.err;
-  for (const char* bad : {"Check failed", "terminate", "*** ", "Aborted", "core dumped"}) {
-    EXPECT_EQ(r.err.find(bad), std::string::npos) << r.err;
-  }
-  EXPECT_NE(r.err.find("activecal_check: error: "), std::string::npos) << r.err;
-  for (const std::string& e : expected) EXPECT_NE(r.err.find(e), std::string::npos) << r.err;
+  apptest::ExpectCleanFailure(r, "activecal_check", expected);
 }
 
 TEST(CheckApp, AcceptsExternalJsonDataset) {
@@ -238,3 +168,4 @@ TEST(CheckApp, AcceptsEveryShippedDataset) {
 }
 
 }  // namespace
+}  // namespace activecal::apptest

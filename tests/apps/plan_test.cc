@@ -1,12 +1,5 @@
 // End to end: activecal_plan on a simulated corridor dataset written to a
 // temporary folder, and its clean refusals of bad flags.
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -15,75 +8,15 @@
 
 #include "estimation/dataset_io.h"
 #include "estimation/simulate.h"
+#include "tests/apps/app_runner.h"
 
+namespace activecal::apptest {
 namespace {
 
-namespace fs = std::filesystem;
-using namespace activecal;
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class TempDir {
- public:
-  TempDir() {
-    std::string templ = (fs::temp_directory_path() / "activecal_plan_XXXXXX").string();
-    EXPECT_NE(::mkdtemp(templ.data()), nullptr);
-    path_ = templ;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string Sub(const std::string& name) const { return (fs::path(path_) / name).string(); }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
-
-struct Result {
-  int exit_code = -1;
-  bool signaled = false;
-  std::string out, err;
-};
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-Result RunPlan(const std::string& args) {
-  const char* bin = std::getenv("ACTIVECAL_BIN");
-  const std::string dir = bin != nullptr ? bin : ACTIVECAL_BINARY_DIR "/bin";
-  TempDir tmp;
-  const std::string out = tmp.Sub("stdout"), err = tmp.Sub("stderr");
-  const std::string command =
-      Quote(dir + "/activecal_plan") + " " + args + " >" + Quote(out) + " 2>" + Quote(err);
-  const int status = std::system(command.c_str());
-  Result r;
-  r.signaled = WIFSIGNALED(status);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ReadAll(out);
-  r.err = ReadAll(err);
-  return r;
-}
+Result RunPlan(const std::string& args) { return RunProgram("activecal_plan", args); }
 
 void ExpectCleanFailure(const Result& r, const std::vector<std::string>& expected) {
-  EXPECT_FALSE(r.signaled);
-  EXPECT_EQ(r.exit_code, 1) << r.err;
-  ASSERT_FALSE(r.err.empty());
-  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "expected one stderr line, got:\n" << r.err;
-  for (const char* bad : {"Check failed", "terminate", "*** ", "Aborted", "core dumped"}) {
-    EXPECT_EQ(r.err.find(bad), std::string::npos) << r.err;
-  }
-  EXPECT_NE(r.err.find("activecal_plan: error: "), std::string::npos) << r.err;
-  for (const std::string& e : expected) EXPECT_NE(r.err.find(e), std::string::npos) << r.err;
+  apptest::ExpectCleanFailure(r, "activecal_plan", expected);
 }
 
 // A small corridor dataset (3 postures per station) in a temporary folder.
@@ -179,3 +112,4 @@ TEST_F(PlanApp, BadFlagsFailCleanlyAndWriteNothing) {
 }
 
 }  // namespace
+}  // namespace activecal::apptest
