@@ -68,6 +68,10 @@ StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const Calibrat
     run.closed_form_message = closed_form.message();
     run.unavailable_seeds.push_back("closed_form: " + closed_form.message());
   }
+  // Between stages, the caller's stop predicate (the stages themselves poll
+  // it where they can: RANSAC and the solver; OpenCV's calibration cannot).
+  const auto stop = [&options]() { return options.refine.should_stop && options.refine.should_stop(); };
+  if (stop()) return Status::Error("interrupted");
   if (options.seed_from_opencv) {
     auto opencv = RunOpenCvBaseline(dataset);
     bool all_stations = opencv.ok();
@@ -85,6 +89,7 @@ StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const Calibrat
                                                                 : opencv.message()));
     }
   }
+  if (stop()) return Status::Error("interrupted");
   if (seeds.empty()) {
     std::string why;
     for (const std::string& u : run.unavailable_seeds) why += (why.empty() ? "" : "; ") + u;

@@ -18,9 +18,10 @@ namespace activecal::apptest {
 namespace {
 
 const std::string kCorridor = ACTIVECAL_SOURCE_DIR "/datasets/scenarios/corridor.yaml";
-// 6 stations x 40 postures: activecal_calibrate takes about 3 s (Release,
-// one core), so a signal after kSignalDelay normally finds it working.
-constexpr int kPostures = 40;
+// 6 stations x 6 postures: activecal_calibrate takes 1.5-4 s (Release, one
+// core; most of it the OpenCV seed, whose cost grows fast with the views),
+// so a signal after kSignalDelay normally finds it working.
+constexpr int kPostures = 6;
 constexpr auto kSignalDelay = std::chrono::milliseconds(400);
 const std::string kPrevious = "format: activecal-result/1\nprevious: true\n";
 const std::string kPreviousCamera = "%YAML:1.0\nprevious: 1\n";
