@@ -45,6 +45,10 @@ DEFINE_double(odometry_sigma_xy_m, 0.0,
               "--odometry_sigma_theta_rad; both or neither");
 DEFINE_double(odometry_sigma_theta_rad, 0.0, "odometry prior on the stations' heading (rad; 0: none)");
 DEFINE_int32(threads, 1, "solver threads");
+DEFINE_double(floor_sigma_m, 0.0, "base: spatial: prior holding each base's height at --floor_height_m (m); "
+                                  "with --floor_sigma_rad, 0 for off");
+DEFINE_double(floor_sigma_rad, 0.0, "base: spatial: prior holding each base level (rad)");
+DEFINE_double(floor_height_m, 0.0, "base: spatial: the floor's height in the world frame (m)");
 DEFINE_int32(max_iterations, 200, "solver iteration limit");
 DEFINE_string(report, "", "also write a report into this folder: report.md, 3-D views, residual "
                           "histograms, image overlays, cameras.ply (apps/common/report.h)");
@@ -235,6 +239,9 @@ int Run() {
   options.threads = FLAGS_threads;
   options.odometry_sigma_xy_m = FLAGS_odometry_sigma_xy_m;
   options.odometry_sigma_theta_rad = FLAGS_odometry_sigma_theta_rad;
+  options.floor_sigma_m = FLAGS_floor_sigma_m;
+  options.floor_sigma_rad = FLAGS_floor_sigma_rad;
+  options.floor_height_m = FLAGS_floor_height_m;
   options.max_iterations = FLAGS_max_iterations;
   options.fix_unobservable = FLAGS_fix_unobservable;
   options.should_stop = app::StopRequested();
