@@ -24,6 +24,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "apps/common/app.h"
+#include "apps/common/interrupt.h"
 #include "apps/common/plot.h"
 #include "apps/common/progress.h"
 #include "apps/common/run_info.h"
@@ -326,6 +327,9 @@ int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
   o.loop.budget = FLAGS_policy_budget;
   o.loop.planner.num_candidates = FLAGS_policy_candidates;
   o.loop.planner.search_rounds = FLAGS_policy_search_rounds;
+  // SIGINT/SIGTERM: every refinement of the loop stops at once (its trial
+  // then fails), and nothing is written below.
+  o.loop.planner.refine.should_stop = app::StopRequested();
   auto criterion = ParsePostureCriterion(FLAGS_policy_criterion);
   if (!criterion.ok()) return app::Fail("--policy_criterion: " + criterion.message());
   o.loop.planner.criterion = *criterion;
@@ -350,6 +354,9 @@ int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
     total_loops = total;
     progress.Update(done, total);
   });
+  if (app::Interrupted()) {
+    return app::FailInterrupted(FLAGS_out + "/postures.csv, postures_summary.csv, postures_reach.csv, run.yaml");
+  }
   progress.Finish(total_loops, total_loops);
   if (!result.ok()) return app::Fail(result.message());
   int failed = 0;
@@ -387,7 +394,9 @@ int main(int argc, char** argv) {
             "  --policy_candidates=N --policy_criterion=trace_xy|det|heading ...] --out=DIR runs the\n"
             "  closed loop per trial (both policies on the same seeds) and writes OUT/postures.csv,\n"
             "  postures_summary.csv, postures_reach.csv, run.yaml and sigma_vs_images.png.");
+  app::InstallInterruptHandler();
   ExperimentOptions o;
+  o.should_stop = app::StopRequested();
   o.trials = FLAGS_trials;
   o.threads = FLAGS_threads;
   o.seed = FLAGS_seed;
@@ -427,6 +436,7 @@ int main(int argc, char** argv) {
     total_trials = total;
     progress.Update(done, total);
   });
+  if (app::Interrupted()) return app::FailInterrupted(FLAGS_out + "/trials.csv, summary.csv, run.yaml");
   progress.Finish(total_trials, total_trials);
   if (!result.ok()) return app::Fail(result.message());
 
