@@ -1118,7 +1118,10 @@ namespace {
 // The short JSON example of datasets/FORMAT.md is a valid dataset.
 TEST(DatasetIo, FormatDocExampleIsValid) {
   const std::string doc = ReadAll(ACTIVECAL_SOURCE_DIR "/datasets/FORMAT.md");
-  const size_t begin = doc.find("```json\n");
+  // The first JSON block after its heading (other JSON blocks show other files).
+  const size_t heading = doc.find("## A short JSON example");
+  ASSERT_NE(heading, std::string::npos);
+  const size_t begin = doc.find("```json\n", heading);
   ASSERT_NE(begin, std::string::npos);
   const size_t end = doc.find("```", begin + 8);
   ASSERT_NE(end, std::string::npos);
