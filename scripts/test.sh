@@ -30,8 +30,10 @@ if [ "${ACTIVECAL_SANITIZE:-0}" = "1" ]; then
   # uninstrumented libceres and destroyed in our instrumented code, which ASan
   # reports as a heap-buffer-overflow; the same tests are clean under valgrind
   # in the plain build, so the gradient checks are left out of this suite only.
-  exclude="Gradient"
-  echo "== the suite again under AddressSanitizer and UndefinedBehaviorSanitizer (without the gradient checks)"
+  # The real image sets' tests (minutes of solving under ASan, and the same
+  # code paths as the synthetic tests) run in the plain suite only.
+  exclude="Gradient|RealData"
+  echo "== the suite again under AddressSanitizer and UndefinedBehaviorSanitizer (without the gradient checks and real-data runs)"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   LSAN_OPTIONS="suppressions=$root/tests/sanitizer/lsan.supp:print_suppressions=0" \
     run_suite build-sanitize -DACTIVECAL_SANITIZE=ON -DACTIVECAL_BUILD_BENCHMARKS=OFF \
