@@ -165,7 +165,10 @@ std::vector<std::string> DrawPlots(const ExperimentResult& r, const ExperimentOp
     efficiency.path = dir + "/efficiency_vs_" + axis.name + ".png";
     efficiency.title = std::string("efficiency RMSE / sqrt(CRLB) against ") + axis.label;
     efficiency.x_label = axis.label;
-    efficiency.y_label = "efficiency (1 = the Cramer-Rao bound)";
+    efficiency.y_label = "efficiency (1 = the Cramer-Rao bound), log scale";
+    // Log scale: the closed form and OpenCV sit 10-100x above the bound, and
+    // the refinement near 1 would be a flat line at the bottom otherwise.
+    efficiency.log_y = true;
     app::PlotSeries bound{"sqrt(CRLB)", {}, {}};
     for (const std::string& m : o.methods) {
       app::PlotSeries s{m, {}, {}}, e{m, {}, {}};
