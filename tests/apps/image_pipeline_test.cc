@@ -1,9 +1,6 @@
 // End to end on images: activecal_simulate --render writes an image
 // dataset, activecal_calibrate detects the landmark in it (writing and then
 // reusing detections.json), calibrates, and writes the report of --report.
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 
 #include <cstdlib>
@@ -17,48 +14,20 @@
 #include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "tests/apps/app_runner.h"
+
 namespace {
 
 namespace fs = std::filesystem;
+using activecal::apptest::ReadAll;
+using activecal::apptest::Result;
 
 // 12 rendered images (2 postures at each of the 6 corridor stations): the
 // detector's ~0.05 px corners give stations to centimetres.
 constexpr double kStationRmsM = 0.1;
 
-std::string Bin() {
-  const char* b = std::getenv("ACTIVECAL_BIN");
-  return b ? b : ACTIVECAL_BINARY_DIR "/bin";
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct ProgramRun {
-  int exit_code = -1;
-  bool signaled = false;
-  std::string out, err;
-};
-
-ProgramRun Program(const std::string& name, const std::string& args, const std::string& env = "") {
-  static int count = 0;  // ctest runs tests in parallel processes: pid and count make names unique
-  const std::string out = (fs::temp_directory_path() / ("activecal_img_" + std::to_string(::getpid()) + "_" +
-                                                        std::to_string(count++) + ".out"))
-                              .string();
-  const std::string err = out + ".err";
-  const std::string cmd = env + " " + Bin() + "/" + name + " " + args + " >" + out + " 2>" + err;
-  const int status = std::system(cmd.c_str());
-  ProgramRun r;
-  r.signaled = WIFSIGNALED(status);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ReadAll(out);
-  r.err = ReadAll(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
+Result Program(const std::string& name, const std::string& args) {
+  return activecal::apptest::RunProgram(name, args);
 }
 
 class ImagePipeline : public ::testing::Test {
@@ -67,7 +36,7 @@ class ImagePipeline : public ::testing::Test {
     std::string templ = (fs::temp_directory_path() / "activecal_pipeline_XXXXXX").string();
     ASSERT_NE(::mkdtemp(templ.data()), nullptr);
     dir_ = templ;
-    const ProgramRun sim = Program("activecal_simulate", "--scenario=" ACTIVECAL_SOURCE_DIR
+    const Result sim = Program("activecal_simulate", "--scenario=" ACTIVECAL_SOURCE_DIR
                                                   "/datasets/scenarios/corridor.yaml --postures=2 --render --out=" +
                                                       Dataset());
     ASSERT_EQ(sim.exit_code, 0) << sim.err;
@@ -86,7 +55,7 @@ class ImagePipeline : public ::testing::Test {
 TEST_F(ImagePipeline, DetectsCalibratesReportsAndReuses) {
   const std::string args = "--dataset=" + Dataset() + " --sigma_px=0.1 --out=" + Out("result.yaml") +
                            " --report=" + Out("report");
-  const ProgramRun first = Program("activecal_calibrate", args);
+  const Result first = Program("activecal_calibrate", args);
   ASSERT_EQ(first.exit_code, 0) << first.err;
   EXPECT_NE(first.out.find("images: 12 of 12 with the target found (0 detections reused"), std::string::npos)
       << first.out;
@@ -136,7 +105,7 @@ TEST_F(ImagePipeline, DetectsCalibratesReportsAndReuses) {
 
   // Second run: the detections are reused, the result is the same.
   const std::string before = ReadAll(Out("result.yaml"));
-  const ProgramRun second = Program("activecal_calibrate", args);
+  const Result second = Program("activecal_calibrate", args);
   ASSERT_EQ(second.exit_code, 0) << second.err;
   EXPECT_NE(second.out.find("(12 detections reused, 0 left out)"), std::string::npos) << second.out;
   const YAML::Node again = YAML::LoadFile(Out("result.yaml"));
@@ -149,7 +118,7 @@ TEST_F(ImagePipeline, BadImagesAreWarningsAndCounted) {
   const std::string bytes = ReadAll(a);
   std::ofstream(a, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   ASSERT_TRUE(cv::imwrite(b, cv::Mat(480, 640, CV_8UC1, cv::Scalar(110))));
-  const ProgramRun r = Program("activecal_calibrate", "--dataset=" + Dataset() + " --out=" + Out("result.json"));
+  const Result r = Program("activecal_calibrate", "--dataset=" + Dataset() + " --out=" + Out("result.json"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: observations[0]: "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("warning: observations[5]: "), std::string::npos) << r.err;
@@ -165,7 +134,7 @@ TEST_F(ImagePipeline, NoUsableImageOneLineNothingWritten) {
     std::snprintf(name, sizeof(name), "/images/%03d.png", i);
     ASSERT_TRUE(cv::imwrite(Dataset() + name, cv::Mat(1, 1, CV_8UC1, cv::Scalar(0))));
   }
-  const ProgramRun r = Program("activecal_calibrate", "--dataset=" + Dataset() + " --out=" + Out("result.yaml") +
+  const Result r = Program("activecal_calibrate", "--dataset=" + Dataset() + " --out=" + Out("result.yaml") +
                                                    " --report=" + Out("report"));
   EXPECT_FALSE(r.signaled);
   EXPECT_EQ(r.exit_code, 1);
@@ -177,9 +146,10 @@ TEST_F(ImagePipeline, NoUsableImageOneLineNothingWritten) {
 }
 
 TEST_F(ImagePipeline, ReportWithoutGnuplotStillWritten) {
-  const ProgramRun r = Program("activecal_calibrate",
-                        "--dataset=" + Dataset() + " --out=" + Out("r.yaml") + " --report=" + Out("report"),
-                        "ACTIVECAL_GNUPLOT=/nonexistent/gnuplot");
+  ::setenv("ACTIVECAL_GNUPLOT", "/nonexistent/gnuplot", 1);  // inherited by the program
+  const Result r =
+      Program("activecal_calibrate", "--dataset=" + Dataset() + " --out=" + Out("r.yaml") + " --report=" + Out("report"));
+  ::unsetenv("ACTIVECAL_GNUPLOT");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("gnuplot not found"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(Out("report/report.md")));
@@ -191,7 +161,7 @@ TEST_F(ImagePipeline, ReportWithoutGnuplotStillWritten) {
 TEST(SimulateRender, UndrawableLandmarkIsOneLine) {
   std::string templ = (fs::temp_directory_path() / "activecal_render_XXXXXX").string();
   ASSERT_NE(::mkdtemp(templ.data()), nullptr);
-  const ProgramRun r = Program("activecal_simulate", "--scenario=" ACTIVECAL_SOURCE_DIR
+  const Result r = Program("activecal_simulate", "--scenario=" ACTIVECAL_SOURCE_DIR
                                               "/datasets/scenarios/round.yaml --render --out=" +
                                                   templ + "/data");
   EXPECT_EQ(r.exit_code, 1);
