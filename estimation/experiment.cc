@@ -87,6 +87,8 @@ double Quantile(std::vector<double> v, double q) {
   return v[lo] + (pos - lo) * (v[hi] - v[lo]);
 }
 
+}  // namespace
+
 double Rms(const std::vector<double>& v) {
   if (v.empty()) return 0.0;
   double s = 0.0;
@@ -94,7 +96,9 @@ double Rms(const std::vector<double>& v) {
   return std::sqrt(s / v.size());
 }
 
-std::string Num(double v) {
+std::string CsvNumber(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  if (std::isnan(v)) return "nan";
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.9g", v);
   return buf;
@@ -109,8 +113,6 @@ std::string CsvField(const std::string& s) {
   }
   return out + "\"";
 }
-
-}  // namespace
 
 uint64_t ExperimentTrialSeed(uint64_t seed, int sweep, int trial) { return TrialSeed(seed, sweep, trial); }
 
@@ -374,13 +376,13 @@ std::string TrialsCsv(const ExperimentResult& result) {
          "reached_global_minimum\n";
   for (const TrialRecord& t : result.trials) {
     const SweepPoint& p = result.sweep[t.sweep];
-    out << t.sweep << ',' << Num(p.noise_px) << ',' << p.postures << ',' << Num(p.outlier_rate) << ','
-        << Num(p.distance_m) << ',' << t.trial << ',' << t.seed << ',' << t.method << ','
-        << (t.ok ? 1 : 0) << ',' << Num(t.position_error_m) << ',' << Num(t.heading_error_rad) << ','
-        << Num(t.focal_rel_error) << ',' << Num(t.scale_error) << ',' << Num(t.seconds) << ','
-        << t.iterations << ',' << Num(t.crlb_position_m) << ',' << Num(t.crlb_heading_rad) << ','
-        << CsvField(t.message) << ',' << Num(t.final_cost) << ',' << Num(t.truth_seeded_cost) << ','
-        << Num(t.truth_seeded_position_error_m) << ',' << t.reached_global << '\n';
+    out << t.sweep << ',' << CsvNumber(p.noise_px) << ',' << p.postures << ',' << CsvNumber(p.outlier_rate) << ','
+        << CsvNumber(p.distance_m) << ',' << t.trial << ',' << t.seed << ',' << t.method << ','
+        << (t.ok ? 1 : 0) << ',' << CsvNumber(t.position_error_m) << ',' << CsvNumber(t.heading_error_rad) << ','
+        << CsvNumber(t.focal_rel_error) << ',' << CsvNumber(t.scale_error) << ',' << CsvNumber(t.seconds) << ','
+        << t.iterations << ',' << CsvNumber(t.crlb_position_m) << ',' << CsvNumber(t.crlb_heading_rad) << ','
+        << CsvField(t.message) << ',' << CsvNumber(t.final_cost) << ',' << CsvNumber(t.truth_seeded_cost) << ','
+        << CsvNumber(t.truth_seeded_position_error_m) << ',' << t.reached_global << '\n';
   }
   return out.str();
 }
@@ -393,15 +395,15 @@ std::string SummaryCsv(const ExperimentResult& result) {
          "sqrt_crlb_position_m,sqrt_crlb_heading_rad,efficiency,seconds_median,convergence_checked,"
          "convergence_reached\n";
   for (const SummaryRow& r : result.summary) {
-    out << Num(r.point.noise_px) << ',' << r.point.postures << ',' << Num(r.point.outlier_rate) << ','
-        << Num(r.point.distance_m) << ',' << r.method << ',' << r.trials_ok << ',' << r.trials_failed
-        << ',' << Num(r.position_median_m) << ',' << Num(r.position_p90_m) << ','
-        << Num(r.position_rmse_m) << ',' << Num(r.heading_median_rad) << ','
-        << Num(r.heading_p90_rad) << ',' << Num(r.heading_rmse_rad) << ',' << Num(r.focal_median)
-        << ',' << Num(r.focal_p90) << ',' << Num(r.focal_rmse) << ',' << Num(r.scale_median) << ','
-        << Num(r.scale_p90) << ',' << Num(r.scale_rmse) << ',' << Num(r.sqrt_crlb_position_m) << ','
-        << Num(r.sqrt_crlb_heading_rad) << ',' << Num(r.efficiency) << ','
-        << Num(r.seconds_median) << ',' << r.convergence_checked << ',' << r.convergence_reached << '\n';
+    out << CsvNumber(r.point.noise_px) << ',' << r.point.postures << ',' << CsvNumber(r.point.outlier_rate) << ','
+        << CsvNumber(r.point.distance_m) << ',' << r.method << ',' << r.trials_ok << ',' << r.trials_failed
+        << ',' << CsvNumber(r.position_median_m) << ',' << CsvNumber(r.position_p90_m) << ','
+        << CsvNumber(r.position_rmse_m) << ',' << CsvNumber(r.heading_median_rad) << ','
+        << CsvNumber(r.heading_p90_rad) << ',' << CsvNumber(r.heading_rmse_rad) << ',' << CsvNumber(r.focal_median)
+        << ',' << CsvNumber(r.focal_p90) << ',' << CsvNumber(r.focal_rmse) << ',' << CsvNumber(r.scale_median) << ','
+        << CsvNumber(r.scale_p90) << ',' << CsvNumber(r.scale_rmse) << ',' << CsvNumber(r.sqrt_crlb_position_m) << ','
+        << CsvNumber(r.sqrt_crlb_heading_rad) << ',' << CsvNumber(r.efficiency) << ','
+        << CsvNumber(r.seconds_median) << ',' << r.convergence_checked << ',' << r.convergence_reached << '\n';
   }
   return out.str();
 }

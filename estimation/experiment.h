@@ -145,6 +145,11 @@ std::vector<SummaryRow> Summarize(const std::vector<SweepPoint>& sweep,
                                   const std::vector<TrialRecord>& trials,
                                   const std::vector<std::string>& methods);
 
+// Shared by the experiment outputs (here and estimation/posture_experiment.h).
+double Rms(const std::vector<double>& v);    // root mean square; 0 for none
+std::string CsvNumber(double v);             // %.9g; inf, -inf and nan spelled out
+std::string CsvField(const std::string& s);  // quoted when it holds a comma, quote or newline
+
 // CSV text: one row a trial and method / one row a sweep point and method.
 std::string TrialsCsv(const ExperimentResult& result);
 std::string SummaryCsv(const ExperimentResult& result);

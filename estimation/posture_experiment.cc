@@ -30,30 +30,6 @@ double Quantile(std::vector<double> v, double q) {
   return v[lo] + (pos - lo) * (v[hi] - v[lo]);
 }
 
-double Rms(const std::vector<double>& v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  double s = 0.0;
-  for (double x : v) s += x * x;
-  return std::sqrt(s / v.size());
-}
-
-std::string Num(double v) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  if (std::isnan(v)) return "nan";
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.9g", v);
-  return buf;
-}
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c == '\n' ? ' ' : c;
-  }
-  return out + "\"";
-}
 
 int PolicyIndex(const std::vector<PosturePolicy>& policies, PosturePolicy p) {
   for (size_t i = 0; i < policies.size(); ++i) {
@@ -237,10 +213,10 @@ std::string PosturesCsv(const PostureExperimentResult& result) {
     for (size_t s = 0; s < t.result.steps.size(); ++s) {
       const PostureLoopStep& step = t.result.steps[s];
       std::string joints;
-      for (int j = 0; j < step.joints.size(); ++j) joints += (j ? " " : "") + Num(step.joints[j]);
-      out << head << s << ',' << step.images << ',' << Num(step.sigmas.sigma_position) << ','
-          << Num(step.sigmas.sigma_theta) << ',' << Num(step.predicted_sigma_position) << ','
-          << Num(step.position_error_m) << ',' << Num(step.heading_error_rad) << ',' << joints
+      for (int j = 0; j < step.joints.size(); ++j) joints += (j ? " " : "") + CsvNumber(step.joints[j]);
+      out << head << s << ',' << step.images << ',' << CsvNumber(step.sigmas.sigma_position) << ','
+          << CsvNumber(step.sigmas.sigma_theta) << ',' << CsvNumber(step.predicted_sigma_position) << ','
+          << CsvNumber(step.position_error_m) << ',' << CsvNumber(step.heading_error_rad) << ',' << joints
           << ",\n";
     }
   }
@@ -254,9 +230,9 @@ std::string PosturesSummaryCsv(const PostureExperimentResult& result) {
          "heading_error_rmse_rad\n";
   for (const PostureSummaryRow& r : result.summary) {
     out << PosturePolicyName(r.policy) << ',' << r.images << ',' << r.trials << ','
-        << Num(r.sigma_median_m) << ',' << Num(r.sigma_p10_m) << ',' << Num(r.sigma_p90_m) << ','
-        << Num(r.predicted_sigma_median_m) << ',' << Num(r.position_error_median_m) << ','
-        << Num(r.position_error_rmse_m) << ',' << Num(r.heading_error_rmse_rad) << '\n';
+        << CsvNumber(r.sigma_median_m) << ',' << CsvNumber(r.sigma_p10_m) << ',' << CsvNumber(r.sigma_p90_m) << ','
+        << CsvNumber(r.predicted_sigma_median_m) << ',' << CsvNumber(r.position_error_median_m) << ','
+        << CsvNumber(r.position_error_rmse_m) << ',' << CsvNumber(r.heading_error_rmse_rad) << '\n';
   }
   return out.str();
 }
@@ -267,10 +243,10 @@ std::string PosturesReachCsv(const PostureExperimentResult& result) {
          "images_ratio_random_over_planned,added_images_ratio_random_over_planned,"
          "paired_ratio_median\n";
   for (const PostureReachRow& r : result.reach) {
-    out << PosturePolicyName(r.policy) << ',' << Num(result.target_sigma_m) << ','
+    out << PosturePolicyName(r.policy) << ',' << CsvNumber(result.target_sigma_m) << ','
         << (result.target_from_flag ? "flag" : "random_median_at_budget") << ',' << r.trials << ','
-        << r.trials_reaching << ',' << Num(r.median_images) << ',' << Num(result.images_ratio)
-        << ',' << Num(result.added_images_ratio) << ',' << Num(r.paired_ratio_median) << '\n';
+        << r.trials_reaching << ',' << CsvNumber(r.median_images) << ',' << CsvNumber(result.images_ratio)
+        << ',' << CsvNumber(result.added_images_ratio) << ',' << CsvNumber(r.paired_ratio_median) << '\n';
   }
   return out.str();
 }
