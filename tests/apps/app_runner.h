@@ -10,12 +10,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -131,6 +133,25 @@ class Background {
   }
   void Signal(int signal) {
     if (!waited_) ::kill(pid_, signal);
+  }
+  // Waits until the program catches `signal` (its handler is installed: the
+  // bit in /proc/PID/status SigCgt), so that a signal sent next tests the
+  // program and not its start-up (which takes a second under ASan). False
+  // when it exits first or `timeout` passes.
+  bool WaitUntilCatching(int signal, std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+      if (!Running()) return false;
+      std::ifstream status("/proc/" + std::to_string(pid_) + "/status");
+      std::string line;
+      while (std::getline(status, line)) {
+        if (line.rfind("SigCgt:", 0) != 0) continue;
+        const unsigned long long mask = std::stoull(line.substr(7), nullptr, 16);
+        if (mask & (1ULL << (signal - 1))) return true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
   }
   Result Wait() {
     if (!waited_) {

@@ -20,9 +20,11 @@ namespace {
 const std::string kCorridor = ACTIVECAL_SOURCE_DIR "/datasets/scenarios/corridor.yaml";
 // 6 stations x 6 postures: activecal_calibrate takes 1.5-4 s (Release, one
 // core; most of it the OpenCV seed, whose cost grows fast with the views),
-// so a signal after kSignalDelay normally finds it working.
+// so a signal kSignalDelay after its handler is installed normally finds it
+// working.
 constexpr int kPostures = 6;
-constexpr auto kSignalDelay = std::chrono::milliseconds(400);
+constexpr auto kSignalDelay = std::chrono::milliseconds(200);
+constexpr auto kStartTimeout = std::chrono::milliseconds(60000);  // start-up under ASan is slow
 const std::string kPrevious = "format: activecal-result/1\nprevious: true\n";
 const std::string kPreviousCamera = "%YAML:1.0\nprevious: 1\n";
 
@@ -51,6 +53,7 @@ class Interrupt : public ::testing::Test {
       WriteText(camera, kPreviousCamera);
     }
     Background run("activecal_calibrate", "--dataset=" + Quote(Dataset()) + " --out=" + Quote(result));
+    ASSERT_TRUE(run.WaitUntilCatching(signal, kStartTimeout)) << "the program never installed its handler";
     std::this_thread::sleep_for(kSignalDelay);
     const bool was_running = run.Running();
     run.Signal(signal);
@@ -95,6 +98,7 @@ TEST_F(Interrupt, ExperimentWritesNothing) {
   Background run("activecal_experiment", "--scenario=" + Quote(kCorridor) +
                                              " --trials=200 --methods=closed_form,refined --crlb=false "
                                              "--quiet --out=" + Quote(dir));
+  ASSERT_TRUE(run.WaitUntilCatching(SIGINT, kStartTimeout)) << "the program never installed its handler";
   std::this_thread::sleep_for(kSignalDelay);
   run.Signal(SIGINT);
   const Result r = run.Wait();
