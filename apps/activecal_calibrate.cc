@@ -254,9 +254,10 @@ int Run() {
   // caching the detections beside the result.
   ImageDetectionSummary detections;
   const bool detected = NeedsDetection(*dataset);
+  const std::string detections_path = (std::filesystem::path(FLAGS_out).parent_path() / "detections.json").string();
   if (detected) {
     ImageDetectionOptions detect;
-    detect.cache_path = (std::filesystem::path(FLAGS_out).parent_path() / "detections.json").string();
+    detect.cache_path = detections_path;
     auto found = DetectDatasetImages(&*dataset, FLAGS_dataset, detect);
     if (!found.ok()) return app::Fail(FLAGS_dataset + ": " + found.message());
     detections = std::move(*found);
@@ -311,7 +312,7 @@ int Run() {
     images["detected"] = detections.images_detected;
     images["left_out"] = detections.images_left_out;
     images["reused_detections"] = detections.reused;
-    images["detections"] = (std::filesystem::path(FLAGS_out).parent_path() / "detections.json").string();
+    images["detections"] = detections_path;
     doc["images"] = images;
   }
   YAML::Node cf;

@@ -66,19 +66,20 @@ std::string ResolveImage(const std::string& dataset_dir, const std::string& imag
   return (p.is_absolute() ? p : fs::path(dataset_dir) / p).string();
 }
 
-// One image: read, check, detect. Never throws.
-ImageDetectionRecord DetectOne(const std::string& path, const std::string& name, const CameraSection& camera,
-                               const TargetDescription& target, const TargetDetectOptions& detect) {
+// One image, whose file hash the caller has taken: read, check, detect.
+// Never throws.
+ImageDetectionRecord DetectOne(const std::string& path, const std::string& name, const std::string& hash,
+                               const CameraSection& camera, const TargetDescription& target,
+                               const TargetDetectOptions& detect) {
   ImageDetectionRecord r;
   r.image = name;
+  r.hash = hash;
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    r.hash = "missing";
     r.reason = "cannot be read";
     return r;
   }
   const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  r.hash = HashFile(path);
   if (bytes.empty()) {
     r.reason = "empty file";
     return r;
@@ -265,12 +266,13 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
     ++summary.images_total;
     const std::string path = ResolveImage(dataset_dir, o.image);
     ImageDetectionRecord record;
+    const std::string hash = HashFile(path);  // "missing" when unreadable
     const auto hit = cached.find(o.image);
-    if (hit != cached.end() && hit->second.hash == HashFile(path)) {
+    if (hit != cached.end() && hit->second.hash == hash) {
       record = hit->second;
       ++summary.reused;
     } else {
-      record = DetectOne(path, o.image, dataset->camera, target, detect);
+      record = DetectOne(path, o.image, hash, dataset->camera, target, detect);
     }
     if (record.found) {
       ++summary.images_detected;

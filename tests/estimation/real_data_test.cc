@@ -246,6 +246,13 @@ TEST(RealData, VispEyeInHandOpenCvHandEyeMatchesViSP) {
   EXPECT_LT(dr, kVispHandEyeRotationTolerance);
 }
 
+// The hand-eye runs hold f, S and the principal point at the dataset's
+// values (the published runs' intrinsics, or calibrateCamera's).
+void HoldIntrinsics(CalibrationOptions* options) {
+  for (RefineParameter p : {RefineParameter::kFocalLength, RefineParameter::kScaleX, RefineParameter::kPrincipalPoint})
+    options->refine.parameters.Set(p, false);
+}
+
 void PoseRow(const char* name, const Rigid3d& ours, const Rigid3d& theirs) {
   std::printf("  %-26s ours (%8.2f %8.2f %8.2f) mm  theirs (%8.2f %8.2f %8.2f) mm  difference %6.2f mm, %5.2f deg\n",
               name, 1e3 * ours.translation.x(), 1e3 * ours.translation.y(), 1e3 * ours.translation.z(),
@@ -275,8 +282,7 @@ TEST(RealData, TabbJointRefinementMatchesAuthors) {
   d.camera.num_distortion = 5;
   CalibrationOptions options;
   options.refine.sigma_px = 0.5;
-  for (RefineParameter p : {RefineParameter::kFocalLength, RefineParameter::kScaleX, RefineParameter::kPrincipalPoint})
-    options.refine.parameters.Set(p, false);
+  HoldIntrinsics(&options);
   auto run = CalibrateDataset(d, options);
   ASSERT_TRUE(run.ok()) << run.message();
   const RefineSummary& s = run->refine.summary;
@@ -330,8 +336,7 @@ TEST(RealData, VispEyeInHandJointRefinement) {
   const Dataset& d = r->dataset;
   CalibrationOptions options;
   options.refine.sigma_px = 3.0;
-  for (RefineParameter p : {RefineParameter::kFocalLength, RefineParameter::kScaleX, RefineParameter::kPrincipalPoint})
-    options.refine.parameters.Set(p, false);
+  HoldIntrinsics(&options);
   auto run = CalibrateDataset(d, options);
   ASSERT_TRUE(run.ok()) << run.message();
   const RefineSummary& s = run->refine.summary;
@@ -447,8 +452,7 @@ TEST(RealData, VispEyeToHandJointRefinement) {
   c.distortion = {0.05663697965, 0.0, 0.0, 0.0, 0.0};  // kud as k1
   CalibrationOptions options;
   options.refine.sigma_px = 0.5;
-  for (RefineParameter p : {RefineParameter::kFocalLength, RefineParameter::kScaleX, RefineParameter::kPrincipalPoint})
-    options.refine.parameters.Set(p, false);
+  HoldIntrinsics(&options);
   auto run = CalibrateDataset(d, options);
   ASSERT_TRUE(run.ok()) << run.message();
   const RefineSummary& s = run->refine.summary;
