@@ -49,6 +49,10 @@ DEFINE_bool(crlb, true, "compute the Cramer-Rao bound of every trial");
 DEFINE_bool(convergence, false,
             "refined: also refine from the truth and count the trials whose seeded run reached that global "
             "minimum (doubles the refinement's time)");
+DEFINE_double(odometry_sigma_xy_m, 0.0,
+              "refined and the bound: odometry prior on the stations' x, y (m; 0: none); with "
+              "--odometry_sigma_theta_rad, both or neither. The bound is then Fisher plus prior information");
+DEFINE_double(odometry_sigma_theta_rad, 0.0, "refined and the bound: odometry prior on the stations' heading (rad)");
 DEFINE_string(table, "summary", "printed table: summary, or stations (the paper's Table 1 for trial 0, then the summary)");
 DEFINE_string(paper_errors, "", "the paper's own figures to print beside the stations table");
 DEFINE_string(postures_policy, "",
@@ -333,6 +337,9 @@ int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
   // SIGINT/SIGTERM: every refinement of the loop stops at once (its trial
   // then fails), and nothing is written below.
   o.loop.planner.refine.should_stop = app::StopRequested();
+  // The loop's refinements and predictions take the same odometry prior.
+  o.loop.planner.refine.odometry_sigma_xy_m = eo.odometry_sigma_xy_m;
+  o.loop.planner.refine.odometry_sigma_theta_rad = eo.odometry_sigma_theta_rad;
   auto criterion = ParsePostureCriterion(FLAGS_policy_criterion);
   if (!criterion.ok()) return app::Fail("--policy_criterion: " + criterion.message());
   o.loop.planner.criterion = *criterion;
@@ -407,6 +414,8 @@ int main(int argc, char** argv) {
   o.loss_scale_px = FLAGS_loss_scale_px;
   o.compute_crlb = FLAGS_crlb;
   o.check_convergence = FLAGS_convergence;
+  o.odometry_sigma_xy_m = FLAGS_odometry_sigma_xy_m;
+  o.odometry_sigma_theta_rad = FLAGS_odometry_sigma_theta_rad;
   o.methods = SplitNames(FLAGS_methods);
   auto noise = ParseList<double>("noise_px", FLAGS_noise_px);
   auto postures = ParseList<int>("postures", FLAGS_postures);

@@ -71,6 +71,8 @@ RefineOptions RefineOptionsFor(const ExperimentOptions& options, const SweepPoin
   ro.compute_covariance = false;  // the Monte Carlo spread is the measured quantity
   ro.threads = 1;                 // parallelism is over trials
   ro.should_stop = options.should_stop;
+  ro.odometry_sigma_xy_m = options.odometry_sigma_xy_m;
+  ro.odometry_sigma_theta_rad = options.odometry_sigma_theta_rad;
   if (has_outliers) {
     auto loss = ParseLossType(options.outlier_loss);
     if (loss.ok()) ro.SetAllLosses(*loss, options.loss_scale_px);
@@ -142,6 +144,14 @@ Status ExperimentOptions::Validate() const {
     return Status::Error("--loss: unknown loss '" + outlier_loss + "' (none, huber, cauchy, tukey)");
   }
   if (!(loss_scale_px > 0.0)) return Status::Error("--loss_scale_px: must be positive");
+  for (double v : {odometry_sigma_xy_m, odometry_sigma_theta_rad}) {
+    if (!(v >= 0.0) || !std::isfinite(v)) {
+      return Status::Error("--odometry_sigma_xy_m, --odometry_sigma_theta_rad: must be finite and >= 0");
+    }
+  }
+  if ((odometry_sigma_xy_m > 0.0) != (odometry_sigma_theta_rad > 0.0)) {
+    return Status::Error("--odometry_sigma_xy_m and --odometry_sigma_theta_rad: give both or neither");
+  }
   return Status::Ok();
 }
 

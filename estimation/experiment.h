@@ -50,6 +50,14 @@ struct ExperimentOptions {
   // truth-seeded one's (to kConvergenceCostTolerance relative). Doubles the
   // refinement's time; off by default.
   bool check_convergence = false;
+  // The stations' odometry prior in "refined" and in the bound (0 and 0:
+  // none, the landmark alone). The prior is centred on the dataset's
+  // odometry, which the simulator draws about the truth with the scenario's
+  // nominal sigmas; with it the bound is the Bayesian (van Trees) one,
+  // inverse of Fisher plus prior information, and the efficiency compares
+  // the refinement's RMSE with that. Both or neither; finite, >= 0.
+  double odometry_sigma_xy_m = 0.0;       // m
+  double odometry_sigma_theta_rad = 0.0;  // rad
 
   Status Validate() const;
 };

@@ -71,6 +71,29 @@ TEST(ExperimentApp, ConvergenceIsCheckedAgainstTheTruthSeededMinimum) {
       << Slurp(out + ".stdout");
 }
 
+// --odometry_sigma_*: the refinement and the bound both take the stations'
+// odometry prior, so on the same seeds every trial's bound shrinks, and it
+// cannot exceed the prior's own sigma (sqrt(2) * 0.1 m for x and y).
+TEST(ExperimentApp, OdometryPriorEntersTheBound) {
+  const std::string plain = ::testing::TempDir() + "/experiment_no_prior";
+  const std::string prior = ::testing::TempDir() + "/experiment_prior";
+  const std::string args = "--trials=2 --postures=3 --noise_px=1 --methods=refined --seed=5";
+  ASSERT_EQ(RunExperimentApp(args, plain), 0) << Slurp(plain + ".stderr");
+  ASSERT_EQ(RunExperimentApp(args + " --odometry_sigma_xy_m=0.1 --odometry_sigma_theta_rad=0.03", prior), 0)
+      << Slurp(prior + ".stderr");
+  const auto a = Csv(plain + "/trials.csv"), b = Csv(prior + "/trials.csv");
+  ASSERT_EQ(a.size(), 3u);
+  ASSERT_EQ(b.size(), 3u);
+  ASSERT_EQ(a[0][15], "crlb_position_m");
+  for (size_t i = 1; i < a.size(); ++i) {
+    const double without = std::stod(a[i][15]), with = std::stod(b[i][15]);
+    EXPECT_GT(without, 0.0);
+    EXPECT_LT(with, without) << "trial " << i;
+    EXPECT_LT(with, std::sqrt(2.0) * 0.1) << "trial " << i;
+    EXPECT_EQ(b[i][8], "1") << b[i][17];
+  }
+}
+
 TEST(ExperimentApp, TinyRunWritesTheCsvColumnsAndNumbers) {
   const std::string out = ::testing::TempDir() + "/experiment_tiny";
   ASSERT_EQ(RunExperimentApp(kTiny, out), 0) << Slurp(out + ".stderr");

@@ -7,7 +7,8 @@
 // truth (m), peak resident memory (MiB, process high-water mark so far).
 //
 //   build/bench/bundle_benchmark --benchmark_filter=Refine
-// The exponent of time against size is fitted from the 1k/10k/100k rows.
+// The exponent of time against size is fitted from the 1k/10k/100k rows
+// (the refinement) and the 100/300/1k rows (OpenCV).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -177,7 +178,16 @@ BENCHMARK(BM_OpenCvCorridor)->Unit(benchmark::kMillisecond);
 void BM_OpenCvObservations(benchmark::State& state) {
   RunOpenCv(state, Synthetic(static_cast<int>(state.range(0))));
 }
-BENCHMARK(BM_OpenCvObservations)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(1);
+// calibrateCamera's Levenberg-Marquardt is dense over every view's six pose
+// parameters ((6N)^2 normal equations, cubic solve), so 10k and 100k views
+// are out of reach (10k: 29 GB for the matrix alone); its exponent is
+// fitted from 100 to 1k views instead.
+BENCHMARK(BM_OpenCvObservations)
+    ->Arg(100)
+    ->Arg(300)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 }  // namespace
 }  // namespace activecal

@@ -344,9 +344,11 @@ TEST(BundleEfficiency, CorridorScenarioWithinLooseBoundOfCrlb) {
     const McResult r = RunMonteCarlo("corridor", noise, McTrials(6), 0.0, LossType::kNone, nullptr);
     PrintMc("corridor", noise, r);
     ASSERT_GT(r.trials, 0);
-    // At 1 px the corridor is not asserted: some trials end in another local
-    // minimum from the nominal/PnP seeds (ratio 1.45 over 20 trials, 2.1
-    // over 6); the paper's closed-form seed is expected to fix this.
+    // At 1 px the corridor is not asserted: the landmark spans 20-70 px and
+    // the cost has several minima; the refinement reaches the lowest one
+    // (activecal_experiment --convergence: 200 of 200 at or below the
+    // truth-seeded minimum), but that maximum-likelihood answer has heavy
+    // tails (RMSE 1.41 x sqrt(CRLB) over 200 trials, median below it).
     if (noise < 0.5) {
       EXPECT_LT(r.refined_rmse_m / r.crlb_m, kEfficiencyBound);
     }
