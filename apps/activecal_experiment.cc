@@ -49,6 +49,9 @@ DEFINE_bool(crlb, true, "compute the Cramer-Rao bound of every trial");
 DEFINE_bool(convergence, false,
             "refined: also refine from the truth and count the trials whose seeded run reached that global "
             "minimum (doubles the refinement's time)");
+DEFINE_string(refine_seeds, "nominal,pnp,closed_form,opencv",
+              "refined: the seeds of its multi-start (nominal, pnp, closed_form, opencv); "
+              "--refine_seeds=closed_form --convergence measures the convergence from the closed form");
 DEFINE_double(odometry_sigma_xy_m, 0.0,
               "refined and the bound: odometry prior on the stations' x, y (m; 0: none); with "
               "--odometry_sigma_theta_rad, both or neither. The bound is then Fisher plus prior information");
@@ -358,7 +361,8 @@ int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
   std::error_code ec;
   std::filesystem::create_directories(FLAGS_out, ec);
   if (ec) return app::Fail(FLAGS_out + ": cannot create the output folder: " + ec.message());
-  app::Progress progress("activecal_experiment", FLAGS_quiet);
+  // One loop per trial and policy.
+  app::Progress progress("activecal_experiment", FLAGS_quiet, "loops");
   int total_loops = 0;
   auto result = RunPostureExperiment(*scenario, o, [&](int done, int total) {
     total_loops = total;
@@ -417,6 +421,7 @@ int main(int argc, char** argv) {
   o.odometry_sigma_xy_m = FLAGS_odometry_sigma_xy_m;
   o.odometry_sigma_theta_rad = FLAGS_odometry_sigma_theta_rad;
   o.methods = SplitNames(FLAGS_methods);
+  o.refine_seeds = SplitNames(FLAGS_refine_seeds);
   auto noise = ParseList<double>("noise_px", FLAGS_noise_px);
   auto postures = ParseList<int>("postures", FLAGS_postures);
   auto outliers = ParseList<double>("outlier_rate", FLAGS_outlier_rate);

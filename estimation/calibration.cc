@@ -56,7 +56,13 @@ StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const Calibrat
   const Status valid = options.Validate();
   if (!valid.ok()) return valid;
   CalibrationRun run;
-  std::vector<NamedSeed> seeds = DatasetSeeds(dataset, &run.unavailable_seeds);
+  std::vector<NamedSeed> seeds;
+  for (NamedSeed& seed : DatasetSeeds(dataset, &run.unavailable_seeds)) {
+    const bool wanted = seed.name == "nominal" ? options.seed_from_nominal
+                        : seed.name == "pnp"   ? options.seed_from_pnp
+                                               : true;
+    if (wanted) seeds.push_back(std::move(seed));
+  }
   std::vector<NamedSeed> variants;
   auto closed_form = BestClosedForm(dataset, options, &run.closed_form_variant, &variants);
   if (closed_form.ok()) {

@@ -25,6 +25,10 @@ struct CalibrationOptions {
   // chain (base, arm, hand-eye) reprojects best wins; both seed the refinement.
   ClosedFormOptions closed_form;
   bool also_try_nominal_intrinsics = true;
+  // Offer the dataset's nominal values and the per-view PnP chain
+  // (DatasetSeeds, estimation/bundle_seed.h) as refinement seeds.
+  bool seed_from_nominal = true;
+  bool seed_from_pnp = true;
   // Offer the closed form as a refinement seed (besides nominal and PnP).
   // Which seeds are all refined (multi-start) is refine.refine_every_seed.
   bool seed_from_closed_form = true;

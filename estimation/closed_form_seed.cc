@@ -77,6 +77,10 @@ LineSolverSummary SolveView(const ViewData& data, const Camera& camera, const Li
   return SolveLandmarkPose(lines, data.points, camera, solver);
 }
 
+// robust_station_choice replaces the mean only by a candidate whose score
+// is below this fraction of the mean's.
+constexpr double kRobustChoiceGain = 0.5;
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
@@ -188,14 +192,32 @@ StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const Closed
   // Stations: eq. (6) inverted with the nominal hand_from_camera, then the
   // mean over the station's postures.
   std::vector<std::vector<Rigid3d>> per_station(num_stations);
+  std::vector<std::vector<int>> station_views(num_stations);  // every view with a chain
   for (int k = 0; k < num_obs; ++k) {
-    if (!seed.views[k].ok()) continue;
     const Observation& obs = dataset.observations[k];
-    if (!obs.joints && !obs.base_from_hand) continue;
+    if (obs.station < 0 || obs.station >= num_stations || (!obs.joints && !obs.base_from_hand)) continue;
+    station_views[obs.station].push_back(k);
+    if (!seed.views[k].ok()) continue;
     const Rigid3d base_from_hand = ObservationBaseFromHand(robot, obs);
     per_station[obs.station].push_back(
         WorldFromBase(seed.world_from_camera[k], base_from_hand, seed.hand_from_camera));
   }
+  // Sum of squared reprojection errors of observation k predicted through the
+  // chain from `world_from_base` (px^2; a landmark behind the camera or a
+  // non-finite prediction counts as `cap_px` per coordinate, and so does any
+  // RMS above it).
+  Camera pinhole = seed.camera;
+  pinhole.distortion.fill(0.0);
+  auto chain_sq_error = [&](const Rigid3d& world_from_base, int k, double cap_px) {
+    const Observation& obs = dataset.observations[k];
+    const Rigid3d world_from_camera =
+        WorldFromCamera(world_from_base, ObservationBaseFromHand(robot, obs), seed.hand_from_camera);
+    const Rigid3d camera_from_landmark = world_from_camera.Inverse() * world_from_landmark;
+    const double rms = ReprojectionRmsPx(pinhole, camera_from_landmark, data[k].lines, data[k].points);
+    const double n = 2.0 * static_cast<double>(data[k].lines.size() + data[k].points.size());
+    const double r = std::isfinite(rms) ? std::min(rms, cap_px) : cap_px;
+    return r * r * n;
+  };
   seed.stations.resize(num_stations);
   for (int s = 0; s < num_stations; ++s) {
     StationSeed& st = seed.stations[s];
@@ -210,36 +232,62 @@ StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const Closed
                            " has no solvable observation and no odometry to fall back on");
     }
     st.num_views = static_cast<int>(per_station[s].size());
-    const Rigid3d mean = MeanPose(per_station[s]);
-    if (robot.base == BaseType::kPlanar) {
-      st.pose = Rigid3ToPlanar(mean);
-      st.world_from_base = PlanarToRigid3(st.pose);
-    } else {
-      st.world_from_base = mean;
-      st.pose = Rigid3ToPlanar(mean);
+    const auto as_base = [&](const Rigid3d& w) {
+      return robot.base == BaseType::kPlanar ? PlanarToRigid3(Rigid3ToPlanar(w)) : w;
+    };
+    Rigid3d chosen = as_base(MeanPose(per_station[s]));
+    if (options.robust_station_choice && per_station[s].size() > 1) {
+      // Least median of the views' chain RMS: robust to a minority of
+      // wrong views whatever their error, and free of a threshold in px.
+      auto cost = [&](const Rigid3d& w) {
+        std::vector<double> rms;
+        for (int k : station_views[s]) {
+          const double n = 2.0 * static_cast<double>(data[k].lines.size() + data[k].points.size());
+          if (n > 0.0) rms.push_back(std::sqrt(chain_sq_error(w, k, 1e6) / n));
+        }
+        return rms.empty() ? 0.0 : Median(rms);
+      };
+      // Candidates: the means of the m views that reprojected best on their
+      // own through the chain, m = 1 .. all (m = all is the paper's mean).
+      const size_t n = per_station[s].size();
+      std::vector<std::pair<double, size_t>> order;
+      for (size_t j = 0; j < n; ++j) order.push_back({cost(as_base(per_station[s][j])), j});
+      std::sort(order.begin(), order.end());
+      const double mean_cost = cost(chosen);
+      double best = mean_cost;
+      Rigid3d best_pose = chosen;
+      std::vector<Rigid3d> top;
+      for (size_t m = 0; m + 1 < n; ++m) {
+        top.push_back(per_station[s][order[m].second]);
+        const Rigid3d candidate = as_base(MeanPose(top));
+        const double c = cost(candidate);
+        if (c < best) {
+          best = c;
+          best_pose = candidate;
+        }
+      }
+      // Only a clearly better candidate replaces the mean: when every view
+      // is sound the chain's errors come mostly from the nominal hand-eye
+      // and intrinsics, and the mean of all views is the better estimate.
+      if (best < kRobustChoiceGain * mean_cost) chosen = best_pose;
     }
+    st.world_from_base = chosen;
+    st.pose = Rigid3ToPlanar(chosen);
   }
   for (const auto& st : seed.stations) {
     seed.world_from_base.push_back(st.world_from_base);
     seed.planar_stations.push_back(st.pose);
   }
 
-  // Reprojection RMS through the chain, on the undistorted features.
-  Camera pinhole = seed.camera;
-  pinhole.distortion.fill(0.0);
+  // Reprojection RMS through the chain, on the undistorted features (a
+  // prediction behind the camera counts as 1e6 px).
   double sum = 0.0;
   long count = 0;
-  for (int k = 0; k < num_obs; ++k) {
-    const Observation& obs = dataset.observations[k];
-    if (obs.station < 0 || obs.station >= num_stations || (!obs.joints && !obs.base_from_hand)) continue;
-    const Rigid3d world_from_camera = WorldFromCamera(seed.world_from_base[obs.station],
-                                                      ObservationBaseFromHand(robot, obs), seed.hand_from_camera);
-    const Rigid3d camera_from_landmark = world_from_camera.Inverse() * world_from_landmark;
-    const double rms = ReprojectionRmsPx(pinhole, camera_from_landmark, data[k].lines, data[k].points);
-    const long n = 2 * static_cast<long>(data[k].lines.size() + data[k].points.size());
-    if (n == 0) continue;
-    sum += (std::isfinite(rms) ? rms * rms : 1e12) * n;
-    count += n;
+  for (int s = 0; s < num_stations; ++s) {
+    for (int k : station_views[s]) {
+      sum += chain_sq_error(seed.world_from_base[s], k, 1e6);
+      count += 2 * static_cast<long>(data[k].lines.size() + data[k].points.size());
+    }
   }
   seed.reprojection_rms_px = count > 0 ? std::sqrt(sum / count) : 0.0;
   return seed;

@@ -12,7 +12,9 @@
 //     inverse(base_from_hand * hand_from_camera) (eq. 6 inverted, with the
 //     NOMINAL hand_from_camera of the dataset), averaged over the station's
 //     views (chordal mean, estimation via MeanPose); a planar base is
-//     projected to (x, y, theta) on the floor.
+//     projected to (x, y, theta) on the floor. By default the station then
+//     takes whichever mean of its best m views reprojects the station's
+//     views best (robust_station_choice).
 //
 // Pixels are undistorted with the dataset's nominal camera before solving.
 // The seed never reads ground truth.
@@ -44,6 +46,16 @@ struct ClosedFormOptions {
   bool lines_from_points = true;
   // Solve every view again with the median f and S as known intrinsics.
   bool resolve_with_median_intrinsics = true;
+  // Beyond the paper: the station's pose is the candidate with the least
+  // median, over the station's views, of the view's reprojection RMS
+  // through the chain, among the means of its m best views (ranked by that
+  // same score of each view's own eq. (6) pose), m = 1 .. all, when its
+  // score is under half the plain mean's (otherwise the mean of all). At range a single view's rotation can be far off
+  // (a small planar landmark barely constrains it, and the two mirror poses
+  // of a planar target are near-equal), and one such view drags the mean
+  // with it, often until the landmark is behind the camera in the others;
+  // false: the paper's mean.
+  bool robust_station_choice = true;
   // A station with no successful view takes its odometry when allowed;
   // otherwise the seed fails naming the station.
   bool allow_odometry_fallback = true;

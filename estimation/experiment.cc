@@ -144,6 +144,12 @@ Status ExperimentOptions::Validate() const {
     return Status::Error("--loss: unknown loss '" + outlier_loss + "' (none, huber, cauchy, tukey)");
   }
   if (!(loss_scale_px > 0.0)) return Status::Error("--loss_scale_px: must be positive");
+  if (refine_seeds.empty()) return Status::Error("--refine_seeds: at least one seed is needed");
+  for (const std::string& name : refine_seeds) {
+    if (name != "nominal" && name != "pnp" && name != "closed_form" && name != "opencv") {
+      return Status::Error("--refine_seeds: unknown seed '" + name + "' (nominal, pnp, closed_form, opencv)");
+    }
+  }
   for (double v : {odometry_sigma_xy_m, odometry_sigma_theta_rad}) {
     if (!(v >= 0.0) || !std::isfinite(v)) {
       return Status::Error("--odometry_sigma_xy_m, --odometry_sigma_theta_rad: must be finite and >= 0");
@@ -211,6 +217,14 @@ TrialRecord RunMethod(const std::string& method, const Simulation& sim,
   } else if (method == "refined") {
     CalibrationOptions co;
     co.refine = RefineOptionsFor(options, point);
+    const auto wants = [&options](const char* name) {
+      return std::find(options.refine_seeds.begin(), options.refine_seeds.end(), name) !=
+             options.refine_seeds.end();
+    };
+    co.seed_from_nominal = wants("nominal");
+    co.seed_from_pnp = wants("pnp");
+    co.seed_from_closed_form = wants("closed_form");
+    co.seed_from_opencv = wants("opencv");
     auto result = CalibrateDataset(d, co);
     if (!result.ok()) {
       r.message = result.message();

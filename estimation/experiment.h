@@ -56,6 +56,10 @@ struct ExperimentOptions {
   // nominal sigmas; with it the bound is the Bayesian (van Trees) one,
   // inverse of Fisher plus prior information, and the efficiency compares
   // the refinement's RMSE with that. Both or neither; finite, >= 0.
+  // Seeds of "refined" (CalibrateDataset's multi-start): any of nominal,
+  // pnp, closed_form (both variants) and opencv. With --convergence,
+  // {"closed_form"} alone measures the convergence from the closed form.
+  std::vector<std::string> refine_seeds = {"nominal", "pnp", "closed_form", "opencv"};
   double odometry_sigma_xy_m = 0.0;       // m
   double odometry_sigma_theta_rad = 0.0;  // rad
 

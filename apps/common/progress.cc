@@ -6,8 +6,8 @@
 
 namespace activecal::app {
 
-Progress::Progress(std::string label, bool quiet)
-    : label_(std::move(label)), quiet_(quiet), terminal_(isatty(fileno(stderr)) == 1),
+Progress::Progress(std::string label, bool quiet, std::string unit)
+    : label_(std::move(label)), unit_(std::move(unit)), quiet_(quiet), terminal_(isatty(fileno(stderr)) == 1),
       start_(std::chrono::steady_clock::now()), last_draw_(start_) {}
 
 std::string Progress::Line(int done, int total) const {
@@ -20,8 +20,8 @@ std::string Progress::Line(int done, int total) const {
   std::string bar(filled, '#');
   bar += std::string(width - filled, '.');
   char buf[256];
-  std::snprintf(buf, sizeof(buf), "%s [%s] %d/%d trials, %.1f/s, %.0f s left", label_.c_str(),
-                bar.c_str(), done, total, rate, left);
+  std::snprintf(buf, sizeof(buf), "%s [%s] %d/%d %s, %.1f/s, %.0f s left", label_.c_str(),
+                bar.c_str(), done, total, unit_.c_str(), rate, left);
   return buf;
 }
 

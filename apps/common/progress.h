@@ -10,8 +10,9 @@ namespace activecal::app {
 
 class Progress {
  public:
-  // `quiet` silences it; `label` prefixes every line.
-  Progress(std::string label, bool quiet);
+  // `quiet` silences it; `label` prefixes every line; `unit` names what is
+  // counted.
+  Progress(std::string label, bool quiet, std::string unit = "trials");
   // Reports `done` of `total`; cheap to call often (redraws at most 10 times
   // a second on a terminal, every 10 % or 10 s otherwise).
   void Update(int done, int total);
@@ -22,6 +23,7 @@ class Progress {
   std::string Line(int done, int total) const;
 
   std::string label_;
+  std::string unit_;
   bool quiet_ = false;
   bool terminal_ = false;
   std::chrono::steady_clock::time_point start_, last_draw_;

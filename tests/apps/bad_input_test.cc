@@ -439,6 +439,8 @@ std::vector<FlagCase> FlagCases() {
        {"magic"}},
       {"ExperimentThreadsZero", "activecal_experiment", "--scenario={S} --out={O}/exp --quiet --threads=0",
        {"--threads"}},
+      {"ExperimentUnknownSeed", "activecal_experiment", "--scenario={S} --out={O}/exp --quiet --refine_seeds=magic",
+       {"--refine_seeds", "magic"}},
       {"ExperimentOdometryXyOnly", "activecal_experiment",
        "--scenario={S} --out={O}/exp --quiet --odometry_sigma_xy_m=0.1", {"both or neither"}},
       {"ExperimentOdometryNegative", "activecal_experiment",

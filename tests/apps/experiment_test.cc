@@ -71,6 +71,28 @@ TEST(ExperimentApp, ConvergenceIsCheckedAgainstTheTruthSeededMinimum) {
       << Slurp(out + ".stdout");
 }
 
+// --refine_seeds=closed_form: the refinement starts from the closed form
+// alone, and --convergence then measures the convergence from it: on
+// the near scene (1-2.5 m) it reaches the truth-seeded minimum. (On the
+// corridor, 5-8 m, the single-view closed form mostly cannot place the
+// stations: the README's convergence figures.)
+TEST(ExperimentApp, ConvergenceFromTheClosedFormAlone) {
+  const std::string near = ::testing::TempDir() + "/experiment_convergence_closed_form";
+  const std::string args = "--trials=2 --postures=3 --methods=refined --seed=11 --convergence --crlb=false "
+                           "--refine_seeds=closed_form";
+  ASSERT_EQ(RunExperimentApp(args + " --scenario=" + std::string(ACTIVECAL_SOURCE_DIR) +
+                                 "/datasets/scenarios/near.yaml",
+                             near),
+            0)
+      << Slurp(near + ".stderr");
+  const auto trials = Csv(near + "/trials.csv");
+  ASSERT_EQ(trials.size(), 3u);
+  for (size_t i = 1; i < trials.size(); ++i) {
+    EXPECT_EQ(trials[i][8], "1") << trials[i][17];
+    EXPECT_EQ(trials[i][21], "1") << "trial " << i << ": cost " << trials[i][18] << " vs truth-seeded " << trials[i][19];
+  }
+}
+
 // --odometry_sigma_*: the refinement and the bound both take the stations'
 // odometry prior, so on the same seeds every trial's bound shrinks, and it
 // cannot exceed the prior's own sigma (sqrt(2) * 0.1 m for x and y).

@@ -195,6 +195,45 @@ TEST(ClosedFormSeed, FailedViewIsReportedAndStationFallsBack) {
   EXPECT_NE(failed.message().find("station 2"), std::string::npos) << failed.message();
 }
 
+// One view of station 0 whose every feature is shifted by (60, 40) px: its
+// closed form is a consistent but wrong pose. The paper's plain mean over
+// the station's views is dragged off by it; the robust choice (the mean of
+// the views that reproject the station best) keeps the three exact views
+// and is exact again.
+TEST(ClosedFormSeed, RobustStationChoiceIgnoresAWrongView) {
+  HandScene h = MakeHandScene(false, 5);
+  int shifted = -1;
+  for (size_t k = 0; k < h.dataset.observations.size(); ++k) {
+    if (h.dataset.observations[k].station != 0) continue;
+    shifted = static_cast<int>(k);  // the station's last view
+  }
+  ASSERT_GE(shifted, 0);
+  Observation& bad = h.dataset.observations[shifted];
+  const Eigen::Vector2d shift(60.0, 40.0);
+  for (auto& p : bad.points) p.uv += shift;
+  for (auto& sg : bad.segments) {
+    sg.uv1 += shift;
+    sg.uv2 += shift;
+  }
+  for (bool ransac : {true, false}) {
+    ClosedFormOptions o;
+    o.use_ransac = ransac;
+    o.robust_station_choice = false;
+    const auto mean = SeedFromClosedForm(h.dataset, o);
+    ASSERT_TRUE(mean.ok()) << mean.message();
+    ASSERT_TRUE(mean->views[shifted].ok());
+    const double mean_error = std::hypot(mean->planar_stations[0].x - h.true_stations[0].x,
+                                         mean->planar_stations[0].y - h.true_stations[0].y);
+    EXPECT_GT(mean_error, 0.01) << "the shifted view should drag the plain mean";
+    o.robust_station_choice = true;
+    const auto robust = SeedFromClosedForm(h.dataset, o);
+    ASSERT_TRUE(robust.ok()) << robust.message();
+    EXPECT_NEAR(robust->planar_stations[0].x, h.true_stations[0].x, kExactPositionTolM);
+    EXPECT_NEAR(robust->planar_stations[0].y, h.true_stations[0].y, kExactPositionTolM);
+    EXPECT_NEAR(WrapAngle(robust->planar_stations[0].theta - h.true_stations[0].theta), 0.0, kExactAngleTolRad);
+  }
+}
+
 TEST(ClosedFormSeed, InvalidOptions) {
   const HandScene h = MakeHandScene(true, 4);
   ClosedFormOptions o;

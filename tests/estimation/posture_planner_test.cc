@@ -145,6 +145,66 @@ TEST(PosturePlanner, ProposesOnlyPosturesWithinLimitsAndInView) {
   }
 }
 
+// Why planning gains less than 2x on the corridor (issue 9's note): the
+// corridor arm pitches every joint but the shoulder yaw in one vertical
+// plane, so a camera steered at the landmark lies in the vertical plane
+// through the shoulder and the landmark (within the hand-eye offset and the
+// aim jitter) and cannot view it from beside. The wrist-yaw variant
+// (datasets/scenarios/corridor_wrist_yaw.yaml) can, by +-0.5 m, and there
+// the best candidate carries more information against the median one.
+struct CandidateSpread {
+  double max_abs_offset_m = 0.0;  // from the shoulder-landmark vertical plane
+  double offset_range_m = 0.0;    // max - min of the signed offset
+  double best_over_median_information = 0.0;
+};
+
+CandidateSpread SpreadOfCandidates(const std::string& scenario_file) {
+  auto scenario = ReadScenario(std::string(ACTIVECAL_SOURCE_DIR) + "/datasets/scenarios/" + scenario_file);
+  EXPECT_TRUE(scenario.ok()) << scenario.message();
+  if (!scenario.ok()) return {};
+  Scenario sc = *scenario;
+  sc.postures_per_station = 2;
+  auto sim = Simulate(sc, 1);
+  EXPECT_TRUE(sim.ok()) << sim.message();
+  if (!sim.ok()) return {};
+  const CalibrationEstimate truth = EstimateFromTruth(sim->dataset, sim->truth);
+  auto plan = PlanNextPosture(sim->dataset, truth, 0, SmallPlan(200, 3));
+  EXPECT_TRUE(plan.ok()) << plan.message();
+  if (!plan.ok()) return {};
+  const Rigid3d base_from_world = truth.world_from_base[0].Inverse();
+  const Eigen::Vector3d shoulder = sim->dataset.robot.model.base_from_arm.translation;
+  const Eigen::Vector3d to_landmark = base_from_world * truth.world_from_landmark.translation - shoulder;
+  const Eigen::Vector3d normal = Eigen::Vector3d::UnitZ().cross(to_landmark).normalized();
+  CandidateSpread spread;
+  double lo = 1e9, hi = -1e9;
+  std::vector<double> information;  // added by each candidate, 1 / sigma^2 units
+  const double current = plan->current.sigma_position;
+  for (const PostureCandidate& c : plan->ranked) {
+    const double offset = normal.dot(base_from_world * c.world_from_camera.translation - shoulder);
+    lo = std::min(lo, offset);
+    hi = std::max(hi, offset);
+    spread.max_abs_offset_m = std::max(spread.max_abs_offset_m, std::abs(offset));
+    const double sigma = c.predicted.sigma_position;
+    information.push_back(1.0 / (sigma * sigma) - 1.0 / (current * current));
+  }
+  spread.offset_range_m = hi - lo;
+  spread.best_over_median_information =
+      *std::max_element(information.begin(), information.end()) / Median(information);
+  return spread;
+}
+
+TEST(PosturePlanner, CorridorArmCannotViewTheLandmarkFromBeside) {
+  const CandidateSpread corridor = SpreadOfCandidates("corridor.yaml");
+  const CandidateSpread wrist = SpreadOfCandidates("corridor_wrist_yaw.yaml");
+  std::printf("camera offset from the shoulder-landmark plane over 200 candidates: corridor max %.3f m "
+              "(range %.3f m), wrist yaw range %.3f m; best / median added information: %.2f, %.2f\n",
+              corridor.max_abs_offset_m, corridor.offset_range_m, wrist.offset_range_m,
+              corridor.best_over_median_information, wrist.best_over_median_information);
+  EXPECT_LT(corridor.max_abs_offset_m, 0.15);
+  EXPECT_GT(wrist.offset_range_m, 0.6);
+  EXPECT_GT(wrist.best_over_median_information, corridor.best_over_median_information);
+}
+
 // The local search (search_rounds) starts from the plain ranking of the same
 // seed, so its best is never worse; every posture it adds is within the
 // limits and has the landmark in view (as the estimate predicts); the same
