@@ -1,5 +1,5 @@
 // Issue 8: a run interrupted by SIGINT or SIGTERM leaves the previous result
-// or none, never half of one. activecal_calibrate (and activecal_experiment)
+// or none, never half of one. activecal_calibrate (and activecal_experiment, activecal_plan)
 // catch both signals (apps/common/interrupt.h), stop the solver at its next
 // iteration, print one line and exit 128 + signal without writing.
 #include <signal.h>
@@ -106,6 +106,32 @@ TEST_F(Interrupt, ExperimentWritesNothing) {
   EXPECT_EQ(r.exit_code, 128 + SIGINT) << r.err;
   EXPECT_NE(r.err.find("activecal_experiment: interrupted"), std::string::npos) << r.err;
   EXPECT_TRUE(ListTree(dir).empty()) << ListTree(dir).front();
+}
+
+// The planner: its refinement and its candidate draws stop; the previous
+// plan file keeps its bytes and nothing else is written.
+TEST_F(Interrupt, PlanKeepsThePreviousPlan) {
+  TempDir out("activecal_interrupt_plan");
+  const std::string plan = out.Sub("plan.yaml");
+  WriteText(plan, kPrevious);
+  Background run("activecal_plan", "--dataset=" + Quote(Dataset()) +
+                                       " --station=0 --candidates=5000 --out=" + Quote(plan));
+  ASSERT_TRUE(run.WaitUntilCatching(SIGINT, kStartTimeout)) << "the program never installed its handler";
+  std::this_thread::sleep_for(kSignalDelay);
+  const bool was_running = run.Running();
+  run.Signal(SIGINT);
+  const Result r = run.Wait();
+  EXPECT_FALSE(r.signaled) << "killed by signal " << r.signal;
+  if (r.exit_code == 0) {
+    EXPECT_FALSE(was_running);
+    std::printf("note: the run ended before the signal\n");
+    return;
+  }
+  EXPECT_EQ(r.exit_code, 128 + SIGINT) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "expected one stderr line, got:\n" << r.err;
+  EXPECT_NE(r.err.find("activecal_plan: interrupted"), std::string::npos) << r.err;
+  EXPECT_EQ(ReadAll(plan), kPrevious);
+  EXPECT_EQ(ListTree(out.path()), (std::vector<std::string>{"plan.yaml"}));
 }
 
 }  // namespace
