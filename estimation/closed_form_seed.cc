@@ -80,6 +80,8 @@ LineSolverSummary SolveView(const ViewData& data, const Camera& camera, const Li
 // robust_station_choice replaces the mean only by a candidate whose score
 // is below this fraction of the mean's.
 constexpr double kRobustChoiceGain = 0.5;
+// A view's chain RMS standing for "cannot be predicted" (behind the camera).
+constexpr double kInvalidPx = 1e6;
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -237,31 +239,47 @@ StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const Closed
     };
     Rigid3d chosen = as_base(MeanPose(per_station[s]));
     if (options.robust_station_choice && per_station[s].size() > 1) {
-      // Least median of the views' chain RMS: robust to a minority of
-      // wrong views whatever their error, and free of a threshold in px.
-      auto cost = [&](const Rigid3d& w) {
+      // Score of a station pose: first the number of views it cannot
+      // predict (landmark behind the camera: the refinement would refuse
+      // the seed), then the least median of the views' chain RMS, robust
+      // to a minority of wrong views whatever their error and free of a
+      // threshold in px.
+      struct Score {
+        int invalid = 0;
+        double median_rms = 0.0;
+      };
+      auto score = [&](const Rigid3d& w) {
+        Score sc;
         std::vector<double> rms;
         for (int k : station_views[s]) {
           const double n = 2.0 * static_cast<double>(data[k].lines.size() + data[k].points.size());
-          if (n > 0.0) rms.push_back(std::sqrt(chain_sq_error(w, k, 1e6) / n));
+          if (n == 0.0) continue;
+          const double r = std::sqrt(chain_sq_error(w, k, kInvalidPx) / n);
+          if (r >= kInvalidPx) ++sc.invalid;
+          rms.push_back(r);
         }
-        return rms.empty() ? 0.0 : Median(rms);
+        sc.median_rms = rms.empty() ? 0.0 : Median(rms);
+        return sc;
+      };
+      auto better = [](const Score& a, const Score& b) {
+        return a.invalid != b.invalid ? a.invalid < b.invalid : a.median_rms < b.median_rms;
       };
       // Candidates: the means of the m views that reprojected best on their
       // own through the chain, m = 1 .. all (m = all is the paper's mean).
       const size_t n = per_station[s].size();
-      std::vector<std::pair<double, size_t>> order;
-      for (size_t j = 0; j < n; ++j) order.push_back({cost(as_base(per_station[s][j])), j});
-      std::sort(order.begin(), order.end());
-      const double mean_cost = cost(chosen);
-      double best = mean_cost;
+      std::vector<std::pair<Score, size_t>> order;
+      for (size_t j = 0; j < n; ++j) order.push_back({score(as_base(per_station[s][j])), j});
+      std::stable_sort(order.begin(), order.end(),
+                       [&](const auto& a, const auto& b) { return better(a.first, b.first); });
+      const Score mean_score = score(chosen);
+      Score best = mean_score;
       Rigid3d best_pose = chosen;
       std::vector<Rigid3d> top;
       for (size_t m = 0; m + 1 < n; ++m) {
         top.push_back(per_station[s][order[m].second]);
         const Rigid3d candidate = as_base(MeanPose(top));
-        const double c = cost(candidate);
-        if (c < best) {
+        const Score c = score(candidate);
+        if (better(c, best)) {
           best = c;
           best_pose = candidate;
         }
@@ -269,7 +287,10 @@ StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const Closed
       // Only a clearly better candidate replaces the mean: when every view
       // is sound the chain's errors come mostly from the nominal hand-eye
       // and intrinsics, and the mean of all views is the better estimate.
-      if (best < kRobustChoiceGain * mean_cost) chosen = best_pose;
+      if (best.invalid < mean_score.invalid ||
+          (best.invalid == mean_score.invalid && best.median_rms < kRobustChoiceGain * mean_score.median_rms)) {
+        chosen = best_pose;
+      }
     }
     st.world_from_base = chosen;
     st.pose = Rigid3ToPlanar(chosen);
@@ -285,7 +306,7 @@ StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const Closed
   long count = 0;
   for (int s = 0; s < num_stations; ++s) {
     for (int k : station_views[s]) {
-      sum += chain_sq_error(seed.world_from_base[s], k, 1e6);
+      sum += chain_sq_error(seed.world_from_base[s], k, kInvalidPx);
       count += 2 * static_cast<long>(data[k].lines.size() + data[k].points.size());
     }
   }

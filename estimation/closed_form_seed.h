@@ -46,11 +46,13 @@ struct ClosedFormOptions {
   bool lines_from_points = true;
   // Solve every view again with the median f and S as known intrinsics.
   bool resolve_with_median_intrinsics = true;
-  // Beyond the paper: the station's pose is the candidate with the least
-  // median, over the station's views, of the view's reprojection RMS
+  // Beyond the paper: the station's pose is the candidate that predicts
+  // the most of the station's views (landmark in front of the camera) and
+  // then has the least median, over them, of the view's reprojection RMS
   // through the chain, among the means of its m best views (ranked by that
-  // same score of each view's own eq. (6) pose), m = 1 .. all, when its
-  // score is under half the plain mean's (otherwise the mean of all). At range a single view's rotation can be far off
+  // same score of each view's own eq. (6) pose), m = 1 .. all, when it
+  // predicts more views or its median is under half the plain mean's
+  // (otherwise the mean of all). At range a single view's rotation can be far off
   // (a small planar landmark barely constrains it, and the two mirror poses
   // of a planar target are near-equal), and one such view drags the mean
   // with it, often until the landmark is behind the camera in the others;
