@@ -8,7 +8,7 @@
 //
 //   build/bench/bundle_benchmark --benchmark_filter=Refine
 // The exponent of time against size is fitted from the 1k/10k/100k rows
-// (the refinement) and the 100/300/1k rows (OpenCV).
+// (the refinement) and the 30/100/300 rows (OpenCV).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -150,6 +150,9 @@ void BM_RefineObservations(benchmark::State& state) {
   RunRefine(state, Synthetic(static_cast<int>(state.range(0))));
 }
 BENCHMARK(BM_RefineObservations)
+    ->Arg(30)  // 30-300: beside OpenCV's rows
+    ->Arg(100)
+    ->Arg(300)
     ->Arg(1000)
     ->Arg(10000)
     ->Arg(100000)
@@ -180,12 +183,12 @@ void BM_OpenCvObservations(benchmark::State& state) {
 }
 // calibrateCamera's Levenberg-Marquardt is dense over every view's six pose
 // parameters ((6N)^2 normal equations, cubic solve), so 10k and 100k views
-// are out of reach (10k: 29 GB for the matrix alone); its exponent is
-// fitted from 100 to 1k views instead.
+// are out of reach (10k: 29 GB for the matrix alone) and even 1k would take
+// hours; its exponent is fitted from 30 to 300 views instead.
 BENCHMARK(BM_OpenCvObservations)
+    ->Arg(30)
     ->Arg(100)
     ->Arg(300)
-    ->Arg(1000)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
