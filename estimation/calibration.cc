@@ -37,13 +37,18 @@ StatusOr<ClosedFormSeed> BestClosedForm(const Dataset& dataset, const Calibratio
     if (k.ok()) nominal = *k;
   }
   if (all_as_seeds != nullptr) {
-    if (estimated.ok()) {
-      all_as_seeds->push_back(NamedSeed{"closed_form", EstimateFromClosedForm(dataset, *estimated)});
-    }
-    if (nominal) {
-      all_as_seeds->push_back(
-          NamedSeed{"closed_form_nominal_intrinsics", EstimateFromClosedForm(dataset, *nominal)});
-    }
+    // Each variant, and its robust station pick where that differs from the
+    // paper's mean (ClosedFormOptions::robust_station_choice).
+    auto offer = [&](const std::string& name, const ClosedFormSeed& seed) {
+      all_as_seeds->push_back(NamedSeed{name, EstimateFromClosedForm(dataset, seed)});
+      if (seed.robust_differs) {
+        NamedSeed robust{name + "_robust", EstimateFromClosedForm(dataset, seed)};
+        robust.estimate.world_from_base = seed.robust_world_from_base;
+        all_as_seeds->push_back(std::move(robust));
+      }
+    };
+    if (estimated.ok()) offer("closed_form", *estimated);
+    if (nominal) offer("closed_form_nominal_intrinsics", *nominal);
   }
   const bool use_nominal =
       nominal && (!estimated.ok() || nominal->reprojection_rms_px < estimated->reprojection_rms_px);

@@ -80,6 +80,9 @@ LineSolverSummary SolveView(const ViewData& data, const Camera& camera, const Li
 // robust_station_choice replaces the mean only by a candidate whose score
 // is below this fraction of the mean's.
 constexpr double kRobustChoiceGain = 0.5;
+// ... and by at least this much (px): rounding-level differences between
+// exact views are no reason.
+constexpr double kRobustChoiceMinGainPx = 0.01;
 // A view's chain RMS standing for "cannot be predicted" (behind the camera).
 constexpr double kInvalidPx = 1e6;
 
@@ -237,7 +240,11 @@ StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const Closed
     const auto as_base = [&](const Rigid3d& w) {
       return robot.base == BaseType::kPlanar ? PlanarToRigid3(Rigid3ToPlanar(w)) : w;
     };
-    Rigid3d chosen = as_base(MeanPose(per_station[s]));
+    const Rigid3d mean = as_base(MeanPose(per_station[s]));
+    st.world_from_base = mean;
+    st.pose = Rigid3ToPlanar(mean);
+    st.robust_world_from_base = mean;
+    Rigid3d chosen = mean;
     if (options.robust_station_choice && per_station[s].size() > 1) {
       // Score of a station pose: first the number of views it cannot
       // predict (landmark behind the camera: the refinement would refuse
@@ -288,16 +295,19 @@ StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const Closed
       // is sound the chain's errors come mostly from the nominal hand-eye
       // and intrinsics, and the mean of all views is the better estimate.
       if (best.invalid < mean_score.invalid ||
-          (best.invalid == mean_score.invalid && best.median_rms < kRobustChoiceGain * mean_score.median_rms)) {
+          (best.invalid == mean_score.invalid && best.median_rms < kRobustChoiceGain * mean_score.median_rms &&
+           mean_score.median_rms - best.median_rms > kRobustChoiceMinGainPx)) {
         chosen = best_pose;
       }
     }
-    st.world_from_base = chosen;
-    st.pose = Rigid3ToPlanar(chosen);
+    st.robust_world_from_base = chosen;
+    st.robust_differs = !(chosen.translation == mean.translation && chosen.rotation == mean.rotation);
   }
   for (const auto& st : seed.stations) {
     seed.world_from_base.push_back(st.world_from_base);
     seed.planar_stations.push_back(st.pose);
+    seed.robust_world_from_base.push_back(st.from_odometry ? st.world_from_base : st.robust_world_from_base);
+    seed.robust_differs = seed.robust_differs || st.robust_differs;
   }
 
   // Reprojection RMS through the chain, on the undistorted features (a

@@ -12,9 +12,8 @@
 //     inverse(base_from_hand * hand_from_camera) (eq. 6 inverted, with the
 //     NOMINAL hand_from_camera of the dataset), averaged over the station's
 //     views (chordal mean, estimation via MeanPose); a planar base is
-//     projected to (x, y, theta) on the floor. By default the station then
-//     takes whichever mean of its best m views reprojects the station's
-//     views best (robust_station_choice).
+//     projected to (x, y, theta) on the floor. Beyond the paper, a robust
+//     pick per station (robust_station_choice) is offered as a second seed.
 //
 // Pixels are undistorted with the dataset's nominal camera before solving.
 // The seed never reads ground truth.
@@ -46,17 +45,19 @@ struct ClosedFormOptions {
   bool lines_from_points = true;
   // Solve every view again with the median f and S as known intrinsics.
   bool resolve_with_median_intrinsics = true;
-  // Beyond the paper: the station's pose is the candidate that predicts
-  // the most of the station's views (landmark in front of the camera) and
-  // then has the least median, over them, of the view's reprojection RMS
-  // through the chain, among the means of its m best views (ranked by that
-  // same score of each view's own eq. (6) pose), m = 1 .. all, when it
-  // predicts more views or its median is under half the plain mean's
-  // (otherwise the mean of all). At range a single view's rotation can be far off
-  // (a small planar landmark barely constrains it, and the two mirror poses
-  // of a planar target are near-equal), and one such view drags the mean
-  // with it, often until the landmark is behind the camera in the others;
-  // false: the paper's mean.
+  // Beyond the paper, a second set of stations for seeding
+  // (ClosedFormSeed::robust_world_from_base; the stations themselves stay
+  // the paper's mean): per station the candidate that predicts the most of
+  // the station's views (landmark in front of the camera) and then has the
+  // least median, over them, of the view's reprojection RMS through the
+  // chain, among the means of its m best views (ranked by that same score
+  // of each view's own eq. (6) pose), m = 1 .. all, when it predicts more
+  // views or its median is under half the plain mean's (otherwise the mean
+  // of all). At range a single view's rotation can be far off (a small
+  // planar landmark barely constrains it, and the two mirror poses of a
+  // planar target are near-equal), and one such view drags the mean with
+  // it, often until the landmark is behind the camera in the others, and
+  // the refinement must refuse the seed. false: not computed.
   bool robust_station_choice = true;
   // A station with no successful view takes its odometry when allowed;
   // otherwise the seed fails naming the station.
@@ -82,8 +83,12 @@ struct ViewSeed {
 };
 
 struct StationSeed {
-  Rigid3d world_from_base;
+  Rigid3d world_from_base;  // the paper's mean over the station's views (eq. 6)
   Pose2d pose;            // planar projection of world_from_base (planar bases)
+  // ClosedFormOptions::robust_station_choice's pick (= world_from_base when
+  // not asked for or when the mean was kept).
+  Rigid3d robust_world_from_base;
+  bool robust_differs = false;
   int num_views = 0;      // views averaged
   bool from_odometry = false;  // no view succeeded: the odometry guess
 };
@@ -95,6 +100,8 @@ struct ClosedFormSeed {
   std::vector<StationSeed> stations;      // one per dataset station
   std::vector<Rigid3d> world_from_base;   // = stations[k].world_from_base
   std::vector<Pose2d> planar_stations;    // = stations[k].pose
+  std::vector<Rigid3d> robust_world_from_base;  // = stations[k].robust_world_from_base
+  bool robust_differs = false;                  // some station's robust pick is not its mean
   std::vector<Rigid3d> world_from_camera; // per observation (identity where the view failed)
   std::vector<ViewSeed> views;            // per observation
   std::vector<int> failed_views;          // observation indices whose view failed

@@ -57,7 +57,8 @@ struct ExperimentOptions {
   // inverse of Fisher plus prior information, and the efficiency compares
   // the refinement's RMSE with that. Both or neither; finite, >= 0.
   // Seeds of "refined" (CalibrateDataset's multi-start): any of nominal,
-  // pnp, closed_form (both variants) and opencv. With --convergence,
+  // pnp, closed_form (both variants, each with its robust station pick)
+  // and opencv. With --convergence,
   // {"closed_form"} alone measures the convergence from the closed form.
   std::vector<std::string> refine_seeds = {"nominal", "pnp", "closed_form", "opencv"};
   double odometry_sigma_xy_m = 0.0;       // m

@@ -197,9 +197,9 @@ TEST(ClosedFormSeed, FailedViewIsReportedAndStationFallsBack) {
 
 // One view of station 0 whose every feature is shifted by (60, 40) px: its
 // closed form is a consistent but wrong pose. The paper's plain mean over
-// the station's views is dragged off by it; the robust choice (the mean of
-// the views that reproject the station best) keeps the three exact views
-// and is exact again.
+// the station's views (the seed's stations) is dragged off by it; the
+// robust pick (the mean of the views that reproject the station best),
+// offered as a second seed, keeps the three exact views and is exact.
 TEST(ClosedFormSeed, RobustStationChoiceIgnoresAWrongView) {
   HandScene h = MakeHandScene(false, 5);
   int shifted = -1;
@@ -218,19 +218,26 @@ TEST(ClosedFormSeed, RobustStationChoiceIgnoresAWrongView) {
   for (bool ransac : {true, false}) {
     ClosedFormOptions o;
     o.use_ransac = ransac;
-    o.robust_station_choice = false;
-    const auto mean = SeedFromClosedForm(h.dataset, o);
-    ASSERT_TRUE(mean.ok()) << mean.message();
-    ASSERT_TRUE(mean->views[shifted].ok());
-    const double mean_error = std::hypot(mean->planar_stations[0].x - h.true_stations[0].x,
-                                         mean->planar_stations[0].y - h.true_stations[0].y);
+    const auto seed = SeedFromClosedForm(h.dataset, o);
+    ASSERT_TRUE(seed.ok()) << seed.message();
+    ASSERT_TRUE(seed->views[shifted].ok());
+    const double mean_error = std::hypot(seed->planar_stations[0].x - h.true_stations[0].x,
+                                         seed->planar_stations[0].y - h.true_stations[0].y);
     EXPECT_GT(mean_error, 0.01) << "the shifted view should drag the plain mean";
-    o.robust_station_choice = true;
-    const auto robust = SeedFromClosedForm(h.dataset, o);
-    ASSERT_TRUE(robust.ok()) << robust.message();
-    EXPECT_NEAR(robust->planar_stations[0].x, h.true_stations[0].x, kExactPositionTolM);
-    EXPECT_NEAR(robust->planar_stations[0].y, h.true_stations[0].y, kExactPositionTolM);
-    EXPECT_NEAR(WrapAngle(robust->planar_stations[0].theta - h.true_stations[0].theta), 0.0, kExactAngleTolRad);
+    ASSERT_TRUE(seed->robust_differs);
+    ASSERT_EQ(seed->robust_world_from_base.size(), h.true_stations.size());
+    const Pose2d robust = Rigid3ToPlanar(seed->robust_world_from_base[0]);
+    EXPECT_NEAR(robust.x, h.true_stations[0].x, kExactPositionTolM);
+    EXPECT_NEAR(robust.y, h.true_stations[0].y, kExactPositionTolM);
+    EXPECT_NEAR(WrapAngle(robust.theta - h.true_stations[0].theta), 0.0, kExactAngleTolRad);
+    // The other stations' views are all exact: their pick is their mean.
+    EXPECT_FALSE(seed->stations[1].robust_differs);
+    EXPECT_FALSE(seed->stations[2].robust_differs);
+    o.robust_station_choice = false;
+    const auto plain = SeedFromClosedForm(h.dataset, o);
+    ASSERT_TRUE(plain.ok()) << plain.message();
+    EXPECT_FALSE(plain->robust_differs);
+    EXPECT_EQ(plain->planar_stations[0].x, seed->planar_stations[0].x);
   }
 }
 
