@@ -218,8 +218,13 @@ StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const Closed
     const Rigid3d world_from_camera =
         WorldFromCamera(world_from_base, ObservationBaseFromHand(robot, obs), seed.hand_from_camera);
     const Rigid3d camera_from_landmark = world_from_camera.Inverse() * world_from_landmark;
-    const double rms = ReprojectionRmsPx(pinhole, camera_from_landmark, data[k].lines, data[k].points);
     const double n = 2.0 * static_cast<double>(data[k].lines.size() + data[k].points.size());
+    // The refinement's residuals need every landmark point in front of the
+    // camera (a segment's ends included), not only a finite RMS.
+    for (const Eigen::Vector3d& p : dataset.landmark.points) {
+      if (!((camera_from_landmark * p).z() > 0.0)) return cap_px * cap_px * n;
+    }
+    const double rms = ReprojectionRmsPx(pinhole, camera_from_landmark, data[k].lines, data[k].points);
     const double r = std::isfinite(rms) ? std::min(rms, cap_px) : cap_px;
     return r * r * n;
   };
