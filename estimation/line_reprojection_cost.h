@@ -29,6 +29,8 @@ namespace activecal {
 class LineReprojectionCost {
  public:
   static constexpr int kNumResiduals = 2;
+  // A foot point closer to the camera plane than this (m) counts as behind.
+  static constexpr double kMinDepthM = 1e-6;
 
   // a, b: two distinct landmark-frame points of the 3-D line; uv1, uv2: any
   // two observed image points on its image.
@@ -59,7 +61,13 @@ class LineReprojectionCost {
     const Eigen::Vector3d d_c = m.topLeftCorner<3, 3>() * (b_ - a_);
 
     for (int k = 0; k < 2; ++k) {
-      const double s = FootParameter(camera_d, a_c, d_c, observed_[k]);
+      double s = FootParameter(camera_d, a_c, d_c, observed_[k]);
+      // Far from the solution (a poor seed) the foot on the infinite line
+      // can fall behind the camera although the landmark's segment is in
+      // front: then the nearest point of the segment itself stands in, so
+      // that the seed evaluates. Near the solution the foot lies on the
+      // imaged part of the line and this never triggers.
+      if (!(a_c.z() + s * d_c.z() > kMinDepthM)) s = s < 0.5 ? 0.0 : 1.0;
       // A step of 1e-3 of the segment: the chord of the projected curve over
       // it is the tangent to ~1e-6 relative, far below pixel noise.
       const double h = 1e-3;

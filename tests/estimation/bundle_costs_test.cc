@@ -17,6 +17,7 @@
 #include "estimation/point_reprojection_cost.h"
 #include "estimation/vector_prior_cost.h"
 #include "geometry/conic.h"
+#include "kinematics/frame_chain.h"
 #include "tests/estimation/bundle_scene.h"
 
 namespace activecal {
@@ -225,6 +226,45 @@ TEST(PriorGradient, Vector) {
 // Values: at the truth the residuals vanish; the point residual equals the
 // projection error in sigmas; the conic residual equals the geometry
 // library's Sampson distance for an undistorted camera.
+// A poor seed: the observed pixel's nearest point on the infinite 3-D line
+// lies behind the camera although the segment itself is in front. The line
+// cost then measures to the segment's nearer end and still evaluates (before,
+// it refused, and with it the whole seed).
+TEST(CostValues, LineFootBehindTheCameraStillEvaluates) {
+  testing::SceneSpec spec;
+  spec.segments = true;
+  const testing::Scene scene = testing::MakeScene(spec);
+  Blocks b = MakeBlocks(scene, 0, 0.0, false);
+  const Observation& o = scene.dataset.observations[0];
+  const Rigid3d world_from_camera =
+      WorldFromCamera(PlanarToRigid3(scene.truth.planar_stations[o.station]),
+                      ObservationBaseFromHand(scene.dataset.robot.model, o), scene.truth.hand_from_camera);
+  const Rigid3d camera_from_landmark = world_from_camera.Inverse() * scene.dataset.landmark.world_from_landmark;
+  const Rigid3d landmark_from_camera = camera_from_landmark.Inverse();
+  // A line from a landmark point towards the camera: its end b is in front
+  // (depth 0.1 of a's), the line beyond it passes behind the camera.
+  const Eigen::Vector3d a_c = camera_from_landmark * scene.dataset.landmark.points[0];
+  const Eigen::Vector3d d_c(0.5, 0.0, -0.9 * a_c.z());
+  const Eigen::Vector3d behind = a_c + 1.5 * d_c;
+  ASSERT_LT(behind.z(), 0.0);
+  // The pixel whose ray (as a line through the centre) meets the 3-D line
+  // at `behind`: the foot of that pixel is behind the camera.
+  Eigen::Vector2d uv_behind, uv_front;
+  ASSERT_TRUE(scene.truth.camera.Project(Eigen::Vector3d(-behind), &uv_behind));
+  ASSERT_TRUE(scene.truth.camera.Project(Eigen::Vector3d(a_c + 0.5 * d_c), &uv_front));
+  std::unique_ptr<ceres::CostFunction> cost(LineReprojectionCost::Create(
+      MakeView(scene, 0, false, false), landmark_from_camera * a_c, landmark_from_camera * (a_c + d_c), uv_front,
+      uv_behind, 0.5));
+  const std::vector<const double*> params = {b.station.data(), b.hand_from_camera.data(), b.intrinsics.data(),
+                                             b.landmark.data()};
+  double r[2] = {0.0, 0.0};
+  ASSERT_TRUE(cost->Evaluate(params.data(), r, nullptr));
+  EXPECT_TRUE(std::isfinite(r[0]) && std::isfinite(r[1]));
+  // The pixel on the segment's image stays near it (the blocks are a little
+  // off the truth): a few sigmas at most.
+  EXPECT_LT(std::abs(r[0]), 50.0);
+}
+
 TEST(CostValues, ZeroAtTruthAndSampsonMatchesGeometry) {
   testing::SceneSpec spec;
   spec.segments = true;
