@@ -16,6 +16,11 @@ void Init(int* argc, char*** argv, const std::string& usage) {
   gflags::SetUsageMessage(usage);
   gflags::ParseCommandLineFlags(argc, argv, true);
   FLAGS_logtostderr = true;
+  // The programs speak through their own one-line messages; Ceres' internal
+  // warnings (e.g. a Levenberg-Marquardt step it retries with more damping
+  // while refining a poor seed) would only be noise on stderr. Errors and
+  // CHECK failures still print; --minloglevel=0 shows everything.
+  if (gflags::GetCommandLineFlagInfoOrDie("minloglevel").is_default) FLAGS_minloglevel = google::GLOG_ERROR;
   google::InitGoogleLogging(g_program.c_str());
 }
 
