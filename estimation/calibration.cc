@@ -40,11 +40,14 @@ StatusOr<ClosedFormSeed> BestClosedForm(const Dataset& dataset, const Calibratio
     // Each variant, and its robust station pick where that differs from the
     // paper's mean (ClosedFormOptions::robust_station_choice).
     auto offer = [&](const std::string& name, const ClosedFormSeed& seed) {
-      all_as_seeds->push_back(NamedSeed{name, EstimateFromClosedForm(dataset, seed)});
+      NamedSeed plain{name, EstimateFromClosedForm(dataset, seed)};
       if (seed.robust_differs) {
-        NamedSeed robust{name + "_robust", EstimateFromClosedForm(dataset, seed)};
+        NamedSeed robust{name + "_robust", plain.estimate};
         robust.estimate.world_from_base = seed.robust_world_from_base;
+        all_as_seeds->push_back(std::move(plain));
         all_as_seeds->push_back(std::move(robust));
+      } else {
+        all_as_seeds->push_back(std::move(plain));
       }
     };
     if (estimated.ok()) offer("closed_form", *estimated);

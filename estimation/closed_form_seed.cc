@@ -207,26 +207,25 @@ StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const Closed
     per_station[obs.station].push_back(
         WorldFromBase(seed.world_from_camera[k], base_from_hand, seed.hand_from_camera));
   }
-  // Sum of squared reprojection errors of observation k predicted through the
-  // chain from `world_from_base` (px^2; a landmark behind the camera or a
-  // non-finite prediction counts as `cap_px` per coordinate, and so does any
-  // RMS above it).
+  // Reprojection RMS of observation k predicted through the chain from
+  // `world_from_base` (px, at most kInvalidPx, which also stands for a
+  // landmark point behind the camera or a non-finite prediction), and its
+  // number of coordinates.
   Camera pinhole = seed.camera;
   pinhole.distortion.fill(0.0);
-  auto chain_sq_error = [&](const Rigid3d& world_from_base, int k, double cap_px) {
+  auto coordinates = [&](int k) { return 2.0 * static_cast<double>(data[k].lines.size() + data[k].points.size()); };
+  auto chain_rms = [&](const Rigid3d& world_from_base, int k) {
     const Observation& obs = dataset.observations[k];
     const Rigid3d world_from_camera =
         WorldFromCamera(world_from_base, ObservationBaseFromHand(robot, obs), seed.hand_from_camera);
     const Rigid3d camera_from_landmark = world_from_camera.Inverse() * world_from_landmark;
-    const double n = 2.0 * static_cast<double>(data[k].lines.size() + data[k].points.size());
     // The refinement's residuals need every landmark point in front of the
     // camera (a segment's ends included), not only a finite RMS.
     for (const Eigen::Vector3d& p : dataset.landmark.points) {
-      if (!((camera_from_landmark * p).z() > 0.0)) return cap_px * cap_px * n;
+      if (!((camera_from_landmark * p).z() > 0.0)) return kInvalidPx;
     }
     const double rms = ReprojectionRmsPx(pinhole, camera_from_landmark, data[k].lines, data[k].points);
-    const double r = std::isfinite(rms) ? std::min(rms, cap_px) : cap_px;
-    return r * r * n;
+    return std::isfinite(rms) ? std::min(rms, kInvalidPx) : kInvalidPx;
   };
   seed.stations.resize(num_stations);
   for (int s = 0; s < num_stations; ++s) {
@@ -248,7 +247,6 @@ StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const Closed
     const Rigid3d mean = as_base(MeanPose(per_station[s]));
     st.world_from_base = mean;
     st.pose = Rigid3ToPlanar(mean);
-    st.robust_world_from_base = mean;
     Rigid3d chosen = mean;
     if (options.robust_station_choice && per_station[s].size() > 1) {
       // Score of a station pose: first the number of views it cannot
@@ -264,9 +262,8 @@ StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const Closed
         Score sc;
         std::vector<double> rms;
         for (int k : station_views[s]) {
-          const double n = 2.0 * static_cast<double>(data[k].lines.size() + data[k].points.size());
-          if (n == 0.0) continue;
-          const double r = std::sqrt(chain_sq_error(w, k, kInvalidPx) / n);
+          if (coordinates(k) == 0.0) continue;
+          const double r = chain_rms(w, k);
           if (r >= kInvalidPx) ++sc.invalid;
           rms.push_back(r);
         }
@@ -321,8 +318,9 @@ StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const Closed
   long count = 0;
   for (int s = 0; s < num_stations; ++s) {
     for (int k : station_views[s]) {
-      sum += chain_sq_error(seed.world_from_base[s], k, kInvalidPx);
-      count += 2 * static_cast<long>(data[k].lines.size() + data[k].points.size());
+      const double r = chain_rms(seed.world_from_base[s], k);
+      sum += r * r * coordinates(k);
+      count += static_cast<long>(coordinates(k));
     }
   }
   seed.reprojection_rms_px = count > 0 ? std::sqrt(sum / count) : 0.0;
