@@ -31,8 +31,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(gflags REQUIRED)
 find_package(glog REQUIRED)
 
-# Each code folder is one library target; sources are globbed so that adding a
-# file to a folder needs no edit here.
+# Each code folder is one library target (estimation/ holds one per concern).
 add_subdirectory(geometry)
 add_subdirectory(kinematics)
 add_subdirectory(estimation)

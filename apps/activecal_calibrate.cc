@@ -2,7 +2,7 @@
 //
 // Runs the seed (the closed form when available, else the best of the
 // dataset's nominal values and per-view PnP) and the joint refinement
-// (estimation/bundle_problem.h) on a dataset and writes the result in the
+// (estimation/refine/problem.h) on a dataset and writes the result in the
 // format of issue 5 (`format: activecal-result/1`), plus an OpenCV camera
 // file (camera_matrix, distortion_coefficients; cv::FileStorage) beside it
 // as FILE's stem + "_camera.yml". With DIR/ground_truth.* present, the errors
@@ -23,13 +23,13 @@
 #include "apps/common/interrupt.h"
 #include "apps/common/plot.h"
 #include "apps/common/report.h"
-#include "estimation/bundle_analysis.h"
-#include "estimation/bundle_problem.h"
-#include "estimation/bundle_seed.h"
-#include "estimation/calibration.h"
-#include "estimation/dataset_io.h"
-#include "estimation/image_detection.h"
-#include "estimation/json_emit.h"
+#include "estimation/refine/analysis.h"
+#include "estimation/refine/problem.h"
+#include "estimation/refine/seeds.h"
+#include "estimation/refine/calibration.h"
+#include "estimation/dataset/dataset_io.h"
+#include "estimation/detection/image_detection.h"
+#include "estimation/dataset/json_emit.h"
 
 DEFINE_string(dataset, "", "dataset folder (dataset.yaml or dataset.json)");
 DEFINE_string(out, "", "result file, .json or .yaml");
@@ -123,37 +123,7 @@ YAML::Node StationsNode(const Dataset& dataset, const CalibrationEstimate& e,
   return list;
 }
 
-struct MethodErrors {
-  std::vector<double> position_m, heading_rad;
-  double position_rms_m = 0, heading_rms_rad = 0, focal_length = 0, scale_x = 0;
-};
-
-MethodErrors Errors(const CalibrationEstimate& e, const GroundTruth& t) {
-  MethodErrors r;
-  double sp = 0, sh = 0;
-  for (size_t k = 0; k < t.num_stations() && k < e.world_from_base.size(); ++k) {
-    const Rigid3d truth = t.WorldFromBase(k);
-    const Pose2d a = Rigid3ToPlanar(e.world_from_base[k]), b = Rigid3ToPlanar(truth);
-    const double dp = t.base == BaseType::kPlanar
-                          ? std::hypot(a.x - b.x, a.y - b.y)
-                          : (e.world_from_base[k].translation - truth.translation).norm();
-    const double dh = t.base == BaseType::kPlanar
-                          ? std::abs(WrapAngle(a.theta - b.theta))
-                          : RotationAngleBetween(e.world_from_base[k].rotation, truth.rotation);
-    r.position_m.push_back(dp);
-    r.heading_rad.push_back(dh);
-    sp += dp * dp;
-    sh += dh * dh;
-  }
-  const double n = std::max<size_t>(1, r.position_m.size());
-  r.position_rms_m = std::sqrt(sp / n);
-  r.heading_rms_rad = std::sqrt(sh / n);
-  r.focal_length = e.camera.focal_length - t.camera.focal_length;
-  r.scale_x = e.camera.scale_x - t.camera.scale_x;
-  return r;
-}
-
-YAML::Node ErrorsNode(const MethodErrors& e) {
+YAML::Node ErrorsNode(const EstimateErrors& e) {
   YAML::Node n;
   n["station_position_m"] = Vector(e.position_m);
   n["station_heading_rad"] = Vector(e.heading_rad);
@@ -250,7 +220,7 @@ int Run() {
   auto dataset = ReadDataset(FLAGS_dataset);
   if (!dataset.ok()) return app::Fail(dataset.message());
 
-  // An image dataset: detect the target first (estimation/image_detection.h),
+  // An image dataset: detect the target first (estimation/detection/image_detection.h),
   // caching the detections beside the result.
   ImageDetectionSummary detections;
   const bool detected = NeedsDetection(*dataset);
@@ -265,7 +235,7 @@ int Run() {
   }
 
   // The paper's closed form, then the joint refinement seeded from it and
-  // from the dataset's own seeds (estimation/calibration.h).
+  // from the dataset's own seeds (estimation/refine/calibration.h).
   CalibrationOptions calibration;
   calibration.refine = options;
   calibration.closed_form.ransac.should_stop = app::StopRequested();
@@ -372,7 +342,7 @@ int Run() {
   if (FindGroundTruth(FLAGS_dataset)) {
     auto truth = ReadGroundTruth(FLAGS_dataset, *dataset);
     if (!truth.ok()) return app::Fail(truth.message());
-    const MethodErrors a = Errors(*closed, *truth), b = Errors(summary.estimate, *truth);
+    const EstimateErrors a = CompareWithTruth(*closed, *truth), b = CompareWithTruth(summary.estimate, *truth);
     YAML::Node errors;
     errors["closed_form"] = ErrorsNode(a);
     errors["refined"] = ErrorsNode(b);

@@ -11,7 +11,7 @@
 #include <gflags/gflags.h>
 
 #include "apps/common/app.h"
-#include "estimation/dataset_io.h"
+#include "estimation/dataset/dataset_io.h"
 
 DEFINE_string(dataset, "", "dataset folder holding dataset.yaml or dataset.json (required)");
 DEFINE_bool(check_images, true, "require every referenced image file to exist");

@@ -9,7 +9,7 @@
 // flags and seed, same numbers, whatever --threads.
 //
 // With --postures_policy=planned,random (issue 9) it runs the active-
-// calibration loop instead (estimation/posture_experiment.h): station
+// calibration loop instead (estimation/experiments/posture_experiment.h): station
 // --policy_station starts with --policy_start images and adds one posture at
 // a time, planned or random, up to --policy_budget; writes OUT/postures.csv,
 // OUT/postures_summary.csv, OUT/postures_reach.csv, OUT/run.yaml and
@@ -28,9 +28,9 @@
 #include "apps/common/plot.h"
 #include "apps/common/progress.h"
 #include "apps/common/run_info.h"
-#include "estimation/dataset_io.h"
-#include "estimation/experiment.h"
-#include "estimation/posture_experiment.h"
+#include "estimation/dataset/dataset_io.h"
+#include "estimation/experiments/experiment.h"
+#include "estimation/experiments/posture_experiment.h"
 
 DEFINE_string(scenario, "datasets/scenarios/corridor.yaml", "scenario file");
 DEFINE_int32(trials, 10, "Monte Carlo trials per sweep point");

@@ -1,6 +1,6 @@
 // activecal_import --source=tabb|visp_eye_in_hand|visp_eye_to_hand|visp_chessboard|visp_circles --input=DIR
 // --out=DIR: turns one of the real image sets (../shared/datasets/real/*, see
-// each SOURCE.md and estimation/real_import.h) into a dataset in our format:
+// each SOURCE.md and estimation/detection/real_import.h) into a dataset in our format:
 // the target's landmark points and segments, one spatial station (a fixed
 // arm) or one per image (no robot), and per image its base_from_hand, its
 // path and the detected features. Images that cannot be used are reported
@@ -11,15 +11,15 @@
 #include <gflags/gflags.h>
 
 #include "apps/common/app.h"
-#include "estimation/dataset_io.h"
-#include "estimation/real_import.h"
+#include "estimation/dataset/dataset_io.h"
+#include "estimation/detection/real_import.h"
 
 DEFINE_string(source, "", "tabb, visp_eye_in_hand, visp_eye_to_hand, visp_chessboard or visp_circles (required)");
 DEFINE_string(input, "", "the source's folder, e.g. ../shared/datasets/real/tabb_rwhec_dataset1 (required)");
 DEFINE_string(out, "", "output dataset folder (created; required)");
 DEFINE_string(chessboard_detector, "classic",
               "classic: findChessboardCorners + cornerSubPix (reproduces the published calibrations); sb: "
-              "cv::findChessboardCornersSB (lower reprojection RMS, but see estimation/real_import.h)");
+              "cv::findChessboardCornersSB (lower reprojection RMS, but see estimation/detection/real_import.h)");
 DEFINE_bool(absolute_image_paths, false,
             "write absolute image paths (default: relative to --out, so the images may stay where they are)");
 

@@ -3,11 +3,11 @@
 //
 // Active calibration (issue 9): which arm posture to take next at station K.
 // Estimates the current state with the joint refinement (Refine from the
-// dataset's seeds, estimation/bundle_seed.h), draws N postures within the
+// dataset's seeds, estimation/refine/seeds.h), draws N postures within the
 // joint limits (the dataset's `robot.arm_dh[j].limits`, +-pi where a joint
 // has none) that keep the whole landmark in view at a usable scale as the
 // estimate predicts, predicts the station's covariance after adding each
-// (estimation/posture_planner.h) and writes them ranked by the criterion,
+// (estimation/planning/posture_planner.h) and writes them ranked by the criterion,
 // best first, with their predicted sigmas. FILE is written atomically; on
 // any error nothing is written, one line goes to stderr, exit status 1.
 #include <cmath>
@@ -20,10 +20,10 @@
 
 #include "apps/common/app.h"
 #include "apps/common/interrupt.h"
-#include "estimation/bundle_analysis.h"
-#include "estimation/bundle_seed.h"
-#include "estimation/dataset_io.h"
-#include "estimation/posture_planner.h"
+#include "estimation/refine/analysis.h"
+#include "estimation/refine/seeds.h"
+#include "estimation/dataset/dataset_io.h"
+#include "estimation/planning/posture_planner.h"
 
 DEFINE_string(dataset, "", "dataset folder (dataset.yaml or dataset.json)");
 DEFINE_int32(station, -1, "the station to plan for (0-based index into the dataset's stations)");

@@ -3,7 +3,7 @@
 // Writes a dataset (DIR/dataset.yaml) and its ground truth
 // (DIR/ground_truth.yaml) simulated from a scenario file. Same scenario and
 // seed, same bytes. With --render, every observation's image is rendered
-// (estimation/render_dataset.h) into DIR/images/ and the features dropped,
+// (estimation/simulation/render_dataset.h) into DIR/images/ and the features dropped,
 // giving an image dataset (the outliers of the scenario do not apply to it).
 #include <cmath>
 #include <iostream>
@@ -11,9 +11,9 @@
 #include <gflags/gflags.h>
 
 #include "apps/common/app.h"
-#include "estimation/dataset_io.h"
-#include "estimation/render_dataset.h"
-#include "estimation/simulate.h"
+#include "estimation/dataset/dataset_io.h"
+#include "estimation/simulation/render_dataset.h"
+#include "estimation/simulation/simulate.h"
 
 DEFINE_string(scenario, "", "scenario file (datasets/scenarios/*.yaml)");
 DEFINE_string(out, "", "output dataset folder (created if needed)");

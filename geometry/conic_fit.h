@@ -21,7 +21,7 @@
 //    one eigenvector with 4 a0 a2 - a1^2 > 0.
 //
 // The geometric refinement (orthogonal distances, Ceres) lives in
-// estimation/conic_refine.h: geometry/ links no Ceres.
+// estimation/closed_form/conic_refine.h: geometry/ links no Ceres.
 #ifndef ACTIVECAL_GEOMETRY_CONIC_FIT_H_
 #define ACTIVECAL_GEOMETRY_CONIC_FIT_H_
 

@@ -1,17 +1,31 @@
-# tests/ mirrors the source tree: one GoogleTest executable per code folder,
-# built from every *_test.cc in it. tests/apps holds end-to-end tests that run
-# the built programs.
+# tests/ mirrors the source tree: one GoogleTest executable per library,
+# built from every *_test.cc in its folder and linking only that library and
+# the lower layers its tests use as fixtures (the simulator's scenes, the
+# detectors' importers). tests/apps holds end-to-end tests that run the built
+# programs. tests/layout checks that no file includes a folder above its own.
 include(GoogleTest)
-foreach(suite geometry kinematics estimation apps)
-  file(GLOB suite_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/*_test.cc)
-  if(suite_sources)
-    add_executable(${suite}_tests ${suite_sources})
-    target_link_libraries(${suite}_tests PRIVATE activecal::estimation GTest::gtest GTest::gtest_main)
-    target_include_directories(${suite}_tests PRIVATE ${PROJECT_SOURCE_DIR})
-    target_compile_definitions(${suite}_tests PRIVATE
-      ACTIVECAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-      ACTIVECAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-    gtest_discover_tests(${suite}_tests DISCOVERY_TIMEOUT 60
-      PROPERTIES ENVIRONMENT "ACTIVECAL_BIN=${PROJECT_BINARY_DIR}/bin")
-  endif()
-endforeach()
+
+function(activecal_test_suite name folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
+  add_executable(${name}_tests ${sources})
+  target_link_libraries(${name}_tests PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name}_tests PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${name}_tests PRIVATE
+    ACTIVECAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ACTIVECAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name}_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "ACTIVECAL_BIN=${PROJECT_BINARY_DIR}/bin")
+endfunction()
+
+activecal_test_suite(geometry geometry activecal::geometry opencv_calib3d)
+activecal_test_suite(kinematics kinematics activecal::kinematics)
+activecal_test_suite(dataset estimation/dataset activecal::dataset)
+activecal_test_suite(closed_form estimation/closed_form activecal::closed_form opencv_calib3d opencv_imgproc)
+activecal_test_suite(simulation estimation/simulation activecal::simulation)
+activecal_test_suite(detection estimation/detection activecal::detection activecal::simulation
+  opencv_aruco opencv_calib3d opencv_imgproc opencv_imgcodecs)
+activecal_test_suite(refine estimation/refine activecal::refine activecal::simulation activecal::detection
+  opencv_calib3d)
+activecal_test_suite(planning estimation/planning activecal::planning)
+activecal_test_suite(experiments estimation/experiments activecal::experiments)
+activecal_test_suite(apps apps activecal::simulation opencv_imgcodecs)

@@ -14,7 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "apps/common/plot.h"
-#include "estimation/dataset_io.h"
+#include "estimation/dataset/dataset_io.h"
 
 namespace activecal::app {
 namespace {
@@ -379,6 +379,8 @@ std::string Markdown(const ReportInput& in, const std::vector<std::string>& figu
 
   md << "\n## Stations\n\n";
   const bool truth = in.truth != nullptr;
+  const EstimateErrors closed_errors = truth ? CompareWithTruth(c, *in.truth) : EstimateErrors();
+  const EstimateErrors refined_errors = truth ? CompareWithTruth(r, *in.truth) : EstimateErrors();
   md << "| station | closed form x, y (m), theta (rad) | refined x, y (m), theta (rad) | refined sigma x, y (m), theta (rad) |"
      << (truth ? " truth x, y (m), theta (rad) | closed-form error (m) | refined error (m) |" : "") << "\n"
      << "|---|---|---|---|" << (truth ? "---|---|---|" : "") << "\n";
@@ -387,15 +389,10 @@ std::string Markdown(const ReportInput& in, const std::vector<std::string>& figu
     md << "| " << k << " | " << Fixed(pc.x, 3) << ", " << Fixed(pc.y, 3) << ", " << Fixed(pc.theta, 4) << " | "
        << Fixed(pr.x, 4) << ", " << Fixed(pr.y, 4) << ", " << Fixed(pr.theta, 5) << " | " << Fixed(Sigma(s, k, 0), 4)
        << ", " << Fixed(Sigma(s, k, 1), 4) << ", " << Fixed(Sigma(s, k, 2), 5) << " |";
-    if (truth && k < in.truth->num_stations()) {
-      const Rigid3d t = in.truth->WorldFromBase(k);
-      const Pose2d pt = Rigid3ToPlanar(t);
-      const auto err = [&](const Rigid3d& e) {
-        return planar ? std::hypot(Rigid3ToPlanar(e).x - pt.x, Rigid3ToPlanar(e).y - pt.y)
-                      : (e.translation - t.translation).norm();
-      };
+    if (truth && k < closed_errors.position_m.size() && k < refined_errors.position_m.size()) {
+      const Pose2d pt = Rigid3ToPlanar(in.truth->WorldFromBase(k));
       md << " " << Fixed(pt.x, 4) << ", " << Fixed(pt.y, 4) << ", " << Fixed(pt.theta, 5) << " | "
-         << Fixed(err(c.world_from_base[k]), 4) << " | " << Fixed(err(r.world_from_base[k]), 4) << " |";
+         << Fixed(closed_errors.position_m[k], 4) << " | " << Fixed(refined_errors.position_m[k], 4) << " |";
     }
     md << "\n";
   }

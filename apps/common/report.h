@@ -23,9 +23,9 @@
 #include <string>
 #include <vector>
 
-#include "estimation/bundle_analysis.h"
-#include "estimation/bundle_problem.h"
-#include "estimation/dataset.h"
+#include "estimation/refine/analysis.h"
+#include "estimation/refine/problem.h"
+#include "estimation/dataset/dataset.h"
 #include "geometry/status.h"
 
 namespace activecal::app {

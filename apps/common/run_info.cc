@@ -1,6 +1,6 @@
 #include "apps/common/run_info.h"
 
-#include "estimation/dataset_io.h"
+#include "estimation/dataset/dataset_io.h"
 
 #ifndef ACTIVECAL_GIT_REVISION
 #define ACTIVECAL_GIT_REVISION "unknown"

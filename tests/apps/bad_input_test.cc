@@ -1,5 +1,5 @@
 // Issue 8's bad-input suite over the programs (the library's reader has its
-// own, tests/estimation/dataset_io_test.cc): activecal_calibrate and
+// own, tests/estimation/dataset/dataset_io_test.cc): activecal_calibrate and
 // activecal_plan on broken copies of a small simulated dataset, and the
 // file and flag cases of activecal_simulate, activecal_experiment and
 // activecal_import. Every case must end in exit 1, no signal, exactly one
@@ -17,8 +17,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "estimation/dataset_io.h"
-#include "estimation/simulate.h"
+#include "estimation/dataset/dataset_io.h"
+#include "estimation/simulation/simulate.h"
 #include "tests/apps/app_runner.h"
 
 namespace activecal::apptest {

@@ -3,7 +3,7 @@
 // image point on one line), every feature an outlier: each must give a
 // result with a warning on stderr or a clear one-line refusal with exit 1,
 // never an abort and never NaN or Inf in the output. The datasets are a
-// small simulated corridor edited in memory (estimation/dataset_io.h).
+// small simulated corridor edited in memory (estimation/dataset/dataset_io.h).
 #include <functional>
 #include <random>
 #include <string>
@@ -11,8 +11,8 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
-#include "estimation/dataset_io.h"
-#include "estimation/simulate.h"
+#include "estimation/dataset/dataset_io.h"
+#include "estimation/simulation/simulate.h"
 #include "tests/apps/app_runner.h"
 
 namespace activecal::apptest {

@@ -19,7 +19,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
-#include "estimation/dataset_io.h"
+#include "estimation/dataset/dataset_io.h"
 #include "tests/apps/app_runner.h"
 
 namespace activecal::apptest {

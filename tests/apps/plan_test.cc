@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
-#include "estimation/dataset_io.h"
-#include "estimation/simulate.h"
+#include "estimation/dataset/dataset_io.h"
+#include "estimation/simulation/simulate.h"
 #include "tests/apps/app_runner.h"
 
 namespace activecal::apptest {

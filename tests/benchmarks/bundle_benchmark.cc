@@ -2,7 +2,7 @@
 // datasets/scenarios/corridor.yaml) and synthetic scenes of ~1k, 10k and
 // 100k observations (6 postures per station, 8 points + 8 segments each),
 // beside the OpenCV pipeline (calibrateCamera + calibrateRobotWorldHandEye,
-// estimation/opencv_baseline.h) on the same data, with both accuracies.
+// estimation/refine/opencv_baseline.h) on the same data, with both accuracies.
 // Counters: observations, residuals, iterations, station position RMS vs
 // truth (m), peak resident memory (MiB, process high-water mark so far).
 //
@@ -20,12 +20,12 @@
 
 #include <benchmark/benchmark.h>
 
-#include "estimation/bundle_analysis.h"
-#include "estimation/bundle_problem.h"
-#include "estimation/bundle_seed.h"
-#include "estimation/opencv_baseline.h"
-#include "estimation/simulate.h"
-#include "tests/estimation/bundle_scene.h"
+#include "estimation/refine/analysis.h"
+#include "estimation/refine/problem.h"
+#include "estimation/refine/seeds.h"
+#include "estimation/refine/opencv_baseline.h"
+#include "estimation/simulation/simulate.h"
+#include "tests/estimation/refine/bundle_scene.h"
 
 namespace activecal {
 namespace {

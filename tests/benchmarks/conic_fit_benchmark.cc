@@ -8,7 +8,7 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/imgproc.hpp>
 
-#include "estimation/conic_refine.h"
+#include "estimation/closed_form/conic_refine.h"
 #include "geometry/conic_fit.h"
 
 namespace activecal {

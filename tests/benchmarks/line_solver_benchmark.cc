@@ -1,4 +1,4 @@
-// Time per solve of the line closed form (estimation/line_solver.h) beside
+// Time per solve of the line closed form (estimation/closed_form/line_solver.h) beside
 // OpenCV's solvePnP (EPNP, SQPNP, true intrinsics) on the same scenes: N
 // segments for the line solver (its translation from their 2N end points),
 // the same 2N end points for solvePnP. 0.5 px noise, general landmark.
@@ -8,8 +8,8 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/calib3d.hpp>
 
-#include "estimation/line_solver.h"
-#include "tests/estimation/line_scene.h"
+#include "estimation/closed_form/line_solver.h"
+#include "tests/estimation/closed_form/line_scene.h"
 
 namespace activecal {
 namespace {

@@ -5,8 +5,8 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/calib3d.hpp>
 
-#include "estimation/irl_detector.h"
-#include "estimation/render.h"
+#include "estimation/detection/irl_detector.h"
+#include "estimation/simulation/render.h"
 
 namespace activecal {
 namespace {

@@ -9,7 +9,7 @@
 
 #include <unistd.h>
 
-#include "estimation/dataset_io.h"
+#include "estimation/dataset/dataset_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string dir = [] {

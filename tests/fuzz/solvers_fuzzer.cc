@@ -9,8 +9,8 @@
 
 #include <Eigen/Core>
 
-#include "estimation/circle_pose.h"
-#include "estimation/line_solver.h"
+#include "estimation/closed_form/circle_pose.h"
+#include "estimation/closed_form/line_solver.h"
 #include "geometry/conic_fit.h"
 
 namespace {

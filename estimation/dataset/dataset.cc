@@ -1,0 +1,15 @@
+#include "estimation/dataset/dataset.h"
+
+#include <glog/logging.h>
+
+namespace activecal {
+
+Rigid3d ObservationBaseFromHand(const RobotModel& robot, const Observation& observation,
+                                const Eigen::VectorXd* joint_offsets) {
+  if (observation.base_from_hand) return *observation.base_from_hand;
+  CHECK(observation.joints.has_value()) << "observation has neither joints nor base_from_hand";
+  if (joint_offsets != nullptr) return BaseFromHand(robot, *observation.joints, *joint_offsets);
+  return BaseFromHand(robot, *observation.joints);
+}
+
+}  // namespace activecal

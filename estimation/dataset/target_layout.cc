@@ -1,0 +1,194 @@
+#include "estimation/dataset/target_layout.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <glog/logging.h>
+#include <yaml-cpp/yaml.h>
+
+namespace activecal {
+
+const char* TargetTypeName(TargetType type) {
+  switch (type) {
+    case TargetType::kChessboard:
+      return "chessboard";
+    case TargetType::kCharuco:
+      return "charuco";
+    case TargetType::kAprilTag:
+      return "apriltag";
+    case TargetType::kCircleGrid:
+      return "circle_grid";
+    case TargetType::kIrl2001:
+      return "irl2001";
+  }
+  return "?";
+}
+
+StatusOr<TargetDescription> ParseTarget(const YAML::Node& node, const std::string& key_path) {
+  if (!node.IsMap()) return Status::Error(key_path + ": expected a map {type: ..., rows: ..., ...}");
+  TargetDescription t;
+  try {
+    if (!node["type"]) return Status::Error(key_path + ".type: missing");
+    const std::string type = node["type"].as<std::string>();
+    if (type == "chessboard") {
+      t.type = TargetType::kChessboard;
+    } else if (type == "charuco") {
+      t.type = TargetType::kCharuco;
+    } else if (type == "apriltag") {
+      t.type = TargetType::kAprilTag;
+    } else if (type == "circle_grid") {
+      t.type = TargetType::kCircleGrid;
+    } else if (type == "irl2001") {
+      // The paper's landmark has a fixed layout: nothing else to read.
+      t.type = TargetType::kIrl2001;
+      return t;
+    } else {
+      return Status::Error(key_path + ".type: unknown target type '" + type +
+                           "' (known: chessboard, charuco, apriltag, circle_grid, irl2001)");
+    }
+    const auto get_int = [&](const char* key, int* value, bool required) -> Status {
+      if (!node[key]) return required ? Status::Error(key_path + "." + key + ": missing") : Status::Ok();
+      *value = node[key].as<int>();
+      return Status::Ok();
+    };
+    const auto get_double = [&](const char* key, double* value, bool required) -> Status {
+      if (!node[key]) return required ? Status::Error(key_path + "." + key + ": missing") : Status::Ok();
+      *value = node[key].as<double>();
+      if (!std::isfinite(*value)) return Status::Error(key_path + "." + key + ": not a finite number");
+      return Status::Ok();
+    };
+    for (const Status& s :
+         {get_int("rows", &t.rows, true), get_int("cols", &t.cols, true), get_double("square", &t.square, true),
+          get_double("marker", &t.marker, t.type == TargetType::kCharuco || t.type == TargetType::kAprilTag),
+          get_double("radius", &t.radius, t.type == TargetType::kCircleGrid),
+          get_int("dictionary", &t.dictionary, false), get_int("first_id", &t.first_id, false)}) {
+      if (!s.ok()) return s;
+    }
+  } catch (const YAML::Exception& e) {
+    return Status::Error(key_path + ": " + e.msg);
+  }
+  const Status valid = ValidateTarget(t);
+  if (!valid.ok()) return Status::Error(key_path + ": " + valid.message());
+  return t;
+}
+
+Status ValidateTarget(const TargetDescription& t) {
+  if (t.type == TargetType::kIrl2001) return Status::Ok();
+  const int min_count = t.type == TargetType::kChessboard || t.type == TargetType::kCircleGrid ? 2
+                        : t.type == TargetType::kCharuco                                      ? 3
+                                                                                              : 1;
+  if (t.rows < min_count || t.cols < min_count) {
+    std::ostringstream s;
+    s << "rows and cols must be at least " << min_count << " for a " << TargetTypeName(t.type);
+    return Status::Error(s.str());
+  }
+  if (!(t.square > 0.0)) return Status::Error("square must be positive");
+  if (t.type == TargetType::kCharuco && !(t.marker > 0.0 && t.marker < t.square))
+    return Status::Error("marker must be positive and smaller than square");
+  if (t.type == TargetType::kAprilTag && !(t.marker > 0.0 && (t.rows * t.cols == 1 || t.marker < t.square)))
+    return Status::Error("marker must be positive and smaller than the tag spacing square");
+  if (t.type == TargetType::kCircleGrid && !(t.radius > 0.0 && 2.0 * t.radius < t.square))
+    return Status::Error("radius must be positive and circles must not overlap (2 radius < square)");
+  if (t.type == TargetType::kCharuco && (t.dictionary < 0 || t.dictionary > kMaxArucoDictionaryId))
+    return Status::Error("dictionary is not an OpenCV aruco predefined dictionary id");
+  if (t.first_id < 0) return Status::Error("first_id must not be negative");
+  return Status::Ok();
+}
+
+namespace {
+
+// Row and column segments of a grid of (rows x cols) point ids r * cols + c.
+void AddGridSegments(int rows, int cols, LandmarkSection* l) {
+  for (int r = 0; r < rows; ++r) l->segments.emplace_back(r * cols, r * cols + cols - 1);
+  for (int c = 0; c < cols; ++c) l->segments.emplace_back(c, (rows - 1) * cols + c);
+}
+
+}  // namespace
+
+LandmarkSection TargetLandmark(const TargetDescription& t) {
+  CHECK(ValidateTarget(t).ok()) << ValidateTarget(t).message();
+  LandmarkSection l;
+  switch (t.type) {
+    case TargetType::kChessboard:
+    case TargetType::kCircleGrid:
+      for (int r = 0; r < t.rows; ++r)
+        for (int c = 0; c < t.cols; ++c) l.points.emplace_back(c * t.square, r * t.square, 0.0);
+      if (t.type == TargetType::kChessboard) {
+        AddGridSegments(t.rows, t.cols, &l);
+      } else {
+        for (const auto& p : l.points) l.circles.push_back({p, Eigen::Vector3d::UnitZ(), t.radius});
+      }
+      break;
+    case TargetType::kCharuco: {
+      // OpenCV's CharucoBoard: inner corner (r, c) is id r * (cols - 1) + c
+      // at ((c + 1) square, (r + 1) square, 0), computed in float as OpenCV
+      // stores it, so that detections and layout agree to the bit.
+      const float side = static_cast<float>(t.square);
+      for (int r = 0; r + 1 < t.rows; ++r)
+        for (int c = 0; c + 1 < t.cols; ++c)
+          l.points.emplace_back(static_cast<float>(c + 1) * side, static_cast<float>(r + 1) * side, 0.0f);
+      AddGridSegments(t.rows - 1, t.cols - 1, &l);
+      break;
+    }
+    case TargetType::kAprilTag: {
+      const double h = 0.5 * t.marker;
+      const double dx[4] = {-h, h, h, -h}, dy[4] = {-h, -h, h, h};
+      for (int r = 0; r < t.rows; ++r)
+        for (int c = 0; c < t.cols; ++c)
+          for (int i = 0; i < 4; ++i) l.points.emplace_back(c * t.square + dx[i], r * t.square + dy[i], 0.0);
+      for (int k = 0; k < t.rows * t.cols; ++k)
+        for (int i = 0; i < 4; ++i) l.segments.emplace_back(4 * k + i, 4 * k + (i + 1) % 4);
+      break;
+    }
+    case TargetType::kIrl2001:
+      l = Irl2001Landmark();
+      break;
+  }
+  return l;
+}
+
+bool IsHalfTurnSymmetric(const TargetDescription& t) {
+  return t.type == TargetType::kChessboard && (t.rows + t.cols) % 2 == 0;
+}
+
+PlanarPattern Irl2001Pattern() {
+  PlanarPattern p;
+  const LandmarkSection l = Irl2001Landmark();
+  p.black_polygons.push_back({l.points[0].head<2>(), l.points[1].head<2>(), l.points[2].head<2>(),
+                              l.points[3].head<2>()});
+  p.black_polygons.push_back({l.points[4].head<2>(), l.points[5].head<2>(), l.points[6].head<2>(),
+                              l.points[7].head<2>()});
+  p.board_min = Eigen::Vector2d(-0.05, -0.05);
+  p.board_max = Eigen::Vector2d(0.25, 0.15);
+  return p;
+}
+
+LandmarkSection Irl2001Landmark() {
+  LandmarkSection l;
+  const double b = kIrlBigSide, s = kIrlSmallSide;
+  const double x0 = 0.15, y0 = 0.025;  // small square's top-left corner
+  l.points = {{0, 0, 0},       {b, 0, 0},          {b, b, 0},          {0, b, 0},
+              {x0, y0, 0},     {x0 + s, y0, 0},    {x0 + s, y0 + s, 0}, {x0, y0 + s, 0}};
+  for (int sq = 0; sq < 2; ++sq)
+    for (int k = 0; k < 4; ++k) l.segments.emplace_back(4 * sq + k, 4 * sq + (k + 1) % 4);
+  return l;
+}
+
+PlanarPattern ChessboardPattern(int rows, int cols, double square, double margin) {
+  CHECK_GT(rows, 0);
+  CHECK_GT(cols, 0);
+  CHECK_GT(square, 0.0);
+  PlanarPattern p;
+  for (int i = -1; i < rows; ++i) {
+    for (int j = -1; j < cols; ++j) {
+      if (((i + j) % 2 + 2) % 2 != 0) continue;
+      const double x = j * square, y = i * square;
+      p.black_polygons.push_back({{x, y}, {x + square, y}, {x + square, y + square}, {x, y + square}});
+    }
+  }
+  p.board_min = Eigen::Vector2d(-square * (1.0 + margin), -square * (1.0 + margin));
+  p.board_max = Eigen::Vector2d(square * (cols + margin), square * (rows + margin));
+  return p;
+}
+
+}  // namespace activecal

@@ -1,0 +1,74 @@
+// Detectors of the standard calibration targets through OpenCV, in the
+// project's feature format: an image to the detections with the point,
+// segment and circle ids of the target's layout (estimation/dataset/
+// target_layout.h, which also says what rows, cols, square ... count).
+//
+//   chessboard   cv::findChessboardCornersSB (falling back to
+//                findChessboardCorners + cornerSubPix). The ids follow
+//                OpenCV's corner order; a board whose pattern is symmetric
+//                under a half turn (both counts even or both odd) is
+//                ambiguous by nature, as in every OpenCV-based tool.
+//   charuco      aruco::detectMarkers + interpolateCornersCharuco.
+//   apriltag     aruco::detectMarkers with DICT_APRILTAG_36h11.
+//   circle_grid  cv::findCirclesGrid (SYMMETRIC_GRID), then sub-pixel ellipse
+//                edge points per circle (conic observations). The imaged
+//                centre of a circle is not the image of its centre
+//                (perspective); the conics carry the exact information.
+//   irl2001      estimation/detection/irl_detector.h.
+#ifndef ACTIVECAL_ESTIMATION_TARGETS_H_
+#define ACTIVECAL_ESTIMATION_TARGETS_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "estimation/dataset/dataset.h"
+#include "estimation/dataset/target_layout.h"
+#include "geometry/status.h"
+
+namespace activecal {
+
+enum class ChessboardDetector {
+  // cv::findChessboardCornersSB (CALIB_CB_ACCURACY): the lower reprojection
+  // error on the real sets (0.26 px against 0.41 px on OpenCV's left*.jpg).
+  kSectorBased,
+  // cv::findChessboardCorners + cornerSubPix (winSize 11): the pipeline
+  // of OpenCV's own samples, which reproduces their published calibrations.
+  kClassic,
+};
+
+struct TargetDetectOptions {
+  ChessboardDetector chessboard_detector = ChessboardDetector::kSectorBased;
+  bool chessboard_fallback = true;   // kSectorBased: try kClassic when SB fails
+  int min_charuco_corners = 4;       // fewer is "not found"
+  int conic_edge_points = 48;        // circle_grid: edge points per circle
+  bool segments = true;              // emit line observations (chessboard, charuco, apriltag)
+  bool conics = true;                // emit ellipse edge points (circle_grid)
+  // irl2001: the camera, when known, lets the detector undistort edge points
+  // before fitting its lines (IrlDetectorOptions::camera).
+  std::optional<Camera> camera;
+};
+
+struct TargetDetection {
+  std::vector<PointObservation> points;
+  std::vector<SegmentObservation> segments;
+  std::vector<ConicObservation> conics;
+  std::string detector;  // which OpenCV function found it
+};
+
+// Detects the target in an 8-bit grey or colour image. "not found" (and
+// other per-image failures) come back as a Status, never a partial board
+// with guessed ids: chessboards and circle grids are all or nothing, ChArUco
+// and AprilTag corners carry the ids decoded from the markers.
+StatusOr<TargetDetection> DetectTarget(const cv::Mat& image, const TargetDescription& target,
+                                       const TargetDetectOptions& options = {});
+
+// The same chessboard detection with the corner order reversed (point id i
+// becomes rows * cols - 1 - i, segments rebuilt). Chessboards only (checked).
+TargetDetection ReverseChessboardOrder(const TargetDescription& target, const TargetDetection& detection);
+
+}  // namespace activecal
+
+#endif  // ACTIVECAL_ESTIMATION_TARGETS_H_

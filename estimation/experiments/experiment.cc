@@ -1,0 +1,458 @@
+#include "estimation/experiments/experiment.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "estimation/refine/analysis.h"
+#include "estimation/refine/seeds.h"
+#include "estimation/closed_form/closed_form_seed.h"
+#include "estimation/refine/calibration.h"
+#include "estimation/refine/opencv_baseline.h"
+
+#include <opencv2/core/utility.hpp>
+
+namespace activecal {
+namespace {
+
+// SplitMix64: decorrelates the per-trial seeds derived from one seed.
+uint64_t Mix(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+uint64_t TrialSeed(uint64_t seed, int sweep, int trial) {
+  return Mix(Mix(seed) ^ Mix((static_cast<uint64_t>(sweep) << 32) | static_cast<uint32_t>(trial)));
+}
+
+// Fills the error fields of a record from an estimate.
+void ScoreEstimate(const Simulation& sim, const CalibrationEstimate& estimate, TrialRecord* r) {
+  const EstimateErrors errors = CompareWithTruth(estimate, sim.truth);
+  const Eigen::Vector3d landmark = sim.dataset.landmark.world_from_landmark.translation;
+  for (size_t k = 0; k < errors.position_m.size(); ++k) {
+    const Eigen::Vector3d t = sim.truth.WorldFromBase(k).translation;
+    const Eigen::Vector3d e = estimate.world_from_base[k].translation;
+    r->station_error_m.push_back(errors.position_m[k]);
+    r->true_distance_m.push_back(std::hypot(t.x() - landmark.x(), t.y() - landmark.y()));
+    r->estimated_distance_m.push_back(std::hypot(e.x() - landmark.x(), e.y() - landmark.y()));
+  }
+  r->position_error_m = errors.position_rms_m;
+  r->heading_error_rad = errors.heading_rms_rad;
+  r->focal_rel_error = errors.focal_rel;
+  r->scale_error = errors.scale_x;
+  if (!errors.AllFinite()) {
+    r->ok = false;
+    r->message = "non-finite estimate";
+  }
+}
+
+RefineOptions RefineOptionsFor(const ExperimentOptions& options, const SweepPoint& point) {
+  RefineOptions ro;
+  // The experiment knows its noise: whitening and the observability bounds
+  // then speak of the real sigma (any sigma gives the same estimate).
+  if (point.noise_px > 0.0) ro.sigma_px = point.noise_px;
+  const bool has_outliers = point.outlier_rate > 0.0;
+  ro.compute_covariance = false;  // the Monte Carlo spread is the measured quantity
+  ro.threads = 1;                 // parallelism is over trials
+  ro.should_stop = options.should_stop;
+  ro.odometry_sigma_xy_m = options.odometry_sigma_xy_m;
+  ro.odometry_sigma_theta_rad = options.odometry_sigma_theta_rad;
+  if (has_outliers) {
+    auto loss = ParseLossType(options.outlier_loss);
+    if (loss.ok()) ro.SetAllLosses(*loss, options.loss_scale_px);
+  }
+  return ro;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+}
+
+}  // namespace
+
+double Rms(const std::vector<double>& v) {
+  if (v.empty()) return 0.0;
+  double s = 0.0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s / v.size());
+}
+
+std::string CsvNumber(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  if (std::isnan(v)) return "nan";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.9g", v);
+  return buf;
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c == '\n' ? ' ' : c;
+  }
+  return out + "\"";
+}
+
+uint64_t ExperimentTrialSeed(uint64_t seed, int sweep, int trial) { return TrialSeed(seed, sweep, trial); }
+
+Status ExperimentOptions::Validate() const {
+  if (trials < 1) return Status::Error("--trials: must be at least 1");
+  if (threads < 1) return Status::Error("--threads: must be at least 1");
+  if (methods.empty()) return Status::Error("--methods: at least one method is needed");
+  for (const std::string& m : methods) {
+    const auto& known = KnownExperimentMethods();
+    if (std::find(known.begin(), known.end(), m) == known.end()) {
+      return Status::Error("--methods: unknown method '" + m + "' (known: closed_form, refined, opencv)");
+    }
+  }
+  for (double v : noise_px) {
+    if (!(v >= 0.0) || !std::isfinite(v)) return Status::Error("--noise_px: values must be finite and >= 0");
+  }
+  for (int p : postures) {
+    if (p < 1) return Status::Error("--postures: values must be at least 1");
+  }
+  for (double v : outlier_rate) {
+    if (!(v >= 0.0 && v <= 1.0)) return Status::Error("--outlier_rate: values must lie in [0, 1]");
+  }
+  for (double v : distance_m) {
+    if (!(v > 0.0) || !std::isfinite(v)) return Status::Error("--distance_m: values must be positive");
+  }
+  if (!ParseLossType(outlier_loss).ok()) {
+    return Status::Error("--loss: unknown loss '" + outlier_loss + "' (none, huber, cauchy, tukey)");
+  }
+  if (!(loss_scale_px > 0.0)) return Status::Error("--loss_scale_px: must be positive");
+  if (refine_seeds.empty()) return Status::Error("--refine_seeds: at least one seed is needed");
+  for (const std::string& name : refine_seeds) {
+    if (name != "nominal" && name != "pnp" && name != "closed_form" && name != "opencv") {
+      return Status::Error("--refine_seeds: unknown seed '" + name + "' (nominal, pnp, closed_form, opencv)");
+    }
+  }
+  for (double v : {odometry_sigma_xy_m, odometry_sigma_theta_rad}) {
+    if (!(v >= 0.0) || !std::isfinite(v)) {
+      return Status::Error("--odometry_sigma_xy_m, --odometry_sigma_theta_rad: must be finite and >= 0");
+    }
+  }
+  if ((odometry_sigma_xy_m > 0.0) != (odometry_sigma_theta_rad > 0.0)) {
+    return Status::Error("--odometry_sigma_xy_m and --odometry_sigma_theta_rad: give both or neither");
+  }
+  return Status::Ok();
+}
+
+std::vector<SweepPoint> BuildSweep(const Scenario& s, const ExperimentOptions& o) {
+  const std::vector<double> noise = o.noise_px.empty() ? std::vector<double>{s.noise_px} : o.noise_px;
+  const std::vector<int> postures =
+      o.postures.empty() ? std::vector<int>{s.postures_per_station} : o.postures;
+  const std::vector<double> outliers =
+      o.outlier_rate.empty() ? std::vector<double>{s.outlier_rate} : o.outlier_rate;
+  const std::vector<double> distance = o.distance_m.empty() ? std::vector<double>{0.0} : o.distance_m;
+  std::vector<SweepPoint> sweep;
+  for (double d : distance) {
+    for (double r : outliers) {
+      for (int p : postures) {
+        for (double n : noise) sweep.push_back(SweepPoint{n, p, r, d});
+      }
+    }
+  }
+  return sweep;
+}
+
+StatusOr<Scenario> ScenarioAt(const Scenario& scenario, const SweepPoint& point) {
+  Scenario s = scenario;
+  s.noise_px = point.noise_px;
+  s.postures_per_station = point.postures;
+  s.outlier_rate = point.outlier_rate;
+  if (point.distance_m > 0.0) {
+    if (s.robot.base != BaseType::kPlanar) {
+      return Status::Error("--distance_m: only planar-base scenarios can be moved");
+    }
+    const Eigen::Vector3d l = s.landmark.world_from_landmark.translation;
+    for (Pose2d& p : s.stations) {
+      const Eigen::Vector2d dir(p.x - l.x(), p.y - l.y());
+      if (!(dir.norm() > 1e-9)) return Status::Error("a station stands under the landmark");
+      const Eigen::Vector2d moved = Eigen::Vector2d(l.x(), l.y()) + point.distance_m * dir.normalized();
+      p.x = moved.x();
+      p.y = moved.y();
+    }
+  }
+  return s;
+}
+
+TrialRecord RunMethod(const std::string& method, const Simulation& sim,
+                      const ExperimentOptions& options, const SweepPoint& point) {
+  TrialRecord r;
+  r.method = method;
+  const auto start = std::chrono::steady_clock::now();
+  const Dataset& d = sim.dataset;
+  if (method == "closed_form") {
+    auto cf = BestClosedForm(d, CalibrationOptions());
+    if (!cf.ok()) {
+      r.message = cf.message();
+    } else {
+      r.ok = true;
+      ScoreEstimate(sim, EstimateFromClosedForm(d, *cf), &r);
+    }
+  } else if (method == "refined") {
+    CalibrationOptions co;
+    co.refine = RefineOptionsFor(options, point);
+    const auto wants = [&options](const char* name) {
+      return std::find(options.refine_seeds.begin(), options.refine_seeds.end(), name) !=
+             options.refine_seeds.end();
+    };
+    co.seed_from_nominal = wants("nominal");
+    co.seed_from_pnp = wants("pnp");
+    co.seed_from_closed_form = wants("closed_form");
+    co.seed_from_opencv = wants("opencv");
+    auto result = CalibrateDataset(d, co);
+    if (!result.ok()) {
+      r.message = result.message();
+    } else {
+      r.ok = true;
+      r.iterations = result->refine.summary.iterations;
+      const CalibrationEstimate& e = result->refine.summary.estimate;
+      ScoreEstimate(sim, e, &r);
+      r.final_cost = result->refine.summary.final_cost;
+      if (options.check_convergence) {
+        // The minimum nearest the truth: seeded with the truth itself.
+        RefineOptions ro = co.refine;
+        ro.compute_covariance = false;
+        auto truth = Refine(d, {NamedSeed{"truth", EstimateFromTruth(d, sim.truth)}}, ro);
+        if (truth.ok()) {
+          r.truth_seeded_cost = truth->summary.final_cost;
+          TrialRecord scored;
+          ScoreEstimate(sim, truth->summary.estimate, &scored);
+          r.truth_seeded_position_error_m = scored.position_error_m;
+          r.reached_global =
+              r.final_cost <= r.truth_seeded_cost * (1.0 + kConvergenceCostTolerance) + 1e-12 ? 1 : 0;
+        }
+      }
+    }
+  } else if (method == "opencv") {
+    auto result = RunOpenCvBaseline(d);
+    if (!result.ok()) {
+      r.message = result.message();
+    } else {
+      r.ok = true;
+      CalibrationEstimate e = NominalCalibration(d);
+      e.camera = result->camera;
+      e.hand_from_camera = result->hand_from_camera;
+      e.world_from_base = result->world_from_base;
+      ScoreEstimate(sim, e, &r);
+    }
+  } else {
+    r.message = "unknown method";
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+StatusOr<ExperimentResult> RunExperiment(const Scenario& scenario, const ExperimentOptions& options,
+                                         const std::function<void(int, int)>& progress) {
+  const Status valid = options.Validate();
+  if (!valid.ok()) return valid;
+  if (scenario.robot.base != BaseType::kPlanar) {
+    return Status::Error("experiments score planar bases; scenario '" + scenario.name + "' is spatial");
+  }
+  ExperimentResult result;
+  result.sweep = BuildSweep(scenario, options);
+  std::vector<Scenario> scenarios;
+  for (const SweepPoint& p : result.sweep) {
+    auto s = ScenarioAt(scenario, p);
+    if (!s.ok()) return s.status();
+    scenarios.push_back(*s);
+  }
+  const int num_methods = static_cast<int>(options.methods.size());
+  const int total = static_cast<int>(result.sweep.size()) * options.trials;
+  result.trials.resize(static_cast<size_t>(total) * num_methods);
+
+  // OpenCV's own thread pool splits reductions by the threads it finds
+  // free, so with trials already in parallel its results could depend on the
+  // load; serial OpenCV keeps every number independent of --threads.
+  const int opencv_threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  std::atomic<int> next{0};
+  std::mutex progress_mutex;
+  int done = 0;
+  auto worker = [&]() {
+    for (int job = next++; job < total; job = next++) {
+      if (options.should_stop && options.should_stop()) break;
+      const int sweep = job / options.trials, trial = job % options.trials;
+      const uint64_t seed = TrialSeed(options.seed, sweep, trial);
+      auto sim = Simulate(scenarios[sweep], seed);
+      double crlb_pos = 0.0, crlb_head = 0.0;
+      if (sim.ok() && options.compute_crlb) {
+        SweepPoint clean = result.sweep[sweep];
+        clean.outlier_rate = 0.0;
+        auto bound = ComputeCramerRaoBound(sim->dataset, sim->truth, RefineOptionsFor(options, clean));
+        if (bound.ok()) {
+          crlb_pos = Rms(bound->station_position_sigma_m);
+          crlb_head = Rms(bound->station_heading_sigma_rad);
+        }
+      }
+      for (int m = 0; m < num_methods; ++m) {
+        TrialRecord r;
+        if (sim.ok()) {
+          r = RunMethod(options.methods[m], *sim, options, result.sweep[sweep]);
+        } else {
+          r.method = options.methods[m];
+          r.message = "simulation failed: " + sim.message();
+        }
+        r.sweep = sweep;
+        r.trial = trial;
+        r.seed = seed;
+        r.crlb_position_m = crlb_pos;
+        r.crlb_heading_rad = crlb_head;
+        result.trials[static_cast<size_t>(job) * num_methods + m] = std::move(r);
+      }
+      if (progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(++done, total);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min(options.threads, total); ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  cv::setNumThreads(opencv_threads);
+  // Some trials were skipped or cut short: no half-filled table.
+  if (options.should_stop && options.should_stop()) return Status::Error("interrupted");
+
+  result.summary = Summarize(result.sweep, result.trials, options.methods);
+  return result;
+}
+
+std::vector<SummaryRow> Summarize(const std::vector<SweepPoint>& sweep,
+                                  const std::vector<TrialRecord>& trials,
+                                  const std::vector<std::string>& methods) {
+  std::vector<SummaryRow> rows;
+  for (size_t s = 0; s < sweep.size(); ++s) {
+    for (const std::string& method : methods) {
+      SummaryRow row;
+      row.point = sweep[s];
+      row.method = method;
+      std::vector<double> pos, head, focal, scale, secs, crlb_pos, crlb_head;
+      for (const TrialRecord& t : trials) {
+        if (t.sweep != static_cast<int>(s) || t.method != method) continue;
+        if (t.crlb_position_m > 0.0) crlb_pos.push_back(t.crlb_position_m);
+        if (t.crlb_heading_rad > 0.0) crlb_head.push_back(t.crlb_heading_rad);
+        if (t.reached_global >= 0) {
+          ++row.convergence_checked;
+          row.convergence_reached += t.reached_global;
+        }
+        if (!t.ok) {
+          ++row.trials_failed;
+          continue;
+        }
+        ++row.trials_ok;
+        pos.push_back(t.position_error_m);
+        head.push_back(t.heading_error_rad);
+        focal.push_back(std::abs(t.focal_rel_error));
+        scale.push_back(std::abs(t.scale_error));
+        secs.push_back(t.seconds);
+      }
+      row.position_median_m = Quantile(pos, 0.5);
+      row.position_p90_m = Quantile(pos, 0.9);
+      row.position_rmse_m = Rms(pos);
+      row.heading_median_rad = Quantile(head, 0.5);
+      row.heading_p90_rad = Quantile(head, 0.9);
+      row.heading_rmse_rad = Rms(head);
+      row.focal_median = Quantile(focal, 0.5);
+      row.focal_p90 = Quantile(focal, 0.9);
+      row.focal_rmse = Rms(focal);
+      row.scale_median = Quantile(scale, 0.5);
+      row.scale_p90 = Quantile(scale, 0.9);
+      row.scale_rmse = Rms(scale);
+      row.sqrt_crlb_position_m = Rms(crlb_pos);
+      row.sqrt_crlb_heading_rad = Rms(crlb_head);
+      row.efficiency =
+          row.sqrt_crlb_position_m > 0.0 && row.trials_ok > 0 ? row.position_rmse_m / row.sqrt_crlb_position_m : 0.0;
+      row.seconds_median = Quantile(secs, 0.5);
+      rows.push_back(row);
+    }
+  }
+  return rows;
+}
+
+std::string TrialsCsv(const ExperimentResult& result) {
+  std::ostringstream out;
+  out << "sweep,noise_px,postures,outlier_rate,distance_m,trial,seed,method,ok,position_error_m,"
+         "heading_error_rad,focal_rel_error,scale_error,seconds,iterations,crlb_position_m,"
+         "crlb_heading_rad,message,final_cost,truth_seeded_cost,truth_seeded_position_error_m,"
+         "reached_global_minimum\n";
+  for (const TrialRecord& t : result.trials) {
+    const SweepPoint& p = result.sweep[t.sweep];
+    out << t.sweep << ',' << CsvNumber(p.noise_px) << ',' << p.postures << ',' << CsvNumber(p.outlier_rate) << ','
+        << CsvNumber(p.distance_m) << ',' << t.trial << ',' << t.seed << ',' << t.method << ','
+        << (t.ok ? 1 : 0) << ',' << CsvNumber(t.position_error_m) << ',' << CsvNumber(t.heading_error_rad) << ','
+        << CsvNumber(t.focal_rel_error) << ',' << CsvNumber(t.scale_error) << ',' << CsvNumber(t.seconds) << ','
+        << t.iterations << ',' << CsvNumber(t.crlb_position_m) << ',' << CsvNumber(t.crlb_heading_rad) << ','
+        << CsvField(t.message) << ',' << CsvNumber(t.final_cost) << ',' << CsvNumber(t.truth_seeded_cost) << ','
+        << CsvNumber(t.truth_seeded_position_error_m) << ',' << t.reached_global << '\n';
+  }
+  return out.str();
+}
+
+std::string SummaryCsv(const ExperimentResult& result) {
+  std::ostringstream out;
+  out << "noise_px,postures,outlier_rate,distance_m,method,trials_ok,trials_failed,"
+         "position_median_m,position_p90_m,position_rmse_m,heading_median_rad,heading_p90_rad,"
+         "heading_rmse_rad,focal_median,focal_p90,focal_rmse,scale_median,scale_p90,scale_rmse,"
+         "sqrt_crlb_position_m,sqrt_crlb_heading_rad,efficiency,seconds_median,convergence_checked,"
+         "convergence_reached\n";
+  for (const SummaryRow& r : result.summary) {
+    out << CsvNumber(r.point.noise_px) << ',' << r.point.postures << ',' << CsvNumber(r.point.outlier_rate) << ','
+        << CsvNumber(r.point.distance_m) << ',' << r.method << ',' << r.trials_ok << ',' << r.trials_failed
+        << ',' << CsvNumber(r.position_median_m) << ',' << CsvNumber(r.position_p90_m) << ','
+        << CsvNumber(r.position_rmse_m) << ',' << CsvNumber(r.heading_median_rad) << ','
+        << CsvNumber(r.heading_p90_rad) << ',' << CsvNumber(r.heading_rmse_rad) << ',' << CsvNumber(r.focal_median)
+        << ',' << CsvNumber(r.focal_p90) << ',' << CsvNumber(r.focal_rmse) << ',' << CsvNumber(r.scale_median) << ','
+        << CsvNumber(r.scale_p90) << ',' << CsvNumber(r.scale_rmse) << ',' << CsvNumber(r.sqrt_crlb_position_m) << ','
+        << CsvNumber(r.sqrt_crlb_heading_rad) << ',' << CsvNumber(r.efficiency) << ','
+        << CsvNumber(r.seconds_median) << ',' << r.convergence_checked << ',' << r.convergence_reached << '\n';
+  }
+  return out.str();
+}
+
+std::string SummaryTable(const ExperimentResult& result) {
+  std::ostringstream out;
+  char line[512];
+  std::snprintf(line, sizeof(line), "%8s %4s %6s %6s  %-11s %5s | %9s %9s %9s | %9s %9s | %9s %9s | %9s %6s\n",
+                "noise_px", "post", "outl", "dist_m", "method", "ok", "pos_med_m", "pos_p90_m",
+                "pos_rmse", "head_med", "head_rmse", "f_rel_med", "S_med", "sqrtCRLB", "eff");
+  out << line;
+  for (const SummaryRow& r : result.summary) {
+    std::snprintf(line, sizeof(line),
+                  "%8.3g %4d %6.3g %6.3g  %-11s %2d/%-2d | %9.4g %9.4g %9.4g | %9.3g %9.3g | %9.3g %9.3g | %9.4g %6.3g\n",
+                  r.point.noise_px, r.point.postures, r.point.outlier_rate, r.point.distance_m,
+                  r.method.c_str(), r.trials_ok, r.trials_ok + r.trials_failed, r.position_median_m,
+                  r.position_p90_m, r.position_rmse_m, r.heading_median_rad, r.heading_rmse_rad,
+                  r.focal_median, r.scale_median, r.sqrt_crlb_position_m, r.efficiency);
+    out << line;
+  }
+  for (const SummaryRow& r : result.summary) {
+    if (r.convergence_checked == 0) continue;
+    std::snprintf(line, sizeof(line),
+                  "convergence at noise %.3g px, %d postures: %d of %d trials reached the global minimum "
+                  "(the one found from the truth, cost to %.0e relative)\n",
+                  r.point.noise_px, r.point.postures, r.convergence_reached, r.convergence_checked,
+                  kConvergenceCostTolerance);
+    out << line;
+  }
+  return out.str();
+}
+
+}  // namespace activecal

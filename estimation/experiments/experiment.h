@@ -1,0 +1,174 @@
+// Monte Carlo experiments: a scenario is simulated many times over a sweep of
+// conditions (pixel noise, postures per station, outlier rate, distance to
+// the landmark), each method estimates the station poses and the camera, and
+// the errors against the ground truth are collected with the Cramer-Rao bound
+// beside them. Deterministic: every trial's seed derives from the experiment
+// seed and the trial's place in the sweep, so the thread count never changes
+// a number.
+#ifndef ACTIVECAL_ESTIMATION_EXPERIMENT_H_
+#define ACTIVECAL_ESTIMATION_EXPERIMENT_H_
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "estimation/simulation/simulate.h"
+#include "geometry/status.h"
+
+namespace activecal {
+
+// The methods an experiment can compare.
+inline const std::vector<std::string>& KnownExperimentMethods() {
+  static const std::vector<std::string> methods = {"closed_form", "refined", "opencv"};
+  return methods;
+}
+
+struct ExperimentOptions {
+  int trials = 10;  // per sweep point; small by default, scale up by flag
+  // Sweep lists; an empty list keeps the scenario's value. The sweep is the
+  // Cartesian product of the lists.
+  std::vector<double> noise_px;
+  std::vector<int> postures;
+  std::vector<double> outlier_rate;
+  // Horizontal distance of every station from the landmark (m), keeping
+  // each station's bearing; planar bases only.
+  std::vector<double> distance_m;
+  std::vector<std::string> methods = {"closed_form", "refined", "opencv"};
+  int threads = 1;  // trials run in parallel; results do not depend on it
+  uint64_t seed = 1;
+  // Robust loss of the refinement when a sweep point has outliers (the
+  // refinement uses none on outlier-free points).
+  std::string outlier_loss = "huber";
+  double loss_scale_px = 2.0;
+  bool compute_crlb = true;
+  // Polled between trials and inside every refinement; true stops the run
+  // and RunExperiment returns the error "interrupted" (e.g. on SIGINT).
+  std::function<bool()> should_stop;
+  // "refined" also refines from the truth, and records whether the seeded
+  // run reached that global minimum: its final cost no higher than the
+  // truth-seeded one's (to kConvergenceCostTolerance relative). Doubles the
+  // refinement's time; off by default.
+  bool check_convergence = false;
+  // The stations' odometry prior in "refined" and in the bound (0 and 0:
+  // none, the landmark alone). The prior is centred on the dataset's
+  // odometry, which the simulator draws about the truth with the scenario's
+  // nominal sigmas; with it the bound is the Bayesian (van Trees) one,
+  // inverse of Fisher plus prior information, and the efficiency compares
+  // the refinement's RMSE with that. Both or neither; finite, >= 0.
+  // Seeds of "refined" (CalibrateDataset's multi-start): any of nominal,
+  // pnp, closed_form (both variants, each with its robust station pick)
+  // and opencv. With --convergence,
+  // {"closed_form"} alone measures the convergence from the closed form.
+  std::vector<std::string> refine_seeds = {"nominal", "pnp", "closed_form", "opencv"};
+  double odometry_sigma_xy_m = 0.0;       // m
+  double odometry_sigma_theta_rad = 0.0;  // rad
+
+  Status Validate() const;
+};
+
+// Relative cost tolerance of ExperimentOptions::check_convergence.
+inline constexpr double kConvergenceCostTolerance = 1e-6;
+
+struct SweepPoint {
+  double noise_px = 0.0;
+  int postures = 0;
+  double outlier_rate = 0.0;
+  double distance_m = 0.0;  // 0: the scenario's stations
+};
+
+// One method on one trial.
+struct TrialRecord {
+  int sweep = 0;
+  int trial = 0;
+  uint64_t seed = 0;
+  std::string method;
+  bool ok = false;
+  std::string message;  // why it failed
+  // RMS over the stations of the horizontal position error (m) and of the
+  // heading error (rad); relative focal length error and absolute S error.
+  double position_error_m = 0.0;
+  double heading_error_rad = 0.0;
+  double focal_rel_error = 0.0;
+  double scale_error = 0.0;
+  double seconds = 0.0;
+  int iterations = 0;
+  // Per station: true and estimated distance from the optical centre of its
+  // first view to the landmark origin, position error (the paper's Table 1).
+  std::vector<double> true_distance_m, estimated_distance_m, station_error_m;
+  // sqrt of the mean over stations of the CRLB of var x + var y, and the
+  // heading's; 0 when not computed.
+  double crlb_position_m = 0.0;
+  double crlb_heading_rad = 0.0;
+  // check_convergence (refined only): the final cost, that of the
+  // refinement seeded with the truth and its position error, and whether the
+  // seeded run reached the global minimum (1, 0; -1 when not checked).
+  double final_cost = 0.0;
+  double truth_seeded_cost = 0.0;
+  double truth_seeded_position_error_m = 0.0;
+  int reached_global = -1;
+};
+
+struct SummaryRow {
+  SweepPoint point;
+  std::string method;
+  int trials_ok = 0;
+  int trials_failed = 0;
+  double position_median_m = 0.0, position_p90_m = 0.0, position_rmse_m = 0.0;
+  double heading_median_rad = 0.0, heading_p90_rad = 0.0, heading_rmse_rad = 0.0;
+  double focal_median = 0.0, focal_p90 = 0.0, focal_rmse = 0.0;
+  double scale_median = 0.0, scale_p90 = 0.0, scale_rmse = 0.0;
+  double sqrt_crlb_position_m = 0.0;  // over the trials of this point
+  double sqrt_crlb_heading_rad = 0.0;
+  double efficiency = 0.0;            // position RMSE / sqrt(CRLB); 0 if no bound
+  int convergence_checked = 0;        // trials with reached_global >= 0
+  int convergence_reached = 0;        // of which reached_global == 1
+  double seconds_median = 0.0;
+};
+
+struct ExperimentResult {
+  std::vector<SweepPoint> sweep;
+  std::vector<TrialRecord> trials;  // sweep-major, then trial, then method
+  std::vector<SummaryRow> summary;
+};
+
+// The seed of one trial at one sweep point, derived from the experiment seed
+// (also used by the posture loop's Monte Carlo, estimation/experiments/posture_experiment.h).
+uint64_t ExperimentTrialSeed(uint64_t seed, int sweep, int trial);
+
+// Builds the sweep (Cartesian product) for a scenario.
+std::vector<SweepPoint> BuildSweep(const Scenario& scenario, const ExperimentOptions& options);
+
+// The scenario at one sweep point.
+StatusOr<Scenario> ScenarioAt(const Scenario& scenario, const SweepPoint& point);
+
+// Runs every trial; `progress(done, total)` is called from worker threads
+// after each trial (under a lock) when given.
+StatusOr<ExperimentResult> RunExperiment(const Scenario& scenario, const ExperimentOptions& options,
+                                         const std::function<void(int, int)>& progress = {});
+
+// One method on one simulated dataset (used by RunExperiment and the
+// planner's closed loop).
+// The refinement is told the trial's pixel noise (whitening, observability
+// bounds) and uses options.outlier_loss when the point has outliers.
+TrialRecord RunMethod(const std::string& method, const Simulation& sim,
+                      const ExperimentOptions& options, const SweepPoint& point);
+
+std::vector<SummaryRow> Summarize(const std::vector<SweepPoint>& sweep,
+                                  const std::vector<TrialRecord>& trials,
+                                  const std::vector<std::string>& methods);
+
+// Shared by the experiment outputs (here and estimation/experiments/posture_experiment.h).
+double Rms(const std::vector<double>& v);    // root mean square; 0 for none
+std::string CsvNumber(double v);             // %.9g; inf, -inf and nan spelled out
+std::string CsvField(const std::string& s);  // quoted when it holds a comma, quote or newline
+
+// CSV text: one row a trial and method / one row a sweep point and method.
+std::string TrialsCsv(const ExperimentResult& result);
+std::string SummaryCsv(const ExperimentResult& result);
+// The printed table.
+std::string SummaryTable(const ExperimentResult& result);
+
+}  // namespace activecal
+
+#endif  // ACTIVECAL_ESTIMATION_EXPERIMENT_H_

@@ -1,0 +1,14 @@
+# activecal::refine - the joint refinement: the frame chain on Jets, one cost
+# per residual (costs/), the problem, its information (Fisher, Schur over the
+# stations), observability, the Cramer-Rao bound, seeds, the refinement
+# driver, covariance, the OpenCV baseline, and the calibration that runs the
+# closed form then the refinement.
+add_library(activecal_refine
+  analysis.cc
+  calibration.cc
+  opencv_baseline.cc
+  problem.cc
+  seeds.cc)
+add_library(activecal::refine ALIAS activecal_refine)
+target_link_libraries(activecal_refine PUBLIC activecal::closed_form Ceres::ceres
+  PRIVATE opencv_core opencv_calib3d)

@@ -1,0 +1,689 @@
+#include "estimation/refine/problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <ceres/ceres.h>
+#include <ceres/manifold.h>
+#include <ceres/product_manifold.h>
+
+#include "estimation/refine/costs/conic_sampson_cost.h"
+#include "estimation/refine/costs/line_reprojection_cost.h"
+#include "estimation/refine/costs/floor_prior_cost.h"
+#include "estimation/refine/costs/odometry_prior_cost.h"
+#include "estimation/refine/costs/point_reprojection_cost.h"
+#include "estimation/refine/costs/vector_prior_cost.h"
+
+namespace activecal {
+namespace {
+
+constexpr const char* kParameterNames[kNumRefineParameters] = {
+    "focal_length", "scale_x",  "principal_point", "distortion",
+    "hand_from_camera", "joint_offsets", "stations", "landmark"};
+
+// Columns of the reduced (Schur) system up to which DENSE_SCHUR is used.
+constexpr int kDenseSchurMaxSize = 200;
+
+using PoseManifold = ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<3>>;
+
+ceres::LossFunction* MakeLoss(const LossSpec& spec, double sigma_px) {
+  const double a = spec.scale_px / sigma_px;  // residuals are in sigmas
+  switch (spec.type) {
+    case LossType::kNone:
+      return nullptr;
+    case LossType::kHuber:
+      return new ceres::HuberLoss(a);
+    case LossType::kCauchy:
+      return new ceres::CauchyLoss(a);
+    case LossType::kTukey:
+      return new ceres::TukeyLoss(a);
+  }
+  return nullptr;
+}
+
+const char* kXyz[3] = {"x", "y", "z"};
+
+}  // namespace
+
+const char* RefineParameterName(RefineParameter p) { return kParameterNames[static_cast<int>(p)]; }
+
+StatusOr<RefineParameter> ParseRefineParameter(const std::string& name) {
+  for (int i = 0; i < kNumRefineParameters; ++i) {
+    if (name == kParameterNames[i]) return static_cast<RefineParameter>(i);
+  }
+  std::string known;
+  for (int i = 0; i < kNumRefineParameters; ++i) {
+    known += (i ? ", " : "") + std::string(kParameterNames[i]);
+  }
+  return Status::Error("unknown parameter '" + name + "' (known: " + known + ")");
+}
+
+Status ParameterSelection::Apply(const std::string& names, bool is_free) {
+  std::stringstream stream(names);
+  std::string name;
+  while (std::getline(stream, name, ',')) {
+    name.erase(0, name.find_first_not_of(" \t"));
+    name.erase(name.find_last_not_of(" \t") + 1);
+    if (name.empty()) continue;
+    const auto p = ParseRefineParameter(name);
+    if (!p.ok()) return p.status();
+    Set(*p, is_free);
+  }
+  return Status::Ok();
+}
+
+const char* LossTypeName(LossType t) {
+  switch (t) {
+    case LossType::kNone:
+      return "none";
+    case LossType::kHuber:
+      return "huber";
+    case LossType::kCauchy:
+      return "cauchy";
+    case LossType::kTukey:
+      return "tukey";
+  }
+  return "none";
+}
+
+StatusOr<LossType> ParseLossType(const std::string& name) {
+  for (LossType t : {LossType::kNone, LossType::kHuber, LossType::kCauchy, LossType::kTukey}) {
+    if (name == LossTypeName(t)) return t;
+  }
+  return Status::Error("unknown loss '" + name + "' (known: none, huber, cauchy, tukey)");
+}
+
+Status RefineOptions::Validate() const {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  if (!positive(sigma_px)) return Status::Error("sigma_px must be a positive number");
+  if (!non_negative(conic_sigma_px)) return Status::Error("conic_sigma_px must be >= 0");
+  for (const LossSpec* l : {&point_loss, &segment_loss, &conic_loss}) {
+    if (l->type != LossType::kNone && !positive(l->scale_px)) {
+      return Status::Error("loss_scale_px must be a positive number");
+    }
+  }
+  if (!non_negative(odometry_sigma_xy_m) || !non_negative(odometry_sigma_theta_rad) ||
+      ((odometry_sigma_xy_m > 0.0) != (odometry_sigma_theta_rad > 0.0))) {
+    return Status::Error("odometry sigmas must both be positive (prior on) or both 0 (off)");
+  }
+  if (!non_negative(floor_sigma_m) || !non_negative(floor_sigma_rad) ||
+      ((floor_sigma_m > 0.0) != (floor_sigma_rad > 0.0)) || !std::isfinite(floor_height_m)) {
+    return Status::Error("floor prior sigmas must both be positive (prior on) or both 0 (off), and the "
+                         "floor height finite");
+  }
+  if (!non_negative(joint_sigma_rad)) return Status::Error("joint_sigma_rad must be >= 0");
+  if (!non_negative(joint_offset_sigma_rad)) {
+    return Status::Error("joint_offset_sigma_rad must be >= 0");
+  }
+  if (threads < 1) return Status::Error("threads must be >= 1");
+  if (max_iterations < 0) return Status::Error("max_iterations must be >= 0");
+  if (!positive(function_tolerance) || !positive(gradient_tolerance) ||
+      !positive(parameter_tolerance)) {
+    return Status::Error("solver tolerances must be positive");
+  }
+  if (!positive(outlier_threshold_sigmas)) {
+    return Status::Error("outlier_threshold_sigmas must be positive");
+  }
+  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) {
+    return Status::Error("rank_tolerance must be in (0, 1)");
+  }
+  if (!positive(max_relative_sigma) || !positive(max_sigma_px) || !positive(max_sigma_rad) ||
+      !positive(max_sigma_m) || !positive(max_sigma_distortion)) {
+    return Status::Error("observability sigma bounds must be positive");
+  }
+  if (!use_points && !use_segments && !use_conics) {
+    return Status::Error("no feature type is enabled (points, segments, conics)");
+  }
+  return Status::Ok();
+}
+
+std::string FeatureBlock::label() const { return kind + " " + std::to_string(index); }
+
+StatusOr<std::unique_ptr<BundleProblem>> BuildProblem(const Dataset& dataset,
+                                                      const CalibrationEstimate& seed,
+                                                      const RefineOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  if (Status s = CheckEstimate(dataset, seed); !s.ok()) return s;
+  const LandmarkSection& landmark = dataset.landmark;
+  const RobotModel& robot = dataset.robot.model;
+  const int num_stations = static_cast<int>(dataset.stations.size());
+  if (num_stations == 0) return Status::Error("the dataset has no stations");
+
+  std::unique_ptr<BundleProblem> bp(new BundleProblem());
+  bp->dataset_ = &dataset;
+  bp->options_ = options;
+  bp->base_ = robot.base;
+  bp->num_distortion_ = seed.num_distortion;
+  bp->camera_template_ = seed.camera;
+  bp->problem_ = std::make_unique<ceres::Problem>();
+  ceres::Problem& problem = *bp->problem_;
+  const ParameterSelection& sel = options.parameters;
+
+  // Which observations use the arm inside the problem.
+  const int num_joints = robot.arm.num_joints();
+  bool any_joints = false;
+  for (const Observation& o : dataset.observations) any_joints = any_joints || o.joints.has_value();
+  bp->arm_in_problem_ = num_joints > 0 && any_joints &&
+                        (sel.IsFree(RefineParameter::kJointOffsets) || options.joint_sigma_rad > 0.0);
+
+  bp->stations_.resize(num_stations);
+  bp->joints_.resize(dataset.observations.size());
+  bp->joint_offsets_.assign(num_joints, 0.0);
+  if (seed.joint_offsets.size() == num_joints) {
+    for (int j = 0; j < num_joints; ++j) bp->joint_offsets_[j] = seed.joint_offsets[j];
+  }
+  bp->SetEstimate(seed);
+
+  // Parameter blocks, manifolds, constancy.
+  const int station_size = robot.base == BaseType::kPlanar ? kPlanarStationSize : kPoseBlockSize;
+  std::vector<int> station_uses(num_stations, 0);
+  for (const Observation& o : dataset.observations) {
+    if (o.station < 0 || o.station >= num_stations) {
+      return Status::Error("observation station index " + std::to_string(o.station) +
+                           " out of range");
+    }
+    ++station_uses[o.station];
+  }
+  for (int k = 0; k < num_stations; ++k) {
+    if (station_uses[k] == 0) {
+      return Status::Error("station " + std::to_string(k) +
+                           " has no observations: its pose cannot be estimated");
+    }
+    problem.AddParameterBlock(bp->stations_[k].data(), station_size);
+    if (station_size == kPoseBlockSize) {
+      problem.SetManifold(bp->stations_[k].data(), new PoseManifold());
+    }
+    if (!sel.IsFree(RefineParameter::kStations)) {
+      problem.SetParameterBlockConstant(bp->stations_[k].data());
+    }
+  }
+  problem.AddParameterBlock(bp->hand_from_camera_.data(), kPoseBlockSize, new PoseManifold());
+  if (!sel.IsFree(RefineParameter::kHandFromCamera)) {
+    problem.SetParameterBlockConstant(bp->hand_from_camera_.data());
+  }
+  problem.AddParameterBlock(bp->landmark_.data(), kPoseBlockSize, new PoseManifold());
+  if (!sel.IsFree(RefineParameter::kLandmark)) {
+    problem.SetParameterBlockConstant(bp->landmark_.data());
+  }
+  problem.AddParameterBlock(bp->intrinsics_.data(), kIntrinsicsSize);
+  bp->RefreshIntrinsics();
+  if (bp->arm_in_problem_) {
+    problem.AddParameterBlock(bp->joint_offsets_.data(), num_joints);
+    if (!sel.IsFree(RefineParameter::kJointOffsets)) {
+      problem.SetParameterBlockConstant(bp->joint_offsets_.data());
+    } else if (options.joint_offset_sigma_rad > 0.0) {
+      problem.AddResidualBlock(
+          VectorPriorCost::Create(Eigen::VectorXd::Zero(num_joints), options.joint_offset_sigma_rad),
+          nullptr, bp->joint_offsets_.data());
+    }
+  }
+
+  // Residuals.
+  const double sigma = options.sigma_px;
+  const double conic_sigma = options.conic_sigma_px > 0.0 ? options.conic_sigma_px : sigma;
+  auto arm = std::make_shared<const DhArm>(robot.arm);
+  Eigen::VectorXd offsets = Eigen::VectorXd::Zero(num_joints);
+  if (seed.joint_offsets.size() == num_joints) offsets = seed.joint_offsets;
+  for (size_t i = 0; i < dataset.observations.size(); ++i) {
+    const Observation& o = dataset.observations[i];
+    const std::string where = "observations[" + std::to_string(i) + "]";
+    if (!o.joints && !o.base_from_hand) return Status::Error(where + ": no joints or base_from_hand");
+    if (o.joints && o.joints->size() != num_joints) {
+      return Status::Error(where + ".joints: " + std::to_string(o.joints->size()) +
+                           " angles for a " + std::to_string(num_joints) + "-joint arm");
+    }
+    ViewGeometry view;
+    view.base = robot.base;
+    view.pixel_pitch_x = seed.camera.pixel_pitch_x;
+    view.pixel_pitch_y = seed.camera.pixel_pitch_y;
+    std::vector<double*> blocks = {bp->stations_[o.station].data(), bp->hand_from_camera_.data(),
+                                   bp->intrinsics_.data(), bp->landmark_.data()};
+    if (bp->arm_in_problem_ && o.joints) {
+      view.arm = arm;
+      view.base_from_arm = robot.base_from_arm.Matrix();
+      bp->joints_[i].assign(o.joints->data(), o.joints->data() + num_joints);
+      problem.AddParameterBlock(bp->joints_[i].data(), num_joints);
+      if (options.joint_sigma_rad > 0.0) {
+        problem.AddResidualBlock(VectorPriorCost::Create(*o.joints, options.joint_sigma_rad), nullptr,
+                                 bp->joints_[i].data());
+      } else {
+        problem.SetParameterBlockConstant(bp->joints_[i].data());
+      }
+      blocks.push_back(bp->joint_offsets_.data());
+      blocks.push_back(bp->joints_[i].data());
+    } else {
+      view.base_from_hand =
+          ObservationBaseFromHand(robot, o, o.joints ? &offsets : nullptr).Matrix();
+    }
+    auto add = [&](ceres::CostFunction* cost, const LossSpec& loss, double s, FeatureBlock f) {
+      f.observation = static_cast<int>(i);
+      f.sigma_px = s;
+      f.num_residuals = cost->num_residuals();
+      f.residual_block = problem.AddResidualBlock(cost, MakeLoss(loss, s), blocks);
+      bp->features_.push_back(f);
+    };
+    if (options.use_points) {
+      for (size_t j = 0; j < o.points.size(); ++j) {
+        const PointObservation& p = o.points[j];
+        if (p.id < 0 || p.id >= static_cast<int>(landmark.points.size())) {
+          return Status::Error(where + ".points[" + std::to_string(j) + "].id: unknown point id " +
+                               std::to_string(p.id));
+        }
+        add(PointReprojectionCost::Create(view, landmark.points[p.id], p.uv, sigma),
+            options.point_loss, sigma, FeatureBlock{0, "point", static_cast<int>(j), p.id});
+      }
+    }
+    if (options.use_segments) {
+      for (size_t j = 0; j < o.segments.size(); ++j) {
+        const SegmentObservation& s = o.segments[j];
+        if (s.id < 0 || s.id >= static_cast<int>(landmark.segments.size())) {
+          return Status::Error(where + ".segments[" + std::to_string(j) +
+                               "].id: unknown segment id " + std::to_string(s.id));
+        }
+        const auto [a, b] = landmark.segments[s.id];
+        const int np = static_cast<int>(landmark.points.size());
+        if (a < 0 || a >= np || b < 0 || b >= np ||
+            (landmark.points[a] - landmark.points[b]).norm() == 0.0) {
+          return Status::Error("landmark.segments[" + std::to_string(s.id) +
+                               "]: not two distinct known points");
+        }
+        add(LineReprojectionCost::Create(view, landmark.points[a], landmark.points[b], s.uv1, s.uv2,
+                                         sigma),
+            options.segment_loss, sigma, FeatureBlock{0, "segment", static_cast<int>(j), s.id});
+      }
+    }
+    if (options.use_conics) {
+      for (size_t j = 0; j < o.conics.size(); ++j) {
+        const ConicObservation& c = o.conics[j];
+        if (c.edge.empty()) continue;
+        const bool circle = c.kind == ConicObservation::Kind::kCircle;
+        const int n = static_cast<int>(circle ? landmark.circles.size() : landmark.spheres.size());
+        if (c.id < 0 || c.id >= n) {
+          return Status::Error(where + ".conics[" + std::to_string(j) + "]: unknown " +
+                               (circle ? "circle" : "sphere") + " id " + std::to_string(c.id));
+        }
+        const ConicSampsonCost feature =
+            circle ? ConicSampsonCost::Circle(landmark.circles[c.id].center,
+                                              landmark.circles[c.id].normal,
+                                              landmark.circles[c.id].radius, c.edge, conic_sigma)
+                   : ConicSampsonCost::Sphere(landmark.spheres[c.id].center,
+                                              landmark.spheres[c.id].radius, c.edge, conic_sigma);
+        add(ConicSampsonCost::Create(view, feature), options.conic_loss, conic_sigma,
+            FeatureBlock{0, "conic", static_cast<int>(j), c.id});
+      }
+    }
+  }
+  if (bp->features_.empty()) return Status::Error("the dataset has no usable features");
+
+  // Odometry priors.
+  if (options.odometry_sigma_xy_m > 0.0 && robot.base == BaseType::kPlanar) {
+    for (int k = 0; k < num_stations; ++k) {
+      if (!dataset.stations[k].odometry) continue;
+      problem.AddResidualBlock(OdometryPriorCost::Create(*dataset.stations[k].odometry,
+                                                         options.odometry_sigma_xy_m,
+                                                         options.odometry_sigma_theta_rad),
+                               nullptr, bp->stations_[k].data());
+    }
+  }
+
+  // Floor priors: a spatial base stays near the floor, level.
+  if (options.floor_sigma_m > 0.0 && robot.base == BaseType::kSpatial) {
+    for (int k = 0; k < num_stations; ++k) {
+      problem.AddResidualBlock(
+          FloorPriorCost::Create(options.floor_height_m, options.floor_sigma_m, options.floor_sigma_rad), nullptr,
+          bp->stations_[k].data());
+    }
+  }
+
+  // Never hand a bad seed to the solver silently.
+  for (const FeatureBlock& f : bp->features_) {
+    double cost = 0.0;
+    std::vector<double> r(f.num_residuals);
+    if (!problem.EvaluateResidualBlock(f.residual_block, false, &cost, r.data(), nullptr) ||
+        !std::isfinite(cost)) {
+      return Status::Error("the seed does not evaluate at observations[" +
+                           std::to_string(f.observation) + "] " + f.label() +
+                           " (landmark behind the camera or not finite)");
+    }
+  }
+  bp->CollectFreeBlocks();
+  return bp;
+}
+
+void BundleProblem::SetEstimate(const CalibrationEstimate& e) {
+  for (size_t k = 0; k < stations_.size() && k < e.world_from_base.size(); ++k) {
+    if (base_ == BaseType::kPlanar) {
+      const Pose2d p = Rigid3ToPlanar(e.world_from_base[k]);
+      stations_[k] = {p.x, p.y, p.theta, 0, 0, 0, 0};
+    } else {
+      RigidToPoseBlock(e.world_from_base[k], stations_[k].data());
+    }
+  }
+  RigidToPoseBlock(e.hand_from_camera, hand_from_camera_.data());
+  RigidToPoseBlock(e.world_from_landmark, landmark_.data());
+  Camera c = e.camera;
+  if (num_distortion_ == 2) c.distortion[2] = c.distortion[3] = c.distortion[4] = 0.0;
+  c.ToParameters(intrinsics_.data());
+  if (e.joint_offsets.size() == static_cast<int>(joint_offsets_.size())) {
+    for (size_t j = 0; j < joint_offsets_.size(); ++j) joint_offsets_[j] = e.joint_offsets[j];
+  }
+}
+
+CalibrationEstimate BundleProblem::Estimate() const {
+  CalibrationEstimate e;
+  e.num_distortion = num_distortion_;
+  e.camera = Camera::FromParameters(intrinsics_.data(), camera_template_.pixel_pitch_x,
+                                    camera_template_.pixel_pitch_y);
+  e.camera.width = camera_template_.width;
+  e.camera.height = camera_template_.height;
+  e.hand_from_camera = PoseBlockToRigid(hand_from_camera_.data());
+  e.world_from_landmark = PoseBlockToRigid(landmark_.data());
+  for (const auto& s : stations_) {
+    e.world_from_base.push_back(base_ == BaseType::kPlanar
+                                    ? PlanarToRigid3(Pose2d{s[0], s[1], WrapAngle(s[2])})
+                                    : PoseBlockToRigid(s.data()));
+  }
+  e.joint_offsets = Eigen::Map<const Eigen::VectorXd>(joint_offsets_.data(),
+                                                      static_cast<int>(joint_offsets_.size()));
+  return e;
+}
+
+void BundleProblem::Fix(RefineParameter p) {
+  ceres::Problem& problem = *problem_;
+  const int pi = static_cast<int>(p);
+  if (pi >= 0 && pi < kNumRefineParameters) options_.parameters.Set(p, false);
+  auto set_constant = [&](double* block) {
+    if (problem.HasParameterBlock(block)) problem.SetParameterBlockConstant(block);
+  };
+  switch (p) {
+    case RefineParameter::kHandFromCamera:
+      set_constant(hand_from_camera_.data());
+      break;
+    case RefineParameter::kLandmark:
+      set_constant(landmark_.data());
+      break;
+    case RefineParameter::kJointOffsets:
+      if (!joint_offsets_.empty()) set_constant(joint_offsets_.data());
+      break;
+    case RefineParameter::kStations:
+      for (auto& s : stations_) set_constant(s.data());
+      break;
+    default:
+      RefreshIntrinsics();
+  }
+  if (!features_.empty()) CollectFreeBlocks();
+}
+
+void BundleProblem::RefreshIntrinsics() {
+  ceres::Problem& problem = *problem_;
+  {
+    {
+      // Intrinsics: a subset manifold over the entries still free.
+      const ParameterSelection& sel = options_.parameters;
+      std::vector<int> fixed;
+      if (!sel.IsFree(RefineParameter::kFocalLength)) fixed.push_back(kFocalLength);
+      if (!sel.IsFree(RefineParameter::kScaleX)) fixed.push_back(kScaleX);
+      if (!sel.IsFree(RefineParameter::kPrincipalPoint)) {
+        fixed.push_back(kCx);
+        fixed.push_back(kCy);
+      }
+      const bool distortion = sel.IsFree(RefineParameter::kDistortion);
+      for (int k = kK1; k < kIntrinsicsSize; ++k) {
+        const bool in_model = k <= kK2 || num_distortion_ == 5;
+        if (!distortion || !in_model) fixed.push_back(k);
+      }
+      double* block = intrinsics_.data();
+      if (static_cast<int>(fixed.size()) == kIntrinsicsSize) {
+        problem.SetManifold(block, nullptr);
+        problem.SetParameterBlockConstant(block);
+      } else {
+        problem.SetParameterBlockVariable(block);
+        problem.SetManifold(block, fixed.empty()
+                                       ? nullptr
+                                       : new ceres::SubsetManifold(kIntrinsicsSize, fixed));
+      }
+    }
+  }
+}
+
+void BundleProblem::CollectFreeBlocks() {
+  free_blocks_.clear();
+  free_block_station_.clear();
+  columns_.clear();
+  const ceres::Problem& problem = *problem_;
+  auto add_block = [&](double* block, int station, RefineParameter group,
+                       const std::vector<std::string>& names) {
+    if (!problem.HasParameterBlock(block) || problem.IsParameterBlockConstant(block)) return;
+    const int index = static_cast<int>(free_blocks_.size());
+    free_blocks_.push_back(block);
+    free_block_station_.push_back(station);
+    for (const std::string& n : names) columns_.push_back(ParameterColumn{n, group, station, index});
+  };
+  auto pose_names = [](const std::string& prefix) {
+    std::vector<std::string> n;
+    for (int i = 0; i < 3; ++i) n.push_back(prefix + ".rotation[" + std::to_string(i) + "]");
+    for (int i = 0; i < 3; ++i) n.push_back(prefix + ".translation." + kXyz[i]);
+    return n;
+  };
+  for (size_t k = 0; k < stations_.size(); ++k) {
+    const std::string prefix = "stations[" + std::to_string(k) + "]";
+    add_block(stations_[k].data(), static_cast<int>(k), RefineParameter::kStations,
+              base_ == BaseType::kPlanar
+                  ? std::vector<std::string>{prefix + ".x", prefix + ".y", prefix + ".theta"}
+                  : pose_names(prefix));
+  }
+  add_block(hand_from_camera_.data(), -1, RefineParameter::kHandFromCamera,
+            pose_names("hand_from_camera"));
+  {
+    // Intrinsics: only the free entries are columns (the subset manifold's tangent).
+    std::vector<std::string> names;
+    const ParameterSelection& sel = options_.parameters;
+    if (sel.IsFree(RefineParameter::kFocalLength)) names.push_back("focal_length");
+    if (sel.IsFree(RefineParameter::kScaleX)) names.push_back("scale_x");
+    if (sel.IsFree(RefineParameter::kPrincipalPoint)) {
+      names.push_back("principal_point.cx");
+      names.push_back("principal_point.cy");
+    }
+    const char* dn[5] = {"k1", "k2", "p1", "p2", "k3"};
+    if (sel.IsFree(RefineParameter::kDistortion)) {
+      for (int k = 0; k < (num_distortion_ == 5 ? 5 : 2); ++k) {
+        names.push_back(std::string("distortion.") + dn[k]);
+      }
+    }
+    if (!problem.IsParameterBlockConstant(intrinsics_.data())) {
+      const int index = static_cast<int>(free_blocks_.size());
+      free_blocks_.push_back(intrinsics_.data());
+      free_block_station_.push_back(-1);
+      for (const std::string& n : names) {
+        RefineParameter g = RefineParameter::kDistortion;
+        if (n == "focal_length") g = RefineParameter::kFocalLength;
+        if (n == "scale_x") g = RefineParameter::kScaleX;
+        if (n.rfind("principal_point", 0) == 0) g = RefineParameter::kPrincipalPoint;
+        columns_.push_back(ParameterColumn{n, g, -1, index});
+      }
+    }
+  }
+  add_block(landmark_.data(), -1, RefineParameter::kLandmark, pose_names("landmark"));
+  if (!joint_offsets_.empty()) {
+    std::vector<std::string> names;
+    for (size_t j = 0; j < joint_offsets_.size(); ++j) {
+      names.push_back("joint_offsets[" + std::to_string(j) + "]");
+    }
+    add_block(joint_offsets_.data(), -1, RefineParameter::kJointOffsets, names);
+  }
+  for (size_t i = 0; i < joints_.size(); ++i) {
+    if (joints_[i].empty()) continue;
+    std::vector<std::string> names;
+    for (size_t j = 0; j < joints_[i].size(); ++j) {
+      names.push_back("observations[" + std::to_string(i) + "].joints[" + std::to_string(j) + "]");
+    }
+    // Per-observation joint angles are not fixed by name; they are grouped
+    // with the joint offsets for reporting.
+    add_block(joints_[i].data(), -1, RefineParameter::kJointOffsets, names);
+  }
+}
+
+int BundleProblem::reduced_size() const {
+  int n = 0;
+  for (const ParameterColumn& c : columns_) n += c.station < 0 ? 1 : 0;
+  return n;
+}
+
+double BundleProblem::Cost() {
+  double cost = 0.0;
+  problem_->Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+  return cost;
+}
+
+double BundleProblem::FeatureRmsPx(const FeatureBlock& f) {
+  std::vector<double> r(f.num_residuals);
+  double cost = 0.0;
+  if (!problem_->EvaluateResidualBlock(f.residual_block, false, &cost, r.data(), nullptr)) {
+    return std::numeric_limits<double>::infinity();
+  }
+  double sum = 0.0;
+  for (double v : r) sum += v * v;
+  return std::sqrt(sum / std::max(1, f.num_residuals)) * f.sigma_px;
+}
+
+double BundleProblem::ReprojectionRmsPx() {
+  double sum = 0.0;
+  int n = 0;
+  for (const FeatureBlock& f : features_) {
+    const double rms = FeatureRmsPx(f);
+    sum += rms * rms * f.num_residuals;
+    n += f.num_residuals;
+  }
+  return n > 0 ? std::sqrt(sum / n) : 0.0;
+}
+
+bool BundleProblem::AllFeaturesEvaluate() {
+  for (const FeatureBlock& f : features_) {
+    if (!std::isfinite(FeatureRmsPx(f))) return false;
+  }
+  return true;
+}
+
+RefineSummary Solve(BundleProblem* bp) {
+  const RefineOptions& options = bp->options();
+  ceres::Problem& problem = bp->problem();
+  RefineSummary out;
+
+  ceres::Solver::Options solver;
+  solver.max_num_iterations = options.max_iterations;
+  solver.function_tolerance = options.function_tolerance;
+  solver.gradient_tolerance = options.gradient_tolerance;
+  solver.parameter_tolerance = options.parameter_tolerance;
+  solver.num_threads = options.threads;
+  solver.minimizer_progress_to_stdout = options.verbose;
+  solver.logging_type = options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  const bool stations_free = bp->IsFree(RefineParameter::kStations);
+  solver.linear_solver_type =
+      bp->reduced_size() <= kDenseSchurMaxSize ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
+  if (stations_free) {
+    // Stations first: eliminated by the Schur complement.
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    std::vector<double*> all;
+    problem.GetParameterBlocks(&all);
+    std::vector<bool> is_station(all.size(), false);
+    for (size_t b = 0; b < bp->free_blocks().size(); ++b) {
+      if (bp->free_block_station()[b] < 0) continue;
+      for (size_t a = 0; a < all.size(); ++a) {
+        if (all[a] == bp->free_blocks()[b]) is_station[a] = true;
+      }
+    }
+    for (size_t a = 0; a < all.size(); ++a) ordering->AddElementToGroup(all[a], is_station[a] ? 0 : 1);
+    solver.linear_solver_ordering = ordering;
+  }
+  if (bp->free_blocks().empty()) {
+    out.estimate = bp->Estimate();
+    out.initial_cost = out.final_cost = bp->Cost();
+    out.reprojection_rms_px = bp->ReprojectionRmsPx();
+    out.termination = "NO_FREE_PARAMETERS";
+    out.converged = true;
+    return out;
+  }
+  // Cooperative interruption: Ceres calls this after every iteration.
+  class StopCallback : public ceres::IterationCallback {
+   public:
+    explicit StopCallback(const std::function<bool()>& stop) : stop_(stop) {}
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+      return stop_() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+    }
+
+   private:
+    const std::function<bool()>& stop_;
+  };
+  StopCallback stop_callback(options.should_stop);
+  if (options.should_stop) solver.callbacks.push_back(&stop_callback);
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  out.estimate = bp->Estimate();
+  out.initial_cost = summary.initial_cost;
+  out.final_cost = summary.final_cost;
+  out.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  out.solve_seconds = summary.total_time_in_seconds;
+  out.termination =
+      std::string(ceres::TerminationTypeToString(summary.termination_type)) + ": " + summary.message;
+  out.converged = summary.termination_type == ceres::CONVERGENCE ||
+                  summary.termination_type == ceres::USER_SUCCESS;
+  if (summary.termination_type == ceres::NO_CONVERGENCE) {
+    out.converged = false;  // iteration limit: reported, the estimate is still the best found
+  }
+  if (options.should_stop && options.should_stop()) {
+    out.interrupted = true;
+    out.converged = false;
+    return out;  // no outlier list or covariance for an abandoned solve
+  }
+  out.reprojection_rms_px = bp->ReprojectionRmsPx();
+  for (const FeatureBlock& f : bp->features()) {
+    const double rms = bp->FeatureRmsPx(f);
+    if (rms > options.outlier_threshold_sigmas * f.sigma_px) {
+      out.outliers.push_back(OutlierReport{f.observation, f.label(), rms});
+    }
+  }
+  if (options.compute_covariance) ComputeCovariance(bp, &out);
+  return out;
+}
+
+void ComputeCovariance(BundleProblem* bp, RefineSummary* summary) {
+  ceres::Covariance::Options co;
+  co.num_threads = bp->options().threads;
+  co.algorithm_type = ceres::SPARSE_QR;
+  ceres::Covariance covariance(co);
+  const std::vector<double*>& blocks = bp->free_blocks();
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (double* b : blocks) pairs.emplace_back(b, b);
+  summary->has_covariance = false;
+  summary->station_covariance.clear();
+  if (blocks.empty()) {
+    summary->covariance_message = "no free parameters";
+    return;
+  }
+  if (!covariance.Compute(pairs, &bp->problem())) {
+    summary->covariance_message =
+        "covariance not computed: the Jacobian is rank deficient at the solution";
+    return;
+  }
+  summary->column_names.clear();
+  summary->column_sigmas.resize(static_cast<int>(bp->columns().size()));
+  int column = 0;
+  const int num_stations = static_cast<int>(bp->dataset().stations.size());
+  summary->station_covariance.assign(num_stations, Eigen::MatrixXd());
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const int size = bp->problem().ParameterBlockTangentSize(blocks[b]);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(size, size);
+    covariance.GetCovarianceBlockInTangentSpace(blocks[b], blocks[b], c.data());
+    for (int i = 0; i < size; ++i, ++column) {
+      summary->column_names.push_back(bp->columns()[column].name);
+      summary->column_sigmas[column] = std::sqrt(std::max(0.0, c(i, i)));
+    }
+    const int station = bp->free_block_station()[b];
+    if (station >= 0) summary->station_covariance[station] = c;
+  }
+  summary->has_covariance = true;
+}
+
+}  // namespace activecal

@@ -1,0 +1,289 @@
+// The joint refinement (issue 5): one Ceres problem over the camera
+// intrinsics, the hand-eye transform, every station's base pose and,
+// optionally, joint offsets, joint angles and the landmark pose, tied
+// together by the frame chain of the paper's eqs. (6)-(8):
+//
+//   world_from_camera = world_from_base(station) * base_from_arm
+//                       * arm_from_hand(q + offsets) * hand_from_camera.
+//
+// Residuals (each whitened to sigmas, one functor per header):
+//   points    estimation/refine/costs/point_reprojection_cost.h  (px, eqs. 1-5)
+//   segments  estimation/refine/costs/line_reprojection_cost.h   (px, eqs. 9-10, 16-17)
+//   conics    estimation/refine/costs/conic_sampson_cost.h       (px, eqs. 27-29)
+//   priors    estimation/refine/costs/odometry_prior_cost.h, estimation/refine/costs/vector_prior_cost.h
+//
+// Gauge. The landmark's pose in the world is known a priori and fixed by
+// default; it anchors the world frame, so the problem has no gauge freedom
+// whenever the data determine everything else (checked by
+// AnalyzeObservability in estimation/refine/analysis.h). Freeing `landmark`
+// without odometry priors re-opens the gauge (the whole scene can move); the
+// observability check then names it.
+//
+// Linear solver. Every residual touches exactly one station, so the
+// stations form an independent set: they are the first elimination group
+// of a Schur solver and the reduced system holds only the handful of global
+// parameters (intrinsics, hand-eye, offsets, landmark). Per-iteration cost is
+// then linear in the number of observations. DENSE_SCHUR is used while the
+// reduced system is small (<= kDenseSchurMaxSize columns), SPARSE_SCHUR
+// (SuiteSparse in Debian's Ceres 2.1) beyond, e.g. when per-observation joint
+// angles are estimated (they join the reduced system, as they share
+// residuals with their station).
+#ifndef ACTIVECAL_ESTIMATION_BUNDLE_PROBLEM_H_
+#define ACTIVECAL_ESTIMATION_BUNDLE_PROBLEM_H_
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <ceres/problem.h>
+
+#include "estimation/refine/chain.h"
+#include "estimation/dataset/dataset.h"
+#include "estimation/dataset/estimate.h"
+#include "geometry/status.h"
+
+namespace activecal {
+
+// The parameters that can be fixed or freed by name.
+enum class RefineParameter {
+  kFocalLength,
+  kScaleX,
+  kPrincipalPoint,
+  kDistortion,
+  kHandFromCamera,
+  kJointOffsets,
+  kStations,
+  kLandmark,
+};
+inline constexpr int kNumRefineParameters = 8;
+// "focal_length", "scale_x", "principal_point", "distortion",
+// "hand_from_camera", "joint_offsets", "stations", "landmark".
+const char* RefineParameterName(RefineParameter p);
+StatusOr<RefineParameter> ParseRefineParameter(const std::string& name);
+
+struct ParameterSelection {
+  // Defaults of issue 5: focal_length, scale_x, principal_point,
+  // hand_from_camera and stations free; distortion, joint_offsets and the
+  // landmark fixed.
+  std::array<bool, kNumRefineParameters> free = {true, true, true, false, true, false, true, false};
+
+  bool IsFree(RefineParameter p) const { return free[static_cast<int>(p)]; }
+  void Set(RefineParameter p, bool is_free) { free[static_cast<int>(p)] = is_free; }
+  // Applies a comma-separated list of names ("focal_length,distortion");
+  // an unknown name is an error naming it. Empty lists are accepted.
+  Status Apply(const std::string& names, bool is_free);
+};
+
+enum class LossType { kNone, kHuber, kCauchy, kTukey };
+const char* LossTypeName(LossType t);
+StatusOr<LossType> ParseLossType(const std::string& name);
+
+struct LossSpec {
+  LossType type = LossType::kNone;
+  double scale_px = 2.0;  // where the loss leaves the quadratic, pixels
+};
+
+struct RefineOptions {
+  ParameterSelection parameters;
+
+  // Measurement model.
+  double sigma_px = 1.0;        // pixel noise sigma of points and segments
+  double conic_sigma_px = 0.0;  // of conic edge points; 0: same as sigma_px
+  // Robust losses per residual type; the scale is in pixels and is divided
+  // by the sigma internally since residuals are whitened.
+  LossSpec point_loss, segment_loss, conic_loss;
+  void SetAllLosses(LossType type, double scale_px) {
+    point_loss = segment_loss = conic_loss = LossSpec{type, scale_px};
+  }
+  bool use_points = true, use_segments = true, use_conics = true;
+
+  // Priors. A sigma of 0 turns the prior off.
+  double odometry_sigma_xy_m = 0.0;       // stations' odometry (planar bases)
+  double odometry_sigma_theta_rad = 0.0;  // both or neither must be set
+  // Joint encoder noise: > 0 makes every observation's joint angles a
+  // parameter block held to the reported angles by this sigma.
+  double joint_sigma_rad = 0.0;
+  double joint_offset_sigma_rad = 0.05;  // prior on joint offsets when freed; 0: none
+  // Floor prior on spatial bases (estimation/refine/costs/floor_prior_cost.h): the base's
+  // origin at floor_height_m and its z axis vertical, within these sigmas.
+  // Both 0: off; both positive: on (ignored for planar bases, which are on
+  // the floor by construction).
+  double floor_sigma_m = 0.0;
+  double floor_sigma_rad = 0.0;
+  double floor_height_m = 0.0;
+
+  // Solver.
+  int threads = 1;
+  int max_iterations = 200;
+  // Tight tolerances: exact data must reach the truth to 1e-8 m.
+  double function_tolerance = 1e-14;
+  double gradient_tolerance = 1e-14;
+  double parameter_tolerance = 1e-12;
+  bool verbose = false;  // Ceres' per-iteration log to stderr
+  // Polled after every solver iteration (and between seeds); returning true
+  // aborts the solve, e.g. when the program got SIGINT. The summary then
+  // says `interrupted` and Refine returns an error: an interrupted estimate
+  // is never passed off as a result. Empty: never stop.
+  std::function<bool()> should_stop;
+
+  // After the solve: features whose RMS residual exceeds this many sigmas
+  // are reported as outliers.
+  double outlier_threshold_sigmas = 4.0;
+  bool compute_covariance = true;
+  // Solve from every usable seed and keep the lowest final cost (true), or
+  // only from the seed of lowest initial cost (false: cheaper for huge
+  // problems).
+  bool refine_every_seed = true;
+
+  // Observability (estimation/refine/analysis.h), checked before solving.
+  bool check_observability = true;
+  // A direction of the column-scaled Jacobian with singular value below this
+  // fraction of the largest is a rank deficiency.
+  double rank_tolerance = 1e-6;
+  // A parameter whose predicted sigma (from the same Jacobian, at sigma_px)
+  // exceeds these is "not determined by the data" too:
+  double max_relative_sigma = 0.1;  // focal_length, scale_x (fraction of value)
+  double max_sigma_px = 50.0;       // principal point
+  double max_sigma_rad = 0.1;       // rotations, headings, joint offsets
+  double max_sigma_m = 1.0;         // translations, station positions
+  double max_sigma_distortion = 1.0;
+  // What to do about an undetermined parameter: refuse (default) or fix it
+  // at its seed and go on (only the non-station parameters can be fixed).
+  bool fix_unobservable = false;
+
+  Status Validate() const;
+};
+
+// One feature's residual block: which observation and feature it came from.
+struct FeatureBlock {
+  int observation = 0;
+  std::string kind;  // "point", "segment", "conic"
+  int index = 0;     // index within the observation's list of that kind
+  int id = 0;        // landmark id (point, segment, circle or sphere)
+  std::string label() const;  // e.g. "point 3"
+  double sigma_px = 1.0;
+  int num_residuals = 0;
+  ceres::ResidualBlockId residual_block = nullptr;
+};
+
+// One free column of the problem's Jacobian (tangent space) and its owner.
+struct ParameterColumn {
+  std::string name;        // e.g. "stations[2].theta", "hand_from_camera.rotation[1]"
+  RefineParameter group;   // the name it is fixed or freed by
+  int station = -1;        // its station, for station columns
+  int block = 0;           // index into BundleProblem::free_blocks()
+};
+
+class BundleProblem {
+ public:
+  BundleProblem(const BundleProblem&) = delete;
+  BundleProblem& operator=(const BundleProblem&) = delete;
+
+  ceres::Problem& problem() { return *problem_; }
+  const Dataset& dataset() const { return *dataset_; }
+  // The current values of the parameter blocks.
+  CalibrationEstimate Estimate() const;
+  // Overwrites every parameter block with `estimate` (same dataset).
+  void SetEstimate(const CalibrationEstimate& estimate);
+
+  const std::vector<FeatureBlock>& features() const { return features_; }
+  // The free (non-constant) blocks in Jacobian column order, and a name for
+  // every column.
+  const std::vector<double*>& free_blocks() const { return free_blocks_; }
+  const std::vector<ParameterColumn>& columns() const { return columns_; }
+  // Whether each block of free_blocks() belongs to one station (the
+  // Schur elimination group) and which.
+  const std::vector<int>& free_block_station() const { return free_block_station_; }
+
+  // Total cost (0.5 * sum of squared whitened residuals, losses applied).
+  double Cost();
+  // RMS in pixels of every feature residual component (no loss, no priors).
+  double ReprojectionRmsPx();
+  // The RMS residual of one feature in pixels (no loss).
+  double FeatureRmsPx(const FeatureBlock& feature);
+  // Whether every feature evaluates (no point behind the camera).
+  bool AllFeaturesEvaluate();
+
+  // Fixes a whole named parameter (e.g. after the observability check).
+  void Fix(RefineParameter p);
+  bool IsFree(RefineParameter p) const { return options_.parameters.IsFree(p); }
+  const RefineOptions& options() const { return options_; }
+  int reduced_size() const;  // columns outside the station group
+
+ private:
+  friend StatusOr<std::unique_ptr<BundleProblem>> BuildProblem(const Dataset&,
+                                                                const CalibrationEstimate&,
+                                                                const RefineOptions&);
+  BundleProblem() = default;
+  void CollectFreeBlocks();
+  void RefreshIntrinsics();  // the intrinsics block's manifold from the selection
+
+  const Dataset* dataset_ = nullptr;
+  RefineOptions options_;
+  std::unique_ptr<ceres::Problem> problem_;
+  BaseType base_ = BaseType::kPlanar;
+  std::vector<std::array<double, kPoseBlockSize>> stations_;
+  std::array<double, kPoseBlockSize> hand_from_camera_{};
+  std::array<double, kIntrinsicsSize> intrinsics_{};
+  std::array<double, kPoseBlockSize> landmark_{};
+  std::vector<double> joint_offsets_;
+  std::vector<std::vector<double>> joints_;  // per observation (encoder noise)
+  bool arm_in_problem_ = false;
+  Camera camera_template_;  // pitch, size
+  int num_distortion_ = 2;
+  std::vector<FeatureBlock> features_;
+  std::vector<double*> free_blocks_;
+  std::vector<int> free_block_station_;
+  std::vector<ParameterColumn> columns_;
+};
+
+// Builds the problem over `dataset` (kept by reference: it must outlive the
+// problem) starting from `seed`. Fails with a message on options that do not
+// validate, a station without observations, ids out of range, or a seed that
+// does not evaluate (NaN, a point behind the camera).
+StatusOr<std::unique_ptr<BundleProblem>> BuildProblem(const Dataset& dataset,
+                                                      const CalibrationEstimate& seed,
+                                                      const RefineOptions& options);
+
+// One feature judged an outlier after the solve.
+struct OutlierReport {
+  int observation = 0;
+  std::string feature;  // e.g. "point 3", "segment 1", "conic 0"
+  double residual_px = 0.0;
+};
+
+struct RefineSummary {
+  CalibrationEstimate estimate;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  double reprojection_rms_px = 0.0;
+  int iterations = 0;
+  double solve_seconds = 0.0;
+  std::string termination;  // Ceres' termination type and message
+  bool converged = false;
+  bool interrupted = false;  // options.should_stop fired during the solve
+  std::vector<OutlierReport> outliers;
+
+  // Covariance of the free parameters (ceres::Covariance), when computed.
+  bool has_covariance = false;
+  // Per station: planar bases (x, y, theta) 3x3 in m^2, m rad, rad^2;
+  // spatial bases the 6x6 tangent covariance (rotation, translation).
+  std::vector<Eigen::MatrixXd> station_covariance;
+  // Per free column (BundleProblem::columns()), its standard deviation.
+  std::vector<std::string> column_names;
+  Eigen::VectorXd column_sigmas;
+  std::string covariance_message;  // why it is missing, when it is
+};
+
+// Solves the built problem in place.
+RefineSummary Solve(BundleProblem* problem);
+
+// Fills summary->station_covariance etc. with ceres::Covariance.
+void ComputeCovariance(BundleProblem* problem, RefineSummary* summary);
+
+}  // namespace activecal
+
+#endif  // ACTIVECAL_ESTIMATION_BUNDLE_PROBLEM_H_

@@ -1,0 +1,105 @@
+#include "estimation/refine/seeds.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+namespace activecal {
+
+StatusOr<CalibrationEstimate> NominalSeed(const Dataset& dataset) {
+  CalibrationEstimate e = NominalCalibration(dataset);
+  if (dataset.robot.model.base != BaseType::kPlanar) {
+    return Status::Error("no odometry for a spatial base");
+  }
+  for (size_t k = 0; k < dataset.stations.size(); ++k) {
+    if (!dataset.stations[k].odometry) {
+      return Status::Error("station " + std::to_string(k) + " has no odometry");
+    }
+    e.world_from_base.push_back(PlanarToRigid3(*dataset.stations[k].odometry));
+  }
+  return e;
+}
+
+StatusOr<CalibrationEstimate> SeedFromCameraPoses(const Dataset& dataset,
+                                                  const CalibrationEstimate& base,
+                                                  const std::vector<Rigid3d>& world_from_camera) {
+  if (world_from_camera.size() != dataset.observations.size()) {
+    return Status::Error("one camera pose per observation is needed");
+  }
+  CalibrationEstimate e = base;
+  e.world_from_base.clear();
+  std::vector<std::vector<Rigid3d>> per_station(dataset.stations.size());
+  for (size_t i = 0; i < dataset.observations.size(); ++i) {
+    const Observation& o = dataset.observations[i];
+    const Rigid3d& wc = world_from_camera[i];
+    if (!wc.rotation.coeffs().allFinite() || !wc.translation.allFinite()) continue;
+    const Rigid3d base_from_hand = ObservationBaseFromHand(
+        dataset.robot.model, o, o.joints && base.joint_offsets.size() ? &base.joint_offsets : nullptr);
+    per_station[o.station].push_back(WorldFromBase(wc, base_from_hand, base.hand_from_camera));
+  }
+  for (size_t k = 0; k < per_station.size(); ++k) {
+    if (per_station[k].empty()) {
+      return Status::Error("station " + std::to_string(k) + " has no view with a camera pose");
+    }
+    const Rigid3d mean = MeanPose(per_station[k]);
+    e.world_from_base.push_back(dataset.robot.model.base == BaseType::kPlanar
+                                    ? PlanarToRigid3(Rigid3ToPlanar(mean))
+                                    : mean);
+  }
+  return e;
+}
+
+StatusOr<CalibrationEstimate> PnpSeed(const Dataset& dataset, const CalibrationEstimate& base) {
+  const cv::Matx33d k = ToOpenCvCameraMatrix(base.camera);
+  const std::vector<double> dist = ToOpenCvDistortion(base.camera);
+  std::vector<Rigid3d> world_from_camera(dataset.observations.size());
+  for (size_t i = 0; i < dataset.observations.size(); ++i) {
+    const Observation& o = dataset.observations[i];
+    world_from_camera[i].translation.setConstant(std::numeric_limits<double>::quiet_NaN());
+    if (o.points.size() < 4) continue;
+    std::vector<cv::Point3d> object;
+    std::vector<cv::Point2d> image;
+    for (const PointObservation& p : o.points) {
+      if (p.id < 0 || p.id >= static_cast<int>(dataset.landmark.points.size())) continue;
+      const Eigen::Vector3d& x = dataset.landmark.points[p.id];
+      object.emplace_back(x.x(), x.y(), x.z());
+      image.emplace_back(p.uv.x(), p.uv.y());
+    }
+    if (object.size() < 4) continue;
+    cv::Mat rvec, tvec;
+    bool ok = false;
+    try {
+      ok = cv::solvePnP(object, image, k, dist, rvec, tvec, false, cv::SOLVEPNP_SQPNP);
+    } catch (const cv::Exception&) {
+      ok = false;
+    }
+    if (!ok) continue;
+    cv::Mat r;
+    cv::Rodrigues(rvec, r);
+    Eigen::Matrix3d rot;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) rot(a, b) = r.at<double>(a, b);
+    const Rigid3d camera_from_landmark(
+        rot, Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)));
+    world_from_camera[i] = dataset.landmark.world_from_landmark * camera_from_landmark.Inverse();
+  }
+  return SeedFromCameraPoses(dataset, base, world_from_camera);
+}
+
+std::vector<NamedSeed> DatasetSeeds(const Dataset& dataset, std::vector<std::string>* unavailable) {
+  std::vector<NamedSeed> seeds;
+  auto nominal = NominalSeed(dataset);
+  if (nominal.ok()) {
+    seeds.push_back(NamedSeed{"nominal", *nominal});
+  } else if (unavailable) {
+    unavailable->push_back("nominal: " + nominal.message());
+  }
+  auto pnp = PnpSeed(dataset, NominalCalibration(dataset));
+  if (pnp.ok()) {
+    seeds.push_back(NamedSeed{"pnp", *pnp});
+  } else if (unavailable) {
+    unavailable->push_back("pnp: " + pnp.message());
+  }
+  return seeds;
+}
+
+}  // namespace activecal
