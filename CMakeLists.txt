@@ -31,6 +31,15 @@ find_package(yaml-cpp REQUIRED)
 find_package(gflags REQUIRED)
 find_package(glog REQUIRED)
 
+# The layer rule (tests/layout/check_includes.cmake): a file that includes a
+# folder above its own stops the configuration, naming the include.
+include(tests/layout/check_includes.cmake)
+activecal_check_includes(${PROJECT_SOURCE_DIR} activecal_layer_problems)
+if(activecal_layer_problems)
+  string(REPLACE ";" "\n  " activecal_layer_text "${activecal_layer_problems}")
+  message(FATAL_ERROR "layer rule broken:\n  ${activecal_layer_text}")
+endif()
+
 # Each code folder is one library target (estimation/ holds one per concern).
 add_subdirectory(geometry)
 add_subdirectory(kinematics)

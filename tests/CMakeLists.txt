@@ -29,3 +29,13 @@ activecal_test_suite(refine estimation/refine activecal::refine activecal::simul
 activecal_test_suite(planning estimation/planning activecal::planning)
 activecal_test_suite(experiments estimation/experiments activecal::experiments)
 activecal_test_suite(apps apps activecal::simulation opencv_imgcodecs)
+
+# The layer rule over the whole tree, and the check itself on a planted
+# upward include.
+add_test(NAME Layout.NoUpwardIncludes
+  COMMAND ${CMAKE_COMMAND} -DACTIVECAL_ROOT=${PROJECT_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_includes.cmake)
+add_test(NAME Layout.CheckRefusesAPlantedUpwardInclude
+  COMMAND ${CMAKE_COMMAND} -DACTIVECAL_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/layout/planted_include_test.cmake)
