@@ -23,7 +23,7 @@
 #include "apps/common/interrupt.h"
 #include "apps/common/plot.h"
 #include "apps/common/report.h"
-#include "estimation/refine/analysis.h"
+#include "estimation/refine/refine.h"
 #include "estimation/refine/problem.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/refine/calibration.h"
@@ -204,17 +204,17 @@ int Run() {
   }
   const auto loss = ParseLossType(FLAGS_loss);
   if (!loss.ok()) return app::Fail("--loss: " + loss.message());
-  options.SetAllLosses(*loss, FLAGS_loss_scale_px);
-  options.sigma_px = FLAGS_sigma_px;
-  options.threads = FLAGS_threads;
-  options.odometry_sigma_xy_m = FLAGS_odometry_sigma_xy_m;
-  options.odometry_sigma_theta_rad = FLAGS_odometry_sigma_theta_rad;
-  options.floor_sigma_m = FLAGS_floor_sigma_m;
-  options.floor_sigma_rad = FLAGS_floor_sigma_rad;
-  options.floor_height_m = FLAGS_floor_height_m;
-  options.max_iterations = FLAGS_max_iterations;
-  options.fix_unobservable = FLAGS_fix_unobservable;
-  options.should_stop = app::StopRequested();
+  options.measurement.SetAllLosses(*loss, FLAGS_loss_scale_px);
+  options.measurement.sigma_px = FLAGS_sigma_px;
+  options.solver.threads = FLAGS_threads;
+  options.priors.odometry_sigma_xy_m = FLAGS_odometry_sigma_xy_m;
+  options.priors.odometry_sigma_theta_rad = FLAGS_odometry_sigma_theta_rad;
+  options.priors.floor_sigma_m = FLAGS_floor_sigma_m;
+  options.priors.floor_sigma_rad = FLAGS_floor_sigma_rad;
+  options.priors.floor_height_m = FLAGS_floor_height_m;
+  options.solver.max_iterations = FLAGS_max_iterations;
+  options.observability.fix_unobservable = FLAGS_fix_unobservable;
+  options.driver.should_stop = app::StopRequested();
   if (Status s = options.Validate(); !s.ok()) return app::Fail(s.message());
 
   auto dataset = ReadDataset(FLAGS_dataset);
@@ -262,7 +262,7 @@ int Run() {
   double seed_rms = run->closed_form_ok ? run->closed_form.reprojection_rms_px : 0.0;
   if (!run->closed_form_ok) {
     RefineOptions plain = options;
-    plain.SetAllLosses(LossType::kNone, 1.0);
+    plain.measurement.SetAllLosses(LossType::kNone, 1.0);
     auto bp = BuildProblem(*dataset, *closed, plain);
     if (bp.ok()) seed_rms = (*bp)->ReprojectionRmsPx();
   }

@@ -339,10 +339,10 @@ int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
   o.loop.planner.search_rounds = FLAGS_policy_search_rounds;
   // SIGINT/SIGTERM: every refinement of the loop stops at once (its trial
   // then fails), and nothing is written below.
-  o.loop.planner.refine.should_stop = app::StopRequested();
+  o.loop.planner.refine.driver.should_stop = app::StopRequested();
   // The loop's refinements and predictions take the same odometry prior.
-  o.loop.planner.refine.odometry_sigma_xy_m = eo.odometry_sigma_xy_m;
-  o.loop.planner.refine.odometry_sigma_theta_rad = eo.odometry_sigma_theta_rad;
+  o.loop.planner.refine.priors.odometry_sigma_xy_m = eo.odometry_sigma_xy_m;
+  o.loop.planner.refine.priors.odometry_sigma_theta_rad = eo.odometry_sigma_theta_rad;
   auto criterion = ParsePostureCriterion(FLAGS_policy_criterion);
   if (!criterion.ok()) return app::Fail("--policy_criterion: " + criterion.message());
   o.loop.planner.criterion = *criterion;

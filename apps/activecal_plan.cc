@@ -20,7 +20,7 @@
 
 #include "apps/common/app.h"
 #include "apps/common/interrupt.h"
-#include "estimation/refine/analysis.h"
+#include "estimation/refine/refine.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/dataset/dataset_io.h"
 #include "estimation/planning/posture_planner.h"
@@ -140,14 +140,14 @@ int Run() {
   options.border_px = FLAGS_border_px;
   options.min_extent_px = FLAGS_min_extent_px;
   options.search_rounds = FLAGS_search_rounds;
-  options.refine.sigma_px = FLAGS_sigma_px;
-  options.refine.compute_covariance = false;  // the planner's information gives the sigmas
+  options.refine.measurement.sigma_px = FLAGS_sigma_px;
+  options.refine.driver.compute_covariance = false;  // the planner's information gives the sigmas
   // A station that is still poorly determined is what the planner is for:
   // only rank deficiencies (and absurd sigmas) stop the estimate, not the
   // refinement's default bounds on the predicted sigmas.
-  options.refine.max_sigma_m = 100.0;
-  options.refine.max_sigma_rad = M_PI;
-  options.refine.should_stop = app::StopRequested();
+  options.refine.observability.max_sigma_m = 100.0;
+  options.refine.observability.max_sigma_rad = M_PI;
+  options.refine.driver.should_stop = app::StopRequested();
   if (Status s = options.Validate(); !s.ok()) return app::Fail(s.message());
 
   auto dataset = ReadDataset(FLAGS_dataset);

@@ -200,7 +200,7 @@ std::map<std::string, std::vector<double>> Residuals(const Dataset& d, const Cal
                                                      const RefineOptions& options, std::string* warning) {
   std::map<std::string, std::vector<double>> out;
   RefineOptions plain = options;
-  plain.SetAllLosses(LossType::kNone, 1.0);
+  plain.measurement.SetAllLosses(LossType::kNone, 1.0);
   auto problem = BuildProblem(d, e, plain);
   if (!problem.ok()) {
     *warning = "residual histograms not drawn: " + problem.message();
@@ -500,7 +500,7 @@ StatusOr<ReportSummary> WriteCalibrationReport(const ReportInput& in, const std:
       if (values.empty()) continue;
       const std::string name = "residuals_" + kind + ".png", hist = path(name + ".dat");
       const std::string w =
-          RunGnuplot(HistogramScript(values, kind, hist, path(name), in.options->sigma_px), path(name), in.gnuplot);
+          RunGnuplot(HistogramScript(values, kind, hist, path(name), in.options->measurement.sigma_px), path(name), in.gnuplot);
       fs::remove(hist, ec);
       if (w.empty()) figures.push_back(name);
       warn(w);

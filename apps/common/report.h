@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "estimation/refine/analysis.h"
+#include "estimation/refine/refine.h"
 #include "estimation/refine/problem.h"
 #include "estimation/dataset/dataset.h"
 #include "geometry/status.h"

@@ -9,7 +9,8 @@
 #include <sstream>
 #include <thread>
 
-#include "estimation/refine/analysis.h"
+#include "estimation/refine/cramer_rao.h"
+#include "estimation/refine/refine.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/closed_form/closed_form_seed.h"
 #include "estimation/refine/calibration.h"
@@ -57,16 +58,16 @@ RefineOptions RefineOptionsFor(const ExperimentOptions& options, const SweepPoin
   RefineOptions ro;
   // The experiment knows its noise: whitening and the observability bounds
   // then speak of the real sigma (any sigma gives the same estimate).
-  if (point.noise_px > 0.0) ro.sigma_px = point.noise_px;
+  if (point.noise_px > 0.0) ro.measurement.sigma_px = point.noise_px;
   const bool has_outliers = point.outlier_rate > 0.0;
-  ro.compute_covariance = false;  // the Monte Carlo spread is the measured quantity
-  ro.threads = 1;                 // parallelism is over trials
-  ro.should_stop = options.should_stop;
-  ro.odometry_sigma_xy_m = options.odometry_sigma_xy_m;
-  ro.odometry_sigma_theta_rad = options.odometry_sigma_theta_rad;
+  ro.driver.compute_covariance = false;  // the Monte Carlo spread is the measured quantity
+  ro.solver.threads = 1;                 // parallelism is over trials
+  ro.driver.should_stop = options.should_stop;
+  ro.priors.odometry_sigma_xy_m = options.odometry_sigma_xy_m;
+  ro.priors.odometry_sigma_theta_rad = options.odometry_sigma_theta_rad;
   if (has_outliers) {
     auto loss = ParseLossType(options.outlier_loss);
-    if (loss.ok()) ro.SetAllLosses(*loss, options.loss_scale_px);
+    if (loss.ok()) ro.measurement.SetAllLosses(*loss, options.loss_scale_px);
   }
   return ro;
 }
@@ -228,7 +229,7 @@ TrialRecord RunMethod(const std::string& method, const Simulation& sim,
       if (options.check_convergence) {
         // The minimum nearest the truth: seeded with the truth itself.
         RefineOptions ro = co.refine;
-        ro.compute_covariance = false;
+        ro.driver.compute_covariance = false;
         auto truth = Refine(d, {NamedSeed{"truth", EstimateFromTruth(d, sim.truth)}}, ro);
         if (truth.ok()) {
           r.truth_seeded_cost = truth->summary.final_cost;

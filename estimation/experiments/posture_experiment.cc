@@ -160,8 +160,8 @@ StatusOr<PostureExperimentResult> RunPostureExperiment(const Scenario& scenario,
   PostureLoopOptions loop = options.loop;
   // The loop's refinement knows the simulation's noise (whitening: the
   // sigmas are then in metres of the real noise), serial (parallel trials).
-  if (scenario.noise_px > 0.0) loop.planner.refine.sigma_px = scenario.noise_px;
-  loop.planner.refine.threads = 1;
+  if (scenario.noise_px > 0.0) loop.planner.refine.measurement.sigma_px = scenario.noise_px;
+  loop.planner.refine.solver.threads = 1;
   const int num_policies = static_cast<int>(options.policies.size());
   const int total = options.trials * num_policies;
   PostureExperimentResult result;

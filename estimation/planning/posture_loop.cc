@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "estimation/refine/analysis.h"
+#include "estimation/refine/refine.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/simulation/posture_sampling.h"
 
@@ -86,8 +86,8 @@ StatusOr<PostureLoopResult> RunPostureLoop(const Scenario& scenario, uint64_t se
   const Rigid3d true_world_from_base = truth.WorldFromBase(options.station);
 
   RefineOptions refine = options.planner.refine;
-  refine.compute_covariance = false;
-  refine.check_observability = false;
+  refine.driver.compute_covariance = false;
+  refine.observability.check = false;
 
   PostureLoopResult result;
   result.policy = options.policy;

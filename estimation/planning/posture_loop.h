@@ -2,7 +2,7 @@
 // starts with a few postures and adds one image at a time, the next posture
 // chosen by the planner (estimation/planning/posture_planner.h) or at random from
 // the same sampler, up to a budget. After every image the refinement
-// (estimation/refine/analysis.h, Refine) re-estimates everything and the
+// (estimation/refine/refine.h, Refine) re-estimates everything and the
 // station's sigma (from its information, ComputeInformation) and actual
 // error (against the simulation's truth) are recorded.
 //

@@ -12,7 +12,8 @@
 #include <ceres/crs_matrix.h>
 #include <ceres/problem.h>
 
-#include "estimation/refine/analysis.h"
+#include "estimation/refine/information.h"
+#include "estimation/refine/refine.h"
 #include "estimation/simulation/posture_sampling.h"
 #include "kinematics/frame_chain.h"
 
@@ -21,7 +22,7 @@ namespace {
 
 // Eigenvalues of the column-scaled information below this fraction (squared)
 // of the largest make it singular, as ComputeInformation's rank_tolerance.
-double RankTolerance2(const RefineOptions& o) { return o.rank_tolerance * o.rank_tolerance; }
+double RankTolerance2(const RefineOptions& o) { return o.observability.rank_tolerance * o.observability.rank_tolerance; }
 
 // Inverse of a symmetric PSD matrix after scaling it to unit diagonal;
 // false when it is singular to the tolerance.
@@ -255,7 +256,7 @@ StatusOr<PredictedCovariances> PredictStationCovariances(
     augmented.observations.back().station = station;
   }
   RefineOptions o = options;
-  o.SetAllLosses(LossType::kNone, 1.0);
+  o.measurement.SetAllLosses(LossType::kNone, 1.0);
   auto built = BuildProblem(augmented, estimate, o);
   if (!built.ok()) return Status::Error("the information cannot be built: " + built.message());
   BundleProblem& bp = **built;
@@ -280,85 +281,49 @@ StatusOr<PredictedCovariances> PredictStationCovariances(
   }
   for (const auto& blocks : per_candidate) order.insert(order.end(), blocks.begin(), blocks.end());
 
-  ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = bp.free_blocks();
-  eo.residual_blocks = order;
-  eo.apply_loss_function = false;
-  eo.num_threads = o.threads;
-  ceres::CRSMatrix j;
-  if (!bp.problem().Evaluate(eo, nullptr, nullptr, nullptr, &j)) {
-    return Status::Error("the Jacobian cannot be evaluated at the estimate");
-  }
+  auto jacobian = WhitenedJacobian(&bp, order);
+  if (!jacobian.ok()) return Status::Error("the Jacobian cannot be evaluated at the estimate");
+  const ceres::CRSMatrix& j = *jacobian;
   const std::vector<ParameterColumn>& columns = bp.columns();
   const int n = static_cast<int>(columns.size());
-  if (j.num_cols != n) return Status::Error("internal: Jacobian and column names disagree");
 
-  // Reduced columns: the station's and the global ones; the other stations
-  // are eliminated.
-  std::vector<int> reduced_index(n, -1);
-  std::map<int, std::vector<int>> other_columns;  // station -> its columns
-  int r = 0;
-  std::vector<int> station_local;  // reduced indices of the station's columns, in order
-  for (int c = 0; c < n; ++c) {
-    const int s = columns[c].station;
-    if (s == station || s < 0) {
-      if (s == station) station_local.push_back(r);
-      reduced_index[c] = r++;
-    } else {
-      other_columns[s].push_back(c);
-    }
+  // The other stations are eliminated (Schur complement); this station and
+  // the global parameters are kept.
+  std::vector<int> group(n);
+  for (int c = 0; c < n; ++c) group[c] = columns[c].station == station ? -1 : columns[c].station;
+  BlockInformation h0(group, num_stations);
+  std::vector<int> station_local;  // kept-block indices of the station's columns, in order
+  for (size_t k = 0; k < h0.kept_columns().size(); ++k) {
+    if (columns[h0.kept_columns()[k]].station == station) station_local.push_back(static_cast<int>(k));
   }
-  const int num_reduced = r;
   const int station_size = static_cast<int>(station_local.size());
   if (station_size != (dataset.robot.model.base == BaseType::kPlanar ? 3 : 6)) {
     return Status::Error("station " + std::to_string(station) + " is not free in the refinement");
   }
-
-  auto accumulate = [&](int row_begin, int row_end, Eigen::MatrixXd* h) {
-    for (int row = row_begin; row < row_end; ++row) {
-      for (int a = j.rows[row]; a < j.rows[row + 1]; ++a) {
-        if (j.values[a] == 0.0) continue;
-        for (int b = j.rows[row]; b < j.rows[row + 1]; ++b) {
-          (*h)(j.cols[a], j.cols[b]) += j.values[a] * j.values[b];
-        }
-      }
-    }
-  };
   int total_candidate_rows = 0;
   for (int rows : candidate_rows) total_candidate_rows += rows;
   const int base_rows = j.num_rows - total_candidate_rows;
-  Eigen::MatrixXd h0 = Eigen::MatrixXd::Zero(n, n);
-  accumulate(0, base_rows, &h0);
-
-  // Schur complement of the other stations: M0 over the reduced columns.
-  Eigen::MatrixXd m0(num_reduced, num_reduced);
-  std::vector<int> reduced_columns;
-  for (int c = 0; c < n; ++c) {
-    if (reduced_index[c] >= 0) reduced_columns.push_back(c);
-  }
-  for (int a = 0; a < num_reduced; ++a) {
-    for (int b = 0; b < num_reduced; ++b) m0(a, b) = h0(reduced_columns[a], reduced_columns[b]);
-  }
+  h0.AddRows(j, 0, base_rows);
+  const Eigen::VectorXd d = h0.UnitDiagonalScale();
+  h0.Scale(d);
   const double tol2 = RankTolerance2(o);
-  for (const auto& [s, cols] : other_columns) {
-    const int k = static_cast<int>(cols.size());
-    Eigen::MatrixXd hss(k, k), hsr(k, num_reduced);
-    for (int a = 0; a < k; ++a) {
-      for (int b = 0; b < k; ++b) hss(a, b) = h0(cols[a], cols[b]);
-      for (int b = 0; b < num_reduced; ++b) hsr(a, b) = h0(cols[a], reduced_columns[b]);
-    }
-    Eigen::MatrixXd hss_inv;
-    if (!InvertScaled(hss, tol2, &hss_inv)) {
+  const SchurElimination elimination = EliminateGroups(h0, tol2, h0.LargestBlockEigenvalue());
+  for (int s = 0; s < num_stations; ++s) {
+    if (!elimination.group_inverse[s].null_vectors.empty()) {
       return Status::Error("station " + std::to_string(s) +
                            " is not determined by its observations (singular information)");
     }
-    m0 -= hsr.transpose() * hss_inv * hsr;
   }
+  // M0, the information on the kept columns (column-scaled).
+  const Eigen::MatrixXd& m0 = elimination.reduced;
+  Eigen::VectorXd dk(h0.kept_columns().size());
+  for (size_t k = 0; k < h0.kept_columns().size(); ++k) dk[static_cast<Eigen::Index>(k)] = d[h0.kept_columns()[k]];
 
   const BaseType base = dataset.robot.model.base;
   auto station_sigmas = [&](const Eigen::MatrixXd& m) {
     Eigen::MatrixXd inv;
     if (!InvertScaled(m, tol2, &inv)) return StationSigmas::Unobservable();
+    inv = dk.asDiagonal() * inv * dk.asDiagonal();
     Eigen::MatrixXd block(station_size, station_size);
     for (int a = 0; a < station_size; ++a) {
       for (int b = 0; b < station_size; ++b) block(a, b) = inv(station_local[a], station_local[b]);
@@ -369,16 +334,13 @@ StatusOr<PredictedCovariances> PredictStationCovariances(
   PredictedCovariances out;
   out.current = station_sigmas(m0);
   int row = base_rows;
-  Eigen::MatrixXd hc = Eigen::MatrixXd::Zero(n, n);
   for (int c = 0; c < num_candidates; ++c) {
-    hc.setZero();
-    accumulate(row, row + candidate_rows[c], &hc);
+    // A candidate's rows touch only this station and the global columns.
+    BlockInformation hc(group, num_stations);
+    hc.AddRows(j, row, row + candidate_rows[c]);
+    hc.Scale(d);
     row += candidate_rows[c];
-    Eigen::MatrixXd m = m0;
-    for (int a = 0; a < num_reduced; ++a) {
-      for (int b = 0; b < num_reduced; ++b) m(a, b) += hc(reduced_columns[a], reduced_columns[b]);
-    }
-    out.with_candidate.push_back(station_sigmas(m));
+    out.with_candidate.push_back(station_sigmas(m0 + hc.kept()));
   }
   return out;
 }
@@ -390,7 +352,7 @@ StatusOr<StationSigmas> StationSigmasFromInformation(const Dataset& dataset,
     return Status::Error("station " + std::to_string(station) + " out of range");
   }
   RefineOptions o = options;
-  o.SetAllLosses(LossType::kNone, 1.0);
+  o.measurement.SetAllLosses(LossType::kNone, 1.0);
   auto bp = BuildProblem(dataset, estimate, o);
   if (!bp.ok()) return bp.status();
   auto info = ComputeInformation(bp->get());

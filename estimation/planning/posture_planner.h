@@ -149,7 +149,7 @@ StatusOr<PredictedCovariances> PredictStationCovariances(
     const std::vector<Observation>& candidates, const RefineOptions& options);
 
 // The station's (x, y, theta) marginal covariance from the refinement's
-// information (ComputeInformation, estimation/refine/analysis.h) at
+// information (ComputeInformation, estimation/refine/information.h) at
 // `estimate`: what PredictStationCovariances is checked against.
 StatusOr<StationSigmas> StationSigmasFromInformation(const Dataset& dataset,
                                                      const CalibrationEstimate& estimate,

@@ -4,10 +4,15 @@
 # driver, covariance, the OpenCV baseline, and the calibration that runs the
 # closed form then the refinement.
 add_library(activecal_refine
-  analysis.cc
   calibration.cc
+  covariance.cc
+  cramer_rao.cc
+  information.cc
+  observability.cc
   opencv_baseline.cc
+  options.cc
   problem.cc
+  refine.cc
   seeds.cc)
 add_library(activecal::refine ALIAS activecal_refine)
 target_link_libraries(activecal_refine PUBLIC activecal::closed_form Ceres::ceres

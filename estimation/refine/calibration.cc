@@ -84,7 +84,7 @@ StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const Calibrat
   }
   // Between stages, the caller's stop predicate (the stages themselves poll
   // it where they can: RANSAC and the solver; OpenCV's calibration cannot).
-  const auto stop = [&options]() { return options.refine.should_stop && options.refine.should_stop(); };
+  const auto stop = [&options]() { return options.refine.driver.should_stop && options.refine.driver.should_stop(); };
   if (stop()) return Status::Error("interrupted");
   if (options.seed_from_opencv &&
       static_cast<int>(dataset.observations.size()) <= options.opencv_seed_max_observations) {

@@ -1,5 +1,5 @@
 // The main job on one dataset: the paper's closed form (estimation/
-// closed_form_seed.h), then the joint refinement (estimation/refine/analysis.h
+// closed_form_seed.h), then the joint refinement (estimation/refine/refine.h
 // Refine) seeded from it and from the dataset's own seeds (nominal values,
 // per-view PnP), the lowest-cost seed winning. activecal_calibrate, the
 // experiments and the planner all run this.
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "estimation/refine/analysis.h"
+#include "estimation/refine/refine.h"
 #include "estimation/closed_form/closed_form_seed.h"
 #include "estimation/dataset/dataset.h"
 #include "geometry/status.h"

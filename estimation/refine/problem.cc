@@ -14,13 +14,10 @@
 #include "estimation/refine/costs/odometry_prior_cost.h"
 #include "estimation/refine/costs/point_reprojection_cost.h"
 #include "estimation/refine/costs/vector_prior_cost.h"
+#include "estimation/refine/covariance.h"
 
 namespace activecal {
 namespace {
-
-constexpr const char* kParameterNames[kNumRefineParameters] = {
-    "focal_length", "scale_x",  "principal_point", "distortion",
-    "hand_from_camera", "joint_offsets", "stations", "landmark"};
 
 // Columns of the reduced (Schur) system up to which DENSE_SCHUR is used.
 constexpr int kDenseSchurMaxSize = 200;
@@ -45,99 +42,6 @@ ceres::LossFunction* MakeLoss(const LossSpec& spec, double sigma_px) {
 const char* kXyz[3] = {"x", "y", "z"};
 
 }  // namespace
-
-const char* RefineParameterName(RefineParameter p) { return kParameterNames[static_cast<int>(p)]; }
-
-StatusOr<RefineParameter> ParseRefineParameter(const std::string& name) {
-  for (int i = 0; i < kNumRefineParameters; ++i) {
-    if (name == kParameterNames[i]) return static_cast<RefineParameter>(i);
-  }
-  std::string known;
-  for (int i = 0; i < kNumRefineParameters; ++i) {
-    known += (i ? ", " : "") + std::string(kParameterNames[i]);
-  }
-  return Status::Error("unknown parameter '" + name + "' (known: " + known + ")");
-}
-
-Status ParameterSelection::Apply(const std::string& names, bool is_free) {
-  std::stringstream stream(names);
-  std::string name;
-  while (std::getline(stream, name, ',')) {
-    name.erase(0, name.find_first_not_of(" \t"));
-    name.erase(name.find_last_not_of(" \t") + 1);
-    if (name.empty()) continue;
-    const auto p = ParseRefineParameter(name);
-    if (!p.ok()) return p.status();
-    Set(*p, is_free);
-  }
-  return Status::Ok();
-}
-
-const char* LossTypeName(LossType t) {
-  switch (t) {
-    case LossType::kNone:
-      return "none";
-    case LossType::kHuber:
-      return "huber";
-    case LossType::kCauchy:
-      return "cauchy";
-    case LossType::kTukey:
-      return "tukey";
-  }
-  return "none";
-}
-
-StatusOr<LossType> ParseLossType(const std::string& name) {
-  for (LossType t : {LossType::kNone, LossType::kHuber, LossType::kCauchy, LossType::kTukey}) {
-    if (name == LossTypeName(t)) return t;
-  }
-  return Status::Error("unknown loss '" + name + "' (known: none, huber, cauchy, tukey)");
-}
-
-Status RefineOptions::Validate() const {
-  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
-  if (!positive(sigma_px)) return Status::Error("sigma_px must be a positive number");
-  if (!non_negative(conic_sigma_px)) return Status::Error("conic_sigma_px must be >= 0");
-  for (const LossSpec* l : {&point_loss, &segment_loss, &conic_loss}) {
-    if (l->type != LossType::kNone && !positive(l->scale_px)) {
-      return Status::Error("loss_scale_px must be a positive number");
-    }
-  }
-  if (!non_negative(odometry_sigma_xy_m) || !non_negative(odometry_sigma_theta_rad) ||
-      ((odometry_sigma_xy_m > 0.0) != (odometry_sigma_theta_rad > 0.0))) {
-    return Status::Error("odometry sigmas must both be positive (prior on) or both 0 (off)");
-  }
-  if (!non_negative(floor_sigma_m) || !non_negative(floor_sigma_rad) ||
-      ((floor_sigma_m > 0.0) != (floor_sigma_rad > 0.0)) || !std::isfinite(floor_height_m)) {
-    return Status::Error("floor prior sigmas must both be positive (prior on) or both 0 (off), and the "
-                         "floor height finite");
-  }
-  if (!non_negative(joint_sigma_rad)) return Status::Error("joint_sigma_rad must be >= 0");
-  if (!non_negative(joint_offset_sigma_rad)) {
-    return Status::Error("joint_offset_sigma_rad must be >= 0");
-  }
-  if (threads < 1) return Status::Error("threads must be >= 1");
-  if (max_iterations < 0) return Status::Error("max_iterations must be >= 0");
-  if (!positive(function_tolerance) || !positive(gradient_tolerance) ||
-      !positive(parameter_tolerance)) {
-    return Status::Error("solver tolerances must be positive");
-  }
-  if (!positive(outlier_threshold_sigmas)) {
-    return Status::Error("outlier_threshold_sigmas must be positive");
-  }
-  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) {
-    return Status::Error("rank_tolerance must be in (0, 1)");
-  }
-  if (!positive(max_relative_sigma) || !positive(max_sigma_px) || !positive(max_sigma_rad) ||
-      !positive(max_sigma_m) || !positive(max_sigma_distortion)) {
-    return Status::Error("observability sigma bounds must be positive");
-  }
-  if (!use_points && !use_segments && !use_conics) {
-    return Status::Error("no feature type is enabled (points, segments, conics)");
-  }
-  return Status::Ok();
-}
 
 std::string FeatureBlock::label() const { return kind + " " + std::to_string(index); }
 
@@ -166,7 +70,7 @@ StatusOr<std::unique_ptr<BundleProblem>> BuildProblem(const Dataset& dataset,
   bool any_joints = false;
   for (const Observation& o : dataset.observations) any_joints = any_joints || o.joints.has_value();
   bp->arm_in_problem_ = num_joints > 0 && any_joints &&
-                        (sel.IsFree(RefineParameter::kJointOffsets) || options.joint_sigma_rad > 0.0);
+                        (sel.IsFree(RefineParameter::kJointOffsets) || options.priors.joint_sigma_rad > 0.0);
 
   bp->stations_.resize(num_stations);
   bp->joints_.resize(dataset.observations.size());
@@ -213,16 +117,16 @@ StatusOr<std::unique_ptr<BundleProblem>> BuildProblem(const Dataset& dataset,
     problem.AddParameterBlock(bp->joint_offsets_.data(), num_joints);
     if (!sel.IsFree(RefineParameter::kJointOffsets)) {
       problem.SetParameterBlockConstant(bp->joint_offsets_.data());
-    } else if (options.joint_offset_sigma_rad > 0.0) {
+    } else if (options.priors.joint_offset_sigma_rad > 0.0) {
       problem.AddResidualBlock(
-          VectorPriorCost::Create(Eigen::VectorXd::Zero(num_joints), options.joint_offset_sigma_rad),
+          VectorPriorCost::Create(Eigen::VectorXd::Zero(num_joints), options.priors.joint_offset_sigma_rad),
           nullptr, bp->joint_offsets_.data());
     }
   }
 
   // Residuals.
-  const double sigma = options.sigma_px;
-  const double conic_sigma = options.conic_sigma_px > 0.0 ? options.conic_sigma_px : sigma;
+  const double sigma = options.measurement.sigma_px;
+  const double conic_sigma = options.measurement.conic_sigma_px > 0.0 ? options.measurement.conic_sigma_px : sigma;
   auto arm = std::make_shared<const DhArm>(robot.arm);
   Eigen::VectorXd offsets = Eigen::VectorXd::Zero(num_joints);
   if (seed.joint_offsets.size() == num_joints) offsets = seed.joint_offsets;
@@ -245,8 +149,8 @@ StatusOr<std::unique_ptr<BundleProblem>> BuildProblem(const Dataset& dataset,
       view.base_from_arm = robot.base_from_arm.Matrix();
       bp->joints_[i].assign(o.joints->data(), o.joints->data() + num_joints);
       problem.AddParameterBlock(bp->joints_[i].data(), num_joints);
-      if (options.joint_sigma_rad > 0.0) {
-        problem.AddResidualBlock(VectorPriorCost::Create(*o.joints, options.joint_sigma_rad), nullptr,
+      if (options.priors.joint_sigma_rad > 0.0) {
+        problem.AddResidualBlock(VectorPriorCost::Create(*o.joints, options.priors.joint_sigma_rad), nullptr,
                                  bp->joints_[i].data());
       } else {
         problem.SetParameterBlockConstant(bp->joints_[i].data());
@@ -264,7 +168,7 @@ StatusOr<std::unique_ptr<BundleProblem>> BuildProblem(const Dataset& dataset,
       f.residual_block = problem.AddResidualBlock(cost, MakeLoss(loss, s), blocks);
       bp->features_.push_back(f);
     };
-    if (options.use_points) {
+    if (options.measurement.use_points) {
       for (size_t j = 0; j < o.points.size(); ++j) {
         const PointObservation& p = o.points[j];
         if (p.id < 0 || p.id >= static_cast<int>(landmark.points.size())) {
@@ -272,10 +176,10 @@ StatusOr<std::unique_ptr<BundleProblem>> BuildProblem(const Dataset& dataset,
                                std::to_string(p.id));
         }
         add(PointReprojectionCost::Create(view, landmark.points[p.id], p.uv, sigma),
-            options.point_loss, sigma, FeatureBlock{0, "point", static_cast<int>(j), p.id});
+            options.measurement.point_loss, sigma, FeatureBlock{0, "point", static_cast<int>(j), p.id});
       }
     }
-    if (options.use_segments) {
+    if (options.measurement.use_segments) {
       for (size_t j = 0; j < o.segments.size(); ++j) {
         const SegmentObservation& s = o.segments[j];
         if (s.id < 0 || s.id >= static_cast<int>(landmark.segments.size())) {
@@ -291,10 +195,10 @@ StatusOr<std::unique_ptr<BundleProblem>> BuildProblem(const Dataset& dataset,
         }
         add(LineReprojectionCost::Create(view, landmark.points[a], landmark.points[b], s.uv1, s.uv2,
                                          sigma),
-            options.segment_loss, sigma, FeatureBlock{0, "segment", static_cast<int>(j), s.id});
+            options.measurement.segment_loss, sigma, FeatureBlock{0, "segment", static_cast<int>(j), s.id});
       }
     }
-    if (options.use_conics) {
+    if (options.measurement.use_conics) {
       for (size_t j = 0; j < o.conics.size(); ++j) {
         const ConicObservation& c = o.conics[j];
         if (c.edge.empty()) continue;
@@ -310,7 +214,7 @@ StatusOr<std::unique_ptr<BundleProblem>> BuildProblem(const Dataset& dataset,
                                               landmark.circles[c.id].radius, c.edge, conic_sigma)
                    : ConicSampsonCost::Sphere(landmark.spheres[c.id].center,
                                               landmark.spheres[c.id].radius, c.edge, conic_sigma);
-        add(ConicSampsonCost::Create(view, feature), options.conic_loss, conic_sigma,
+        add(ConicSampsonCost::Create(view, feature), options.measurement.conic_loss, conic_sigma,
             FeatureBlock{0, "conic", static_cast<int>(j), c.id});
       }
     }
@@ -318,21 +222,21 @@ StatusOr<std::unique_ptr<BundleProblem>> BuildProblem(const Dataset& dataset,
   if (bp->features_.empty()) return Status::Error("the dataset has no usable features");
 
   // Odometry priors.
-  if (options.odometry_sigma_xy_m > 0.0 && robot.base == BaseType::kPlanar) {
+  if (options.priors.odometry_sigma_xy_m > 0.0 && robot.base == BaseType::kPlanar) {
     for (int k = 0; k < num_stations; ++k) {
       if (!dataset.stations[k].odometry) continue;
       problem.AddResidualBlock(OdometryPriorCost::Create(*dataset.stations[k].odometry,
-                                                         options.odometry_sigma_xy_m,
-                                                         options.odometry_sigma_theta_rad),
+                                                         options.priors.odometry_sigma_xy_m,
+                                                         options.priors.odometry_sigma_theta_rad),
                                nullptr, bp->stations_[k].data());
     }
   }
 
   // Floor priors: a spatial base stays near the floor, level.
-  if (options.floor_sigma_m > 0.0 && robot.base == BaseType::kSpatial) {
+  if (options.priors.floor_sigma_m > 0.0 && robot.base == BaseType::kSpatial) {
     for (int k = 0; k < num_stations; ++k) {
       problem.AddResidualBlock(
-          FloorPriorCost::Create(options.floor_height_m, options.floor_sigma_m, options.floor_sigma_rad), nullptr,
+          FloorPriorCost::Create(options.priors.floor_height_m, options.priors.floor_sigma_m, options.priors.floor_sigma_rad), nullptr,
           bp->stations_[k].data());
     }
   }
@@ -572,13 +476,13 @@ RefineSummary Solve(BundleProblem* bp) {
   RefineSummary out;
 
   ceres::Solver::Options solver;
-  solver.max_num_iterations = options.max_iterations;
-  solver.function_tolerance = options.function_tolerance;
-  solver.gradient_tolerance = options.gradient_tolerance;
-  solver.parameter_tolerance = options.parameter_tolerance;
-  solver.num_threads = options.threads;
-  solver.minimizer_progress_to_stdout = options.verbose;
-  solver.logging_type = options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  solver.max_num_iterations = options.solver.max_iterations;
+  solver.function_tolerance = options.solver.function_tolerance;
+  solver.gradient_tolerance = options.solver.gradient_tolerance;
+  solver.parameter_tolerance = options.solver.parameter_tolerance;
+  solver.num_threads = options.solver.threads;
+  solver.minimizer_progress_to_stdout = options.solver.verbose;
+  solver.logging_type = options.solver.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   const bool stations_free = bp->IsFree(RefineParameter::kStations);
   solver.linear_solver_type =
       bp->reduced_size() <= kDenseSchurMaxSize ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
@@ -616,8 +520,8 @@ RefineSummary Solve(BundleProblem* bp) {
    private:
     const std::function<bool()>& stop_;
   };
-  StopCallback stop_callback(options.should_stop);
-  if (options.should_stop) solver.callbacks.push_back(&stop_callback);
+  StopCallback stop_callback(options.driver.should_stop);
+  if (options.driver.should_stop) solver.callbacks.push_back(&stop_callback);
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
   out.estimate = bp->Estimate();
@@ -632,7 +536,7 @@ RefineSummary Solve(BundleProblem* bp) {
   if (summary.termination_type == ceres::NO_CONVERGENCE) {
     out.converged = false;  // iteration limit: reported, the estimate is still the best found
   }
-  if (options.should_stop && options.should_stop()) {
+  if (options.driver.should_stop && options.driver.should_stop()) {
     out.interrupted = true;
     out.converged = false;
     return out;  // no outlier list or covariance for an abandoned solve
@@ -640,50 +544,12 @@ RefineSummary Solve(BundleProblem* bp) {
   out.reprojection_rms_px = bp->ReprojectionRmsPx();
   for (const FeatureBlock& f : bp->features()) {
     const double rms = bp->FeatureRmsPx(f);
-    if (rms > options.outlier_threshold_sigmas * f.sigma_px) {
+    if (rms > options.measurement.outlier_threshold_sigmas * f.sigma_px) {
       out.outliers.push_back(OutlierReport{f.observation, f.label(), rms});
     }
   }
-  if (options.compute_covariance) ComputeCovariance(bp, &out);
+  if (options.driver.compute_covariance) ComputeCovariance(bp, &out);
   return out;
-}
-
-void ComputeCovariance(BundleProblem* bp, RefineSummary* summary) {
-  ceres::Covariance::Options co;
-  co.num_threads = bp->options().threads;
-  co.algorithm_type = ceres::SPARSE_QR;
-  ceres::Covariance covariance(co);
-  const std::vector<double*>& blocks = bp->free_blocks();
-  std::vector<std::pair<const double*, const double*>> pairs;
-  for (double* b : blocks) pairs.emplace_back(b, b);
-  summary->has_covariance = false;
-  summary->station_covariance.clear();
-  if (blocks.empty()) {
-    summary->covariance_message = "no free parameters";
-    return;
-  }
-  if (!covariance.Compute(pairs, &bp->problem())) {
-    summary->covariance_message =
-        "covariance not computed: the Jacobian is rank deficient at the solution";
-    return;
-  }
-  summary->column_names.clear();
-  summary->column_sigmas.resize(static_cast<int>(bp->columns().size()));
-  int column = 0;
-  const int num_stations = static_cast<int>(bp->dataset().stations.size());
-  summary->station_covariance.assign(num_stations, Eigen::MatrixXd());
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    const int size = bp->problem().ParameterBlockTangentSize(blocks[b]);
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(size, size);
-    covariance.GetCovarianceBlockInTangentSpace(blocks[b], blocks[b], c.data());
-    for (int i = 0; i < size; ++i, ++column) {
-      summary->column_names.push_back(bp->columns()[column].name);
-      summary->column_sigmas[column] = std::sqrt(std::max(0.0, c(i, i)));
-    }
-    const int station = bp->free_block_station()[b];
-    if (station >= 0) summary->station_covariance[station] = c;
-  }
-  summary->has_covariance = true;
 }
 
 }  // namespace activecal

@@ -15,7 +15,7 @@
 // Gauge. The landmark's pose in the world is known a priori and fixed by
 // default; it anchors the world frame, so the problem has no gauge freedom
 // whenever the data determine everything else (checked by
-// AnalyzeObservability in estimation/refine/analysis.h). Freeing `landmark`
+// AnalyzeObservability in estimation/refine/observability.h). Freeing `landmark`
 // without odometry priors re-opens the gauge (the whole scene can move); the
 // observability check then names it.
 //
@@ -43,119 +43,10 @@
 #include "estimation/refine/chain.h"
 #include "estimation/dataset/dataset.h"
 #include "estimation/dataset/estimate.h"
+#include "estimation/refine/options.h"
 #include "geometry/status.h"
 
 namespace activecal {
-
-// The parameters that can be fixed or freed by name.
-enum class RefineParameter {
-  kFocalLength,
-  kScaleX,
-  kPrincipalPoint,
-  kDistortion,
-  kHandFromCamera,
-  kJointOffsets,
-  kStations,
-  kLandmark,
-};
-inline constexpr int kNumRefineParameters = 8;
-// "focal_length", "scale_x", "principal_point", "distortion",
-// "hand_from_camera", "joint_offsets", "stations", "landmark".
-const char* RefineParameterName(RefineParameter p);
-StatusOr<RefineParameter> ParseRefineParameter(const std::string& name);
-
-struct ParameterSelection {
-  // Defaults of issue 5: focal_length, scale_x, principal_point,
-  // hand_from_camera and stations free; distortion, joint_offsets and the
-  // landmark fixed.
-  std::array<bool, kNumRefineParameters> free = {true, true, true, false, true, false, true, false};
-
-  bool IsFree(RefineParameter p) const { return free[static_cast<int>(p)]; }
-  void Set(RefineParameter p, bool is_free) { free[static_cast<int>(p)] = is_free; }
-  // Applies a comma-separated list of names ("focal_length,distortion");
-  // an unknown name is an error naming it. Empty lists are accepted.
-  Status Apply(const std::string& names, bool is_free);
-};
-
-enum class LossType { kNone, kHuber, kCauchy, kTukey };
-const char* LossTypeName(LossType t);
-StatusOr<LossType> ParseLossType(const std::string& name);
-
-struct LossSpec {
-  LossType type = LossType::kNone;
-  double scale_px = 2.0;  // where the loss leaves the quadratic, pixels
-};
-
-struct RefineOptions {
-  ParameterSelection parameters;
-
-  // Measurement model.
-  double sigma_px = 1.0;        // pixel noise sigma of points and segments
-  double conic_sigma_px = 0.0;  // of conic edge points; 0: same as sigma_px
-  // Robust losses per residual type; the scale is in pixels and is divided
-  // by the sigma internally since residuals are whitened.
-  LossSpec point_loss, segment_loss, conic_loss;
-  void SetAllLosses(LossType type, double scale_px) {
-    point_loss = segment_loss = conic_loss = LossSpec{type, scale_px};
-  }
-  bool use_points = true, use_segments = true, use_conics = true;
-
-  // Priors. A sigma of 0 turns the prior off.
-  double odometry_sigma_xy_m = 0.0;       // stations' odometry (planar bases)
-  double odometry_sigma_theta_rad = 0.0;  // both or neither must be set
-  // Joint encoder noise: > 0 makes every observation's joint angles a
-  // parameter block held to the reported angles by this sigma.
-  double joint_sigma_rad = 0.0;
-  double joint_offset_sigma_rad = 0.05;  // prior on joint offsets when freed; 0: none
-  // Floor prior on spatial bases (estimation/refine/costs/floor_prior_cost.h): the base's
-  // origin at floor_height_m and its z axis vertical, within these sigmas.
-  // Both 0: off; both positive: on (ignored for planar bases, which are on
-  // the floor by construction).
-  double floor_sigma_m = 0.0;
-  double floor_sigma_rad = 0.0;
-  double floor_height_m = 0.0;
-
-  // Solver.
-  int threads = 1;
-  int max_iterations = 200;
-  // Tight tolerances: exact data must reach the truth to 1e-8 m.
-  double function_tolerance = 1e-14;
-  double gradient_tolerance = 1e-14;
-  double parameter_tolerance = 1e-12;
-  bool verbose = false;  // Ceres' per-iteration log to stderr
-  // Polled after every solver iteration (and between seeds); returning true
-  // aborts the solve, e.g. when the program got SIGINT. The summary then
-  // says `interrupted` and Refine returns an error: an interrupted estimate
-  // is never passed off as a result. Empty: never stop.
-  std::function<bool()> should_stop;
-
-  // After the solve: features whose RMS residual exceeds this many sigmas
-  // are reported as outliers.
-  double outlier_threshold_sigmas = 4.0;
-  bool compute_covariance = true;
-  // Solve from every usable seed and keep the lowest final cost (true), or
-  // only from the seed of lowest initial cost (false: cheaper for huge
-  // problems).
-  bool refine_every_seed = true;
-
-  // Observability (estimation/refine/analysis.h), checked before solving.
-  bool check_observability = true;
-  // A direction of the column-scaled Jacobian with singular value below this
-  // fraction of the largest is a rank deficiency.
-  double rank_tolerance = 1e-6;
-  // A parameter whose predicted sigma (from the same Jacobian, at sigma_px)
-  // exceeds these is "not determined by the data" too:
-  double max_relative_sigma = 0.1;  // focal_length, scale_x (fraction of value)
-  double max_sigma_px = 50.0;       // principal point
-  double max_sigma_rad = 0.1;       // rotations, headings, joint offsets
-  double max_sigma_m = 1.0;         // translations, station positions
-  double max_sigma_distortion = 1.0;
-  // What to do about an undetermined parameter: refuse (default) or fix it
-  // at its seed and go on (only the non-station parameters can be fixed).
-  bool fix_unobservable = false;
-
-  Status Validate() const;
-};
 
 // One feature's residual block: which observation and feature it came from.
 struct FeatureBlock {
@@ -280,9 +171,6 @@ struct RefineSummary {
 
 // Solves the built problem in place.
 RefineSummary Solve(BundleProblem* problem);
-
-// Fills summary->station_covariance etc. with ceres::Covariance.
-void ComputeCovariance(BundleProblem* problem, RefineSummary* summary);
 
 }  // namespace activecal
 

@@ -1,6 +1,6 @@
 // Seeds for the joint refinement (estimation/refine/problem.h), each a full
 // CalibrationEstimate, to be costed and the best one used (Refine in
-// estimation/refine/analysis.h):
+// estimation/refine/refine.h):
 //  - "nominal": the dataset's nominal camera and hand_from_camera and the
 //    stations' odometry (fails when a station has none);
 //  - "pnp": the nominal camera and hand-eye, every view's camera pose from
@@ -14,7 +14,7 @@
 
 #include <vector>
 
-#include "estimation/refine/analysis.h"
+#include "estimation/refine/refine.h"
 #include "estimation/dataset/dataset.h"
 #include "geometry/status.h"
 

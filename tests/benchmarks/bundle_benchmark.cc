@@ -20,7 +20,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "estimation/refine/analysis.h"
+#include "estimation/refine/refine.h"
 #include "estimation/refine/problem.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/refine/opencv_baseline.h"
@@ -120,8 +120,8 @@ double StationRms(const std::vector<Rigid3d>& est, const GroundTruth& t) {
 
 void RunRefine(benchmark::State& state, const BenchScene& scene) {
   RefineOptions options;
-  options.sigma_px = scene.dataset.observations.size() > 0 ? 0.5 : 1.0;
-  options.compute_covariance = false;
+  options.measurement.sigma_px = scene.dataset.observations.size() > 0 ? 0.5 : 1.0;
+  options.driver.compute_covariance = false;
   const CalibrationEstimate seed = Seed(scene);
   RefineSummary summary;
   int residuals = 0;

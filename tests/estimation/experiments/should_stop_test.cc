@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "estimation/refine/analysis.h"
+#include "estimation/refine/refine.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/dataset/dataset_io.h"
 #include "estimation/experiments/experiment.h"
@@ -34,7 +34,7 @@ TEST(ShouldStop, RefineStopsWithInterrupted) {
   ASSERT_FALSE(seeds.empty());
   RefineOptions options;
   int polls = 0;
-  options.should_stop = [&polls]() { return ++polls > 2; };  // fires during the first solve
+  options.driver.should_stop = [&polls]() { return ++polls > 2; };  // fires during the first solve
   auto stopped = Refine(d, seeds, options);
   ASSERT_FALSE(stopped.ok());
   EXPECT_EQ(stopped.message(), "interrupted");
@@ -46,7 +46,7 @@ TEST(ShouldStop, NeverFiringChangesNothing) {
   const std::vector<NamedSeed> seeds = DatasetSeeds(d, nullptr);
   RefineOptions plain, polled;
   int polls = 0;
-  polled.should_stop = [&polls]() {
+  polled.driver.should_stop = [&polls]() {
     ++polls;
     return false;
   };

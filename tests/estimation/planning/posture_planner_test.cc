@@ -11,7 +11,8 @@
 
 #include <gtest/gtest.h>
 
-#include "estimation/refine/analysis.h"
+#include "estimation/refine/information.h"
+#include "estimation/refine/refine.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/planning/posture_loop.h"
 #include "estimation/simulation/posture_sampling.h"
@@ -49,7 +50,7 @@ PosturePlannerOptions SmallPlan(int candidates, uint64_t seed) {
   PosturePlannerOptions o;
   o.num_candidates = candidates;
   o.seed = seed;
-  o.refine.sigma_px = 0.3;  // the corridor's noise
+  o.refine.measurement.sigma_px = 0.3;  // the corridor's noise
   return o;
 }
 
@@ -303,7 +304,7 @@ TEST(PosturePlanner, PredictedSigmaMatchesTheRefinementWithTheNewImage) {
     auto sim = Simulate(s, 100 + trial);
     ASSERT_TRUE(sim.ok()) << sim.message();
     PosturePlannerOptions o = SmallPlan(10, 20 + trial);
-    o.refine.compute_covariance = false;
+    o.refine.driver.compute_covariance = false;
     std::vector<std::string> unavailable;
     auto refined = Refine(sim->dataset, DatasetSeeds(sim->dataset, &unavailable), o.refine);
     ASSERT_TRUE(refined.ok()) << refined.message();
@@ -340,7 +341,7 @@ TEST(PostureLoop, PlannedPosturesReduceTheSigmaFasterThanRandomOnes) {
     o.station = 0;
     o.budget = 5;
     o.planner.num_candidates = 10;
-    o.planner.refine.sigma_px = 0.3;
+    o.planner.refine.measurement.sigma_px = 0.3;
     Scenario s = scenario;
     s.postures_per_station = 3;
     o.policy = PosturePolicy::kPlanned;
@@ -370,7 +371,7 @@ TEST(PostureLoop, RandomPolicyIgnoresTheSearch) {
   PostureLoopOptions o;
   o.policy = PosturePolicy::kRandom;
   o.budget = 3;
-  o.planner.refine.sigma_px = 0.3;
+  o.planner.refine.measurement.sigma_px = 0.3;
   auto plain = RunPostureLoop(s, 21, o);
   o.planner.search_rounds = 3;
   auto searched = RunPostureLoop(s, 21, o);
@@ -436,7 +437,7 @@ TEST(PostureLoop, DISABLED_PlannedVsRandomCorridor) {
     o.station = 0;
     o.budget = budget;
     o.planner.num_candidates = candidates;
-    o.planner.refine.sigma_px = scenario.noise_px;
+    o.planner.refine.measurement.sigma_px = scenario.noise_px;
     PostureLoopResult results[2];
     for (int p = 0; p < 2; ++p) {
       o.policy = p == 0 ? PosturePolicy::kPlanned : PosturePolicy::kRandom;

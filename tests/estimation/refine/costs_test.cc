@@ -9,7 +9,7 @@
 #include <ceres/product_manifold.h>
 #include <gtest/gtest.h>
 
-#include "estimation/refine/analysis.h"
+#include "estimation/refine/information.h"
 #include "estimation/refine/costs/conic_sampson_cost.h"
 #include "estimation/refine/costs/line_reprojection_cost.h"
 #include "estimation/refine/costs/floor_prior_cost.h"

@@ -1,7 +1,7 @@
 // Exact data (noise 0): the refinement returns the truth.
 #include <gtest/gtest.h>
 
-#include "estimation/refine/analysis.h"
+#include "estimation/refine/refine.h"
 #include "estimation/refine/problem.h"
 #include "estimation/refine/seeds.h"
 #include "tests/estimation/refine/bundle_scene.h"
@@ -66,7 +66,7 @@ void ExpectExact(const SceneSpec& spec) {
   const Scene scene = MakeScene(spec);
   ASSERT_EQ(scene.dataset.stations.size(), static_cast<size_t>(spec.num_stations));
   RefineOptions options;
-  options.compute_covariance = false;
+  options.driver.compute_covariance = false;
   auto result = Refine(scene.dataset, {NamedSeed{"perturbed", PerturbedTruth(scene, spec.seed)}},
                        options);
   ASSERT_TRUE(result.ok()) << result.message();

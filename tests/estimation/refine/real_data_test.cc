@@ -281,7 +281,7 @@ TEST(RealData, TabbJointRefinementMatchesAuthors) {
   d.camera.camera = *camera;
   d.camera.num_distortion = 5;
   CalibrationOptions options;
-  options.refine.sigma_px = 0.5;
+  options.refine.measurement.sigma_px = 0.5;
   HoldIntrinsics(&options);
   auto run = CalibrateDataset(d, options);
   ASSERT_TRUE(run.ok()) << run.message();
@@ -304,7 +304,7 @@ TEST(RealData, TabbJointRefinementMatchesAuthors) {
   Dataset free = r->dataset;
   free.camera.num_distortion = 2;
   CalibrationOptions all;
-  all.refine.sigma_px = 0.5;
+  all.refine.measurement.sigma_px = 0.5;
   all.refine.parameters.Set(RefineParameter::kDistortion, true);
   auto joint = CalibrateDataset(free, all);
   ASSERT_TRUE(joint.ok()) << joint.message();
@@ -335,7 +335,7 @@ TEST(RealData, VispEyeInHandJointRefinement) {
   ASSERT_TRUE(r.ok()) << r.message();
   const Dataset& d = r->dataset;
   CalibrationOptions options;
-  options.refine.sigma_px = 3.0;
+  options.refine.measurement.sigma_px = 3.0;
   HoldIntrinsics(&options);
   auto run = CalibrateDataset(d, options);
   ASSERT_TRUE(run.ok()) << run.message();
@@ -371,7 +371,7 @@ TEST(RealData, VispChessboardOurRefinementMatchesOpenCvPublished) {
   auto r = ImportRealSet(RealSource::kVispChessboard, kRealDir + "/visp_intrinsic/chessboard", {});
   ASSERT_TRUE(r.ok()) << r.message();
   CalibrationOptions options;
-  options.refine.sigma_px = 0.4;
+  options.refine.measurement.sigma_px = 0.4;
   options.refine.parameters.Set(RefineParameter::kHandFromCamera, false);
   options.refine.parameters.Set(RefineParameter::kDistortion, true);
   auto run = CalibrateDataset(r->dataset, options);
@@ -410,7 +410,7 @@ TEST(RealData, VispCirclesOurRefinementMatchesViSP) {
   for (const Observation& o : d.observations) conics += o.conics.size();
   EXPECT_EQ(conics, 5u * 36u);
   CalibrationOptions options;
-  options.refine.sigma_px = 0.3;
+  options.refine.measurement.sigma_px = 0.3;
   options.refine.parameters.Set(RefineParameter::kHandFromCamera, false);
   options.refine.parameters.Set(RefineParameter::kDistortion, true);
   auto run = CalibrateDataset(d, options);
@@ -451,7 +451,7 @@ TEST(RealData, VispEyeToHandJointRefinement) {
   c.cy = 236.8025954;
   c.distortion = {0.05663697965, 0.0, 0.0, 0.0, 0.0};  // kud as k1
   CalibrationOptions options;
-  options.refine.sigma_px = 0.5;
+  options.refine.measurement.sigma_px = 0.5;
   HoldIntrinsics(&options);
   auto run = CalibrateDataset(d, options);
   ASSERT_TRUE(run.ok()) << run.message();

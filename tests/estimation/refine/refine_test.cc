@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include "estimation/refine/analysis.h"
+#include "estimation/refine/cramer_rao.h"
+#include "estimation/refine/information.h"
+#include "estimation/refine/observability.h"
+#include "estimation/refine/refine.h"
 #include "estimation/refine/problem.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/simulation/simulate.h"
@@ -63,7 +66,7 @@ TEST(BundleObservability, HandEyeRotationSharedAxisFixedWhenAllowed) {
   spec.only_first_joint = true;
   const Scene scene = MakeScene(spec);
   RefineOptions options;
-  options.fix_unobservable = true;
+  options.observability.fix_unobservable = true;
   auto result = Refine(scene.dataset, {NamedSeed{"truth", Truth(scene)}}, options);
   ASSERT_TRUE(result.ok()) << result.message();
   ASSERT_EQ(result->fixed_by_observability.size(), 1u);
@@ -133,7 +136,7 @@ TEST(BundleObservability, FocalLengthFrontoParallelFixedWhenAllowed) {
   const Scene scene = FrontoParallelScene();
   RefineOptions options;
   options.parameters.Set(RefineParameter::kHandFromCamera, false);
-  options.fix_unobservable = true;
+  options.observability.fix_unobservable = true;
   auto result = Refine(scene.dataset, {NamedSeed{"truth", Truth(scene)}}, options);
   ASSERT_TRUE(result.ok()) << result.message();
   ASSERT_FALSE(result->fixed_by_observability.empty());
@@ -232,10 +235,10 @@ TEST(BundleSeeds, LowestCostSeedIsChosen) {
 TEST(BundleOptions, ValidateAndParse) {
   RefineOptions o;
   EXPECT_TRUE(o.Validate().ok());
-  o.sigma_px = 0.0;
+  o.measurement.sigma_px = 0.0;
   EXPECT_FALSE(o.Validate().ok());
   o = RefineOptions{};
-  o.odometry_sigma_xy_m = 0.1;  // theta sigma missing
+  o.priors.odometry_sigma_xy_m = 0.1;  // theta sigma missing
   EXPECT_FALSE(o.Validate().ok());
   ParameterSelection sel;
   EXPECT_TRUE(sel.Apply("distortion, joint_offsets", true).ok());
@@ -272,9 +275,9 @@ McResult RunMonteCarlo(const std::string& scenario_name, double noise_px, int tr
     EXPECT_TRUE(sim.ok()) << sim.message();
     if (!sim.ok()) continue;
     RefineOptions options;
-    options.sigma_px = noise_px;
-    options.compute_covariance = false;
-    if (loss != LossType::kNone) options.SetAllLosses(loss, 3.0 * noise_px);
+    options.measurement.sigma_px = noise_px;
+    options.driver.compute_covariance = false;
+    if (loss != LossType::kNone) options.measurement.SetAllLosses(loss, 3.0 * noise_px);
     auto bound = ComputeCramerRaoBound(sim->dataset, sim->truth, options);
     EXPECT_TRUE(bound.ok()) << bound.message();
     std::vector<std::string> unavailable;
@@ -378,8 +381,8 @@ TEST(BundleConvergence, FromPerturbedSeedsReachesTheMinimumFromTruth) {
   spec.segments = true;
   const Scene scene = MakeScene(spec);
   RefineOptions options;
-  options.sigma_px = 0.5;
-  options.compute_covariance = false;
+  options.measurement.sigma_px = 0.5;
+  options.driver.compute_covariance = false;
   auto from_truth = Refine(scene.dataset, {NamedSeed{"truth", Truth(scene)}}, options);
   ASSERT_TRUE(from_truth.ok()) << from_truth.message();
   std::mt19937 rng(7);
@@ -422,7 +425,7 @@ TEST(BundleCovariance, StationCovarianceMatchesInformation) {
   spec.noise_px = 0.5;
   const Scene scene = MakeScene(spec);
   RefineOptions options;
-  options.sigma_px = 0.5;
+  options.measurement.sigma_px = 0.5;
   auto r = Refine(scene.dataset, {NamedSeed{"truth", Truth(scene)}}, options);
   ASSERT_TRUE(r.ok()) << r.message();
   ASSERT_TRUE(r->summary.has_covariance) << r->summary.covariance_message;
@@ -461,8 +464,8 @@ TEST(BundlePriors, FloorPriorHoldsSpatialBasesNearTheFloor) {
   SceneSpec spec;
   const Scene exact = SpatialScene(spec);
   RefineOptions options;
-  options.floor_sigma_m = kFloorSigmaM;
-  options.floor_sigma_rad = kFloorSigmaRad;
+  options.priors.floor_sigma_m = kFloorSigmaM;
+  options.priors.floor_sigma_rad = kFloorSigmaRad;
   auto r = Refine(exact.dataset, {NamedSeed{"truth", Truth(exact)}}, options);
   ASSERT_TRUE(r.ok()) << r.message();
   for (size_t k = 0; k < exact.dataset.stations.size(); ++k)
@@ -471,10 +474,10 @@ TEST(BundlePriors, FloorPriorHoldsSpatialBasesNearTheFloor) {
 
   spec.noise_px = 1.0;
   const Scene noisy = SpatialScene(spec);
-  options.sigma_px = 1.0;
+  options.measurement.sigma_px = 1.0;
   auto with = Refine(noisy.dataset, {NamedSeed{"truth", Truth(noisy)}}, options);
   RefineOptions free = options;
-  free.floor_sigma_m = free.floor_sigma_rad = 0.0;
+  free.priors.floor_sigma_m = free.priors.floor_sigma_rad = 0.0;
   auto without = Refine(noisy.dataset, {NamedSeed{"truth", Truth(noisy)}}, free);
   ASSERT_TRUE(with.ok()) << with.message();
   ASSERT_TRUE(without.ok()) << without.message();
@@ -490,7 +493,7 @@ TEST(BundlePriors, FloorPriorHoldsSpatialBasesNearTheFloor) {
     EXPECT_LT(std::abs(with->summary.estimate.world_from_base[k].translation.z()), 4.0 * kFloorSigmaM);
   }
   RefineOptions bad;
-  bad.floor_sigma_m = 0.01;  // the tilt sigma missing
+  bad.priors.floor_sigma_m = 0.01;  // the tilt sigma missing
   EXPECT_FALSE(bad.Validate().ok());
 }
 
@@ -500,13 +503,13 @@ TEST(BundlePriors, OdometryPriorAndJointOffsetsOnExactData) {
   SceneSpec spec;
   const Scene scene = MakeScene(spec);
   RefineOptions options;
-  options.odometry_sigma_xy_m = 10.0;  // weak: exact data dominate
-  options.odometry_sigma_theta_rad = 10.0;
+  options.priors.odometry_sigma_xy_m = 10.0;  // weak: exact data dominate
+  options.priors.odometry_sigma_theta_rad = 10.0;
   options.parameters.Set(RefineParameter::kJointOffsets, true);
-  options.joint_offset_sigma_rad = 1e6;
-  options.joint_sigma_rad = 1e-9;  // joints as (tightly held) blocks
-  options.fix_unobservable = true;
-  options.compute_covariance = false;
+  options.priors.joint_offset_sigma_rad = 1e6;
+  options.priors.joint_sigma_rad = 1e-9;  // joints as (tightly held) blocks
+  options.observability.fix_unobservable = true;
+  options.driver.compute_covariance = false;
   auto r = Refine(scene.dataset, {NamedSeed{"truth", Truth(scene)}}, options);
   ASSERT_TRUE(r.ok()) << r.message();
   for (size_t k = 0; k < scene.dataset.stations.size(); ++k) {

@@ -1,0 +1,48 @@
+#include "estimation/refine/covariance.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <ceres/covariance.h>
+
+namespace activecal {
+
+void ComputeCovariance(BundleProblem* bp, RefineSummary* summary) {
+  ceres::Covariance::Options co;
+  co.num_threads = bp->options().solver.threads;
+  co.algorithm_type = ceres::SPARSE_QR;
+  ceres::Covariance covariance(co);
+  const std::vector<double*>& blocks = bp->free_blocks();
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (double* b : blocks) pairs.emplace_back(b, b);
+  summary->has_covariance = false;
+  summary->station_covariance.clear();
+  if (blocks.empty()) {
+    summary->covariance_message = "no free parameters";
+    return;
+  }
+  if (!covariance.Compute(pairs, &bp->problem())) {
+    summary->covariance_message =
+        "covariance not computed: the Jacobian is rank deficient at the solution";
+    return;
+  }
+  summary->column_names.clear();
+  summary->column_sigmas.resize(static_cast<int>(bp->columns().size()));
+  int column = 0;
+  const int num_stations = static_cast<int>(bp->dataset().stations.size());
+  summary->station_covariance.assign(num_stations, Eigen::MatrixXd());
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const int size = bp->problem().ParameterBlockTangentSize(blocks[b]);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(size, size);
+    covariance.GetCovarianceBlockInTangentSpace(blocks[b], blocks[b], c.data());
+    for (int i = 0; i < size; ++i, ++column) {
+      summary->column_names.push_back(bp->columns()[column].name);
+      summary->column_sigmas[column] = std::sqrt(std::max(0.0, c(i, i)));
+    }
+    const int station = bp->free_block_station()[b];
+    if (station >= 0) summary->station_covariance[station] = c;
+  }
+  summary->has_covariance = true;
+}
+
+}  // namespace activecal
