@@ -341,8 +341,7 @@ int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
   // then fails), and nothing is written below.
   o.loop.planner.refine.driver.should_stop = app::StopRequested();
   // The loop's refinements and predictions take the same odometry prior.
-  o.loop.planner.refine.priors.odometry_sigma_xy_m = eo.odometry_sigma_xy_m;
-  o.loop.planner.refine.priors.odometry_sigma_theta_rad = eo.odometry_sigma_theta_rad;
+  o.loop.planner.refine.priors = eo.priors;
   auto criterion = ParsePostureCriterion(FLAGS_policy_criterion);
   if (!criterion.ok()) return app::Fail("--policy_criterion: " + criterion.message());
   o.loop.planner.criterion = *criterion;
@@ -414,14 +413,17 @@ int main(int argc, char** argv) {
   o.trials = FLAGS_trials;
   o.threads = FLAGS_threads;
   o.seed = FLAGS_seed;
-  o.outlier_loss = FLAGS_loss;
-  o.loss_scale_px = FLAGS_loss_scale_px;
+  const auto loss = ParseLossType(FLAGS_loss);
+  if (!loss.ok()) return app::Fail("--loss: " + loss.message());
+  o.outlier_loss = LossSpec{*loss, FLAGS_loss_scale_px};
   o.compute_crlb = FLAGS_crlb;
   o.check_convergence = FLAGS_convergence;
-  o.odometry_sigma_xy_m = FLAGS_odometry_sigma_xy_m;
-  o.odometry_sigma_theta_rad = FLAGS_odometry_sigma_theta_rad;
+  o.priors.odometry_sigma_xy_m = FLAGS_odometry_sigma_xy_m;
+  o.priors.odometry_sigma_theta_rad = FLAGS_odometry_sigma_theta_rad;
   o.methods = SplitNames(FLAGS_methods);
-  o.refine_seeds = SplitNames(FLAGS_refine_seeds);
+  const auto seeds = SeedSelection::FromNames(SplitNames(FLAGS_refine_seeds));
+  if (!seeds.ok()) return app::Fail("--refine_seeds: " + seeds.message());
+  o.refine_seeds = *seeds;
   auto noise = ParseList<double>("noise_px", FLAGS_noise_px);
   auto postures = ParseList<int>("postures", FLAGS_postures);
   auto outliers = ParseList<double>("outlier_rate", FLAGS_outlier_rate);

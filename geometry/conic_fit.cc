@@ -25,7 +25,7 @@ struct Prepared {
 
 StatusOr<Prepared> Prepare(const std::vector<Eigen::Vector2d>& points,
                            const ConicFitOptions& options, const char* who) {
-  CHECK(options.Valid()) << "invalid ConicFitOptions";
+  CHECK(options.Validate().ok()) << "invalid ConicFitOptions: " << options.Validate().message();
   const int n = static_cast<int>(points.size());
   if (n < kMinConicPoints) {
     std::ostringstream os;

@@ -42,7 +42,12 @@ struct ConicFitOptions {
   // degenerate configuration) when the second smallest singular value of the
   // normalised design matrix is below this fraction of the largest.
   double rank_tolerance = 1e-12;
-  bool Valid() const { return collinear_tolerance >= 0.0 && rank_tolerance >= 0.0; }
+  Status Validate() const {
+    if (!(collinear_tolerance >= 0.0 && rank_tolerance >= 0.0)) {
+      return Status::Error("collinear_tolerance and rank_tolerance must be >= 0");
+    }
+    return Status::Ok();
+  }
 };
 
 struct ConicFitSummary {

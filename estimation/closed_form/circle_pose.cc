@@ -20,7 +20,7 @@ struct Cone {
 
 StatusOr<Cone> DecomposeCone(const Conic& conic, const Eigen::Matrix3d& K,
                              const CirclePoseOptions& options, const char* who) {
-  CHECK(options.Valid()) << "invalid CirclePoseOptions";
+  CHECK(options.Validate().ok()) << "invalid CirclePoseOptions: " << options.Validate().message();
   if (!conic.coeffs.allFinite() || !conic.IsEllipse()) {
     return Status::Error(std::string(who) + ": the image conic is not a real ellipse");
   }
@@ -155,7 +155,7 @@ Circle3d CombineCircleEstimates(const std::vector<Circle3d>& estimates,
 StatusOr<TwoViewCircleSummary> DisambiguateCircleTwoViews(
     const std::vector<CircleCandidate>& view1, const std::vector<CircleCandidate>& view2,
     const Rigid3d& camera1_from_camera2, double radius, const TwoViewCircleOptions& options) {
-  CHECK(options.Valid()) << "invalid TwoViewCircleOptions";
+  CHECK(options.Validate().ok()) << "invalid TwoViewCircleOptions: " << options.Validate().message();
   if (view1.empty() || view2.empty()) {
     return Status::Error("two-view circle: a view has no circle candidate");
   }
@@ -222,7 +222,7 @@ Eigen::Vector2d Rotate2(double theta, const Eigen::Vector2d& p) {
 
 StatusOr<PlanarBaseFromRoundSummary> PlanarBaseFromRoundObjects(
     const std::vector<RoundObjectObservation>& objects, const PlanarBaseFromRoundOptions& options) {
-  CHECK(options.Valid()) << "invalid PlanarBaseFromRoundOptions";
+  CHECK(options.Validate().ok()) << "invalid PlanarBaseFromRoundOptions: " << options.Validate().message();
   const char* who = "base pose from round objects";
   if (objects.empty()) return Status::Error(std::string(who) + ": no round object observed");
 

@@ -60,7 +60,12 @@ struct CirclePoseOptions {
   // The two candidates coincide (a fronto-parallel view) when (l1 - l2) is
   // below this fraction of (l1 - l3); then one candidate is returned.
   double coincident_tolerance = 1e-14;
-  bool Valid() const { return degenerate_tolerance >= 0.0 && coincident_tolerance >= 0.0; }
+  Status Validate() const {
+    if (!(degenerate_tolerance >= 0.0 && coincident_tolerance >= 0.0)) {
+      return Status::Error("degenerate_tolerance and coincident_tolerance must be >= 0");
+    }
+    return Status::Ok();
+  }
 };
 
 struct CircleCandidate {
@@ -103,7 +108,12 @@ struct TwoViewCircleOptions {
   // plus normal angle in rad).
   double ambiguity_factor = 2.0;
   double min_margin = 1e-9;
-  bool Valid() const { return ambiguity_factor >= 1.0 && min_margin >= 0.0; }
+  Status Validate() const {
+    if (!(ambiguity_factor >= 1.0 && min_margin >= 0.0)) {
+      return Status::Error("ambiguity_factor must be >= 1 and min_margin >= 0");
+    }
+    return Status::Ok();
+  }
 };
 
 struct TwoViewCircleSummary {
@@ -160,8 +170,11 @@ struct PlanarBaseFromRoundOptions {
   // all are returned, best first (a single vertical circle then gives two
   // poses, mirror images through the circle's plane).
   bool normal_faces_viewer = true;
-  bool Valid() const {
-    return min_horizontal_normal >= 0.0 && min_center_spread_m >= 0.0 && normal_weight_m > 0.0;
+  Status Validate() const {
+    if (!(min_horizontal_normal >= 0.0 && min_center_spread_m >= 0.0 && normal_weight_m > 0.0)) {
+      return Status::Error("min_horizontal_normal and min_center_spread_m must be >= 0, normal_weight_m > 0");
+    }
+    return Status::Ok();
   }
 };
 

@@ -26,7 +26,7 @@ double RmsResidualPx(ceres::Problem* problem, double sigma_px) {
 StatusOr<std::unique_ptr<CircleRefineProblem>> BuildCircleRefineProblem(
     const std::vector<CircleView>& views, const Circle3d& initial,
     const CircleRefineOptions& options) {
-  CHECK(options.Valid()) << "invalid CircleRefineOptions";
+  CHECK(options.Validate().ok()) << "invalid CircleRefineOptions: " << options.Validate().message();
   const char* who = "circle refinement";
   if (!(initial.radius > 0.0)) return Status::Error(std::string(who) + ": radius must be positive");
   if (!initial.center.allFinite() || !(initial.normal.norm() > 0.0)) {
@@ -70,7 +70,7 @@ StatusOr<std::unique_ptr<CircleRefineProblem>> BuildCircleRefineProblem(
 StatusOr<CircleRefineSummary> SolveCircleRefineProblem(CircleRefineProblem* p,
                                                        const CircleRefineOptions& options) {
   CHECK(p != nullptr);
-  CHECK(options.Valid()) << "invalid CircleRefineOptions";
+  CHECK(options.Validate().ok()) << "invalid CircleRefineOptions: " << options.Validate().message();
   CircleRefineSummary summary;
   summary.initial_rms_px = RmsResidualPx(&p->problem, options.sigma_px);
   ceres::Solver::Options solver;

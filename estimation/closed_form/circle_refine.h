@@ -39,7 +39,12 @@ struct CircleRefineOptions {
   double function_tolerance = 1e-14;
   double gradient_tolerance = 1e-16;
   double parameter_tolerance = 1e-14;
-  bool Valid() const { return sigma_px > 0.0 && huber_sigmas >= 0.0 && max_iterations > 0; }
+  Status Validate() const {
+    if (!(sigma_px > 0.0 && huber_sigmas >= 0.0 && max_iterations > 0)) {
+      return Status::Error("sigma_px must be > 0, huber_sigmas >= 0 and max_iterations > 0");
+    }
+    return Status::Ok();
+  }
 };
 
 struct CircleRefineSummary {

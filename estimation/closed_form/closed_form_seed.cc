@@ -94,22 +94,18 @@ double Median(std::vector<double> v) {
 
 }  // namespace
 
-bool ClosedFormOptions::Valid(std::string* why) const {
-  std::string inner;
-  if (!solver.Valid(&inner)) {
-    if (why) *why = "solver: " + inner;
-    return false;
+Status ClosedFormOptions::Validate() const {
+  if (const Status s = solver.Validate(); !s.ok()) return Status::Error("solver: " + s.message());
+  if (use_ransac) {
+    if (const Status s = ransac.Validate(); !s.ok()) return Status::Error("ransac: " + s.message());
   }
-  if (use_ransac && !ransac.Valid(&inner)) {
-    if (why) *why = "ransac: " + inner;
-    return false;
-  }
-  return true;
+  return Status::Ok();
 }
 
 StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const ClosedFormOptions& options) {
-  std::string why;
-  if (!options.Valid(&why)) return Status::Error("closed form: invalid options: " + why);
+  if (const Status valid = options.Validate(); !valid.ok()) {
+    return Status::Error("closed form: invalid options: " + valid.message());
+  }
   const int num_obs = static_cast<int>(dataset.observations.size());
   const int num_stations = static_cast<int>(dataset.stations.size());
   if (num_obs == 0) return Status::Error("closed form: the dataset has no observations");
@@ -325,6 +321,16 @@ StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const Closed
   }
   seed.reprojection_rms_px = count > 0 ? std::sqrt(sum / count) : 0.0;
   return seed;
+}
+
+CalibrationEstimate EstimateFromClosedForm(const Dataset& dataset, const ClosedFormSeed& seed) {
+  CalibrationEstimate e = NominalCalibration(dataset);
+  e.camera = seed.camera;
+  e.camera.width = dataset.camera.width;
+  e.camera.height = dataset.camera.height;
+  e.hand_from_camera = seed.hand_from_camera;
+  e.world_from_base = seed.world_from_base;
+  return e;
 }
 
 }  // namespace activecal

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "estimation/dataset/dataset.h"
+#include "estimation/dataset/estimate.h"
 #include "estimation/closed_form/line_solver.h"
 #include "estimation/closed_form/ransac.h"
 #include "geometry/camera.h"
@@ -63,7 +64,7 @@ struct ClosedFormOptions {
   // otherwise the seed fails naming the station.
   bool allow_odometry_fallback = true;
 
-  bool Valid(std::string* why = nullptr) const;
+  Status Validate() const;
 };
 
 // One observation's closed form.
@@ -113,6 +114,10 @@ struct ClosedFormSeed {
 // Fails (with a message) for invalid options, when no view can be solved, or
 // when a station has no solvable view and no usable odometry.
 StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const ClosedFormOptions& options = {});
+
+// The closed form as a full estimate: its camera and stations, the dataset's
+// nominal hand_from_camera, landmark and zero joint offsets.
+CalibrationEstimate EstimateFromClosedForm(const Dataset& dataset, const ClosedFormSeed& seed);
 
 }  // namespace activecal
 

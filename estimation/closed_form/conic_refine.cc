@@ -44,7 +44,7 @@ double RmsGeometricDistance(const Conic& ellipse, const std::vector<Eigen::Vecto
 StatusOr<std::unique_ptr<EllipseRefineProblem>> BuildEllipseRefineProblem(
     const std::vector<Eigen::Vector2d>& points, const EllipseParams& initial,
     const ConicRefineOptions& options) {
-  CHECK(options.Valid()) << "invalid ConicRefineOptions";
+  CHECK(options.Validate().ok()) << "invalid ConicRefineOptions: " << options.Validate().message();
   if (static_cast<int>(points.size()) < kMinConicPoints) {
     std::ostringstream os;
     os << "geometric ellipse fit: " << points.size() << " points; at least " << kMinConicPoints
@@ -78,7 +78,7 @@ StatusOr<std::unique_ptr<EllipseRefineProblem>> BuildEllipseRefineProblem(
 StatusOr<ConicRefineSummary> SolveEllipseRefineProblem(EllipseRefineProblem* p,
                                                        const ConicRefineOptions& options) {
   CHECK(p != nullptr);
-  CHECK(options.Valid()) << "invalid ConicRefineOptions";
+  CHECK(options.Validate().ok()) << "invalid ConicRefineOptions: " << options.Validate().message();
   ConicRefineSummary summary;
   {
     EllipseParams start;

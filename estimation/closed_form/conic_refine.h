@@ -33,9 +33,11 @@ struct ConicRefineOptions {
   double parameter_tolerance = 1e-14;
   double min_semi_axis_px = 1e-6;  // lower bound on a, b
   ConicFitOptions fit;            // for the closed-form start of FitEllipseGeometric
-  bool Valid() const {
-    return sigma_px > 0.0 && huber_sigmas >= 0.0 && max_iterations > 0 && min_semi_axis_px > 0.0 &&
-           fit.Valid();
+  Status Validate() const {
+    if (!(sigma_px > 0.0 && huber_sigmas >= 0.0 && max_iterations > 0 && min_semi_axis_px > 0.0)) {
+      return Status::Error("sigma_px and min_semi_axis_px must be > 0, huber_sigmas >= 0, max_iterations > 0");
+    }
+    return fit.Validate();
   }
 };
 

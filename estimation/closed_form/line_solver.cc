@@ -412,18 +412,15 @@ const char* ToString(LineSolverStatus status) {
   return "unknown";
 }
 
-bool LineSolverOptions::Valid(std::string* why) const {
-  auto fail = [&](const char* m) {
-    if (why) *why = m;
-    return false;
-  };
+Status LineSolverOptions::Validate() const {
+  auto fail = [](const char* m) { return Status::Error(m); };
   if (!(parallel_tolerance_rad >= 0 && parallel_tolerance_rad < 0.5)) return fail("parallel_tolerance_rad must be in [0, 0.5)");
   if (!(planar_tolerance >= 0 && planar_tolerance < 1)) return fail("planar_tolerance must be in [0, 1)");
   if (!(rank_tolerance > 0 && rank_tolerance < 1)) return fail("rank_tolerance must be in (0, 1)");
   if (!(max_condition_number > 1)) return fail("max_condition_number must be > 1");
   if (!(min_depth >= 0) || !std::isfinite(min_depth)) return fail("min_depth must be finite and >= 0");
   if (refine_iterations < 0) return fail("refine_iterations must be >= 0");
-  return true;
+  return Status::Ok();
 }
 
 std::vector<LineCorrespondence> LinesFromPoints(const std::vector<PointCorrespondence>& points) {
@@ -556,7 +553,9 @@ LineSolverSummary SolveLandmarkPose(const std::vector<LineCorrespondence>& lines
                                     const Camera& camera, const LineSolverOptions& options) {
   LineSolverSummary summary;
   std::string why;
-  if (!options.Valid(&why)) return Fail(summary, LineSolverStatus::kInvalidOptions, why);
+  if (const Status valid = options.Validate(); !valid.ok()) {
+    return Fail(summary, LineSolverStatus::kInvalidOptions, valid.message());
+  }
   if (!(camera.pixel_pitch_x > 0) || !(camera.pixel_pitch_y > 0) || !std::isfinite(camera.cx) ||
       !std::isfinite(camera.cy))
     return Fail(summary, LineSolverStatus::kInvalidInput, "camera centre or pixel pitch invalid");

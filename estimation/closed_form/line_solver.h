@@ -68,6 +68,7 @@
 #include <Eigen/Core>
 
 #include "estimation/closed_form/ransac.h"
+#include "geometry/status.h"
 #include "geometry/camera.h"
 #include "geometry/rigid3.h"
 
@@ -133,7 +134,7 @@ struct LineSolverOptions {
   // Gauss-Newton iterations on the rotation (known intrinsics only).
   int refine_iterations = 5;
 
-  bool Valid(std::string* why = nullptr) const;
+  Status Validate() const;
 };
 
 struct LineSolution {

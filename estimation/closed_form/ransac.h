@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+#include "geometry/status.h"
+
 namespace activecal {
 
 struct RansacOptions {
@@ -34,16 +36,12 @@ struct RansacOptions {
   // (e.g. on SIGINT: a hopeless view draws all max_iterations samples).
   std::function<bool()> should_stop;
 
-  bool Valid(std::string* why = nullptr) const {
-    auto fail = [&](const char* m) {
-      if (why) *why = m;
-      return false;
-    };
-    if (!(inlier_threshold_px > 0)) return fail("inlier_threshold_px must be > 0");
+  Status Validate() const {
+    if (!(inlier_threshold_px > 0)) return Status::Error("inlier_threshold_px must be > 0");
     if (min_iterations < 0 || max_iterations < 1 || min_iterations > max_iterations)
-      return fail("need 0 <= min_iterations <= max_iterations, max_iterations >= 1");
-    if (!(confidence > 0 && confidence < 1)) return fail("confidence must be in (0, 1)");
-    return true;
+      return Status::Error("need 0 <= min_iterations <= max_iterations, max_iterations >= 1");
+    if (!(confidence > 0 && confidence < 1)) return Status::Error("confidence must be in (0, 1)");
+    return Status::Ok();
   }
 };
 
@@ -78,9 +76,8 @@ RansacSummary<Model> Ransac(
     const RansacOptions& options) {
   RansacSummary<Model> summary;
   summary.num_data = num_data;
-  std::string why;
-  if (!options.Valid(&why)) {
-    summary.message = "invalid RANSAC options: " + why;
+  if (const Status valid = options.Validate(); !valid.ok()) {
+    summary.message = "invalid RANSAC options: " + valid.message();
     return summary;
   }
   if (sample_size < 1 || num_data < sample_size) {

@@ -63,12 +63,8 @@ RefineOptions RefineOptionsFor(const ExperimentOptions& options, const SweepPoin
   ro.driver.compute_covariance = false;  // the Monte Carlo spread is the measured quantity
   ro.solver.threads = 1;                 // parallelism is over trials
   ro.driver.should_stop = options.should_stop;
-  ro.priors.odometry_sigma_xy_m = options.odometry_sigma_xy_m;
-  ro.priors.odometry_sigma_theta_rad = options.odometry_sigma_theta_rad;
-  if (has_outliers) {
-    auto loss = ParseLossType(options.outlier_loss);
-    if (loss.ok()) ro.measurement.SetAllLosses(*loss, options.loss_scale_px);
-  }
+  ro.priors = options.priors;
+  if (has_outliers) ro.measurement.SetAllLosses(options.outlier_loss.type, options.outlier_loss.scale_px);
   return ro;
 }
 
@@ -132,24 +128,19 @@ Status ExperimentOptions::Validate() const {
   for (double v : distance_m) {
     if (!(v > 0.0) || !std::isfinite(v)) return Status::Error("--distance_m: values must be positive");
   }
-  if (!ParseLossType(outlier_loss).ok()) {
-    return Status::Error("--loss: unknown loss '" + outlier_loss + "' (none, huber, cauchy, tukey)");
+  if (!(outlier_loss.scale_px > 0.0) || !std::isfinite(outlier_loss.scale_px)) {
+    return Status::Error("--loss_scale_px: must be positive");
   }
-  if (!(loss_scale_px > 0.0)) return Status::Error("--loss_scale_px: must be positive");
-  if (refine_seeds.empty()) return Status::Error("--refine_seeds: at least one seed is needed");
-  for (const std::string& name : refine_seeds) {
-    if (name != "nominal" && name != "pnp" && name != "closed_form" && name != "opencv") {
-      return Status::Error("--refine_seeds: unknown seed '" + name + "' (nominal, pnp, closed_form, opencv)");
-    }
-  }
-  for (double v : {odometry_sigma_xy_m, odometry_sigma_theta_rad}) {
+  if (!refine_seeds.Any()) return Status::Error("--refine_seeds: at least one seed is needed");
+  for (double v : {priors.odometry_sigma_xy_m, priors.odometry_sigma_theta_rad}) {
     if (!(v >= 0.0) || !std::isfinite(v)) {
       return Status::Error("--odometry_sigma_xy_m, --odometry_sigma_theta_rad: must be finite and >= 0");
     }
   }
-  if ((odometry_sigma_xy_m > 0.0) != (odometry_sigma_theta_rad > 0.0)) {
+  if ((priors.odometry_sigma_xy_m > 0.0) != (priors.odometry_sigma_theta_rad > 0.0)) {
     return Status::Error("--odometry_sigma_xy_m and --odometry_sigma_theta_rad: give both or neither");
   }
+  if (const Status s = priors.Validate(); !s.ok()) return s;
   return Status::Ok();
 }
 
@@ -209,14 +200,7 @@ TrialRecord RunMethod(const std::string& method, const Simulation& sim,
   } else if (method == "refined") {
     CalibrationOptions co;
     co.refine = RefineOptionsFor(options, point);
-    const auto wants = [&options](const char* name) {
-      return std::find(options.refine_seeds.begin(), options.refine_seeds.end(), name) !=
-             options.refine_seeds.end();
-    };
-    co.seed_from_nominal = wants("nominal");
-    co.seed_from_pnp = wants("pnp");
-    co.seed_from_closed_form = wants("closed_form");
-    co.seed_from_opencv = wants("opencv");
+    co.seeds.kinds = options.refine_seeds;
     auto result = CalibrateDataset(d, co);
     if (!result.ok()) {
       r.message = result.message();

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "estimation/refine/options.h"
+#include "estimation/refine/seeds.h"
 #include "estimation/simulation/simulate.h"
 #include "geometry/status.h"
 
@@ -39,8 +41,7 @@ struct ExperimentOptions {
   uint64_t seed = 1;
   // Robust loss of the refinement when a sweep point has outliers (the
   // refinement uses none on outlier-free points).
-  std::string outlier_loss = "huber";
-  double loss_scale_px = 2.0;
+  LossSpec outlier_loss = {LossType::kHuber, 2.0};
   bool compute_crlb = true;
   // Polled between trials and inside every refinement; true stops the run
   // and RunExperiment returns the error "interrupted" (e.g. on SIGINT).
@@ -50,19 +51,18 @@ struct ExperimentOptions {
   // truth-seeded one's (to kConvergenceCostTolerance relative). Doubles the
   // refinement's time; off by default.
   bool check_convergence = false;
-  // The stations' odometry prior in "refined" and in the bound (0 and 0:
-  // none, the landmark alone). The prior is centred on the dataset's
-  // odometry, which the simulator draws about the truth with the scenario's
-  // nominal sigmas; with it the bound is the Bayesian (van Trees) one,
-  // inverse of Fisher plus prior information, and the efficiency compares
-  // the refinement's RMSE with that. Both or neither; finite, >= 0.
   // Seeds of "refined" (CalibrateDataset's multi-start): any of nominal,
   // pnp, closed_form (both variants, each with its robust station pick)
-  // and opencv. With --convergence,
-  // {"closed_form"} alone measures the convergence from the closed form.
-  std::vector<std::string> refine_seeds = {"nominal", "pnp", "closed_form", "opencv"};
-  double odometry_sigma_xy_m = 0.0;       // m
-  double odometry_sigma_theta_rad = 0.0;  // rad
+  // and opencv. With check_convergence, the closed form alone measures the
+  // convergence from the closed form.
+  SeedSelection refine_seeds;
+  // The priors of "refined" and of the bound; experiments use the stations'
+  // odometry prior (0 and 0: none, the landmark alone). The prior is centred
+  // on the dataset's odometry, which the simulator draws about the truth
+  // with the scenario's nominal sigmas; with it the bound is the Bayesian
+  // (van Trees) one, inverse of Fisher plus prior information, and the
+  // efficiency compares the refinement's RMSE with that.
+  PriorOptions priors;
 
   Status Validate() const;
 };

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "estimation/refine/refine.h"
+#include "estimation/refine/seeds.h"
 #include "estimation/closed_form/closed_form_seed.h"
 #include "estimation/dataset/dataset.h"
 #include "geometry/status.h"
@@ -25,23 +26,13 @@ struct CalibrationOptions {
   // chain (base, arm, hand-eye) reprojects best wins; both seed the refinement.
   ClosedFormOptions closed_form;
   bool also_try_nominal_intrinsics = true;
-  // Offer the dataset's nominal values and the per-view PnP chain
-  // (DatasetSeeds, estimation/refine/seeds.h) as refinement seeds.
-  bool seed_from_nominal = true;
-  bool seed_from_pnp = true;
-  // Offer the closed form as a refinement seed (besides nominal and PnP).
-  // Which seeds are all refined (multi-start) is refine.refine_every_seed.
-  bool seed_from_closed_form = true;
-  // Also offer the OpenCV pipeline's estimate (estimation/refine/opencv_baseline.h:
-  // calibrateCamera, then calibrateRobotWorldHandEye) as a seed. Where the
-  // nominal hand-eye is far from the truth and the closed form fails (a real
-  // arm with its camera mounted at 90 degrees), it is the seed near the
-  // global minimum; elsewhere its higher cost leaves it unused.
-  bool seed_from_opencv = true;
-  // ... on datasets of at most this many observations: calibrateCamera's
-  // normal equations are dense in every view's pose, so its time grows with
-  // the cube of the views (240 corridor views: minutes).
-  int opencv_seed_max_observations = 100;
+  // The refinement's seeds (estimation/refine/seeds.h): which kinds, and the
+  // size up to which the OpenCV pipeline runs. Where the nominal hand-eye
+  // is far from the truth and the closed form fails (a real arm with its
+  // camera mounted at 90 degrees), the OpenCV seed is the one near the
+  // global minimum; elsewhere its higher cost leaves it unused. Which seeds
+  // are all refined (multi-start) is refine.driver.refine_every_seed.
+  SeedOptions seeds;
 
   Status Validate() const;
 };
@@ -61,15 +52,13 @@ struct CalibrationRun {
   RefineResult refine;
 };
 
-// The closed form as a full estimate: its camera and stations, the dataset's
-// nominal hand_from_camera, landmark and zero joint offsets.
-CalibrationEstimate EstimateFromClosedForm(const Dataset& dataset, const ClosedFormSeed& seed);
-
 // The closed form alone: both variants above, the better by chain
 // reprojection RMS (never by ground truth).
+// `variants` (may be null) receives every variant that succeeded, named as
+// its seed ("closed_form", "closed_form_nominal_intrinsics").
 StatusOr<ClosedFormSeed> BestClosedForm(const Dataset& dataset, const CalibrationOptions& options,
                                         std::string* variant = nullptr,
-                                        std::vector<NamedSeed>* all_as_seeds = nullptr);
+                                        std::vector<ClosedFormVariant>* variants = nullptr);
 
 // Closed form then refinement. Fails only when the refinement cannot run
 // (every seed bad, options invalid, the observability check refusing); a

@@ -3,6 +3,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include "estimation/refine/opencv_baseline.h"
+
 namespace activecal {
 
 StatusOr<CalibrationEstimate> NominalSeed(const Dataset& dataset) {
@@ -85,21 +87,107 @@ StatusOr<CalibrationEstimate> PnpSeed(const Dataset& dataset, const CalibrationE
   return SeedFromCameraPoses(dataset, base, world_from_camera);
 }
 
-std::vector<NamedSeed> DatasetSeeds(const Dataset& dataset, std::vector<std::string>* unavailable) {
-  std::vector<NamedSeed> seeds;
-  auto nominal = NominalSeed(dataset);
-  if (nominal.ok()) {
-    seeds.push_back(NamedSeed{"nominal", *nominal});
-  } else if (unavailable) {
-    unavailable->push_back("nominal: " + nominal.message());
+const char* SeedKindName(SeedKind kind) {
+  switch (kind) {
+    case SeedKind::kNominal:
+      return "nominal";
+    case SeedKind::kPnp:
+      return "pnp";
+    case SeedKind::kClosedForm:
+      return "closed_form";
+    case SeedKind::kOpenCv:
+      return "opencv";
   }
-  auto pnp = PnpSeed(dataset, NominalCalibration(dataset));
-  if (pnp.ok()) {
-    seeds.push_back(NamedSeed{"pnp", *pnp});
-  } else if (unavailable) {
-    unavailable->push_back("pnp: " + pnp.message());
+  return "?";
+}
+
+bool SeedSelection::Any() const {
+  for (bool u : use) {
+    if (u) return true;
+  }
+  return false;
+}
+
+StatusOr<SeedSelection> SeedSelection::FromNames(const std::vector<std::string>& names) {
+  SeedSelection s;
+  s.use.fill(false);
+  for (const std::string& name : names) {
+    bool known = false;
+    for (int k = 0; k < kNumSeedKinds; ++k) {
+      if (name == SeedKindName(static_cast<SeedKind>(k))) {
+        s.use[k] = true;
+        known = true;
+      }
+    }
+    if (!known) return Status::Error("unknown seed '" + name + "' (nominal, pnp, closed_form, opencv)");
+  }
+  return s;
+}
+
+Status SeedOptions::Validate() const {
+  if (!kinds.Any()) return Status::Error("at least one seed is needed");
+  if (opencv_max_observations < 0) return Status::Error("opencv_max_observations must be >= 0");
+  return Status::Ok();
+}
+
+namespace {
+
+// The OpenCV pipeline's estimate as a seed, when it gives every station.
+StatusOr<CalibrationEstimate> OpenCvSeed(const Dataset& dataset) {
+  auto opencv = RunOpenCvBaseline(dataset);
+  if (!opencv.ok()) return opencv.status();
+  for (bool ok : opencv->station_ok) {
+    if (!ok) return Status::Error("a station has too few usable views");
+  }
+  CalibrationEstimate e = NominalCalibration(dataset);
+  e.camera = opencv->camera;
+  e.hand_from_camera = opencv->hand_from_camera;
+  e.world_from_base = opencv->world_from_base;
+  return e;
+}
+
+}  // namespace
+
+std::vector<NamedSeed> MakeSeeds(const Dataset& dataset, const SeedOptions& options,
+                                 const std::vector<ClosedFormVariant>& closed_forms,
+                                 const std::string& closed_form_failure,
+                                 std::vector<std::string>* unavailable) {
+  std::vector<NamedSeed> seeds;
+  const auto offer = [&](SeedKind kind, const std::string& name, StatusOr<CalibrationEstimate> seed) {
+    if (!options.kinds.Uses(kind)) return;
+    if (seed.ok()) {
+      seeds.push_back(NamedSeed{name, std::move(seed).value()});
+    } else if (unavailable) {
+      unavailable->push_back(name + ": " + seed.message());
+    }
+  };
+  offer(SeedKind::kNominal, "nominal", NominalSeed(dataset));
+  if (options.kinds.Uses(SeedKind::kPnp)) offer(SeedKind::kPnp, "pnp", PnpSeed(dataset, NominalCalibration(dataset)));
+  if (!closed_form_failure.empty() && unavailable) unavailable->push_back("closed_form: " + closed_form_failure);
+  for (const ClosedFormVariant& v : closed_forms) {
+    const CalibrationEstimate plain = EstimateFromClosedForm(dataset, v.seed);
+    offer(SeedKind::kClosedForm, v.name, plain);
+    // Its robust station pick where that differs from the paper's mean
+    // (ClosedFormOptions::robust_station_choice).
+    if (v.seed.robust_differs) {
+      CalibrationEstimate robust = plain;
+      robust.world_from_base = v.seed.robust_world_from_base;
+      offer(SeedKind::kClosedForm, v.name + "_robust", robust);
+    }
+  }
+  if (options.kinds.Uses(SeedKind::kOpenCv) &&
+      static_cast<int>(dataset.observations.size()) <= options.opencv_max_observations) {
+    offer(SeedKind::kOpenCv, "opencv", OpenCvSeed(dataset));
   }
   return seeds;
+}
+
+std::vector<NamedSeed> DatasetSeeds(const Dataset& dataset, std::vector<std::string>* unavailable) {
+  SeedOptions options;
+  options.kinds = SeedSelection();
+  options.kinds.Set(SeedKind::kClosedForm, false);
+  options.kinds.Set(SeedKind::kOpenCv, false);
+  return MakeSeeds(dataset, options, {}, "", unavailable);
 }
 
 }  // namespace activecal
