@@ -182,4 +182,20 @@ std::optional<Conic> ImageConicOfSphere(const Eigen::Matrix3d& K, const Eigen::V
   return Conic::FromMatrix(k_inv.transpose() * cone * k_inv).Normalized();
 }
 
+Eigen::Vector3d PointOnCircle3d(const Eigen::Vector3d& center, const Eigen::Vector3d& normal, double radius,
+                                double angle) {
+  const Eigen::Vector3d e1 = normal.unitOrthogonal(), e2 = normal.cross(e1);
+  return center + radius * (std::cos(angle) * e1 + std::sin(angle) * e2);
+}
+
+std::optional<OccludingContour> SphereOccludingContour(const Eigen::Vector3d& center, double radius) {
+  const double dist = center.norm();
+  if (!(dist > radius)) return std::nullopt;
+  OccludingContour c;
+  c.axis = center / dist;
+  c.center = center * (1.0 - radius * radius / (dist * dist));
+  c.radius = radius * std::sqrt(dist * dist - radius * radius) / dist;
+  return c;
+}
+
 }  // namespace activecal

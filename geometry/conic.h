@@ -112,6 +112,24 @@ Eigen::Matrix<T, 3, 3> ConeToImageConic(const Eigen::Matrix<T, 3, 3>& cone, cons
   return k_inv.transpose() * cone * k_inv;
 }
 
+// The point at `angle` (rad) on the 3-D circle of `center`, unit `normal`
+// and `radius`: center + radius (cos(angle) e1 + sin(angle) e2), with
+// e1 = normal.unitOrthogonal() and e2 = normal x e1 (one fixed basis, so
+// every edge sampler of circles and sphere outlines draws the same points).
+Eigen::Vector3d PointOnCircle3d(const Eigen::Vector3d& center, const Eigen::Vector3d& normal, double radius,
+                                double angle);
+
+// The occluding contour of a sphere seen from the origin (the optical
+// centre): the circle where the tangent cone from the origin touches the
+// sphere, centre * (1 - r^2 / d^2) with radius r sqrt(d^2 - r^2) / d about
+// the axis centre / d. Nullopt when the origin is not outside the sphere.
+struct OccludingContour {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit, origin to sphere
+  double radius = 0.0;
+};
+std::optional<OccludingContour> SphereOccludingContour(const Eigen::Vector3d& center, double radius);
+
 // Signed first-order geometric distance x^T Q x / |grad| of pixel (u, v) to
 // the conic matrix Q (any scale; negative inside when Q is scaled so).
 template <typename T>

@@ -6,7 +6,7 @@
 # the vertical plane through the shoulder and the landmark: the arm can
 # bring it closer or higher, never beside. Here it can stand up to 0.55 m to
 # either side and still look at the landmark, which is what the active
-# calibration experiment (issue 9) compares against:
+# calibration experiment compares against:
 #   build/bin/activecal_experiment --flagfile=datasets/experiments/corridor_active.flags \
 #       --scenario=datasets/scenarios/corridor_wrist_yaw.yaml --trials=100
 #

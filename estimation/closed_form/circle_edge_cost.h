@@ -7,8 +7,8 @@
 // unit normal (3, on ceres::SphereManifold<3>) in a reference frame; the
 // camera_from_reference pose, the pinhole (fx, fy, cx, cy) and the radius
 // are constants. Edge points are undistorted pixels of that pinhole.
-#ifndef ACTIVECAL_ESTIMATION_CIRCLE_EDGE_COST_H_
-#define ACTIVECAL_ESTIMATION_CIRCLE_EDGE_COST_H_
+#ifndef ACTIVECAL_ESTIMATION_CLOSED_FORM_CIRCLE_EDGE_COST_H_
+#define ACTIVECAL_ESTIMATION_CLOSED_FORM_CIRCLE_EDGE_COST_H_
 
 #include <ceres/autodiff_cost_function.h>
 #include <Eigen/Core>
@@ -62,4 +62,4 @@ class CircleEdgeCost {
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_CIRCLE_EDGE_COST_H_
+#endif  // ACTIVECAL_ESTIMATION_CLOSED_FORM_CIRCLE_EDGE_COST_H_

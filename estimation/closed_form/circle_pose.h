@@ -36,8 +36,8 @@
 // horizontal circle or a sphere fixes only 2 of the 3 (the base may rotate
 // about the vertical axis through the centre), and two or more such objects
 // at different horizontal positions fix all 3.
-#ifndef ACTIVECAL_ESTIMATION_CIRCLE_POSE_H_
-#define ACTIVECAL_ESTIMATION_CIRCLE_POSE_H_
+#ifndef ACTIVECAL_ESTIMATION_CLOSED_FORM_CIRCLE_POSE_H_
+#define ACTIVECAL_ESTIMATION_CLOSED_FORM_CIRCLE_POSE_H_
 
 #include <optional>
 #include <string>
@@ -210,4 +210,4 @@ Sphere3d WorldSphere(const LandmarkSection& landmark, int id);
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_CIRCLE_POSE_H_
+#endif  // ACTIVECAL_ESTIMATION_CLOSED_FORM_CIRCLE_POSE_H_

@@ -10,8 +10,8 @@
 // Gauge: none is left. A known radius fixes the scale, the centre's 3 and
 // the normal's 2 degrees of freedom are all observed (one view already
 // determines them locally; the two-fold ambiguity is resolved by the start).
-#ifndef ACTIVECAL_ESTIMATION_CIRCLE_REFINE_H_
-#define ACTIVECAL_ESTIMATION_CIRCLE_REFINE_H_
+#ifndef ACTIVECAL_ESTIMATION_CLOSED_FORM_CIRCLE_REFINE_H_
+#define ACTIVECAL_ESTIMATION_CLOSED_FORM_CIRCLE_REFINE_H_
 
 #include <array>
 #include <memory>
@@ -76,4 +76,4 @@ StatusOr<CircleRefineSummary> RefineCircle(const std::vector<CircleView>& views,
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_CIRCLE_REFINE_H_
+#endif  // ACTIVECAL_ESTIMATION_CLOSED_FORM_CIRCLE_REFINE_H_

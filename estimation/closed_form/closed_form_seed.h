@@ -17,8 +17,8 @@
 //
 // Pixels are undistorted with the dataset's nominal camera before solving.
 // The seed never reads ground truth.
-#ifndef ACTIVECAL_ESTIMATION_CLOSED_FORM_SEED_H_
-#define ACTIVECAL_ESTIMATION_CLOSED_FORM_SEED_H_
+#ifndef ACTIVECAL_ESTIMATION_CLOSED_FORM_CLOSED_FORM_SEED_H_
+#define ACTIVECAL_ESTIMATION_CLOSED_FORM_CLOSED_FORM_SEED_H_
 
 #include <string>
 #include <vector>
@@ -121,4 +121,4 @@ CalibrationEstimate EstimateFromClosedForm(const Dataset& dataset, const ClosedF
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_CLOSED_FORM_SEED_H_
+#endif  // ACTIVECAL_ESTIMATION_CLOSED_FORM_CLOSED_FORM_SEED_H_

@@ -8,8 +8,8 @@
 // Gauge: a circle (a = b) leaves the angle free; Levenberg-Marquardt's
 // damping keeps the step finite and the result is canonicalised (a >= b,
 // angle in (-pi/2, pi/2]) afterwards, so nothing is fixed by hand.
-#ifndef ACTIVECAL_ESTIMATION_CONIC_REFINE_H_
-#define ACTIVECAL_ESTIMATION_CONIC_REFINE_H_
+#ifndef ACTIVECAL_ESTIMATION_CLOSED_FORM_CONIC_REFINE_H_
+#define ACTIVECAL_ESTIMATION_CLOSED_FORM_CONIC_REFINE_H_
 
 #include <array>
 #include <memory>
@@ -85,4 +85,4 @@ double RmsGeometricDistance(const Conic& ellipse, const std::vector<Eigen::Vecto
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_CONIC_REFINE_H_
+#endif  // ACTIVECAL_ESTIMATION_CLOSED_FORM_CONIC_REFINE_H_

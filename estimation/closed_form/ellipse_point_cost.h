@@ -10,8 +10,8 @@
 // over the ellipse and all phi_i is the orthogonal-distance (geometric)
 // least-squares fit (Gander, Golub and Strebel, "Least-squares fitting of
 // circles and ellipses", BIT 34, 1994).
-#ifndef ACTIVECAL_ESTIMATION_ELLIPSE_POINT_COST_H_
-#define ACTIVECAL_ESTIMATION_ELLIPSE_POINT_COST_H_
+#ifndef ACTIVECAL_ESTIMATION_CLOSED_FORM_ELLIPSE_POINT_COST_H_
+#define ACTIVECAL_ESTIMATION_CLOSED_FORM_ELLIPSE_POINT_COST_H_
 
 #include <cmath>
 
@@ -54,4 +54,4 @@ class EllipsePointCost {
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_ELLIPSE_POINT_COST_H_
+#endif  // ACTIVECAL_ESTIMATION_CLOSED_FORM_ELLIPSE_POINT_COST_H_

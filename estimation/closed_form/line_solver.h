@@ -59,8 +59,8 @@
 // Pixels are taken as undistorted: callers with a distorted camera undistort
 // first (closed_form_seed.cc does it with the nominal camera). Only cx, cy,
 // dx, dy of the camera are used, plus f and S for known intrinsics.
-#ifndef ACTIVECAL_ESTIMATION_LINE_SOLVER_H_
-#define ACTIVECAL_ESTIMATION_LINE_SOLVER_H_
+#ifndef ACTIVECAL_ESTIMATION_CLOSED_FORM_LINE_SOLVER_H_
+#define ACTIVECAL_ESTIMATION_CLOSED_FORM_LINE_SOLVER_H_
 
 #include <string>
 #include <vector>
@@ -220,4 +220,4 @@ RobustLineSolverSummary SolveLandmarkPoseRansac(const std::vector<LineCorrespond
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_LINE_SOLVER_H_
+#endif  // ACTIVECAL_ESTIMATION_CLOSED_FORM_LINE_SOLVER_H_

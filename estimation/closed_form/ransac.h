@@ -8,8 +8,8 @@
 //
 // The solver is called with minimal samples and, for the refit, with all
 // inliers; it may return no model for a degenerate sample.
-#ifndef ACTIVECAL_ESTIMATION_RANSAC_H_
-#define ACTIVECAL_ESTIMATION_RANSAC_H_
+#ifndef ACTIVECAL_ESTIMATION_CLOSED_FORM_RANSAC_H_
+#define ACTIVECAL_ESTIMATION_CLOSED_FORM_RANSAC_H_
 
 #include <algorithm>
 #include <cmath>
@@ -164,4 +164,4 @@ RansacSummary<Model> Ransac(
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_RANSAC_H_
+#endif  // ACTIVECAL_ESTIMATION_CLOSED_FORM_RANSAC_H_

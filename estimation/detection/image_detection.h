@@ -1,6 +1,6 @@
 // From an image dataset to a feature dataset: the detector runs on every
 // observation that names an image but gives no features, and the features
-// it finds fill the observation in (issue 6). The target to look for is the
+// it finds fill the observation in. The target to look for is the
 // dataset's `landmark.target` (datasets/FORMAT.md): irl2001 (the paper's
 // landmark, estimation/detection/irl_detector.h) or an OpenCV target
 // (estimation/detection/targets.h).
@@ -13,8 +13,8 @@
 // Detections are cached in a JSON file (detections.json beside the result):
 // one record per image with the FNV-1a hash of its bytes. A later run reuses
 // a record whose image path, hash and target agree, and detects the rest.
-#ifndef ACTIVECAL_ESTIMATION_IMAGE_DETECTION_H_
-#define ACTIVECAL_ESTIMATION_IMAGE_DETECTION_H_
+#ifndef ACTIVECAL_ESTIMATION_DETECTION_IMAGE_DETECTION_H_
+#define ACTIVECAL_ESTIMATION_DETECTION_IMAGE_DETECTION_H_
 
 #include <string>
 #include <vector>
@@ -72,4 +72,4 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_IMAGE_DETECTION_H_
+#endif  // ACTIVECAL_ESTIMATION_DETECTION_IMAGE_DETECTION_H_

@@ -29,8 +29,8 @@
 // are the refined corners at its ends. The landmark must be seen from its
 // front (the printed side): a mirrored view would be mislabelled, and cannot
 // occur for an opaque board.
-#ifndef ACTIVECAL_ESTIMATION_IRL_DETECTOR_H_
-#define ACTIVECAL_ESTIMATION_IRL_DETECTOR_H_
+#ifndef ACTIVECAL_ESTIMATION_DETECTION_IRL_DETECTOR_H_
+#define ACTIVECAL_ESTIMATION_DETECTION_IRL_DETECTOR_H_
 
 #include <optional>
 #include <vector>
@@ -86,4 +86,4 @@ StatusOr<IrlDetection> DetectIrlLandmark(const cv::Mat& image, const IrlDetector
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_IRL_DETECTOR_H_
+#endif  // ACTIVECAL_ESTIMATION_DETECTION_IRL_DETECTOR_H_

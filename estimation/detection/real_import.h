@@ -42,8 +42,8 @@
 //
 // Bad images (unreadable, empty, a size other than the first image's, target
 // not found) give one warning each and are left out; the count is reported.
-#ifndef ACTIVECAL_ESTIMATION_REAL_IMPORT_H_
-#define ACTIVECAL_ESTIMATION_REAL_IMPORT_H_
+#ifndef ACTIVECAL_ESTIMATION_DETECTION_REAL_IMPORT_H_
+#define ACTIVECAL_ESTIMATION_DETECTION_REAL_IMPORT_H_
 
 #include <string>
 #include <vector>
@@ -101,4 +101,4 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_REAL_IMPORT_H_
+#endif  // ACTIVECAL_ESTIMATION_DETECTION_REAL_IMPORT_H_

@@ -9,8 +9,8 @@
 //   int_{-h}^{h} I ds = I_in (e + h) + I_out (h - e),
 // the first-moment estimate, exact for any symmetric blur whose support lies
 // inside [-h, h].
-#ifndef ACTIVECAL_ESTIMATION_SUBPIXEL_EDGES_H_
-#define ACTIVECAL_ESTIMATION_SUBPIXEL_EDGES_H_
+#ifndef ACTIVECAL_ESTIMATION_DETECTION_SUBPIXEL_EDGES_H_
+#define ACTIVECAL_ESTIMATION_DETECTION_SUBPIXEL_EDGES_H_
 
 #include <optional>
 
@@ -33,4 +33,4 @@ std::optional<double> StepEdgeOffset(const cv::Mat& image_f32, const Eigen::Vect
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_SUBPIXEL_EDGES_H_
+#endif  // ACTIVECAL_ESTIMATION_DETECTION_SUBPIXEL_EDGES_H_

@@ -15,8 +15,8 @@
 //                centre of a circle is not the image of its centre
 //                (perspective); the conics carry the exact information.
 //   irl2001      estimation/detection/irl_detector.h.
-#ifndef ACTIVECAL_ESTIMATION_TARGETS_H_
-#define ACTIVECAL_ESTIMATION_TARGETS_H_
+#ifndef ACTIVECAL_ESTIMATION_DETECTION_TARGETS_H_
+#define ACTIVECAL_ESTIMATION_DETECTION_TARGETS_H_
 
 #include <optional>
 #include <string>
@@ -71,4 +71,4 @@ TargetDetection ReverseChessboardOrder(const TargetDescription& target, const Ta
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_TARGETS_H_
+#endif  // ACTIVECAL_ESTIMATION_DETECTION_TARGETS_H_

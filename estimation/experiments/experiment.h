@@ -5,8 +5,8 @@
 // beside them. Deterministic: every trial's seed derives from the experiment
 // seed and the trial's place in the sweep, so the thread count never changes
 // a number.
-#ifndef ACTIVECAL_ESTIMATION_EXPERIMENT_H_
-#define ACTIVECAL_ESTIMATION_EXPERIMENT_H_
+#ifndef ACTIVECAL_ESTIMATION_EXPERIMENTS_EXPERIMENT_H_
+#define ACTIVECAL_ESTIMATION_EXPERIMENTS_EXPERIMENT_H_
 
 #include <cstdint>
 #include <functional>
@@ -171,4 +171,4 @@ std::string SummaryTable(const ExperimentResult& result);
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_EXPERIMENT_H_
+#endif  // ACTIVECAL_ESTIMATION_EXPERIMENTS_EXPERIMENT_H_

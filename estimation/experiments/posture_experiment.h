@@ -1,4 +1,4 @@
-// Monte Carlo of the active-calibration loop (issue 9): many trials of
+// Monte Carlo of the active-calibration loop: many trials of
 // RunPostureLoop (estimation/planning/posture_loop.h) on a scenario, each policy
 // (planned, random) on the same trial seeds, so that both start from the
 // same simulated dataset and the same starting images. Collects the station
@@ -8,8 +8,8 @@
 // Deterministic: a trial's seed derives from the experiment seed and the
 // trial's index (as RunExperiment's, estimation/experiments/experiment.h), the loop is
 // serial inside, so the thread count never changes a number.
-#ifndef ACTIVECAL_ESTIMATION_POSTURE_EXPERIMENT_H_
-#define ACTIVECAL_ESTIMATION_POSTURE_EXPERIMENT_H_
+#ifndef ACTIVECAL_ESTIMATION_EXPERIMENTS_POSTURE_EXPERIMENT_H_
+#define ACTIVECAL_ESTIMATION_EXPERIMENTS_POSTURE_EXPERIMENT_H_
 
 #include <cstdint>
 #include <functional>
@@ -108,4 +108,4 @@ std::string PosturesSummaryTable(const PostureExperimentResult& result);
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_POSTURE_EXPERIMENT_H_
+#endif  // ACTIVECAL_ESTIMATION_EXPERIMENTS_POSTURE_EXPERIMENT_H_

@@ -1,4 +1,4 @@
-// The closed loop of active calibration in simulation (issue 9): a station
+// The closed loop of active calibration in simulation: a station
 // starts with a few postures and adds one image at a time, the next posture
 // chosen by the planner (estimation/planning/posture_planner.h) or at random from
 // the same sampler, up to a budget. After every image the refinement
@@ -13,8 +13,8 @@
 // policy takes the first posture whose landmark is predicted in view, the
 // planned one the best of num_candidates by the criterion (after the
 // planner's local search, planner.search_rounds, when asked for).
-#ifndef ACTIVECAL_ESTIMATION_POSTURE_LOOP_H_
-#define ACTIVECAL_ESTIMATION_POSTURE_LOOP_H_
+#ifndef ACTIVECAL_ESTIMATION_PLANNING_POSTURE_LOOP_H_
+#define ACTIVECAL_ESTIMATION_PLANNING_POSTURE_LOOP_H_
 
 #include <cstdint>
 #include <string>
@@ -77,4 +77,4 @@ double ImagesToReach(const PostureLoopResult& result, double sigma_m);
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_POSTURE_LOOP_H_
+#endif  // ACTIVECAL_ESTIMATION_PLANNING_POSTURE_LOOP_H_

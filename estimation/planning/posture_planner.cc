@@ -15,6 +15,7 @@
 #include "estimation/refine/information.h"
 #include "estimation/refine/refine.h"
 #include "estimation/simulation/posture_sampling.h"
+#include "geometry/conic.h"
 #include "kinematics/frame_chain.h"
 
 namespace activecal {
@@ -205,36 +206,26 @@ Observation PredictObservation(const Dataset& dataset, const CalibrationEstimate
   for (int id : circles) {
     if (id < 0 || id >= static_cast<int>(l.circles.size())) continue;
     const Circle3d& c = l.circles[id];
-    const Eigen::Vector3d e1 = c.normal.unitOrthogonal(), e2 = c.normal.cross(e1);
     ConicObservation co;
     co.kind = ConicObservation::Kind::kCircle;
     co.id = id;
     for (int e = 0; e < edges; ++e) {
-      const double a = 2.0 * M_PI * (e + 0.5) / edges;
-      co.edge.push_back(project(c.center + c.radius * (std::cos(a) * e1 + std::sin(a) * e2)));
+      co.edge.push_back(project(PointOnCircle3d(c.center, c.normal, c.radius, 2.0 * M_PI * (e + 0.5) / edges)));
     }
     obs.conics.push_back(co);
   }
   for (int id : spheres) {
     if (id < 0 || id >= static_cast<int>(l.spheres.size())) continue;
-    // The occluding contour: where the tangent cone from the optical centre
-    // touches the sphere.
     const Sphere3d& sp = l.spheres[id];
-    const Eigen::Vector3d c = camera_from_landmark * sp.center;
-    const double dist = c.norm();
-    if (!(dist > sp.radius)) continue;
-    const Eigen::Vector3d axis = c / dist;
-    const Eigen::Vector3d centre = c * (1.0 - sp.radius * sp.radius / (dist * dist));
-    const double radius = sp.radius * std::sqrt(dist * dist - sp.radius * sp.radius) / dist;
-    const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
+    const auto contour = SphereOccludingContour(camera_from_landmark * sp.center, sp.radius);
+    if (!contour) continue;
     const Rigid3d landmark_from_camera = camera_from_landmark.Inverse();
     ConicObservation co;
     co.kind = ConicObservation::Kind::kSphere;
     co.id = id;
     for (int e = 0; e < edges; ++e) {
-      const double a = 2.0 * M_PI * (e + 0.5) / edges;
-      co.edge.push_back(project(landmark_from_camera *
-                                (centre + radius * (std::cos(a) * e1 + std::sin(a) * e2))));
+      co.edge.push_back(project(landmark_from_camera * PointOnCircle3d(contour->center, contour->axis,
+                                                                       contour->radius, 2.0 * M_PI * (e + 0.5) / edges)));
     }
     obs.conics.push_back(co);
   }

@@ -1,5 +1,5 @@
 // Active calibration: which arm posture to take next at a station so that
-// its base pose becomes most certain (issue 9; the "active" of Jin, Park
+// its base pose becomes most certain (the "active" of Jin, Park
 // and Lee's title).
 //
 // Candidates are drawn like the simulator's postures
@@ -33,8 +33,8 @@
 //   heading   sqrt(C_theta,theta) (rad).
 // For a spatial base, (x, y, theta) are the tangent's translation x, y and
 // rotation about z.
-#ifndef ACTIVECAL_ESTIMATION_POSTURE_PLANNER_H_
-#define ACTIVECAL_ESTIMATION_POSTURE_PLANNER_H_
+#ifndef ACTIVECAL_ESTIMATION_PLANNING_POSTURE_PLANNER_H_
+#define ACTIVECAL_ESTIMATION_PLANNING_POSTURE_PLANNER_H_
 
 #include <cstdint>
 #include <string>
@@ -157,4 +157,4 @@ StatusOr<StationSigmas> StationSigmasFromInformation(const Dataset& dataset,
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_POSTURE_PLANNER_H_
+#endif  // ACTIVECAL_ESTIMATION_PLANNING_POSTURE_PLANNER_H_

@@ -3,8 +3,8 @@
 // Refine) seeded from it and from the dataset's own seeds (nominal values,
 // per-view PnP), the lowest-cost seed winning. activecal_calibrate, the
 // experiments and the planner all run this.
-#ifndef ACTIVECAL_ESTIMATION_CALIBRATION_H_
-#define ACTIVECAL_ESTIMATION_CALIBRATION_H_
+#ifndef ACTIVECAL_ESTIMATION_REFINE_CALIBRATION_H_
+#define ACTIVECAL_ESTIMATION_REFINE_CALIBRATION_H_
 
 #include <string>
 #include <vector>
@@ -67,4 +67,4 @@ StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const Calibrat
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_CALIBRATION_H_
+#endif  // ACTIVECAL_ESTIMATION_REFINE_CALIBRATION_H_

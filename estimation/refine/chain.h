@@ -13,8 +13,8 @@
 // Quaternions are in Ceres' (w, x, y, z) order (geometry/rigid3.h) and live
 // on ceres::QuaternionManifold; ceres::QuaternionToRotation normalises, so a
 // block that drifts off the unit sphere still maps to a rotation.
-#ifndef ACTIVECAL_ESTIMATION_BUNDLE_CHAIN_H_
-#define ACTIVECAL_ESTIMATION_BUNDLE_CHAIN_H_
+#ifndef ACTIVECAL_ESTIMATION_REFINE_CHAIN_H_
+#define ACTIVECAL_ESTIMATION_REFINE_CHAIN_H_
 
 #include <memory>
 #include <vector>
@@ -193,4 +193,4 @@ Eigen::Matrix<T, 3, 1> TransformPoint(const Eigen::Matrix<T, 4, 4>& camera_from_
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_BUNDLE_CHAIN_H_
+#endif  // ACTIVECAL_ESTIMATION_REFINE_CHAIN_H_

@@ -35,8 +35,9 @@ Rigid3d FromCv(const cv::Mat& r, const cv::Mat& t) {
 
 StatusOr<OpenCvBaselineSummary> RunOpenCvBaseline(const Dataset& d,
                                                   const OpenCvBaselineOptions& options) {
-  const std::string invalid = options.Validate();
-  if (!invalid.empty()) return Status::Error("OpenCV baseline options: " + invalid);
+  if (const Status valid = options.Validate(); !valid.ok()) {
+    return Status::Error("OpenCV baseline options: " + valid.message());
+  }
   const auto start = std::chrono::steady_clock::now();
   OpenCvBaselineSummary out;
 

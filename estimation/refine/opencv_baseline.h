@@ -12,8 +12,8 @@
 //     for planar bases, projected onto the floor.
 // A station with fewer than 3 usable views, or views with fewer than 4
 // points, is reported in the Summary and left out.
-#ifndef ACTIVECAL_ESTIMATION_OPENCV_BASELINE_H_
-#define ACTIVECAL_ESTIMATION_OPENCV_BASELINE_H_
+#ifndef ACTIVECAL_ESTIMATION_REFINE_OPENCV_BASELINE_H_
+#define ACTIVECAL_ESTIMATION_REFINE_OPENCV_BASELINE_H_
 
 #include <string>
 #include <vector>
@@ -35,11 +35,10 @@ struct OpenCvBaselineOptions {
   int max_iterations = 30;
   double epsilon = 1e-10;
 
-  // Empty when valid, else the reason.
-  std::string Validate() const {
-    if (max_iterations < 1) return "max_iterations must be at least 1";
-    if (!(epsilon > 0.0)) return "epsilon must be positive";
-    return "";
+  Status Validate() const {
+    if (max_iterations < 1) return Status::Error("max_iterations must be at least 1");
+    if (!(epsilon > 0.0)) return Status::Error("epsilon must be positive");
+    return Status::Ok();
   }
 };
 
@@ -62,4 +61,4 @@ StatusOr<OpenCvBaselineSummary> RunOpenCvBaseline(const Dataset& dataset,
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_OPENCV_BASELINE_H_
+#endif  // ACTIVECAL_ESTIMATION_REFINE_OPENCV_BASELINE_H_

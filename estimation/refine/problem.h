@@ -1,4 +1,4 @@
-// The joint refinement (issue 5): one Ceres problem over the camera
+// The joint refinement: one Ceres problem over the camera
 // intrinsics, the hand-eye transform, every station's base pose and,
 // optionally, joint offsets, joint angles and the landmark pose, tied
 // together by the frame chain of the paper's eqs. (6)-(8):
@@ -28,8 +28,8 @@
 // (SuiteSparse in Debian's Ceres 2.1) beyond, e.g. when per-observation joint
 // angles are estimated (they join the reduced system, as they share
 // residuals with their station).
-#ifndef ACTIVECAL_ESTIMATION_BUNDLE_PROBLEM_H_
-#define ACTIVECAL_ESTIMATION_BUNDLE_PROBLEM_H_
+#ifndef ACTIVECAL_ESTIMATION_REFINE_PROBLEM_H_
+#define ACTIVECAL_ESTIMATION_REFINE_PROBLEM_H_
 
 #include <array>
 #include <functional>
@@ -174,4 +174,4 @@ RefineSummary Solve(BundleProblem* problem);
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_BUNDLE_PROBLEM_H_
+#endif  // ACTIVECAL_ESTIMATION_REFINE_PROBLEM_H_

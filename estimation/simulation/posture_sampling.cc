@@ -1,5 +1,7 @@
 #include "estimation/simulation/posture_sampling.h"
 
+#include "geometry/conic.h"
+
 #include <algorithm>
 
 #include <Eigen/Dense>
@@ -27,19 +29,15 @@ std::vector<Eigen::Vector3d> VisibilityPointsCamera(const LandmarkSection& l,
   std::vector<Eigen::Vector3d> pts;
   for (const auto& p : l.points) pts.push_back(camera_from_landmark * p);
   for (const auto& c : l.circles) {
-    const Eigen::Vector3d e1 = c.normal.unitOrthogonal(), e2 = c.normal.cross(e1);
     for (int k = 0; k < 16; ++k) {
-      const double a = 2.0 * M_PI * k / 16;
-      pts.push_back(camera_from_landmark * (c.center + c.radius * (std::cos(a) * e1 + std::sin(a) * e2)));
+      pts.push_back(camera_from_landmark * PointOnCircle3d(c.center, c.normal, c.radius, 2.0 * M_PI * k / 16));
     }
   }
   for (const auto& s : l.spheres) {
+    // The sphere's great circle across the line of sight: a margin around
+    // its outline (which lies inside it).
     const Eigen::Vector3d c = camera_from_landmark * s.center;
-    const Eigen::Vector3d e1 = c.unitOrthogonal(), e2 = c.normalized().cross(e1);
-    for (int k = 0; k < 16; ++k) {
-      const double a = 2.0 * M_PI * k / 16;
-      pts.push_back(c + s.radius * (std::cos(a) * e1 + std::sin(a) * e2));
-    }
+    for (int k = 0; k < 16; ++k) pts.push_back(PointOnCircle3d(c, c.normalized(), s.radius, 2.0 * M_PI * k / 16));
   }
   return pts;
 }

@@ -12,8 +12,8 @@
 //     a border to spare, the landmark at least some pixels across.
 //
 // The camera pose of a posture is the frame chain of the paper's eq. (6).
-#ifndef ACTIVECAL_ESTIMATION_POSTURE_SAMPLING_H_
-#define ACTIVECAL_ESTIMATION_POSTURE_SAMPLING_H_
+#ifndef ACTIVECAL_ESTIMATION_SIMULATION_POSTURE_SAMPLING_H_
+#define ACTIVECAL_ESTIMATION_SIMULATION_POSTURE_SAMPLING_H_
 
 #include <cmath>
 #include <cstdint>
@@ -98,4 +98,4 @@ PostureView CheckPosture(const RobotModel& robot, const Rigid3d& world_from_base
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_POSTURE_SAMPLING_H_
+#endif  // ACTIVECAL_ESTIMATION_SIMULATION_POSTURE_SAMPLING_H_

@@ -19,8 +19,8 @@
 //   5. Rounded and clamped to 8 bits.
 // So the truth of every feature is the camera model's projection of the
 // landmark's corners, which is what detectors are measured against.
-#ifndef ACTIVECAL_ESTIMATION_RENDER_H_
-#define ACTIVECAL_ESTIMATION_RENDER_H_
+#ifndef ACTIVECAL_ESTIMATION_SIMULATION_RENDER_H_
+#define ACTIVECAL_ESTIMATION_SIMULATION_RENDER_H_
 
 #include <cstdint>
 #include <vector>
@@ -54,4 +54,4 @@ cv::Mat RenderObservation(const Camera& camera, const Rigid3d& camera_from_landm
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_RENDER_H_
+#endif  // ACTIVECAL_ESTIMATION_SIMULATION_RENDER_H_

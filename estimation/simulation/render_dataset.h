@@ -4,8 +4,8 @@
 // (estimation/simulation/render.h), written to DIR/images/NNN.png, and named in the
 // observation. Without keep_features the features are dropped, so the dataset
 // is an image dataset that a detector must read (activecal_calibrate does).
-#ifndef ACTIVECAL_ESTIMATION_RENDER_DATASET_H_
-#define ACTIVECAL_ESTIMATION_RENDER_DATASET_H_
+#ifndef ACTIVECAL_ESTIMATION_SIMULATION_RENDER_DATASET_H_
+#define ACTIVECAL_ESTIMATION_SIMULATION_RENDER_DATASET_H_
 
 #include <cstdint>
 #include <string>
@@ -41,4 +41,4 @@ StatusOr<DatasetRenderSummary> RenderDatasetImages(Simulation* simulation, const
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_RENDER_DATASET_H_
+#endif  // ACTIVECAL_ESTIMATION_SIMULATION_RENDER_DATASET_H_

@@ -10,6 +10,7 @@
 #include "estimation/simulation/posture_sampling.h"
 #include "estimation/simulation/render.h"
 #include "estimation/dataset/yaml_util.h"
+#include "geometry/conic.h"
 #include "kinematics/frame_chain.h"
 
 namespace activecal {
@@ -293,13 +294,12 @@ Observation MakeObservation(const Scenario& s, int station, const Eigen::VectorX
   if (s.conics) {
     for (size_t i = 0; i < s.landmark.circles.size(); ++i) {
       const Circle3d& c = s.landmark.circles[i];
-      const Eigen::Vector3d e1 = c.normal.unitOrthogonal(), e2 = c.normal.cross(e1);
       ConicObservation co;
       co.kind = ConicObservation::Kind::kCircle;
       co.id = static_cast<int>(i);
       for (int e = 0; e < s.conic_edge_points; ++e) {
         const double a = 2.0 * M_PI * (e + rng.Uniform()) / s.conic_edge_points;
-        co.edge.push_back(project(c.center + c.radius * (std::cos(a) * e1 + std::sin(a) * e2)));
+        co.edge.push_back(project(PointOnCircle3d(c.center, c.normal, c.radius, a)));
       }
       if (is_outlier("conic", static_cast<int>(obs.conics.size()))) {
         const Eigen::Vector2d shift = Displacement(rng, s.outlier_px);
@@ -308,23 +308,17 @@ Observation MakeObservation(const Scenario& s, int station, const Eigen::VectorX
       obs.conics.push_back(co);
     }
     for (size_t i = 0; i < s.landmark.spheres.size(); ++i) {
-      // The occluding contour: the circle where the tangent cone from the
-      // optical centre touches the sphere.
       const Sphere3d& sp = s.landmark.spheres[i];
-      const Eigen::Vector3d c = view.camera_from_landmark * sp.center;
-      const double dist = c.norm();
-      const Eigen::Vector3d axis = c / dist;
-      const Eigen::Vector3d centre = c * (1.0 - sp.radius * sp.radius / (dist * dist));
-      const double radius = sp.radius * std::sqrt(dist * dist - sp.radius * sp.radius) / dist;
-      const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
+      // Sampled views keep the camera outside every sphere (LandmarkInView).
+      const auto contour = SphereOccludingContour(view.camera_from_landmark * sp.center, sp.radius);
       const Rigid3d landmark_from_camera = view.camera_from_landmark.Inverse();
       ConicObservation co;
       co.kind = ConicObservation::Kind::kSphere;
       co.id = static_cast<int>(i);
-      for (int e = 0; e < s.conic_edge_points; ++e) {
+      for (int e = 0; e < s.conic_edge_points && contour; ++e) {
         const double a = 2.0 * M_PI * (e + rng.Uniform()) / s.conic_edge_points;
         co.edge.push_back(project(landmark_from_camera *
-                                  (centre + radius * (std::cos(a) * e1 + std::sin(a) * e2))));
+                                  PointOnCircle3d(contour->center, contour->axis, contour->radius, a)));
       }
       if (is_outlier("conic", static_cast<int>(obs.conics.size()))) {
         const Eigen::Vector2d shift = Displacement(rng, s.outlier_px);

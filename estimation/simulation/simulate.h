@@ -5,8 +5,8 @@
 //
 // Scenario files (datasets/scenarios/*.yaml) are documented in
 // datasets/FORMAT.md ("Scenario files").
-#ifndef ACTIVECAL_ESTIMATION_SIMULATE_H_
-#define ACTIVECAL_ESTIMATION_SIMULATE_H_
+#ifndef ACTIVECAL_ESTIMATION_SIMULATION_SIMULATE_H_
+#define ACTIVECAL_ESTIMATION_SIMULATION_SIMULATE_H_
 
 #include <cstdint>
 #include <string>
@@ -93,4 +93,4 @@ Observation SimulateObservation(const Scenario& scenario, int station, const Eig
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_SIMULATE_H_
+#endif  // ACTIVECAL_ESTIMATION_SIMULATION_SIMULATE_H_

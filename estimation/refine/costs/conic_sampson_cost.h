@@ -14,8 +14,8 @@
 // det(H)^2 > 0), and the Sampson distance in pixels is
 //   m^T Q_n m / (2 |(g_x / fx, g_y / fy)|),  g = Q_n m,
 // i.e. the first-order distance to the pixel conic K^-T Q_n K^-1.
-#ifndef ACTIVECAL_ESTIMATION_CONIC_SAMPSON_COST_H_
-#define ACTIVECAL_ESTIMATION_CONIC_SAMPSON_COST_H_
+#ifndef ACTIVECAL_ESTIMATION_REFINE_COSTS_CONIC_SAMPSON_COST_H_
+#define ACTIVECAL_ESTIMATION_REFINE_COSTS_CONIC_SAMPSON_COST_H_
 
 #include <cmath>
 #include <vector>
@@ -128,4 +128,4 @@ class ConicSampsonCost {
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_CONIC_SAMPSON_COST_H_
+#endif  // ACTIVECAL_ESTIMATION_REFINE_COSTS_CONIC_SAMPSON_COST_H_

@@ -1,5 +1,5 @@
-// Floor prior on a spatial station's base pose (issue 5: "optionally full
-// SE(3) with a prior holding it near the floor"): a mobile base on a level
+// Floor prior on a spatial station's base pose (a full SE(3) base held near
+// the floor): a mobile base on a level
 // floor has its origin at the floor's height and its z axis vertical, up to
 // the floor's unevenness and the suspension's give. Three residuals, each
 // whitened by its sigma:
@@ -8,8 +8,8 @@
 // where R e_z is the base's z axis in the world (zero horizontal components
 // when level; for small tilts they are the roll and pitch angles in radians).
 // x, y and the heading stay free: the prior says nothing about them.
-#ifndef ACTIVECAL_ESTIMATION_FLOOR_PRIOR_COST_H_
-#define ACTIVECAL_ESTIMATION_FLOOR_PRIOR_COST_H_
+#ifndef ACTIVECAL_ESTIMATION_REFINE_COSTS_FLOOR_PRIOR_COST_H_
+#define ACTIVECAL_ESTIMATION_REFINE_COSTS_FLOOR_PRIOR_COST_H_
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/rotation.h>
@@ -47,4 +47,4 @@ class FloorPriorCost {
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_FLOOR_PRIOR_COST_H_
+#endif  // ACTIVECAL_ESTIMATION_REFINE_COSTS_FLOOR_PRIOR_COST_H_

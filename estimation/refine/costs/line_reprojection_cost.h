@@ -14,8 +14,8 @@
 // at the foot point), so the Jacobian is the point-to-curve one. Without
 // distortion the tangent is the projected line itself and the residual equals
 // the classical point-to-line distance.
-#ifndef ACTIVECAL_ESTIMATION_LINE_REPROJECTION_COST_H_
-#define ACTIVECAL_ESTIMATION_LINE_REPROJECTION_COST_H_
+#ifndef ACTIVECAL_ESTIMATION_REFINE_COSTS_LINE_REPROJECTION_COST_H_
+#define ACTIVECAL_ESTIMATION_REFINE_COSTS_LINE_REPROJECTION_COST_H_
 
 #include <cmath>
 
@@ -119,4 +119,4 @@ class LineReprojectionCost {
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_LINE_REPROJECTION_COST_H_
+#endif  // ACTIVECAL_ESTIMATION_REFINE_COSTS_LINE_REPROJECTION_COST_H_

@@ -1,8 +1,8 @@
 // Odometry prior on a planar station's base pose (x, y, theta): the pose
 // minus the odometry reading, whitened by the odometry sigmas, the heading
 // difference wrapped into (-pi, pi].
-#ifndef ACTIVECAL_ESTIMATION_ODOMETRY_PRIOR_COST_H_
-#define ACTIVECAL_ESTIMATION_ODOMETRY_PRIOR_COST_H_
+#ifndef ACTIVECAL_ESTIMATION_REFINE_COSTS_ODOMETRY_PRIOR_COST_H_
+#define ACTIVECAL_ESTIMATION_REFINE_COSTS_ODOMETRY_PRIOR_COST_H_
 
 #include <cmath>
 
@@ -45,4 +45,4 @@ class OdometryPriorCost {
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_ODOMETRY_PRIOR_COST_H_
+#endif  // ACTIVECAL_ESTIMATION_REFINE_COSTS_ODOMETRY_PRIOR_COST_H_

@@ -2,8 +2,8 @@
 // a landmark point minus its projection through the full camera model (paper
 // eqs. 1-5) along the chain of eqs. 6-8 (estimation/refine/chain.h), divided
 // by the pixel sigma so that its unit is sigmas.
-#ifndef ACTIVECAL_ESTIMATION_POINT_REPROJECTION_COST_H_
-#define ACTIVECAL_ESTIMATION_POINT_REPROJECTION_COST_H_
+#ifndef ACTIVECAL_ESTIMATION_REFINE_COSTS_POINT_REPROJECTION_COST_H_
+#define ACTIVECAL_ESTIMATION_REFINE_COSTS_POINT_REPROJECTION_COST_H_
 
 #include <Eigen/Core>
 #include <ceres/cost_function.h>
@@ -47,4 +47,4 @@ class PointReprojectionCost {
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_POINT_REPROJECTION_COST_H_
+#endif  // ACTIVECAL_ESTIMATION_REFINE_COSTS_POINT_REPROJECTION_COST_H_

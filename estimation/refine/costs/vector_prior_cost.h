@@ -3,8 +3,8 @@
 // reported ones, sigma = encoder sigma) and the joint offset prior (x = the
 // offsets, x0 = 0, sigma = prior sigma). The size is the arm's joint count,
 // known at run time only, hence the dynamic cost.
-#ifndef ACTIVECAL_ESTIMATION_VECTOR_PRIOR_COST_H_
-#define ACTIVECAL_ESTIMATION_VECTOR_PRIOR_COST_H_
+#ifndef ACTIVECAL_ESTIMATION_REFINE_COSTS_VECTOR_PRIOR_COST_H_
+#define ACTIVECAL_ESTIMATION_REFINE_COSTS_VECTOR_PRIOR_COST_H_
 
 #include <Eigen/Core>
 #include <ceres/dynamic_autodiff_cost_function.h>
@@ -39,4 +39,4 @@ class VectorPriorCost {
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_VECTOR_PRIOR_COST_H_
+#endif  // ACTIVECAL_ESTIMATION_REFINE_COSTS_VECTOR_PRIOR_COST_H_

@@ -1,7 +1,7 @@
 // Synthetic line/point scenes with exact ground truth for the line solver's
 // tests and benchmarks (independent of the simulator).
-#ifndef ACTIVECAL_TESTS_ESTIMATION_LINE_SCENE_H_
-#define ACTIVECAL_TESTS_ESTIMATION_LINE_SCENE_H_
+#ifndef ACTIVECAL_TESTS_ESTIMATION_CLOSED_FORM_LINE_SCENE_H_
+#define ACTIVECAL_TESTS_ESTIMATION_CLOSED_FORM_LINE_SCENE_H_
 
 #include <cmath>
 #include <random>
@@ -142,4 +142,4 @@ inline PoseErrors BestErrors(const LineScene& s, const LineSolverSummary& summar
 }  // namespace testing
 }  // namespace activecal
 
-#endif  // ACTIVECAL_TESTS_ESTIMATION_LINE_SCENE_H_
+#endif  // ACTIVECAL_TESTS_ESTIMATION_CLOSED_FORM_LINE_SCENE_H_

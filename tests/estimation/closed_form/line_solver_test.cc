@@ -20,7 +20,7 @@ using testing::LineScene;
 using testing::MakeLineScene;
 using testing::PoseErrors;
 
-// Exact data: errors of the best returned solution (issue 3).
+// Exact data: errors of the best returned solution.
 constexpr double kExactRotationTolRad = 1e-6;
 constexpr double kExactRelativeTol = 1e-6;  // f, S, and translation / distance
 constexpr int kExactTrials = 1000;

@@ -1,5 +1,5 @@
-// Detection accuracy of the IRL-2001 landmark detector on rendered images
-// (issue 6): 640x480, blur 0.8 px, noise sigma 2 grey levels, landmark 40-200
+// Detection accuracy of the IRL-2001 landmark detector on rendered images:
+// 640x480, blur 0.8 px, noise sigma 2 grey levels, landmark 40-200
 // px across, random poses, fixed seeds. Corner RMS error against the camera
 // model's projection of the true corners, for our edge-line refinement beside
 // cv::cornerSubPix; and for a chessboard, cv::findChessboardCornersSB on
@@ -19,7 +19,7 @@
 namespace activecal {
 namespace {
 
-constexpr double kCornerRmsTolerancePx = 0.05;  // issue 6: our detector's RMS
+constexpr double kCornerRmsTolerancePx = 0.05;  // our detector's RMS
 constexpr int kAccuracyRenders = 16;
 constexpr int kChessboardRenders = 6;  // findChessboardCornersSB takes ~1 s a render
 constexpr int kSmallRenders = 12;

@@ -1,5 +1,5 @@
 // The stop predicates of RefineOptions, RansacOptions and ExperimentOptions
-// (issue 8: SIGINT/SIGTERM in the programs): a predicate that fires ends
+// (SIGINT/SIGTERM in the programs): a predicate that fires ends
 // the work with the error "interrupted", never with a partial result, and
 // one that never fires changes nothing.
 #include <functional>

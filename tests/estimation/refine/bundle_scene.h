@@ -3,8 +3,8 @@
 // box), stations facing it at a chosen distance, postures jittered around a
 // home posture that looks at the landmark. Exact ground truth; noise and
 // outliers on demand; fixed seeds.
-#ifndef ACTIVECAL_TESTS_ESTIMATION_BUNDLE_SCENE_H_
-#define ACTIVECAL_TESTS_ESTIMATION_BUNDLE_SCENE_H_
+#ifndef ACTIVECAL_TESTS_ESTIMATION_REFINE_BUNDLE_SCENE_H_
+#define ACTIVECAL_TESTS_ESTIMATION_REFINE_BUNDLE_SCENE_H_
 
 #include <cmath>
 #include <random>
@@ -254,4 +254,4 @@ inline Scene MakeScene(const SceneSpec& spec) {
 
 }  // namespace activecal::testing
 
-#endif  // ACTIVECAL_TESTS_ESTIMATION_BUNDLE_SCENE_H_
+#endif  // ACTIVECAL_TESTS_ESTIMATION_REFINE_BUNDLE_SCENE_H_

@@ -13,7 +13,7 @@ using testing::MakeScene;
 using testing::Scene;
 using testing::SceneSpec;
 
-// Issue 5: refined equals the truth to 1e-8 m and 1e-9 rad on exact data.
+// Refined equals the truth to 1e-8 m and 1e-9 rad on exact data.
 constexpr double kExactPositionTolM = 1e-8;
 constexpr double kExactAngleTolRad = 1e-9;
 constexpr double kExactRelativeFocalTol = 1e-9;
