@@ -50,210 +50,218 @@ StatusOr<std::unique_ptr<BundleProblem>> BuildProblem(const Dataset& dataset,
                                                       const RefineOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
   if (Status s = CheckEstimate(dataset, seed); !s.ok()) return s;
-  const LandmarkSection& landmark = dataset.landmark;
-  const RobotModel& robot = dataset.robot.model;
-  const int num_stations = static_cast<int>(dataset.stations.size());
-  if (num_stations == 0) return Status::Error("the dataset has no stations");
+  if (dataset.stations.empty()) return Status::Error("the dataset has no stations");
 
   std::unique_ptr<BundleProblem> bp(new BundleProblem());
   bp->dataset_ = &dataset;
   bp->options_ = options;
-  bp->base_ = robot.base;
+  bp->base_ = dataset.robot.model.base;
   bp->num_distortion_ = seed.num_distortion;
   bp->camera_template_ = seed.camera;
   bp->problem_ = std::make_unique<ceres::Problem>();
-  ceres::Problem& problem = *bp->problem_;
-  const ParameterSelection& sel = options.parameters;
+  if (Status s = bp->AddParameterBlocks(seed); !s.ok()) return s;
+  const int num_joints = dataset.robot.model.arm.num_joints();
+  Eigen::VectorXd offsets = Eigen::VectorXd::Zero(num_joints);
+  if (seed.joint_offsets.size() == num_joints) offsets = seed.joint_offsets;
+  for (size_t i = 0; i < dataset.observations.size(); ++i) {
+    if (Status s = bp->AddObservation(static_cast<int>(i), offsets); !s.ok()) return s;
+  }
+  if (bp->features_.empty()) return Status::Error("the dataset has no usable features");
+  bp->AddPriors();
+  // Never hand a bad seed to the solver silently.
+  if (Status s = bp->CheckSeedEvaluates(); !s.ok()) return s;
+  bp->CollectFreeBlocks();
+  return bp;
+}
 
-  // Which observations use the arm inside the problem.
+// Parameter blocks, manifolds and constancy; whether the arm (joint offsets,
+// joint angles) is part of the problem.
+Status BundleProblem::AddParameterBlocks(const CalibrationEstimate& seed) {
+  const Dataset& dataset = *dataset_;
+  const RobotModel& robot = dataset.robot.model;
+  const int num_stations = static_cast<int>(dataset.stations.size());
+  ceres::Problem& problem = *problem_;
+  const ParameterSelection& sel = options_.parameters;
   const int num_joints = robot.arm.num_joints();
   bool any_joints = false;
   for (const Observation& o : dataset.observations) any_joints = any_joints || o.joints.has_value();
-  bp->arm_in_problem_ = num_joints > 0 && any_joints &&
-                        (sel.IsFree(RefineParameter::kJointOffsets) || options.priors.joint_sigma_rad > 0.0);
+  arm_in_problem_ = num_joints > 0 && any_joints &&
+                    (sel.IsFree(RefineParameter::kJointOffsets) || options_.priors.joint_sigma_rad > 0.0);
 
-  bp->stations_.resize(num_stations);
-  bp->joints_.resize(dataset.observations.size());
-  bp->joint_offsets_.assign(num_joints, 0.0);
+  stations_.resize(num_stations);
+  joints_.resize(dataset.observations.size());
+  joint_offsets_.assign(num_joints, 0.0);
   if (seed.joint_offsets.size() == num_joints) {
-    for (int j = 0; j < num_joints; ++j) bp->joint_offsets_[j] = seed.joint_offsets[j];
+    for (int j = 0; j < num_joints; ++j) joint_offsets_[j] = seed.joint_offsets[j];
   }
-  bp->SetEstimate(seed);
+  SetEstimate(seed);
 
-  // Parameter blocks, manifolds, constancy.
   const int station_size = robot.base == BaseType::kPlanar ? kPlanarStationSize : kPoseBlockSize;
   std::vector<int> station_uses(num_stations, 0);
   for (const Observation& o : dataset.observations) {
     if (o.station < 0 || o.station >= num_stations) {
-      return Status::Error("observation station index " + std::to_string(o.station) +
-                           " out of range");
+      return Status::Error("observation station index " + std::to_string(o.station) + " out of range");
     }
     ++station_uses[o.station];
   }
   for (int k = 0; k < num_stations; ++k) {
     if (station_uses[k] == 0) {
-      return Status::Error("station " + std::to_string(k) +
-                           " has no observations: its pose cannot be estimated");
+      return Status::Error("station " + std::to_string(k) + " has no observations: its pose cannot be estimated");
     }
-    problem.AddParameterBlock(bp->stations_[k].data(), station_size);
-    if (station_size == kPoseBlockSize) {
-      problem.SetManifold(bp->stations_[k].data(), new PoseManifold());
-    }
-    if (!sel.IsFree(RefineParameter::kStations)) {
-      problem.SetParameterBlockConstant(bp->stations_[k].data());
-    }
+    problem.AddParameterBlock(stations_[k].data(), station_size);
+    if (station_size == kPoseBlockSize) problem.SetManifold(stations_[k].data(), new PoseManifold());
+    if (!sel.IsFree(RefineParameter::kStations)) problem.SetParameterBlockConstant(stations_[k].data());
   }
-  problem.AddParameterBlock(bp->hand_from_camera_.data(), kPoseBlockSize, new PoseManifold());
-  if (!sel.IsFree(RefineParameter::kHandFromCamera)) {
-    problem.SetParameterBlockConstant(bp->hand_from_camera_.data());
-  }
-  problem.AddParameterBlock(bp->landmark_.data(), kPoseBlockSize, new PoseManifold());
-  if (!sel.IsFree(RefineParameter::kLandmark)) {
-    problem.SetParameterBlockConstant(bp->landmark_.data());
-  }
-  problem.AddParameterBlock(bp->intrinsics_.data(), kIntrinsicsSize);
-  bp->RefreshIntrinsics();
-  if (bp->arm_in_problem_) {
-    problem.AddParameterBlock(bp->joint_offsets_.data(), num_joints);
+  problem.AddParameterBlock(hand_from_camera_.data(), kPoseBlockSize, new PoseManifold());
+  if (!sel.IsFree(RefineParameter::kHandFromCamera)) problem.SetParameterBlockConstant(hand_from_camera_.data());
+  problem.AddParameterBlock(landmark_.data(), kPoseBlockSize, new PoseManifold());
+  if (!sel.IsFree(RefineParameter::kLandmark)) problem.SetParameterBlockConstant(landmark_.data());
+  problem.AddParameterBlock(intrinsics_.data(), kIntrinsicsSize);
+  RefreshIntrinsics();
+  if (arm_in_problem_) {
+    problem.AddParameterBlock(joint_offsets_.data(), num_joints);
     if (!sel.IsFree(RefineParameter::kJointOffsets)) {
-      problem.SetParameterBlockConstant(bp->joint_offsets_.data());
-    } else if (options.priors.joint_offset_sigma_rad > 0.0) {
+      problem.SetParameterBlockConstant(joint_offsets_.data());
+    } else if (options_.priors.joint_offset_sigma_rad > 0.0) {
       problem.AddResidualBlock(
-          VectorPriorCost::Create(Eigen::VectorXd::Zero(num_joints), options.priors.joint_offset_sigma_rad),
-          nullptr, bp->joint_offsets_.data());
+          VectorPriorCost::Create(Eigen::VectorXd::Zero(num_joints), options_.priors.joint_offset_sigma_rad),
+          nullptr, joint_offsets_.data());
     }
   }
+  return Status::Ok();
+}
 
-  // Residuals.
-  const double sigma = options.measurement.sigma_px;
-  const double conic_sigma = options.measurement.conic_sigma_px > 0.0 ? options.measurement.conic_sigma_px : sigma;
-  auto arm = std::make_shared<const DhArm>(robot.arm);
-  Eigen::VectorXd offsets = Eigen::VectorXd::Zero(num_joints);
-  if (seed.joint_offsets.size() == num_joints) offsets = seed.joint_offsets;
-  for (size_t i = 0; i < dataset.observations.size(); ++i) {
-    const Observation& o = dataset.observations[i];
-    const std::string where = "observations[" + std::to_string(i) + "]";
-    if (!o.joints && !o.base_from_hand) return Status::Error(where + ": no joints or base_from_hand");
-    if (o.joints && o.joints->size() != num_joints) {
-      return Status::Error(where + ".joints: " + std::to_string(o.joints->size()) +
-                           " angles for a " + std::to_string(num_joints) + "-joint arm");
-    }
-    ViewGeometry view;
-    view.base = robot.base;
-    view.pixel_pitch_x = seed.camera.pixel_pitch_x;
-    view.pixel_pitch_y = seed.camera.pixel_pitch_y;
-    std::vector<double*> blocks = {bp->stations_[o.station].data(), bp->hand_from_camera_.data(),
-                                   bp->intrinsics_.data(), bp->landmark_.data()};
-    if (bp->arm_in_problem_ && o.joints) {
-      view.arm = arm;
-      view.base_from_arm = robot.base_from_arm.Matrix();
-      bp->joints_[i].assign(o.joints->data(), o.joints->data() + num_joints);
-      problem.AddParameterBlock(bp->joints_[i].data(), num_joints);
-      if (options.priors.joint_sigma_rad > 0.0) {
-        problem.AddResidualBlock(VectorPriorCost::Create(*o.joints, options.priors.joint_sigma_rad), nullptr,
-                                 bp->joints_[i].data());
-      } else {
-        problem.SetParameterBlockConstant(bp->joints_[i].data());
-      }
-      blocks.push_back(bp->joint_offsets_.data());
-      blocks.push_back(bp->joints_[i].data());
+// One observation's feature residuals (points, segments, conics; eqs. 1-5,
+// 9-10, 27-29 along the chain of eqs. 6-8), each whitened by its sigma.
+Status BundleProblem::AddObservation(int i, const Eigen::VectorXd& offsets) {
+  const Dataset& dataset = *dataset_;
+  const LandmarkSection& landmark = dataset.landmark;
+  const RobotModel& robot = dataset.robot.model;
+  const int num_joints = robot.arm.num_joints();
+  ceres::Problem& problem = *problem_;
+  const MeasurementModel& measurement = options_.measurement;
+  const double sigma = measurement.sigma_px;
+  const double conic_sigma = measurement.conic_sigma_px > 0.0 ? measurement.conic_sigma_px : sigma;
+  const Observation& o = dataset.observations[i];
+  const std::string where = "observations[" + std::to_string(i) + "]";
+  if (!o.joints && !o.base_from_hand) return Status::Error(where + ": no joints or base_from_hand");
+  if (o.joints && o.joints->size() != num_joints) {
+    return Status::Error(where + ".joints: " + std::to_string(o.joints->size()) + " angles for a " +
+                         std::to_string(num_joints) + "-joint arm");
+  }
+  ViewGeometry view;
+  view.base = robot.base;
+  view.pixel_pitch_x = camera_template_.pixel_pitch_x;
+  view.pixel_pitch_y = camera_template_.pixel_pitch_y;
+  std::vector<double*> blocks = {stations_[o.station].data(), hand_from_camera_.data(), intrinsics_.data(),
+                                 landmark_.data()};
+  if (arm_in_problem_ && o.joints) {
+    if (!arm_) arm_ = std::make_shared<const DhArm>(robot.arm);
+    view.arm = arm_;
+    view.base_from_arm = robot.base_from_arm.Matrix();
+    joints_[i].assign(o.joints->data(), o.joints->data() + num_joints);
+    problem.AddParameterBlock(joints_[i].data(), num_joints);
+    if (options_.priors.joint_sigma_rad > 0.0) {
+      problem.AddResidualBlock(VectorPriorCost::Create(*o.joints, options_.priors.joint_sigma_rad), nullptr,
+                               joints_[i].data());
     } else {
-      view.base_from_hand =
-          ObservationBaseFromHand(robot, o, o.joints ? &offsets : nullptr).Matrix();
+      problem.SetParameterBlockConstant(joints_[i].data());
     }
-    auto add = [&](ceres::CostFunction* cost, const LossSpec& loss, double s, FeatureBlock f) {
-      f.observation = static_cast<int>(i);
-      f.sigma_px = s;
-      f.num_residuals = cost->num_residuals();
-      f.residual_block = problem.AddResidualBlock(cost, MakeLoss(loss, s), blocks);
-      bp->features_.push_back(f);
-    };
-    if (options.measurement.use_points) {
-      for (size_t j = 0; j < o.points.size(); ++j) {
-        const PointObservation& p = o.points[j];
-        if (p.id < 0 || p.id >= static_cast<int>(landmark.points.size())) {
-          return Status::Error(where + ".points[" + std::to_string(j) + "].id: unknown point id " +
-                               std::to_string(p.id));
-        }
-        add(PointReprojectionCost::Create(view, landmark.points[p.id], p.uv, sigma),
-            options.measurement.point_loss, sigma, FeatureBlock{0, "point", static_cast<int>(j), p.id});
+    blocks.push_back(joint_offsets_.data());
+    blocks.push_back(joints_[i].data());
+  } else {
+    view.base_from_hand = ObservationBaseFromHand(robot, o, o.joints ? &offsets : nullptr).Matrix();
+  }
+  auto add = [&](ceres::CostFunction* cost, const LossSpec& loss, double s, FeatureBlock f) {
+    f.observation = i;
+    f.sigma_px = s;
+    f.num_residuals = cost->num_residuals();
+    f.residual_block = problem.AddResidualBlock(cost, MakeLoss(loss, s), blocks);
+    features_.push_back(f);
+  };
+  if (measurement.use_points) {
+    for (size_t j = 0; j < o.points.size(); ++j) {
+      const PointObservation& p = o.points[j];
+      if (p.id < 0 || p.id >= static_cast<int>(landmark.points.size())) {
+        return Status::Error(where + ".points[" + std::to_string(j) + "].id: unknown point id " +
+                             std::to_string(p.id));
       }
-    }
-    if (options.measurement.use_segments) {
-      for (size_t j = 0; j < o.segments.size(); ++j) {
-        const SegmentObservation& s = o.segments[j];
-        if (s.id < 0 || s.id >= static_cast<int>(landmark.segments.size())) {
-          return Status::Error(where + ".segments[" + std::to_string(j) +
-                               "].id: unknown segment id " + std::to_string(s.id));
-        }
-        const auto [a, b] = landmark.segments[s.id];
-        const int np = static_cast<int>(landmark.points.size());
-        if (a < 0 || a >= np || b < 0 || b >= np ||
-            (landmark.points[a] - landmark.points[b]).norm() == 0.0) {
-          return Status::Error("landmark.segments[" + std::to_string(s.id) +
-                               "]: not two distinct known points");
-        }
-        add(LineReprojectionCost::Create(view, landmark.points[a], landmark.points[b], s.uv1, s.uv2,
-                                         sigma),
-            options.measurement.segment_loss, sigma, FeatureBlock{0, "segment", static_cast<int>(j), s.id});
-      }
-    }
-    if (options.measurement.use_conics) {
-      for (size_t j = 0; j < o.conics.size(); ++j) {
-        const ConicObservation& c = o.conics[j];
-        if (c.edge.empty()) continue;
-        const bool circle = c.kind == ConicObservation::Kind::kCircle;
-        const int n = static_cast<int>(circle ? landmark.circles.size() : landmark.spheres.size());
-        if (c.id < 0 || c.id >= n) {
-          return Status::Error(where + ".conics[" + std::to_string(j) + "]: unknown " +
-                               (circle ? "circle" : "sphere") + " id " + std::to_string(c.id));
-        }
-        const ConicSampsonCost feature =
-            circle ? ConicSampsonCost::Circle(landmark.circles[c.id].center,
-                                              landmark.circles[c.id].normal,
-                                              landmark.circles[c.id].radius, c.edge, conic_sigma)
-                   : ConicSampsonCost::Sphere(landmark.spheres[c.id].center,
-                                              landmark.spheres[c.id].radius, c.edge, conic_sigma);
-        add(ConicSampsonCost::Create(view, feature), options.measurement.conic_loss, conic_sigma,
-            FeatureBlock{0, "conic", static_cast<int>(j), c.id});
-      }
+      add(PointReprojectionCost::Create(view, landmark.points[p.id], p.uv, sigma), measurement.point_loss, sigma,
+          FeatureBlock{0, "point", static_cast<int>(j), p.id});
     }
   }
-  if (bp->features_.empty()) return Status::Error("the dataset has no usable features");
+  if (measurement.use_segments) {
+    for (size_t j = 0; j < o.segments.size(); ++j) {
+      const SegmentObservation& s = o.segments[j];
+      if (s.id < 0 || s.id >= static_cast<int>(landmark.segments.size())) {
+        return Status::Error(where + ".segments[" + std::to_string(j) + "].id: unknown segment id " +
+                             std::to_string(s.id));
+      }
+      const auto [a, b] = landmark.segments[s.id];
+      const int np = static_cast<int>(landmark.points.size());
+      if (a < 0 || a >= np || b < 0 || b >= np || (landmark.points[a] - landmark.points[b]).norm() == 0.0) {
+        return Status::Error("landmark.segments[" + std::to_string(s.id) + "]: not two distinct known points");
+      }
+      add(LineReprojectionCost::Create(view, landmark.points[a], landmark.points[b], s.uv1, s.uv2, sigma),
+          measurement.segment_loss, sigma, FeatureBlock{0, "segment", static_cast<int>(j), s.id});
+    }
+  }
+  if (measurement.use_conics) {
+    for (size_t j = 0; j < o.conics.size(); ++j) {
+      const ConicObservation& c = o.conics[j];
+      if (c.edge.empty()) continue;
+      const bool circle = c.kind == ConicObservation::Kind::kCircle;
+      const int n = static_cast<int>(circle ? landmark.circles.size() : landmark.spheres.size());
+      if (c.id < 0 || c.id >= n) {
+        return Status::Error(where + ".conics[" + std::to_string(j) + "]: unknown " +
+                             (circle ? "circle" : "sphere") + " id " + std::to_string(c.id));
+      }
+      const ConicSampsonCost feature =
+          circle ? ConicSampsonCost::Circle(landmark.circles[c.id].center, landmark.circles[c.id].normal,
+                                            landmark.circles[c.id].radius, c.edge, conic_sigma)
+                 : ConicSampsonCost::Sphere(landmark.spheres[c.id].center, landmark.spheres[c.id].radius, c.edge,
+                                            conic_sigma);
+      add(ConicSampsonCost::Create(view, feature), measurement.conic_loss, conic_sigma,
+          FeatureBlock{0, "conic", static_cast<int>(j), c.id});
+    }
+  }
+  return Status::Ok();
+}
 
-  // Odometry priors.
-  if (options.priors.odometry_sigma_xy_m > 0.0 && robot.base == BaseType::kPlanar) {
+// Odometry priors on planar stations, floor priors on spatial ones.
+void BundleProblem::AddPriors() {
+  const Dataset& dataset = *dataset_;
+  const PriorOptions& priors = options_.priors;
+  const int num_stations = static_cast<int>(dataset.stations.size());
+  if (priors.odometry_sigma_xy_m > 0.0 && base_ == BaseType::kPlanar) {
     for (int k = 0; k < num_stations; ++k) {
       if (!dataset.stations[k].odometry) continue;
-      problem.AddResidualBlock(OdometryPriorCost::Create(*dataset.stations[k].odometry,
-                                                         options.priors.odometry_sigma_xy_m,
-                                                         options.priors.odometry_sigma_theta_rad),
-                               nullptr, bp->stations_[k].data());
+      problem_->AddResidualBlock(OdometryPriorCost::Create(*dataset.stations[k].odometry, priors.odometry_sigma_xy_m,
+                                                           priors.odometry_sigma_theta_rad),
+                                 nullptr, stations_[k].data());
     }
   }
-
-  // Floor priors: a spatial base stays near the floor, level.
-  if (options.priors.floor_sigma_m > 0.0 && robot.base == BaseType::kSpatial) {
+  // A spatial base stays near the floor, level.
+  if (priors.floor_sigma_m > 0.0 && base_ == BaseType::kSpatial) {
     for (int k = 0; k < num_stations; ++k) {
-      problem.AddResidualBlock(
-          FloorPriorCost::Create(options.priors.floor_height_m, options.priors.floor_sigma_m, options.priors.floor_sigma_rad), nullptr,
-          bp->stations_[k].data());
+      problem_->AddResidualBlock(
+          FloorPriorCost::Create(priors.floor_height_m, priors.floor_sigma_m, priors.floor_sigma_rad), nullptr,
+          stations_[k].data());
     }
   }
+}
 
-  // Never hand a bad seed to the solver silently.
-  for (const FeatureBlock& f : bp->features_) {
+Status BundleProblem::CheckSeedEvaluates() {
+  for (const FeatureBlock& f : features_) {
     double cost = 0.0;
     std::vector<double> r(f.num_residuals);
-    if (!problem.EvaluateResidualBlock(f.residual_block, false, &cost, r.data(), nullptr) ||
+    if (!problem_->EvaluateResidualBlock(f.residual_block, false, &cost, r.data(), nullptr) ||
         !std::isfinite(cost)) {
-      return Status::Error("the seed does not evaluate at observations[" +
-                           std::to_string(f.observation) + "] " + f.label() +
-                           " (landmark behind the camera or not finite)");
+      return Status::Error("the seed does not evaluate at observations[" + std::to_string(f.observation) + "] " +
+                           f.label() + " (landmark behind the camera or not finite)");
     }
   }
-  bp->CollectFreeBlocks();
-  return bp;
+  return Status::Ok();
 }
 
 void BundleProblem::SetEstimate(const CalibrationEstimate& e) {

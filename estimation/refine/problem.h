@@ -109,6 +109,11 @@ class BundleProblem {
                                                                 const CalibrationEstimate&,
                                                                 const RefineOptions&);
   BundleProblem() = default;
+  // The steps of BuildProblem.
+  Status AddParameterBlocks(const CalibrationEstimate& seed);
+  Status AddObservation(int index, const Eigen::VectorXd& joint_offsets);
+  void AddPriors();
+  Status CheckSeedEvaluates();
   void CollectFreeBlocks();
   void RefreshIntrinsics();  // the intrinsics block's manifold from the selection
 
@@ -123,6 +128,7 @@ class BundleProblem {
   std::vector<double> joint_offsets_;
   std::vector<std::vector<double>> joints_;  // per observation (encoder noise)
   bool arm_in_problem_ = false;
+  std::shared_ptr<const DhArm> arm_;  // shared by the costs that evaluate the arm
   Camera camera_template_;  // pitch, size
   int num_distortion_ = 2;
   std::vector<FeatureBlock> features_;
