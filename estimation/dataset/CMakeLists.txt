@@ -1,11 +1,13 @@
 # activecal::dataset - the dataset contract (datasets/FORMAT.md): its structs,
-# reader and writer, the target layouts, estimates and their errors, JSON.
+# reader and writer, the target layouts, estimates and their errors, JSON, and
+# the YAML reading layer the other file readers share.
 add_library(activecal_dataset
   dataset.cc
   dataset_io.cc
   estimate.cc
   json_emit.cc
+  section_readers.cc
   target_layout.cc
-  yaml_util.cc)
+  yaml_reader.cc)
 add_library(activecal::dataset ALIAS activecal_dataset)
 target_link_libraries(activecal_dataset PUBLIC activecal::kinematics yaml-cpp glog::glog)

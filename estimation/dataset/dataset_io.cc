@@ -1,304 +1,103 @@
 // Reading and writing the dataset contract (datasets/FORMAT.md).
 //
-// The reader walks the YAML tree once, converting and validating as it goes;
-// the first problem found ends the walk with one message "FILE: KEY: reason".
-// Internally a problem is thrown as ParseError and caught at the boundary,
-// together with anything yaml-cpp (or the standard library) may throw, so
-// that no exception escapes a Read* function.
+// The reader walks the YAML tree once, converting and validating as it goes
+// with the shared node reader (estimation/dataset/yaml_reader.h); the first
+// problem found ends the walk with one message "FILE: KEY: reason".
 //
-// The writer emits numbers in their shortest round-trip form (std::to_chars),
-// which reads back to the identical double, so read(write(d)) == d up to the
-// matrix-to-quaternion conversion of rotations (a few 1e-17).
+// The writer emits numbers in their shortest round-trip form
+// (std::to_chars), which reads back to the identical double, so
+// read(write(d)) == d up to the matrix-to-quaternion conversion of rotations
+// (a few 1e-17).
 #include "estimation/dataset/dataset_io.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <array>
 #include <cerrno>
 #include <charconv>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
-#include <sstream>
 #include <system_error>
 #include <utility>
 
-#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
+#include "estimation/dataset/section_readers.h"
 #include "estimation/dataset/target_layout.h"
+#include "estimation/dataset/yaml_reader.h"
 
 namespace activecal {
 namespace {
 
 namespace fs = std::filesystem;
 
-// Tolerance on |R^T R - I| and |det R - 1| for rotations in files.
-constexpr double kRotationTolerance = 1e-6;
+using yaml::CheckFormat;
+using yaml::Describe;
+using yaml::Fail;
+using yaml::Guarded;
+using yaml::Index;
+using yaml::Join;
+using yaml::Node;
+using yaml::Plural;
+using yaml::Printable;
+using yaml::ShortNumber;
+
 // A conic has 5 degrees of freedom, so fewer edge points cannot fix one.
 constexpr int kMinConicEdgePoints = 5;
 
 // ---------------------------------------------------------------------------
 // Reading.
 
-struct ParseError {
-  std::string key;     // key path, empty for the whole file
-  std::string reason;
-};
-
-[[noreturn]] void Fail(const std::string& key, const std::string& reason) {
-  throw ParseError{key, reason};
+// focal_length, scale_x, principal_point and distortion: the part of the
+// camera that a dataset and its ground truth both hold. Returns the number of
+// distortion coefficients given.
+int ParseIntrinsics(const Node& node, Camera* c) {
+  c->focal_length = node.Required("focal_length").PositiveNumber();
+  c->scale_x = node.Required("scale_x").PositiveNumber();
+  const Eigen::Vector2d pp = node.Required("principal_point").Numbers(2, "cx, cy");
+  c->cx = pp.x();
+  c->cy = pp.y();
+  return node.Required("distortion").Distortion(&c->distortion);
 }
 
-std::string Join(const std::string& parent, const std::string& key) {
-  return parent.empty() ? key : parent + "." + key;
-}
-std::string Index(const std::string& parent, size_t i) {
-  return parent + "[" + std::to_string(i) + "]";
-}
-
-std::string ShortNumber(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.6g", v);
-  return buf;
-}
-
-// A value quoted in a message: short, and on one line whatever it holds.
-std::string Printable(const std::string& value) {
-  constexpr size_t kMaxShown = 40;
-  std::string out;
-  for (size_t i = 0; i < value.size() && i < kMaxShown; ++i) {
-    const unsigned char c = static_cast<unsigned char>(value[i]);
-    if (c == '\n') {
-      out += "\\n";
-    } else if (c < 0x20 || c == 0x7f) {
-      out += '?';
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  if (value.size() > kMaxShown) out += "...";
-  return out;
-}
-
-// What a node is, for "expected X, got Y" messages.
-std::string Describe(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Undefined:
-    case YAML::NodeType::Null:
-      return "nothing";
-    case YAML::NodeType::Scalar:
-      return "'" + Printable(node.Scalar()) + "'";
-    case YAML::NodeType::Sequence:
-      return "a list";
-    case YAML::NodeType::Map:
-      return "a mapping";
-  }
-  return "something else";
-}
-
-std::string Plural(size_t n, const char* word) {
-  return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
-}
-
-void RequireMap(const YAML::Node& node, const std::string& key) {
-  if (!node.IsMap()) Fail(key, "expected a mapping, got " + Describe(node));
-}
-
-void RequireSequence(const YAML::Node& node, const std::string& key) {
-  if (!node.IsSequence()) Fail(key, "expected a list, got " + Describe(node));
-}
-
-// parent[key] of a mapping, or a ParseError "missing required key".
-YAML::Node Required(const YAML::Node& parent, const std::string& parent_key, const char* key) {
-  RequireMap(parent, parent_key.empty() ? std::string("(top level)") : parent_key);
-  const YAML::Node child = parent[key];
-  if (!child) Fail(Join(parent_key, key), "missing required key");
-  return child;
-}
-
-// parent[key] or an undefined node when absent (parent must be a mapping).
-YAML::Node Optional(const YAML::Node& parent, const char* key) { return parent[key]; }
-
-// A quoted scalar ("0.5" in JSON or YAML) is a string, not a number.
-bool IsQuoted(const YAML::Node& node) { return node.Tag() == "!"; }
-
-double Number(const YAML::Node& node, const std::string& key) {
-  if (!node.IsScalar()) Fail(key, "expected a number, got " + Describe(node));
-  if (IsQuoted(node)) Fail(key, "expected a number, got the string " + Describe(node));
-  double v = 0.0;
-  try {
-    v = node.as<double>();
-  } catch (const YAML::Exception&) {
-    // yaml-cpp refuses decimals beyond a double's range (1e999); say so.
-    const std::string& s = node.Scalar();
-    char* end = nullptr;
-    errno = 0;
-    const double parsed = std::strtod(s.c_str(), &end);
-    if (end != s.c_str() && *end == '\0' && errno == ERANGE && std::isinf(parsed)) {
-      Fail(key, "number out of range of a double: " + Describe(node));
-    }
-    Fail(key, "not a number: " + Describe(node));
-  }
-  if (std::isnan(v)) Fail(key, "NaN is not allowed (every number must be finite)");
-  if (std::isinf(v)) Fail(key, "Inf is not allowed (every number must be finite)");
-  return v;
-}
-
-double PositiveNumber(const YAML::Node& node, const std::string& key) {
-  const double v = Number(node, key);
-  if (!(v > 0.0)) Fail(key, "must be positive, got " + ShortNumber(v));
-  return v;
-}
-
-int Integer(const YAML::Node& node, const std::string& key) {
-  if (!node.IsScalar()) Fail(key, "expected an integer, got " + Describe(node));
-  if (IsQuoted(node)) Fail(key, "expected an integer, got the string " + Describe(node));
-  try {
-    return node.as<int>();
-  } catch (const YAML::Exception&) {
-    Fail(key, "not an integer: " + Describe(node));
-  }
-}
-
-std::string String(const YAML::Node& node, const std::string& key) {
-  if (!node.IsScalar()) Fail(key, "expected a string, got " + Describe(node));
-  return node.Scalar();
-}
-
-// A list of exactly n numbers; `what` explains n in the message when given.
-Eigen::VectorXd Numbers(const YAML::Node& node, const std::string& key, size_t n,
-                        const std::string& why = "") {
-  const std::string expected =
-      "expected " + Plural(n, "number") + (why.empty() ? "" : " (" + why + ")");
-  if (!node.IsSequence()) Fail(key, expected + ", got " + Describe(node));
-  if (node.size() != n) Fail(key, expected + ", got " + std::to_string(node.size()));
-  Eigen::VectorXd v(static_cast<Eigen::Index>(n));
-  for (size_t i = 0; i < n; ++i) v[static_cast<Eigen::Index>(i)] = Number(node[i], Index(key, i));
-  return v;
-}
-
-Eigen::Vector2d Vector2(const YAML::Node& node, const std::string& key) {
-  return Numbers(node, key, 2);
-}
-Eigen::Vector3d Vector3(const YAML::Node& node, const std::string& key) {
-  return Numbers(node, key, 3);
-}
-
-Eigen::Matrix3d Rotation(const YAML::Node& node, const std::string& key) {
-  const std::string expected = "expected a 3x3 rotation [[r11, r12, r13], [r21, ...], [r31, ...]]";
-  if (!node.IsSequence()) Fail(key, expected + ", got " + Describe(node));
-  if (node.size() != 3) Fail(key, expected + ", got " + Plural(node.size(), "row"));
-  Eigen::Matrix3d r;
-  for (size_t i = 0; i < 3; ++i) r.row(static_cast<Eigen::Index>(i)) = Vector3(node[i], Index(key, i));
-  const double error = OrthonormalityError(r);
-  if (!(error <= kRotationTolerance)) {
-    Fail(key, "rotation not orthonormal to 1e-6 (largest |R^T R - I| or |det R - 1| is " +
-                  ShortNumber(error) + ")");
-  }
-  return r;
-}
-
-Rigid3d Pose(const YAML::Node& node, const std::string& key) {
-  RequireMap(node, key);
-  const Eigen::Matrix3d r = Rotation(Required(node, key, "rotation"), Join(key, "rotation"));
-  const Eigen::Vector3d t = Vector3(Required(node, key, "translation"), Join(key, "translation"));
-  return Rigid3d(r, t);
-}
-
-Pose2d PlanarPose(const YAML::Node& node, const std::string& key) {
-  if (!node.IsSequence()) Fail(key, "expected [x, y, theta], got " + Describe(node));
-  const Eigen::VectorXd v = Numbers(node, key, 3, "x, y, theta");
-  return Pose2d{v[0], v[1], v[2]};
-}
-
-// Distortion: 2 numbers (the paper's k1, k2) or 5 (OpenCV's k1, k2, p1, p2, k3).
-int Distortion(const YAML::Node& node, const std::string& key, std::array<double, 5>* out) {
-  if (!node.IsSequence() || (node.size() != 2 && node.size() != 5)) {
-    Fail(key, "expected 2 numbers (k1, k2) or 5 (k1, k2, p1, p2, k3), got " +
-                  (node.IsSequence() ? std::to_string(node.size()) : Describe(node)));
-  }
-  out->fill(0.0);
-  for (size_t i = 0; i < node.size(); ++i) (*out)[i] = Number(node[i], Index(key, i));
-  return static_cast<int>(node.size());
-}
-
-// An id that must index a table of `count` entries called `what`.
-int Id(const YAML::Node& node, const std::string& key, size_t count, const char* what,
-       const char* owner) {
-  const int id = Integer(node, key);
-  if (id < 0 || static_cast<size_t>(id) >= count) {
-    Fail(key, "unknown " + std::string(what) + " id " + std::to_string(id) + " (" + owner +
-                  " has " + Plural(count, what) + ")");
-  }
-  return id;
-}
-
-// For loops over optional lists: an absent key is an empty list.
-YAML::Node OptionalList(const YAML::Node& parent, const std::string& key, const char* name) {
-  const YAML::Node node = Optional(parent, name);
-  if (node && !node.IsNull()) RequireSequence(node, Join(key, name));
-  return node;
-}
-size_t ListSize(const YAML::Node& node) { return (node && node.IsSequence()) ? node.size() : 0; }
-
-CameraSection ParseCamera(const YAML::Node& node, const std::string& key) {
-  RequireMap(node, key);
+CameraSection ParseCamera(const Node& node) {
   CameraSection section;
   Camera& c = section.camera;
-  {
-    const std::string k = Join(key, "image_size");
-    const YAML::Node size = Required(node, key, "image_size");
-    if (!size.IsSequence() || size.size() != 2) {
-      Fail(k, "expected 2 integers (width, height), got " +
-                  (size.IsSequence() ? std::to_string(size.size()) : Describe(size)));
-    }
-    section.width = Integer(size[0], Index(k, 0));
-    section.height = Integer(size[1], Index(k, 1));
-    if (section.width <= 0) Fail(Index(k, 0), "width must be positive, got " + std::to_string(section.width));
-    if (section.height <= 0) Fail(Index(k, 1), "height must be positive, got " + std::to_string(section.height));
-    c.width = section.width;
-    c.height = section.height;
-  }
-  if (const YAML::Node pitch = Optional(node, "pixel_pitch")) {
-    const std::string k = Join(key, "pixel_pitch");
-    const Eigen::VectorXd p = Numbers(pitch, k, 2, "dx, dy in m/px");
-    if (!(p[0] > 0.0)) Fail(Index(k, 0), "must be positive, got " + ShortNumber(p[0]));
-    if (!(p[1] > 0.0)) Fail(Index(k, 1), "must be positive, got " + ShortNumber(p[1]));
+  const Node size = node.Required("image_size");
+  size.RequireLength(2, "expected 2 integers (width, height)");
+  section.width = size[0].Integer();
+  section.height = size[1].Integer();
+  if (section.width <= 0) Fail(size[0].path(), "width must be positive, got " + std::to_string(section.width));
+  if (section.height <= 0) Fail(size[1].path(), "height must be positive, got " + std::to_string(section.height));
+  c.width = section.width;
+  c.height = section.height;
+  // Without pixel_pitch the focal length is in pixels (datasets/FORMAT.md,
+  // "Every key").
+  if (const Node pitch = node.Optional("pixel_pitch")) {
+    ParsePixelPitch(pitch, &c);
     section.has_pixel_pitch = true;
-    c.pixel_pitch_x = p[0];
-    c.pixel_pitch_y = p[1];
   } else {
     section.has_pixel_pitch = false;
     c.pixel_pitch_x = c.pixel_pitch_y = 1.0;
   }
-  c.focal_length = PositiveNumber(Required(node, key, "focal_length"), Join(key, "focal_length"));
-  c.scale_x = PositiveNumber(Required(node, key, "scale_x"), Join(key, "scale_x"));
-  const Eigen::Vector2d pp =
-      Numbers(Required(node, key, "principal_point"), Join(key, "principal_point"), 2, "cx, cy");
-  c.cx = pp.x();
-  c.cy = pp.y();
-  section.num_distortion =
-      Distortion(Required(node, key, "distortion"), Join(key, "distortion"), &c.distortion);
+  section.num_distortion = ParseIntrinsics(node, &c);
   return section;
 }
 
-LandmarkSection ParseLandmark(const YAML::Node& node, const std::string& key, bool with_target = true);
+LandmarkSection ParseLandmark(const Node& node, bool with_target = true);
 
 // `landmark.target` (a FORMAT.md extension): the target expands to points,
 // segments and circles. Lists given beside it (our writer emits them, for
 // readers that do not know targets) must be the expansion exactly.
-LandmarkSection ParseLandmarkTarget(const YAML::Node& node, const std::string& key,
-                                    const Rigid3d& world_from_landmark) {
-  const std::string target_key = Join(key, "target");
-  const auto target = ParseTarget(node["target"], target_key);
+LandmarkSection ParseLandmarkTarget(const Node& node, const Rigid3d& world_from_landmark) {
+  const std::string target_key = Join(node.path(), "target");
+  const auto target = ParseTarget(node.yaml()["target"], target_key);
   if (!target.ok()) {
     // ParseTarget's messages are "KEY: reason".
     const std::string& m = target.message();
@@ -309,12 +108,12 @@ LandmarkSection ParseLandmarkTarget(const YAML::Node& node, const std::string& k
   LandmarkSection expanded = TargetLandmark(*target);
   expanded.world_from_landmark = world_from_landmark;
   expanded.target = *target;
-  if (node["spheres"] && ListSize(OptionalList(node, key, "spheres")) > 0) {
-    Fail(Join(key, "spheres"), "not allowed beside landmark.target (a target has no spheres)");
+  if (node.OptionalList("spheres").ListSize() > 0) {
+    Fail(Join(node.path(), "spheres"), "not allowed beside landmark.target (a target has no spheres)");
   }
   // Segments listed without points refer to the target's points.
-  YAML::Node copy = YAML::Clone(node);
-  if (!copy["points"] || ListSize(OptionalList(node, key, "points")) == 0) {
+  YAML::Node copy = YAML::Clone(node.yaml());
+  if (!copy["points"] || node.OptionalList("points").ListSize() == 0) {
     YAML::Node points(YAML::NodeType::Sequence);
     for (const Eigen::Vector3d& p : expanded.points) {
       YAML::Node xyz(YAML::NodeType::Sequence);
@@ -323,10 +122,11 @@ LandmarkSection ParseLandmarkTarget(const YAML::Node& node, const std::string& k
     }
     copy["points"] = points;
   }
-  LandmarkSection listed = ParseLandmark(copy, key, /*with_target=*/false);
+  LandmarkSection listed = ParseLandmark(Node(copy, node.path()), /*with_target=*/false);
   const auto mismatch = [&](const char* what) {
-    Fail(Join(key, what), std::string("differs from the expansion of landmark.target (") +
-                              TargetTypeName(target->type) + "); give the target alone or its exact " + what);
+    Fail(Join(node.path(), what), std::string("differs from the expansion of landmark.target (") +
+                                      TargetTypeName(target->type) + "); give the target alone or its exact " +
+                                      what);
   };
   constexpr double kTolerance = 1e-9;  // metres: the writer's numbers round-trip exactly
   if (!listed.points.empty()) {
@@ -347,121 +147,58 @@ LandmarkSection ParseLandmarkTarget(const YAML::Node& node, const std::string& k
   return expanded;
 }
 
-LandmarkSection ParseLandmark(const YAML::Node& node, const std::string& key, bool with_target) {
-  RequireMap(node, key);
+LandmarkSection ParseLandmark(const Node& node, bool with_target) {
   LandmarkSection landmark;
-  landmark.world_from_landmark =
-      Pose(Required(node, key, "world_from_landmark"), Join(key, "world_from_landmark"));
-  if (with_target && node["target"]) return ParseLandmarkTarget(node, key, landmark.world_from_landmark);
-
-  const YAML::Node points = OptionalList(node, key, "points");
-  for (size_t i = 0; i < ListSize(points); ++i) {
-    landmark.points.push_back(Vector3(points[i], Index(Join(key, "points"), i)));
-  }
-  const YAML::Node segments = OptionalList(node, key, "segments");
-  for (size_t i = 0; i < ListSize(segments); ++i) {
-    const std::string k = Index(Join(key, "segments"), i);
-    const YAML::Node s = segments[i];
-    if (!s.IsSequence() || s.size() != 2) {
-      Fail(k, "expected 2 point ids [i, j], got " +
-                  (s.IsSequence() ? std::to_string(s.size()) : Describe(s)));
-    }
-    const int a = Id(s[0], Index(k, 0), landmark.points.size(), "point", "landmark.points");
-    const int b = Id(s[1], Index(k, 1), landmark.points.size(), "point", "landmark.points");
-    if (a == b) Fail(k, "a segment needs two different point ids, got " + std::to_string(a) + " twice");
-    landmark.segments.emplace_back(a, b);
-  }
-  const YAML::Node circles = OptionalList(node, key, "circles");
-  for (size_t i = 0; i < ListSize(circles); ++i) {
-    const std::string k = Index(Join(key, "circles"), i);
-    const YAML::Node c = circles[i];
-    RequireMap(c, k);
-    Circle3d circle;
-    circle.center = Vector3(Required(c, k, "center"), Join(k, "center"));
-    circle.normal = Vector3(Required(c, k, "normal"), Join(k, "normal"));
-    if (!(circle.normal.norm() > 0.0)) Fail(Join(k, "normal"), "must not be the zero vector");
-    circle.radius = PositiveNumber(Required(c, k, "radius"), Join(k, "radius"));
-    landmark.circles.push_back(circle);
-  }
-  const YAML::Node spheres = OptionalList(node, key, "spheres");
-  for (size_t i = 0; i < ListSize(spheres); ++i) {
-    const std::string k = Index(Join(key, "spheres"), i);
-    const YAML::Node s = spheres[i];
-    RequireMap(s, k);
-    Sphere3d sphere;
-    sphere.center = Vector3(Required(s, k, "center"), Join(k, "center"));
-    sphere.radius = PositiveNumber(Required(s, k, "radius"), Join(k, "radius"));
-    landmark.spheres.push_back(sphere);
-  }
+  landmark.world_from_landmark = node.Required("world_from_landmark").Pose();
+  if (with_target && node.Optional("target")) return ParseLandmarkTarget(node, landmark.world_from_landmark);
+  ParseLandmarkFeatures(node, &landmark);
   return landmark;
 }
 
-BaseType ParseBaseType(const YAML::Node& node, const std::string& key) {
-  const std::string base = String(node, key);
+BaseType ParseBaseType(const Node& node) {
+  const std::string base = node.String();
   if (base == "planar") return BaseType::kPlanar;
   if (base == "spatial") return BaseType::kSpatial;
-  Fail(key, "expected 'planar' or 'spatial', got '" + Printable(base) + "'");
+  Fail(node.path(), "expected 'planar' or 'spatial', got '" + Printable(base) + "'");
 }
 
-RobotSection ParseRobot(const YAML::Node& node, const std::string& key) {
-  RequireMap(node, key);
+RobotSection ParseRobot(const Node& node) {
   RobotSection robot;
   RobotModel& m = robot.model;
-  m.base = ParseBaseType(Required(node, key, "base"), Join(key, "base"));
-  m.base_from_arm = Pose(Required(node, key, "base_from_arm"), Join(key, "base_from_arm"));
-  const std::string dh_key = Join(key, "arm_dh");
-  const YAML::Node dh = Required(node, key, "arm_dh");
+  m.base = ParseBaseType(node.Required("base"));
+  m.base_from_arm = node.Required("base_from_arm").Pose();
+  // A null arm_dh is an arm without joints (observations then give
+  // base_from_hand).
+  const Node dh = node.Required("arm_dh");
   std::vector<DhJoint> joints;
   if (!dh.IsNull()) {
-    RequireSequence(dh, dh_key);
-    for (size_t i = 0; i < dh.size(); ++i) {
-      const std::string k = Index(dh_key, i);
-      const YAML::Node j = dh[i];
-      RequireMap(j, k);
-      DhJoint joint;
-      joint.a = Number(Required(j, k, "a"), Join(k, "a"));
-      joint.alpha = Number(Required(j, k, "alpha"), Join(k, "alpha"));
-      joint.d = Number(Required(j, k, "d"), Join(k, "d"));
-      joint.theta_offset = Number(Required(j, k, "theta_offset"), Join(k, "theta_offset"));
-      if (const YAML::Node limits = Optional(j, "limits")) {
-        const std::string lk = Join(k, "limits");
-        const Eigen::VectorXd l = Numbers(limits, lk, 2, "min, max in rad");
-        if (!(l[0] <= l[1])) {
-          Fail(lk, "min " + ShortNumber(l[0]) + " is greater than max " + ShortNumber(l[1]));
-        }
-        joint.min_angle = l[0];
-        joint.max_angle = l[1];
-      }
-      joints.push_back(joint);
-    }
+    dh.RequireSequence();
+    for (size_t i = 0; i < dh.size(); ++i) joints.push_back(ParseDhJoint(dh[i]));
   }
   m.arm = DhArm(std::move(joints));
-  m.hand_from_camera = Pose(Required(node, key, "hand_from_camera"), Join(key, "hand_from_camera"));
+  m.hand_from_camera = node.Required("hand_from_camera").Pose();
   return robot;
 }
 
-std::vector<Station> ParseStations(const YAML::Node& node, const std::string& key, BaseType base) {
-  RequireSequence(node, key);
+std::vector<Station> ParseStations(const Node& node, BaseType base) {
+  node.RequireSequence();
   std::vector<Station> stations;
   for (size_t i = 0; i < node.size(); ++i) {
-    const std::string k = Index(key, i);
-    const YAML::Node s = node[i];
+    const Node s = node[i];
     Station station;
     if (!s.IsNull()) {  // `- {}` and a bare `-` are both a station without guesses
-      RequireMap(s, k);
-      if (const YAML::Node odometry = Optional(s, "odometry")) {
+      s.RequireMap();
+      if (const Node odometry = s.Optional("odometry")) {
         if (base != BaseType::kPlanar) {
-          Fail(Join(k, "odometry"),
-               "odometry is for base: planar; give world_from_base for base: spatial");
+          Fail(odometry.path(), "odometry is for base: planar; give world_from_base for base: spatial");
         }
-        station.odometry = PlanarPose(odometry, Join(k, "odometry"));
+        station.odometry = odometry.PlanarPose();
       }
-      if (const YAML::Node wfb = Optional(s, "world_from_base")) {
+      if (const Node wfb = s.Optional("world_from_base")) {
         if (base != BaseType::kSpatial) {
-          Fail(Join(k, "world_from_base"),
-               "world_from_base is for base: spatial; give odometry for base: planar");
+          Fail(wfb.path(), "world_from_base is for base: spatial; give odometry for base: planar");
         }
-        station.world_from_base = Pose(wfb, Join(k, "world_from_base"));
+        station.world_from_base = wfb.Pose();
       }
     }
     stations.push_back(station);
@@ -469,233 +206,164 @@ std::vector<Station> ParseStations(const YAML::Node& node, const std::string& ke
   return stations;
 }
 
-Observation ParseObservation(const YAML::Node& node, const std::string& key, const Dataset& d,
-                             const std::string& dir, const DatasetReadOptions& options) {
-  RequireMap(node, key);
-  Observation obs;
-  {
-    const std::string k = Join(key, "station");
-    obs.station = Integer(Required(node, key, "station"), k);
-    if (obs.station < 0 || static_cast<size_t>(obs.station) >= d.stations.size()) {
-      Fail(k, "station index " + std::to_string(obs.station) + " out of range (the dataset has " +
-                  Plural(d.stations.size(), "station") + ")");
-    }
+// An observed feature's id: it indexes the landmark's `count` features
+// called `what` (held in `owner`), and appears once in the observation, since
+// one image sees each landmark feature once and a repeated id is ambiguous.
+int ParseFeatureId(const Node& node, size_t count, const char* what, const char* owner, std::set<int>* seen) {
+  const int id = node.Id(count, what, owner);
+  if (!seen->insert(id).second) {
+    Fail(node.path(), std::string(what) + " id " + std::to_string(id) + " appears more than once in this observation");
   }
-  const YAML::Node joints = Optional(node, "joints");
-  const YAML::Node bfh = Optional(node, "base_from_hand");
-  if (joints && bfh) Fail(key, "give exactly one of joints and base_from_hand, got both");
-  if (!joints && !bfh) Fail(key, "give exactly one of joints and base_from_hand, got neither");
+  return id;
+}
+
+PointObservation ParseObservedPoint(const Node& node, const LandmarkSection& lm, std::set<int>* seen) {
+  PointObservation p;
+  p.id = ParseFeatureId(node.Required("id"), lm.points.size(), "point", "landmark.points", seen);
+  p.uv = node.Required("uv").Vector2();
+  return p;
+}
+
+SegmentObservation ParseObservedSegment(const Node& node, const LandmarkSection& lm, std::set<int>* seen) {
+  SegmentObservation s;
+  s.id = ParseFeatureId(node.Required("id"), lm.segments.size(), "segment", "landmark.segments", seen);
+  const Node uv = node.Required("uv");
+  uv.RequireLength(2, "expected 2 image points [[u1, v1], [u2, v2]]");
+  s.uv1 = uv[0].Vector2();
+  s.uv2 = uv[1].Vector2();
+  if (s.uv1 == s.uv2) Fail(uv.path(), "the two image points are the same, so they define no line");
+  return s;
+}
+
+// Circles and spheres have ids of their own, each seen once.
+ConicObservation ParseObservedConic(const Node& node, const LandmarkSection& lm, std::set<int>* seen_circles,
+                                    std::set<int>* seen_spheres) {
+  node.RequireMap();
+  ConicObservation conic;
+  const Node circle = node.Optional("circle");
+  const Node sphere = node.Optional("sphere");
+  if (circle && sphere) Fail(node.path(), "give exactly one of circle and sphere, got both");
+  if (!circle && !sphere) Fail(node.path(), "give exactly one of circle and sphere, got neither");
+  if (circle) {
+    conic.kind = ConicObservation::Kind::kCircle;
+    conic.id = ParseFeatureId(circle, lm.circles.size(), "circle", "landmark.circles", seen_circles);
+  } else {
+    conic.kind = ConicObservation::Kind::kSphere;
+    conic.id = ParseFeatureId(sphere, lm.spheres.size(), "sphere", "landmark.spheres", seen_spheres);
+  }
+  const Node edge = node.Required("edge");
+  edge.RequireSequence();
+  if (edge.size() < static_cast<size_t>(kMinConicEdgePoints)) {
+    Fail(edge.path(), "expected at least " + std::to_string(kMinConicEdgePoints) +
+                          " edge points (a conic has 5 degrees of freedom), got " + std::to_string(edge.size()));
+  }
+  for (size_t j = 0; j < edge.size(); ++j) conic.edge.push_back(edge[j].Vector2());
+  return conic;
+}
+
+// `image`: a path relative to the dataset folder (or absolute), checked to
+// exist when the options ask for it.
+std::string ParseImage(const Node& node, const std::string& dir, const DatasetReadOptions& options) {
+  const std::string image = node.String();
+  if (image.empty()) Fail(node.path(), "empty image path");
+  if (options.check_images) {
+    const fs::path path = fs::path(image).is_absolute() ? fs::path(image) : fs::path(dir) / image;
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) Fail(node.path(), "image file not found: " + path.string());
+  }
+  return image;
+}
+
+Observation ParseObservation(const Node& node, const Dataset& d, const std::string& dir,
+                             const DatasetReadOptions& options) {
+  Observation obs;
+  const Node station = node.Required("station");
+  obs.station = station.Integer();
+  if (obs.station < 0 || static_cast<size_t>(obs.station) >= d.stations.size()) {
+    Fail(station.path(), "station index " + std::to_string(obs.station) + " out of range (the dataset has " +
+                             Plural(d.stations.size(), "station") + ")");
+  }
+  // The arm's posture: joint angles through the DH table, or the
+  // controller's pose.
+  const Node joints = node.Optional("joints");
+  const Node bfh = node.Optional("base_from_hand");
+  if (joints && bfh) Fail(node.path(), "give exactly one of joints and base_from_hand, got both");
+  if (!joints && !bfh) Fail(node.path(), "give exactly one of joints and base_from_hand, got neither");
   if (joints) {
     const int n = d.robot.model.arm.num_joints();
-    if (n == 0) Fail(Join(key, "joints"), "joints given but robot.arm_dh is empty");
-    obs.joints = Numbers(joints, Join(key, "joints"), static_cast<size_t>(n),
-                         "the DH table has " + Plural(static_cast<size_t>(n), "joint"));
+    if (n == 0) Fail(joints.path(), "joints given but robot.arm_dh is empty");
+    obs.joints = joints.Numbers(static_cast<size_t>(n), "the DH table has " + Plural(static_cast<size_t>(n), "joint"));
   } else {
-    obs.base_from_hand = Pose(bfh, Join(key, "base_from_hand"));
+    obs.base_from_hand = bfh.Pose();
   }
-  if (const YAML::Node image = Optional(node, "image")) {
-    const std::string k = Join(key, "image");
-    obs.image = String(image, k);
-    if (obs.image.empty()) Fail(k, "empty image path");
-    if (options.check_images) {
-      const fs::path path = fs::path(obs.image).is_absolute() ? fs::path(obs.image)
-                                                               : fs::path(dir) / obs.image;
-      std::error_code ec;
-      if (!fs::is_regular_file(path, ec)) Fail(k, "image file not found: " + path.string());
-    }
-  }
-  const LandmarkSection& lm = d.landmark;
-  // One image sees each landmark feature once; a repeated id is ambiguous.
+  if (const Node image = node.Optional("image")) obs.image = ParseImage(image, dir, options);
   std::set<int> seen_points, seen_segments, seen_circles, seen_spheres;
-  auto once = [](std::set<int>* seen, int id, const std::string& k, const char* what) {
-    if (!seen->insert(id).second) {
-      Fail(k, std::string(what) + " id " + std::to_string(id) +
-                  " appears more than once in this observation");
-    }
-  };
-  const YAML::Node points = OptionalList(node, key, "points");
-  for (size_t i = 0; i < ListSize(points); ++i) {
-    const std::string k = Index(Join(key, "points"), i);
-    RequireMap(points[i], k);
-    PointObservation p;
-    p.id = Id(Required(points[i], k, "id"), Join(k, "id"), lm.points.size(), "point",
-              "landmark.points");
-    once(&seen_points, p.id, Join(k, "id"), "point");
-    p.uv = Vector2(Required(points[i], k, "uv"), Join(k, "uv"));
-    obs.points.push_back(p);
+  const Node points = node.OptionalList("points");
+  for (size_t i = 0; i < points.ListSize(); ++i) {
+    obs.points.push_back(ParseObservedPoint(points[i], d.landmark, &seen_points));
   }
-  const YAML::Node segments = OptionalList(node, key, "segments");
-  for (size_t i = 0; i < ListSize(segments); ++i) {
-    const std::string k = Index(Join(key, "segments"), i);
-    RequireMap(segments[i], k);
-    SegmentObservation s;
-    s.id = Id(Required(segments[i], k, "id"), Join(k, "id"), lm.segments.size(), "segment",
-              "landmark.segments");
-    once(&seen_segments, s.id, Join(k, "id"), "segment");
-    const std::string uk = Join(k, "uv");
-    const YAML::Node uv = Required(segments[i], k, "uv");
-    if (!uv.IsSequence() || uv.size() != 2) {
-      Fail(uk, "expected 2 image points [[u1, v1], [u2, v2]], got " +
-                   (uv.IsSequence() ? std::to_string(uv.size()) : Describe(uv)));
-    }
-    s.uv1 = Vector2(uv[0], Index(uk, 0));
-    s.uv2 = Vector2(uv[1], Index(uk, 1));
-    if (s.uv1 == s.uv2) Fail(uk, "the two image points are the same, so they define no line");
-    obs.segments.push_back(s);
+  const Node segments = node.OptionalList("segments");
+  for (size_t i = 0; i < segments.ListSize(); ++i) {
+    obs.segments.push_back(ParseObservedSegment(segments[i], d.landmark, &seen_segments));
   }
-  const YAML::Node conics = OptionalList(node, key, "conics");
-  for (size_t i = 0; i < ListSize(conics); ++i) {
-    const std::string k = Index(Join(key, "conics"), i);
-    const YAML::Node c = conics[i];
-    RequireMap(c, k);
-    ConicObservation conic;
-    const YAML::Node circle = Optional(c, "circle");
-    const YAML::Node sphere = Optional(c, "sphere");
-    if (circle && sphere) Fail(k, "give exactly one of circle and sphere, got both");
-    if (!circle && !sphere) Fail(k, "give exactly one of circle and sphere, got neither");
-    if (circle) {
-      conic.kind = ConicObservation::Kind::kCircle;
-      conic.id = Id(circle, Join(k, "circle"), lm.circles.size(), "circle", "landmark.circles");
-      once(&seen_circles, conic.id, Join(k, "circle"), "circle");
-    } else {
-      conic.kind = ConicObservation::Kind::kSphere;
-      conic.id = Id(sphere, Join(k, "sphere"), lm.spheres.size(), "sphere", "landmark.spheres");
-      once(&seen_spheres, conic.id, Join(k, "sphere"), "sphere");
-    }
-    const std::string ek = Join(k, "edge");
-    const YAML::Node edge = Required(c, k, "edge");
-    RequireSequence(edge, ek);
-    if (edge.size() < static_cast<size_t>(kMinConicEdgePoints)) {
-      Fail(ek, "expected at least " + std::to_string(kMinConicEdgePoints) +
-                   " edge points (a conic has 5 degrees of freedom), got " +
-                   std::to_string(edge.size()));
-    }
-    for (size_t j = 0; j < edge.size(); ++j) conic.edge.push_back(Vector2(edge[j], Index(ek, j)));
-    obs.conics.push_back(std::move(conic));
+  const Node conics = node.OptionalList("conics");
+  for (size_t i = 0; i < conics.ListSize(); ++i) {
+    obs.conics.push_back(ParseObservedConic(conics[i], d.landmark, &seen_circles, &seen_spheres));
   }
   return obs;
 }
 
-void CheckFormat(const YAML::Node& root, const char* expected) {
-  const std::string format = String(Required(root, "", "format"), "format");
-  if (format != expected) {
-    Fail("format", "expected '" + std::string(expected) + "', got '" + Printable(format) + "'");
-  }
-}
-
-Dataset ParseDatasetRoot(const YAML::Node& root, const std::string& dir,
-                         const DatasetReadOptions& options) {
-  if (!root.IsMap()) Fail("", "expected a mapping at the top level, got " + Describe(root));
+Dataset ParseDatasetRoot(const Node& root, const std::string& dir, const DatasetReadOptions& options) {
+  root.RequireMap();
   CheckFormat(root, kDatasetFormat);
   Dataset d;
-  d.name = String(Required(root, "", "name"), "name");
-  d.camera = ParseCamera(Required(root, "", "camera"), "camera");
-  d.landmark = ParseLandmark(Required(root, "", "landmark"), "landmark");
-  d.robot = ParseRobot(Required(root, "", "robot"), "robot");
-  d.stations = ParseStations(Required(root, "", "stations"), "stations", d.robot.model.base);
-  const YAML::Node observations = Required(root, "", "observations");
-  RequireSequence(observations, "observations");
+  d.name = root.Required("name").String();
+  d.camera = ParseCamera(root.Required("camera"));
+  d.landmark = ParseLandmark(root.Required("landmark"));
+  d.robot = ParseRobot(root.Required("robot"));
+  d.stations = ParseStations(root.Required("stations"), d.robot.model.base);
+  const Node observations = root.Required("observations");
+  observations.RequireSequence();
   d.observations.reserve(observations.size());
   for (size_t i = 0; i < observations.size(); ++i) {
-    d.observations.push_back(
-        ParseObservation(observations[i], Index("observations", i), d, dir, options));
+    d.observations.push_back(ParseObservation(observations[i], d, dir, options));
   }
   return d;
 }
 
-GroundTruth ParseGroundTruthRoot(const YAML::Node& root, const Dataset& dataset) {
-  if (!root.IsMap()) Fail("", "expected a mapping at the top level, got " + Describe(root));
+GroundTruth ParseGroundTruthRoot(const Node& root, const Dataset& dataset) {
+  root.RequireMap();
   CheckFormat(root, kGroundTruthFormat);
   GroundTruth truth;
   truth.base = dataset.robot.model.base;
-  const YAML::Node cam = Required(root, "", "camera");
-  RequireMap(cam, "camera");
+  const Node cam = root.Required("camera");
+  cam.RequireMap();
   // Sensor pitch and size are specifications, shared with the dataset.
   truth.camera = dataset.camera.camera;
-  truth.camera.focal_length =
-      PositiveNumber(Required(cam, "camera", "focal_length"), "camera.focal_length");
-  truth.camera.scale_x = PositiveNumber(Required(cam, "camera", "scale_x"), "camera.scale_x");
-  const Eigen::Vector2d pp = Numbers(Required(cam, "camera", "principal_point"),
-                                     "camera.principal_point", 2, "cx, cy");
-  truth.camera.cx = pp.x();
-  truth.camera.cy = pp.y();
-  truth.num_distortion = Distortion(Required(cam, "camera", "distortion"), "camera.distortion",
-                                    &truth.camera.distortion);
-  truth.hand_from_camera = Pose(Required(root, "", "hand_from_camera"), "hand_from_camera");
-  const YAML::Node stations = Required(root, "", "stations");
-  RequireSequence(stations, "stations");
+  truth.num_distortion = ParseIntrinsics(cam, &truth.camera);
+  truth.hand_from_camera = root.Required("hand_from_camera").Pose();
+  const Node stations = root.Required("stations");
+  stations.RequireSequence();
   if (stations.size() != dataset.stations.size()) {
-    Fail("stations", "expected " + Plural(dataset.stations.size(), "station") +
-                         " (as in the dataset), got " + std::to_string(stations.size()));
+    Fail(stations.path(), "expected " + Plural(dataset.stations.size(), "station") + " (as in the dataset), got " +
+                              std::to_string(stations.size()));
   }
   for (size_t i = 0; i < stations.size(); ++i) {
-    const std::string k = Index("stations", i);
+    const Node s = stations[i];
     if (truth.base == BaseType::kPlanar) {
-      if (!stations[i].IsSequence()) {
-        Fail(k, "expected [x, y, theta] (the dataset's base is planar), got " +
-                    Describe(stations[i]));
+      if (!s.IsSequence()) {
+        Fail(s.path(), "expected [x, y, theta] (the dataset's base is planar), got " + Describe(s.yaml()));
       }
-      truth.planar_stations.push_back(PlanarPose(stations[i], k));
+      truth.planar_stations.push_back(s.PlanarPose());
     } else {
-      if (!stations[i].IsMap()) {
-        Fail(k, "expected {rotation, translation} as world_from_base (the dataset's base is "
-                "spatial), got " + Describe(stations[i]));
+      if (!s.IsMap()) {
+        Fail(s.path(), "expected {rotation, translation} as world_from_base (the dataset's base is "
+                       "spatial), got " + Describe(s.yaml()));
       }
-      truth.spatial_stations.push_back(Pose(stations[i], k));
+      truth.spatial_stations.push_back(s.Pose());
     }
   }
   return truth;
-}
-
-// Reads a whole file; a missing or empty file is a ParseError on the file.
-std::string ReadText(const std::string& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) Fail("", "file not found");
-  if (fs::is_directory(path, ec)) Fail("", "is a folder, not a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) Fail("", std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) Fail("", "read error");
-  const std::string s = text.str();
-  if (s.find_first_not_of(" \t\r\n") == std::string::npos) Fail("", "file is empty");
-  return s;
-}
-
-YAML::Node ParseText(const std::string& text, const std::string& path) {
-  const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::DeepRecursion& e) {
-    Fail("", std::string("malformed ") + (json ? "JSON" : "YAML") + " at line " +
-                 std::to_string(e.mark.line + 1) + ": nested too deeply");
-  } catch (const YAML::Exception& e) {
-    std::string where;
-    if (!e.mark.is_null()) {
-      where = " at line " + std::to_string(e.mark.line + 1) + ", column " +
-              std::to_string(e.mark.column + 1);
-    }
-    Fail("", std::string("malformed ") + (json ? "JSON" : "YAML") + where + ": " + e.msg);
-  }
-}
-
-// Runs `body`, turning every failure into "FILE: KEY: reason".
-template <typename T, typename Body>
-StatusOr<T> Guarded(const std::string& file, Body body) {
-  auto message = [&file](const std::string& key, const std::string& reason) {
-    return Status::Error(file + ": " + (key.empty() ? "" : key + ": ") + reason);
-  };
-  try {
-    return body();
-  } catch (const ParseError& e) {
-    return message(e.key, e.reason);
-  } catch (const YAML::Exception& e) {
-    return message("", "YAML error: " + e.msg);
-  } catch (const std::exception& e) {
-    return message("", std::string("error: ") + e.what());
-  } catch (...) {
-    return message("", "unexpected error");
-  }
 }
 
 std::optional<std::string> FindFile(const std::string& dir, const char* stem) {
@@ -1082,7 +750,7 @@ StatusOr<Dataset> ReadDataset(const std::string& dir, const DatasetReadOptions& 
   const std::optional<std::string> path = FindFile(dir, "dataset");
   if (!path) return Status::Error(dir + ": no dataset.yaml or dataset.json in the folder");
   return Guarded<Dataset>(*path, [&]() {
-    return ParseDatasetRoot(ParseText(ReadText(*path), *path), dir, options);
+    return ParseDatasetRoot(yaml::LoadFile(*path), dir, options);
   });
 }
 
@@ -1090,7 +758,7 @@ std::vector<std::string> UnknownDatasetKeys(const std::string& dir) {
   const std::optional<std::string> path = FindFile(dir, "dataset");
   if (!path) return {};
   StatusOr<std::vector<std::string>> keys = Guarded<std::vector<std::string>>(
-      *path, [&]() { return UnknownKeysOf(ParseText(ReadText(*path), *path)); });
+      *path, [&]() { return UnknownKeysOf(yaml::LoadFile(*path).yaml()); });
   return keys.ok() ? *keys : std::vector<std::string>{};
 }
 
@@ -1102,7 +770,7 @@ StatusOr<GroundTruth> ReadGroundTruth(const std::string& dir, const Dataset& dat
   const std::optional<std::string> path = FindGroundTruth(dir);
   if (!path) return Status::Error(dir + ": no ground_truth.yaml or ground_truth.json in the folder");
   return Guarded<GroundTruth>(*path, [&]() {
-    return ParseGroundTruthRoot(ParseText(ReadText(*path), *path), dataset);
+    return ParseGroundTruthRoot(yaml::LoadFile(*path), dataset);
   });
 }
 
@@ -1115,7 +783,7 @@ Status WriteDataset(const Dataset& dataset, const std::string& dir) {
   DatasetReadOptions no_images;
   no_images.check_images = false;
   StatusOr<Dataset> check = Guarded<Dataset>(path, [&]() {
-    return ParseDatasetRoot(ParseText(*text, path), dir, no_images);
+    return ParseDatasetRoot(Node(yaml::ParseText(*text, path), ""), dir, no_images);
   });
   if (!check.ok()) return Status::Error("refusing to write an invalid dataset: " + check.message());
   return WriteFileAtomically(path, *text);
@@ -1131,7 +799,7 @@ Status WriteGroundTruth(const GroundTruth& truth, const std::string& dir) {
   stub.robot.model.base = truth.base;
   stub.stations.resize(truth.num_stations());
   StatusOr<GroundTruth> check = Guarded<GroundTruth>(path, [&]() {
-    return ParseGroundTruthRoot(ParseText(*text, path), stub);
+    return ParseGroundTruthRoot(Node(yaml::ParseText(*text, path), ""), stub);
   });
   if (!check.ok()) {
     return Status::Error("refusing to write invalid ground truth: " + check.message());

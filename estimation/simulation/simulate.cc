@@ -7,15 +7,24 @@
 
 #include <Eigen/Dense>
 
+#include "estimation/dataset/section_readers.h"
+#include "estimation/dataset/yaml_reader.h"
 #include "estimation/simulation/posture_sampling.h"
 #include "estimation/simulation/render.h"
-#include "estimation/dataset/yaml_util.h"
 #include "kinematics/frame_chain.h"
 
 namespace activecal {
 namespace {
 
 using Rng = PortableRng;
+
+using yaml::Fail;
+using yaml::Join;
+using yaml::Node;
+using yaml::Printable;
+using yaml::ShortNumber;
+
+constexpr const char* kScenarioFormat = "activecal-scenario/1";
 
 // The IRL-2001 landmark of the paper (estimation/dataset/target_layout.h, Irl2001Landmark),
 // appended after any features already there.
@@ -26,100 +35,62 @@ void AddIrl2001(LandmarkSection* landmark) {
   for (const auto& [a, b] : irl.segments) landmark->segments.emplace_back(base + a, base + b);
 }
 
-Camera ReadCamera(const yaml::Node& n, CameraSection* section) {
-  Camera c;
-  const auto size = n.Child("image_size").Doubles(2);
-  section->width = static_cast<int>(size[0]);
-  section->height = static_cast<int>(size[1]);
-  if (section->width <= 0 || section->height <= 0 || size[0] != section->width ||
-      size[1] != section->height) {
-    throw yaml::YamlError(n.path + ".image_size", "expected two positive integers");
-  }
-  c.width = section->width;
-  c.height = section->height;
-  if (n.Has("pixel_pitch")) {
-    const yaml::Node p = n.Child("pixel_pitch");
-    if (p.Size() != 2) throw yaml::YamlError(p.path, "expected 2 numbers");
-    c.pixel_pitch_x = p.At(0).PositiveDouble();
-    c.pixel_pitch_y = p.At(1).PositiveDouble();
-    section->has_pixel_pitch = true;
-  }
-  c.focal_length = n.Child("focal_length").PositiveDouble();
-  c.scale_x = n.Has("scale_x") ? n.Child("scale_x").PositiveDouble() : 1.0;
-  const Eigen::Vector2d pp = n.Child("principal_point").Vector2();
-  c.cx = pp.x();
-  c.cy = pp.y();
-  section->num_distortion = 2;
-  if (n.Has("distortion")) {
-    const auto d = n.Child("distortion").Doubles();
-    if (d.size() != 2 && d.size() != 5) {
-      throw yaml::YamlError(n.path + ".distortion",
-                            "expected 2 (k1, k2) or 5 (k1, k2, p1, p2, k3) numbers, got " +
-                                std::to_string(d.size()));
-    }
-    section->num_distortion = static_cast<int>(d.size());
-    if (d.size() == 2) {
-      c.distortion = {d[0], d[1], 0.0, 0.0, 0.0};
-    } else {
-      c.distortion = {d[0], d[1], d[2], d[3], d[4]};
-    }
-  }
-  section->camera = c;
-  return c;
+// Reading a scenario (datasets/FORMAT.md, "Scenario files"). Its sections
+// have a dataset's keys, but describe the truth, and keys a dataset requires
+// may be left out for their defaults; a null value is the default too.
+
+// A true pose: read as a dataset's, then projected onto SO(3), so that the
+// truth the simulation is built on is a rotation to the last bit (a file's
+// rotations are orthonormal only to 1e-6).
+Rigid3d TruePose(const Node& node) {
+  node.RequireMap();
+  const Eigen::Matrix3d r = node.Required("rotation").Rotation();
+  return Rigid3d(ProjectToRotation(r), node.Required("translation").Vector3());
 }
 
-LandmarkSection ReadLandmark(const yaml::Node& n) {
+// key: a non-negative number, when given.
+void ReadNonNegative(const Node& node, const char* key, double* value) {
+  if (node.Has(key)) *value = node.Required(key).NonNegativeNumber();
+}
+
+// The true camera; scale_x (1) and distortion (none) may be left out.
+CameraSection ReadCamera(const Node& n) {
+  CameraSection section;
+  Camera& c = section.camera;
+  const Node size = n.Required("image_size");
+  size.RequireLength(2, "expected 2 numbers (width, height)");
+  section.width = c.width = size[0].Integer();
+  section.height = c.height = size[1].Integer();
+  if (c.width <= 0) Fail(size[0].path(), "width must be positive, got " + std::to_string(c.width));
+  if (c.height <= 0) Fail(size[1].path(), "height must be positive, got " + std::to_string(c.height));
+  if (n.Has("pixel_pitch")) {
+    ParsePixelPitch(n.Required("pixel_pitch"), &c);
+    section.has_pixel_pitch = true;
+  }
+  c.focal_length = n.Required("focal_length").PositiveNumber();
+  c.scale_x = n.Has("scale_x") ? n.Required("scale_x").PositiveNumber() : 1.0;
+  const Eigen::Vector2d pp = n.Required("principal_point").Numbers(2, "cx, cy");
+  c.cx = pp.x();
+  c.cy = pp.y();
+  section.num_distortion = n.Has("distortion") ? n.Required("distortion").Distortion(&c.distortion) : 2;
+  return section;
+}
+
+// The landmark: the preset's features first, then those listed.
+LandmarkSection ReadLandmark(const Node& n) {
   LandmarkSection l;
-  l.world_from_landmark = n.Child("world_from_landmark").Pose();
+  l.world_from_landmark = TruePose(n.Required("world_from_landmark"));
   if (n.Has("preset")) {
-    const std::string preset = n.Child("preset").String();
-    if (preset == "irl2001") {
-      AddIrl2001(&l);
-    } else {
-      throw yaml::YamlError(n.path + ".preset", "unknown preset '" + preset + "' (known: irl2001)");
-    }
+    const Node preset = n.Required("preset");
+    const std::string name = preset.String();
+    if (name != "irl2001") Fail(preset.path(), "unknown preset '" + Printable(name) + "' (known: irl2001)");
+    AddIrl2001(&l);
   }
-  if (n.Has("points")) {
-    const yaml::Node p = n.Child("points");
-    for (size_t i = 0; i < p.Size(); ++i) l.points.push_back(p.At(i).Vector3());
-  }
-  if (n.Has("segments")) {
-    const yaml::Node s = n.Child("segments");
-    for (size_t i = 0; i < s.Size(); ++i) {
-      const yaml::Node e = s.At(i);
-      if (e.Size() != 2) throw yaml::YamlError(e.path, "expected 2 point ids");
-      const int a = e.At(0).Int(), b = e.At(1).Int();
-      for (int id : {a, b}) {
-        if (id < 0 || id >= static_cast<int>(l.points.size())) {
-          throw yaml::YamlError(e.path, "unknown point id " + std::to_string(id));
-        }
-      }
-      l.segments.emplace_back(a, b);
-    }
-  }
-  if (n.Has("circles")) {
-    const yaml::Node c = n.Child("circles");
-    for (size_t i = 0; i < c.Size(); ++i) {
-      Circle3d circle;
-      circle.center = c.At(i).Child("center").Vector3();
-      circle.normal = c.At(i).Child("normal").Vector3();
-      if (!(circle.normal.norm() > 1e-9)) throw yaml::YamlError(c.At(i).path + ".normal", "zero");
-      circle.normal.normalize();
-      circle.radius = c.At(i).Child("radius").PositiveDouble();
-      l.circles.push_back(circle);
-    }
-  }
-  if (n.Has("spheres")) {
-    const yaml::Node s = n.Child("spheres");
-    for (size_t i = 0; i < s.Size(); ++i) {
-      Sphere3d sphere;
-      sphere.center = s.At(i).Child("center").Vector3();
-      sphere.radius = s.At(i).Child("radius").PositiveDouble();
-      l.spheres.push_back(sphere);
-    }
-  }
+  ParseLandmarkFeatures(n, &l);
+  // The simulator draws edge points around unit normals.
+  for (Circle3d& circle : l.circles) circle.normal.normalize();
   if (l.points.empty() && l.circles.empty() && l.spheres.empty()) {
-    throw yaml::YamlError(n.path, "no points, circles or spheres");
+    Fail(n.path(), "no points, circles or spheres (give a preset or list features)");
   }
   // The preset alone is the irl2001 target: the dataset then says so, which
   // lets a detector run on its rendered images.
@@ -130,104 +101,116 @@ LandmarkSection ReadLandmark(const yaml::Node& n) {
   return l;
 }
 
-RobotModel ReadRobot(const yaml::Node& n) {
+// One row of robot.arm_dh, theta_offset optional (0). The sampler draws
+// within the limits, so they must span an interval.
+DhJoint ReadDhJoint(const Node& j) {
+  const DhJoint joint = ParseDhJoint(j, /*theta_offset_optional=*/true);
+  if (joint.HasLimits() && !(joint.min_angle < joint.max_angle)) {
+    Fail(Join(j.path(), "limits"), "min " + ShortNumber(joint.min_angle) + " must be below max " +
+                                       ShortNumber(joint.max_angle));
+  }
+  return joint;
+}
+
+// The true robot; base may be left out (planar).
+RobotModel ReadRobot(const Node& n) {
   RobotModel r;
-  const std::string base = n.Has("base") ? n.Child("base").String() : "planar";
+  const std::string base = n.Has("base") ? n.Required("base").String() : "planar";
   if (base == "planar") {
     r.base = BaseType::kPlanar;
   } else if (base == "spatial") {
     r.base = BaseType::kSpatial;
   } else {
-    throw yaml::YamlError(n.path + ".base", "expected planar or spatial, got '" + base + "'");
+    Fail(Join(n.path(), "base"), "expected 'planar' or 'spatial', got '" + Printable(base) + "'");
   }
-  r.base_from_arm = n.Child("base_from_arm").Pose();
+  r.base_from_arm = TruePose(n.Required("base_from_arm"));
+  const Node dh = n.Required("arm_dh");
   std::vector<DhJoint> joints;
-  const yaml::Node dh = n.Child("arm_dh");
-  for (size_t i = 0; i < dh.Size(); ++i) {
-    const yaml::Node j = dh.At(i);
-    DhJoint joint;
-    joint.a = j.Child("a").Double();
-    joint.alpha = j.Child("alpha").Double();
-    joint.d = j.Child("d").Double();
-    joint.theta_offset = j.Has("theta_offset") ? j.Child("theta_offset").Double() : 0.0;
-    if (j.Has("limits")) {
-      const Eigen::Vector2d lim = j.Child("limits").Vector2();
-      if (!(lim.x() < lim.y())) throw yaml::YamlError(j.path + ".limits", "min must be below max");
-      joint.min_angle = lim.x();
-      joint.max_angle = lim.y();
-    }
-    joints.push_back(joint);
-  }
-  if (joints.empty()) throw yaml::YamlError(dh.path, "the simulator needs at least one joint");
+  for (size_t i = 0; i < dh.Size(); ++i) joints.push_back(ReadDhJoint(dh[i]));
+  if (joints.empty()) Fail(dh.path(), "the simulator needs at least one joint");
   r.arm = DhArm(joints);
-  r.hand_from_camera = n.Child("hand_from_camera").Pose();
+  r.hand_from_camera = TruePose(n.Required("hand_from_camera"));
   return r;
 }
 
-Scenario ParseScenario(const yaml::Node& root) {
-  Scenario s;
-  const std::string format = root.Child("format").String();
-  if (format != "activecal-scenario/1") {
-    throw yaml::YamlError("format", "expected activecal-scenario/1, got '" + format + "'");
+// The `simulation` section: noise, outliers, features, posture sampling.
+void ReadSimulation(const Node& m, Scenario* s) {
+  m.RequireMap();
+  ReadNonNegative(m, "noise_px", &s->noise_px);
+  ReadNonNegative(m, "outlier_rate", &s->outlier_rate);
+  if (s->outlier_rate > 1.0) {
+    Fail(Join(m.path(), "outlier_rate"), "must be at most 1 (a fraction), got " + ShortNumber(s->outlier_rate));
   }
-  s.name = root.Has("name") ? root.Child("name").String() : "scenario";
-  ReadCamera(root.Child("camera"), &s.camera);
-  s.landmark = ReadLandmark(root.Child("landmark"));
-  s.robot = ReadRobot(root.Child("robot"));
-  const yaml::Node stations = root.Child("stations");
-  for (size_t i = 0; i < stations.Size(); ++i) {
-    if (s.robot.base == BaseType::kPlanar) {
-      const auto v = stations.At(i).Doubles(3);
-      s.stations.push_back(Pose2d{v[0], v[1], v[2]});
-    } else {
-      s.spatial_stations.push_back(stations.At(i).Pose());
-    }
-  }
-  if (stations.Size() == 0) throw yaml::YamlError(stations.path, "no stations");
-  if (root.Has("postures_per_station")) {
-    s.postures_per_station = root.Child("postures_per_station").Int();
-    if (s.postures_per_station < 1) {
-      throw yaml::YamlError("postures_per_station", "must be at least 1");
-    }
-  }
-  if (root.Has("simulation")) {
-    const yaml::Node m = root.Child("simulation");
-    if (m.Has("noise_px")) s.noise_px = m.Child("noise_px").NonNegativeDouble();
-    if (m.Has("outlier_rate")) {
-      s.outlier_rate = m.Child("outlier_rate").NonNegativeDouble();
-      if (s.outlier_rate > 1.0) throw yaml::YamlError(m.path + ".outlier_rate", "must be <= 1");
-    }
-    if (m.Has("outlier_px")) s.outlier_px = m.Child("outlier_px").NonNegativeDouble();
-    if (m.Has("features")) {
-      s.points = s.segments = s.conics = false;
-      const yaml::Node f = m.Child("features");
-      for (size_t i = 0; i < f.Size(); ++i) {
-        const std::string kind = f.At(i).String();
-        if (kind == "points") s.points = true;
-        else if (kind == "segments") s.segments = true;
-        else if (kind == "conics") s.conics = true;
-        else throw yaml::YamlError(f.At(i).path, "expected points, segments or conics");
+  ReadNonNegative(m, "outlier_px", &s->outlier_px);
+  if (m.Has("features")) {
+    s->points = s->segments = s->conics = false;
+    const Node f = m.Required("features");
+    for (size_t i = 0; i < f.Size(); ++i) {
+      const std::string kind = f[i].String();
+      if (kind == "points") {
+        s->points = true;
+      } else if (kind == "segments") {
+        s->segments = true;
+      } else if (kind == "conics") {
+        s->conics = true;
+      } else {
+        Fail(f[i].path(), "expected points, segments or conics, got '" + Printable(kind) + "'");
       }
     }
-    if (m.Has("conic_edge_points")) {
-      s.conic_edge_points = m.Child("conic_edge_points").Int();
-      if (s.conic_edge_points < 5) throw yaml::YamlError(m.path + ".conic_edge_points", "need >= 5");
+  }
+  if (m.Has("conic_edge_points")) {
+    const Node n = m.Required("conic_edge_points");
+    s->conic_edge_points = n.Integer();
+    if (s->conic_edge_points < 5) {
+      Fail(n.path(), "must be at least 5 (a conic has 5 degrees of freedom), got " +
+                         std::to_string(s->conic_edge_points));
     }
-    if (m.Has("joint_noise_rad")) s.joint_noise_rad = m.Child("joint_noise_rad").NonNegativeDouble();
-    if (m.Has("give_base_from_hand")) s.give_base_from_hand = m.Child("give_base_from_hand").Bool();
-    if (m.Has("aim_jitter_rad")) s.aim_jitter_rad = m.Child("aim_jitter_rad").NonNegativeDouble();
-    if (m.Has("border_px")) s.border_px = m.Child("border_px").NonNegativeDouble();
-    if (m.Has("min_extent_px")) s.min_extent_px = m.Child("min_extent_px").NonNegativeDouble();
   }
-  if (root.Has("nominal")) {
-    const yaml::Node m = root.Child("nominal");
-    if (m.Has("focal_error")) s.nominal_focal_error = m.Child("focal_error").NonNegativeDouble();
-    if (m.Has("center_error_px")) s.nominal_center_error_px = m.Child("center_error_px").NonNegativeDouble();
-    if (m.Has("hand_eye_rotation_rad")) s.nominal_hand_eye_rot_rad = m.Child("hand_eye_rotation_rad").NonNegativeDouble();
-    if (m.Has("hand_eye_translation_m")) s.nominal_hand_eye_trans_m = m.Child("hand_eye_translation_m").NonNegativeDouble();
-    if (m.Has("odometry_sigma_xy_m")) s.odometry_sigma_xy_m = m.Child("odometry_sigma_xy_m").NonNegativeDouble();
-    if (m.Has("odometry_sigma_theta_rad")) s.odometry_sigma_theta_rad = m.Child("odometry_sigma_theta_rad").NonNegativeDouble();
+  ReadNonNegative(m, "joint_noise_rad", &s->joint_noise_rad);
+  if (m.Has("give_base_from_hand")) s->give_base_from_hand = m.Required("give_base_from_hand").Bool();
+  ReadNonNegative(m, "aim_jitter_rad", &s->aim_jitter_rad);
+  ReadNonNegative(m, "border_px", &s->border_px);
+  ReadNonNegative(m, "min_extent_px", &s->min_extent_px);
+}
+
+// The `nominal` section: how far the dataset's starting guesses are from the truth.
+void ReadNominal(const Node& m, Scenario* s) {
+  m.RequireMap();
+  ReadNonNegative(m, "focal_error", &s->nominal_focal_error);
+  ReadNonNegative(m, "center_error_px", &s->nominal_center_error_px);
+  ReadNonNegative(m, "hand_eye_rotation_rad", &s->nominal_hand_eye_rot_rad);
+  ReadNonNegative(m, "hand_eye_translation_m", &s->nominal_hand_eye_trans_m);
+  ReadNonNegative(m, "odometry_sigma_xy_m", &s->odometry_sigma_xy_m);
+  ReadNonNegative(m, "odometry_sigma_theta_rad", &s->odometry_sigma_theta_rad);
+}
+
+Scenario ParseScenario(const Node& root) {
+  root.RequireMap();
+  yaml::CheckFormat(root, kScenarioFormat);
+  Scenario s;
+  if (root.Has("name")) s.name = root.Required("name").String();
+  s.camera = ReadCamera(root.Required("camera"));
+  s.landmark = ReadLandmark(root.Required("landmark"));
+  s.robot = ReadRobot(root.Required("robot"));
+  // True world_from_base: [x, y, theta] for a planar base, a pose for a spatial one.
+  const Node stations = root.Required("stations");
+  for (size_t i = 0; i < stations.Size(); ++i) {
+    if (s.robot.base == BaseType::kPlanar) {
+      s.stations.push_back(stations[i].PlanarPose());
+    } else {
+      s.spatial_stations.push_back(TruePose(stations[i]));
+    }
   }
+  if (stations.Size() == 0) Fail(stations.path(), "expected at least one station, got an empty list");
+  if (root.Has("postures_per_station")) {
+    const Node n = root.Required("postures_per_station");
+    s.postures_per_station = n.Integer();
+    if (s.postures_per_station < 1) {
+      Fail(n.path(), "must be at least 1, got " + std::to_string(s.postures_per_station));
+    }
+  }
+  if (root.Has("simulation")) ReadSimulation(root.Required("simulation"), &s);
+  if (root.Has("nominal")) ReadNominal(root.Required("nominal"), &s);
   return s;
 }
 
@@ -339,13 +322,8 @@ Observation MakeObservation(const Scenario& s, int station, const Eigen::VectorX
 }  // namespace
 
 StatusOr<Scenario> ReadScenario(const std::string& path) {
-  try {
-    return ParseScenario(yaml::LoadFile(path));
-  } catch (const yaml::YamlError& e) {
-    return Status::Error(path + ": " + e.what());
-  } catch (const YAML::Exception& e) {
-    return Status::Error(path + ": " + e.what());
-  }
+  return yaml::Guarded<Scenario>(
+      path, [&]() { return ParseScenario(yaml::LoadFile(path, yaml::NonFinite::kMustBeFinite)); });
 }
 
 StatusOr<Simulation> Simulate(const Scenario& s, uint64_t seed) {

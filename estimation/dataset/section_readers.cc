@@ -1,0 +1,76 @@
+#include "estimation/dataset/section_readers.h"
+
+#include <string>
+
+namespace activecal {
+namespace {
+
+using yaml::Fail;
+using yaml::Join;
+using yaml::Node;
+using yaml::ShortNumber;
+
+Circle3d ParseCircle(const Node& node) {
+  Circle3d circle;
+  circle.center = node.Required("center").Vector3();
+  circle.normal = node.Required("normal").Vector3();
+  if (!(circle.normal.norm() > 0.0)) Fail(Join(node.path(), "normal"), "must not be the zero vector");
+  circle.radius = node.Required("radius").PositiveNumber();
+  return circle;
+}
+
+Sphere3d ParseSphere(const Node& node) {
+  Sphere3d sphere;
+  sphere.center = node.Required("center").Vector3();
+  sphere.radius = node.Required("radius").PositiveNumber();
+  return sphere;
+}
+
+}  // namespace
+
+void ParsePixelPitch(const Node& pitch, Camera* camera) {
+  const Eigen::VectorXd p = pitch.Numbers(2, "dx, dy in m/px");
+  if (!(p[0] > 0.0)) Fail(pitch[0].path(), "must be positive, got " + ShortNumber(p[0]));
+  if (!(p[1] > 0.0)) Fail(pitch[1].path(), "must be positive, got " + ShortNumber(p[1]));
+  camera->pixel_pitch_x = p[0];
+  camera->pixel_pitch_y = p[1];
+}
+
+void ParseLandmarkFeatures(const Node& node, LandmarkSection* landmark) {
+  const Node points = node.OptionalList("points");
+  for (size_t i = 0; i < points.ListSize(); ++i) landmark->points.push_back(points[i].Vector3());
+  const Node segments = node.OptionalList("segments");
+  for (size_t i = 0; i < segments.ListSize(); ++i) {
+    const Node s = segments[i];
+    s.RequireLength(2, "expected 2 point ids [i, j]");
+    const int a = s[0].Id(landmark->points.size(), "point", "landmark.points");
+    const int b = s[1].Id(landmark->points.size(), "point", "landmark.points");
+    if (a == b) Fail(s.path(), "a segment needs two different point ids, got " + std::to_string(a) + " twice");
+    landmark->segments.emplace_back(a, b);
+  }
+  const Node circles = node.OptionalList("circles");
+  for (size_t i = 0; i < circles.ListSize(); ++i) landmark->circles.push_back(ParseCircle(circles[i]));
+  const Node spheres = node.OptionalList("spheres");
+  for (size_t i = 0; i < spheres.ListSize(); ++i) landmark->spheres.push_back(ParseSphere(spheres[i]));
+}
+
+DhJoint ParseDhJoint(const Node& node, bool theta_offset_optional) {
+  DhJoint joint;
+  joint.a = node.Required("a").Number();
+  joint.alpha = node.Required("alpha").Number();
+  joint.d = node.Required("d").Number();
+  if (!theta_offset_optional || node.Has("theta_offset")) {
+    joint.theta_offset = node.Required("theta_offset").Number();
+  }
+  if (const Node limits = node.Optional("limits")) {
+    const Eigen::VectorXd l = limits.Numbers(2, "min, max in rad");
+    if (!(l[0] <= l[1])) {
+      Fail(limits.path(), "min " + ShortNumber(l[0]) + " is greater than max " + ShortNumber(l[1]));
+    }
+    joint.min_angle = l[0];
+    joint.max_angle = l[1];
+  }
+  return joint;
+}
+
+}  // namespace activecal

@@ -1,0 +1,29 @@
+// Readers of dataset sections (datasets/FORMAT.md) that other files share: a
+// scenario file's camera, landmark and robot have a dataset's keys
+// (estimation/simulation/simulate.h). Each fails with a yaml::ParseError
+// naming the key path, as every reader of estimation/dataset/yaml_reader.h.
+#ifndef ACTIVECAL_ESTIMATION_DATASET_SECTION_READERS_H_
+#define ACTIVECAL_ESTIMATION_DATASET_SECTION_READERS_H_
+
+#include "estimation/dataset/dataset.h"
+#include "estimation/dataset/yaml_reader.h"
+#include "geometry/camera.h"
+#include "kinematics/dh_arm.h"
+
+namespace activecal {
+
+// camera.pixel_pitch: [dx, dy] in m/px, both positive.
+void ParsePixelPitch(const yaml::Node& pitch, Camera* camera);
+
+// A landmark's listed features, appended to `landmark`: points, segments
+// (two different ids among all its points so far), circles (non-zero normal,
+// kept as given) and spheres. Absent lists are empty.
+void ParseLandmarkFeatures(const yaml::Node& node, LandmarkSection* landmark);
+
+// One row of robot.arm_dh (standard DH, optional [min, max] limits with
+// min <= max); theta_offset may be left out (0) where the file allows it.
+DhJoint ParseDhJoint(const yaml::Node& node, bool theta_offset_optional = false);
+
+}  // namespace activecal
+
+#endif  // ACTIVECAL_ESTIMATION_DATASET_SECTION_READERS_H_

@@ -1,0 +1,166 @@
+// The one YAML (and JSON) reading layer: a yaml-cpp node together with the
+// key path that led to it (e.g. "observations[3].joints"), whose readers
+// convert and validate, so that a bad file gets one message "FILE: KEY:
+// reason" naming what was found (datasets/FORMAT.md, "Errors"). Used by the
+// dataset and ground-truth reader (estimation/dataset/dataset_io.h), the
+// section readers they share with scenario files
+// (estimation/dataset/section_readers.h) and the scenario reader
+// (estimation/simulation/simulate.h).
+//
+// A problem is thrown as ParseError and turned into a Status by Guarded at
+// the public boundary, together with anything yaml-cpp or the standard
+// library may throw, so that no exception leaves a library's readers.
+#ifndef ACTIVECAL_ESTIMATION_DATASET_YAML_READER_H_
+#define ACTIVECAL_ESTIMATION_DATASET_YAML_READER_H_
+
+#include <array>
+#include <cstddef>
+#include <exception>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <yaml-cpp/yaml.h>
+
+#include "geometry/rigid3.h"
+#include "geometry/status.h"
+
+namespace activecal::yaml {
+
+// A problem at a key; `key` is empty for the whole file.
+struct ParseError {
+  std::string key;
+  std::string reason;
+};
+
+[[noreturn]] void Fail(const std::string& key, const std::string& reason);
+
+// Key paths: Join("robot", "arm_dh") is "robot.arm_dh", Index("stations", 2)
+// is "stations[2]"; an empty parent is the top level.
+std::string Join(const std::string& parent, const std::string& key);
+std::string Index(const std::string& parent, size_t i);
+
+// Pieces of messages: a number in 6 significant digits, a value quoted on one
+// line and at most 40 characters, what a node is ("nothing", "'abc'", "a
+// list", "a mapping"), "1 point" / "3 points".
+std::string ShortNumber(double v);
+std::string Printable(const std::string& value);
+std::string Describe(const YAML::Node& node);
+std::string Plural(size_t n, const char* word);
+
+// How a NaN or an infinity is refused. Dataset and ground-truth files, which
+// tools write, name the value ("NaN is not allowed (every number must be
+// finite)"); scenario files, written by hand, say it as their range checks
+// do ("must be finite, got '.nan'", beside "must be positive, got -1").
+enum class NonFinite { kNotAllowed, kMustBeFinite };
+
+// A node and its key path. Children inherit the path and the NonFinite rule.
+// Every reader fails with ParseError{path, reason}.
+class Node {
+ public:
+  Node(YAML::Node node, std::string path, NonFinite non_finite = NonFinite::kNotAllowed);
+
+  const YAML::Node& yaml() const { return node_; }
+  const std::string& path() const { return path_; }
+
+  // Present in the file (a null value is present).
+  explicit operator bool() const { return static_cast<bool>(node_); }
+  bool IsNull() const { return node_.IsNull(); }
+  bool IsMap() const { return node_.IsMap(); }
+  bool IsSequence() const { return node_.IsSequence(); }
+  size_t size() const { return node_.size(); }
+
+  // "expected a mapping, got X" (at the top level: "expected a mapping at the
+  // top level, got X"); "expected a list, got X".
+  void RequireMap() const;
+  void RequireSequence() const;
+  // A list of exactly n items, or "<expected>, got 3" (the length found) or
+  // "<expected>, got a mapping" (what stands there instead).
+  void RequireLength(size_t n, const std::string& expected) const;
+
+  // this[key] of a mapping, or "KEY: missing required key".
+  Node Required(const char* key) const;
+  // this[key], not present when absent; this must be a mapping.
+  Node Optional(const char* key) const;
+  // Whether this is a mapping whose key has a value other than null (for
+  // files where a null value means "use the default").
+  bool Has(const char* key) const;
+  // An optional list: absent or null is empty, anything else must be a list.
+  // ListSize() is its length, 0 when absent.
+  Node OptionalList(const char* key) const;
+  size_t ListSize() const;
+  // The length of a list (this must be one).
+  size_t Size() const;
+  Node operator[](size_t i) const;
+
+  // Scalars. A quoted scalar ("0.5" in JSON or YAML) is a string, not a
+  // number; numbers must be finite.
+  double Number() const;
+  double PositiveNumber() const;
+  double NonNegativeNumber() const;
+  int Integer() const;
+  bool Bool() const;
+  std::string String() const;
+  // An id that must index a table of `count` entries called `what`, which
+  // `owner` holds ("unknown point id 9 (landmark.points has 8 points)").
+  int Id(size_t count, const char* what, const char* owner) const;
+
+  // Lists of numbers: exactly n (`why` explains n in the message when given),
+  // or any length.
+  Eigen::VectorXd Numbers(size_t n, const std::string& why = "") const;
+  std::vector<double> NumberList() const;
+  Eigen::Vector2d Vector2() const;
+  Eigen::Vector3d Vector3() const;
+
+  // The contract's value forms (datasets/FORMAT.md): a rotation is three rows
+  // of three numbers, orthonormal to 1e-6 with det +1; a pose is {rotation,
+  // translation}; a planar pose is [x, y, theta]; distortion is 2 numbers
+  // (the paper's k1, k2) or 5 (OpenCV's k1, k2, p1, p2, k3), filled into
+  // `out` with zeros and returned as the count given.
+  Eigen::Matrix3d Rotation() const;
+  Rigid3d Pose() const;
+  Pose2d PlanarPose() const;
+  int Distortion(std::array<double, 5>* out) const;
+
+ private:
+  Node Child(YAML::Node node, std::string path) const { return Node(node, std::move(path), non_finite_); }
+
+  YAML::Node node_;
+  std::string path_;
+  NonFinite non_finite_;
+};
+
+// The top-level `format` key must be `expected`.
+void CheckFormat(const Node& root, const char* expected);
+
+// A whole file; a missing, unreadable or empty file is a ParseError on the file.
+std::string ReadText(const std::string& path);
+// Parses YAML, or JSON when `path` ends in .json (the message says which); a
+// syntax error names its line and column.
+YAML::Node ParseText(const std::string& text, const std::string& path);
+// ParseText(ReadText(path)) as the top-level node, key path "".
+Node LoadFile(const std::string& path, NonFinite non_finite = NonFinite::kNotAllowed);
+
+// Runs `body`, turning every failure into a Status "FILE: KEY: reason".
+template <typename T, typename Body>
+StatusOr<T> Guarded(const std::string& file, Body body) {
+  auto message = [&file](const std::string& key, const std::string& reason) {
+    return Status::Error(file + ": " + (key.empty() ? "" : key + ": ") + reason);
+  };
+  try {
+    return body();
+  } catch (const ParseError& e) {
+    return message(e.key, e.reason);
+  } catch (const YAML::Exception& e) {
+    return message("", "YAML error: " + e.msg);
+  } catch (const std::exception& e) {
+    return message("", std::string("error: ") + e.what());
+  } catch (...) {
+    return message("", "unexpected error");
+  }
+}
+
+}  // namespace activecal::yaml
+
+#endif  // ACTIVECAL_ESTIMATION_DATASET_YAML_READER_H_
