@@ -1,7 +1,7 @@
 // activecal_plan --dataset=DIR --station=K --candidates=N --out=FILE(.yaml|.json)
 //                [--criterion=trace_xy|det|heading] [--seed=N] [--top=M] [--search_rounds=R]
 //
-// Active calibration (issue 9): which arm posture to take next at station K.
+// Active calibration: which arm posture to take next at station K.
 // Estimates the current state with the joint refinement (Refine from the
 // dataset's seeds, estimation/refine/seeds.h), draws N postures within the
 // joint limits (the dataset's `robot.arm_dh[j].limits`, +-pi where a joint
@@ -23,6 +23,7 @@
 #include "estimation/refine/analysis.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/dataset/dataset_io.h"
+#include "estimation/dataset/yaml_writer.h"
 #include "estimation/planning/posture_planner.h"
 
 DEFINE_string(dataset, "", "dataset folder (dataset.yaml or dataset.json)");
@@ -49,17 +50,15 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-void EmitSigmas(YAML::Emitter& e, const StationSigmas& s) {
-  e << YAML::Key << "sigma_x_m" << YAML::Value << s.sigma_x;
-  e << YAML::Key << "sigma_y_m" << YAML::Value << s.sigma_y;
-  e << YAML::Key << "sigma_theta_rad" << YAML::Value << s.sigma_theta;
-  e << YAML::Key << "sigma_position_m" << YAML::Value << s.sigma_position;
-}
+// Numbers in the emitter's 10 digits: a report, and in JSON a number
+// written as text would be quoted.
+constexpr yaml::NumberForm kReport = yaml::NumberForm::kEmitter;
 
-void EmitVector(YAML::Emitter& e, const Eigen::VectorXd& v) {
-  e << YAML::Flow << YAML::BeginSeq;
-  for (int i = 0; i < v.size(); ++i) e << v[i];
-  e << YAML::EndSeq;
+void EmitSigmas(YAML::Emitter& e, const StationSigmas& s) {
+  yaml::EmitNumber(e, "sigma_x_m", s.sigma_x, kReport);
+  yaml::EmitNumber(e, "sigma_y_m", s.sigma_y, kReport);
+  yaml::EmitNumber(e, "sigma_theta_rad", s.sigma_theta, kReport);
+  yaml::EmitNumber(e, "sigma_position_m", s.sigma_position, kReport);
 }
 
 // YAML, or JSON when every collection is in flow style and every string
@@ -102,12 +101,10 @@ std::string Emit(const PosturePlanSummary& plan, const RefineResult& refined, bo
     e << YAML::BeginMap;
     e << YAML::Key << "rank" << YAML::Value << ++rank;
     e << YAML::Key << "draw" << YAML::Value << c.draw;
-    e << YAML::Key << "joints" << YAML::Value;
-    EmitVector(e, c.joints);
+    yaml::EmitVector(e, "joints", c.joints, kReport);
     e << YAML::Key << "criterion_value" << YAML::Value << c.criterion_value;
     EmitSigmas(e, c.predicted);
-    e << YAML::Key << "camera_position" << YAML::Value;
-    EmitVector(e, c.world_from_camera.translation);
+    yaml::EmitVector(e, "camera_position", c.world_from_camera.translation, kReport);
     e << YAML::EndMap;
   }
   e << YAML::EndSeq;

@@ -1,6 +1,6 @@
 # activecal::dataset - the dataset contract (datasets/FORMAT.md): its structs,
 # reader and writer, the target layouts, estimates and their errors, JSON, and
-# the YAML reading layer the other file readers share.
+# the YAML reading and writing layer the other file readers and writers share.
 add_library(activecal_dataset
   dataset.cc
   dataset_io.cc
@@ -8,6 +8,7 @@ add_library(activecal_dataset
   json_emit.cc
   section_readers.cc
   target_layout.cc
-  yaml_reader.cc)
+  yaml_reader.cc
+  yaml_writer.cc)
 add_library(activecal::dataset ALIAS activecal_dataset)
 target_link_libraries(activecal_dataset PUBLIC activecal::kinematics yaml-cpp glog::glog)

@@ -5,9 +5,9 @@
 // problem found ends the walk with one message "FILE: KEY: reason".
 //
 // The writer emits numbers in their shortest round-trip form
-// (std::to_chars), which reads back to the identical double, so
-// read(write(d)) == d up to the matrix-to-quaternion conversion of rotations
-// (a few 1e-17).
+// (estimation/dataset/yaml_writer.h), which reads back to the identical
+// double, so read(write(d)) == d up to the matrix-to-quaternion conversion of
+// rotations (a few 1e-17).
 #include "estimation/dataset/dataset_io.h"
 
 #include <fcntl.h>
@@ -15,7 +15,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -31,14 +30,20 @@
 #include "estimation/dataset/section_readers.h"
 #include "estimation/dataset/target_layout.h"
 #include "estimation/dataset/yaml_reader.h"
+#include "estimation/dataset/yaml_writer.h"
 
 namespace activecal {
 namespace {
 
 namespace fs = std::filesystem;
 
+using yaml::BeginList;
 using yaml::CheckFormat;
 using yaml::Describe;
+using yaml::EmitNumber;
+using yaml::EmitNumbers;
+using yaml::EmitPose;
+using yaml::EmitVector;
 using yaml::Fail;
 using yaml::Guarded;
 using yaml::Index;
@@ -457,44 +462,8 @@ std::vector<std::string> UnknownKeysOf(const YAML::Node& root) {
 }
 
 // ---------------------------------------------------------------------------
-// Writing.
-
-// Shortest decimal that reads back to exactly v (std::to_chars round trip).
-// Non-finite values get YAML's spelling, so that the writer's own check
-// (the reader) names them; they are never written to a file.
-std::string FormatNumber(double v) {
-  if (std::isnan(v)) return ".nan";
-  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
-  char buf[64];
-  const auto result = std::to_chars(buf, buf + sizeof(buf), v);
-  return std::string(buf, result.ptr);
-}
-
-void EmitNumber(YAML::Emitter& out, double v) { out << FormatNumber(v); }
-
-template <typename Vector>
-void EmitVector(YAML::Emitter& out, const Vector& v) {
-  out << YAML::Flow << YAML::BeginSeq;
-  for (Eigen::Index i = 0; i < v.size(); ++i) EmitNumber(out, v[i]);
-  out << YAML::EndSeq;
-}
-
-void EmitNumbers(YAML::Emitter& out, std::initializer_list<double> values) {
-  out << YAML::Flow << YAML::BeginSeq;
-  for (double v : values) EmitNumber(out, v);
-  out << YAML::EndSeq;
-}
-
-void EmitPose(YAML::Emitter& out, const Rigid3d& pose) {
-  const Eigen::Matrix3d r = pose.RotationMatrix();
-  out << YAML::BeginMap;
-  out << YAML::Key << "rotation" << YAML::Value << YAML::BeginSeq;
-  for (int i = 0; i < 3; ++i) EmitVector(out, Eigen::Vector3d(r.row(i).transpose()));
-  out << YAML::EndSeq;
-  out << YAML::Key << "translation" << YAML::Value;
-  EmitVector(out, pose.translation);
-  out << YAML::EndMap;
-}
+// Writing, section by section in the order of datasets/FORMAT.md ("How
+// activecal writes datasets": same data, same bytes).
 
 // landmark.target, with only the keys its type uses.
 void EmitTarget(YAML::Emitter& out, const TargetDescription& t) {
@@ -502,17 +471,10 @@ void EmitTarget(YAML::Emitter& out, const TargetDescription& t) {
   out << YAML::Key << "type" << YAML::Value << TargetTypeName(t.type);
   if (t.type != TargetType::kIrl2001) {
     out << YAML::Key << "rows" << YAML::Value << t.rows << YAML::Key << "cols" << YAML::Value << t.cols;
-    out << YAML::Key << "square" << YAML::Value;
-    EmitNumber(out, t.square);
+    EmitNumber(out, "square", t.square);
   }
-  if (t.type == TargetType::kCharuco || t.type == TargetType::kAprilTag) {
-    out << YAML::Key << "marker" << YAML::Value;
-    EmitNumber(out, t.marker);
-  }
-  if (t.type == TargetType::kCircleGrid) {
-    out << YAML::Key << "radius" << YAML::Value;
-    EmitNumber(out, t.radius);
-  }
+  if (t.type == TargetType::kCharuco || t.type == TargetType::kAprilTag) EmitNumber(out, "marker", t.marker);
+  if (t.type == TargetType::kCircleGrid) EmitNumber(out, "radius", t.radius);
   if (t.type == TargetType::kCharuco) out << YAML::Key << "dictionary" << YAML::Value << t.dictionary;
   if (t.type == TargetType::kAprilTag) out << YAML::Key << "first_id" << YAML::Value << t.first_id;
   out << YAML::EndMap;
@@ -522,19 +484,151 @@ void EmitTarget(YAML::Emitter& out, const TargetDescription& t) {
 void EmitDistortion(YAML::Emitter& out, const Camera& c, int num_distortion) {
   const bool radial_only = c.distortion[2] == 0.0 && c.distortion[3] == 0.0 && c.distortion[4] == 0.0;
   const int n = (num_distortion == 2 && radial_only) ? 2 : 5;
-  out << YAML::Flow << YAML::BeginSeq;
-  for (int i = 0; i < n; ++i) EmitNumber(out, c.distortion[i]);
-  out << YAML::EndSeq;
+  out << YAML::Key << "distortion" << YAML::Value;
+  EmitVector(out, Eigen::Map<const Eigen::VectorXd>(c.distortion.data(), n));
 }
 
-// Begins a list: block style, or flow `[]` when empty (YAML's block style has
-// no spelling for an empty list).
-void BeginList(YAML::Emitter& out, bool empty) {
-  if (empty) out << YAML::Flow;
-  out << YAML::BeginSeq;
+// What ParseIntrinsics reads: the camera's part shared with the ground truth.
+void EmitIntrinsics(YAML::Emitter& out, const Camera& c, int num_distortion) {
+  EmitNumber(out, "focal_length", c.focal_length);
+  EmitNumber(out, "scale_x", c.scale_x);
+  EmitNumbers(out, "principal_point", {c.cx, c.cy});
+  EmitDistortion(out, c, num_distortion);
+}
+
+void EmitCamera(YAML::Emitter& out, const CameraSection& section) {
+  const Camera& c = section.camera;
+  out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "image_size" << YAML::Value << YAML::Flow << YAML::BeginSeq
+      << (section.width > 0 ? section.width : c.width) << (section.height > 0 ? section.height : c.height)
+      << YAML::EndSeq;
+  if (section.has_pixel_pitch) EmitNumbers(out, "pixel_pitch", {c.pixel_pitch_x, c.pixel_pitch_y});
+  EmitIntrinsics(out, c, section.num_distortion);
+  out << YAML::EndMap;
+}
+
+// Every list is written, empty ones as `[]`, so that readers that do not know
+// landmark.target still find the features it expands to.
+void EmitCircle(YAML::Emitter& out, const Circle3d& circle) {
+  out << YAML::Flow << YAML::BeginMap;
+  EmitVector(out, "center", circle.center);
+  EmitVector(out, "normal", circle.normal);
+  EmitNumber(out, "radius", circle.radius);
+  out << YAML::EndMap;
+}
+
+void EmitSphere(YAML::Emitter& out, const Sphere3d& sphere) {
+  out << YAML::Flow << YAML::BeginMap;
+  EmitVector(out, "center", sphere.center);
+  EmitNumber(out, "radius", sphere.radius);
+  out << YAML::EndMap;
+}
+
+void EmitLandmark(YAML::Emitter& out, const LandmarkSection& lm) {
+  out << YAML::Key << "landmark" << YAML::Value << YAML::BeginMap;
+  EmitPose(out, "world_from_landmark", lm.world_from_landmark);
+  if (lm.target) EmitTarget(out, *lm.target);
+  BeginList(out, "points", lm.points.empty());
+  for (const Eigen::Vector3d& p : lm.points) EmitVector(out, p);
+  out << YAML::EndSeq;
+  BeginList(out, "segments", lm.segments.empty());
+  for (const auto& s : lm.segments) out << YAML::Flow << YAML::BeginSeq << s.first << s.second << YAML::EndSeq;
+  out << YAML::EndSeq;
+  BeginList(out, "circles", lm.circles.empty());
+  for (const Circle3d& circle : lm.circles) EmitCircle(out, circle);
+  out << YAML::EndSeq;
+  BeginList(out, "spheres", lm.spheres.empty());
+  for (const Sphere3d& sphere : lm.spheres) EmitSphere(out, sphere);
+  out << YAML::EndSeq;
+  out << YAML::EndMap;
 }
 
 const char* BaseName(BaseType base) { return base == BaseType::kPlanar ? "planar" : "spatial"; }
+
+void EmitDhJoint(YAML::Emitter& out, const DhJoint& j) {
+  out << YAML::Flow << YAML::BeginMap;
+  EmitNumber(out, "a", j.a);
+  EmitNumber(out, "alpha", j.alpha);
+  EmitNumber(out, "d", j.d);
+  EmitNumber(out, "theta_offset", j.theta_offset);
+  if (j.HasLimits()) EmitNumbers(out, "limits", {j.min_angle, j.max_angle});
+  out << YAML::EndMap;
+}
+
+void EmitRobot(YAML::Emitter& out, const RobotModel& robot) {
+  out << YAML::Key << "robot" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "base" << YAML::Value << BaseName(robot.base);
+  EmitPose(out, "base_from_arm", robot.base_from_arm);
+  BeginList(out, "arm_dh", robot.arm.joints().empty());
+  for (const DhJoint& j : robot.arm.joints()) EmitDhJoint(out, j);
+  out << YAML::EndSeq;
+  EmitPose(out, "hand_from_camera", robot.hand_from_camera);
+  out << YAML::EndMap;
+}
+
+// A station without guesses is `{}`.
+void EmitStations(YAML::Emitter& out, const std::vector<Station>& stations) {
+  BeginList(out, "stations", stations.empty());
+  for (const Station& s : stations) {
+    if (!s.odometry && !s.world_from_base) {
+      out << YAML::Flow << YAML::BeginMap << YAML::EndMap;
+      continue;
+    }
+    out << YAML::BeginMap;
+    if (s.odometry) EmitNumbers(out, "odometry", {s.odometry->x, s.odometry->y, s.odometry->theta});
+    if (s.world_from_base) EmitPose(out, "world_from_base", *s.world_from_base);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+}
+
+// One observation; feature lists only when not empty.
+void EmitObservation(YAML::Emitter& out, const Observation& o) {
+  out << YAML::BeginMap;
+  out << YAML::Key << "station" << YAML::Value << o.station;
+  if (o.joints) EmitVector(out, "joints", *o.joints);
+  if (o.base_from_hand) EmitPose(out, "base_from_hand", *o.base_from_hand);
+  if (!o.image.empty()) out << YAML::Key << "image" << YAML::Value << YAML::DoubleQuoted << o.image;
+  if (!o.points.empty()) {
+    out << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
+    for (const PointObservation& p : o.points) {
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "id" << YAML::Value << p.id;
+      EmitVector(out, "uv", p.uv);
+      out << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
+  if (!o.segments.empty()) {
+    out << YAML::Key << "segments" << YAML::Value << YAML::BeginSeq;
+    for (const SegmentObservation& s : o.segments) {
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "id" << YAML::Value << s.id << YAML::Key << "uv"
+          << YAML::Value << YAML::BeginSeq;
+      EmitVector(out, s.uv1);
+      EmitVector(out, s.uv2);
+      out << YAML::EndSeq << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
+  if (!o.conics.empty()) {
+    out << YAML::Key << "conics" << YAML::Value << YAML::BeginSeq;
+    for (const ConicObservation& c : o.conics) {
+      out << YAML::BeginMap;
+      out << YAML::Key << (c.kind == ConicObservation::Kind::kCircle ? "circle" : "sphere") << YAML::Value << c.id;
+      out << YAML::Key << "edge" << YAML::Value << YAML::BeginSeq;
+      for (const Eigen::Vector2d& e : c.edge) EmitVector(out, e);
+      out << YAML::EndSeq;
+      out << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
+  out << YAML::EndMap;
+}
+
+// The emitted text, one trailing newline; a ParseError if the emitter failed.
+std::string EmittedText(const YAML::Emitter& out) {
+  if (!out.good()) Fail("", "cannot emit YAML: " + out.GetLastError());
+  return std::string(out.c_str()) + "\n";
+}
 
 std::string EmitDataset(const Dataset& d) {
   YAML::Emitter out;
@@ -542,169 +636,15 @@ std::string EmitDataset(const Dataset& d) {
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << kDatasetFormat;
   out << YAML::Key << "name" << YAML::Value << YAML::DoubleQuoted << d.name;
-
-  const Camera& c = d.camera.camera;
-  out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "image_size" << YAML::Value << YAML::Flow << YAML::BeginSeq
-      << (d.camera.width > 0 ? d.camera.width : c.width)
-      << (d.camera.height > 0 ? d.camera.height : c.height) << YAML::EndSeq;
-  if (d.camera.has_pixel_pitch) {
-    out << YAML::Key << "pixel_pitch" << YAML::Value;
-    EmitNumbers(out, {c.pixel_pitch_x, c.pixel_pitch_y});
-  }
-  out << YAML::Key << "focal_length" << YAML::Value;
-  EmitNumber(out, c.focal_length);
-  out << YAML::Key << "scale_x" << YAML::Value;
-  EmitNumber(out, c.scale_x);
-  out << YAML::Key << "principal_point" << YAML::Value;
-  EmitNumbers(out, {c.cx, c.cy});
-  out << YAML::Key << "distortion" << YAML::Value;
-  EmitDistortion(out, c, d.camera.num_distortion);
-  out << YAML::EndMap;
-
-  const LandmarkSection& lm = d.landmark;
-  out << YAML::Key << "landmark" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "world_from_landmark" << YAML::Value;
-  EmitPose(out, lm.world_from_landmark);
-  if (lm.target) EmitTarget(out, *lm.target);
-  out << YAML::Key << "points" << YAML::Value;
-  BeginList(out, lm.points.empty());
-  for (const Eigen::Vector3d& p : lm.points) EmitVector(out, p);
-  out << YAML::EndSeq;
-  out << YAML::Key << "segments" << YAML::Value;
-  BeginList(out, lm.segments.empty());
-  for (const auto& s : lm.segments) {
-    out << YAML::Flow << YAML::BeginSeq << s.first << s.second << YAML::EndSeq;
-  }
-  out << YAML::EndSeq;
-  out << YAML::Key << "circles" << YAML::Value;
-  BeginList(out, lm.circles.empty());
-  for (const Circle3d& circle : lm.circles) {
-    out << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "center" << YAML::Value;
-    EmitVector(out, circle.center);
-    out << YAML::Key << "normal" << YAML::Value;
-    EmitVector(out, circle.normal);
-    out << YAML::Key << "radius" << YAML::Value;
-    EmitNumber(out, circle.radius);
-    out << YAML::EndMap;
-  }
-  out << YAML::EndSeq;
-  out << YAML::Key << "spheres" << YAML::Value;
-  BeginList(out, lm.spheres.empty());
-  for (const Sphere3d& sphere : lm.spheres) {
-    out << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "center" << YAML::Value;
-    EmitVector(out, sphere.center);
-    out << YAML::Key << "radius" << YAML::Value;
-    EmitNumber(out, sphere.radius);
-    out << YAML::EndMap;
-  }
+  EmitCamera(out, d.camera);
+  EmitLandmark(out, d.landmark);
+  EmitRobot(out, d.robot.model);
+  EmitStations(out, d.stations);
+  BeginList(out, "observations", d.observations.empty());
+  for (const Observation& o : d.observations) EmitObservation(out, o);
   out << YAML::EndSeq;
   out << YAML::EndMap;
-
-  const RobotModel& robot = d.robot.model;
-  out << YAML::Key << "robot" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "base" << YAML::Value << BaseName(robot.base);
-  out << YAML::Key << "base_from_arm" << YAML::Value;
-  EmitPose(out, robot.base_from_arm);
-  out << YAML::Key << "arm_dh" << YAML::Value;
-  BeginList(out, robot.arm.joints().empty());
-  for (const DhJoint& j : robot.arm.joints()) {
-    out << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "a" << YAML::Value;
-    EmitNumber(out, j.a);
-    out << YAML::Key << "alpha" << YAML::Value;
-    EmitNumber(out, j.alpha);
-    out << YAML::Key << "d" << YAML::Value;
-    EmitNumber(out, j.d);
-    out << YAML::Key << "theta_offset" << YAML::Value;
-    EmitNumber(out, j.theta_offset);
-    if (j.HasLimits()) {
-      out << YAML::Key << "limits" << YAML::Value;
-      EmitNumbers(out, {j.min_angle, j.max_angle});
-    }
-    out << YAML::EndMap;
-  }
-  out << YAML::EndSeq;
-  out << YAML::Key << "hand_from_camera" << YAML::Value;
-  EmitPose(out, robot.hand_from_camera);
-  out << YAML::EndMap;
-
-  out << YAML::Key << "stations" << YAML::Value;
-  BeginList(out, d.stations.empty());
-  for (const Station& s : d.stations) {
-    if (!s.odometry && !s.world_from_base) {
-      out << YAML::Flow << YAML::BeginMap << YAML::EndMap;
-      continue;
-    }
-    out << YAML::BeginMap;
-    if (s.odometry) {
-      out << YAML::Key << "odometry" << YAML::Value;
-      EmitNumbers(out, {s.odometry->x, s.odometry->y, s.odometry->theta});
-    }
-    if (s.world_from_base) {
-      out << YAML::Key << "world_from_base" << YAML::Value;
-      EmitPose(out, *s.world_from_base);
-    }
-    out << YAML::EndMap;
-  }
-  out << YAML::EndSeq;
-
-  out << YAML::Key << "observations" << YAML::Value;
-  BeginList(out, d.observations.empty());
-  for (const Observation& o : d.observations) {
-    out << YAML::BeginMap;
-    out << YAML::Key << "station" << YAML::Value << o.station;
-    if (o.joints) {
-      out << YAML::Key << "joints" << YAML::Value;
-      EmitVector(out, *o.joints);
-    }
-    if (o.base_from_hand) {
-      out << YAML::Key << "base_from_hand" << YAML::Value;
-      EmitPose(out, *o.base_from_hand);
-    }
-    if (!o.image.empty()) out << YAML::Key << "image" << YAML::Value << YAML::DoubleQuoted << o.image;
-    if (!o.points.empty()) {
-      out << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
-      for (const PointObservation& p : o.points) {
-        out << YAML::Flow << YAML::BeginMap << YAML::Key << "id" << YAML::Value << p.id
-            << YAML::Key << "uv" << YAML::Value;
-        EmitVector(out, p.uv);
-        out << YAML::EndMap;
-      }
-      out << YAML::EndSeq;
-    }
-    if (!o.segments.empty()) {
-      out << YAML::Key << "segments" << YAML::Value << YAML::BeginSeq;
-      for (const SegmentObservation& s : o.segments) {
-        out << YAML::Flow << YAML::BeginMap << YAML::Key << "id" << YAML::Value << s.id
-            << YAML::Key << "uv" << YAML::Value << YAML::BeginSeq;
-        EmitVector(out, s.uv1);
-        EmitVector(out, s.uv2);
-        out << YAML::EndSeq << YAML::EndMap;
-      }
-      out << YAML::EndSeq;
-    }
-    if (!o.conics.empty()) {
-      out << YAML::Key << "conics" << YAML::Value << YAML::BeginSeq;
-      for (const ConicObservation& c : o.conics) {
-        out << YAML::BeginMap;
-        out << YAML::Key << (c.kind == ConicObservation::Kind::kCircle ? "circle" : "sphere")
-            << YAML::Value << c.id;
-        out << YAML::Key << "edge" << YAML::Value << YAML::BeginSeq;
-        for (const Eigen::Vector2d& e : c.edge) EmitVector(out, e);
-        out << YAML::EndSeq;
-        out << YAML::EndMap;
-      }
-      out << YAML::EndSeq;
-    }
-    out << YAML::EndMap;
-  }
-  out << YAML::EndSeq;
-  out << YAML::EndMap;
-  if (!out.good()) Fail("", "cannot emit YAML: " + out.GetLastError());
-  return std::string(out.c_str()) + "\n";
+  return EmittedText(out);
 }
 
 std::string EmitGroundTruth(const GroundTruth& t) {
@@ -713,19 +653,10 @@ std::string EmitGroundTruth(const GroundTruth& t) {
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << kGroundTruthFormat;
   out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "focal_length" << YAML::Value;
-  EmitNumber(out, t.camera.focal_length);
-  out << YAML::Key << "scale_x" << YAML::Value;
-  EmitNumber(out, t.camera.scale_x);
-  out << YAML::Key << "principal_point" << YAML::Value;
-  EmitNumbers(out, {t.camera.cx, t.camera.cy});
-  out << YAML::Key << "distortion" << YAML::Value;
-  EmitDistortion(out, t.camera, t.num_distortion);
+  EmitIntrinsics(out, t.camera, t.num_distortion);
   out << YAML::EndMap;
-  out << YAML::Key << "hand_from_camera" << YAML::Value;
-  EmitPose(out, t.hand_from_camera);
-  out << YAML::Key << "stations" << YAML::Value;
-  BeginList(out, t.num_stations() == 0);
+  EmitPose(out, "hand_from_camera", t.hand_from_camera);
+  BeginList(out, "stations", t.num_stations() == 0);
   if (t.base == BaseType::kPlanar) {
     for (const Pose2d& p : t.planar_stations) EmitNumbers(out, {p.x, p.y, p.theta});
   } else {
@@ -733,8 +664,7 @@ std::string EmitGroundTruth(const GroundTruth& t) {
   }
   out << YAML::EndSeq;
   out << YAML::EndMap;
-  if (!out.good()) Fail("", "cannot emit YAML: " + out.GetLastError());
-  return std::string(out.c_str()) + "\n";
+  return EmittedText(out);
 }
 
 }  // namespace
