@@ -101,18 +101,10 @@ LandmarkSection ParseLandmark(const Node& node, bool with_target = true);
 // segments and circles. Lists given beside it (our writer emits them, for
 // readers that do not know targets) must be the expansion exactly.
 LandmarkSection ParseLandmarkTarget(const Node& node, const Rigid3d& world_from_landmark) {
-  const std::string target_key = Join(node.path(), "target");
-  const auto target = ParseTarget(node.yaml()["target"], target_key);
-  if (!target.ok()) {
-    // ParseTarget's messages are "KEY: reason".
-    const std::string& m = target.message();
-    const size_t colon = m.find(": ");
-    if (colon == std::string::npos) Fail(target_key, m);
-    Fail(m.substr(0, colon), m.substr(colon + 2));
-  }
-  LandmarkSection expanded = TargetLandmark(*target);
+  const TargetDescription target = ParseTargetDescription(node.Required("target"));
+  LandmarkSection expanded = TargetLandmark(target);
   expanded.world_from_landmark = world_from_landmark;
-  expanded.target = *target;
+  expanded.target = target;
   if (node.OptionalList("spheres").ListSize() > 0) {
     Fail(Join(node.path(), "spheres"), "not allowed beside landmark.target (a target has no spheres)");
   }
@@ -130,7 +122,7 @@ LandmarkSection ParseLandmarkTarget(const Node& node, const Rigid3d& world_from_
   LandmarkSection listed = ParseLandmark(Node(copy, node.path()), /*with_target=*/false);
   const auto mismatch = [&](const char* what) {
     Fail(Join(node.path(), what), std::string("differs from the expansion of landmark.target (") +
-                                      TargetTypeName(target->type) + "); give the target alone or its exact " +
+                                      TargetTypeName(target.type) + "); give the target alone or its exact " +
                                       what);
   };
   constexpr double kTolerance = 1e-9;  // metres: the writer's numbers round-trip exactly

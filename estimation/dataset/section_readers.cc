@@ -2,12 +2,15 @@
 
 #include <string>
 
+#include "estimation/dataset/target_layout.h"
+
 namespace activecal {
 namespace {
 
 using yaml::Fail;
 using yaml::Join;
 using yaml::Node;
+using yaml::Printable;
 using yaml::ShortNumber;
 
 Circle3d ParseCircle(const Node& node) {
@@ -71,6 +74,45 @@ DhJoint ParseDhJoint(const Node& node, bool theta_offset_optional) {
     joint.max_angle = l[1];
   }
   return joint;
+}
+
+TargetDescription ParseTargetDescription(const Node& node) {
+  TargetDescription t;
+  const Node type = node.Required("type");
+  const std::string name = type.String();
+  if (name == "chessboard") {
+    t.type = TargetType::kChessboard;
+  } else if (name == "charuco") {
+    t.type = TargetType::kCharuco;
+  } else if (name == "apriltag") {
+    t.type = TargetType::kAprilTag;
+  } else if (name == "circle_grid") {
+    t.type = TargetType::kCircleGrid;
+  } else if (name == "irl2001") {
+    // The paper's landmark has a fixed layout: nothing else to read.
+    t.type = TargetType::kIrl2001;
+    return t;
+  } else {
+    Fail(type.path(), "unknown target type '" + Printable(name) +
+                          "' (known: chessboard, charuco, apriltag, circle_grid, irl2001)");
+  }
+  // A key the type does not need is read when given, and keeps its default otherwise.
+  const auto number = [&node](const char* key, bool required, double* value) {
+    if (required || node.Optional(key)) *value = node.Required(key).Number();
+  };
+  const auto integer = [&node](const char* key, bool required, int* value) {
+    if (required || node.Optional(key)) *value = node.Required(key).Integer();
+  };
+  integer("rows", true, &t.rows);
+  integer("cols", true, &t.cols);
+  number("square", true, &t.square);
+  number("marker", t.type == TargetType::kCharuco || t.type == TargetType::kAprilTag, &t.marker);
+  number("radius", t.type == TargetType::kCircleGrid, &t.radius);
+  integer("dictionary", false, &t.dictionary);
+  integer("first_id", false, &t.first_id);
+  const Status valid = ValidateTarget(t);
+  if (!valid.ok()) Fail(node.path(), valid.message());
+  return t;
 }
 
 }  // namespace activecal

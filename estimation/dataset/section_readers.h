@@ -6,6 +6,7 @@
 #define ACTIVECAL_ESTIMATION_DATASET_SECTION_READERS_H_
 
 #include "estimation/dataset/dataset.h"
+#include "estimation/dataset/target_description.h"
 #include "estimation/dataset/yaml_reader.h"
 #include "geometry/camera.h"
 #include "kinematics/dh_arm.h"
@@ -23,6 +24,11 @@ void ParseLandmarkFeatures(const yaml::Node& node, LandmarkSection* landmark);
 // One row of robot.arm_dh (standard DH, optional [min, max] limits with
 // min <= max); theta_offset may be left out (0) where the file allows it.
 DhJoint ParseDhJoint(const yaml::Node& node, bool theta_offset_optional = false);
+
+// landmark.target (datasets/FORMAT.md, "Extensions"): {type, rows, cols,
+// square, marker, radius, dictionary, first_id} with the keys its type needs,
+// checked by ValidateTarget (estimation/dataset/target_layout.h).
+TargetDescription ParseTargetDescription(const yaml::Node& node);
 
 }  // namespace activecal
 

@@ -1,10 +1,12 @@
 #include "estimation/dataset/target_layout.h"
 
-#include <cmath>
 #include <sstream>
 
 #include <glog/logging.h>
 #include <yaml-cpp/yaml.h>
+
+#include "estimation/dataset/section_readers.h"
+#include "estimation/dataset/yaml_reader.h"
 
 namespace activecal {
 
@@ -25,51 +27,13 @@ const char* TargetTypeName(TargetType type) {
 }
 
 StatusOr<TargetDescription> ParseTarget(const YAML::Node& node, const std::string& key_path) {
-  if (!node.IsMap()) return Status::Error(key_path + ": expected a map {type: ..., rows: ..., ...}");
-  TargetDescription t;
   try {
-    if (!node["type"]) return Status::Error(key_path + ".type: missing");
-    const std::string type = node["type"].as<std::string>();
-    if (type == "chessboard") {
-      t.type = TargetType::kChessboard;
-    } else if (type == "charuco") {
-      t.type = TargetType::kCharuco;
-    } else if (type == "apriltag") {
-      t.type = TargetType::kAprilTag;
-    } else if (type == "circle_grid") {
-      t.type = TargetType::kCircleGrid;
-    } else if (type == "irl2001") {
-      // The paper's landmark has a fixed layout: nothing else to read.
-      t.type = TargetType::kIrl2001;
-      return t;
-    } else {
-      return Status::Error(key_path + ".type: unknown target type '" + type +
-                           "' (known: chessboard, charuco, apriltag, circle_grid, irl2001)");
-    }
-    const auto get_int = [&](const char* key, int* value, bool required) -> Status {
-      if (!node[key]) return required ? Status::Error(key_path + "." + key + ": missing") : Status::Ok();
-      *value = node[key].as<int>();
-      return Status::Ok();
-    };
-    const auto get_double = [&](const char* key, double* value, bool required) -> Status {
-      if (!node[key]) return required ? Status::Error(key_path + "." + key + ": missing") : Status::Ok();
-      *value = node[key].as<double>();
-      if (!std::isfinite(*value)) return Status::Error(key_path + "." + key + ": not a finite number");
-      return Status::Ok();
-    };
-    for (const Status& s :
-         {get_int("rows", &t.rows, true), get_int("cols", &t.cols, true), get_double("square", &t.square, true),
-          get_double("marker", &t.marker, t.type == TargetType::kCharuco || t.type == TargetType::kAprilTag),
-          get_double("radius", &t.radius, t.type == TargetType::kCircleGrid),
-          get_int("dictionary", &t.dictionary, false), get_int("first_id", &t.first_id, false)}) {
-      if (!s.ok()) return s;
-    }
+    return ParseTargetDescription(yaml::Node(node, key_path));
+  } catch (const yaml::ParseError& e) {
+    return Status::Error((e.key.empty() ? "" : e.key + ": ") + e.reason);
   } catch (const YAML::Exception& e) {
     return Status::Error(key_path + ": " + e.msg);
   }
-  const Status valid = ValidateTarget(t);
-  if (!valid.ok()) return Status::Error(key_path + ": " + valid.message());
-  return t;
 }
 
 Status ValidateTarget(const TargetDescription& t) {

@@ -61,7 +61,9 @@ inline constexpr int kMaxArucoDictionaryId = 20;
 
 // The dataset's `target: {type: chessboard|charuco|apriltag|circle_grid|irl2001,
 // rows:, cols:, square:, marker:, radius:, dictionary:, first_id:}`.
-// Errors name key_path (e.g. "landmark.target.rows") and the reason.
+// Errors name key_path (e.g. "landmark.target.rows") and the reason: the
+// dataset reader's ParseTargetDescription (estimation/dataset/section_readers.h)
+// as a Status.
 StatusOr<TargetDescription> ParseTarget(const YAML::Node& node, const std::string& key_path);
 // Checks the numbers (positive counts and sizes, marker < square, ...).
 Status ValidateTarget(const TargetDescription& target);
