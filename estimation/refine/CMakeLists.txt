@@ -1,8 +1,8 @@
 # activecal::refine - the joint refinement: the frame chain on Jets, one cost
 # per residual (costs/), the problem, its information (Fisher, Schur over the
 # stations), observability, the Cramer-Rao bound, seeds, the refinement
-# driver, covariance, the OpenCV baseline, and the calibration that runs the
-# closed form then the refinement.
+# driver, covariance, the OpenCV baseline, the calibration that runs the
+# closed form then the refinement, and its result file (activecal-result/1).
 add_library(activecal_refine
   calibration.cc
   covariance.cc
@@ -13,7 +13,8 @@ add_library(activecal_refine
   options.cc
   problem.cc
   refine.cc
+  result.cc
   seeds.cc)
 add_library(activecal::refine ALIAS activecal_refine)
 target_link_libraries(activecal_refine PUBLIC activecal::closed_form Ceres::ceres
-  PRIVATE opencv_core opencv_calib3d)
+  PRIVATE yaml-cpp opencv_core opencv_calib3d)
