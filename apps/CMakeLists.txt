@@ -4,6 +4,7 @@
 add_library(activecal_app_common STATIC
   common/app.cc
   common/interrupt.cc
+  common/options_flags.cc
   common/plot.cc
   common/progress.cc
   common/report.cc

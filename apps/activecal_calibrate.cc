@@ -21,6 +21,7 @@
 
 #include "apps/common/app.h"
 #include "apps/common/interrupt.h"
+#include "apps/common/options_flags.h"
 #include "apps/common/plot.h"
 #include "apps/common/report.h"
 #include "estimation/refine/refine.h"
@@ -195,27 +196,20 @@ int Run() {
   if (!json && !EndsWith(FLAGS_out, ".yaml") && !EndsWith(FLAGS_out, ".yml")) {
     return app::Fail("--out: '" + FLAGS_out + "' must end in .json or .yaml");
   }
+  app::RefineFlags flags;
+  flags.free = FLAGS_free;
+  flags.fix = FLAGS_fix;
+  flags.loss = FLAGS_loss;
+  flags.loss_scale_px = FLAGS_loss_scale_px;
+  flags.sigma_px = FLAGS_sigma_px;
+  flags.priors = {FLAGS_odometry_sigma_xy_m, FLAGS_odometry_sigma_theta_rad, FLAGS_floor_sigma_m,
+                  FLAGS_floor_sigma_rad, FLAGS_floor_height_m};
+  flags.threads = FLAGS_threads;
+  flags.max_iterations = FLAGS_max_iterations;
+  flags.fix_unobservable = FLAGS_fix_unobservable;
   RefineOptions options;
-  if (Status s = options.parameters.Apply(FLAGS_free, true); !s.ok()) {
-    return app::Fail("--free: " + s.message());
-  }
-  if (Status s = options.parameters.Apply(FLAGS_fix, false); !s.ok()) {
-    return app::Fail("--fix: " + s.message());
-  }
-  const auto loss = ParseLossType(FLAGS_loss);
-  if (!loss.ok()) return app::Fail("--loss: " + loss.message());
-  options.measurement.SetAllLosses(*loss, FLAGS_loss_scale_px);
-  options.measurement.sigma_px = FLAGS_sigma_px;
-  options.solver.threads = FLAGS_threads;
-  options.priors.odometry_sigma_xy_m = FLAGS_odometry_sigma_xy_m;
-  options.priors.odometry_sigma_theta_rad = FLAGS_odometry_sigma_theta_rad;
-  options.priors.floor_sigma_m = FLAGS_floor_sigma_m;
-  options.priors.floor_sigma_rad = FLAGS_floor_sigma_rad;
-  options.priors.floor_height_m = FLAGS_floor_height_m;
-  options.solver.max_iterations = FLAGS_max_iterations;
-  options.observability.fix_unobservable = FLAGS_fix_unobservable;
+  if (Status s = app::ApplyRefineFlags(flags, &options); !s.ok()) return app::Fail(s.message());
   options.driver.should_stop = app::StopRequested();
-  if (Status s = options.Validate(); !s.ok()) return app::Fail(s.message());
 
   auto dataset = ReadDataset(FLAGS_dataset);
   if (!dataset.ok()) return app::Fail(dataset.message());

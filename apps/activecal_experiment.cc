@@ -25,6 +25,7 @@
 
 #include "apps/common/app.h"
 #include "apps/common/interrupt.h"
+#include "apps/common/options_flags.h"
 #include "apps/common/plot.h"
 #include "apps/common/progress.h"
 #include "apps/common/run_info.h"
@@ -335,16 +336,17 @@ int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
   o.loop.station = FLAGS_policy_station;
   o.loop.start_postures = FLAGS_policy_start;
   o.loop.budget = FLAGS_policy_budget;
-  o.loop.planner.num_candidates = FLAGS_policy_candidates;
-  o.loop.planner.search_rounds = FLAGS_policy_search_rounds;
   // SIGINT/SIGTERM: every refinement of the loop stops at once (its trial
   // then fails), and nothing is written below.
   o.loop.planner.refine.driver.should_stop = app::StopRequested();
   // The loop's refinements and predictions take the same odometry prior.
   o.loop.planner.refine.priors = eo.priors;
-  auto criterion = ParsePostureCriterion(FLAGS_policy_criterion);
-  if (!criterion.ok()) return app::Fail("--policy_criterion: " + criterion.message());
-  o.loop.planner.criterion = *criterion;
+  app::PlannerFlags planner;
+  planner.candidates = FLAGS_policy_candidates;
+  planner.search_rounds = FLAGS_policy_search_rounds;
+  planner.criterion = FLAGS_policy_criterion;
+  planner.criterion_flag = "policy_criterion";
+  if (Status s = app::ApplyPlannerFlags(planner, &o.loop.planner); !s.ok()) return app::Fail(s.message());
   o.target_sigma_m = FLAGS_policy_target_sigma_m;
   const Status valid = o.Validate();
   if (!valid.ok()) return app::Fail(valid.message());
@@ -413,13 +415,12 @@ int main(int argc, char** argv) {
   o.trials = FLAGS_trials;
   o.threads = FLAGS_threads;
   o.seed = FLAGS_seed;
-  const auto loss = ParseLossType(FLAGS_loss);
-  if (!loss.ok()) return app::Fail("--loss: " + loss.message());
-  o.outlier_loss = LossSpec{*loss, FLAGS_loss_scale_px};
+  const auto loss = app::LossFromFlags(FLAGS_loss, FLAGS_loss_scale_px);
+  if (!loss.ok()) return app::Fail(loss.message());
+  o.outlier_loss = *loss;
   o.compute_crlb = FLAGS_crlb;
   o.check_convergence = FLAGS_convergence;
-  o.priors.odometry_sigma_xy_m = FLAGS_odometry_sigma_xy_m;
-  o.priors.odometry_sigma_theta_rad = FLAGS_odometry_sigma_theta_rad;
+  app::ApplyPriorFlags({FLAGS_odometry_sigma_xy_m, FLAGS_odometry_sigma_theta_rad}, &o.priors);
   o.methods = SplitNames(FLAGS_methods);
   const auto seeds = SeedSelection::FromNames(SplitNames(FLAGS_refine_seeds));
   if (!seeds.ok()) return app::Fail("--refine_seeds: " + seeds.message());

@@ -20,6 +20,7 @@
 
 #include "apps/common/app.h"
 #include "apps/common/interrupt.h"
+#include "apps/common/options_flags.h"
 #include "estimation/refine/refine.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/dataset/dataset_io.h"
@@ -129,17 +130,17 @@ int Run() {
   if (FLAGS_top < 0) return app::Fail("--top: must not be negative");
   if (FLAGS_search_rounds < 0) return app::Fail("--search_rounds: must not be negative");
   if (!(FLAGS_sigma_px > 0.0)) return app::Fail("--sigma_px: must be positive");
-  const auto criterion = ParsePostureCriterion(FLAGS_criterion);
-  if (!criterion.ok()) return app::Fail("--criterion: " + criterion.message());
 
   PosturePlannerOptions options;
-  options.num_candidates = FLAGS_candidates;
+  app::PlannerFlags planner;
+  planner.candidates = FLAGS_candidates;
+  planner.search_rounds = FLAGS_search_rounds;
+  planner.criterion = FLAGS_criterion;
+  if (Status s = app::ApplyPlannerFlags(planner, &options); !s.ok()) return app::Fail(s.message());
   options.seed = FLAGS_seed;
-  options.criterion = *criterion;
   options.aim_jitter_rad = FLAGS_aim_jitter_rad;
   options.border_px = FLAGS_border_px;
   options.min_extent_px = FLAGS_min_extent_px;
-  options.search_rounds = FLAGS_search_rounds;
   options.refine.measurement.sigma_px = FLAGS_sigma_px;
   options.refine.driver.compute_covariance = false;  // the planner's information gives the sigmas
   // A station that is still poorly determined is what the planner is for:
@@ -184,7 +185,7 @@ int Run() {
   std::cout << std::setprecision(4) << "station " << FLAGS_station << ": sigma_position "
             << plan->current.sigma_position << " m, sigma_theta " << plan->current.sigma_theta
             << " rad now; best of " << plan->ranked.size() << " postures ("
-            << PostureCriterionName(*criterion) << "): " << best.predicted.sigma_position
+            << PostureCriterionName(options.criterion) << "): " << best.predicted.sigma_position
             << " m, " << best.predicted.sigma_theta << " rad\n"
             << "wrote " << FLAGS_out << "\n";
   return 0;
