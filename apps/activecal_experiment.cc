@@ -8,8 +8,8 @@
 // plots beside them through gnuplot, and prints the summary table. Same
 // flags and seed, same numbers, whatever --threads.
 //
-// With --postures_policy=planned,random (issue 9) it runs the active-
-// calibration loop instead (estimation/experiments/posture_experiment.h): station
+// With --postures_policy=planned,random it runs the active-calibration
+// loop instead (estimation/experiments/posture_experiment.h): station
 // --policy_station starts with --policy_start images and adds one posture at
 // a time, planned or random, up to --policy_budget; writes OUT/postures.csv,
 // OUT/postures_summary.csv, OUT/postures_reach.csv, OUT/run.yaml and

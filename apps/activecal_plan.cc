@@ -1,7 +1,7 @@
 // activecal_plan --dataset=DIR --station=K --candidates=N --out=FILE(.yaml|.json)
 //                [--criterion=trace_xy|det|heading] [--seed=N] [--top=M] [--search_rounds=R]
 //
-// Active calibration (issue 9): which arm posture to take next at station K.
+// Active calibration: which arm posture to take next at station K.
 // Estimates the current state with the joint refinement (Refine from the
 // dataset's seeds, estimation/refine/seeds.h), draws N postures within the
 // joint limits (the dataset's `robot.arm_dh[j].limits`, +-pi where a joint

@@ -2,9 +2,9 @@
 // instead of killing the process, the long-running parts (the refinement,
 // the Monte Carlo loop) poll it through a std::function<bool()> in their
 // options (estimation/ knows nothing of signals), and the program then exits
-// without writing, so an interrupted run leaves the previous result or none
-// (issue 8). A second signal of either kind takes the default action (the
-// handler resets itself), so a hung run can still be stopped.
+// without writing, so an interrupted run leaves the previous result or none,
+// never half of one. A second signal of either kind takes the default action
+// (the handler resets itself), so a hung run can still be stopped.
 #ifndef ACTIVECAL_APPS_COMMON_INTERRUPT_H_
 #define ACTIVECAL_APPS_COMMON_INTERRUPT_H_
 

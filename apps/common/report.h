@@ -1,5 +1,5 @@
 // activecal_calibrate --report=DIR: a report a person reads instead of the
-// result file (issue 7).
+// result file (datasets/FORMAT.md, "Result and plan files").
 //
 //   DIR/report.md           what was calibrated; the closed form against the
 //                           refinement per station and for the camera and the

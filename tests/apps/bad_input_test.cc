@@ -1,4 +1,4 @@
-// Issue 8's bad-input suite over the programs (the library's reader has its
+// The bad-input suite over the programs (the library's reader has its
 // own, tests/estimation/dataset/dataset_io_test.cc): activecal_calibrate and
 // activecal_plan on broken copies of a small simulated dataset, and the
 // file and flag cases of activecal_simulate, activecal_experiment and
@@ -709,7 +709,8 @@ TEST_P(CalibrateOnBadImage, LeavesItOutWithAWarningOrRefuses) {
 INSTANTIATE_TEST_SUITE_P(Cases, CalibrateOnBadImage, ::testing::ValuesIn(ImageCases()),
                          [](const ::testing::TestParamInfo<ImageCase>& info) { return info.param.name; });
 
-// The number of bad inputs above, printed for the issue's closing note.
+// The number of bad inputs above, printed so that a run shows how many
+// cases the suite covers.
 TEST(BadInput, Count) {
   const size_t dataset_cases = AllDatasetCases().size() * 2;  // calibrate and plan
   const size_t flag_cases = FlagCases().size();

@@ -1,4 +1,4 @@
-// Issue 8: degenerate but valid data through activecal_calibrate. A single
+// Degenerate but valid data through activecal_calibrate. A single
 // observation, every posture the same, the landmark seen edge-on (every
 // image point on one line), every feature an outlier: each must give a
 // result with a warning on stderr or a clear one-line refusal with exit 1,

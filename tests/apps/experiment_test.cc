@@ -72,7 +72,7 @@ TEST(ExperimentApp, ConvergenceIsCheckedAgainstTheTruthSeededMinimum) {
 }
 
 // --refine_seeds=closed_form: the refinement starts from the closed form
-// alone, and --convergence then measures the issue's convergence from it: on
+// alone, and --convergence then measures the convergence from it: on
 // the near scene (1-2.5 m) it reaches the truth-seeded minimum. (On the
 // corridor, 5-8 m, the single-view closed form mostly cannot place the
 // stations: the README's convergence figures.)
@@ -208,7 +208,7 @@ TEST(ExperimentApp, BadFlagsAreOneClearLine) {
   }
 }
 
-// The active-calibration loop (--postures_policy, issue 9), tiny: 3 trials,
+// The active-calibration loop (--postures_policy), tiny: 3 trials,
 // station 0 from 2 to 4 images, 8 candidates per planned step.
 const std::string kTinyPolicies =
     "--postures_policy=planned,random --trials=3 --policy_budget=4 --policy_candidates=8 --seed=7";

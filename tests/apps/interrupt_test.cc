@@ -1,4 +1,4 @@
-// Issue 8: a run interrupted by SIGINT or SIGTERM leaves the previous result
+// A run interrupted by SIGINT or SIGTERM leaves the previous result
 // or none, never half of one. activecal_calibrate (and activecal_experiment, activecal_plan)
 // catch both signals (apps/common/interrupt.h), stop the solver at its next
 // iteration, print one line and exit 128 + signal without writing.

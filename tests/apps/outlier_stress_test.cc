@@ -1,4 +1,4 @@
-// Issue 8's outlier stress: the corridor scene with half its features
+// Outlier stress: the corridor scene with half its features
 // outliers (activecal_simulate --outlier_rate=0.5: each displaced by 15-30
 // px) through activecal_calibrate with a robust loss must converge (station
 // positions within a named tolerance of the truth) or refuse with one clear
