@@ -325,31 +325,52 @@ std::string DrawPosturesPlot(const PostureExperimentResult& r, const PostureExpe
   return app::WritePlot(plot, gnuplot);
 }
 
-int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
+// The --postures_policy and --policy_* flags; the loop's refinements and
+// predictions take the sweep's odometry prior. Errors name the flag.
+StatusOr<PostureExperimentOptions> ParsePosturesOptions(const ExperimentOptions& eo) {
   PostureExperimentOptions o;
   auto policies = ParsePosturePolicies(FLAGS_postures_policy);
-  if (!policies.ok()) return app::Fail(policies.message());
+  if (!policies.ok()) return policies.status();
   o.policies = *policies;
-  o.trials = FLAGS_trials;
-  o.threads = FLAGS_threads;
-  o.seed = FLAGS_seed;
+  o.trials = eo.trials;
+  o.threads = eo.threads;
+  o.seed = eo.seed;
   o.loop.station = FLAGS_policy_station;
   o.loop.start_postures = FLAGS_policy_start;
   o.loop.budget = FLAGS_policy_budget;
   // SIGINT/SIGTERM: every refinement of the loop stops at once (its trial
-  // then fails), and nothing is written below.
+  // then fails), and nothing is written.
   o.loop.planner.refine.driver.should_stop = app::StopRequested();
-  // The loop's refinements and predictions take the same odometry prior.
   o.loop.planner.refine.priors = eo.priors;
   app::PlannerFlags planner;
   planner.candidates = FLAGS_policy_candidates;
   planner.search_rounds = FLAGS_policy_search_rounds;
   planner.criterion = FLAGS_policy_criterion;
   planner.criterion_flag = "policy_criterion";
-  if (Status s = app::ApplyPlannerFlags(planner, &o.loop.planner); !s.ok()) return app::Fail(s.message());
+  if (Status s = app::ApplyPlannerFlags(planner, &o.loop.planner); !s.ok()) return s;
   o.target_sigma_m = FLAGS_policy_target_sigma_m;
-  const Status valid = o.Validate();
-  if (!valid.ok()) return app::Fail(valid.message());
+  if (Status s = o.Validate(); !s.ok()) return s;
+  return o;
+}
+
+Status CreateOutputFolder() {
+  std::error_code ec;
+  std::filesystem::create_directories(FLAGS_out, ec);
+  if (ec) return Status::Error(FLAGS_out + ": cannot create the output folder: " + ec.message());
+  return Status::Ok();
+}
+
+// Writes OUT/<name> for every (name, text), atomically each.
+Status WriteOutputs(const std::vector<std::pair<std::string, std::string>>& files) {
+  for (const auto& [name, text] : files) {
+    if (Status s = WriteFileAtomically(FLAGS_out + "/" + name, text); !s.ok()) return s;
+  }
+  return Status::Ok();
+}
+
+int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
+  const auto o = ParsePosturesOptions(eo);
+  if (!o.ok()) return app::Fail(o.message());
   // One condition: the loop runs at a single sweep point.
   const std::vector<SweepPoint> sweep = BuildSweep(scenario_in, eo);
   if (sweep.size() != 1) {
@@ -358,14 +379,12 @@ int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
   }
   auto scenario = ScenarioAt(scenario_in, sweep.front());
   if (!scenario.ok()) return app::Fail(scenario.message());
+  if (Status s = CreateOutputFolder(); !s.ok()) return app::Fail(s.message());
 
-  std::error_code ec;
-  std::filesystem::create_directories(FLAGS_out, ec);
-  if (ec) return app::Fail(FLAGS_out + ": cannot create the output folder: " + ec.message());
   // One loop per trial and policy.
   app::Progress progress("activecal_experiment", FLAGS_quiet, "loops");
   int total_loops = 0;
-  auto result = RunPostureExperiment(*scenario, o, [&](int done, int total) {
+  auto result = RunPostureExperiment(*scenario, *o, [&](int done, int total) {
     total_loops = total;
     progress.Update(done, total);
   });
@@ -374,18 +393,18 @@ int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
   }
   progress.Finish(total_loops, total_loops);
   if (!result.ok()) return app::Fail(result.message());
+
+  if (Status s = WriteOutputs({{"postures.csv", PosturesCsv(*result)},
+                               {"postures_summary.csv", PosturesSummaryCsv(*result)},
+                               {"postures_reach.csv", PosturesReachCsv(*result)},
+                               {"run.yaml", RunYaml(eo)}});
+      !s.ok()) {
+    return app::Fail(s.message());
+  }
+  const std::string w = DrawPosturesPlot(*result, *o, FLAGS_out);
+  if (!w.empty()) std::cerr << "activecal_experiment: warning: " << w << "\n";
   int failed = 0;
   for (const PostureTrialRecord& t : result->trials) failed += t.ok ? 0 : 1;
-  for (const auto& [name, text] :
-       {std::pair<std::string, std::string>{"postures.csv", PosturesCsv(*result)},
-        {"postures_summary.csv", PosturesSummaryCsv(*result)},
-        {"postures_reach.csv", PosturesReachCsv(*result)},
-        {"run.yaml", RunYaml(eo)}}) {
-    const Status w = WriteFileAtomically(FLAGS_out + "/" + name, text);
-    if (!w.ok()) return app::Fail(w.message());
-  }
-  const std::string w = DrawPosturesPlot(*result, o, FLAGS_out);
-  if (!w.empty()) std::cerr << "activecal_experiment: warning: " << w << "\n";
   if (failed > 0) {
     std::cerr << "activecal_experiment: warning: " << failed
               << " loop(s) failed (see the message column of postures.csv)\n";
@@ -394,6 +413,69 @@ int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
   std::cout << "wrote " << FLAGS_out
             << "/postures.csv, postures_summary.csv, postures_reach.csv, run.yaml and "
                "sigma_vs_images.png\n";
+  return 0;
+}
+
+// The sweep's flags. Errors name the flag.
+StatusOr<ExperimentOptions> ParseOptions() {
+  ExperimentOptions o;
+  o.should_stop = app::StopRequested();
+  o.trials = FLAGS_trials;
+  o.threads = FLAGS_threads;
+  o.seed = FLAGS_seed;
+  const auto loss = app::LossFromFlags(FLAGS_loss, FLAGS_loss_scale_px);
+  if (!loss.ok()) return loss.status();
+  o.outlier_loss = *loss;
+  o.compute_crlb = FLAGS_crlb;
+  o.check_convergence = FLAGS_convergence;
+  app::ApplyPriorFlags({FLAGS_odometry_sigma_xy_m, FLAGS_odometry_sigma_theta_rad}, &o.priors);
+  o.methods = SplitNames(FLAGS_methods);
+  const auto seeds = SeedSelection::FromNames(SplitNames(FLAGS_refine_seeds));
+  if (!seeds.ok()) return Status::Error("--refine_seeds: " + seeds.message());
+  o.refine_seeds = *seeds;
+  auto noise = ParseList<double>("noise_px", FLAGS_noise_px);
+  auto postures = ParseList<int>("postures", FLAGS_postures);
+  auto outliers = ParseList<double>("outlier_rate", FLAGS_outlier_rate);
+  auto distance = ParseList<double>("distance_m", FLAGS_distance_m);
+  for (const Status* s : {&noise.status(), &postures.status(), &outliers.status(), &distance.status()}) {
+    if (!s->ok()) return *s;
+  }
+  o.noise_px = *noise;
+  o.postures = *postures;
+  o.outlier_rate = *outliers;
+  o.distance_m = *distance;
+  if (FLAGS_table != "summary" && FLAGS_table != "stations") {
+    return Status::Error("--table: expected summary or stations, got '" + FLAGS_table + "'");
+  }
+  if (FLAGS_out.empty()) return Status::Error("--out: missing (an output folder is required)");
+  if (Status s = o.Validate(); !s.ok()) return s;
+  return o;
+}
+
+// The Monte Carlo sweep over the methods.
+int RunSweepMode(const Scenario& scenario, const ExperimentOptions& o) {
+  if (Status s = CreateOutputFolder(); !s.ok()) return app::Fail(s.message());
+  app::Progress progress("activecal_experiment", FLAGS_quiet);
+  int total_trials = 0;
+  auto result = RunExperiment(scenario, o, [&](int done, int total) {
+    total_trials = total;
+    progress.Update(done, total);
+  });
+  if (app::Interrupted()) return app::FailInterrupted(FLAGS_out + "/trials.csv, summary.csv, run.yaml");
+  progress.Finish(total_trials, total_trials);
+  if (!result.ok()) return app::Fail(result.message());
+
+  if (Status s = WriteOutputs(
+          {{"trials.csv", TrialsCsv(*result)}, {"summary.csv", SummaryCsv(*result)}, {"run.yaml", RunYaml(o)}});
+      !s.ok()) {
+    return app::Fail(s.message());
+  }
+  for (const std::string& w : DrawPlots(*result, o, FLAGS_out)) {
+    std::cerr << "activecal_experiment: warning: " << w << "\n";
+  }
+  if (FLAGS_table == "stations") std::cout << StationsTable(*result, o) << "\nover all trials:\n";
+  std::cout << SummaryTable(*result);
+  std::cout << "wrote " << FLAGS_out << "/trials.csv, summary.csv, run.yaml and plots\n";
   return 0;
 }
 
@@ -410,67 +492,10 @@ int main(int argc, char** argv) {
             "  closed loop per trial (both policies on the same seeds) and writes OUT/postures.csv,\n"
             "  postures_summary.csv, postures_reach.csv, run.yaml and sigma_vs_images.png.");
   app::InstallInterruptHandler();
-  ExperimentOptions o;
-  o.should_stop = app::StopRequested();
-  o.trials = FLAGS_trials;
-  o.threads = FLAGS_threads;
-  o.seed = FLAGS_seed;
-  const auto loss = app::LossFromFlags(FLAGS_loss, FLAGS_loss_scale_px);
-  if (!loss.ok()) return app::Fail(loss.message());
-  o.outlier_loss = *loss;
-  o.compute_crlb = FLAGS_crlb;
-  o.check_convergence = FLAGS_convergence;
-  app::ApplyPriorFlags({FLAGS_odometry_sigma_xy_m, FLAGS_odometry_sigma_theta_rad}, &o.priors);
-  o.methods = SplitNames(FLAGS_methods);
-  const auto seeds = SeedSelection::FromNames(SplitNames(FLAGS_refine_seeds));
-  if (!seeds.ok()) return app::Fail("--refine_seeds: " + seeds.message());
-  o.refine_seeds = *seeds;
-  auto noise = ParseList<double>("noise_px", FLAGS_noise_px);
-  auto postures = ParseList<int>("postures", FLAGS_postures);
-  auto outliers = ParseList<double>("outlier_rate", FLAGS_outlier_rate);
-  auto distance = ParseList<double>("distance_m", FLAGS_distance_m);
-  for (const Status* s : {&noise.status(), &postures.status(), &outliers.status(), &distance.status()}) {
-    if (!s->ok()) return app::Fail(s->message());
-  }
-  o.noise_px = *noise;
-  o.postures = *postures;
-  o.outlier_rate = *outliers;
-  o.distance_m = *distance;
-  if (FLAGS_table != "summary" && FLAGS_table != "stations") {
-    return app::Fail("--table: expected summary or stations, got '" + FLAGS_table + "'");
-  }
-  if (FLAGS_out.empty()) return app::Fail("--out: missing (an output folder is required)");
-  const Status valid = o.Validate();
-  if (!valid.ok()) return app::Fail(valid.message());
+  const auto options = ParseOptions();
+  if (!options.ok()) return app::Fail(options.message());
   auto scenario = ReadScenario(FLAGS_scenario);
   if (!scenario.ok()) return app::Fail(scenario.message());
-  if (!FLAGS_postures_policy.empty()) return RunPosturesMode(*scenario, o);
-
-  std::error_code ec;
-  std::filesystem::create_directories(FLAGS_out, ec);
-  if (ec) return app::Fail(FLAGS_out + ": cannot create the output folder: " + ec.message());
-
-  app::Progress progress("activecal_experiment", FLAGS_quiet);
-  int total_trials = 0;
-  auto result = RunExperiment(*scenario, o, [&](int done, int total) {
-    total_trials = total;
-    progress.Update(done, total);
-  });
-  if (app::Interrupted()) return app::FailInterrupted(FLAGS_out + "/trials.csv, summary.csv, run.yaml");
-  progress.Finish(total_trials, total_trials);
-  if (!result.ok()) return app::Fail(result.message());
-
-  for (const auto& [name, text] : {std::pair<std::string, std::string>{"trials.csv", TrialsCsv(*result)},
-                                   {"summary.csv", SummaryCsv(*result)},
-                                   {"run.yaml", RunYaml(o)}}) {
-    const Status w = WriteFileAtomically(FLAGS_out + "/" + name, text);
-    if (!w.ok()) return app::Fail(w.message());
-  }
-  for (const std::string& w : DrawPlots(*result, o, FLAGS_out)) {
-    std::cerr << "activecal_experiment: warning: " << w << "\n";
-  }
-  if (FLAGS_table == "stations") std::cout << StationsTable(*result, o) << "\nover all trials:\n";
-  std::cout << SummaryTable(*result);
-  std::cout << "wrote " << FLAGS_out << "/trials.csv, summary.csv, run.yaml and plots\n";
-  return 0;
+  if (!FLAGS_postures_policy.empty()) return RunPosturesMode(*scenario, *options);
+  return RunSweepMode(*scenario, *options);
 }

@@ -116,27 +116,22 @@ std::string Emit(const PosturePlanSummary& plan, const RefineResult& refined, bo
   return std::string(e.c_str()) + "\n";
 }
 
-int Run() {
-  if (FLAGS_dataset.empty()) return app::Fail("--dataset: missing (a dataset folder is required)");
-  if (FLAGS_out.empty()) return app::Fail("--out: missing (a result file is required)");
-  const bool json = EndsWith(FLAGS_out, ".json");
-  if (!json && !EndsWith(FLAGS_out, ".yaml") && !EndsWith(FLAGS_out, ".yml")) {
-    return app::Fail("--out: '" + FLAGS_out + "' must end in .yaml or .json");
-  }
-  if (FLAGS_station < 0) return app::Fail("--station: missing or negative (a station index is required)");
+// The flags as the planner's options. Errors name the flag.
+StatusOr<PosturePlannerOptions> ParseOptions() {
+  if (FLAGS_station < 0) return Status::Error("--station: missing or negative (a station index is required)");
   if (FLAGS_candidates < 1) {
-    return app::Fail("--candidates: must be at least 1, got " + std::to_string(FLAGS_candidates));
+    return Status::Error("--candidates: must be at least 1, got " + std::to_string(FLAGS_candidates));
   }
-  if (FLAGS_top < 0) return app::Fail("--top: must not be negative");
-  if (FLAGS_search_rounds < 0) return app::Fail("--search_rounds: must not be negative");
-  if (!(FLAGS_sigma_px > 0.0)) return app::Fail("--sigma_px: must be positive");
+  if (FLAGS_top < 0) return Status::Error("--top: must not be negative");
+  if (FLAGS_search_rounds < 0) return Status::Error("--search_rounds: must not be negative");
+  if (!(FLAGS_sigma_px > 0.0)) return Status::Error("--sigma_px: must be positive");
 
   PosturePlannerOptions options;
   app::PlannerFlags planner;
   planner.candidates = FLAGS_candidates;
   planner.search_rounds = FLAGS_search_rounds;
   planner.criterion = FLAGS_criterion;
-  if (Status s = app::ApplyPlannerFlags(planner, &options); !s.ok()) return app::Fail(s.message());
+  if (Status s = app::ApplyPlannerFlags(planner, &options); !s.ok()) return s;
   options.seed = FLAGS_seed;
   options.aim_jitter_rad = FLAGS_aim_jitter_rad;
   options.border_px = FLAGS_border_px;
@@ -149,7 +144,35 @@ int Run() {
   options.refine.observability.max_sigma_m = 100.0;
   options.refine.observability.max_sigma_rad = M_PI;
   options.refine.driver.should_stop = app::StopRequested();
-  if (Status s = options.Validate(); !s.ok()) return app::Fail(s.message());
+  if (Status s = options.Validate(); !s.ok()) return s;
+  return options;
+}
+
+// The current state: the joint refinement from the dataset's own seeds.
+StatusOr<RefineResult> EstimateCurrentState(const Dataset& dataset, const RefineOptions& options) {
+  std::vector<std::string> unavailable;
+  const std::vector<NamedSeed> seeds = DatasetSeeds(dataset, &unavailable);
+  if (seeds.empty()) {
+    std::string why;
+    for (const std::string& u : unavailable) why += (why.empty() ? "" : "; ") + u;
+    return Status::Error(FLAGS_dataset + ": the current state cannot be estimated: no seed (" + why + ")");
+  }
+  auto refined = Refine(dataset, seeds, options);
+  if (!refined.ok()) {
+    return Status::Error(FLAGS_dataset + ": the current state cannot be estimated: " + refined.message());
+  }
+  return refined;
+}
+
+int Run() {
+  if (FLAGS_dataset.empty()) return app::Fail("--dataset: missing (a dataset folder is required)");
+  if (FLAGS_out.empty()) return app::Fail("--out: missing (a result file is required)");
+  const bool json = EndsWith(FLAGS_out, ".json");
+  if (!json && !EndsWith(FLAGS_out, ".yaml") && !EndsWith(FLAGS_out, ".yml")) {
+    return app::Fail("--out: '" + FLAGS_out + "' must end in .yaml or .json");
+  }
+  const auto options = ParseOptions();
+  if (!options.ok()) return app::Fail(options.message());
 
   auto dataset = ReadDataset(FLAGS_dataset);
   if (!dataset.ok()) return app::Fail(dataset.message());
@@ -161,20 +184,10 @@ int Run() {
                      ")");
   }
 
-  std::vector<std::string> unavailable;
-  const std::vector<NamedSeed> seeds = DatasetSeeds(*dataset, &unavailable);
-  if (seeds.empty()) {
-    std::string why;
-    for (const std::string& u : unavailable) why += (why.empty() ? "" : "; ") + u;
-    return app::Fail(FLAGS_dataset + ": the current state cannot be estimated: no seed (" + why + ")");
-  }
-  auto refined = Refine(*dataset, seeds, options.refine);
+  const auto refined = EstimateCurrentState(*dataset, options->refine);
   if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
-  if (!refined.ok()) {
-    return app::Fail(FLAGS_dataset + ": the current state cannot be estimated: " + refined.message());
-  }
-
-  auto plan = PlanNextPosture(*dataset, refined->summary.estimate, FLAGS_station, options);
+  if (!refined.ok()) return app::Fail(refined.message());
+  auto plan = PlanNextPosture(*dataset, refined->summary.estimate, FLAGS_station, *options);
   if (!plan.ok()) return app::Fail(FLAGS_dataset + ": " + plan.message());
 
   if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
@@ -185,7 +198,7 @@ int Run() {
   std::cout << std::setprecision(4) << "station " << FLAGS_station << ": sigma_position "
             << plan->current.sigma_position << " m, sigma_theta " << plan->current.sigma_theta
             << " rad now; best of " << plan->ranked.size() << " postures ("
-            << PostureCriterionName(options.criterion) << "): " << best.predicted.sigma_position
+            << PostureCriterionName(options->criterion) << "): " << best.predicted.sigma_position
             << " m, " << best.predicted.sigma_theta << " rad\n"
             << "wrote " << FLAGS_out << "\n";
   return 0;
