@@ -349,13 +349,11 @@ double Sigma(const RefineSummary& s, size_t station, int k) {
   return std::sqrt(c(k, k));
 }
 
-std::string Markdown(const ReportInput& in, const std::vector<std::string>& figures,
-                     const std::vector<std::string>& overlays, const std::vector<std::string>& warnings) {
+// The header: what was calibrated, and both methods in one line each.
+void MarkdownSummary(const ReportInput& in, std::ostringstream& md) {
   const Dataset& d = *in.dataset;
   const RefineSummary& s = in.refined->summary;
-  const CalibrationEstimate &c = *in.closed, &r = s.estimate;
   const bool planar = d.robot.model.base == BaseType::kPlanar;
-  std::ostringstream md;
   md << "# Calibration report: " << (d.name.empty() ? in.dataset_dir : d.name) << "\n\n"
      << "- dataset: `" << in.dataset_dir << "`\n"
      << "- " << d.stations.size() << " stations, " << d.observations.size() << " observations, base "
@@ -376,7 +374,13 @@ std::string Markdown(const ReportInput& in, const std::vector<std::string>& figu
     md << "\n";
   }
   if (!s.covariance_message.empty()) md << "- covariance: " << s.covariance_message << "\n";
+}
 
+// Per station: both estimates, the refined sigmas and, with a truth, the
+// truth and both errors.
+void MarkdownStations(const ReportInput& in, std::ostringstream& md) {
+  const RefineSummary& s = in.refined->summary;
+  const CalibrationEstimate &c = *in.closed, &r = s.estimate;
   md << "\n## Stations\n\n";
   const bool truth = in.truth != nullptr;
   const EstimateErrors closed_errors = truth ? CompareWithTruth(c, *in.truth) : EstimateErrors();
@@ -396,8 +400,17 @@ std::string Markdown(const ReportInput& in, const std::vector<std::string>& figu
     }
     md << "\n";
   }
-  if (!planar) md << "\n(spatial bases: x, y, theta are the pose's floor projection; the result file has the full pose)\n";
+  if (in.dataset->robot.model.base != BaseType::kPlanar)
+    md << "\n(spatial bases: x, y, theta are the pose's floor projection; the result file has the full pose)\n";
+}
 
+// The camera (eqs. 1-5) and the hand-eye transform: closed form, refined
+// and the truth when known, then the sigma of every free parameter.
+void MarkdownCamera(const ReportInput& in, std::ostringstream& md) {
+  const Dataset& d = *in.dataset;
+  const RefineSummary& s = in.refined->summary;
+  const CalibrationEstimate &c = *in.closed, &r = s.estimate;
+  const bool truth = in.truth != nullptr;
   md << "\n## Camera and hand-eye\n\n| quantity | closed form | refined |" << (truth ? " truth |" : "") << "\n|---|---|---|"
      << (truth ? "---|" : "") << "\n";
   const auto row = [&](const std::string& name, double a, double b, double t, int digits) {
@@ -428,7 +441,15 @@ std::string Markdown(const ReportInput& in, const std::vector<std::string>& figu
       md << "| " << s.column_names[i] << " | " << s.column_sigmas[i] << " |\n";
     md << "\n</details>\n";
   }
+}
 
+std::string Markdown(const ReportInput& in, const std::vector<std::string>& figures,
+                     const std::vector<std::string>& overlays, const std::vector<std::string>& warnings) {
+  const RefineSummary& s = in.refined->summary;
+  std::ostringstream md;
+  MarkdownSummary(in, md);
+  MarkdownStations(in, md);
+  MarkdownCamera(in, md);
   if (!s.outliers.empty()) {
     md << "\n## Outliers\n\n| observation | feature | residual (px) |\n|---|---|---|\n";
     for (const OutlierReport& o : s.outliers)
