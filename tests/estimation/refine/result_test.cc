@@ -18,18 +18,15 @@
 namespace activecal {
 namespace {
 
-using testing::MakeScene;
-using testing::Scene;
-using testing::SceneSpec;
-
 // Exact data: the refinement reaches the truth to this (as in exact_test.cc).
 constexpr double kExactPositionTolM = 1e-8;
 
-const Scene& ExactScene() {
-  static const Scene scene = [] {
-    SceneSpec spec;
+// 3 stations x 6 postures, points and segments, no noise.
+const testing::Scene& ExactScene() {
+  static const testing::Scene scene = [] {
+    testing::SceneSpec spec;
     spec.segments = true;
-    return MakeScene(spec);
+    return testing::MakeScene(spec);
   }();
   return scene;
 }
@@ -87,7 +84,7 @@ void ExpectEstimate(const YAML::Node& section, const CalibrationEstimate& e) {
 }
 
 TEST(CalibrationResult, DocumentHoldsBothMethodsAndTheErrors) {
-  const Scene& scene = ExactScene();
+  const testing::Scene& scene = ExactScene();
   const CalibrationRun& run = ExactRun();
   const RefineOptions options;
   auto result = BuildCalibrationResult(Input(run, options, &scene.truth));
@@ -187,7 +184,7 @@ TEST(CalibrationResult, NoTruthNoErrorsAndImageCounts) {
 // A failed closed form: the section holds the refinement's winning seed,
 // its RMS evaluated on the refinement's problem.
 TEST(CalibrationResult, FailedClosedFormWritesTheWinningSeed) {
-  const Scene& scene = ExactScene();
+  const testing::Scene& scene = ExactScene();
   CalibrationRun run = ExactRun();
   run.closed_form_ok = false;
   run.closed_form_message = "too few views";
@@ -207,7 +204,7 @@ TEST(CalibrationResult, FailedClosedFormWritesTheWinningSeed) {
 }
 
 TEST(CalibrationResult, WarningsGoIntoTheDocument) {
-  const Scene& scene = ExactScene();
+  const testing::Scene& scene = ExactScene();
   CalibrationRun run = ExactRun();
   run.refine.summary.converged = false;
   run.refine.summary.termination = "NO_CONVERGENCE";
