@@ -8,6 +8,7 @@
 #include <ceres/sphere_manifold.h>
 
 #include "estimation/closed_form/circle_edge_cost.h"
+#include "estimation/closed_form/local_fit_solver.h"
 #include "geometry/conic.h"
 
 namespace activecal {
@@ -73,14 +74,8 @@ StatusOr<CircleRefineSummary> SolveCircleRefineProblem(CircleRefineProblem* p,
   CHECK(options.Validate().ok()) << "invalid CircleRefineOptions: " << options.Validate().message();
   CircleRefineSummary summary;
   summary.initial_rms_px = RmsResidualPx(&p->problem, options.sigma_px);
-  ceres::Solver::Options solver;
+  ceres::Solver::Options solver = LocalFitSolverOptions(options);
   solver.linear_solver_type = ceres::DENSE_QR;
-  solver.max_num_iterations = options.max_iterations;
-  solver.function_tolerance = options.function_tolerance;
-  solver.gradient_tolerance = options.gradient_tolerance;
-  solver.parameter_tolerance = options.parameter_tolerance;
-  solver.num_threads = 1;
-  solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(solver, &p->problem, &ceres_summary);
   if (!ceres_summary.IsSolutionUsable()) {

@@ -9,6 +9,7 @@
 #include <ceres/solver.h>
 
 #include "estimation/closed_form/ellipse_point_cost.h"
+#include "estimation/closed_form/local_fit_solver.h"
 
 namespace activecal {
 namespace {
@@ -88,18 +89,12 @@ StatusOr<ConicRefineSummary> SolveEllipseRefineProblem(EllipseRefineProblem* p,
     start.angle = p->ellipse[4];
     summary.initial_rms_px = RmsGeometricDistance(Conic::FromEllipse(start), p->points);
   }
-  ceres::Solver::Options solver;
+  ceres::Solver::Options solver = LocalFitSolverOptions(options);
   solver.linear_solver_type = ceres::DENSE_SCHUR;
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   for (double& phi : p->phi) ordering->AddElementToGroup(&phi, 0);  // eliminated first
   ordering->AddElementToGroup(p->ellipse.data(), 1);
   solver.linear_solver_ordering = ordering;
-  solver.max_num_iterations = options.max_iterations;
-  solver.function_tolerance = options.function_tolerance;
-  solver.gradient_tolerance = options.gradient_tolerance;
-  solver.parameter_tolerance = options.parameter_tolerance;
-  solver.num_threads = 1;
-  solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(solver, &p->problem, &ceres_summary);
   if (!ceres_summary.IsSolutionUsable()) {

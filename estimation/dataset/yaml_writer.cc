@@ -75,4 +75,32 @@ void BeginList(YAML::Emitter& out, const char* key, bool empty) {
   BeginList(out, empty);
 }
 
+YAML::Node FlowNode(YAML::Node node) {
+  node.SetStyle(YAML::EmitterStyle::Flow);
+  return node;
+}
+
+YAML::Node VectorNode(const std::vector<double>& values) {
+  YAML::Node n;
+  for (double x : values) n.push_back(x);
+  return FlowNode(n);
+}
+
+YAML::Node MatrixNode(const Eigen::MatrixXd& m) {
+  YAML::Node n;
+  for (int i = 0; i < m.rows(); ++i) {
+    YAML::Node row;
+    for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    n.push_back(FlowNode(row));
+  }
+  return FlowNode(n);
+}
+
+YAML::Node PoseNode(const Rigid3d& pose) {
+  YAML::Node n;
+  n["rotation"] = MatrixNode(pose.RotationMatrix());
+  n["translation"] = VectorNode({pose.translation.x(), pose.translation.y(), pose.translation.z()});
+  return n;
+}
+
 }  // namespace activecal::yaml

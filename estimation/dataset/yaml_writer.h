@@ -6,6 +6,7 @@
 
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
@@ -51,6 +52,15 @@ void EmitPose(YAML::Emitter& out, const char* key, const Rigid3d& pose);
 // block style has no spelling for an empty list).
 void BeginList(YAML::Emitter& out, bool empty);
 void BeginList(YAML::Emitter& out, const char* key, bool empty);
+
+// Node builders, for documents assembled as a YAML::Node tree (the result
+// file, the detection cache; written as YAML or through ToJson): the node in
+// flow style, a flow list of numbers, a matrix as a flow list of rows, the
+// contract's pose.
+YAML::Node FlowNode(YAML::Node node);
+YAML::Node VectorNode(const std::vector<double>& values);
+YAML::Node MatrixNode(const Eigen::MatrixXd& m);
+YAML::Node PoseNode(const Rigid3d& pose);
 
 }  // namespace activecal::yaml
 

@@ -16,6 +16,7 @@
 
 #include "estimation/dataset/dataset_io.h"
 #include "estimation/dataset/json_emit.h"
+#include "estimation/dataset/yaml_writer.h"
 
 namespace activecal {
 namespace {
@@ -119,10 +120,7 @@ ImageDetectionRecord DetectOne(const std::string& path, const std::string& name,
   return r;
 }
 
-YAML::Node Flow(YAML::Node n) {
-  n.SetStyle(YAML::EmitterStyle::Flow);
-  return n;
-}
+using yaml::FlowNode;
 
 YAML::Node RecordNode(const ImageDetectionRecord& r) {
   YAML::Node n;
@@ -138,13 +136,13 @@ YAML::Node RecordNode(const ImageDetectionRecord& r) {
     e.push_back(p.id);
     e.push_back(p.uv.x());
     e.push_back(p.uv.y());
-    points.push_back(Flow(e));
+    points.push_back(FlowNode(e));
   }
   for (const auto& s : r.segments) {
     YAML::Node e;
     e.push_back(s.id);
     for (double v : {s.uv1.x(), s.uv1.y(), s.uv2.x(), s.uv2.y()}) e.push_back(v);
-    segments.push_back(Flow(e));
+    segments.push_back(FlowNode(e));
   }
   for (const auto& c : r.conics) {
     YAML::Node e;
@@ -155,7 +153,7 @@ YAML::Node RecordNode(const ImageDetectionRecord& r) {
       YAML::Node uv;
       uv.push_back(q.x());
       uv.push_back(q.y());
-      edge.push_back(Flow(uv));
+      edge.push_back(FlowNode(uv));
     }
     e["edge"] = edge;
     conics.push_back(e);

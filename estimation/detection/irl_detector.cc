@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "estimation/dataset/target_layout.h"
+#include "estimation/detection/grey_image.h"
 #include "estimation/detection/subpixel_edges.h"
 
 namespace activecal {
@@ -289,17 +290,9 @@ struct Candidate {
 }  // namespace
 
 StatusOr<IrlDetection> DetectIrlLandmark(const cv::Mat& image, const IrlDetectorOptions& options) {
-  if (image.empty()) return Status::Error("empty image");
-  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4))
-    return Status::Error("unsupported image type (need 8-bit grey or colour)");
-  cv::Mat grey;
-  if (image.channels() == 3) {
-    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-  } else if (image.channels() == 4) {
-    cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
-  } else {
-    grey = image;
-  }
+  auto converted = GreyImage(image);
+  if (!converted.ok()) return converted.status();
+  const cv::Mat grey = std::move(converted).value();
 
   // Segmentations tried in turn; the first that yields exactly one landmark wins.
   std::vector<cv::Mat> binaries;

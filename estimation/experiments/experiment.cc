@@ -1,22 +1,18 @@
 #include "estimation/experiments/experiment.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <mutex>
 #include <sstream>
-#include <thread>
 
+#include "estimation/closed_form/closed_form_seed.h"
+#include "estimation/experiments/parallel_trials.h"
+#include "estimation/refine/calibration.h"
 #include "estimation/refine/cramer_rao.h"
+#include "estimation/refine/opencv_baseline.h"
 #include "estimation/refine/refine.h"
 #include "estimation/refine/seeds.h"
-#include "estimation/closed_form/closed_form_seed.h"
-#include "estimation/refine/calibration.h"
-#include "estimation/refine/opencv_baseline.h"
-
-#include <opencv2/core/utility.hpp>
 
 namespace activecal {
 namespace {
@@ -75,6 +71,17 @@ double Quantile(std::vector<double> v, double q) {
   const size_t lo = static_cast<size_t>(std::floor(pos));
   const size_t hi = std::min(lo + 1, v.size() - 1);
   return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+}
+
+}  // namespace
+
+namespace {
+
+// Median, 90th percentile and RMS of a sample.
+void Spread(const std::vector<double>& v, double* median, double* p90, double* rms) {
+  *median = Quantile(v, 0.5);
+  *p90 = Quantile(v, 0.9);
+  *rms = Rms(v);
 }
 
 }  // namespace
@@ -263,56 +270,39 @@ StatusOr<ExperimentResult> RunExperiment(const Scenario& scenario, const Experim
   const int total = static_cast<int>(result.sweep.size()) * options.trials;
   result.trials.resize(static_cast<size_t>(total) * num_methods);
 
-  // OpenCV's own thread pool splits reductions by the threads it finds
-  // free, so with trials already in parallel its results could depend on the
-  // load; serial OpenCV keeps every number independent of --threads.
-  const int opencv_threads = cv::getNumThreads();
-  cv::setNumThreads(1);
-  std::atomic<int> next{0};
-  std::mutex progress_mutex;
-  int done = 0;
-  auto worker = [&]() {
-    for (int job = next++; job < total; job = next++) {
-      if (options.should_stop && options.should_stop()) break;
-      const int sweep = job / options.trials, trial = job % options.trials;
-      const uint64_t seed = TrialSeed(options.seed, sweep, trial);
-      auto sim = Simulate(scenarios[sweep], seed);
-      double crlb_pos = 0.0, crlb_head = 0.0;
-      if (sim.ok() && options.compute_crlb) {
-        SweepPoint clean = result.sweep[sweep];
-        clean.outlier_rate = 0.0;
-        auto bound = ComputeCramerRaoBound(sim->dataset, sim->truth, RefineOptionsFor(options, clean));
-        if (bound.ok()) {
-          crlb_pos = Rms(bound->station_position_sigma_m);
-          crlb_head = Rms(bound->station_heading_sigma_rad);
+  RunTrials(
+      total, options.threads,
+      [&](int job) {
+        const int sweep = job / options.trials, trial = job % options.trials;
+        const uint64_t seed = TrialSeed(options.seed, sweep, trial);
+        auto sim = Simulate(scenarios[sweep], seed);
+        double crlb_pos = 0.0, crlb_head = 0.0;
+        if (sim.ok() && options.compute_crlb) {
+          SweepPoint clean = result.sweep[sweep];
+          clean.outlier_rate = 0.0;
+          auto bound = ComputeCramerRaoBound(sim->dataset, sim->truth, RefineOptionsFor(options, clean));
+          if (bound.ok()) {
+            crlb_pos = Rms(bound->station_position_sigma_m);
+            crlb_head = Rms(bound->station_heading_sigma_rad);
+          }
         }
-      }
-      for (int m = 0; m < num_methods; ++m) {
-        TrialRecord r;
-        if (sim.ok()) {
-          r = RunMethod(options.methods[m], *sim, options, result.sweep[sweep]);
-        } else {
-          r.method = options.methods[m];
-          r.message = "simulation failed: " + sim.message();
+        for (int m = 0; m < num_methods; ++m) {
+          TrialRecord r;
+          if (sim.ok()) {
+            r = RunMethod(options.methods[m], *sim, options, result.sweep[sweep]);
+          } else {
+            r.method = options.methods[m];
+            r.message = "simulation failed: " + sim.message();
+          }
+          r.sweep = sweep;
+          r.trial = trial;
+          r.seed = seed;
+          r.crlb_position_m = crlb_pos;
+          r.crlb_heading_rad = crlb_head;
+          result.trials[static_cast<size_t>(job) * num_methods + m] = std::move(r);
         }
-        r.sweep = sweep;
-        r.trial = trial;
-        r.seed = seed;
-        r.crlb_position_m = crlb_pos;
-        r.crlb_heading_rad = crlb_head;
-        result.trials[static_cast<size_t>(job) * num_methods + m] = std::move(r);
-      }
-      if (progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        progress(++done, total);
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(options.threads, total); ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  cv::setNumThreads(opencv_threads);
+      },
+      options.should_stop, progress);
   // Some trials were skipped or cut short: no half-filled table.
   if (options.should_stop && options.should_stop()) return Status::Error("interrupted");
 
@@ -349,18 +339,10 @@ std::vector<SummaryRow> Summarize(const std::vector<SweepPoint>& sweep,
         scale.push_back(std::abs(t.scale_error));
         secs.push_back(t.seconds);
       }
-      row.position_median_m = Quantile(pos, 0.5);
-      row.position_p90_m = Quantile(pos, 0.9);
-      row.position_rmse_m = Rms(pos);
-      row.heading_median_rad = Quantile(head, 0.5);
-      row.heading_p90_rad = Quantile(head, 0.9);
-      row.heading_rmse_rad = Rms(head);
-      row.focal_median = Quantile(focal, 0.5);
-      row.focal_p90 = Quantile(focal, 0.9);
-      row.focal_rmse = Rms(focal);
-      row.scale_median = Quantile(scale, 0.5);
-      row.scale_p90 = Quantile(scale, 0.9);
-      row.scale_rmse = Rms(scale);
+      Spread(pos, &row.position_median_m, &row.position_p90_m, &row.position_rmse_m);
+      Spread(head, &row.heading_median_rad, &row.heading_p90_rad, &row.heading_rmse_rad);
+      Spread(focal, &row.focal_median, &row.focal_p90, &row.focal_rmse);
+      Spread(scale, &row.scale_median, &row.scale_p90, &row.scale_rmse);
       row.sqrt_crlb_position_m = Rms(crlb_pos);
       row.sqrt_crlb_heading_rad = Rms(crlb_head);
       row.efficiency =

@@ -1,16 +1,14 @@
 #include "estimation/experiments/posture_experiment.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <mutex>
 #include <set>
 #include <sstream>
-#include <thread>
 
 #include "estimation/experiments/experiment.h"
+#include "estimation/experiments/parallel_trials.h"
 
 namespace activecal {
 namespace {
@@ -166,35 +164,25 @@ StatusOr<PostureExperimentResult> RunPostureExperiment(const Scenario& scenario,
   const int total = options.trials * num_policies;
   PostureExperimentResult result;
   result.trials.resize(total);
-  std::atomic<int> next{0};
-  std::mutex progress_mutex;
-  int done = 0;
-  auto worker = [&]() {
-    for (int job = next++; job < total; job = next++) {
-      const int trial = job / num_policies, p = job % num_policies;
-      PostureTrialRecord& t = result.trials[job];
-      t.trial = trial;
-      t.seed = ExperimentTrialSeed(options.seed, 0, trial);
-      t.policy = options.policies[p];
-      PostureLoopOptions lo = loop;
-      lo.policy = t.policy;
-      auto r = RunPostureLoop(scenario, t.seed, lo);
-      if (r.ok()) {
-        t.ok = true;
-        t.result = std::move(r).value();
-      } else {
-        t.message = r.message();
-      }
-      if (progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        progress(++done, total);
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(options.threads, total); ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  RunTrials(
+      total, options.threads,
+      [&](int job) {
+        const int trial = job / num_policies, p = job % num_policies;
+        PostureTrialRecord& t = result.trials[job];
+        t.trial = trial;
+        t.seed = ExperimentTrialSeed(options.seed, 0, trial);
+        t.policy = options.policies[p];
+        PostureLoopOptions lo = loop;
+        lo.policy = t.policy;
+        auto r = RunPostureLoop(scenario, t.seed, lo);
+        if (r.ok()) {
+          t.ok = true;
+          t.result = std::move(r).value();
+        } else {
+          t.message = r.message();
+        }
+      },
+      {}, progress);
   Summarize(options, &result);
   return result;
 }

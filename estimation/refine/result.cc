@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "estimation/dataset/json_emit.h"
+#include "estimation/dataset/yaml_writer.h"
 #include "estimation/refine/problem.h"
 
 namespace activecal {
@@ -16,42 +17,19 @@ namespace {
 constexpr double kMisfitFactor = 3.0;         // RMS above this many sigmas: the data do not fit
 constexpr double kOutlierFractionWarn = 0.2;  // more outliers than this: say so
 
-YAML::Node Flow(YAML::Node n) {
-  n.SetStyle(YAML::EmitterStyle::Flow);
-  return n;
-}
-
-YAML::Node Vector(const std::vector<double>& v) {
-  YAML::Node n;
-  for (double x : v) n.push_back(x);
-  return Flow(n);
-}
-
-YAML::Node Matrix(const Eigen::MatrixXd& m) {
-  YAML::Node n;
-  for (int i = 0; i < m.rows(); ++i) {
-    YAML::Node row;
-    for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
-    n.push_back(Flow(row));
-  }
-  return Flow(n);
-}
-
-YAML::Node Pose(const Rigid3d& p) {
-  YAML::Node n;
-  n["rotation"] = Matrix(p.RotationMatrix());
-  n["translation"] = Vector({p.translation.x(), p.translation.y(), p.translation.z()});
-  return n;
-}
+using yaml::FlowNode;
+using yaml::MatrixNode;
+using yaml::PoseNode;
+using yaml::VectorNode;
 
 YAML::Node CameraNode(const CalibrationEstimate& e) {
   YAML::Node n;
   n["focal_length"] = e.camera.focal_length;
   n["scale_x"] = e.camera.scale_x;
-  n["principal_point"] = Vector({e.camera.cx, e.camera.cy});
+  n["principal_point"] = VectorNode({e.camera.cx, e.camera.cy});
   std::vector<double> d(e.camera.distortion.begin(),
                         e.camera.distortion.begin() + (e.num_distortion == 5 ? 5 : 2));
-  n["distortion"] = Vector(d);
+  n["distortion"] = VectorNode(d);
   return n;
 }
 
@@ -67,12 +45,12 @@ YAML::Node StationsNode(const Dataset& dataset, const CalibrationEstimate& e, co
     s["y"] = p.y;
     s["theta"] = p.theta;
     if (dataset.robot.model.base == BaseType::kSpatial) {
-      s["world_from_base"] = Pose(e.world_from_base[k]);
+      s["world_from_base"] = PoseNode(e.world_from_base[k]);
     }
     if (summary && summary->has_covariance && k < summary->station_covariance.size() &&
         summary->station_covariance[k].size() > 0) {
       const Eigen::MatrixXd& c = summary->station_covariance[k];
-      s[c.rows() == 3 ? "covariance" : "covariance_tangent"] = Matrix(c);
+      s[c.rows() == 3 ? "covariance" : "covariance_tangent"] = MatrixNode(c);
     }
     list.push_back(s);
   }
@@ -81,8 +59,8 @@ YAML::Node StationsNode(const Dataset& dataset, const CalibrationEstimate& e, co
 
 YAML::Node ErrorsNode(const EstimateErrors& e) {
   YAML::Node n;
-  n["station_position_m"] = Vector(e.position_m);
-  n["station_heading_rad"] = Vector(e.heading_rad);
+  n["station_position_m"] = VectorNode(e.position_m);
+  n["station_heading_rad"] = VectorNode(e.heading_rad);
   n["station_position_rms_m"] = e.position_rms_m;
   n["station_heading_rms_rad"] = e.heading_rms_rad;
   n["focal_length"] = e.focal_length;
@@ -105,7 +83,7 @@ YAML::Node ClosedFormNode(const Dataset& dataset, const CalibrationResult& resul
   n["method"] = result.closed_method;
   n["stations"] = StationsNode(dataset, *result.closed, nullptr);
   n["camera"] = CameraNode(*result.closed);
-  n["hand_from_camera"] = Pose(result.closed->hand_from_camera);
+  n["hand_from_camera"] = PoseNode(result.closed->hand_from_camera);
   n["reprojection_rms_px"] = result.closed_rms_px;
   return n;
 }
@@ -115,7 +93,7 @@ YAML::Node RefinedNode(const Dataset& dataset, const RefineResult& result) {
   YAML::Node n;
   n["stations"] = StationsNode(dataset, summary.estimate, &summary);
   n["camera"] = CameraNode(summary.estimate);
-  n["hand_from_camera"] = Pose(summary.estimate.hand_from_camera);
+  n["hand_from_camera"] = PoseNode(summary.estimate.hand_from_camera);
   n["reprojection_rms_px"] = summary.reprojection_rms_px;
   n["iterations"] = summary.iterations;
   n["solve_seconds"] = summary.solve_seconds;
@@ -126,7 +104,7 @@ YAML::Node RefinedNode(const Dataset& dataset, const RefineResult& result) {
     outlier["observation"] = o.observation;
     outlier["feature"] = o.feature;
     outlier["residual_px"] = o.residual_px;
-    outliers.push_back(Flow(outlier));
+    outliers.push_back(FlowNode(outlier));
   }
   n["outliers"] = outliers;
   n["final_cost"] = summary.final_cost;
@@ -139,7 +117,7 @@ YAML::Node RefinedNode(const Dataset& dataset, const RefineResult& result) {
   }
   YAML::Node fixed = YAML::Node(YAML::NodeType::Sequence);
   for (RefineParameter p : result.fixed_by_observability) fixed.push_back(RefineParameterName(p));
-  n["fixed_unobservable"] = Flow(fixed);
+  n["fixed_unobservable"] = FlowNode(fixed);
   if (!summary.covariance_message.empty()) n["covariance_message"] = summary.covariance_message;
   return n;
 }
