@@ -112,7 +112,7 @@ StatusOr<std::optional<ImageDetectionSummary>> DetectImages(Dataset* dataset,
 StatusOr<CalibrationRun> Calibrate(const Dataset& dataset, const RefineOptions& options) {
   CalibrationOptions calibration;
   calibration.refine = options;
-  calibration.closed_form.ransac.should_stop = app::StopRequested();
+  calibration.closed_form.per_view.ransac.should_stop = app::StopRequested();
   auto run = CalibrateDataset(dataset, calibration);
   if (!run.ok()) return Status::Error(FLAGS_dataset + ": " + run.message());
   if (Status s = CheckEstimate(dataset, run->refine.summary.estimate); !s.ok()) {

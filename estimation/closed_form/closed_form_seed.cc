@@ -323,6 +323,22 @@ Status ClosedFormOptions::Validate() const {
   return Status::Ok();
 }
 
+StatusOr<ClosedFormSeed> SolveViewsClosedForm(const Dataset& dataset, const ClosedFormOptions& options) {
+  if (const Status valid = options.Validate(); !valid.ok()) {
+    return Status::Error("closed form: invalid options: " + valid.message());
+  }
+  const int num_obs = static_cast<int>(dataset.observations.size());
+  if (num_obs == 0) return Status::Error("closed form: the dataset has no observations");
+  ClosedFormSeed seed;
+  seed.camera = dataset.camera.camera;
+  seed.hand_from_camera = dataset.robot.model.hand_from_camera;
+  seed.views.resize(num_obs);
+  seed.world_from_camera.assign(num_obs, Rigid3d::Identity());
+  std::vector<ViewData> data;
+  SolveEveryView(dataset, options, &seed, &data);
+  return seed;
+}
+
 StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const ClosedFormOptions& options) {
   if (const Status valid = options.Validate(); !valid.ok()) {
     return Status::Error("closed form: invalid options: " + valid.message());

@@ -111,6 +111,12 @@ struct ClosedFormSeed {
   double reprojection_rms_px = 0.0;
 };
 
+// Steps 1 and 2 alone: every view's closed form (f and S per view unless the
+// options say known, their medians, every view again with them known), no
+// stations (seed.stations and world_from_base stay empty). Fails for invalid
+// options or a dataset without observations; views that fail are listed.
+StatusOr<ClosedFormSeed> SolveViewsClosedForm(const Dataset& dataset, const ClosedFormOptions& options = {});
+
 // Fails (with a message) for invalid options, when no view can be solved, or
 // when a station has no solvable view and no usable odometry.
 StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const ClosedFormOptions& options = {});

@@ -202,7 +202,7 @@ TrialRecord RunMethod(const std::string& method, const Simulation& sim,
       r.message = cf.message();
     } else {
       r.ok = true;
-      ScoreEstimate(sim, EstimateFromClosedForm(d, *cf), &r);
+      ScoreEstimate(sim, cf->estimate, &r);
     }
   } else if (method == "refined") {
     CalibrationOptions co;

@@ -1,6 +1,7 @@
 #include "estimation/refine/calibration.h"
 
-#include <optional>
+#include <cmath>
+#include <sstream>
 
 namespace activecal {
 
@@ -11,53 +12,126 @@ Status CalibrationOptions::Validate() const {
   return Status::Ok();
 }
 
-StatusOr<ClosedFormSeed> BestClosedForm(const Dataset& dataset, const CalibrationOptions& options,
-                                        std::string* variant, std::vector<ClosedFormVariant>* variants) {
-  auto estimated = SeedFromClosedForm(dataset, options.closed_form);
-  std::optional<ClosedFormSeed> nominal;
-  if (options.also_try_nominal_intrinsics && options.closed_form.solver.estimate_intrinsics) {
-    ClosedFormOptions known = options.closed_form;
-    known.solver.estimate_intrinsics = false;
-    auto k = SeedFromClosedForm(dataset, known);
-    if (k.ok()) nominal = *k;
+StatusOr<ChainClosedForm> BestClosedForm(const Dataset& dataset, const CalibrationOptions& options) {
+  ChainClosedFormOptions closed_form = options.closed_form;
+  // The closed form estimates k1, k2 when the refinement will estimate the
+  // distortion; otherwise the refinement keeps the seed's distortion, which
+  // must then stay the nominal one.
+  closed_form.estimate_distortion =
+      closed_form.estimate_distortion || options.refine.parameters.IsFree(RefineParameter::kDistortion);
+  return SolveChainClosedForm(dataset, closed_form);
+}
+
+std::string ClosedFormDescription(const ChainClosedForm& c) {
+  return "intrinsics: " + c.intrinsics_source + "; hand-eye: " + c.hand_eye_source + "; stations: " +
+         c.stations_source;
+}
+
+bool CredibleResult(const Dataset& dataset, const RefineResult& result, double sigma_px, std::string* why) {
+  const RefineSummary& s = result.summary;
+  std::ostringstream w;
+  size_t features = 0;
+  for (const Observation& o : dataset.observations) features += o.points.size() + o.segments.size() + o.conics.size();
+  if (!s.converged) {
+    w << "it did not converge (" << s.termination << ")";
+  } else if (!(s.reprojection_rms_px <= kMisfitFactor * sigma_px)) {
+    w << "its reprojection RMS " << s.reprojection_rms_px << " px exceeds " << kMisfitFactor << " x sigma_px "
+      << sigma_px;
+  } else if (features > 0 && s.outliers.size() > kOutlierFractionWarn * features) {
+    w << s.outliers.size() << " of " << features << " features are outliers";
   }
-  if (variants != nullptr) {
-    if (estimated.ok()) variants->push_back(ClosedFormVariant{"closed_form", *estimated});
-    if (nominal) variants->push_back(ClosedFormVariant{"closed_form_nominal_intrinsics", *nominal});
-  }
-  const bool use_nominal =
-      nominal && (!estimated.ok() || nominal->reprojection_rms_px < estimated->reprojection_rms_px);
-  if (variant != nullptr) *variant = use_nominal ? "nominal intrinsics" : "estimated intrinsics";
-  if (use_nominal) return *nominal;
-  return estimated;
+  if (why != nullptr) *why = w.str();
+  return w.str().empty();
 }
 
 StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const CalibrationOptions& options) {
   const Status valid = options.Validate();
   if (!valid.ok()) return valid;
   CalibrationRun run;
-  std::vector<ClosedFormVariant> variants;
-  auto closed_form = BestClosedForm(dataset, options, &run.closed_form_variant, &variants);
+  auto closed_form = BestClosedForm(dataset, options);
   if (closed_form.ok()) {
     run.closed_form_ok = true;
     run.closed_form = *closed_form;
-    run.closed_form_estimate = EstimateFromClosedForm(dataset, run.closed_form);
+    run.closed_form_estimate = closed_form->estimate;
+    run.closed_form_variant = ClosedFormDescription(*closed_form);
   } else {
     run.closed_form_message = closed_form.message();
   }
   // Between stages, the caller's stop predicate (the stages themselves poll
   // it where they can: RANSAC and the solver; OpenCV's calibration cannot).
   if (options.refine.driver.StopRequested()) return Status::Error("interrupted");
-  run.seeds = MakeSeeds(dataset, options.seeds, variants, run.closed_form_message, &run.unavailable_seeds);
+
+  // First the closed form alone.
+  const bool from_closed_form = run.closed_form_ok && options.seeds.kinds.Uses(SeedKind::kClosedForm);
+  RefineOptions refine = options.refine;
+  std::string why_not;
+  if (from_closed_form) {
+    run.seeds.push_back(NamedSeed{"closed_form", run.closed_form_estimate});
+    auto first = Refine(dataset, run.seeds, refine);
+    if (!first.ok() && first.message() == "interrupted") return first.status();
+    if (first.ok()) {
+      run.refine = std::move(first).value();
+      run.solves = 1;
+      if (CredibleResult(dataset, run.refine, refine.measurement.sigma_px, &why_not) &&
+          options.other_seeds_only_when_needed) {
+        run.seed_policy = "the closed form's refinement is credible (converged, RMS within " +
+                          std::to_string(kMisfitFactor).substr(0, 3) + " x sigma_px, outliers within 20%): "
+                          "no other seed refined";
+        return run;
+      }
+      if (!options.other_seeds_only_when_needed) why_not = "every seed is refined (multi-start)";
+    } else {
+      why_not = "its refinement failed: " + first.message();
+      run.unavailable_seeds.push_back("closed_form: " + first.message());
+    }
+  } else if (!run.closed_form_ok) {
+    why_not = "the closed form failed: " + run.closed_form_message;
+  } else {
+    why_not = "the closed form is not among the selected seeds";
+  }
   if (options.refine.driver.StopRequested()) return Status::Error("interrupted");
-  if (run.seeds.empty()) {
+
+  // Then the other seeds; the same parameters fixed as in the first solve.
+  SeedOptions others = options.seeds;
+  others.kinds.Set(SeedKind::kClosedForm, false);
+  std::vector<NamedSeed> more = MakeSeeds(dataset, others, nullptr, "", &run.unavailable_seeds);
+  if (!run.closed_form_ok && options.seeds.kinds.Uses(SeedKind::kClosedForm)) {
+    run.unavailable_seeds.insert(run.unavailable_seeds.begin(), "closed_form: " + run.closed_form_message);
+  }
+  if (options.refine.driver.StopRequested()) return Status::Error("interrupted");
+  if (more.empty()) {
+    if (run.solves > 0) {
+      run.seed_policy = "the closed form's refinement is not credible (" + why_not + "), and no other seed can be made";
+      return run;
+    }
     std::string why;
     for (const std::string& u : run.unavailable_seeds) why += (why.empty() ? "" : "; ") + u;
     return Status::Error("no seed can be made (" + why + ")");
   }
-  auto refined = Refine(dataset, run.seeds, options.refine);
-  if (!refined.ok()) return refined.status();
-  run.refine = std::move(refined).value();
+  for (RefineParameter p : run.refine.fixed_by_observability) refine.parameters.Set(p, false);
+  auto second = Refine(dataset, more, refine);
+  if (!second.ok()) {
+    if (second.message() == "interrupted" || run.solves == 0) return second.status();
+    run.seed_policy = "the closed form's refinement is not credible (" + why_not +
+                      "); the other seeds failed too (" + second.message() + ")";
+    return run;
+  }
+  run.solves += refine.driver.refine_every_seed ? static_cast<int>(more.size()) : 1;
+  const bool first_wins = run.solves > 0 && from_closed_form && run.refine.summary.final_cost <= second->summary.final_cost &&
+                          !run.refine.seed.empty();
+  run.seeds.insert(run.seeds.end(), more.begin(), more.end());
+  if (!first_wins) {
+    std::vector<RefineParameter> fixed = run.refine.fixed_by_observability;
+    const std::vector<std::pair<std::string, double>> first_costs = run.refine.seed_costs;
+    run.refine = std::move(second).value();
+    run.refine.seed_costs.insert(run.refine.seed_costs.begin(), first_costs.begin(), first_costs.end());
+    if (!fixed.empty() && run.refine.fixed_by_observability.empty()) run.refine.fixed_by_observability = fixed;
+  } else {
+    run.refine.seed_costs.insert(run.refine.seed_costs.end(), second->seed_costs.begin(), second->seed_costs.end());
+  }
+  run.seed_policy = (from_closed_form ? "the closed form's refinement is not credible (" + why_not + ")"
+                                      : why_not) +
+                    ": " + std::to_string(more.size()) + " other seed(s) refined, '" + run.refine.seed + "' won";
   return run;
 }
 

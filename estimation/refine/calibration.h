@@ -1,8 +1,10 @@
-// The main job on one dataset: the paper's closed form (estimation/
-// closed_form_seed.h), then the joint refinement (estimation/refine/refine.h
-// Refine) seeded from it and from the dataset's own seeds (nominal values,
-// per-view PnP), the lowest-cost seed winning. activecal_calibrate, the
-// experiments and the planner all run this.
+// The main job on one dataset: the closed form of the whole chain
+// (estimation/closed_form/chain_closed_form.h: intrinsics, hand-eye and every
+// station from all views), then ONE joint refinement (estimation/refine/
+// refine.h) started from it. Only when that refinement's result is not
+// credible (CredibleResult below) are the other seeds (nominal values,
+// per-view PnP, the OpenCV pipeline) refined too, the lowest final cost
+// winning. activecal_calibrate and the experiments run this.
 #ifndef ACTIVECAL_ESTIMATION_REFINE_CALIBRATION_H_
 #define ACTIVECAL_ESTIMATION_REFINE_CALIBRATION_H_
 
@@ -11,7 +13,7 @@
 
 #include "estimation/refine/refine.h"
 #include "estimation/refine/seeds.h"
-#include "estimation/closed_form/closed_form_seed.h"
+#include "estimation/closed_form/chain_closed_form.h"
 #include "estimation/dataset/dataset.h"
 #include "geometry/status.h"
 
@@ -19,13 +21,8 @@ namespace activecal {
 
 struct CalibrationOptions {
   RefineOptions refine;
-  // The paper's closed form estimates f and S in every view. Far from a
-  // small landmark (weak perspective) a single view cannot separate f from
-  // distance, so the closed form is also run with the nominal f and S as
-  // known intrinsics, and the variant whose prediction through the whole
-  // chain (base, arm, hand-eye) reprojects best wins; both seed the refinement.
-  ClosedFormOptions closed_form;
-  bool also_try_nominal_intrinsics = true;
+  // The closed form of the whole chain.
+  ChainClosedFormOptions closed_form;
   // The refinement's seeds (estimation/refine/seeds.h): which kinds, and the
   // size up to which the OpenCV pipeline runs. Where the nominal hand-eye
   // is far from the truth and the closed form fails (a real arm with its
@@ -33,32 +30,45 @@ struct CalibrationOptions {
   // global minimum; elsewhere its higher cost leaves it unused. Which seeds
   // are all refined (multi-start) is refine.driver.refine_every_seed.
   SeedOptions seeds;
+  // Refine the other seeds only when the closed form's refinement is not
+  // credible (true), or always, as a multi-start over every seed (false).
+  bool other_seeds_only_when_needed = true;
 
   Status Validate() const;
 };
+
+// Whether a refinement's result can stand without trying other seeds: it
+// converged, its reprojection RMS is at most kMisfitFactor sigma_px and at
+// most kOutlierFractionWarn of the features are outliers -- the same tests
+// after which the result file warns that the data do not fit (refine/
+// result.h), so a credible result is one that would get no such warning.
+inline constexpr double kMisfitFactor = 3.0;
+inline constexpr double kOutlierFractionWarn = 0.2;
+bool CredibleResult(const Dataset& dataset, const RefineResult& result, double sigma_px, std::string* why = nullptr);
 
 struct CalibrationRun {
   // The closed form, when it succeeded (closed_form_message says why not).
   bool closed_form_ok = false;
   std::string closed_form_message;
-  ClosedFormSeed closed_form;
-  // "estimated intrinsics" or "nominal intrinsics": which variant won.
+  ChainClosedForm closed_form;
+  // Where its parts came from, e.g. "intrinsics: planar homographies ...;
+  // hand-eye: AX = XB; stations: all postures at once".
   std::string closed_form_variant;
   CalibrationEstimate closed_form_estimate;
-  // Every seed offered to the refinement, and those that could not be made
-  // ("name: why").
+  // Every seed refined, and those that could not be made ("name: why").
   std::vector<NamedSeed> seeds;
   std::vector<std::string> unavailable_seeds;
   RefineResult refine;
+  // How many solves ran, and why the other seeds were (not) tried.
+  int solves = 0;
+  std::string seed_policy;
 };
 
-// The closed form alone: both variants above, the better by chain
-// reprojection RMS (never by ground truth).
-// `variants` (may be null) receives every variant that succeeded, named as
-// its seed ("closed_form", "closed_form_nominal_intrinsics").
-StatusOr<ClosedFormSeed> BestClosedForm(const Dataset& dataset, const CalibrationOptions& options,
-                                        std::string* variant = nullptr,
-                                        std::vector<ClosedFormVariant>* variants = nullptr);
+// The closed form alone (its variants compared by the whole chain's
+// reprojection RMS, never by ground truth).
+StatusOr<ChainClosedForm> BestClosedForm(const Dataset& dataset, const CalibrationOptions& options);
+// "intrinsics: ...; hand-eye: ...; stations: ..." of a closed form.
+std::string ClosedFormDescription(const ChainClosedForm& closed_form);
 
 // Closed form then refinement. Fails only when the refinement cannot run
 // (every seed bad, options invalid, the observability check refusing); a

@@ -13,9 +13,9 @@ namespace activecal {
 namespace {
 
 // A refinement that has the data against it still gives an estimate; the
-// warnings say why it should not be trusted.
-constexpr double kMisfitFactor = 3.0;         // RMS above this many sigmas: the data do not fit
-constexpr double kOutlierFractionWarn = 0.2;  // more outliers than this: say so
+// warnings say why it should not be trusted (kMisfitFactor,
+// kOutlierFractionWarn: refine/calibration.h, the same tests that decide
+// whether other seeds are tried).
 
 using yaml::FlowNode;
 using yaml::MatrixNode;
@@ -201,7 +201,23 @@ StatusOr<CalibrationResult> BuildCalibrationResult(const ResultInput& input) {
   doc["dataset"] = input.dataset_path;
   if (input.images) doc["images"] = ImagesNode(*input.images);
   doc["closed_form"] = ClosedFormNode(dataset, result);
+  if (input.run->closed_form_ok) {
+    // Where each part of the closed form came from, and what the data could
+    // not determine (datasets/FORMAT.md, the result contract).
+    const ChainClosedForm& cf = input.run->closed_form;
+    YAML::Node sources;
+    sources["intrinsics"] = cf.intrinsics_source;
+    sources["hand_eye"] = cf.hand_eye_source;
+    sources["stations"] = cf.stations_source;
+    doc["closed_form"]["sources"] = sources;
+    YAML::Node notes = YAML::Node(YAML::NodeType::Sequence);
+    for (const std::string& n : cf.notes) notes.push_back(n);
+    doc["closed_form"]["notes"] = notes;
+  }
   doc["refined"] = RefinedNode(dataset, refined);
+  doc["refined"]["seed"] = refined.seed;
+  doc["refined"]["solves"] = input.run->solves;
+  if (!input.run->seed_policy.empty()) doc["refined"]["seed_policy"] = input.run->seed_policy;
   if (!result.warnings.empty()) {
     YAML::Node w = YAML::Node(YAML::NodeType::Sequence);
     for (const std::string& text : result.warnings) w.push_back(text);

@@ -149,8 +149,7 @@ StatusOr<CalibrationEstimate> OpenCvSeed(const Dataset& dataset) {
 }  // namespace
 
 std::vector<NamedSeed> MakeSeeds(const Dataset& dataset, const SeedOptions& options,
-                                 const std::vector<ClosedFormVariant>& closed_forms,
-                                 const std::string& closed_form_failure,
+                                 const CalibrationEstimate* closed_form, const std::string& closed_form_failure,
                                  std::vector<std::string>* unavailable) {
   std::vector<NamedSeed> seeds;
   const auto offer = [&](SeedKind kind, const std::string& name, StatusOr<CalibrationEstimate> seed) {
@@ -163,17 +162,10 @@ std::vector<NamedSeed> MakeSeeds(const Dataset& dataset, const SeedOptions& opti
   };
   offer(SeedKind::kNominal, "nominal", NominalSeed(dataset));
   if (options.kinds.Uses(SeedKind::kPnp)) offer(SeedKind::kPnp, "pnp", PnpSeed(dataset, NominalCalibration(dataset)));
-  if (!closed_form_failure.empty() && unavailable) unavailable->push_back("closed_form: " + closed_form_failure);
-  for (const ClosedFormVariant& v : closed_forms) {
-    const CalibrationEstimate plain = EstimateFromClosedForm(dataset, v.seed);
-    offer(SeedKind::kClosedForm, v.name, plain);
-    // Its robust station pick where that differs from the paper's mean
-    // (ClosedFormOptions::robust_station_choice).
-    if (v.seed.robust_differs) {
-      CalibrationEstimate robust = plain;
-      robust.world_from_base = v.seed.robust_world_from_base;
-      offer(SeedKind::kClosedForm, v.name + "_robust", robust);
-    }
+  if (closed_form != nullptr) {
+    offer(SeedKind::kClosedForm, "closed_form", *closed_form);
+  } else if (options.kinds.Uses(SeedKind::kClosedForm) && unavailable) {
+    unavailable->push_back("closed_form: " + closed_form_failure);
   }
   if (options.kinds.Uses(SeedKind::kOpenCv) &&
       static_cast<int>(dataset.observations.size()) <= options.opencv_max_observations) {
@@ -187,7 +179,7 @@ std::vector<NamedSeed> DatasetSeeds(const Dataset& dataset, std::vector<std::str
   options.kinds = SeedSelection();
   options.kinds.Set(SeedKind::kClosedForm, false);
   options.kinds.Set(SeedKind::kOpenCv, false);
-  return MakeSeeds(dataset, options, {}, "", unavailable);
+  return MakeSeeds(dataset, options, nullptr, "", unavailable);
 }
 
 }  // namespace activecal

@@ -7,10 +7,8 @@
 //    from OpenCV's solvePnP (SQPNP) on its points, each station's base pose
 //    from eq. (6) inverted and averaged over its postures (MeanPose),
 //    projected onto the floor for planar bases;
-//  - closed_form: each closed-form variant (estimation/closed_form/
-//    closed_form_seed.h) under its own name, e.g. "closed_form",
-//    "closed_form_nominal_intrinsics", and "<name>_robust" for its robust
-//    station pick where that differs from the paper's mean;
+//  - closed_form ("closed_form"): the closed form of the whole chain
+//    (estimation/closed_form/chain_closed_form.h), made by the caller;
 //  - opencv ("opencv"): the OpenCV pipeline's estimate (opencv_baseline.h),
 //    on datasets small enough for calibrateCamera.
 // MakeSeeds is the one place they are assembled.
@@ -21,7 +19,6 @@
 #include <string>
 #include <vector>
 
-#include "estimation/closed_form/closed_form_seed.h"
 #include "estimation/dataset/dataset.h"
 #include "estimation/dataset/estimate.h"
 #include "estimation/refine/refine.h"
@@ -56,20 +53,12 @@ struct SeedOptions {
   Status Validate() const;
 };
 
-// A closed-form variant offered as a seed under `name`.
-struct ClosedFormVariant {
-  std::string name;
-  ClosedFormSeed seed;
-};
-
-// The seeds of options.kinds in a fixed order: nominal, pnp, every
-// closed-form variant given (each followed by its robust station pick where
-// that differs), opencv. Each that cannot be made is listed in
-// `unavailable` as "name: why", a failed closed form (closed_form_failure,
-// empty when it succeeded) among them.
+// The seeds of options.kinds in a fixed order: nominal, pnp, the closed
+// form (when given: `closed_form` may be null, with closed_form_failure
+// saying why), opencv. Each that cannot be made is listed in `unavailable`
+// as "name: why".
 std::vector<NamedSeed> MakeSeeds(const Dataset& dataset, const SeedOptions& options,
-                                 const std::vector<ClosedFormVariant>& closed_forms,
-                                 const std::string& closed_form_failure,
+                                 const CalibrationEstimate* closed_form, const std::string& closed_form_failure,
                                  std::vector<std::string>* unavailable);
 
 StatusOr<CalibrationEstimate> NominalSeed(const Dataset& dataset);

@@ -1,0 +1,920 @@
+#include "estimation/closed_form/chain_closed_form.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <sstream>
+
+#include <Eigen/Dense>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+#include "estimation/closed_form/chain_residuals.h"
+#include "estimation/closed_form/conic_views.h"
+#include "kinematics/frame_chain.h"
+
+namespace activecal {
+
+Status ChainClosedFormOptions::Validate() const {
+  for (const Status& s : {per_view.Validate(), hand_eye.Validate(), planar_intrinsics.Validate(), station.Validate()}) {
+    if (!s.ok()) return s;
+  }
+  if (!(focal_search_range > 1.0)) return Status::Error("focal_search_range must be > 1");
+  if (focal_search_evaluations < 3) return Status::Error("focal_search_evaluations must be >= 3");
+  if (passes < 1) return Status::Error("passes must be >= 1");
+  return Status::Ok();
+}
+
+namespace {
+
+// Step 5 searches f from this many of the best combinations.
+constexpr size_t kSearchedCandidates = 2;
+
+bool HasChain(const Observation& o) { return o.joints.has_value() || o.base_from_hand.has_value(); }
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Every view's pose with the intrinsics of `camera` known: the paper's
+// line/point solution, and the round objects' where a view has no points or
+// lines.
+struct ViewPoses {
+  ClosedFormSeed seed;  // the line/point views (status per view)
+  std::vector<std::optional<Rigid3d>> world_from_camera;
+  std::vector<RoundObjectsInView> round;
+  // The view's pose is its round objects' (no points or lines gave one).
+  std::vector<char> posed_by_round;
+};
+
+// A view's pose from its points with the intrinsics known: OpenCV's PnP
+// (IPPE for coplanar points, SQPNP otherwise) on the undistorted rays; far
+// from a small landmark it keeps the landmark's position (across and along
+// the line of sight) where a linear solution does not. Nullopt for fewer
+// than 4 points or a failure.
+std::optional<Rigid3d> PnpPose(const Observation& o, const LandmarkSection& l, const Camera& camera) {
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+  for (const PointObservation& p : o.points) {
+    if (p.id < 0 || p.id >= static_cast<int>(l.points.size())) continue;
+    const auto ray = Unproject(camera, p.uv);
+    if (!ray) continue;
+    object.emplace_back(l.points[p.id].x(), l.points[p.id].y(), l.points[p.id].z());
+    image.emplace_back(ray->x(), ray->y());
+  }
+  if (object.size() < 4) return std::nullopt;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& x : object) centroid += Eigen::Vector3d(x.x, x.y, x.z);
+  centroid /= static_cast<double>(object.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const auto& x : object) {
+    const Eigen::Vector3d d = Eigen::Vector3d(x.x, x.y, x.z) - centroid;
+    scatter += d * d.transpose();
+  }
+  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvalues();
+  const bool planar = ev[0] <= 1e-10 * ev[2];
+  cv::Mat rvec, tvec;
+  bool ok = false;
+  try {
+    ok = cv::solvePnP(object, image, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false,
+                      planar ? cv::SOLVEPNP_IPPE : cv::SOLVEPNP_SQPNP);
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  if (!ok) return std::nullopt;
+  cv::Mat r;
+  cv::Rodrigues(rvec, r);
+  Eigen::Matrix3d rot;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) rot(a, b) = r.at<double>(a, b);
+  const Eigen::Vector3d t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+  if (!rot.allFinite() || !t.allFinite()) return std::nullopt;
+  return Rigid3d(rot, t);
+}
+
+ViewPoses SolveViews(const Dataset& dataset, const Camera& camera, const ChainClosedFormOptions& options) {
+  ViewPoses out;
+  const int n = static_cast<int>(dataset.observations.size());
+  out.world_from_camera.assign(n, std::nullopt);
+  out.round.resize(n);
+  out.posed_by_round.assign(n, 0);
+  Dataset with_camera = dataset;
+  with_camera.camera.camera = camera;
+  ClosedFormOptions known = options.per_view;
+  known.solver.estimate_intrinsics = false;
+  known.resolve_with_median_intrinsics = false;
+  auto views = SolveViewsClosedForm(with_camera, known);
+  if (views.ok()) out.seed = *views;
+  const Rigid3d& world_from_landmark = dataset.landmark.world_from_landmark;
+  for (int k = 0; k < n; ++k) {
+    const Observation& o = dataset.observations[k];
+    if (const auto pnp = PnpPose(o, dataset.landmark, camera)) {
+      out.world_from_camera[k] = world_from_landmark * pnp->Inverse();
+    } else if (views.ok() && views->views[k].ok()) {
+      out.world_from_camera[k] = views->world_from_camera[k];
+    }
+    if (!o.conics.empty()) {
+      out.round[k] = LocateRoundObjects(o, dataset.landmark, camera);
+      if (!out.world_from_camera[k] && out.round[k].camera_from_landmark) {
+        out.world_from_camera[k] = world_from_landmark * out.round[k].camera_from_landmark->Inverse();
+        out.posed_by_round[k] = 1;
+      }
+    }
+  }
+  return out;
+}
+
+// Observations with a chain, per station.
+std::vector<std::vector<int>> StationViews(const Dataset& dataset) {
+  std::vector<std::vector<int>> out(dataset.stations.size());
+  for (size_t k = 0; k < dataset.observations.size(); ++k) {
+    const Observation& o = dataset.observations[k];
+    if (o.station < 0 || o.station >= static_cast<int>(out.size()) || !HasChain(o)) continue;
+    out[o.station].push_back(static_cast<int>(k));
+  }
+  return out;
+}
+
+// AX = XB over every pair of posed views at each station.
+std::vector<MotionPair> MotionPairs(const Dataset& dataset, const ViewPoses& views,
+                                    const std::vector<std::vector<int>>& station_views) {
+  std::vector<MotionPair> pairs;
+  for (const std::vector<int>& ks : station_views) {
+    for (size_t a = 0; a < ks.size(); ++a) {
+      for (size_t b = a + 1; b < ks.size(); ++b) {
+        const int i = ks[a], j = ks[b];
+        if (!views.world_from_camera[i] || !views.world_from_camera[j]) continue;
+        const Rigid3d hand_i = ObservationBaseFromHand(dataset.robot.model, dataset.observations[i]);
+        const Rigid3d hand_j = ObservationBaseFromHand(dataset.robot.model, dataset.observations[j]);
+        MotionPair p;
+        p.hand_motion = hand_j.Inverse() * hand_i;
+        p.camera_motion = views.world_from_camera[j]->Inverse() * *views.world_from_camera[i];
+        pairs.push_back(p);
+      }
+    }
+  }
+  return pairs;
+}
+
+Rigid3d OnBase(BaseType base, const Rigid3d& w) {
+  return base == BaseType::kPlanar ? PlanarToRigid3(Rigid3ToPlanar(w)) : w;
+}
+
+// The paper's station: the mean of the views' eq. (6) poses.
+StatusOr<Rigid3d> MeanStation(const Dataset& dataset, const ViewPoses& views, const std::vector<int>& ks,
+                              const Rigid3d& hand_from_camera) {
+  std::vector<Rigid3d> poses;
+  for (int k : ks) {
+    if (!views.world_from_camera[k]) continue;
+    poses.push_back(WorldFromBase(*views.world_from_camera[k],
+                                  ObservationBaseFromHand(dataset.robot.model, dataset.observations[k]),
+                                  hand_from_camera));
+  }
+  if (poses.empty()) return Status::Error("no view of the station has a pose");
+  return OnBase(dataset.robot.model.base, MeanPose(poses));
+}
+
+// The station's features for the generalized-camera solve.
+StationFeatures Features(const Dataset& dataset, const Camera& camera, const ViewPoses& views,
+                         const std::vector<int>& ks, const Rigid3d& hand_from_camera) {
+  StationFeatures f;
+  const LandmarkSection& l = dataset.landmark;
+  for (size_t v = 0; v < ks.size(); ++v) {
+    const Observation& o = dataset.observations[ks[v]];
+    const int view = static_cast<int>(v);
+    f.camera_from_base.push_back(
+        (ObservationBaseFromHand(dataset.robot.model, o) * hand_from_camera).Inverse());
+    for (const PointObservation& p : o.points) {
+      if (p.id < 0 || p.id >= static_cast<int>(l.points.size())) continue;
+      const auto ray = Unproject(camera, p.uv);
+      if (!ray) continue;
+      f.rays.push_back({view, *ray, l.points[p.id]});
+    }
+    for (const SegmentObservation& s : o.segments) {
+      if (s.id < 0 || s.id >= static_cast<int>(l.segments.size())) continue;
+      const auto r1 = Unproject(camera, s.uv1), r2 = Unproject(camera, s.uv2);
+      if (!r1 || !r2) continue;
+      const Eigen::Vector3d normal = r1->cross(*r2);
+      if (!(normal.norm() > 0.0)) continue;
+      const auto [a, b] = l.segments[s.id];
+      f.plane_points.push_back({view, normal.normalized(), l.points[a]});
+      f.plane_points.push_back({view, normal.normalized(), l.points[b]});
+    }
+    for (const LocatedRoundObject& obj : views.round[ks[v]].objects) {
+      if (!obj.chosen) continue;
+      StationFeatures::Located loc;
+      loc.view = view;
+      loc.camera_point = obj.center;
+      if (obj.kind == ConicObservation::Kind::kCircle) {
+        loc.landmark_point = l.circles[obj.id].center;
+        loc.has_normal = true;
+        loc.camera_normal = obj.normal;
+        loc.landmark_normal = l.circles[obj.id].normal.normalized();
+      } else {
+        loc.landmark_point = l.spheres[obj.id].center;
+      }
+      f.located.push_back(loc);
+    }
+  }
+  return f;
+}
+
+// The paper's two-view disambiguation (eq. 30) over a whole station: where
+// a view's round objects leave more than one pose (RoundPoseAlternative),
+// the arm's known motion between the views decides. With the hand-eye x,
+// every alternative of every view gives the station a pose (eq. 6); the one
+// alternative per view that agrees best with the others is kept: each
+// alternative in turn is the anchor, every other view takes its alternative
+// nearest the anchor, and the anchor of the smallest total disagreement
+// wins. Views posed by their points count with their one pose. A landmark
+// symmetric under a half turn (two coplanar circles) leaves the whole
+// station ambiguous, since every view flips alike; a planar base's floor
+// decides then (the flipped station is off the floor), a spatial base
+// keeps the views' best fits.
+void ResolveRoundAmbiguity(const Dataset& dataset, const std::vector<std::vector<int>>& station_views,
+                           const Rigid3d& x, ViewPoses* views) {
+  const Rigid3d& world_from_landmark = dataset.landmark.world_from_landmark;
+  for (const std::vector<int>& ks : station_views) {
+    struct Option {
+      int view = 0, alternative = -1;  // -1: the view's fixed pose
+      Rigid3d station;
+    };
+    std::vector<std::vector<Option>> per_view;
+    bool ambiguous = false;
+    for (int k : ks) {
+      const Rigid3d base_from_hand = ObservationBaseFromHand(dataset.robot.model, dataset.observations[k]);
+      const RoundObjectsInView& round = views->round[k];
+      // A view posed by its round objects alone has alternatives to choose from.
+      const bool from_round = views->posed_by_round[k] && round.alternatives.size() > 1;
+      std::vector<Option> options;
+      if (from_round) {
+        ambiguous = true;
+        for (size_t a = 0; a < round.alternatives.size(); ++a) {
+          const Rigid3d wc = world_from_landmark * round.alternatives[a].camera_from_landmark.Inverse();
+          options.push_back({k, static_cast<int>(a), WorldFromBase(wc, base_from_hand, x)});
+        }
+      } else if (views->world_from_camera[k]) {
+        options.push_back({k, -1, WorldFromBase(*views->world_from_camera[k], base_from_hand, x)});
+      }
+      if (!options.empty()) per_view.push_back(options);
+    }
+    if (!ambiguous) continue;
+    // Disagreement of two station poses: metres plus radians at the
+    // landmark's distance from the station (1 m at least).
+    const auto distance = [&](const Rigid3d& a, const Rigid3d& b) {
+      const double lever = std::max(1.0, (a.translation - world_from_landmark.translation).norm());
+      return (a.translation - b.translation).norm() + lever * RotationAngleBetween(a.rotation, b.rotation);
+    };
+    double best_total = std::numeric_limits<double>::infinity();
+    std::vector<int> best_pick;
+    for (const std::vector<Option>& anchor_view : per_view) {
+      for (const Option& anchor : anchor_view) {
+        // A planar base stands on the floor: a pose off it (height, tilt)
+        // counts against the anchor in every view.
+        double total = 0.0;
+        if (dataset.robot.model.base == BaseType::kPlanar) {
+          const Rigid3d& a = anchor.station;
+          const double lever = std::max(1.0, (a.translation - world_from_landmark.translation).norm());
+          const double tilt = std::acos(std::clamp((a.rotation * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
+          total += static_cast<double>(per_view.size()) * (std::abs(a.translation.z()) + lever * tilt);
+        }
+        std::vector<int> pick;
+        for (const std::vector<Option>& options : per_view) {
+          size_t nearest = 0;
+          for (size_t a = 1; a < options.size(); ++a) {
+            if (distance(options[a].station, anchor.station) < distance(options[nearest].station, anchor.station)) {
+              nearest = a;
+            }
+          }
+          total += distance(options[nearest].station, anchor.station);
+          pick.push_back(options[nearest].alternative);
+        }
+        if (total < best_total) {
+          best_total = total;
+          best_pick = pick;
+        }
+      }
+    }
+    for (size_t v = 0; v < per_view.size(); ++v) {
+      if (best_pick[v] < 0) continue;
+      const int k = per_view[v].front().view;
+      ApplyRoundAlternative(best_pick[v], &views->round[k]);
+      views->world_from_camera[k] = world_from_landmark * views->round[k].camera_from_landmark->Inverse();
+    }
+  }
+}
+
+bool HasRoundAlternatives(const ViewPoses& views) {
+  for (const RoundObjectsInView& r : views.round) {
+    if (r.alternatives.size() > 1) return true;
+  }
+  return false;
+}
+
+CalibrationEstimate MakeEstimate(const Dataset& dataset, const Camera& camera, const Rigid3d& hand_from_camera,
+                                 const std::vector<Rigid3d>& stations) {
+  CalibrationEstimate e = NominalCalibration(dataset);
+  e.camera = camera;
+  e.camera.width = dataset.camera.width;
+  e.camera.height = dataset.camera.height;
+  e.hand_from_camera = hand_from_camera;
+  e.world_from_base = stations;
+  return e;
+}
+
+// Stations solved from all postures (generalized camera); a station that
+// cannot be solved so takes `fallback`'s pose when given.
+StatusOr<std::vector<Rigid3d>> GeneralizedStations(const Dataset& dataset, const Camera& camera,
+                                                   const ViewPoses& views,
+                                                   const std::vector<std::vector<int>>& station_views,
+                                                   const Rigid3d& hand_from_camera,
+                                                   const StationPoseOptions& options,
+                                                   const std::vector<Rigid3d>* fallback) {
+  std::vector<Rigid3d> out;
+  for (size_t s = 0; s < station_views.size(); ++s) {
+    const StationFeatures f = Features(dataset, camera, views, station_views[s], hand_from_camera);
+    auto pose = SolveStationPose(f, dataset.landmark.world_from_landmark, dataset.robot.model.base, options);
+    if (pose.ok()) {
+      out.push_back(pose->world_from_base);
+    } else if (fallback != nullptr && s < fallback->size()) {
+      out.push_back((*fallback)[s]);
+    } else {
+      return Status::Error("station " + std::to_string(s) + ": " + pose.message());
+    }
+  }
+  return out;
+}
+
+struct Intrinsics {
+  std::string name;
+  Camera camera;
+};
+
+struct Candidate {
+  ChainVariant variant;
+  CalibrationEstimate estimate;
+  bool from_axxb = false;
+  HandEyeSolution hand_eye;
+  int views_index = 0;  // into the ViewPoses of the intrinsics candidates
+};
+
+// Radial k1, k2 by linear least squares at the chain's predictions (Zhang
+// 2000, sec. 3.3): u - u_ideal = fx x (k1 r^2 + k2 r^4), likewise v.
+std::optional<std::array<double, 2>> RadialDistortion(const Dataset& dataset, const CalibrationEstimate& e) {
+  Camera pinhole = e.camera;
+  pinhole.distortion.fill(0.0);
+  std::vector<Eigen::Vector2d> rows;
+  std::vector<double> rhs;
+  for (size_t k = 0; k < dataset.observations.size(); ++k) {
+    const Observation& o = dataset.observations[k];
+    if (o.station < 0 || o.station >= static_cast<int>(e.world_from_base.size()) || !HasChain(o)) continue;
+    const Rigid3d camera_from_landmark =
+        ChainWorldFromCamera(dataset, e, static_cast<int>(k)).Inverse() * dataset.landmark.world_from_landmark;
+    for (const PointObservation& p : o.points) {
+      if (p.id < 0 || p.id >= static_cast<int>(dataset.landmark.points.size())) continue;
+      const Eigen::Vector3d pc = camera_from_landmark * dataset.landmark.points[p.id];
+      if (!(pc.z() > 0.0)) continue;
+      const double x = pc.x() / pc.z(), y = pc.y() / pc.z(), r2 = x * x + y * y;
+      rows.emplace_back(pinhole.fx() * x * r2, pinhole.fx() * x * r2 * r2);
+      rhs.push_back(p.uv.x() - (pinhole.cx + pinhole.fx() * x));
+      rows.emplace_back(pinhole.fy() * y * r2, pinhole.fy() * y * r2 * r2);
+      rhs.push_back(p.uv.y() - (pinhole.cy + pinhole.fy() * y));
+    }
+  }
+  if (rows.size() < 6) return std::nullopt;
+  Eigen::MatrixXd a(rows.size(), 2);
+  Eigen::VectorXd b(rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    a.row(i) = rows[i].transpose();
+    b[i] = rhs[i];
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  if (!(svd.singularValues()[1] > 1e-9 * svd.singularValues()[0])) return std::nullopt;
+  const Eigen::Vector2d k12 = svd.solve(b);
+  if (!k12.allFinite()) return std::nullopt;
+  return std::array<double, 2>{k12[0], k12[1]};
+}
+
+class ChainSolver {
+ public:
+  ChainSolver(const Dataset& dataset, const ChainClosedFormOptions& options)
+      : dataset_(dataset), options_(options), station_views_(StationViews(dataset)) {}
+
+  // Steps 2-5 with the pixels undistorted by `distorted` (its distortion;
+  // its intrinsics are the nominal ones of the candidates).
+  // `base_name` names the starting intrinsics ("nominal", or the first
+  // pass's estimate when the pixels are undistorted with a distortion).
+  StatusOr<ChainClosedForm> Run(const Camera& nominal, const std::string& base_name) {
+    ChainClosedForm out;
+    // Step 2: intrinsics candidates.
+    std::vector<Intrinsics> intrinsics = {{base_name, nominal}};
+    Dataset undistorting = dataset_;
+    undistorting.camera.camera = nominal;
+    ClosedFormOptions paper = options_.per_view;
+    paper.solver.estimate_intrinsics = true;
+    auto paper_views = SolveViewsClosedForm(undistorting, paper);
+    if (paper_views.ok() && paper_views->intrinsics_estimated) {
+      intrinsics.push_back({"view medians (the paper's per-view f, S)", paper_views->camera});
+    }
+    auto dlt = DltCandidate(nominal);
+    if (dlt) intrinsics.push_back(*dlt);
+    auto zhang = PlanarCandidate(nominal, &out.notes);
+    if (zhang) {
+      intrinsics.push_back(*zhang);
+      // The homographies' principal point is often better than their f
+      // (which the search of step 5 then finds along the postures).
+      if (zhang->name.find("cx, cy") != std::string::npos) {
+        const Intrinsics& f_source = intrinsics[paper_views.ok() && paper_views->intrinsics_estimated ? 1 : 0];
+        Intrinsics centre{"planar homographies' principal point, " + f_source.name + "' f", f_source.camera};
+        centre.camera.cx = zhang->camera.cx;
+        centre.camera.cy = zhang->camera.cy;
+        intrinsics.push_back(centre);
+      }
+    }
+
+    // Steps 3-4 for each (the view medians' poses are the paper's second
+    // pass, already solved).
+    std::vector<Candidate> candidates;
+    for (size_t c = 0; c < intrinsics.size(); ++c) {
+      if (c == 1 && paper_views.ok() && paper_views->intrinsics_estimated && options_.per_view.resolve_with_median_intrinsics) {
+        views_.push_back(ViewsFromSeed(*paper_views));
+      } else {
+        views_.push_back(SolveViews(dataset_, intrinsics[c].camera, options_));
+      }
+      const ViewPoses& views = views_.back();
+      // The hand-eye from located centres does not depend on a round
+      // object's ambiguous pose; AX = XB on the views' poses does: it is
+      // solved again after the ambiguity is resolved with the located one.
+      std::vector<std::pair<std::string, Rigid3d>> hand_eyes = {{"nominal", dataset_.robot.model.hand_from_camera}};
+      HandEyeSolution axxb;
+      const std::vector<MotionPair> pairs = MotionPairs(dataset_, views, station_views_);
+      auto he = SolveHandEye(pairs, dataset_.robot.model.hand_from_camera, options_.hand_eye);
+      if (he.ok()) {
+        axxb = *he;
+        hand_eyes.push_back({"AX = XB", he->hand_from_camera});
+        if (!he->degenerate.empty()) hand_eye_notes_.push_back(he->degenerate);
+      } else {
+        hand_eye_notes_.push_back(he.message() + ": nominal hand-eye kept");
+      }
+      auto located = SolveHandEyeFromLocatedPoints(LocatedViews(views), dataset_.robot.model.hand_from_camera);
+      HandEyeSolution located_solution;
+      if (located.ok()) {
+        located_solution = *located;
+        hand_eyes.push_back({"located points (AX = XB without rotations)", located->hand_from_camera});
+        // Far from the landmark the located points fix the rotation far
+        // better than the translation (the views' depth is poor): also with
+        // the nominal translation.
+        if (located->rotation_determined) {
+          hand_eyes.push_back({"located points' rotation, nominal translation",
+                               Rigid3d(located->hand_from_camera.rotation,
+                                       dataset_.robot.model.hand_from_camera.translation)});
+        }
+      }
+      if (located.ok() && HasRoundAlternatives(views)) {
+        ViewPoses resolved = views;
+        ResolveRoundAmbiguity(dataset_, station_views_, located->hand_from_camera, &resolved);
+        auto again = SolveHandEye(MotionPairs(dataset_, resolved, station_views_),
+                                  dataset_.robot.model.hand_from_camera, options_.hand_eye);
+        if (again.ok()) {
+          axxb = *again;
+          hand_eyes.push_back({"AX = XB", again->hand_from_camera});
+        }
+      }
+      for (const auto& [he_name, x] : hand_eyes) {
+        // Round objects' ambiguous poses resolved with this hand-eye.
+        ViewPoses resolved = views;
+        ResolveRoundAmbiguity(dataset_, station_views_, x, &resolved);
+        // Stations: the paper's mean, and all postures at once.
+        std::vector<Rigid3d> mean;
+        std::string mean_failure;
+        for (const std::vector<int>& ks : station_views_) {
+          auto m = MeanStation(dataset_, resolved, ks, x);
+          if (!m.ok()) {
+            mean_failure = m.message();
+            break;
+          }
+          mean.push_back(*m);
+        }
+        auto general = GeneralizedStations(dataset_, intrinsics[c].camera, resolved, station_views_, x, options_.station,
+                                           mean_failure.empty() ? &mean : nullptr);
+        for (int kind = 0; kind < 2; ++kind) {
+          Candidate cand;
+          cand.variant.intrinsics = intrinsics[c].name;
+          cand.variant.hand_eye = he_name;
+          cand.variant.stations = kind == 0 ? "view mean (eq. 6)" : "all postures at once";
+          cand.from_axxb = he_name != "nominal";
+          cand.hand_eye = he_name == "AX = XB" ? axxb : located_solution;
+          if (he_name == "located points' rotation, nominal translation") cand.hand_eye.hand_from_camera = x;
+          cand.views_index = static_cast<int>(c);
+          if (kind == 0 && !mean_failure.empty()) {
+            cand.variant.message = mean_failure;
+          } else if (kind == 1 && !general.ok()) {
+            cand.variant.message = general.message();
+          } else {
+            cand.estimate = MakeEstimate(dataset_, intrinsics[c].camera, x, kind == 0 ? mean : *general);
+            Score(&cand);
+          }
+          candidates.push_back(cand);
+        }
+      }
+    }
+    // Step 5: the lowest whole-chain RMS (fewest unpredictable features
+    // first), after the search of f from each of the best few.
+    std::vector<const Candidate*> ranked;
+    for (const Candidate& c : candidates) {
+      out.variants.push_back(c.variant);
+      if (c.variant.ok) ranked.push_back(&c);
+    }
+    std::stable_sort(ranked.begin(), ranked.end(),
+                     [](const Candidate* a, const Candidate* b) { return Better(a->variant, b->variant); });
+    const Candidate* best = ranked.empty() ? nullptr : ranked.front();
+    if (best == nullptr) {
+      std::string why = "closed form: no combination gives an estimate";
+      for (const Candidate& c : candidates) {
+        if (!c.variant.message.empty()) {
+          why += " (" + c.variant.intrinsics + ", " + c.variant.hand_eye + ", " + c.variant.stations + ": " +
+                 c.variant.message + ")";
+          break;
+        }
+      }
+      return Status::Error(why);
+    }
+    Candidate winner = *best;
+    if (options_.search_focal_length) {
+      for (size_t i = 0; i < ranked.size() && i < kSearchedCandidates; ++i) {
+        Candidate searched = *ranked[i];
+        SearchIntrinsic(0, &searched, &out);
+        if (options_.search_principal_point) {
+          SearchIntrinsic(1, &searched, &out);
+          SearchIntrinsic(2, &searched, &out);
+          SearchIntrinsic(0, &searched, &out);
+        }
+        if (Better(searched.variant, winner.variant)) winner = searched;
+      }
+    }
+    out.estimate = winner.estimate;
+    out.reprojection_rms_px = winner.variant.rms_px;
+    out.unpredictable_features = winner.variant.unpredictable;
+    out.intrinsics_source = winner.variant.intrinsics;
+    out.hand_eye_source = winner.variant.hand_eye;
+    out.stations_source = winner.variant.stations;
+    if (winner.from_axxb) out.hand_eye = winner.hand_eye;
+    if (!winner.from_axxb) {
+      // One note per kind of degeneracy (each intrinsics candidate's views
+      // give their own axis estimate; the first is enough to act on).
+      for (const std::string& n : hand_eye_notes_) {
+        const std::string kind = n.substr(0, n.find('('));
+        bool seen = false;
+        for (const std::string& m : out.notes) seen = seen || m.rfind("hand-eye: " + kind, 0) == 0;
+        if (!seen) out.notes.push_back("hand-eye: " + n);
+      }
+      if (hand_eye_notes_.empty()) {
+        out.notes.push_back("hand-eye: the relative motions' estimate reprojected worse than the nominal one, "
+                            "which is kept (views too far or too few for their relative poses)");
+      }
+    } else if (!winner.hand_eye.degenerate.empty()) {
+      out.notes.push_back("hand-eye: " + winner.hand_eye.degenerate);
+    }
+    out.views = views_[winner.views_index].seed;
+    return out;
+  }
+
+ private:
+  static bool Better(const ChainVariant& a, const ChainVariant& b) {
+    if (a.unpredictable != b.unpredictable) return a.unpredictable < b.unpredictable;
+    return a.rms_px < b.rms_px;
+  }
+
+  void Score(Candidate* c) const {
+    const ChainResiduals r = EvaluateChain(dataset_, c->estimate);
+    c->variant.ok = r.coordinates > 0;
+    c->variant.rms_px = r.rms_px;
+    c->variant.unpredictable = r.unpredictable;
+    if (!c->variant.ok) c->variant.message = "no feature to evaluate";
+  }
+
+  // The paper's second pass as view poses (line/point views; round objects
+  // located with the same camera).
+  ViewPoses ViewsFromSeed(const ClosedFormSeed& seed) const {
+    ViewPoses out;
+    const int n = static_cast<int>(dataset_.observations.size());
+    out.seed = seed;
+    out.world_from_camera.assign(n, std::nullopt);
+    out.round.resize(n);
+    out.posed_by_round.assign(n, 0);
+    for (int k = 0; k < n; ++k) {
+      const Observation& o = dataset_.observations[k];
+      if (const auto pnp = PnpPose(o, dataset_.landmark, seed.camera)) {
+        out.world_from_camera[k] = dataset_.landmark.world_from_landmark * pnp->Inverse();
+      } else if (seed.views[k].ok()) {
+        out.world_from_camera[k] = seed.world_from_camera[k];
+      }
+      if (o.conics.empty()) continue;
+      out.round[k] = LocateRoundObjects(o, dataset_.landmark, seed.camera);
+      if (!out.world_from_camera[k] && out.round[k].camera_from_landmark) {
+        out.world_from_camera[k] = dataset_.landmark.world_from_landmark * out.round[k].camera_from_landmark->Inverse();
+        out.posed_by_round[k] = 1;
+      }
+    }
+    return out;
+  }
+
+  // Every posed view's landmark points (and located round objects) in its
+  // camera frame, for the hand-eye from located points.
+  std::vector<LocatedPointView> LocatedViews(const ViewPoses& views) const {
+    std::vector<LocatedPointView> out;
+    const LandmarkSection& l = dataset_.landmark;
+    for (size_t k = 0; k < dataset_.observations.size(); ++k) {
+      const Observation& o = dataset_.observations[k];
+      if (!HasChain(o) || o.station < 0 || o.station >= static_cast<int>(dataset_.stations.size())) continue;
+      LocatedPointView v;
+      v.station = o.station;
+      v.base_from_hand = ObservationBaseFromHand(dataset_.robot.model, o);
+      if (views.world_from_camera[k]) {
+        const Rigid3d camera_from_landmark = views.world_from_camera[k]->Inverse() * l.world_from_landmark;
+        for (const PointObservation& p : o.points) {
+          if (p.id < 0 || p.id >= static_cast<int>(l.points.size())) continue;
+          v.point_ids.push_back(p.id);
+          v.camera_points.push_back(camera_from_landmark * l.points[p.id]);
+        }
+      }
+      // Round objects' centres as located by their conics (ids after the points').
+      for (const LocatedRoundObject& obj : views.round[k].objects) {
+        if (!obj.chosen) continue;
+        const int base = static_cast<int>(l.points.size()) +
+                         (obj.kind == ConicObservation::Kind::kCircle ? 0 : static_cast<int>(l.circles.size()));
+        v.point_ids.push_back(base + obj.id);
+        v.camera_points.push_back(obj.center);
+      }
+      if (!v.point_ids.empty()) out.push_back(v);
+    }
+    return out;
+  }
+
+  // Non-planar landmarks: every view's 3 x 4 projection by the DLT (>= 6
+  // points off one plane), decomposed into K (OpenCV's RQ); the medians of
+  // fx, fy, cx, cy over the views. Unlike the paper's line solution it
+  // needs no known principal point.
+  std::optional<Intrinsics> DltCandidate(const Camera& nominal) const {
+    const LandmarkSection& l = dataset_.landmark;
+    std::vector<double> fx, fy, cx, cy;
+    for (const Observation& o : dataset_.observations) {
+      std::vector<Eigen::Vector3d> object;
+      std::vector<Eigen::Vector2d> image;
+      for (const PointObservation& p : o.points) {
+        if (p.id < 0 || p.id >= static_cast<int>(l.points.size())) continue;
+        const auto ray = Unproject(nominal, p.uv);
+        if (!ray) continue;
+        object.push_back(l.points[p.id]);
+        image.emplace_back(nominal.cx + nominal.fx() * ray->x(), nominal.cy + nominal.fy() * ray->y());
+      }
+      if (object.size() < 6) continue;
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (const auto& x : object) centroid += x;
+      centroid /= static_cast<double>(object.size());
+      Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+      double scale = 0.0;
+      for (const auto& x : object) {
+        scatter += (x - centroid) * (x - centroid).transpose();
+        scale += (x - centroid).norm();
+      }
+      const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvalues();
+      if (!(ev[0] > 1e-6 * ev[2])) return std::nullopt;  // coplanar points: a homography, not a DLT
+      scale = object.size() / scale;
+      // Normalised DLT: points about their centroid, pixels by the nominal K.
+      const int n = static_cast<int>(object.size());
+      Eigen::MatrixXd a(2 * n, 12);
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector4d x = ((object[i] - centroid) * scale).homogeneous();
+        const double u = (image[i].x() - nominal.cx) / nominal.fx(), v = (image[i].y() - nominal.cy) / nominal.fy();
+        a.row(2 * i) << x.transpose(), Eigen::RowVector4d::Zero(), -u * x.transpose();
+        a.row(2 * i + 1) << Eigen::RowVector4d::Zero(), x.transpose(), -v * x.transpose();
+      }
+      Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
+      const Eigen::VectorXd h = svd.matrixV().col(11);
+      Eigen::Matrix<double, 3, 4> pn;
+      pn << h.segment<4>(0).transpose(), h.segment<4>(4).transpose(), h.segment<4>(8).transpose();
+      // Undo the normalisations: P = K_nominal Pn T.
+      Eigen::Matrix3d kn = Eigen::Matrix3d::Identity();
+      kn(0, 0) = nominal.fx();
+      kn(1, 1) = nominal.fy();
+      kn(0, 2) = nominal.cx;
+      kn(1, 2) = nominal.cy;
+      Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
+      t.topLeftCorner<3, 3>() *= scale;
+      t.topRightCorner<3, 1>() = -scale * centroid;
+      const Eigen::Matrix<double, 3, 4> p = kn * pn * t;
+      cv::Matx34d pm;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) pm(r, c) = p(r, c);
+      cv::Mat k, rot, trans;
+      try {
+        cv::decomposeProjectionMatrix(cv::Mat(pm), k, rot, trans);
+      } catch (const cv::Exception&) {
+        continue;
+      }
+      k /= k.at<double>(2, 2);
+      const double kfx = std::abs(k.at<double>(0, 0)), kfy = std::abs(k.at<double>(1, 1));
+      if (!(kfx > 0.0 && kfy > 0.0) || !std::isfinite(kfx) || !std::isfinite(kfy)) continue;
+      fx.push_back(kfx);
+      fy.push_back(kfy);
+      cx.push_back(k.at<double>(0, 2));
+      cy.push_back(k.at<double>(1, 2));
+    }
+    if (fx.size() < 1) return std::nullopt;
+    Camera c = nominal;
+    c.focal_length = Median(fy) * nominal.pixel_pitch_y;
+    c.scale_x = Median(fx) * nominal.pixel_pitch_x / c.focal_length;
+    c.cx = Median(cx);
+    c.cy = Median(cy);
+    return Intrinsics{"views' projection matrices (DLT, medians)", c};
+  }
+
+  // Zhang's intrinsics when the landmark's points are coplanar.
+  std::optional<Intrinsics> PlanarCandidate(const Camera& nominal, std::vector<std::string>* notes) const {
+    const LandmarkSection& l = dataset_.landmark;
+    if (l.points.size() < 4) return std::nullopt;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const auto& p : l.points) centroid += p;
+    centroid /= static_cast<double>(l.points.size());
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (const auto& p : l.points) scatter += (p - centroid) * (p - centroid).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+    if (!(eig.eigenvalues()[0] <= 1e-12 * eig.eigenvalues()[2])) return std::nullopt;  // not planar
+    const Eigen::Vector3d ex = eig.eigenvectors().col(2), ey = eig.eigenvectors().col(1);
+    std::vector<PlanarView> views;
+    for (const Observation& o : dataset_.observations) {
+      PlanarView v;
+      for (const PointObservation& p : o.points) {
+        if (p.id < 0 || p.id >= static_cast<int>(l.points.size())) continue;
+        const auto ray = Unproject(nominal, p.uv);  // undistorted with the nominal camera
+        if (!ray) continue;
+        const Eigen::Vector3d d = l.points[p.id] - centroid;
+        v.plane.emplace_back(d.dot(ex), d.dot(ey));
+        v.uv.emplace_back(nominal.cx + nominal.fx() * ray->x(), nominal.cy + nominal.fy() * ray->y());
+      }
+      if (v.plane.size() >= 4) views.push_back(v);
+    }
+    auto k = PlanarIntrinsicsFromViews(views, nominal, options_.planar_intrinsics);
+    if (!k.ok()) {
+      notes->push_back("intrinsics: the planar landmark's homographies do not determine them: " + k.message());
+      return std::nullopt;
+    }
+    Camera c = nominal;
+    c.focal_length = k->fy * nominal.pixel_pitch_y;
+    c.scale_x = (k->fx * nominal.pixel_pitch_x) / c.focal_length;
+    c.cx = k->cx;
+    c.cy = k->cy;
+    return Intrinsics{"planar homographies (" + k->form + ")", c};
+  }
+
+  static bool he_kind_rotation_only(const std::string& kind) {
+    return kind == "located points' rotation, nominal translation";
+  }
+
+  // Step 5's search of f with the generalized stations (each step closed
+  // form), keeping the winner's S and principal point.
+  // parameter 0: f; 1, 2: cx, cy.
+  void SearchIntrinsic(int parameter, Candidate* winner, ChainClosedForm* out) {
+    const ViewPoses& winner_views = views_[winner->views_index];
+    const Camera base = winner->estimate.camera;
+    const std::string hand_eye_kind = winner->variant.hand_eye;
+    // At each f the views' poses (PnP), the hand-eye of the winner's kind
+    // and the stations are solved again: a profile of the chain's RMS over f.
+    const auto evaluate = [&](double value, Candidate* c) {
+      Camera cam = base;
+      if (parameter == 0) cam.focal_length = base.focal_length * std::exp(value);
+      if (parameter == 1) cam.cx = base.cx + value;
+      if (parameter == 2) cam.cy = base.cy + value;
+      ViewPoses views = winner_views;
+      for (size_t k = 0; k < dataset_.observations.size(); ++k) {
+        const Observation& o = dataset_.observations[k];
+        if (const auto pnp = PnpPose(o, dataset_.landmark, cam)) {
+          views.world_from_camera[k] = dataset_.landmark.world_from_landmark * pnp->Inverse();
+        }
+        if (!o.conics.empty()) {
+          views.round[k] = LocateRoundObjects(o, dataset_.landmark, cam);
+          if (!PnpPose(o, dataset_.landmark, cam) && views.round[k].camera_from_landmark) {
+            views.world_from_camera[k] = dataset_.landmark.world_from_landmark * views.round[k].camera_from_landmark->Inverse();
+            views.posed_by_round[k] = 1;
+          }
+        }
+      }
+      Rigid3d x = winner->estimate.hand_from_camera;
+      ResolveRoundAmbiguity(dataset_, station_views_, x, &views);
+      if (hand_eye_kind == "AX = XB") {
+        auto he = SolveHandEye(MotionPairs(dataset_, views, station_views_), dataset_.robot.model.hand_from_camera,
+                               options_.hand_eye);
+        if (he.ok()) {
+          x = he->hand_from_camera;
+          c->hand_eye = *he;
+        }
+      } else if (hand_eye_kind != "nominal") {
+        auto he = SolveHandEyeFromLocatedPoints(LocatedViews(views), dataset_.robot.model.hand_from_camera);
+        if (he.ok()) {
+          x = he_kind_rotation_only(hand_eye_kind) ? Rigid3d(he->hand_from_camera.rotation,
+                                                             dataset_.robot.model.hand_from_camera.translation)
+                                                   : he->hand_from_camera;
+          c->hand_eye = *he;
+          c->hand_eye.hand_from_camera = x;
+        }
+      }
+      ResolveRoundAmbiguity(dataset_, station_views_, x, &views);
+      auto stations = GeneralizedStations(dataset_, cam, views, station_views_, x, options_.station, nullptr);
+      if (!stations.ok()) return std::numeric_limits<double>::infinity();
+      c->estimate = MakeEstimate(dataset_, cam, x, *stations);
+      Score(c);
+      return c->variant.unpredictable > 0 ? std::numeric_limits<double>::infinity() : c->variant.rms_px;
+    };
+    // Golden-section search over the range (log f, or the centre's offset in px).
+    const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
+    const double range = parameter == 0 ? std::log(options_.focal_search_range) : options_.center_search_px;
+    double lo = -range, hi = range;
+    Candidate c1 = *winner, c2 = *winner;
+    double x1 = hi - phi * (hi - lo), x2 = lo + phi * (hi - lo);
+    double f1 = evaluate(x1, &c1), f2 = evaluate(x2, &c2);
+    for (int i = 2; i < options_.focal_search_evaluations; ++i) {
+      if (f1 < f2) {
+        hi = x2;
+        x2 = x1;
+        f2 = f1;
+        c2 = c1;
+        x1 = hi - phi * (hi - lo);
+        f1 = evaluate(x1, &c1);
+      } else {
+        lo = x1;
+        x1 = x2;
+        f1 = f2;
+        c1 = c2;
+        x2 = lo + phi * (hi - lo);
+        f2 = evaluate(x2, &c2);
+      }
+    }
+    Candidate& found = f1 < f2 ? c1 : c2;
+    const double rms = std::min(f1, f2);
+    if (std::isfinite(rms) && rms < winner->variant.rms_px) {
+      std::ostringstream name;
+      if (parameter == 0) {
+        name << winner->variant.intrinsics << ", f searched along the postures (" << found.estimate.camera.focal_length
+             << ")";
+      } else if (winner->variant.intrinsics.find("centre searched") == std::string::npos) {
+        name << winner->variant.intrinsics << ", centre searched";
+      } else {
+        name << winner->variant.intrinsics;
+      }
+      found.variant.intrinsics = name.str();
+      found.variant.stations = "all postures at once";
+      out->variants.push_back(found.variant);
+      *winner = found;
+    }
+  }
+
+  const Dataset& dataset_;
+  const ChainClosedFormOptions& options_;
+  std::vector<std::vector<int>> station_views_;
+  std::vector<ViewPoses> views_;
+  std::vector<std::string> hand_eye_notes_;
+};
+
+bool Improves(const ChainClosedForm& a, const ChainClosedForm& b) {
+  if (a.unpredictable_features != b.unpredictable_features) return a.unpredictable_features < b.unpredictable_features;
+  return a.reprojection_rms_px < b.reprojection_rms_px;
+}
+
+}  // namespace
+
+StatusOr<ChainClosedForm> SolveChainClosedForm(const Dataset& dataset, const ChainClosedFormOptions& options) {
+  if (const Status s = options.Validate(); !s.ok()) return Status::Error("closed form: invalid options: " + s.message());
+  if (dataset.observations.empty()) return Status::Error("closed form: the dataset has no observations");
+  if (dataset.stations.empty()) return Status::Error("closed form: the dataset has no stations");
+  Camera nominal = dataset.camera.camera;
+  nominal.width = dataset.camera.width;
+  nominal.height = dataset.camera.height;
+  auto first = ChainSolver(dataset, options).Run(nominal, "nominal");
+  if (!first.ok()) return first;
+  // A second pass of steps 2-5 from the first's intrinsics: the views'
+  // poses, the hand-eye and the stations follow the f found (a fixed second
+  // pass, not an iteration to convergence); kept when the chain reprojects
+  // better.
+  for (int pass = 1; pass < options.passes; ++pass) {
+    auto again = ChainSolver(dataset, options).Run(first->estimate.camera, "pass " + std::to_string(pass) + "'s");
+    if (!again.ok() || !Improves(*again, *first)) break;
+    first = std::move(again);
+  }
+  if (!options.estimate_distortion) return first;
+  // Step 6: k1, k2 at the chain's predictions, then steps 2-5 again on the
+  // pixels undistorted with them; kept when the chain reprojects better.
+  const auto k = RadialDistortion(dataset, first->estimate);
+  if (!k) return first;
+  Camera distorted = first->estimate.camera;
+  distorted.distortion = {(*k)[0], (*k)[1], 0.0, 0.0, 0.0};
+  auto second = ChainSolver(dataset, options).Run(distorted, "the first pass's, undistorted with k1, k2");
+  if (!second.ok() || !Improves(*second, *first)) return first;
+  second->notes.push_back("distortion: k1, k2 by linear least squares at the chain's predictions");
+  return second;
+}
+
+}  // namespace activecal

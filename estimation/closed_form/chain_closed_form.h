@@ -1,0 +1,100 @@
+// The closed form of the whole chain: every quantity the refinement
+// estimates (intrinsics, hand_from_camera, every station's base pose), from
+// all views together, with no iteration on the full problem.
+//
+//  1. Every view alone: the paper's line/point solution (eqs. 9-26,
+//     closed_form_seed.h) and, for round objects, the conic solution
+//     (eqs. 27-29, conic_views.h), whose circle candidates the view's other
+//     objects disambiguate.
+//  2. Intrinsics candidates: the nominal camera; the medians of the views'
+//     own f and S (the paper's); for planar landmarks the multi-homography
+//     solution (Zhang 2000, planar_intrinsics.h) where the views determine it.
+//  3. For each candidate, every view's pose with those intrinsics known; the
+//     hand-eye transform from the relative motions within each station,
+//     pooled over stations (AX = XB, hand_eye.h), or the nominal one where
+//     the motions do not determine it (named in `notes`).
+//  4. Every station: the paper's mean of the views' eq. (6) poses, and the
+//     pose solved linearly from ALL its postures at once (station_pose.h:
+//     the postures form one generalized camera through the arm).
+//  5. Every combination is a full estimate with the same parameters; the one
+//     whose whole chain reprojects best over all views wins
+//     (chain_residuals.h). Where no candidate's f is determined by the views
+//     (far from a small landmark every view is nearly affine), f is then
+//     searched along one dimension, each step closed form: the generalized
+//     stations re-solved and the chain re-evaluated.
+//     Steps 2-5 run a second time from the first pass's intrinsics, so
+//     that the views' poses and the hand-eye follow the f found.
+//  6. Optionally the radial distortion k1, k2 by linear least squares at the
+//     chain's predictions (Zhang 2000, sec. 3.3), then steps 3-5 once more
+//     on the pixels undistorted with it.
+// Pixels are undistorted with the dataset's nominal camera until step 6.
+// Never reads ground truth.
+#ifndef ACTIVECAL_ESTIMATION_CLOSED_FORM_CHAIN_CLOSED_FORM_H_
+#define ACTIVECAL_ESTIMATION_CLOSED_FORM_CHAIN_CLOSED_FORM_H_
+
+#include <string>
+#include <vector>
+
+#include "estimation/closed_form/closed_form_seed.h"
+#include "estimation/closed_form/hand_eye.h"
+#include "estimation/closed_form/planar_intrinsics.h"
+#include "estimation/closed_form/station_pose.h"
+#include "estimation/dataset/dataset.h"
+#include "estimation/dataset/estimate.h"
+#include "geometry/status.h"
+
+namespace activecal {
+
+struct ChainClosedFormOptions {
+  ClosedFormOptions per_view;  // the paper's per-view solution (RANSAC etc.)
+  HandEyeOptions hand_eye;
+  PlanarIntrinsicsOptions planar_intrinsics;
+  StationPoseOptions station;
+  // Step 5's one-dimensional search of f: over [nominal / r, nominal * r].
+  bool search_focal_length = true;
+  double focal_search_range = 1.5;
+  int focal_search_evaluations = 25;
+  // Then cx and cy the same way (within +- center_search_px), and f again.
+  bool search_principal_point = true;
+  double center_search_px = 15.0;
+  // Steps 2-5 run this many times, each pass from the previous pass's
+  // intrinsics (a fixed count: the views' poses and the hand-eye then follow
+  // the f the search found).
+  int passes = 2;
+  // Step 6 (k1, k2); off by default because the refinement keeps the
+  // distortion fixed by default, at the seed's value.
+  bool estimate_distortion = false;
+  Status Validate() const;
+};
+
+// One combination of step 5 and its whole-chain RMS.
+struct ChainVariant {
+  std::string intrinsics;  // "nominal", "view medians", "planar homographies (fx, fy, cx, cy)", ...
+  std::string hand_eye;    // "nominal", "AX = XB"
+  std::string stations;    // "view mean", "all postures"
+  bool ok = false;
+  std::string message;     // why it failed
+  double rms_px = 0.0;
+  int unpredictable = 0;
+};
+
+struct ChainClosedForm {
+  CalibrationEstimate estimate;  // intrinsics, hand_from_camera, stations (dataset's landmark)
+  double reprojection_rms_px = 0.0;  // the whole chain over every feature
+  int unpredictable_features = 0;
+  std::string intrinsics_source, hand_eye_source, stations_source;  // the winner's
+  // What the data could not determine and kept its nominal value, in words.
+  std::vector<std::string> notes;
+  std::vector<ChainVariant> variants;  // every combination tried
+  HandEyeSolution hand_eye;            // the winner's AX = XB solution, when used
+  // The paper's per-view solution with the winner's intrinsics: each view's
+  // status and pose, the failed views (line/point views; stations empty).
+  ClosedFormSeed views;
+};
+
+// Fails (with a message) for invalid options or when no view can be solved.
+StatusOr<ChainClosedForm> SolveChainClosedForm(const Dataset& dataset, const ChainClosedFormOptions& options = {});
+
+}  // namespace activecal
+
+#endif  // ACTIVECAL_ESTIMATION_CLOSED_FORM_CHAIN_CLOSED_FORM_H_
