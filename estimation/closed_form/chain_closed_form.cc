@@ -435,11 +435,36 @@ class ChainSolver {
       }
     }
 
+    // Held parameters keep the nominal value in every candidate; candidates
+    // left equal to an earlier one are dropped.
+    {
+      std::vector<Intrinsics> kept;
+      for (Intrinsics cand : intrinsics) {
+        if (options_.hold_focal_length) cand.camera.focal_length = nominal.focal_length;
+        if (options_.hold_scale_x) cand.camera.scale_x = nominal.scale_x;
+        if (options_.hold_principal_point) {
+          cand.camera.cx = nominal.cx;
+          cand.camera.cy = nominal.cy;
+        }
+        bool repeated = false;
+        for (const Intrinsics& k : kept) {
+          repeated = repeated || (k.camera.focal_length == cand.camera.focal_length &&
+                                  k.camera.scale_x == cand.camera.scale_x && k.camera.cx == cand.camera.cx &&
+                                  k.camera.cy == cand.camera.cy);
+        }
+        if (!repeated) kept.push_back(cand);
+      }
+      // The view medians' poses below are tied to index 1 only when it is
+      // still the view medians' candidate.
+      paper_medians_kept_ = kept.size() > 1 && kept[1].name == "view medians (the paper's per-view f, S)";
+      intrinsics = kept;
+    }
     // Steps 3-4 for each (the view medians' poses are the paper's second
     // pass, already solved).
     std::vector<Candidate> candidates;
     for (size_t c = 0; c < intrinsics.size(); ++c) {
-      if (c == 1 && paper_views.ok() && paper_views->intrinsics_estimated && options_.per_view.resolve_with_median_intrinsics) {
+      if (c == 1 && paper_medians_kept_ && paper_views.ok() && paper_views->intrinsics_estimated &&
+          options_.per_view.resolve_with_median_intrinsics) {
         views_.push_back(ViewsFromSeed(*paper_views));
       } else {
         views_.push_back(SolveViews(dataset_, intrinsics[c].camera, options_));
@@ -449,40 +474,44 @@ class ChainSolver {
       // object's ambiguous pose; AX = XB on the views' poses does: it is
       // solved again after the ambiguity is resolved with the located one.
       std::vector<std::pair<std::string, Rigid3d>> hand_eyes = {{"nominal", dataset_.robot.model.hand_from_camera}};
-      HandEyeSolution axxb;
-      const std::vector<MotionPair> pairs = MotionPairs(dataset_, views, station_views_);
-      auto he = SolveHandEye(pairs, dataset_.robot.model.hand_from_camera, options_.hand_eye);
-      if (he.ok()) {
-        axxb = *he;
-        hand_eyes.push_back({"AX = XB", he->hand_from_camera});
-        if (!he->degenerate.empty()) hand_eye_notes_.push_back(he->degenerate);
-      } else {
-        hand_eye_notes_.push_back(he.message() + ": nominal hand-eye kept");
+      if (options_.hold_hand_from_camera) {
+        hand_eye_notes_.push_back("held at the nominal value (fixed in the refinement)");
       }
-      auto located = SolveHandEyeFromLocatedPoints(LocatedViews(views), dataset_.robot.model.hand_from_camera);
-      HandEyeSolution located_solution;
-      if (located.ok()) {
-        located_solution = *located;
-        hand_eyes.push_back({"located points (AX = XB without rotations)", located->hand_from_camera});
-        // Far from the landmark the located points fix the rotation far
-        // better than the translation (the views' depth is poor): also with
-        // the nominal translation.
-        if (located->rotation_determined) {
-          hand_eyes.push_back({"located points' rotation, nominal translation",
-                               Rigid3d(located->hand_from_camera.rotation,
-                                       dataset_.robot.model.hand_from_camera.translation)});
+      HandEyeSolution axxb, located_solution;
+      if (!options_.hold_hand_from_camera) {
+        const std::vector<MotionPair> pairs = MotionPairs(dataset_, views, station_views_);
+        auto he = SolveHandEye(pairs, dataset_.robot.model.hand_from_camera, options_.hand_eye);
+        if (he.ok()) {
+          axxb = *he;
+          hand_eyes.push_back({"AX = XB", he->hand_from_camera});
+          if (!he->degenerate.empty()) hand_eye_notes_.push_back(he->degenerate);
+        } else {
+          hand_eye_notes_.push_back(he.message() + ": nominal hand-eye kept");
         }
-      }
-      if (located.ok() && HasRoundAlternatives(views)) {
-        ViewPoses resolved = views;
-        ResolveRoundAmbiguity(dataset_, station_views_, located->hand_from_camera, &resolved);
-        auto again = SolveHandEye(MotionPairs(dataset_, resolved, station_views_),
-                                  dataset_.robot.model.hand_from_camera, options_.hand_eye);
-        if (again.ok()) {
-          axxb = *again;
-          hand_eyes.push_back({"AX = XB", again->hand_from_camera});
+        auto located = SolveHandEyeFromLocatedPoints(LocatedViews(views), dataset_.robot.model.hand_from_camera);
+        if (located.ok()) {
+          located_solution = *located;
+          hand_eyes.push_back({"located points (AX = XB without rotations)", located->hand_from_camera});
+          // Far from the landmark the located points fix the rotation far
+          // better than the translation (the views' depth is poor): also with
+          // the nominal translation.
+          if (located->rotation_determined) {
+            hand_eyes.push_back({"located points' rotation, nominal translation",
+                                 Rigid3d(located->hand_from_camera.rotation,
+                                         dataset_.robot.model.hand_from_camera.translation)});
+          }
         }
-      }
+        if (located.ok() && HasRoundAlternatives(views)) {
+          ViewPoses resolved = views;
+          ResolveRoundAmbiguity(dataset_, station_views_, located->hand_from_camera, &resolved);
+          auto again = SolveHandEye(MotionPairs(dataset_, resolved, station_views_),
+                                    dataset_.robot.model.hand_from_camera, options_.hand_eye);
+          if (again.ok()) {
+            axxb = *again;
+            hand_eyes.push_back({"AX = XB", again->hand_from_camera});
+          }
+        }
+      }  // hand-eye not held
       for (const auto& [he_name, x] : hand_eyes) {
         // Round objects' ambiguous poses resolved with this hand-eye.
         ViewPoses resolved = views;
@@ -546,11 +575,11 @@ class ChainSolver {
     if (options_.search_focal_length) {
       for (size_t i = 0; i < ranked.size() && i < kSearchedCandidates; ++i) {
         Candidate searched = *ranked[i];
-        SearchIntrinsic(0, &searched, &out);
-        if (options_.search_principal_point) {
+        if (!options_.hold_focal_length) SearchIntrinsic(0, &searched, &out);
+        if (options_.search_principal_point && !options_.hold_principal_point) {
           SearchIntrinsic(1, &searched, &out);
           SearchIntrinsic(2, &searched, &out);
-          SearchIntrinsic(0, &searched, &out);
+          if (!options_.hold_focal_length) SearchIntrinsic(0, &searched, &out);
         }
         if (Better(searched.variant, winner.variant)) winner = searched;
       }
@@ -876,6 +905,7 @@ class ChainSolver {
   const ChainClosedFormOptions& options_;
   std::vector<std::vector<int>> station_views_;
   std::vector<ViewPoses> views_;
+  bool paper_medians_kept_ = false;
   std::vector<std::string> hand_eye_notes_;
 };
 

@@ -64,6 +64,13 @@ struct ChainClosedFormOptions {
   // Step 6 (k1, k2); off by default because the refinement keeps the
   // distortion fixed by default, at the seed's value.
   bool estimate_distortion = false;
+  // Parameters held at the dataset's nominal values (the refinement keeps
+  // them fixed, so its start must carry the nominal values, not estimates):
+  // no candidate or search changes them.
+  bool hold_focal_length = false;
+  bool hold_scale_x = false;
+  bool hold_principal_point = false;
+  bool hold_hand_from_camera = false;
   Status Validate() const;
 };
 

@@ -19,6 +19,13 @@ StatusOr<ChainClosedForm> BestClosedForm(const Dataset& dataset, const Calibrati
   // must then stay the nominal one.
   closed_form.estimate_distortion =
       closed_form.estimate_distortion || options.refine.parameters.IsFree(RefineParameter::kDistortion);
+  // What the refinement holds fixed, the closed form holds at the nominal
+  // value too (the refinement starts from the closed form's values).
+  const ParameterSelection& free = options.refine.parameters;
+  closed_form.hold_focal_length = !free.IsFree(RefineParameter::kFocalLength);
+  closed_form.hold_scale_x = !free.IsFree(RefineParameter::kScaleX);
+  closed_form.hold_principal_point = !free.IsFree(RefineParameter::kPrincipalPoint);
+  closed_form.hold_hand_from_camera = !free.IsFree(RefineParameter::kHandFromCamera);
   return SolveChainClosedForm(dataset, closed_form);
 }
 
