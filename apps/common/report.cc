@@ -206,11 +206,10 @@ std::map<std::string, std::vector<double>> Residuals(const Dataset& d, const Cal
     *warning = "residual histograms not drawn: " + problem.message();
     return out;
   }
-  for (const FeatureBlock& f : (*problem)->features()) {
-    std::vector<double> r(f.num_residuals);
-    double cost = 0.0;
-    if (!(*problem)->problem().EvaluateResidualBlock(f.residual_block, false, &cost, r.data(), nullptr)) continue;
-    for (double x : r) out[f.kind].push_back(x * f.sigma_px);
+  std::vector<std::vector<double>> residuals;
+  (*problem)->FeatureResiduals(&residuals);
+  for (size_t k = 0; k < residuals.size(); ++k) {
+    for (double x : residuals[k]) out[(*problem)->features()[k].kind].push_back(x);
   }
   return out;
 }

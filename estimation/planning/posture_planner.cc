@@ -261,7 +261,9 @@ StatusOr<PredictedCovariances> PredictStationCovariances(
   std::vector<int> candidate_rows(num_candidates, 0);
   for (const FeatureBlock& f : bp.features()) {
     if (f.observation < first_candidate) continue;
-    per_candidate[f.observation - first_candidate].push_back(f.residual_block);
+    // A view's features of one kind share a residual block: list it once.
+    std::vector<ceres::ResidualBlockId>& blocks = per_candidate[f.observation - first_candidate];
+    if (blocks.empty() || blocks.back() != f.residual_block) blocks.push_back(f.residual_block);
     candidate_rows[f.observation - first_candidate] += f.num_residuals;
     candidate_blocks.insert(f.residual_block);
   }

@@ -16,6 +16,8 @@
 #ifndef ACTIVECAL_ESTIMATION_REFINE_CHAIN_H_
 #define ACTIVECAL_ESTIMATION_REFINE_CHAIN_H_
 
+#include <algorithm>
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -108,7 +110,180 @@ Eigen::Matrix<T, 4, 4> CameraFromLandmarkMatrix(const ViewGeometry& view, const 
   return InverseRigidMatrix(world_from_camera) * PoseBlockToMatrix(world_from_landmark);
 }
 
-// The chain around a feature residual. `Feature` provides
+// The parameter blocks of every feature cost, in this order (the arm's two
+// only when the arm is in the problem).
+enum ChainCostBlock {
+  kStationBlock = 0,
+  kHandFromCameraBlock = 1,
+  kIntrinsicsBlock = 2,
+  kLandmarkBlock = 3,
+  kJointOffsetsBlock = 4,
+  kJointsBlock = 5,
+};
+inline constexpr int kMaxCostBlocks = 6;
+
+// camera_from_landmark as [R | t] (3 x 4), composed as rotations and
+// translations (eqs. 6-8 inverted):
+//   world_from_camera = world_from_base * base_from_hand * hand_from_camera,
+//   camera_from_landmark = inverse(world_from_camera) * world_from_landmark.
+// A fixed base_from_hand stays in doubles (Eigen mixes them with Jets), so a
+// derivative pass carries only what varies. joint_offsets and joints are read
+// only when view.uses_arm().
+template <typename T>
+Eigen::Matrix<T, 3, 4> CameraFromLandmark34(const ViewGeometry& view, const T* station, const T* hand_from_camera,
+                                            const T* world_from_landmark, const T* joint_offsets, const T* joints) {
+  using Mat3 = Eigen::Matrix<T, 3, 3>;
+  using Vec3 = Eigen::Matrix<T, 3, 1>;
+  auto pose = [](const T* block, Mat3* r, Vec3* t) {
+    T m[9];
+    ceres::QuaternionToRotation(block, m);  // row-major, normalising
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) (*r)(i, j) = m[3 * i + j];
+      (*t)(i) = block[4 + i];
+    }
+  };
+  Mat3 r_wb, r_hc, r_wl;
+  Vec3 t_wb, t_hc, t_wl;
+  if (view.base == BaseType::kPlanar) {
+    using std::cos;
+    using std::sin;
+    const T c = cos(station[2]), s = sin(station[2]);
+    r_wb << c, -s, T(0.0), s, c, T(0.0), T(0.0), T(0.0), T(1.0);
+    t_wb << station[0], station[1], T(0.0);
+  } else {
+    pose(station, &r_wb, &t_wb);
+  }
+  pose(hand_from_camera, &r_hc, &t_hc);
+  pose(world_from_landmark, &r_wl, &t_wl);
+  Mat3 r_wc;
+  Vec3 t_wc;
+  if (view.uses_arm()) {
+    const Eigen::Matrix<T, 4, 4> arm_from_hand = view.arm->ArmFromHandMatrix(joints, joint_offsets);
+    const Eigen::Matrix3d r_ba = view.base_from_arm.topLeftCorner<3, 3>();
+    const Eigen::Vector3d t_ba = view.base_from_arm.topRightCorner<3, 1>();
+    const Mat3 r_bh = r_ba * arm_from_hand.template topLeftCorner<3, 3>();
+    const Vec3 t_bh = r_ba * arm_from_hand.template topRightCorner<3, 1>() + t_ba;
+    const Mat3 r_wh = r_wb * r_bh;
+    r_wc = r_wh * r_hc;
+    t_wc = r_wh * t_hc + r_wb * t_bh + t_wb;
+  } else {
+    const Eigen::Matrix3d r_bh = view.base_from_hand.topLeftCorner<3, 3>();
+    const Eigen::Vector3d t_bh = view.base_from_hand.topRightCorner<3, 1>();
+    const Mat3 r_wh = r_wb * r_bh;
+    r_wc = r_wh * r_hc;
+    t_wc = r_wh * t_hc + r_wb * t_bh + t_wb;
+  }
+  Eigen::Matrix<T, 3, 4> c;
+  c.template leftCols<3>() = r_wc.transpose() * r_wl;
+  c.col(3) = r_wc.transpose() * (t_wl - t_wc);
+  return c;
+}
+
+using Matrix34d = Eigen::Matrix<double, 3, 4, Eigen::RowMajor>;
+
+// The chain of one view and its derivative: camera_from_landmark C = [R | t]
+// and, for the blocks asked for, dC / d(block) in the blocks' ambient
+// coordinates (quaternions as 4 numbers: Ceres applies the manifolds), one
+// column per ambient parameter, rows the 12 entries of C row by row (entry
+// (a, b) is row 4 a + b).
+struct ChainDerivative {
+  Matrix34d camera_from_landmark;
+  Eigen::Matrix<double, 12, Eigen::Dynamic> jacobian;
+  std::array<int, kMaxCostBlocks> first_column{};  // per cost block, -1 when not asked for
+  std::array<int, kMaxCostBlocks> size{};          // ambient size of each chain block
+};
+
+// Evaluates the chain once for a view's blocks (in ChainCostBlock order).
+// want[b] asks for the derivative of block b (the intrinsics, block 2, never
+// enter the chain). The derivative comes from Jets in passes of kChainStride
+// parameters; only the blocks asked for are seeded.
+inline constexpr int kChainStride = 8;
+inline void EvaluateChain(const ViewGeometry& view, int num_joints, double const* const* blocks,
+                          const std::array<bool, kMaxCostBlocks>& want, ChainDerivative* out) {
+  const bool arm = view.uses_arm();
+  out->size = {view.station_size(), kPoseBlockSize, 0, kPoseBlockSize, arm ? num_joints : 0, arm ? num_joints : 0};
+  const double* no_joints = nullptr;
+  const double* offsets = arm ? blocks[kJointOffsetsBlock] : no_joints;
+  const double* joints = arm ? blocks[kJointsBlock] : no_joints;
+  int columns = 0;
+  for (int b = 0; b < kMaxCostBlocks; ++b) {
+    const bool asked = b != kIntrinsicsBlock && want[b] && out->size[b] > 0;
+    out->first_column[b] = asked ? columns : -1;
+    if (asked) columns += out->size[b];
+  }
+  out->jacobian.resize(12, columns);
+  if (columns == 0) {
+    out->camera_from_landmark = CameraFromLandmark34<double>(view, blocks[kStationBlock], blocks[kHandFromCameraBlock],
+                                                             blocks[kLandmarkBlock], offsets, joints);
+    return;
+  }
+  using Jet = ceres::Jet<double, kChainStride>;
+  std::array<std::vector<Jet>, kMaxCostBlocks> x;
+  for (int b = 0; b < kMaxCostBlocks; ++b) {
+    x[b].resize(out->size[b]);
+    for (int i = 0; i < out->size[b]; ++i) x[b][i] = Jet(blocks[b][i]);
+  }
+  for (int begin = 0; begin < columns; begin += kChainStride) {
+    for (int b = 0; b < kMaxCostBlocks; ++b) {
+      for (int i = 0; i < out->size[b]; ++i) {
+        x[b][i].v.setZero();
+        const int column = out->first_column[b] < 0 ? -1 : out->first_column[b] + i;
+        if (column >= begin && column < begin + kChainStride) x[b][i].v[column - begin] = 1.0;
+      }
+    }
+    const Eigen::Matrix<Jet, 3, 4> c =
+        CameraFromLandmark34<Jet>(view, x[kStationBlock].data(), x[kHandFromCameraBlock].data(),
+                                  x[kLandmarkBlock].data(), arm ? x[kJointOffsetsBlock].data() : nullptr,
+                                  arm ? x[kJointsBlock].data() : nullptr);
+    const int width = std::min(kChainStride, columns - begin);
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 4; ++b) {
+        out->camera_from_landmark(a, b) = c(a, b).a;
+        out->jacobian.block(4 * a + b, begin, 1, width) = c(a, b).v.head(width).transpose();
+      }
+    }
+  }
+}
+
+// A feature's residuals and their derivatives with respect to the 12
+// entries of camera_from_landmark (row by row, as ChainDerivative) and the 9
+// intrinsics, from its templated Residuals (the interface of ChainedCost
+// below) on Jets of those 21 numbers: one pass for a feature whose
+// residuals are not worth deriving by hand (segments, conics).
+inline constexpr int kFeatureJetSize = 12 + kIntrinsicsSize;
+template <typename Feature>
+bool FeatureDerivativesByJets(const Feature& feature, const double* intrinsics, const ViewGeometry& view,
+                              const Matrix34d& camera_from_landmark, int num_residuals, double* residuals,
+                              double* d_chain, double* d_intrinsics) {
+  if (d_chain == nullptr && d_intrinsics == nullptr) {
+    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    m.topRows<3>() = camera_from_landmark;
+    return feature.Residuals(intrinsics, view, m, residuals);
+  }
+  using Jet = ceres::Jet<double, kFeatureJetSize>;
+  Eigen::Matrix<Jet, 4, 4> m = Eigen::Matrix<Jet, 4, 4>::Identity();
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 4; ++b) m(a, b) = Jet(camera_from_landmark(a, b), 4 * a + b);
+  Jet k[kIntrinsicsSize];
+  for (int i = 0; i < kIntrinsicsSize; ++i) k[i] = Jet(intrinsics[i], 12 + i);
+  std::vector<Jet> r(num_residuals);
+  if (!feature.Residuals(k, view, m, r.data())) return false;
+  for (int i = 0; i < num_residuals; ++i) {
+    residuals[i] = r[i].a;
+    if (d_chain != nullptr) Eigen::Map<Eigen::Matrix<double, 1, 12>>(d_chain + 12 * i) = r[i].v.head<12>().transpose();
+    if (d_intrinsics != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 1, kIntrinsicsSize>>(d_intrinsics + kIntrinsicsSize * i) =
+          r[i].v.tail<kIntrinsicsSize>().transpose();
+    }
+  }
+  return true;
+}
+
+// The reference form of a feature cost: the whole chain and the feature on
+// autodiff Jets, one residual block per feature. The refinement uses the
+// per-view costs of estimation/refine/costs/view_cost.h; this form is the
+// reference they are tested against (tests/estimation/refine/costs_test.cc).
+// `Feature` provides
 //   template <typename T> bool Residuals(const T* intrinsics, const ViewGeometry&,
 //                                        const Eigen::Matrix<T, 4, 4>& camera_from_landmark,
 //                                        T* residuals) const;

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
+#include <type_traits>
 
 #include <ceres/ceres.h>
 #include <ceres/manifold.h>
@@ -14,6 +16,7 @@
 #include "estimation/refine/costs/odometry_prior_cost.h"
 #include "estimation/refine/costs/point_reprojection_cost.h"
 #include "estimation/refine/costs/vector_prior_cost.h"
+#include "estimation/refine/costs/view_cost.h"
 #include "estimation/refine/covariance.h"
 
 namespace activecal {
@@ -172,25 +175,51 @@ Status BundleProblem::AddObservation(int i, const Eigen::VectorXd& offsets) {
   } else {
     view.base_from_hand = ObservationBaseFromHand(robot, o, o.joints ? &offsets : nullptr).Matrix();
   }
-  auto add = [&](ceres::CostFunction* cost, const LossSpec& loss, double s, FeatureBlock f) {
-    f.observation = i;
-    f.sigma_px = s;
-    f.num_residuals = cost->num_residuals();
-    f.residual_block = problem.AddResidualBlock(cost, MakeLoss(loss, s), blocks);
-    features_.push_back(f);
+  // Features of one kind: one residual block for the whole view when the
+  // kind has no robust loss (the chain is then evaluated once for all of
+  // them), else one block per feature, since Ceres applies a loss to a whole
+  // block and each feature must be down-weighted alone.
+  auto add_kind = [&](const auto& features, const std::vector<FeatureBlock>& labels, const LossSpec& loss,
+                      double s) {
+    using Feature = typename std::decay_t<decltype(features)>::value_type;
+    if (features.empty()) return;
+    auto add_block = [&](std::vector<Feature> group, size_t first) {
+      const size_t count = group.size();
+      auto* cost = new ViewCost<Feature>(view, std::move(group));
+      const ceres::ResidualBlockId id = problem.AddResidualBlock(cost, MakeLoss(loss, s), blocks);
+      for (size_t k = 0; k < count; ++k) {
+        FeatureBlock f = labels[first + k];
+        f.observation = i;
+        f.sigma_px = s;
+        f.num_residuals = cost->features()[k].num_residuals();
+        f.first_residual = cost->first_residual(static_cast<int>(k));
+        f.residual_block = id;
+        features_.push_back(f);
+      }
+    };
+    if (loss.type == LossType::kNone) {
+      add_block(features, 0);
+    } else {
+      for (size_t k = 0; k < features.size(); ++k) add_block({features[k]}, k);
+    }
   };
   if (measurement.use_points) {
+    std::vector<PointReprojectionCost> points;
+    std::vector<FeatureBlock> labels;
     for (size_t j = 0; j < o.points.size(); ++j) {
       const PointObservation& p = o.points[j];
       if (p.id < 0 || p.id >= static_cast<int>(landmark.points.size())) {
         return Status::Error(where + ".points[" + std::to_string(j) + "].id: unknown point id " +
                              std::to_string(p.id));
       }
-      add(PointReprojectionCost::Create(view, landmark.points[p.id], p.uv, sigma), measurement.point_loss, sigma,
-          FeatureBlock{0, "point", static_cast<int>(j), p.id});
+      points.emplace_back(landmark.points[p.id], p.uv, sigma);
+      labels.push_back(FeatureBlock{0, "point", static_cast<int>(j), p.id});
     }
+    add_kind(points, labels, measurement.point_loss, sigma);
   }
   if (measurement.use_segments) {
+    std::vector<LineReprojectionCost> segments;
+    std::vector<FeatureBlock> labels;
     for (size_t j = 0; j < o.segments.size(); ++j) {
       const SegmentObservation& s = o.segments[j];
       if (s.id < 0 || s.id >= static_cast<int>(landmark.segments.size())) {
@@ -202,11 +231,14 @@ Status BundleProblem::AddObservation(int i, const Eigen::VectorXd& offsets) {
       if (a < 0 || a >= np || b < 0 || b >= np || (landmark.points[a] - landmark.points[b]).norm() == 0.0) {
         return Status::Error("landmark.segments[" + std::to_string(s.id) + "]: not two distinct known points");
       }
-      add(LineReprojectionCost::Create(view, landmark.points[a], landmark.points[b], s.uv1, s.uv2, sigma),
-          measurement.segment_loss, sigma, FeatureBlock{0, "segment", static_cast<int>(j), s.id});
+      segments.emplace_back(landmark.points[a], landmark.points[b], s.uv1, s.uv2, sigma);
+      labels.push_back(FeatureBlock{0, "segment", static_cast<int>(j), s.id});
     }
+    add_kind(segments, labels, measurement.segment_loss, sigma);
   }
   if (measurement.use_conics) {
+    std::vector<ConicSampsonCost> conics;
+    std::vector<FeatureBlock> labels;
     for (size_t j = 0; j < o.conics.size(); ++j) {
       const ConicObservation& c = o.conics[j];
       if (c.edge.empty()) continue;
@@ -216,14 +248,13 @@ Status BundleProblem::AddObservation(int i, const Eigen::VectorXd& offsets) {
         return Status::Error(where + ".conics[" + std::to_string(j) + "]: unknown " +
                              (circle ? "circle" : "sphere") + " id " + std::to_string(c.id));
       }
-      const ConicSampsonCost feature =
-          circle ? ConicSampsonCost::Circle(landmark.circles[c.id].center, landmark.circles[c.id].normal,
-                                            landmark.circles[c.id].radius, c.edge, conic_sigma)
-                 : ConicSampsonCost::Sphere(landmark.spheres[c.id].center, landmark.spheres[c.id].radius, c.edge,
-                                            conic_sigma);
-      add(ConicSampsonCost::Create(view, feature), measurement.conic_loss, conic_sigma,
-          FeatureBlock{0, "conic", static_cast<int>(j), c.id});
+      conics.push_back(circle ? ConicSampsonCost::Circle(landmark.circles[c.id].center, landmark.circles[c.id].normal,
+                                                         landmark.circles[c.id].radius, c.edge, conic_sigma)
+                              : ConicSampsonCost::Sphere(landmark.spheres[c.id].center, landmark.spheres[c.id].radius,
+                                                         c.edge, conic_sigma));
+      labels.push_back(FeatureBlock{0, "conic", static_cast<int>(j), c.id});
     }
+    add_kind(conics, labels, measurement.conic_loss, conic_sigma);
   }
   return Status::Ok();
 }
@@ -252,11 +283,10 @@ void BundleProblem::AddPriors() {
 }
 
 Status BundleProblem::CheckSeedEvaluates() {
-  for (const FeatureBlock& f : features_) {
-    double cost = 0.0;
-    std::vector<double> r(f.num_residuals);
-    if (!problem_->EvaluateResidualBlock(f.residual_block, false, &cost, r.data(), nullptr) ||
-        !std::isfinite(cost)) {
+  const std::vector<double> rms = FeatureRmsPx();
+  for (size_t k = 0; k < features_.size(); ++k) {
+    if (!std::isfinite(rms[k])) {
+      const FeatureBlock& f = features_[k];
       return Status::Error("the seed does not evaluate at observations[" + std::to_string(f.observation) + "] " +
                            f.label() + " (landmark behind the camera or not finite)");
     }
@@ -449,31 +479,75 @@ double BundleProblem::Cost() {
   return cost;
 }
 
+bool BundleProblem::FeatureResiduals(std::vector<std::vector<double>>* residuals) {
+  residuals->assign(features_.size(), {});
+  bool all = true;
+  std::vector<double> r;
+  // Features of one residual block are consecutive: each block is evaluated
+  // once, its slices handed out.
+  for (size_t k = 0; k < features_.size();) {
+    const ceres::ResidualBlockId id = features_[k].residual_block;
+    size_t end = k;
+    int rows = 0;
+    while (end < features_.size() && features_[end].residual_block == id) {
+      rows = std::max(rows, features_[end].first_residual + features_[end].num_residuals);
+      ++end;
+    }
+    r.assign(rows, 0.0);
+    double cost = 0.0;
+    const bool ok = problem_->EvaluateResidualBlock(id, false, &cost, r.data(), nullptr) && std::isfinite(cost);
+    for (; k < end; ++k) {
+      const FeatureBlock& f = features_[k];
+      if (!ok) {
+        all = false;
+        continue;
+      }
+      (*residuals)[k].resize(f.num_residuals);
+      for (int i = 0; i < f.num_residuals; ++i) (*residuals)[k][i] = r[f.first_residual + i] * f.sigma_px;
+    }
+  }
+  return all;
+}
+
+std::vector<double> BundleProblem::FeatureRmsPx() {
+  std::vector<std::vector<double>> r;
+  FeatureResiduals(&r);
+  std::vector<double> rms(features_.size(), std::numeric_limits<double>::infinity());
+  for (size_t k = 0; k < features_.size(); ++k) {
+    if (r[k].empty() && features_[k].num_residuals > 0) continue;
+    double sum = 0.0;
+    for (double v : r[k]) sum += v * v;
+    rms[k] = std::sqrt(sum / std::max<size_t>(1, r[k].size()));
+  }
+  return rms;
+}
+
 double BundleProblem::FeatureRmsPx(const FeatureBlock& f) {
-  std::vector<double> r(f.num_residuals);
-  double cost = 0.0;
-  if (!problem_->EvaluateResidualBlock(f.residual_block, false, &cost, r.data(), nullptr)) {
+  const ceres::CostFunction* cost = problem_->GetCostFunctionForResidualBlock(f.residual_block);
+  std::vector<double> r(cost->num_residuals());
+  double c = 0.0;
+  if (!problem_->EvaluateResidualBlock(f.residual_block, false, &c, r.data(), nullptr)) {
     return std::numeric_limits<double>::infinity();
   }
   double sum = 0.0;
-  for (double v : r) sum += v * v;
+  for (int i = 0; i < f.num_residuals; ++i) sum += r[f.first_residual + i] * r[f.first_residual + i];
   return std::sqrt(sum / std::max(1, f.num_residuals)) * f.sigma_px;
 }
 
 double BundleProblem::ReprojectionRmsPx() {
+  const std::vector<double> rms = FeatureRmsPx();
   double sum = 0.0;
   int n = 0;
-  for (const FeatureBlock& f : features_) {
-    const double rms = FeatureRmsPx(f);
-    sum += rms * rms * f.num_residuals;
-    n += f.num_residuals;
+  for (size_t k = 0; k < features_.size(); ++k) {
+    sum += rms[k] * rms[k] * features_[k].num_residuals;
+    n += features_[k].num_residuals;
   }
   return n > 0 ? std::sqrt(sum / n) : 0.0;
 }
 
 bool BundleProblem::AllFeaturesEvaluate() {
-  for (const FeatureBlock& f : features_) {
-    if (!std::isfinite(FeatureRmsPx(f))) return false;
+  for (double rms : FeatureRmsPx()) {
+    if (!std::isfinite(rms)) return false;
   }
   return true;
 }
@@ -550,10 +624,11 @@ RefineSummary Solve(BundleProblem* bp) {
     return out;  // no outlier list or covariance for an abandoned solve
   }
   out.reprojection_rms_px = bp->ReprojectionRmsPx();
-  for (const FeatureBlock& f : bp->features()) {
-    const double rms = bp->FeatureRmsPx(f);
-    if (rms > options.measurement.outlier_threshold_sigmas * f.sigma_px) {
-      out.outliers.push_back(OutlierReport{f.observation, f.label(), rms});
+  const std::vector<double> rms = bp->FeatureRmsPx();
+  for (size_t k = 0; k < bp->features().size(); ++k) {
+    const FeatureBlock& f = bp->features()[k];
+    if (rms[k] > options.measurement.outlier_threshold_sigmas * f.sigma_px) {
+      out.outliers.push_back(OutlierReport{f.observation, f.label(), rms[k]});
     }
   }
   if (options.driver.compute_covariance) ComputeCovariance(bp, &out);

@@ -11,6 +11,11 @@
 //   segments  estimation/refine/costs/line_reprojection_cost.h   (px, eqs. 9-10, 16-17)
 //   conics    estimation/refine/costs/conic_sampson_cost.h       (px, eqs. 27-29)
 //   priors    estimation/refine/costs/odometry_prior_cost.h, estimation/refine/costs/vector_prior_cost.h
+// The feature residuals of one view share one residual block per kind
+// (estimation/refine/costs/view_cost.h: the chain evaluated once per view);
+// a kind under a robust loss has one block per feature instead, since a
+// loss acts on a whole block. FeatureBlock says where each feature's
+// residuals are.
 //
 // Gauge. The landmark's pose in the world is known a priori and fixed by
 // default; it anchors the world frame, so the problem has no gauge freedom
@@ -57,7 +62,11 @@ struct FeatureBlock {
   std::string label() const;  // e.g. "point 3"
   double sigma_px = 1.0;
   int num_residuals = 0;
+  // The residual block holding it: the view's block of its kind (shared by
+  // the view's features of that kind when the kind has no robust loss), its
+  // residuals at [first_residual, first_residual + num_residuals).
   ceres::ResidualBlockId residual_block = nullptr;
+  int first_residual = 0;
 };
 
 // One free column of the problem's Jacobian (tangent space) and its owner.
@@ -95,6 +104,13 @@ class BundleProblem {
   double ReprojectionRmsPx();
   // The RMS residual of one feature in pixels (no loss).
   double FeatureRmsPx(const FeatureBlock& feature);
+  // The same for every feature (features() order), each residual block
+  // evaluated once; infinite where a block does not evaluate.
+  std::vector<double> FeatureRmsPx();
+  // Every feature's residuals in pixels (whitened residual times its sigma,
+  // no loss), features() order; false when some block does not evaluate
+  // (its features' lists are then empty).
+  bool FeatureResiduals(std::vector<std::vector<double>>* residuals_px);
   // Whether every feature evaluates (no point behind the camera).
   bool AllFeaturesEvaluate();
 

@@ -14,6 +14,11 @@
 // det(H)^2 > 0), and the Sampson distance in pixels is
 //   m^T Q_n m / (2 |(g_x / fx, g_y / fy)|),  g = Q_n m,
 // i.e. the first-order distance to the pixel conic K^-T Q_n K^-1.
+//
+// Derivatives: by Jets of camera_from_landmark and the intrinsics
+// (FeatureDerivativesByJets, estimation/refine/chain.h), inside the view's
+// residual block (estimation/refine/costs/view_cost.h); one feature is one
+// conic with all its edge points.
 #ifndef ACTIVECAL_ESTIMATION_REFINE_COSTS_CONIC_SAMPSON_COST_H_
 #define ACTIVECAL_ESTIMATION_REFINE_COSTS_CONIC_SAMPSON_COST_H_
 
@@ -25,6 +30,7 @@
 #include <ceres/cost_function.h>
 
 #include "estimation/refine/chain.h"
+#include "estimation/refine/costs/view_cost.h"
 
 namespace activecal {
 
@@ -59,7 +65,14 @@ class ConicSampsonCost {
     return c;
   }
 
+  static constexpr int kResiduals = Eigen::Dynamic;  // one per edge point
   int num_residuals() const { return static_cast<int>(edge_.size()); }
+
+  bool Evaluate(const double* intrinsics, const ViewGeometry& view, const Matrix34d& camera_from_landmark,
+                double* residuals, double* d_chain, double* d_intrinsics) const {
+    return FeatureDerivativesByJets(*this, intrinsics, view, camera_from_landmark, num_residuals(), residuals,
+                                    d_chain, d_intrinsics);
+  }
 
   template <typename T>
   bool Residuals(const T* intrinsics, const ViewGeometry& view,
@@ -105,11 +118,10 @@ class ConicSampsonCost {
     return true;
   }
 
-  ceres::CostFunction* CreateCost(const ViewGeometry& view) const {
-    return ChainedCost<ConicSampsonCost>::Create(view, *this, num_residuals());
-  }
+  // One conic's own residual block (a view's conics share one:
+  // ViewCost<ConicSampsonCost>::Create with all of them).
   static ceres::CostFunction* Create(const ViewGeometry& view, const ConicSampsonCost& feature) {
-    return feature.CreateCost(view);
+    return ViewCost<ConicSampsonCost>::Create(view, {feature});
   }
 
  private:

@@ -1,5 +1,7 @@
 // ceres::GradientChecker on every cost of the refinement, with the manifolds
-// the problem uses, and value checks against hand computations.
+// the problem uses (one feature, and a whole view's features in one block),
+// the view costs against the autodiff reference, and value checks against
+// hand computations.
 #include <array>
 #include <memory>
 #include <random>
@@ -16,6 +18,7 @@
 #include "estimation/refine/costs/odometry_prior_cost.h"
 #include "estimation/refine/costs/point_reprojection_cost.h"
 #include "estimation/refine/costs/vector_prior_cost.h"
+#include "estimation/refine/costs/view_cost.h"
 #include "geometry/conic.h"
 #include "kinematics/frame_chain.h"
 #include "tests/estimation/refine/bundle_scene.h"
@@ -167,6 +170,110 @@ TEST_P(CostGradient, SphereConic) {
                     MakeView(scene, 0, with_arm, spatial),
                     ConicSampsonCost::Sphere(Eigen::Vector3d(0, 0, -0.1), 0.15, edge, 0.5)),
                 b, with_arm, spatial, kGradientTolerance);
+}
+
+// A whole view's features in one residual block (the refinement's form).
+TEST_P(CostGradient, WholeViewPoints) {
+  const auto [with_arm, spatial, k1] = GetParam();
+  const testing::Scene scene = testing::MakeScene(testing::SceneSpec{});
+  Blocks b = MakeBlocks(scene, 1, k1, spatial);
+  std::vector<PointReprojectionCost> points;
+  for (const PointObservation& p : scene.dataset.observations[1].points)
+    points.emplace_back(scene.dataset.landmark.points[p.id], p.uv, 0.5);
+  CheckGradient(ViewCost<PointReprojectionCost>::Create(MakeView(scene, 1, with_arm, spatial), points), b,
+                with_arm, spatial, kGradientTolerance);
+}
+
+TEST_P(CostGradient, WholeViewSegments) {
+  const auto [with_arm, spatial, k1] = GetParam();
+  testing::SceneSpec spec;
+  spec.segments = true;
+  const testing::Scene scene = testing::MakeScene(spec);
+  Blocks b = MakeBlocks(scene, 1, k1, spatial);
+  std::vector<LineReprojectionCost> segments;
+  for (const SegmentObservation& o : scene.dataset.observations[1].segments) {
+    const auto [i, j] = scene.dataset.landmark.segments[o.id];
+    segments.emplace_back(scene.dataset.landmark.points[i], scene.dataset.landmark.points[j], o.uv1, o.uv2, 0.5);
+  }
+  CheckGradient(ViewCost<LineReprojectionCost>::Create(MakeView(scene, 1, with_arm, spatial), segments), b,
+                with_arm, spatial, kLineGradientTolerance);
+}
+
+// The view cost's Jacobians (by hand for points and segments, Jets of the
+// 21 chain and intrinsics numbers for conics, the chain once by Jets) equal
+// the autodiff reference (the whole chain and feature on Jets, one block
+// per feature: ChainedCost) to rounding.
+constexpr double kReferenceTolerance = 1e-9;
+
+template <typename Feature>
+void ExpectMatchesReference(const ViewGeometry& view, const std::vector<Feature>& features, Blocks& b,
+                            bool with_arm) {
+  std::unique_ptr<ceres::CostFunction> cost(ViewCost<Feature>::Create(view, features));
+  std::vector<const double*> params = {b.station.data(), b.hand_from_camera.data(), b.intrinsics.data(),
+                                       b.landmark.data()};
+  if (with_arm) {
+    params.push_back(b.offsets.data());
+    params.push_back(b.joints.data());
+  }
+  const std::vector<int32_t>& sizes = cost->parameter_block_sizes();
+  const int rows = cost->num_residuals();
+  std::vector<std::vector<double>> jac(sizes.size());
+  std::vector<double*> jac_ptr;
+  for (size_t k = 0; k < sizes.size(); ++k) {
+    jac[k].resize(static_cast<size_t>(rows) * sizes[k]);
+    jac_ptr.push_back(jac[k].data());
+  }
+  std::vector<double> r(rows);
+  ASSERT_TRUE(cost->Evaluate(params.data(), r.data(), jac_ptr.data()));
+  int row = 0;
+  for (const Feature& f : features) {
+    const int m = f.num_residuals();
+    std::unique_ptr<ceres::CostFunction> reference(ChainedCost<Feature>::Create(view, f, m));
+    std::vector<std::vector<double>> ref(sizes.size());
+    std::vector<double*> ref_ptr;
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      ref[k].resize(static_cast<size_t>(m) * sizes[k]);
+      ref_ptr.push_back(ref[k].data());
+    }
+    std::vector<double> rr(m);
+    ASSERT_TRUE(reference->Evaluate(params.data(), rr.data(), ref_ptr.data()));
+    for (int i = 0; i < m; ++i) EXPECT_NEAR(r[row + i], rr[i], kReferenceTolerance * (1.0 + std::abs(rr[i])));
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      double scale = 0.0, worst = 0.0;
+      for (int i = 0; i < m; ++i) {
+        for (int c = 0; c < sizes[k]; ++c) {
+          const double a = jac[k][static_cast<size_t>(row + i) * sizes[k] + c], e = ref[k][i * sizes[k] + c];
+          scale = std::max(scale, std::abs(e));
+          worst = std::max(worst, std::abs(a - e));
+        }
+      }
+      EXPECT_LE(worst, kReferenceTolerance * std::max(scale, 1e-300)) << "block " << k << " of feature at row " << row;
+    }
+    row += m;
+  }
+}
+
+TEST_P(CostGradient, ViewCostsMatchTheAutodiffReference) {
+  const auto [with_arm, spatial, k1] = GetParam();
+  testing::SceneSpec spec;
+  spec.segments = true;
+  spec.circles = true;
+  const testing::Scene scene = testing::MakeScene(spec);
+  Blocks b = MakeBlocks(scene, 2, k1, spatial);
+  const ViewGeometry view = MakeView(scene, 2, with_arm, spatial);
+  const Observation& o = scene.dataset.observations[2];
+  const LandmarkSection& l = scene.dataset.landmark;
+  std::vector<PointReprojectionCost> points;
+  for (const PointObservation& p : o.points) points.emplace_back(l.points[p.id], p.uv, 0.5);
+  std::vector<LineReprojectionCost> segments;
+  for (const SegmentObservation& s : o.segments)
+    segments.emplace_back(l.points[l.segments[s.id].first], l.points[l.segments[s.id].second], s.uv1, s.uv2, 0.5);
+  std::vector<ConicSampsonCost> conics = {
+      ConicSampsonCost::Circle(l.circles[0].center, l.circles[0].normal, l.circles[0].radius, o.conics[0].edge, 0.5),
+      ConicSampsonCost::Sphere(Eigen::Vector3d(0, 0, -0.1), 0.15, o.conics[0].edge, 0.5)};
+  ExpectMatchesReference(view, points, b, with_arm);
+  ExpectMatchesReference(view, segments, b, with_arm);
+  ExpectMatchesReference(view, conics, b, with_arm);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllForms, CostGradient,
