@@ -11,3 +11,7 @@ activecal_benchmark(bundle_benchmark activecal::refine activecal::simulation)
 activecal_benchmark(conic_fit_benchmark activecal::closed_form opencv_imgproc)
 activecal_benchmark(line_solver_benchmark activecal::closed_form opencv_calib3d)
 activecal_benchmark(render_detect_benchmark activecal::detection activecal::simulation opencv_calib3d)
+activecal_benchmark(calibrate_benchmark activecal::simulation activecal::dataset opencv_calib3d opencv_imgcodecs
+  opencv_imgproc yaml-cpp)
+# The programs it times (build/bin), overridable by $ACTIVECAL_CALIBRATE.
+target_compile_definitions(calibrate_benchmark PRIVATE ACTIVECAL_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
