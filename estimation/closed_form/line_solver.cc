@@ -1,9 +1,12 @@
 #include "estimation/closed_form/line_solver.h"
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <unordered_map>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -62,20 +65,71 @@ struct DirectionAnalysis {
   Eigen::Matrix3d plane_frame = Eigen::Matrix3d::Identity();  // columns e1, e2, normal
 };
 
+// Cells of a uniform grid over vectors (directions, points, pixels): every
+// vector within `radius` of v lies in a cell that v's box of +-radius meets,
+// so a neighbour query looks at those few cells instead of at every vector.
+class VectorGrid {
+ public:
+  // Cells 16 radii wide: the box of +-radius around a vector then meets
+  // one cell per axis most of the time, two at most.
+  explicit VectorGrid(double radius) : radius_(std::max(radius, 1e-15)), cell_(16.0 * radius_) {}
+
+  // Calls visit(index) for every vector stored in a cell that the box of
+  // +-radius around v meets (a superset of those within radius of v).
+  template <typename Visit>
+  void ForNeighbours(const Eigen::Vector3d& v, Visit visit) const {
+    const Key lo = KeyOf(v - Eigen::Vector3d::Constant(radius_)), hi = KeyOf(v + Eigen::Vector3d::Constant(radius_));
+    for (int64_t x = lo[0]; x <= hi[0]; ++x)
+      for (int64_t y = lo[1]; y <= hi[1]; ++y)
+        for (int64_t z = lo[2]; z <= hi[2]; ++z) {
+          const auto it = cells_.find(Key{x, y, z});
+          if (it == cells_.end()) continue;
+          for (int index : it->second) visit(index);
+        }
+  }
+  void Insert(const Eigen::Vector3d& v, int index) { cells_[KeyOf(v)].push_back(index); }
+
+ private:
+  using Key = std::array<int64_t, 3>;
+  struct KeyHash {
+    size_t operator()(const Key& k) const {
+      uint64_t h = 1469598103934665603ull;
+      for (int64_t x : k) h = (h ^ static_cast<uint64_t>(x)) * 1099511628211ull;
+      return static_cast<size_t>(h);
+    }
+  };
+  Key KeyOf(const Eigen::Vector3d& v) const {
+    Key k;
+    // Callers pass finite vectors of magnitude <= 1e12 (Plausible); the
+    // clamp only keeps absurd cells representable.
+    for (int i = 0; i < 3; ++i) k[i] = static_cast<int64_t>(std::floor(std::clamp(v(i) / cell_, -4e18, 4e18)));
+    return k;
+  }
+  double radius_, cell_;
+  std::unordered_map<Key, std::vector<int>, KeyHash> cells_;
+};
+
+// Groups the lines by direction, sign ignored: a line joins the first group
+// (in order of creation) whose direction is within the tolerance, else
+// founds one. Groups are looked up in a grid (linear in the lines, where a
+// scan of all groups per line is quadratic on a large target).
 DirectionAnalysis AnalyzeDirections(std::vector<WorkLine>* lines, const LineSolverOptions& options) {
   DirectionAnalysis a;
   const double cos_tol = std::cos(options.parallel_tolerance_rad);
+  // |cos(angle)| >= cos_tol puts two unit vectors (one of them negated)
+  // within the chord 2 sin(tol / 2) of each other.
+  VectorGrid grid(2.0 * std::sin(0.5 * options.parallel_tolerance_rad) * (1.0 + 1e-9));
   for (WorkLine& line : *lines) {
     int group = -1;
-    for (size_t g = 0; g < a.distinct.size(); ++g) {
-      if (std::abs(a.distinct[g].dot(line.d)) >= cos_tol) {
-        group = static_cast<int>(g);
-        break;
-      }
-    }
+    auto consider = [&](int g) {
+      if ((group < 0 || g < group) && std::abs(a.distinct[g].dot(line.d)) >= cos_tol) group = g;
+    };
+    grid.ForNeighbours(line.d, consider);
+    grid.ForNeighbours(-line.d, consider);
     if (group < 0) {
       group = static_cast<int>(a.distinct.size());
       a.distinct.push_back(line.d);
+      grid.Insert(line.d, group);
     }
     line.group = group;
   }
@@ -425,16 +479,52 @@ Status LineSolverOptions::Validate() const {
 
 std::vector<LineCorrespondence> LinesFromPoints(const std::vector<PointCorrespondence>& points) {
   std::vector<LineCorrespondence> lines;
-  for (size_t i = 0; i < points.size(); ++i) {
-    for (size_t j = i + 1; j < points.size(); ++j) {
-      const Eigen::Vector3d d = points[j].point - points[i].point;
-      if (!(d.norm() > 1e-12) || !((points[j].uv - points[i].uv).norm() > 1e-9)) continue;
-      LineCorrespondence l;
-      l.uv1 = points[i].uv;
-      l.uv2 = points[j].uv;
-      l.point = points[i].point;
-      l.direction = d.normalized();
-      lines.push_back(l);
+  auto add = [&](size_t i, size_t j) {
+    const Eigen::Vector3d d = points[j].point - points[i].point;
+    if (!(d.norm() > 1e-12) || !((points[j].uv - points[i].uv).norm() > 1e-9)) return;
+    LineCorrespondence l;
+    l.uv1 = points[i].uv;
+    l.uv2 = points[j].uv;
+    l.point = points[i].point;
+    l.direction = d.normalized();
+    lines.push_back(l);
+  };
+  const size_t n = points.size();
+  if (n <= 2 * kLineAnchors + 1) {
+    for (size_t i = 0; i < n; ++i)
+      for (size_t j = i + 1; j < n; ++j) add(i, j);
+    return lines;
+  }
+  // Anchors by farthest-point sampling on the 3-D points: the first the
+  // point farthest from the centroid, each next the point farthest from the
+  // anchors so far.
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : points) centroid += p.point;
+  centroid /= static_cast<double>(n);
+  std::vector<double> distance(n);
+  for (size_t i = 0; i < n; ++i) distance[i] = (points[i].point - centroid).squaredNorm();
+  std::vector<size_t> anchors;
+  std::vector<bool> is_anchor(n, false);
+  for (int a = 0; a < kLineAnchors; ++a) {
+    const size_t next = static_cast<size_t>(std::max_element(distance.begin(), distance.end()) - distance.begin());
+    if (is_anchor[next]) break;  // every point coincides with an anchor
+    anchors.push_back(next);
+    is_anchor[next] = true;
+    for (size_t i = 0; i < n; ++i) {
+      const double d = (points[i].point - points[next].point).squaredNorm();
+      distance[i] = a == 0 ? d : std::min(distance[i], d);
+    }
+    distance[next] = -1.0;
+  }
+  lines.reserve(anchors.size() * n);
+  for (size_t k = 0; k < anchors.size(); ++k) {
+    const size_t a = anchors[k];
+    for (size_t i = 0; i < n; ++i) {
+      // A pair of anchors once, from the earlier anchor.
+      if (i == a || (is_anchor[i] && std::find(anchors.begin(), anchors.begin() + k, i) != anchors.begin() + k)) {
+        continue;
+      }
+      add(std::min(a, i), std::max(a, i));
     }
   }
   return lines;
@@ -674,13 +764,29 @@ LineSolverSummary SolveLandmarkPoseFromPoints(const std::vector<PointCorresponde
   for (size_t i = 0; i < points.size(); ++i) {
     if (!Plausible(points[i].uv) || !Plausible(points[i].point))
       return Fail(summary, LineSolverStatus::kInvalidInput, "point " + std::to_string(i) + ": non-finite value");
-    for (size_t j = 0; j < i; ++j) {
-      if ((points[i].point - points[j].point).norm() <= 1e-12 * std::max(1.0, points[i].point.norm()) ||
-          (points[i].uv - points[j].uv).norm() <= 1e-9) {
-        return Fail(summary, LineSolverStatus::kDuplicatedPoints,
-                    "points " + std::to_string(j) + " and " + std::to_string(i) + " coincide");
-      }
+  }
+  // Two points coincide when their 3-D points are within 1e-12 max(1, |p_i|)
+  // or their pixels within 1e-9 px; the first such pair (by i, then j < i) is
+  // reported. Grids (cells no smaller than the tolerances) keep it linear.
+  double largest = 1.0;
+  for (const auto& p : points) largest = std::max(largest, p.point.norm());
+  VectorGrid grid_3d(1e-12 * largest), grid_uv(1e-9);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d uv(points[i].uv.x(), points[i].uv.y(), 0.0);
+    int first = -1;
+    auto check = [&](int j) {
+      const bool same = (points[i].point - points[j].point).norm() <= 1e-12 * std::max(1.0, points[i].point.norm()) ||
+                        (points[i].uv - points[j].uv).norm() <= 1e-9;
+      if (same && (first < 0 || j < first)) first = j;
+    };
+    grid_3d.ForNeighbours(points[i].point, check);
+    grid_uv.ForNeighbours(uv, check);
+    if (first >= 0) {
+      return Fail(summary, LineSolverStatus::kDuplicatedPoints,
+                  "points " + std::to_string(first) + " and " + std::to_string(i) + " coincide");
     }
+    grid_3d.Insert(points[i].point, static_cast<int>(i));
+    grid_uv.Insert(uv, static_cast<int>(i));
   }
   return SolveLandmarkPose(LinesFromPoints(points), points, camera, options);
 }

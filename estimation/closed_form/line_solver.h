@@ -88,8 +88,15 @@ struct PointCorrespondence {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  // landmark frame
 };
 
-// Lines from points (eqs. 16-17): every pair of point correspondences with
+// Lines from points (eqs. 16-17): a pair of point correspondences with
 // distinct 3-D points and distinct image points gives the line through them.
+// Up to 2 kLineAnchors + 1 points every pair is used (no more than
+// kLineAnchors lines a point); beyond, every point is paired with each of
+// kLineAnchors anchors spread over the landmark (farthest-point sampling on
+// the 3-D points), so the line set grows linearly with the points (a 408-
+// corner chessboard: 3,228 lines instead of 83,028) and still holds long
+// lines in many directions, spanning every direction the points do.
+inline constexpr int kLineAnchors = 8;
 std::vector<LineCorrespondence> LinesFromPoints(const std::vector<PointCorrespondence>& points);
 
 enum class LineSolverStatus {

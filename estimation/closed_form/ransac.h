@@ -3,8 +3,12 @@
 // of data indices to zero or more models) and a residual callback (model,
 // datum index -> residual in pixels), an inlier threshold in pixels, a fixed
 // seed, an adaptive number of iterations (stopping once the probability of
-// having drawn an all-inlier sample reaches `confidence`), and a final refit
-// of the best model on all its inliers (kept when it does not lose inliers).
+// having drawn an all-inlier sample reaches `confidence`), each new best
+// model refitted on its inliers (local optimisation), and a final refit of
+// the best model on all its inliers (kept when it does not lose inliers).
+// With the linear-size line sets of the line solver (line_solver.h
+// LinesFromPoints) a refit costs O(data), so a search is bounded by
+// max_iterations samples of O(data) each.
 //
 // The solver is called with minimal samples and, for the refit, with all
 // inliers; it may return no model for a degenerate sample.
@@ -32,6 +36,13 @@ struct RansacOptions {
   double confidence = 0.999;         // adaptive stop: P(an all-inlier sample drawn)
   uint64_t seed = 42;                // fixed seed: same data, same result
   bool refit = true;                 // final refit on all inliers of the best model
+  // Local optimisation (Chum, Matas and Kittler 2003): each new best model
+  // is refitted on its inliers at once, and the refit kept when it has more
+  // inliers (or as many at a lower cost). A minimal sample's model is only as
+  // good as its few data; the refit's inlier ratio is the data's, so the
+  // adaptive stop comes after the samples the true ratio needs rather than
+  // those a noisy sample's ratio asks for (thousands on a large target).
+  bool local_optimization = true;
   // Polled before every sample; true ends the search with "interrupted"
   // (e.g. on SIGINT: a hopeless view draws all max_iterations samples).
   std::function<bool()> should_stop;
@@ -122,6 +133,7 @@ RansacSummary<Model> Ransac(
       std::swap(all[k], all[pick(rng)]);
       sample[k] = all[k];
     }
+    bool improved = false;
     for (const Model& model : solver(sample)) {
       double cost;
       std::vector<int> in = inliers_of(model, &cost);
@@ -130,10 +142,23 @@ RansacSummary<Model> Ransac(
         best_cost = cost;
         summary.inliers = std::move(in);
         summary.model = model;
-        summary.found = static_cast<int>(summary.inliers.size()) >= sample_size;
-        needed = RansacIterationsNeeded(double(summary.inliers.size()) / num_data, sample_size,
-                                        options.confidence);
+        improved = true;
       }
+    }
+    if (improved && options.local_optimization && static_cast<int>(summary.inliers.size()) > sample_size) {
+      for (const Model& model : solver(summary.inliers)) {
+        double cost;
+        std::vector<int> in = inliers_of(model, &cost);
+        if (in.size() > summary.inliers.size() || (in.size() == summary.inliers.size() && cost < best_cost)) {
+          best_cost = cost;
+          summary.inliers = std::move(in);
+          summary.model = model;
+        }
+      }
+    }
+    if (improved) {
+      summary.found = static_cast<int>(summary.inliers.size()) >= sample_size;
+      needed = RansacIterationsNeeded(double(summary.inliers.size()) / num_data, sample_size, options.confidence);
     }
   }
   if (!summary.found) {

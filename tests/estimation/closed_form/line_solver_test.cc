@@ -138,6 +138,64 @@ TEST(LineSolver, LinesFromPointsSkipsCoincidentPairs) {
   EXPECT_NEAR(lines[0].direction.x(), 1.0, 1e-15);
 }
 
+// Large targets: the lines from n points grow linearly (each point with
+// kLineAnchors anchors, the anchors' pairs once) instead of n (n - 1) / 2,
+// and the closed form stays exact on them, planar and not.
+TEST(LineSolverExact, LargeTargetsThroughLinearLineSets) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 100; ++trial) {
+    const bool planar = trial % 2 == 1;
+    LineScene s = MakeLineScene(rng, 100, planar, 0.0);  // 200 points
+    const size_t n = s.points.size();
+    const std::vector<LineCorrespondence> lines = LinesFromPoints(s.points);
+    ASSERT_EQ(lines.size(), kLineAnchors * (n - 1) - kLineAnchors * (kLineAnchors - 1) / 2) << "trial " << trial;
+    const LineSolverSummary r = SolveLandmarkPoseFromPoints(s.points, s.camera);
+    ASSERT_TRUE(r.ok()) << "trial " << trial << ": " << r.message;
+    EXPECT_EQ(r.shape, planar ? LandmarkShape::kPlanar : LandmarkShape::kGeneral);
+    ExpectExact(BestErrors(s, r), true, trial);
+    if (::testing::Test::HasFailure()) break;
+  }
+}
+
+// Up to 2 kLineAnchors + 1 points every pair is a line, as the paper's
+// eqs. (16)-(17) read.
+TEST(LineSolver, LinesFromFewPointsAreEveryPair) {
+  std::mt19937 rng(12);
+  LineScene s = MakeLineScene(rng, kLineAnchors, true, 0.0);
+  s.points.push_back(s.points.front());
+  s.points.back().point += Eigen::Vector3d(0.01, 0.02, 0.0);
+  s.points.back().uv += Eigen::Vector2d(3.0, 1.0);
+  const size_t n = s.points.size();
+  ASSERT_EQ(n, static_cast<size_t>(2 * kLineAnchors + 1));
+  EXPECT_EQ(LinesFromPoints(s.points).size(), n * (n - 1) / 2);
+}
+
+// The duplicate check is a grid lookup: on 2,000 points it finds the one
+// coincident pair (3-D or pixel), naming the same pair as a scan would.
+TEST(LineSolver, DuplicatedPointsFoundAmongMany) {
+  std::vector<PointCorrespondence> p;
+  for (int r = 0; r < 40; ++r)
+    for (int c = 0; c < 50; ++c) {
+      PointCorrespondence q;
+      q.point = Eigen::Vector3d(0.01 * c, 0.01 * r, 0.0);
+      q.uv = Eigen::Vector2d(100.0 + 3.0 * c, 80.0 + 3.0 * r);
+      p.push_back(q);
+    }
+  Camera camera;
+  camera.cx = 320;
+  camera.cy = 240;
+  std::vector<PointCorrespondence> same_3d = p;
+  same_3d[1500].point = same_3d[37].point + Eigen::Vector3d(1e-13, 0.0, 0.0);
+  LineSolverSummary r = SolveLandmarkPoseFromPoints(same_3d, camera);
+  EXPECT_EQ(r.status, LineSolverStatus::kDuplicatedPoints);
+  EXPECT_EQ(r.message, "points 37 and 1500 coincide");
+  std::vector<PointCorrespondence> same_pixel = p;
+  same_pixel[1999].uv = same_pixel[2].uv + Eigen::Vector2d(0.0, 5e-10);
+  r = SolveLandmarkPoseFromPoints(same_pixel, camera);
+  EXPECT_EQ(r.status, LineSolverStatus::kDuplicatedPoints);
+  EXPECT_EQ(r.message, "points 2 and 1999 coincide");
+}
+
 // r5 = R(1,1) = 0: the paper's division by r5 (eq. 20) cannot represent the
 // solution; the homogeneous form still recovers it exactly.
 TEST(LineSolver, PaperR5FormFailsWhenR5VanishesHomogeneousDoesNot) {

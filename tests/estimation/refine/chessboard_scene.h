@@ -13,6 +13,7 @@
 #ifndef ACTIVECAL_TESTS_ESTIMATION_REFINE_CHESSBOARD_SCENE_H_
 #define ACTIVECAL_TESTS_ESTIMATION_REFINE_CHESSBOARD_SCENE_H_
 
+#include <array>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -32,6 +33,7 @@ struct ChessboardSceneSpec {
   double square_m = 0.03;
   int width = 1920, height = 1200;
   double focal_px = 1650.0;
+  std::array<double, 5> distortion = {-0.11, 0.085, 0.0004, -0.0003, -0.02};  // k1, k2, p1, p2, k3
   double distance_min_m = 0.75, distance_max_m = 1.3;
   double max_tilt_rad = 0.6;  // view direction from the board normal
   double noise_px = 0.2;
@@ -58,7 +60,7 @@ inline ChessboardScene MakeChessboardScene(const ChessboardSceneSpec& spec) {
   camera.scale_x = 1.0008;
   camera.cx = 0.5 * (spec.width - 1) + 7.3;
   camera.cy = 0.5 * (spec.height - 1) - 4.1;
-  camera.distortion = {-0.11, 0.085, 0.0004, -0.0003, -0.02};
+  camera.distortion = spec.distortion;
   camera.width = spec.width;
   camera.height = spec.height;
 
