@@ -9,7 +9,9 @@ namespace activecal {
 
 void ComputeCovariance(BundleProblem* bp, RefineSummary* summary) {
   ceres::Covariance::Options co;
-  co.num_threads = bp->options().solver.threads;
+  // SuiteSparseQR's threads reorder its sums: one thread unless the results
+  // may differ in the last bits with the count (SolverOptions::deterministic).
+  co.num_threads = bp->options().solver.deterministic ? 1 : bp->options().solver.threads;
   co.algorithm_type = ceres::SPARSE_QR;
   ceres::Covariance covariance(co);
   const std::vector<double*>& blocks = bp->free_blocks();

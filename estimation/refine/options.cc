@@ -117,8 +117,19 @@ Status ObservabilityOptions::Validate() const {
   return Status::Ok();
 }
 
+Status DriverOptions::Validate() const {
+  if (!(abandon_cost_ratio == 0.0 || abandon_cost_ratio >= 1.0) || !std::isfinite(abandon_cost_ratio)) {
+    return Status::Error("abandon_cost_ratio must be 0 (never abandon) or >= 1");
+  }
+  if (abandon_after_iterations < 1 || abandon_window < 1) {
+    return Status::Error("abandon_after_iterations and abandon_window must be >= 1");
+  }
+  return Status::Ok();
+}
+
 Status RefineOptions::Validate() const {
-  for (const Status& s : {measurement.Validate(), priors.Validate(), solver.Validate(), observability.Validate()}) {
+  for (const Status& s : {measurement.Validate(), priors.Validate(), solver.Validate(), observability.Validate(),
+                          driver.Validate()}) {
     if (!s.ok()) return s;
   }
   return Status::Ok();

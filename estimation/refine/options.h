@@ -94,10 +94,28 @@ struct PriorOptions {
 
 // Ceres' Levenberg-Marquardt.
 struct SolverOptions {
+  // Threads for what does not change a number whatever their count: seeds
+  // solved side by side (estimation/refine/refine.h), Jacobian evaluations
+  // (information, observability, the bound). One solve and the covariance
+  // (SuiteSparseQR) run on one thread unless `deterministic` is false.
   int threads = 1;
+  // Ceres sums costs, gradients and the Schur complement per thread in the
+  // order the threads finish, so a solve on several threads differs in the
+  // last bits from run to run. true (default): every solve on one thread,
+  // results identical for any `threads`; false: Ceres gets `threads` too
+  // (faster on a single huge problem, results repeat only to rounding).
+  bool deterministic = true;
   int max_iterations = 200;
-  // Tight tolerances: exact data must reach the truth to 1e-8 m.
-  double function_tolerance = 1e-14;
+  // Stop at the noise floor. The cost is 0.5 sum of squared whitened
+  // residuals, about (residuals - parameters) / 2 at the minimum, and moving
+  // the estimate by e standard deviations changes it by about e^2 / 2, so a
+  // relative cost change below function_tolerance leaves the estimate within
+  // sqrt(function_tolerance (residuals - parameters)) sigmas of the minimum:
+  // 3e-4 sigma for the corridor (1,100 residuals), 0.02 sigma at 3 million.
+  // Exact data (cost -> 0) never meet it and stop on the step
+  // (parameter_tolerance) within 1e-8 m of the truth
+  // (tests/estimation/refine/exact_test.cc).
+  double function_tolerance = 1e-10;
   double gradient_tolerance = 1e-14;
   double parameter_tolerance = 1e-12;
   bool verbose = false;  // Ceres' per-iteration log to stderr
@@ -133,13 +151,28 @@ struct DriverOptions {
   // says `interrupted` and Refine returns an error: an interrupted estimate
   // is never passed off as a result. Empty: never stop.
   std::function<bool()> should_stop;
+  // The covariance of the result (the winning seed's solve only).
   bool compute_covariance = true;
   // Solve from every usable seed and keep the lowest final cost (true), or
   // only from the seed of lowest initial cost (false: cheaper for huge
   // problems).
   bool refine_every_seed = true;
+  // Early abandonment of seeds that are clearly losing. The seed of lowest
+  // initial cost is solved first; its final cost is the reference. Every
+  // other seed's solve stops (reported in RefineResult::abandoned_seeds) once,
+  // after at least abandon_after_iterations iterations, its cost is above
+  // abandon_cost_ratio times the reference and, at the rate its last
+  // abandon_window successful iterations lowered it (a geometric rate), it
+  // would not reach the reference within the iteration limit: it sits in a
+  // worse minimum or crawls towards the limit. The reference is fixed before
+  // the others start, so solving them side by side (SolverOptions::threads)
+  // abandons the same seeds. 0: never abandon.
+  double abandon_cost_ratio = 1.5;
+  int abandon_after_iterations = 5;
+  int abandon_window = 3;
 
   bool StopRequested() const { return should_stop && should_stop(); }
+  Status Validate() const;
 };
 
 struct RefineOptions {

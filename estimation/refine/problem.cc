@@ -553,6 +553,12 @@ bool BundleProblem::AllFeaturesEvaluate() {
 }
 
 RefineSummary Solve(BundleProblem* bp) {
+  SolveControl control;
+  control.compute_covariance = bp->options().driver.compute_covariance;
+  return Solve(bp, control);
+}
+
+RefineSummary Solve(BundleProblem* bp, const SolveControl& control) {
   const RefineOptions& options = bp->options();
   ceres::Problem& problem = bp->problem();
   RefineSummary out;
@@ -562,7 +568,9 @@ RefineSummary Solve(BundleProblem* bp) {
   solver.function_tolerance = options.solver.function_tolerance;
   solver.gradient_tolerance = options.solver.gradient_tolerance;
   solver.parameter_tolerance = options.solver.parameter_tolerance;
-  solver.num_threads = options.solver.threads;
+  // One thread unless told otherwise: Ceres' per-thread sums would make the
+  // result depend on the thread count (SolverOptions::deterministic).
+  solver.num_threads = options.solver.deterministic ? 1 : options.solver.threads;
   solver.minimizer_progress_to_stdout = options.solver.verbose;
   solver.logging_type = options.solver.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   const bool stations_free = bp->IsFree(RefineParameter::kStations);
@@ -591,19 +599,28 @@ RefineSummary Solve(BundleProblem* bp) {
     out.converged = true;
     return out;
   }
-  // Cooperative interruption: Ceres calls this after every iteration.
+  // Cooperative interruption and early abandonment: Ceres calls this after
+  // every iteration.
   class StopCallback : public ceres::IterationCallback {
    public:
-    explicit StopCallback(const std::function<bool()>& stop) : stop_(stop) {}
-    ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
-      return stop_() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+    StopCallback(const std::function<bool()>& stop, const std::function<bool(int, double)>& abandon)
+        : stop_(stop), abandon_(abandon) {}
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+      if (stop_ && stop_()) return ceres::SOLVER_ABORT;
+      if (abandon_ && it.iteration > 0 && it.step_is_successful && abandon_(it.iteration, it.cost)) {
+        abandoned = true;
+        return ceres::SOLVER_ABORT;
+      }
+      return ceres::SOLVER_CONTINUE;
     }
+    bool abandoned = false;
 
    private:
     const std::function<bool()>& stop_;
+    const std::function<bool(int, double)>& abandon_;
   };
-  StopCallback stop_callback(options.driver.should_stop);
-  if (options.driver.should_stop) solver.callbacks.push_back(&stop_callback);
+  StopCallback stop_callback(options.driver.should_stop, control.abandon);
+  if (options.driver.should_stop || control.abandon) solver.callbacks.push_back(&stop_callback);
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
   out.estimate = bp->Estimate();
@@ -623,6 +640,11 @@ RefineSummary Solve(BundleProblem* bp) {
     out.converged = false;
     return out;  // no outlier list or covariance for an abandoned solve
   }
+  if (stop_callback.abandoned) {
+    out.abandoned = true;
+    out.converged = false;
+    return out;
+  }
   out.reprojection_rms_px = bp->ReprojectionRmsPx();
   const std::vector<double> rms = bp->FeatureRmsPx();
   for (size_t k = 0; k < bp->features().size(); ++k) {
@@ -631,7 +653,7 @@ RefineSummary Solve(BundleProblem* bp) {
       out.outliers.push_back(OutlierReport{f.observation, f.label(), rms[k]});
     }
   }
-  if (options.driver.compute_covariance) ComputeCovariance(bp, &out);
+  if (control.compute_covariance) ComputeCovariance(bp, &out);
   return out;
 }
 

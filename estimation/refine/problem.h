@@ -178,6 +178,7 @@ struct RefineSummary {
   std::string termination;  // Ceres' termination type and message
   bool converged = false;
   bool interrupted = false;  // options.should_stop fired during the solve
+  bool abandoned = false;    // SolveControl::abandon stopped it
   std::vector<OutlierReport> outliers;
 
   // Covariance of the free parameters (ceres::Covariance), when computed.
@@ -191,8 +192,19 @@ struct RefineSummary {
   std::string covariance_message;  // why it is missing, when it is
 };
 
-// Solves the built problem in place.
+// How one solve runs beyond the problem's options: the driver's part
+// (estimation/refine/refine.h).
+struct SolveControl {
+  bool compute_covariance = true;
+  // Called after every successful iteration with its number (1, 2, ...) and
+  // cost; true abandons the solve: the summary then says `abandoned`, has no
+  // outlier list or covariance, and its estimate is where the solve stopped.
+  std::function<bool(int iteration, double cost)> abandon;
+};
+
+// Solves the built problem in place; the covariance as options.driver says.
 RefineSummary Solve(BundleProblem* problem);
+RefineSummary Solve(BundleProblem* problem, const SolveControl& control);
 
 }  // namespace activecal
 

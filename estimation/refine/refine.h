@@ -21,8 +21,12 @@ namespace activecal {
 // the lowest-cost one (it refuses, or fixes the named parameters when
 // options.fix_unobservable); then the solve runs from every usable seed
 // (options.refine_every_seed, default) or from the lowest-cost one only, and
-// the lowest final cost wins; then the covariance. When options.should_stop
-// fires, the result is the error "interrupted", never a partial estimate.
+// the lowest final cost wins (the earlier seed on a tie); then the
+// covariance, of the winner only. The lowest-cost seed is solved first and
+// the others, side by side on options.solver.threads, are abandoned early
+// when clearly losing against its final cost (DriverOptions). When
+// options.should_stop fires, the result is the error "interrupted", never a
+// partial estimate.
 struct NamedSeed {
   std::string name;
   CalibrationEstimate estimate;
@@ -33,6 +37,7 @@ struct RefineResult {
   std::string seed;                                       // the one used
   std::vector<std::pair<std::string, double>> seed_costs;  // per usable candidate
   std::vector<std::string> rejected_seeds;                // "name: why"
+  std::vector<std::string> abandoned_seeds;               // "name: abandoned after ..."
   std::vector<RefineParameter> fixed_by_observability;
 };
 StatusOr<RefineResult> Refine(const Dataset& dataset, const std::vector<NamedSeed>& seeds,

@@ -374,7 +374,10 @@ TEST(BundleOutliers, TenPercentGrossOutliersWithRobustLoss) {
 }
 
 // From perturbed seeds (up to 0.3 m, 0.1 rad, 9% in f) the solve reaches
-// the minimum found from the truth.
+// the minimum found from the truth: every station within kNoiseFloorSigmas of
+// its standard deviation (the solver stops at the noise floor,
+// SolverOptions::function_tolerance) or kSameMinimumTolM, whichever is larger.
+constexpr double kNoiseFloorSigmas = 1e-3;
 TEST(BundleConvergence, FromPerturbedSeedsReachesTheMinimumFromTruth) {
   SceneSpec spec;
   spec.noise_px = 0.5;
@@ -382,9 +385,16 @@ TEST(BundleConvergence, FromPerturbedSeedsReachesTheMinimumFromTruth) {
   const Scene scene = MakeScene(spec);
   RefineOptions options;
   options.measurement.sigma_px = 0.5;
-  options.driver.compute_covariance = false;
   auto from_truth = Refine(scene.dataset, {NamedSeed{"truth", Truth(scene)}}, options);
   ASSERT_TRUE(from_truth.ok()) << from_truth.message();
+  ASSERT_TRUE(from_truth->summary.has_covariance) << from_truth->summary.covariance_message;
+  std::vector<double> tolerance_m;
+  for (const Eigen::MatrixXd& c : from_truth->summary.station_covariance) {
+    // Planar: (x, y, theta); spatial: (rotation, translation).
+    const double variance = c.rows() == 3 ? c.topLeftCorner<2, 2>().trace() : c.bottomRightCorner<3, 3>().trace();
+    tolerance_m.push_back(std::max(kSameMinimumTolM, kNoiseFloorSigmas * std::sqrt(variance)));
+  }
+  options.driver.compute_covariance = false;
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const int trials = McTrials(30);
@@ -405,17 +415,72 @@ TEST(BundleConvergence, FromPerturbedSeedsReachesTheMinimumFromTruth) {
     }
     auto r = Refine(scene.dataset, {NamedSeed{"perturbed", e}}, options);
     if (!r.ok()) continue;
-    double worst = 0;
+    bool same = true;
     for (size_t k = 0; k < e.world_from_base.size(); ++k) {
-      worst = std::max(worst, (r->summary.estimate.world_from_base[k].translation -
-                               from_truth->summary.estimate.world_from_base[k].translation)
-                                  .norm());
+      same = same && (r->summary.estimate.world_from_base[k].translation -
+                      from_truth->summary.estimate.world_from_base[k].translation)
+                             .norm() < tolerance_m[k];
     }
-    reached += worst < kSameMinimumTolM;
+    reached += same;
   }
   std::printf("convergence: %d of %d perturbed seeds reached the minimum from the truth\n", reached,
               trials);
   EXPECT_EQ(reached, trials);
+}
+
+constexpr double kCovarianceRoundingRel = 1e-10;
+// The driver: several seeds, one of them far off (every station 2 m and
+// 0.6 rad away), solved on 1 and on 3 threads give bit-identical results,
+// the same winner and the same abandoned seeds; the covariance is the
+// winner's, equal to rounding.
+TEST(BundleDriver, SeedsGiveTheSameResultOnAnyThreadCount) {
+  SceneSpec spec;
+  spec.noise_px = 0.5;
+  spec.segments = true;
+  const Scene scene = MakeScene(spec);
+  std::vector<NamedSeed> seeds;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 4; ++k) {
+    CalibrationEstimate e = Truth(scene);
+    const double scale = k == 3 ? 1.0 : 0.1 * k;
+    e.camera.focal_length *= 1.0 + 0.05 * scale * u(rng);
+    for (Rigid3d& w : e.world_from_base) {
+      Pose2d p = Rigid3ToPlanar(w);
+      p.x += 2.0 * scale * u(rng);
+      p.y += 2.0 * scale * u(rng);
+      p.theta += 0.6 * scale * u(rng);
+      w = PlanarToRigid3(p);
+    }
+    seeds.push_back(NamedSeed{"seed" + std::to_string(k), e});
+  }
+  RefineOptions options;
+  options.measurement.sigma_px = 0.5;
+  options.solver.threads = 1;
+  auto one = Refine(scene.dataset, seeds, options);
+  options.solver.threads = 3;
+  auto three = Refine(scene.dataset, seeds, options);
+  ASSERT_TRUE(one.ok()) << one.message();
+  ASSERT_TRUE(three.ok()) << three.message();
+  EXPECT_EQ(one->seed, three->seed);
+  EXPECT_EQ(one->abandoned_seeds, three->abandoned_seeds);
+  EXPECT_EQ(one->summary.final_cost, three->summary.final_cost);
+  EXPECT_EQ(one->summary.iterations, three->summary.iterations);
+  for (size_t k = 0; k < one->summary.estimate.world_from_base.size(); ++k) {
+    EXPECT_EQ(one->summary.estimate.world_from_base[k].translation,
+              three->summary.estimate.world_from_base[k].translation);
+  }
+  ASSERT_TRUE(one->summary.has_covariance);
+  ASSERT_TRUE(three->summary.has_covariance);
+  // The covariance's sparse QR runs through the BLAS, whose own blocking
+  // may reorder sums from one call to the next: equal to rounding.
+  ASSERT_EQ(one->summary.column_sigmas.size(), three->summary.column_sigmas.size());
+  for (Eigen::Index k = 0; k < one->summary.column_sigmas.size(); ++k) {
+    EXPECT_NEAR(one->summary.column_sigmas[k], three->summary.column_sigmas[k],
+                kCovarianceRoundingRel * one->summary.column_sigmas[k]);
+  }
+  for (const std::string& a : one->abandoned_seeds) std::printf("abandoned: %s\n", a.c_str());
+  EXPECT_FALSE(one->summary.abandoned);
 }
 
 // The covariance of the stations (ceres::Covariance) agrees with the
