@@ -40,7 +40,7 @@ DEFINE_string(postures, "", "postures per station sweep, e.g. 1,3,6,12,24 (empty
 DEFINE_string(outlier_rate, "", "outlier rate sweep, e.g. 0,0.05,0.2 (empty: the scenario's)");
 DEFINE_string(distance_m, "", "station distance sweep in m, e.g. 2,4,6,8 (empty: the scenario's stations)");
 DEFINE_string(methods, "closed_form,refined,opencv", "methods to compare");
-DEFINE_int32(threads, 1, "trials run in parallel (results do not depend on it)");
+DEFINE_int32(threads, 0, "trials run in parallel, 0: the machine's cores (results do not depend on it)");
 DEFINE_uint64(seed, 1, "experiment seed");
 DEFINE_string(out, "out/experiment", "output folder");
 DEFINE_bool(quiet, false, "no progress bar");
@@ -421,7 +421,7 @@ StatusOr<ExperimentOptions> ParseOptions() {
   ExperimentOptions o;
   o.should_stop = app::StopRequested();
   o.trials = FLAGS_trials;
-  o.threads = FLAGS_threads;
+  o.threads = app::ThreadsFromFlag(FLAGS_threads);
   o.seed = FLAGS_seed;
   const auto loss = app::LossFromFlags(FLAGS_loss, FLAGS_loss_scale_px);
   if (!loss.ok()) return loss.status();

@@ -1,5 +1,7 @@
 #include "apps/common/options_flags.h"
 
+#include <thread>
+
 namespace activecal::app {
 
 Status ApplyParameterFlags(const std::string& free, const std::string& fix, ParameterSelection* parameters) {
@@ -22,6 +24,12 @@ void ApplyPriorFlags(const PriorFlags& flags, PriorOptions* priors) {
   priors->floor_height_m = flags.floor_height_m;
 }
 
+int ThreadsFromFlag(int threads) {
+  if (threads != 0) return threads;
+  const unsigned cores = std::thread::hardware_concurrency();
+  return cores == 0 ? 1 : static_cast<int>(cores);
+}
+
 Status ApplyRefineFlags(const RefineFlags& flags, RefineOptions* options) {
   if (Status s = ApplyParameterFlags(flags.free, flags.fix, &options->parameters); !s.ok()) return s;
   const auto loss = LossFromFlags(flags.loss, flags.loss_scale_px);
@@ -29,7 +37,7 @@ Status ApplyRefineFlags(const RefineFlags& flags, RefineOptions* options) {
   options->measurement.SetAllLosses(loss->type, loss->scale_px);
   options->measurement.sigma_px = flags.sigma_px;
   ApplyPriorFlags(flags.priors, &options->priors);
-  options->solver.threads = flags.threads;
+  options->solver.threads = ThreadsFromFlag(flags.threads);
   options->solver.max_iterations = flags.max_iterations;
   options->observability.fix_unobservable = flags.fix_unobservable;
   return options->Validate();

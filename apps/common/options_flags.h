@@ -52,6 +52,12 @@ struct RefineFlags {
   int max_iterations = SolverOptions().max_iterations;              // --max_iterations
   bool fix_unobservable = ObservabilityOptions().fix_unobservable;  // --fix_unobservable
 };
+// --threads as a count: 0 (the programs' default) is the machine's cores
+// (std::thread::hardware_concurrency, 1 when unknown); a negative count is
+// left as it is for the options' Validate to refuse. Results do not depend
+// on the count (SolverOptions::deterministic, the experiments' trials).
+int ThreadsFromFlag(int threads);
+
 // Fills the parameters, measurement, priors, solver and observability parts
 // of `options` (the driver part is the program's: stop predicate, covariance)
 // and validates the whole; the validation's message is returned as it is.
