@@ -41,7 +41,7 @@ DEFINE_double(odometry_sigma_xy_m, 0.0,
               "odometry prior on the stations' x, y (m; planar bases; 0: none). With "
               "--odometry_sigma_theta_rad; both or neither");
 DEFINE_double(odometry_sigma_theta_rad, 0.0, "odometry prior on the stations' heading (rad; 0: none)");
-DEFINE_int32(threads, 0, "threads for seeds, covariance and detection; 0: the machine's cores (results do not depend on it)");
+DEFINE_int32(threads, 0, "threads for seeds solved side by side and Jacobian evaluations; 0: the machine's cores (results do not depend on it)");
 DEFINE_double(floor_sigma_m, 0.0, "base: spatial: prior holding each base's height at --floor_height_m (m); "
                                   "with --floor_sigma_rad, 0 for off");
 DEFINE_double(floor_sigma_rad, 0.0, "base: spatial: prior holding each base level (rad)");
