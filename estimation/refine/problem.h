@@ -11,6 +11,11 @@
 //   segments  estimation/refine/costs/line_reprojection_cost.h   (px, eqs. 9-10, 16-17)
 //   conics    estimation/refine/costs/conic_sampson_cost.h       (px, eqs. 27-29)
 //   priors    estimation/refine/costs/odometry_prior_cost.h, estimation/refine/costs/vector_prior_cost.h
+// The feature residuals of one view share one residual block per kind
+// (estimation/refine/costs/view_cost.h: the chain evaluated once per view);
+// a kind under a robust loss has one block per feature instead, since a
+// loss acts on a whole block. FeatureBlock says where each feature's
+// residuals are.
 //
 // Gauge. The landmark's pose in the world is known a priori and fixed by
 // default; it anchors the world frame, so the problem has no gauge freedom
@@ -57,7 +62,11 @@ struct FeatureBlock {
   std::string label() const;  // e.g. "point 3"
   double sigma_px = 1.0;
   int num_residuals = 0;
+  // The residual block holding it: the view's block of its kind (shared by
+  // the view's features of that kind when the kind has no robust loss), its
+  // residuals at [first_residual, first_residual + num_residuals).
   ceres::ResidualBlockId residual_block = nullptr;
+  int first_residual = 0;
 };
 
 // One free column of the problem's Jacobian (tangent space) and its owner.
@@ -95,6 +104,13 @@ class BundleProblem {
   double ReprojectionRmsPx();
   // The RMS residual of one feature in pixels (no loss).
   double FeatureRmsPx(const FeatureBlock& feature);
+  // The same for every feature (features() order), each residual block
+  // evaluated once; infinite where a block does not evaluate.
+  std::vector<double> FeatureRmsPx();
+  // Every feature's residuals in pixels (whitened residual times its sigma,
+  // no loss), features() order; false when some block does not evaluate
+  // (its features' lists are then empty).
+  bool FeatureResiduals(std::vector<std::vector<double>>* residuals_px);
   // Whether every feature evaluates (no point behind the camera).
   bool AllFeaturesEvaluate();
 
@@ -162,6 +178,7 @@ struct RefineSummary {
   std::string termination;  // Ceres' termination type and message
   bool converged = false;
   bool interrupted = false;  // options.should_stop fired during the solve
+  bool abandoned = false;    // SolveControl::abandon stopped it
   std::vector<OutlierReport> outliers;
 
   // Covariance of the free parameters (ceres::Covariance), when computed.
@@ -175,8 +192,19 @@ struct RefineSummary {
   std::string covariance_message;  // why it is missing, when it is
 };
 
-// Solves the built problem in place.
+// How one solve runs beyond the problem's options: the driver's part
+// (estimation/refine/refine.h).
+struct SolveControl {
+  bool compute_covariance = true;
+  // Called after every successful iteration with its number (1, 2, ...) and
+  // cost; true abandons the solve: the summary then says `abandoned`, has no
+  // outlier list or covariance, and its estimate is where the solve stopped.
+  std::function<bool(int iteration, double cost)> abandon;
+};
+
+// Solves the built problem in place; the covariance as options.driver says.
 RefineSummary Solve(BundleProblem* problem);
+RefineSummary Solve(BundleProblem* problem, const SolveControl& control);
 
 }  // namespace activecal
 
