@@ -1,32 +1,205 @@
 #include "apps/common/plot.h"
 
-#include <cstdio>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "estimation/dataset/dataset_io.h"
+
+extern char** environ;
+
 namespace activecal::app {
 
+namespace fs = std::filesystem;
+
 std::string GnuplotQuote(const std::string& s) {
-  std::string out = "\"";
+  std::string out = "'";
   for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
+    if (c == '\'') {
+      out += "''";
+    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      out += ' ';
+    } else {
+      out += c;
+    }
   }
-  return out + "\"";
+  return out + "'";
 }
 
-namespace {
-std::string Quote(const std::string& s) { return GnuplotQuote(s); }
-}  // namespace
+std::string GnuplotNumber(double v) {
+  if (!std::isfinite(v)) return "NaN";
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, r.ptr);
+}
+
+Status CheckPng(const std::string& bytes, int* width, int* height) {
+  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (bytes.size() < 8 || bytes.compare(0, 8, reinterpret_cast<const char*>(kSignature), 8) != 0)
+    return Status::Error("not a PNG file (no PNG signature)");
+  const auto u32 = [&](size_t at) {
+    uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v = (v << 8) | static_cast<unsigned char>(bytes[at + i]);
+    return v;
+  };
+  size_t at = 8;
+  bool first = true;
+  while (at + 12 <= bytes.size()) {
+    const uint64_t length = u32(at);
+    const std::string type = bytes.substr(at + 4, 4);
+    if (at + 12 + length > bytes.size()) return Status::Error("truncated PNG (chunk " + type + " runs past the end)");
+    if (first) {
+      if (type != "IHDR" || length != 13) return Status::Error("PNG without an IHDR chunk first");
+      if (width) *width = static_cast<int>(u32(at + 8));
+      if (height) *height = static_cast<int>(u32(at + 12));
+      first = false;
+    }
+    at += 12 + length;
+    if (type == "IEND") {
+      if (at != bytes.size()) return Status::Error("PNG with bytes after IEND");
+      return Status::Ok();
+    }
+  }
+  return Status::Error("truncated PNG (no IEND chunk)");
+}
 
 std::string FindGnuplot() {
   if (const char* env = std::getenv("ACTIVECAL_GNUPLOT")) {
-    return std::filesystem::exists(env) ? std::string(env) : std::string();
+    return fs::exists(env) ? std::string(env) : std::string();
   }
   if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) return "gnuplot";
   return "";
+}
+
+namespace {
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// gnuplot on `script`, without a shell (a path may hold any character);
+// stderr into `log`. True when it ran and exited 0.
+bool RunGnuplotScript(const std::string& gnuplot, const std::string& script, const std::string& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  std::string program = gnuplot, arg = script;
+  char* argv[] = {program.data(), arg.data(), nullptr};
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, program.c_str(), &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return false;
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return false;
+  }
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+// The first line of gnuplot's complaint, for a one-line warning.
+std::string FirstError(const std::string& log) {
+  std::istringstream in(ReadBytes(log));
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (line.find_first_not_of(" \t^") == std::string::npos) continue;
+    last = line;
+    if (line.find("error") != std::string::npos || line.find("warning") != std::string::npos) break;
+  }
+  return last.empty() ? "no message" : last.substr(0, 200);
+}
+
+std::string FigureScript(const FigureSpec& f, const std::string& png) {
+  std::ostringstream gp;
+  gp << "reset session\n"
+     << "set terminal pngcairo size " << f.width << "," << f.height << " noenhanced font 'Sans,11'\n"
+     << "set output " << GnuplotQuote(png) << "\n"
+     << "set title " << GnuplotQuote(f.title) << "\n"
+     << "set xlabel " << GnuplotQuote(f.x_label) << "\n"
+     << "set ylabel " << GnuplotQuote(f.y_label) << "\n";
+  if (!f.z_label.empty()) gp << "set zlabel " << GnuplotQuote(f.z_label) << " rotate parallel\n";
+  gp << f.commands << "\nunset output\n";
+  return gp.str();
+}
+
+}  // namespace
+
+std::vector<std::string> DrawFigures(const std::vector<FigureSpec>& figures, const std::string& dir,
+                                     const std::string& gnuplot) {
+  std::vector<std::string> warnings(figures.size());
+  if (figures.empty()) return warnings;
+  if (gnuplot.empty()) {
+    for (size_t i = 0; i < figures.size(); ++i) warnings[i] = "gnuplot not found: " + figures[i].file + " not drawn";
+    return warnings;
+  }
+  std::string templ = (fs::temp_directory_path() / "activecal_figures_XXXXXX").string();
+  if (::mkdtemp(templ.data()) == nullptr) {
+    for (size_t i = 0; i < figures.size(); ++i)
+      warnings[i] = "no scratch folder under " + fs::temp_directory_path().string() + ": " + figures[i].file +
+                    " not drawn";
+    return warnings;
+  }
+  const fs::path scratch(templ);
+  const auto png = [&](size_t i) { return (scratch / ("figure_" + std::to_string(i) + ".png")).string(); };
+  // A figure is done when its scratch file is a whole PNG of the size asked
+  // for; then it is written into place.
+  std::vector<bool> done(figures.size(), false);
+  const auto collect = [&](size_t i) {
+    if (done[i]) return true;
+    const std::string bytes = ReadBytes(png(i));
+    int w = 0, h = 0;
+    const Status ok = CheckPng(bytes, &w, &h);
+    if (!ok.ok()) {
+      warnings[i] = "gnuplot wrote no usable " + figures[i].file + " (" + ok.message() + ")";
+      return false;
+    }
+    if (w != figures[i].width || h != figures[i].height) {
+      warnings[i] = "gnuplot drew " + figures[i].file + " at " + std::to_string(w) + "x" + std::to_string(h) +
+                    " instead of " + std::to_string(figures[i].width) + "x" + std::to_string(figures[i].height);
+      return false;
+    }
+    const Status written = WriteFileAtomically((fs::path(dir) / figures[i].file).string(), bytes);
+    warnings[i] = written.ok() ? "" : written.message();
+    done[i] = written.ok();
+    return true;
+  };
+  {
+    std::ofstream all(scratch / "all.gp");
+    for (size_t i = 0; i < figures.size(); ++i) all << FigureScript(figures[i], png(i));
+  }
+  const bool all_ok = RunGnuplotScript(gnuplot, (scratch / "all.gp").string(), (scratch / "all.log").string());
+  for (size_t i = 0; i < figures.size(); ++i) {
+    if (all_ok && collect(i)) continue;
+    // One figure's error stops gnuplot: draw the rest one by one, each
+    // failure with its own message.
+    const std::string one = (scratch / ("figure_" + std::to_string(i) + ".gp")).string();
+    const std::string log = one + ".log";
+    {
+      std::ofstream gp(one);
+      gp << FigureScript(figures[i], png(i));
+    }
+    if (!RunGnuplotScript(gnuplot, one, log)) {
+      warnings[i] = "gnuplot failed on " + figures[i].file + ": " + FirstError(log);
+      continue;
+    }
+    collect(i);
+  }
+  std::error_code ec;
+  fs::remove_all(scratch, ec);
+  return warnings;
 }
 
 std::string WritePlot(const Plot& plot, const std::string& gnuplot) {
@@ -34,28 +207,29 @@ std::string WritePlot(const Plot& plot, const std::string& gnuplot) {
     if (b.series >= plot.series.size()) return "plot " + plot.path + ": a band names a missing series";
   }
   if (gnuplot.empty()) return "gnuplot not found: " + plot.path + " not drawn (the CSVs hold the data)";
-  const std::string data_path = plot.path + ".dat";
-  {
-    std::ofstream data(data_path);
-    for (const PlotSeries& s : plot.series) {
-      for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) data << s.x[i] << ' ' << s.y[i] << '\n';
-      data << "\n\n";  // gnuplot data blocks, addressed by index
-    }
-    for (const PlotBand& b : plot.bands) {  // blocks after the series'
-      const PlotSeries& s = plot.series[b.series];
-      for (size_t i = 0; i < s.x.size() && i < b.low.size() && i < b.high.size(); ++i) {
-        data << s.x[i] << ' ' << b.low[i] << ' ' << b.high[i] << '\n';
-      }
-      data << "\n\n";
-    }
-  }
+  FigureSpec f;
+  const fs::path path(plot.path);
+  f.file = path.filename().string();
+  f.title = plot.title;
+  f.x_label = plot.x_label;
+  f.y_label = plot.y_label;
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 900,600 noenhanced font 'Sans,11'\n"
-     << "set output " << Quote(plot.path) << "\n"
-     << "set title " << Quote(plot.title) << "\n"
-     << "set xlabel " << Quote(plot.x_label) << "\n"
-     << "set ylabel " << Quote(plot.y_label) << "\n"
-     << "set grid\nset key outside right top\n";
+  for (size_t i = 0; i < plot.series.size(); ++i) {
+    const PlotSeries& s = plot.series[i];
+    gp << "$s" << i << " << EOD\n";
+    for (size_t k = 0; k < s.x.size() && k < s.y.size(); ++k)
+      gp << GnuplotNumber(s.x[k]) << ' ' << GnuplotNumber(s.y[k]) << '\n';
+    gp << "EOD\n";
+  }
+  for (size_t k = 0; k < plot.bands.size(); ++k) {
+    const PlotBand& b = plot.bands[k];
+    const PlotSeries& s = plot.series[b.series];
+    gp << "$b" << k << " << EOD\n";
+    for (size_t i = 0; i < s.x.size() && i < b.low.size() && i < b.high.size(); ++i)
+      gp << GnuplotNumber(s.x[i]) << ' ' << GnuplotNumber(b.low[i]) << ' ' << GnuplotNumber(b.high[i]) << '\n';
+    gp << "EOD\n";
+  }
+  gp << "set grid\nset key outside right top\n";
   if (plot.log_x) gp << "set logscale x\n";
   if (plot.log_y) gp << "set logscale y\n";
   gp << "plot ";
@@ -63,38 +237,21 @@ std::string WritePlot(const Plot& plot, const std::string& gnuplot) {
   // that a band takes its series' colour.
   for (size_t k = 0; k < plot.bands.size(); ++k) {
     const PlotBand& b = plot.bands[k];
-    gp << Quote(data_path) << " index " << plot.series.size() + k
-       << " using 1:2:3 with filledcurves fs transparent solid 0.2 noborder lc " << b.series + 1
-       << " title " << Quote(b.title) << ", ";
+    gp << "$b" << k << " using 1:2:3 with filledcurves fs transparent solid 0.2 noborder lc " << b.series + 1
+       << " title " << GnuplotQuote(b.title) << ", ";
+    f.legend.push_back(b.title);
   }
   for (size_t i = 0; i < plot.series.size(); ++i) {
     if (i) gp << ", ";
-    gp << Quote(data_path) << " index " << i << " using 1:2 with "
-       << (plot.series[i].points_only ? "points pt 7 ps 0.8" : "linespoints lw 2 pt 7") << " lc "
-       << i + 1 << " title " << Quote(plot.series[i].title);
+    gp << "$s" << i << " using 1:2 with "
+       << (plot.series[i].points_only ? "points pt 7 ps 0.8" : "linespoints lw 2 pt 7") << " lc " << i + 1
+       << " title " << GnuplotQuote(plot.series[i].title);
+    f.legend.push_back(plot.series[i].title);
   }
   gp << "\n";
-  const std::string warning = RunGnuplot(gp.str(), plot.path, gnuplot);
-  std::error_code ec;
-  std::filesystem::remove(data_path, ec);
-  return warning;
-}
-
-std::string RunGnuplot(const std::string& script, const std::string& png, const std::string& gnuplot) {
-  if (gnuplot.empty()) return "gnuplot not found: " + png + " not drawn";
-  const std::string script_path = png + ".gp";
-  {
-    std::ofstream gp(script_path);
-    gp << script;
-    if (!gp) return "cannot write " + script_path + ": " + png + " not drawn";
-  }
-  const std::string command = gnuplot + " " + Quote(script_path) + " 2>" + Quote(png + ".log");
-  const int rc = std::system(command.c_str());
-  if (rc != 0) return "gnuplot failed on " + png + " (see " + png + ".log and " + script_path + ")";
-  std::error_code ec;
-  std::filesystem::remove(script_path, ec);
-  std::filesystem::remove(png + ".log", ec);
-  return "";
+  f.commands = gp.str();
+  const std::string dir = path.has_parent_path() ? path.parent_path().string() : ".";
+  return DrawFigures({f}, dir, gnuplot).front();
 }
 
 }  // namespace activecal::app

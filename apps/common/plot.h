@@ -1,10 +1,19 @@
 // Plots through gnuplot (pngcairo). A missing gnuplot is a warning, not a
 // failure: the CSVs stay the result and the plots are a view of them.
+//
+// Every figure is drawn into a scratch folder, checked to be a complete PNG
+// of the size asked for, and only then written into place through
+// WriteFileAtomically (estimation/dataset/dataset_io.h), so a reader never
+// meets a half-drawn or empty figure under the final name. gnuplot is run
+// without a shell, and every string a script quotes is single-quoted (gnuplot
+// runs `backquoted` text inside double quotes as a shell command).
 #ifndef ACTIVECAL_APPS_COMMON_PLOT_H_
 #define ACTIVECAL_APPS_COMMON_PLOT_H_
 
 #include <string>
 #include <vector>
+
+#include "geometry/status.h"
 
 namespace activecal::app {
 
@@ -31,21 +40,48 @@ struct Plot {
   std::vector<PlotBand> bands;     // drawn first, behind every line
 };
 
+// One figure as a gnuplot program draws it. DrawFigures sets the terminal
+// (pngcairo, width x height), the output, the title and the axis labels from
+// these fields, so what a test reads here is what the picture shows;
+// `commands` holds the rest (data blocks, ranges, the plot command). Every
+// entry of `legend` is the title of one plotted element (`title 'entry'`):
+// a colour that carries meaning has its entry.
+struct FigureSpec {
+  std::string file;                // e.g. "scene_top.png", relative to the output folder
+  std::string title;
+  std::string x_label, y_label;    // with units, e.g. "residual (px)"
+  std::string z_label;             // 3-D figures only
+  std::vector<std::string> legend;
+  std::string caption;             // one sentence for a page that shows it
+  int width = 900, height = 600;   // pixels
+  std::string commands;
+};
+
 // The gnuplot program to use: $ACTIVECAL_GNUPLOT when set (tests point it at
 // a missing file), else "gnuplot" on PATH. Empty when none is usable.
 std::string FindGnuplot();
 
+// Draws every figure into `dir` (file names from FigureSpec::file), in one
+// gnuplot process when all succeed (its start-up dominates a small figure's
+// time), else one process per figure to tell which failed. Returns one entry
+// per figure: empty when written, else a warning (the figure is then absent).
+std::vector<std::string> DrawFigures(const std::vector<FigureSpec>& figures, const std::string& dir,
+                                     const std::string& gnuplot);
+
 // Writes the plot; returns an empty string on success, else a warning.
 std::string WritePlot(const Plot& plot, const std::string& gnuplot);
 
-// Runs a whole gnuplot script (which sets its own terminal and output) that
-// draws `png`; the script is kept only when gnuplot fails (beside the log).
-// Returns an empty string on success, else a warning. For figures that Plot
-// does not cover (3-D views, histograms).
-std::string RunGnuplot(const std::string& script, const std::string& png, const std::string& gnuplot);
-
-// `s` quoted for a gnuplot script.
+// `s` as a gnuplot string literal: single-quoted (no backslash escapes, no
+// command substitution), quotes doubled, control characters as spaces.
 std::string GnuplotQuote(const std::string& s);
+
+// A number as gnuplot data or commands read it: shortest round-trip form,
+// "NaN" for a non-finite value (gnuplot skips it).
+std::string GnuplotNumber(double v);
+
+// Whether `bytes` is a whole PNG file: the signature, an IHDR first, every
+// chunk inside the file and IEND last. Fills the image size when asked.
+Status CheckPng(const std::string& bytes, int* width = nullptr, int* height = nullptr);
 
 }  // namespace activecal::app
 
