@@ -8,6 +8,11 @@ add_library(activecal_app_common STATIC
   common/plot.cc
   common/progress.cc
   common/report.cc
+  common/report_figures.cc
+  common/report_html.cc
+  common/report_model.cc
+  common/report_overlay.cc
+  common/report_scene.cc
   common/run_info.cc)
 target_include_directories(activecal_app_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(activecal_app_common PUBLIC activecal::experiments activecal::detection gflags glog::glog

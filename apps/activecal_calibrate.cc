@@ -47,8 +47,9 @@ DEFINE_double(floor_sigma_m, 0.0, "base: spatial: prior holding each base's heig
 DEFINE_double(floor_sigma_rad, 0.0, "base: spatial: prior holding each base level (rad)");
 DEFINE_double(floor_height_m, 0.0, "base: spatial: the floor's height in the world frame (m)");
 DEFINE_int32(max_iterations, 200, "solver iteration limit");
-DEFINE_string(report, "", "also write a report into this folder: report.md, 3-D views, residual "
-                          "histograms, image overlays, cameras.ply (apps/common/report.h)");
+DEFINE_string(report, "", "also write a report into this folder: report.html (open it in any browser), "
+                          "report.md, 3-D views, residual plots, image overlays, cameras.ply "
+                          "(apps/common/report.h)");
 DEFINE_bool(fix_unobservable, false,
             "fix parameters the data cannot determine instead of refusing to solve");
 
@@ -177,7 +178,12 @@ StatusOr<std::string> WriteReport(const Dataset& dataset, const CalibrationRun& 
   auto written = app::WriteCalibrationReport(in, FLAGS_report);
   if (!written.ok()) return Status::Error("--report: " + written.message());
   for (const std::string& w : written->warnings) std::cerr << "warning: " << w << "\n";
-  return "report: " + FLAGS_report + "/report.md (" + std::to_string(written->files.size()) + " files)\n";
+  std::ostringstream line;
+  line.setf(std::ios::fixed);
+  line.precision(2);
+  line << "report: " << FLAGS_report << "/report.html (" << written->files.size() << " files, " << written->seconds
+       << " s)\nverdict: " << written->verdict << "\n";
+  return line.str();
 }
 
 // The camera file (FILE's stem + "_camera.yml"), then the result: a result

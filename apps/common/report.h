@@ -1,22 +1,35 @@
 // activecal_calibrate --report=DIR: a report a person reads instead of the
 // result file (datasets/FORMAT.md, "Result and plan files").
 //
-//   DIR/report.md           what was calibrated; the closed form against the
-//                           refinement per station and for the camera and the
-//                           hand-eye transform, with the refinement's sigmas
-//                           (and the errors against ground truth when known)
-//   DIR/scene_oblique.png   the landmark, the world frame, every station's base
-//   DIR/scene_top.png       and every camera pose as a pyramid (the paper's
-//                           Figs. 8-9), from two viewpoints
-//   DIR/residuals_<kind>.png histogram of the refined residuals per feature
-//                           type (point, segment, conic), px
+//   DIR/report.html          the page to open: at the top the verdict (good /
+//                            check these images / unusable, and why) and the
+//                            answer (hand-eye as 4x4, quaternion, roll-pitch-
+//                            yaw and mm, intrinsics, stations, each with its
+//                            sigma in mm / deg / px), then every figure below,
+//                            the images that stand out, every sigma. One
+//                            self-contained page: CSS inline, no script, no
+//                            network; the figures are the PNGs beside it
+//                            (apps/common/report_html.h)
+//   DIR/report.md            the same numbers as Markdown
+//   DIR/scene_oblique.png    the landmark, the world axes, every station (3-sigma
+//   DIR/scene_top.png        ellipses) and camera pose, closed form, refined and
+//                            truth in their own colours (the paper's Figs. 8-9)
+//   DIR/residual_vectors.png every feature's residual over the image, scaled
+//   DIR/image_rms.png        per-image RMS, flagged images marked
+//   DIR/residuals_<kind>.png histogram of the residuals per feature type
+//                            (point, segment, conic), px
+//   DIR/stations.png         closed form against refined per station
 //   DIR/overlays/obs_NNN.png for observations with an image: the image with
-//                           the detected features (green) and the refined
-//                           model's reprojection (red), and a magnified inset
-//   DIR/cameras.ply         the same scene as the 3-D views, for any viewer
+//                            the detected features (green), the refined
+//                            model (red), the residuals scaled (yellow, with a
+//                            scale bar) and magnified insets of the worst
+//                            feature and of the landmark
+//   DIR/cameras.ply          the same scene as the 3-D views, for any viewer
 //
-// A missing gnuplot leaves the PNG figures out with a warning, as for the
-// experiment plots; everything else is still written.
+// Every file is written atomically (WriteFileAtomically), and the pages link
+// only files that were written whole. A missing gnuplot leaves the figures
+// out with a warning, as for the experiment plots; everything else is still
+// written.
 #ifndef ACTIVECAL_APPS_COMMON_REPORT_H_
 #define ACTIVECAL_APPS_COMMON_REPORT_H_
 
@@ -30,6 +43,29 @@
 
 namespace activecal::app {
 
+// How the report judges the run (apps/common/report_model.h: the verdict).
+struct ReportOptions {
+  // An image stands out when its reprojection RMS is above this many times
+  // the median image's...
+  double image_rms_over_median = 2.5;
+  // ...and above this many sigma_px (an image within the assumed noise never
+  // does), or when it holds an outlier feature.
+  double image_rms_over_sigma = 2.0;
+  // Unusable: a reprojection RMS above this many sigma_px (the model does not
+  // describe the data; result.h warns from 3)...
+  double unusable_rms_over_sigma = 10.0;
+  // ...or more than this fraction of the features outliers.
+  double unusable_outlier_fraction = 0.5;
+  // A refined station farther than this many of its own sigmas from the
+  // ground truth (when there is one) is named.
+  double truth_error_over_sigma = 5.0;
+  // Residual vectors are drawn this long (px on the picture) at the 95th
+  // percentile residual, as a fraction of the image diagonal.
+  double vector_length_of_diagonal = 0.02;
+
+  Status Validate() const;
+};
+
 struct ReportInput {
   const Dataset* dataset = nullptr;  // as calibrated (detections filled in)
   std::string dataset_dir;           // images are relative to it
@@ -41,15 +77,18 @@ struct ReportInput {
   const GroundTruth* truth = nullptr;      // optional
   int images_total = 0, images_left_out = 0;  // image datasets
   std::string gnuplot;                     // FindGnuplot(); empty: no figures
+  ReportOptions report;
 };
 
 struct ReportSummary {
   std::vector<std::string> files;     // written, relative to the report folder
   std::vector<std::string> warnings;  // figures not drawn, images not readable
+  std::string verdict;                // the page's verdict line
+  double seconds = 0.0;               // wall time spent writing the report
 };
 
-// Writes the report into `dir` (created). Errors: the folder cannot be made
-// or report.md / cameras.ply cannot be written.
+// Writes the report into `dir` (created). Errors: invalid options, the folder
+// cannot be made or report.html / report.md / cameras.ply cannot be written.
 StatusOr<ReportSummary> WriteCalibrationReport(const ReportInput& input, const std::string& dir);
 
 }  // namespace activecal::app

@@ -98,8 +98,10 @@ TEST_F(ImagePipeline, DetectsCalibratesReportsAndReuses) {
       ++body;
     }
   }
-  // 12 cameras x 9 edges, 6 stations x 4, 8 landmark segments, 3 axes.
-  EXPECT_EQ(edges, 12 * 9 + 6 * 4 + 8 + 3);
+  // Refined: 12 camera pyramids x 9 edges, 6 stations x 4, 6 ellipses x 48;
+  // 8 landmark segments, 3 axes; closed form and truth: 6 stations x 4 and
+  // 12 camera centres as 3-edge crosses each.
+  EXPECT_EQ(edges, 12 * 9 + 6 * 4 + 6 * 48 + 8 + 3 + 2 * (6 * 4 + 12 * 3));
   EXPECT_EQ(vertices, 2 * edges);
   EXPECT_EQ(body, vertices + edges);
 
