@@ -319,7 +319,10 @@ void JudgeRun(const ReportInput& in, ReportModel* m) {
     v.reasons.insert(v.reasons.end(), check.begin(), check.end());
   } else if (!check.empty()) {
     v.level = VerdictLevel::kCheck;
-    v.headline = flagged.empty() ? "Check: " + check.front() : "Check these images: " + images;
+    // A few images that stand out are the answer; most of them point at the
+    // whole set (a misfit, poses that disagree), named first.
+    const bool few = !flagged.empty() && flagged.size() <= std::max<size_t>(1, m->images.size() / 4);
+    v.headline = few ? "Check these images: " + images : "Check: " + check.front();
     v.reasons = check;
   } else {
     v.level = VerdictLevel::kGood;
