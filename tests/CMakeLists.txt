@@ -28,7 +28,7 @@ activecal_test_suite(refine estimation/refine activecal::refine activecal::simul
   opencv_calib3d)
 activecal_test_suite(planning estimation/planning activecal::planning)
 activecal_test_suite(experiments estimation/experiments activecal::experiments)
-activecal_test_suite(apps apps activecal::simulation opencv_imgcodecs)
+activecal_test_suite(apps apps activecal_app_common activecal::simulation opencv_imgcodecs)
 
 # The layer rule over the whole tree, and the check itself on a planted
 # upward include.
