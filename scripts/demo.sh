@@ -34,4 +34,4 @@ echo "== 5. the bundled corridor IMAGE set (36 rendered images): detect the land
   --out="$out/corridor_images/result.yaml" --report="$out/corridor_images/report"
 echo
 echo "demo outputs are under $out"
-echo "the report (open in any Markdown viewer): $out/corridor_images/report/report.md"
+echo "the report (open in any browser): $out/corridor_images/report/report.html"

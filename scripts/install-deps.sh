@@ -10,6 +10,7 @@ PACKAGES=(
   libgoogle-glog-dev libgflags-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev gnuplot-nox
+  chromium  # the report page is checked in headless chromium (tests/apps/report_page_test.cc)
 )
 
 missing=()
