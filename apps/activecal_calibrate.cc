@@ -174,6 +174,7 @@ StatusOr<std::string> WriteReport(const Dataset& dataset, const CalibrationRun& 
   in.truth = truth ? &*truth : nullptr;
   in.images_total = detections ? detections->images_total : 0;
   in.images_left_out = detections ? detections->images_left_out : 0;
+  if (detections) in.left_out = detections->warnings;
   in.gnuplot = app::FindGnuplot();
   auto written = app::WriteCalibrationReport(in, FLAGS_report);
   if (!written.ok()) return Status::Error("--report: " + written.message());

@@ -46,6 +46,7 @@ void MarkdownSummary(const ReportInput& in, const ReportModel& m, std::ostringst
   if (in.images_total > 0)
     md << "- images: " << in.images_total << ", target found in " << in.images_total - in.images_left_out << ", "
        << in.images_left_out << " left out\n";
+  for (const std::string& l : in.left_out) md << "  - " << l << "\n";
   md << "- closed form: " << in.closed_method << "; reprojection RMS " << Fixed(in.closed_rms_px, 3) << " px\n"
      << "- refined (from seed `" << in.refined->seed << "`): reprojection RMS " << Fixed(s.reprojection_rms_px, 3)
      << " px (sigma_px " << Fixed(m.sigma_px, 3) << "), " << s.iterations << " iterations, "

@@ -76,6 +76,7 @@ struct ReportInput {
   const RefineOptions* options = nullptr;  // the refinement's (sigmas)
   const GroundTruth* truth = nullptr;      // optional
   int images_total = 0, images_left_out = 0;  // image datasets
+  std::vector<std::string> left_out;          // one line per image left out, with why
   std::string gnuplot;                     // FindGnuplot(); empty: no figures
   ReportOptions report;
 };

@@ -347,7 +347,7 @@ FigureSpec ImageRms(const ReportModel& m) {
   if (std::isfinite(m.image_flag_threshold_px)) top = std::max(top, m.image_flag_threshold_px);
   f.title = "reprojection RMS per image after refinement (" + std::to_string(m.images.size()) + " images, " +
             std::to_string(flagged) + " stand out)";
-  f.x_label = "observation (image index in the dataset)";
+  f.x_label = "observation (index among those calibrated)";
   f.y_label = "RMS (px)";
   f.caption = "Each image's reprojection RMS. Red bars are the images that stand out (RMS above the dashed red "
               "line, or an outlier feature): check those first.";

@@ -12,10 +12,11 @@ std::string E(const std::string& s) { return HtmlEscape(s); }
 
 std::string Num(double v, int digits) { return std::isfinite(v) ? FormatFixed(v, digits) : "&ndash;"; }
 
-// A sigma cell: the value, or why there is none.
-std::string SigmaCell(double v, int digits, bool has_covariance) {
+// A sigma cell: the value, or why there is none (held fixed, or estimated
+// without a covariance).
+std::string SigmaCell(double v, int digits, bool free) {
   if (std::isfinite(v)) return "&plusmn;&thinsp;" + Num(v, digits);
-  return has_covariance ? "<span class=\"na\">fixed</span>" : "<span class=\"na\">none</span>";
+  return free ? "<span class=\"na\">none</span>" : "<span class=\"na\">fixed</span>";
 }
 
 // Digits that show a sigma to two significant figures.
@@ -108,7 +109,7 @@ void HandEye(const HtmlPage& p, std::ostringstream& h) {
   const ReportModel& m = *p.model;
   const PoseReadout &r = m.hand_eye, &c = m.hand_eye_closed;
   const bool truth = m.hand_eye_truth.has_value();
-  const bool cov = p.input->refined->summary.has_covariance;
+  const bool cov = m.hand_eye_free;
   h << "<div class=\"card\" id=\"hand-eye\">\n<h3>Hand-eye: <code>hand_from_camera</code></h3>\n"
     << "<p class=\"note\">The camera's pose in the hand (flange) frame: p_hand = R p_camera + t. "
     << (m.hand_eye_free ? "Estimated by the refinement." : "<b>Held fixed</b> in the refinement (not estimated).")
@@ -153,14 +154,13 @@ void HandEye(const HtmlPage& p, std::ostringstream& h) {
 void Intrinsics(const HtmlPage& p, std::ostringstream& h) {
   const ReportModel& m = *p.model;
   const bool truth = p.input->truth != nullptr;
-  const bool cov = p.input->refined->summary.has_covariance;
   h << "<div class=\"card\" id=\"intrinsics\">\n<h3>Camera (eqs. 1-5)</h3>\n<table>\n<tr><th class=\"l\">quantity</th>"
     << "<th class=\"refined\">refined</th><th>&sigma;</th><th class=\"closed\">closed form</th>"
     << (truth ? "<th class=\"truth\">truth</th>" : "") << "</tr>\n";
   for (const Quantity& q : m.intrinsics) {
     h << "<tr title=\"" << E(q.note) << "\"><td class=\"l\">" << E(q.name) << (q.unit.empty() ? "" : " (" + E(q.unit) + ")")
       << "</td><td>" << Num(q.refined, q.digits) << "</td><td>"
-      << (q.note.rfind("derived", 0) == 0 ? "<span class=\"na\">derived</span>" : SigmaCell(q.sigma, std::max(q.digits, SigmaDigits(q.sigma)), cov))
+      << (q.note.rfind("derived", 0) == 0 ? "<span class=\"na\">derived</span>" : SigmaCell(q.sigma, std::max(q.digits, SigmaDigits(q.sigma)), q.free))
       << "</td><td>" << Num(q.closed, q.digits) << "</td>" << (truth ? "<td>" + Num(q.truth, q.digits) + "</td>" : "")
       << "</tr>\n";
   }
@@ -190,7 +190,7 @@ void Reprojection(const HtmlPage& p, std::ostringstream& h) {
 void Stations(const HtmlPage& p, std::ostringstream& h) {
   const ReportModel& m = *p.model;
   const bool truth = p.input->truth != nullptr;
-  const bool cov = p.input->refined->summary.has_covariance;
+  const bool cov = m.stations.empty() || m.stations.front().free;
   h << "<h3 id=\"stations\">Stations: <code>world_from_base</code></h3>\n<div class=\"wide\">\n<table>\n<tr>"
     << "<th>station</th><th>images</th>";
   if (m.planar) {
@@ -282,6 +282,13 @@ void Images(const HtmlPage& p, std::ostringstream& h) {
         << Num(i->max_px, 3) << "</td><td>" << i->outliers << "</td><td class=\"l\">" << E(i->why) << "</td></tr>\n";
     }
     h << "</table>\n</div>\n";
+  }
+  if (!p.input->left_out.empty()) {
+    h << "<p>" << p.input->left_out.size() << " image" << (p.input->left_out.size() == 1 ? "" : "s")
+      << " left out before the calibration (the target was not found; the observation numbers below count only "
+         "the images used):</p>\n<ul>\n";
+    for (const std::string& l : p.input->left_out) h << "<li>" << E(l) << "</li>\n";
+    h << "</ul>\n";
   }
   if (p.overlays.empty()) return;
   h << "<p>Each image with the detected features in <b style=\"color:#0a0\">green</b>, the refined model in "

@@ -55,6 +55,7 @@ StationReadout ReadStation(const ReportInput& in, size_t k) {
   const RefineSummary& s = in.refined->summary;
   StationReadout st;
   st.index = static_cast<int>(k);
+  st.free = Estimated(in, RefineParameter::kStations);
   st.planar = in.dataset->robot.model.base == BaseType::kPlanar;
   st.refined = s.estimate.world_from_base[k];
   st.closed = k < in.closed->world_from_base.size() ? in.closed->world_from_base[k] : st.refined;
@@ -106,20 +107,31 @@ std::vector<Quantity> ReadIntrinsics(const ReportInput& in, double pitch) {
   const bool truth = in.truth != nullptr;
   const auto tv = [&](double v) { return truth ? v : kNaN; };
   std::vector<Quantity> q;
-  q.push_back({"f / dy", "px", c.focal_length / pitch, r.focal_length / pitch, tv(t.focal_length / pitch),
-               ColumnSigma(s, "focal_length") / pitch, 2, "the focal length in pixels (eq. 5's f / dy)"});
-  q.push_back({"S", "", c.scale_x, r.scale_x, tv(t.scale_x), ColumnSigma(s, "scale_x"), 6,
-               "horizontal scale factor (eqs. 1-5)"});
+  const auto add = [&](const std::string& name, const std::string& unit, double closed, double refined, double truth_v,
+                       double sigma, int digits, const std::string& note, RefineParameter p) {
+    Quantity x{name, unit, closed, refined, tv(truth_v), sigma, digits, note};
+    x.free = Estimated(in, p);
+    q.push_back(x);
+  };
+  add("f / dy", "px", c.focal_length / pitch, r.focal_length / pitch, t.focal_length / pitch,
+      ColumnSigma(s, "focal_length") / pitch, 2, "the focal length in pixels (eq. 5's f / dy)",
+      RefineParameter::kFocalLength);
+  add("S", "", c.scale_x, r.scale_x, t.scale_x, ColumnSigma(s, "scale_x"), 6, "horizontal scale factor (eqs. 1-5)",
+      RefineParameter::kScaleX);
   const double dx = in.dataset->camera.camera.pixel_pitch_x;
-  q.push_back({"fx = S f / dx", "px", c.scale_x * c.focal_length / dx, r.scale_x * r.focal_length / dx,
-               tv(t.scale_x * t.focal_length / dx), kNaN, 2, "derived from f and S (no sigma of its own)"});
-  q.push_back({"cx", "px", c.cx, r.cx, tv(t.cx), ColumnSigma(s, "principal_point.cx"), 2, "principal point"});
-  q.push_back({"cy", "px", c.cy, r.cy, tv(t.cy), ColumnSigma(s, "principal_point.cy"), 2, "principal point"});
+  add("fx = S f / dx", "px", c.scale_x * c.focal_length / dx, r.scale_x * r.focal_length / dx,
+      t.scale_x * t.focal_length / dx, kNaN, 2, "derived from f and S (no sigma of its own)",
+      RefineParameter::kFocalLength);
+  add("cx", "px", c.cx, r.cx, t.cx, ColumnSigma(s, "principal_point.cx"), 2, "principal point",
+      RefineParameter::kPrincipalPoint);
+  add("cy", "px", c.cy, r.cy, t.cy, ColumnSigma(s, "principal_point.cy"), 2, "principal point",
+      RefineParameter::kPrincipalPoint);
   const char* names[5] = {"k1", "k2", "p1", "p2", "k3"};
   const int n = std::max(in.refined->summary.estimate.num_distortion, 2) == 5 ? 5 : 2;
   for (int k = 0; k < n; ++k) {
-    q.push_back({names[k], "", c.distortion[k], r.distortion[k], tv(t.distortion[k]),
-                 ColumnSigma(s, std::string("distortion.") + names[k]), 5, "distortion (OpenCV's model)"});
+    add(names[k], "", c.distortion[k], r.distortion[k], t.distortion[k],
+        ColumnSigma(s, std::string("distortion.") + names[k]), 5, "distortion (OpenCV's model)",
+        RefineParameter::kDistortion);
   }
   return q;
 }
@@ -365,6 +377,11 @@ PoseReadout ReadPose(const Rigid3d& a_from_b, const RefineSummary* summary, cons
   return p;
 }
 
+bool Estimated(const ReportInput& in, RefineParameter p) {
+  const auto& fixed = in.refined->fixed_by_observability;
+  return in.options->parameters.IsFree(p) && std::find(fixed.begin(), fixed.end(), p) == fixed.end();
+}
+
 double ColumnSigma(const RefineSummary& s, const std::string& name) {
   if (!s.has_covariance) return kNaN;
   for (size_t i = 0; i < s.column_names.size() && i < static_cast<size_t>(s.column_sigmas.size()); ++i)
@@ -517,7 +534,7 @@ StatusOr<ReportModel> BuildReportModel(const ReportInput& in) {
   m.image_width = d.camera.width > 0 ? d.camera.width : static_cast<int>(std::lround(2 * s.estimate.camera.cx));
   m.image_height = d.camera.height > 0 ? d.camera.height : static_cast<int>(std::lround(2 * s.estimate.camera.cy));
   m.hand_eye = ReadPose(s.estimate.hand_from_camera, &s, "hand_from_camera");
-  m.hand_eye_free = std::isfinite(ColumnSigma(s, "hand_from_camera.rotation[0]"));
+  m.hand_eye_free = Estimated(in, RefineParameter::kHandFromCamera);
   m.hand_eye_closed = ReadPose(in.closed->hand_from_camera);
   std::tie(m.hand_eye_closed_to_refined_mm, m.hand_eye_closed_to_refined_deg) =
       PoseDifference(in.closed->hand_from_camera, s.estimate.hand_from_camera, false);

@@ -73,12 +73,18 @@ struct Quantity {
   double sigma = kNaN;         // in `unit`; NaN: fixed, derived or no covariance
   int digits = 3;              // decimals shown
   std::string note;            // e.g. "derived: S f / dx"
+  bool free = false;           // estimated (else held fixed)
 };
+
+// Whether the refinement estimated `p`: free in its options and not fixed as
+// unobservable.
+bool Estimated(const ReportInput& input, RefineParameter p);
 
 // One station's pose (world_from_base) for the page.
 struct StationReadout {
   int index = 0;
   bool planar = true;
+  bool free = true;  // estimated (else held at the seed)
   int observations = 0;
   Rigid3d closed, refined;
   std::optional<Rigid3d> truth;
