@@ -18,7 +18,7 @@ constexpr double kObliqueAcrossDeg = 55.0;
 constexpr double kObliqueFill = 0.8;
 // Pixel budget: the longer side of a plot area, the key column, margins.
 constexpr int kSceneSide = 760;
-constexpr int kLeft = 100, kBottom = 60, kTop = 44;
+constexpr int kLeft = 100, kBottom = 68, kTop = 44;
 constexpr int kObliqueLeft = 120;  // the x axis label leans out to the left
 // Flagged images labelled in the RMS chart.
 constexpr int kBarLabels = 30;
@@ -139,12 +139,14 @@ void SceneElements(const Scene& s, bool three_d, std::ostringstream& gp, PlotCom
   }
 }
 
-// The key column: wide enough for the longest legend entry (Sans 11 in
-// pngcairo is at most about 8 px a character) and the sample line.
+// The key column: as wide as gnuplot sizes the key's box, which it does
+// from the byte count, not the glyphs: 9 px a byte for Sans 11 in pngcairo
+// (GPVAL_TERM_HCHAR) plus 43 px for the sample and padding (measured on
+// gnuplot 5.4), beside the key's offset from the plot and a margin.
 int KeyWidth(const std::vector<std::string>& entries) {
   size_t longest = 0;
   for (const std::string& e : entries) longest = std::max(longest, e.size());
-  return std::max(200, static_cast<int>(8.0 * longest) + 90);
+  return std::max(200, 9 * static_cast<int>(longest) + 43 + 12 + 16);
 }
 
 int KeyWidth(const Scene& s) {

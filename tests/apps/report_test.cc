@@ -5,6 +5,7 @@
 // verdict names a spoiled image and refuses an unconverged run, every figure
 // has a title, axes with units and a legend, strings reach gnuplot and the
 // page only quoted and escaped, and only whole PNGs are kept.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -332,7 +333,23 @@ TEST(ReportFigures, DrawnAsWholePngsOfTheirSize) {
     EXPECT_TRUE(CheckPng(ReadAll(dir.Sub(figures[i].file)), &w, &h).ok());
     EXPECT_EQ(w, figures[i].width);
     EXPECT_EQ(h, figures[i].height);
-    EXPECT_FALSE(cv::imread(dir.Sub(figures[i].file)).empty());
+    const cv::Mat grey = cv::imread(dir.Sub(figures[i].file), cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(grey.empty());
+    // Nothing reaches the canvas's edge: a key box, label or tick label cut
+    // off by the frame would (gnuplot draws them in black or dark grey).
+    constexpr int kEdgePx = 3;
+    constexpr int kDark = 100;
+    int lowest = 255, at_x = -1, at_y = -1;
+    for (int y = 0; y < grey.rows; ++y)
+      for (int x = 0; x < grey.cols; ++x)
+        if ((x < kEdgePx || y < kEdgePx || x >= grey.cols - kEdgePx || y >= grey.rows - kEdgePx) &&
+            grey.at<uchar>(y, x) < lowest) {
+          lowest = grey.at<uchar>(y, x);
+          at_x = x;
+          at_y = y;
+        }
+    EXPECT_GT(lowest, kDark) << "something drawn is cut off at the figure's edge, at pixel (" << at_x << ", "
+                             << at_y << ") of " << grey.cols << " x " << grey.rows;
   }
   // Nothing but the figures is left behind.
   EXPECT_EQ(apptest::ListTree(dir.path()).size(), figures.size());
