@@ -27,6 +27,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "estimation/dataset/input_guard.h"
 #include "estimation/dataset/section_readers.h"
 #include "estimation/dataset/target_layout.h"
 #include "estimation/dataset/yaml_reader.h"
@@ -74,12 +75,7 @@ int ParseIntrinsics(const Node& node, Camera* c) {
 CameraSection ParseCamera(const Node& node) {
   CameraSection section;
   Camera& c = section.camera;
-  const Node size = node.Required("image_size");
-  size.RequireLength(2, "expected 2 integers (width, height)");
-  section.width = size[0].Integer();
-  section.height = size[1].Integer();
-  if (section.width <= 0) Fail(size[0].path(), "width must be positive, got " + std::to_string(section.width));
-  if (section.height <= 0) Fail(size[1].path(), "height must be positive, got " + std::to_string(section.height));
+  ParseImageSize(node.Required("image_size"), &section.width, &section.height);
   c.width = section.width;
   c.height = section.height;
   // Without pixel_pitch the focal length is in pixels (datasets/FORMAT.md,
@@ -179,6 +175,10 @@ RobotSection ParseRobot(const Node& node) {
 
 std::vector<Station> ParseStations(const Node& node, BaseType base) {
   node.RequireSequence();
+  if (node.size() > limits::kMaxStations) {
+    Fail(node.path(), Plural(node.size(), "station") + ", more than the limit of " +
+                          std::to_string(limits::kMaxStations) + " (datasets/FORMAT.md, Limits)");
+  }
   std::vector<Station> stations;
   for (size_t i = 0; i < node.size(); ++i) {
     const Node s = node[i];
@@ -264,9 +264,13 @@ std::string ParseImage(const Node& node, const std::string& dir, const DatasetRe
   const std::string image = node.String();
   if (image.empty()) Fail(node.path(), "empty image path");
   if (options.check_images) {
+    // A regular file (not a folder, a FIFO or a device; input_guard.h); its
+    // size and header are the detector's to check.
     const fs::path path = fs::path(image).is_absolute() ? fs::path(image) : fs::path(dir) / image;
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec)) Fail(node.path(), "image file not found: " + path.string());
+    struct stat st;
+    if (::stat(path.c_str(), &st) != 0) Fail(node.path(), "image file not found: " + path.string());
+    const StatusOr<uint64_t> file = CheckInputFile(path.string(), InputKind::kImage);
+    if (!file.ok() && !S_ISREG(st.st_mode)) Fail(node.path(), "image " + path.string() + ": " + file.message());
   }
   return image;
 }
@@ -321,6 +325,10 @@ Dataset ParseDatasetRoot(const Node& root, const std::string& dir, const Dataset
   d.stations = ParseStations(root.Required("stations"), d.robot.model.base);
   const Node observations = root.Required("observations");
   observations.RequireSequence();
+  if (observations.size() > limits::kMaxObservations) {
+    Fail(observations.path(), Plural(observations.size(), "observation") + ", more than the limit of " +
+                                  std::to_string(limits::kMaxObservations) + " (datasets/FORMAT.md, Limits)");
+  }
   d.observations.reserve(observations.size());
   for (size_t i = 0; i < observations.size(); ++i) {
     d.observations.push_back(ParseObservation(observations[i], d, dir, options));
@@ -672,7 +680,7 @@ StatusOr<Dataset> ReadDataset(const std::string& dir, const DatasetReadOptions& 
   const std::optional<std::string> path = FindFile(dir, "dataset");
   if (!path) return Status::Error(dir + ": no dataset.yaml or dataset.json in the folder");
   return Guarded<Dataset>(*path, [&]() {
-    return ParseDatasetRoot(yaml::LoadFile(*path), dir, options);
+    return ParseDatasetRoot(yaml::LoadFile(*path, yaml::NonFinite::kNotAllowed, InputKind::kDataset), dir, options);
   });
 }
 
@@ -735,7 +743,9 @@ Status WriteFileAtomically(const std::string& path, const std::string& contents)
   std::error_code ec;
   fs::create_directories(folder, ec);
   if (ec) return Status::Error(folder.string() + ": cannot create folder: " + ec.message());
-  std::string tmp = (folder / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
+  // A short temporary name: the target's own may be up to NAME_MAX long, so
+  // a name built from it could exceed the limit.
+  std::string tmp = (folder / ".activecal-XXXXXX").string();
   const int fd = ::mkstemp(tmp.data());
   if (fd < 0) {
     return Status::Error(path + ": cannot write: " + std::strerror(errno));
@@ -772,20 +782,43 @@ Status WriteFileAtomically(const std::string& path, const std::string& contents)
   return Status::Ok();
 }
 
+namespace {
+
+constexpr uint64_t kFnvOffset = 1469598103934665603ULL;
+constexpr uint64_t kFnvPrime = 1099511628211ULL;
+
+std::string HexDigest(uint64_t h) {
+  char out[17];
+  std::snprintf(out, sizeof(out), "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+}  // namespace
+
+std::string HashBytes(const std::string& bytes) {
+  uint64_t h = kFnvOffset;
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= kFnvPrime;
+  }
+  return HexDigest(h);
+}
+
 std::string HashFile(const std::string& path) {
+  // Regular files only: a FIFO would block the open, /dev/zero never end.
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return "missing";
   std::ifstream in(path, std::ios::binary);
   if (!in) return "missing";
-  uint64_t h = 1469598103934665603ULL;
+  uint64_t h = kFnvOffset;
   char buf[65536];
   while (in.read(buf, sizeof(buf)) || in.gcount() > 0) {
     for (std::streamsize i = 0; i < in.gcount(); ++i) {
       h ^= static_cast<unsigned char>(buf[i]);
-      h *= 1099511628211ULL;
+      h *= kFnvPrime;
     }
   }
-  char out[17];
-  std::snprintf(out, sizeof(out), "%016llx", static_cast<unsigned long long>(h));
-  return out;
+  return HexDigest(h);
 }
 
 }  // namespace activecal

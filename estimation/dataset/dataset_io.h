@@ -46,9 +46,11 @@ Status WriteGroundTruth(const GroundTruth& truth, const std::string& dir);
 Status WriteFileAtomically(const std::string& path, const std::string& contents);
 
 // FNV-1a 64-bit hash of a file's bytes as 16 hex digits, or "missing" when it
-// cannot be read: cheap, and enough to tell a changed input (run.yaml,
-// detections.json), not a cryptographic hash.
+// cannot be read or is not a regular file: cheap, and enough to tell a
+// changed input (run.yaml, detections.json), not a cryptographic hash.
 std::string HashFile(const std::string& path);
+// The same hash of bytes in memory.
+std::string HashBytes(const std::string& bytes);
 
 }  // namespace activecal
 

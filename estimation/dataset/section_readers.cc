@@ -31,6 +31,26 @@ Sphere3d ParseSphere(const Node& node) {
 
 }  // namespace
 
+void ParseImageSize(const Node& size, int* width, int* height) {
+  size.RequireLength(2, "expected 2 integers (width, height)");
+  const int w = size[0].Integer(), h = size[1].Integer();
+  if (w <= 0) Fail(size[0].path(), "width must be positive, got " + std::to_string(w));
+  if (h <= 0) Fail(size[1].path(), "height must be positive, got " + std::to_string(h));
+  for (int i = 0; i < 2; ++i) {
+    const int v = i == 0 ? w : h;
+    if (v > limits::kMaxImageSide) {
+      Fail(size[i].path(), std::string(i == 0 ? "width " : "height ") + std::to_string(v) + " is above the limit of " +
+                               std::to_string(limits::kMaxImageSide) + " px (datasets/FORMAT.md, Limits)");
+    }
+  }
+  if (static_cast<int64_t>(w) * h > limits::kMaxImagePixels) {
+    Fail(size.path(), std::to_string(w) + " x " + std::to_string(h) + " px is above the limit of " +
+                          std::to_string(limits::kMaxImagePixels) + " pixels (datasets/FORMAT.md, Limits)");
+  }
+  *width = w;
+  *height = h;
+}
+
 void ParsePixelPitch(const Node& pitch, Camera* camera) {
   const Eigen::VectorXd p = pitch.Numbers(2, "dx, dy in m/px");
   if (!(p[0] > 0.0)) Fail(pitch[0].path(), "must be positive, got " + ShortNumber(p[0]));

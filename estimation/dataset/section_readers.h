@@ -13,6 +13,11 @@
 
 namespace activecal {
 
+// camera.image_size: [width, height], integers, both positive, each side at
+// most limits::kMaxImageSide and width x height at most
+// limits::kMaxImagePixels (estimation/dataset/input_guard.h).
+void ParseImageSize(const yaml::Node& size, int* width, int* height);
+
 // camera.pixel_pitch: [dx, dy] in m/px, both positive.
 void ParsePixelPitch(const yaml::Node& pitch, Camera* camera);
 

@@ -10,7 +10,12 @@
 #include <sstream>
 #include <system_error>
 
+#include <unordered_map>
+
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
+
+#include "estimation/dataset/strict_number.h"
 
 namespace activecal::yaml {
 namespace {
@@ -41,22 +46,7 @@ std::string ShortNumber(double v) {
   return buf;
 }
 
-std::string Printable(const std::string& value) {
-  constexpr size_t kMaxShown = 40;
-  std::string out;
-  for (size_t i = 0; i < value.size() && i < kMaxShown; ++i) {
-    const unsigned char c = static_cast<unsigned char>(value[i]);
-    if (c == '\n') {
-      out += "\\n";
-    } else if (c < 0x20 || c == 0x7f) {
-      out += '?';
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  if (value.size() > kMaxShown) out += "...";
-  return out;
-}
+std::string Printable(const std::string& value) { return PrintableValue(value); }
 
 std::string Describe(const YAML::Node& node) {
   switch (node.Type()) {
@@ -134,21 +124,14 @@ Node Node::operator[](size_t i) const { return Child(node_[i], Index(path_, i));
 namespace {
 
 // A number, an integer or a boolean is a bare scalar: a quoted one ("0.5" in
-// JSON or YAML) is a string (datasets/FORMAT.md, Conventions: Numbers).
+// JSON or YAML) is a string (datasets/FORMAT.md, Conventions: Numbers), and
+// so is one with an explicit tag (!!str 5; yaml-cpp gives plain scalars the
+// tag "?" and quoted ones "!").
 void RequireBareScalar(const YAML::Node& node, const std::string& path, const std::string& expected) {
   if (!node.IsScalar()) Fail(path, expected + ", got " + Describe(node));
   if (node.Tag() == "!") Fail(path, expected + ", got the string " + Describe(node));
-}
-
-// node.as<T>() of a bare scalar, or "<refusal><what was found>".
-template <typename T>
-T BareScalarAs(const YAML::Node& node, const std::string& path, const std::string& expected,
-               const std::string& refusal) {
-  RequireBareScalar(node, path, expected);
-  try {
-    return node.as<T>();
-  } catch (const YAML::Exception&) {
-    Fail(path, refusal + Describe(node));
+  if (node.Tag() != "?" && !node.Tag().empty()) {
+    Fail(path, expected + ", got " + Describe(node) + " tagged " + Printable(node.Tag()));
   }
 }
 
@@ -157,23 +140,23 @@ T BareScalarAs(const YAML::Node& node, const std::string& path, const std::strin
 double Node::Number() const {
   RequireBareScalar(node_, path_, "expected a number");
   double v = 0.0;
-  try {
-    v = node_.as<double>();
-  } catch (const YAML::Exception&) {
-    // yaml-cpp refuses decimals beyond a double's range (1e999); say so.
-    const std::string& s = node_.Scalar();
-    char* end = nullptr;
-    errno = 0;
-    const double parsed = std::strtod(s.c_str(), &end);
-    if (end != s.c_str() && *end == '\0' && errno == ERANGE && std::isinf(parsed)) {
+  const NumberSyntax syntax = ParseDecimalNumber(node_.Scalar(), &v);
+  switch (syntax) {
+    case NumberSyntax::kOk:
+      return v;
+    case NumberSyntax::kNaN:
+    case NumberSyntax::kInf:
+      if (non_finite_ == NonFinite::kMustBeFinite) Fail(path_, "must be finite, got " + Describe(node_));
+      Fail(path_, syntax == NumberSyntax::kNaN ? "NaN is not allowed (every number must be finite)"
+                                               : "Inf is not allowed (every number must be finite)");
+    case NumberSyntax::kOutOfRange:
       Fail(path_, "number out of range of a double: " + Describe(node_));
-    }
-    Fail(path_, "not a number: " + Describe(node_));
+    case NumberSyntax::kLeadingZero:
+      Fail(path_, NumberSyntaxMessage(syntax, node_.Scalar(), "number"));
+    case NumberSyntax::kNotANumber:
+      break;
   }
-  if (std::isfinite(v)) return v;
-  if (non_finite_ == NonFinite::kMustBeFinite) Fail(path_, "must be finite, got " + Describe(node_));
-  if (std::isnan(v)) Fail(path_, "NaN is not allowed (every number must be finite)");
-  Fail(path_, "Inf is not allowed (every number must be finite)");
+  Fail(path_, "not a number: " + Describe(node_));
 }
 
 double Node::PositiveNumber() const {
@@ -189,11 +172,23 @@ double Node::NonNegativeNumber() const {
 }
 
 int Node::Integer() const {
-  return BareScalarAs<int>(node_, path_, "expected an integer", "not an integer: ");
+  RequireBareScalar(node_, path_, "expected an integer");
+  int64_t v = 0;
+  const NumberSyntax syntax = ParseDecimalInteger(node_.Scalar(), &v);
+  if (syntax == NumberSyntax::kLeadingZero) Fail(path_, NumberSyntaxMessage(syntax, node_.Scalar(), "integer"));
+  if (syntax == NumberSyntax::kOutOfRange || (syntax == NumberSyntax::kOk && (v < INT32_MIN || v > INT32_MAX))) {
+    Fail(path_, "integer out of range: " + Describe(node_));
+  }
+  if (syntax != NumberSyntax::kOk) Fail(path_, "not an integer: " + Describe(node_));
+  return static_cast<int>(v);
 }
 
 bool Node::Bool() const {
-  return BareScalarAs<bool>(node_, path_, "expected true or false", "expected true or false, got ");
+  RequireBareScalar(node_, path_, "expected true or false");
+  const std::string& s = node_.Scalar();
+  if (s == "true" || s == "True" || s == "TRUE") return true;
+  if (s == "false" || s == "False" || s == "FALSE") return false;
+  Fail(path_, "expected true or false, got " + Describe(node_));
 }
 
 std::string Node::String() const {
@@ -278,38 +273,158 @@ void CheckFormat(const Node& root, const char* expected) {
   }
 }
 
-std::string ReadText(const std::string& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) Fail("", "cannot be read: file not found");
-  if (fs::is_directory(path, ec)) Fail("", "is a folder, not a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) Fail("", std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) Fail("", "read error");
-  const std::string s = text.str();
-  if (s.find_first_not_of(" \t\r\n") == std::string::npos) Fail("", "file is empty");
-  return s;
+std::string ReadText(const std::string& path, InputKind kind) {
+  StatusOr<std::string> text = ReadInputFile(path, kind);
+  if (!text.ok()) Fail("", text.message());
+  if (text->find_first_not_of(" \t\r\n") == std::string::npos) Fail("", "file is empty");
+  return std::move(*text);
 }
+
+namespace {
+
+// The event pass before the tree is built (see the header): duplicate keys,
+// documents, nodes and alias expansion. Each collection is a frame holding
+// its key path and, for a mapping, the keys seen so far.
+class StructureCheck : public YAML::EventHandler {
+ public:
+  explicit StructureCheck(bool json) : json_(json) {}
+
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents_ > 1) {
+      Fail("", "holds more than one YAML document (a second one starts at line " +
+                   std::to_string(mark.line + 1) + "); give one");
+    }
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { Leaf(mark, anchor, "~"); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    const auto it = expanded_.find(anchor);
+    const size_t size = it == expanded_.end() ? 1 : it->second;
+    alias_nodes_ += size;
+    if (alias_nodes_ > limits::kMaxAliasNodes) {
+      Fail("", "aliases expand to more than " + std::to_string(limits::kMaxAliasNodes) +
+                   " nodes (at line " + std::to_string(mark.line + 1) +
+                   "; datasets/FORMAT.md, Limits): write the values out, or fewer");
+    }
+    Count(mark, size);
+    // An alias used as a key is not a name that can be compared.
+    Value(mark, nullptr);
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                const std::string& value) override {
+    Leaf(mark, anchor, value);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    Open(mark, anchor, false);
+  }
+  void OnSequenceEnd() override { Close(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    Open(mark, anchor, true);
+  }
+  void OnMapEnd() override { Close(); }
+
+ private:
+  struct Frame {
+    bool map = false;
+    std::string path;
+    size_t index = 0;              // sequences: the next item's index
+    bool expect_key = true;        // mappings: the next node is a key
+    std::string key;               // mappings: the current key ("" when not a name)
+    std::unordered_map<std::string, int> lines;  // mappings: key -> line (1-based)
+    YAML::anchor_t anchor = YAML::NullAnchor;
+    size_t first_node = 0;         // nodes_ before this collection began
+  };
+
+  void Count(const YAML::Mark& mark, size_t n) {
+    nodes_ += n;
+    if (nodes_ > limits::kMaxYamlNodes) {
+      Fail("", std::string("more than ") + std::to_string(limits::kMaxYamlNodes) + " " + (json_ ? "JSON" : "YAML") +
+                   " nodes (at line " + std::to_string(mark.line + 1) + "; datasets/FORMAT.md, Limits)");
+    }
+  }
+
+  // The key path of the node about to start, and the key bookkeeping of
+  // its parent mapping. `scalar` is the node's text when it is a scalar.
+  std::string Value(const YAML::Mark& mark, const std::string* scalar) {
+    if (frames_.empty()) return "";
+    Frame& f = frames_.back();
+    if (!f.map) return Index(f.path, f.index++);
+    if (f.expect_key) {
+      f.expect_key = false;
+      f.key = scalar ? *scalar : "";
+      if (scalar) {
+        const auto [it, inserted] = f.lines.emplace(*scalar, mark.line + 1);
+        if (!inserted) {
+          Fail(Join(f.path, Printable(*scalar)), "duplicate key (at lines " + std::to_string(it->second) +
+                                                     " and " + std::to_string(mark.line + 1) +
+                                                     "); give each key once");
+        }
+      }
+      return "";  // a key, not a value
+    }
+    f.expect_key = true;
+    return Join(f.path, f.key.empty() ? "?" : Printable(f.key));
+  }
+
+  void Leaf(const YAML::Mark& mark, YAML::anchor_t anchor, const std::string& value) {
+    Count(mark, 1);
+    Value(mark, &value);
+    if (anchor != YAML::NullAnchor) expanded_[anchor] = 1;
+  }
+
+  void Open(const YAML::Mark& mark, YAML::anchor_t anchor, bool map) {
+    Count(mark, 1);
+    Frame f;
+    f.map = map;
+    f.path = Value(mark, nullptr);
+    f.anchor = anchor;
+    f.first_node = nodes_ - 1;
+    frames_.push_back(std::move(f));
+  }
+
+  void Close() {
+    if (frames_.empty()) return;
+    const Frame& f = frames_.back();
+    if (f.anchor != YAML::NullAnchor) expanded_[f.anchor] = nodes_ - f.first_node;
+    frames_.pop_back();
+  }
+
+  bool json_;
+  int documents_ = 0;
+  size_t nodes_ = 0, alias_nodes_ = 0;
+  std::vector<Frame> frames_;
+  std::unordered_map<YAML::anchor_t, size_t> expanded_;  // anchor -> nodes it expands to
+};
+
+}  // namespace
 
 YAML::Node ParseText(const std::string& text, const std::string& path) {
   const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
+  const std::string kind = json ? "JSON" : "YAML";
   try {
+    {
+      std::istringstream in(text);
+      YAML::Parser parser(in);
+      StructureCheck check(json);
+      while (parser.HandleNextDocument(check)) {
+      }
+    }
     return YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {
-    Fail("", std::string("malformed ") + (json ? "JSON" : "YAML") + " at line " +
-                 std::to_string(e.mark.line + 1) + ": nested too deeply");
+    Fail("", "malformed " + kind + " at line " + std::to_string(e.mark.line + 1) + ": nested too deeply");
   } catch (const YAML::Exception& e) {
     std::string where;
     if (!e.mark.is_null()) {
       where = " at line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1);
     }
-    Fail("", std::string("malformed ") + (json ? "JSON" : "YAML") + where + ": " + e.msg);
+    Fail("", "malformed " + kind + where + ": " + Printable(e.msg));
   }
 }
 
-Node LoadFile(const std::string& path, NonFinite non_finite) {
-  return Node(ParseText(ReadText(path), path), "", non_finite);
+Node LoadFile(const std::string& path, NonFinite non_finite, InputKind kind) {
+  return Node(ParseText(ReadText(path, kind), path), "", non_finite);
 }
 
 }  // namespace activecal::yaml

@@ -10,6 +10,15 @@
 // A problem is thrown as ParseError and turned into a Status by Guarded at
 // the public boundary, together with anything yaml-cpp or the standard
 // library may throw, so that no exception leaves a library's readers.
+//
+// Files come through the input guard (estimation/dataset/input_guard.h:
+// regular files within a size limit) and a first pass over the parser's
+// events before any node is built: a key given twice in one mapping is
+// refused (yaml-cpp would keep the first silently), so are a second YAML
+// document, more than limits::kMaxYamlNodes nodes and aliases that add more
+// than limits::kMaxAliasNodes (a small file of nested aliases expands to
+// billions). Scalars are read strictly (estimation/dataset/strict_number.h):
+// decimal numbers as YAML 1.2 and JSON read them, true or false.
 #ifndef ACTIVECAL_ESTIMATION_DATASET_YAML_READER_H_
 #define ACTIVECAL_ESTIMATION_DATASET_YAML_READER_H_
 
@@ -23,6 +32,7 @@
 #include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
 
+#include "estimation/dataset/input_guard.h"
 #include "geometry/rigid3.h"
 #include "geometry/status.h"
 
@@ -94,8 +104,10 @@ class Node {
   size_t Size() const;
   Node operator[](size_t i) const;
 
-  // Scalars. A quoted scalar ("0.5" in JSON or YAML) is a string, not a
-  // number; numbers must be finite.
+  // Scalars. A quoted scalar ("0.5" in JSON or YAML) or one tagged
+  // otherwise (!!str 5) is a string, not a number; numbers are decimal
+  // (strict_number.h) and finite; integers fit an int; booleans are true or
+  // false (YAML 1.2: not yes, no, on or off).
   double Number() const;
   double PositiveNumber() const;
   double NonNegativeNumber() const;
@@ -134,13 +146,17 @@ class Node {
 // The top-level `format` key must be `expected`.
 void CheckFormat(const Node& root, const char* expected);
 
-// A whole file; a missing, unreadable or empty file is a ParseError on the file.
-std::string ReadText(const std::string& path);
-// Parses YAML, or JSON when `path` ends in .json (the message says which); a
-// syntax error names its line and column.
+// A whole file through the input guard (estimation/dataset/input_guard.h); a
+// missing, unreadable, non-regular, too large or empty file is a ParseError
+// on the file.
+std::string ReadText(const std::string& path, InputKind kind = InputKind::kDataset);
+// Parses YAML, or JSON when `path` ends in .json (the message says which),
+// after the event pass described above; a syntax error or a duplicate key
+// names its line and column.
 YAML::Node ParseText(const std::string& text, const std::string& path);
-// ParseText(ReadText(path)) as the top-level node, key path "".
-Node LoadFile(const std::string& path, NonFinite non_finite = NonFinite::kNotAllowed);
+// ParseText(ReadText(path, kind)) as the top-level node, key path "".
+Node LoadFile(const std::string& path, NonFinite non_finite = NonFinite::kNotAllowed,
+              InputKind kind = InputKind::kDataset);
 
 // Runs `body`, turning every failure into a Status "FILE: KEY: reason".
 template <typename T, typename Body>
@@ -153,9 +169,11 @@ StatusOr<T> Guarded(const std::string& file, Body body) {
   } catch (const ParseError& e) {
     return message(e.key, e.reason);
   } catch (const YAML::Exception& e) {
-    return message("", "YAML error: " + e.msg);
+    return message("", "YAML error: " + Printable(e.msg));
+  } catch (const std::bad_alloc&) {
+    return message("", "out of memory");
   } catch (const std::exception& e) {
-    return message("", std::string("error: ") + e.what());
+    return message("", std::string("error: ") + Printable(e.what()));
   } catch (...) {
     return message("", "unexpected error");
   }

@@ -40,6 +40,16 @@ void AddIrl2001(LandmarkSection* landmark) {
 // have a dataset's keys, but describe the truth, and keys a dataset requires
 // may be left out for their defaults; a null value is the default too.
 
+// The dataset the simulation writes must be one the reader accepts.
+Status CheckObservationCount(size_t stations, int postures) {
+  if (postures < 0 || static_cast<double>(stations) * postures > static_cast<double>(limits::kMaxObservations)) {
+    return Status::Error(std::to_string(stations) + " stations x " + std::to_string(postures) +
+                         " postures is more than the limit of " + std::to_string(limits::kMaxObservations) +
+                         " observations (datasets/FORMAT.md, Limits)");
+  }
+  return Status::Ok();
+}
+
 // A true pose: read as a dataset's, then projected onto SO(3), so that the
 // truth the simulation is built on is a rotation to the last bit (a file's
 // rotations are orthonormal only to 1e-6).
@@ -58,12 +68,9 @@ void ReadNonNegative(const Node& node, const char* key, double* value) {
 CameraSection ReadCamera(const Node& n) {
   CameraSection section;
   Camera& c = section.camera;
-  const Node size = n.Required("image_size");
-  size.RequireLength(2, "expected 2 numbers (width, height)");
-  section.width = c.width = size[0].Integer();
-  section.height = c.height = size[1].Integer();
-  if (c.width <= 0) Fail(size[0].path(), "width must be positive, got " + std::to_string(c.width));
-  if (c.height <= 0) Fail(size[1].path(), "height must be positive, got " + std::to_string(c.height));
+  ParseImageSize(n.Required("image_size"), &section.width, &section.height);
+  c.width = section.width;
+  c.height = section.height;
   if (n.Has("pixel_pitch")) {
     ParsePixelPitch(n.Required("pixel_pitch"), &c);
     section.has_pixel_pitch = true;
@@ -166,6 +173,10 @@ void ReadSimulation(const Node& m, Scenario* s) {
       Fail(n.path(), "must be at least 5 (a conic has 5 degrees of freedom), got " +
                          std::to_string(s->conic_edge_points));
     }
+    if (s->conic_edge_points > limits::kMaxConicEdgePoints) {
+      Fail(n.path(), "must be at most " + std::to_string(limits::kMaxConicEdgePoints) +
+                         " (datasets/FORMAT.md, Limits), got " + std::to_string(s->conic_edge_points));
+    }
   }
   ReadNonNegative(m, "joint_noise_rad", &s->joint_noise_rad);
   if (m.Has("give_base_from_hand")) s->give_base_from_hand = m.Required("give_base_from_hand").Bool();
@@ -195,6 +206,10 @@ Scenario ParseScenario(const Node& root) {
   s.robot = ReadRobot(root.Required("robot"));
   // True world_from_base: [x, y, theta] for a planar base, a pose for a spatial one.
   const Node stations = root.Required("stations");
+  if (stations.Size() > limits::kMaxStations) {
+    Fail(stations.path(), std::to_string(stations.Size()) + " stations, more than the limit of " +
+                              std::to_string(limits::kMaxStations) + " (datasets/FORMAT.md, Limits)");
+  }
   for (size_t i = 0; i < stations.Size(); ++i) {
     if (s.robot.base == BaseType::kPlanar) {
       s.stations.push_back(stations[i].PlanarPose());
@@ -208,6 +223,9 @@ Scenario ParseScenario(const Node& root) {
     s.postures_per_station = n.Integer();
     if (s.postures_per_station < 1) {
       Fail(n.path(), "must be at least 1, got " + std::to_string(s.postures_per_station));
+    }
+    if (Status ok = CheckObservationCount(stations.Size(), s.postures_per_station); !ok.ok()) {
+      Fail(n.path(), ok.message());
     }
   }
   if (root.Has("simulation")) ReadSimulation(root.Required("simulation"), &s);
@@ -317,7 +335,7 @@ Observation MakeObservation(const Scenario& s, int station, const Eigen::VectorX
 
 StatusOr<Scenario> ReadScenario(const std::string& path) {
   return yaml::Guarded<Scenario>(
-      path, [&]() { return ParseScenario(yaml::LoadFile(path, yaml::NonFinite::kMustBeFinite)); });
+      path, [&]() { return ParseScenario(yaml::LoadFile(path, yaml::NonFinite::kMustBeFinite, InputKind::kScenario)); });
 }
 
 StatusOr<Simulation> Simulate(const Scenario& s, uint64_t seed) {
@@ -326,6 +344,9 @@ StatusOr<Simulation> Simulate(const Scenario& s, uint64_t seed) {
   const bool planar = s.robot.base == BaseType::kPlanar;
   const size_t num_stations = planar ? s.stations.size() : s.spatial_stations.size();
   if (num_stations == 0) return Status::Error("scenario '" + s.name + "' has no stations");
+  if (Status ok = CheckObservationCount(num_stations, s.postures_per_station); !ok.ok()) {
+    return Status::Error("postures_per_station: " + ok.message());
+  }
   const Eigen::Vector3d target = LandmarkCentreWorld(s.landmark);
 
   Simulation sim;

@@ -167,7 +167,7 @@ TEST(ReadScenario, BadFilesNameFileKeyAndReason) {
       {"format: activecal-scenario/2\n", "format"},
       {"format: activecal-scenario/1\n", "camera: missing"},
       {"format: activecal-scenario/1\ncamera: {image_size: [640], focal_length: 1, principal_point: [0, 0]}\n",
-       "camera.image_size: expected 2 numbers"},
+       "camera.image_size: expected 2 integers"},
       {"format: activecal-scenario/1\ncamera: {image_size: [640, 480], focal_length: -1, principal_point: [0, 0]}\n",
        "camera.focal_length: must be positive"},
       {"format: activecal-scenario/1\ncamera: {image_size: [640, 480], focal_length: .nan, principal_point: [0, 0]}\n",

@@ -1,0 +1,158 @@
+#include "estimation/dataset/input_guard.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+namespace activecal {
+namespace {
+
+constexpr uint64_t kMiB = 1024 * 1024;
+
+// What a non-regular file is, for the message.
+std::string NotRegular(mode_t mode) {
+  if (S_ISDIR(mode)) return "is a folder, not a file";
+  if (S_ISFIFO(mode)) return "is a FIFO (named pipe), not a regular file";
+  if (S_ISCHR(mode)) return "is a character device (such as /dev/zero), not a regular file";
+  if (S_ISBLK(mode)) return "is a block device, not a regular file";
+  if (S_ISSOCK(mode)) return "is a socket, not a regular file";
+  return "is not a regular file";
+}
+
+std::string TooLarge(uint64_t size, InputKind kind) {
+  return "is " + ByteCount(size) + ", above the " + ByteCount(MaxInputBytes(kind)) + " limit for " +
+         (kind == InputKind::kImage ? "an " : "a ") + InputKindName(kind) + " (datasets/FORMAT.md, Limits)";
+}
+
+Status CheckStat(const struct stat& st, InputKind kind) {
+  if (!S_ISREG(st.st_mode)) return Status::Error(NotRegular(st.st_mode));
+  const uint64_t size = static_cast<uint64_t>(st.st_size);
+  if (size > MaxInputBytes(kind)) return Status::Error(TooLarge(size, kind));
+  return Status::Ok();
+}
+
+Status StatError(int error) {
+  if (error == ENOENT) return Status::Error("cannot be read: file not found");
+  if (error == ENOTDIR) return Status::Error("cannot be read: file not found (a folder on its path is a file)");
+  return Status::Error(std::string("cannot be read: ") + std::strerror(error));
+}
+
+}  // namespace
+
+const char* InputKindName(InputKind kind) {
+  switch (kind) {
+    case InputKind::kDataset:
+      return "dataset file";
+    case InputKind::kScenario:
+      return "scenario file";
+    case InputKind::kDetections:
+      return "detection cache";
+    case InputKind::kFlagFile:
+      return "flag file";
+    case InputKind::kPoseFile:
+      return "pose file";
+    case InputKind::kCameraFile:
+      return "camera file";
+    case InputKind::kImage:
+      return "image";
+  }
+  return "file";
+}
+
+uint64_t MaxInputBytes(InputKind kind) {
+  switch (kind) {
+    case InputKind::kDataset:
+    case InputKind::kDetections:
+      return 64 * kMiB;
+    case InputKind::kScenario:
+    case InputKind::kPoseFile:
+      return 16 * kMiB;
+    case InputKind::kFlagFile:
+    case InputKind::kCameraFile:
+      return 1 * kMiB;
+    case InputKind::kImage:
+      return 512 * kMiB;
+  }
+  return 1 * kMiB;
+}
+
+std::string ByteCount(uint64_t bytes) {
+  char buf[64];
+  if (bytes < 1024) {
+    std::snprintf(buf, sizeof(buf), "%llu bytes", static_cast<unsigned long long>(bytes));
+  } else if (bytes < kMiB) {
+    std::snprintf(buf, sizeof(buf), "%.1f KiB", bytes / 1024.0);
+  } else if (bytes < 1024 * kMiB) {
+    if (bytes % kMiB == 0) {
+      std::snprintf(buf, sizeof(buf), "%llu MiB", static_cast<unsigned long long>(bytes / kMiB));
+    } else {
+      std::snprintf(buf, sizeof(buf), "%.1f MiB", bytes / double(kMiB));
+    }
+  } else {
+    std::snprintf(buf, sizeof(buf), "%.1f GiB", bytes / double(1024 * kMiB));
+  }
+  return buf;
+}
+
+StatusOr<uint64_t> CheckInputFile(const std::string& path, InputKind kind) {
+  if (path.empty()) return Status::Error("empty path");
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return StatError(errno);
+  if (Status s = CheckStat(st, kind); !s.ok()) return s;
+  return static_cast<uint64_t>(st.st_size);
+}
+
+StatusOr<std::string> ReadInputFile(const std::string& path, InputKind kind) {
+  const StatusOr<uint64_t> checked = CheckInputFile(path, kind);
+  if (!checked.ok()) return checked.status();
+  // O_NONBLOCK: a FIFO put in the file's place since the check would block
+  // open() until a writer came; fstat below then refuses it.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) return StatError(errno);
+  struct stat st;
+  if (::fstat(fd, &st) != 0) {
+    const int error = errno;
+    ::close(fd);
+    return StatError(error);
+  }
+  if (Status s = CheckStat(st, kind); !s.ok()) {
+    ::close(fd);
+    return s;
+  }
+  const uint64_t limit = MaxInputBytes(kind);
+  std::string bytes;
+  bytes.reserve(static_cast<size_t>(st.st_size));
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof(buf));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int error = errno;
+      ::close(fd);
+      return Status::Error(std::string("read error: ") + std::strerror(error));
+    }
+    if (n == 0) break;
+    bytes.append(buf, static_cast<size_t>(n));
+    // The file grew since fstat, or reports a size it does not have (/proc).
+    if (bytes.size() > limit) {
+      ::close(fd);
+      return Status::Error("holds more than the " + ByteCount(limit) + " limit for " +
+                           (kind == InputKind::kImage ? "an " : "a ") + InputKindName(kind) +
+                           " (datasets/FORMAT.md, Limits)");
+    }
+  }
+  ::close(fd);
+  return bytes;
+}
+
+bool SameFile(const std::string& a, const std::string& b) {
+  struct stat sa, sb;
+  if (::stat(a.c_str(), &sa) != 0 || ::stat(b.c_str(), &sb) != 0) return false;
+  return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+}  // namespace activecal
