@@ -74,13 +74,13 @@ YAML::Node ImagesNode(const ResultImages& images) {
   n["detected"] = images.detected;
   n["left_out"] = images.left_out;
   n["reused_detections"] = images.reused;
-  n["detections"] = images.detections_path;
+  n["detections"] = StringNode(images.detections_path);
   return n;
 }
 
 YAML::Node ClosedFormNode(const Dataset& dataset, const CalibrationResult& result) {
   YAML::Node n;
-  n["method"] = result.closed_method;
+  n["method"] = StringNode(result.closed_method);
   n["stations"] = StationsNode(dataset, *result.closed, nullptr);
   n["camera"] = CameraNode(*result.closed);
   n["hand_from_camera"] = PoseNode(result.closed->hand_from_camera);
@@ -97,12 +97,12 @@ YAML::Node RefinedNode(const Dataset& dataset, const RefineResult& result) {
   n["reprojection_rms_px"] = summary.reprojection_rms_px;
   n["iterations"] = summary.iterations;
   n["solve_seconds"] = summary.solve_seconds;
-  n["termination"] = summary.termination;
+  n["termination"] = StringNode(summary.termination);
   YAML::Node outliers = YAML::Node(YAML::NodeType::Sequence);
   for (const OutlierReport& o : summary.outliers) {
     YAML::Node outlier;
     outlier["observation"] = o.observation;
-    outlier["feature"] = o.feature;
+    outlier["feature"] = StringNode(o.feature);
     outlier["residual_px"] = o.residual_px;
     outliers.push_back(FlowNode(outlier));
   }
@@ -116,9 +116,9 @@ YAML::Node RefinedNode(const Dataset& dataset, const RefineResult& result) {
     n["jacobian_condition"] = result.observability.information.condition;
   }
   YAML::Node fixed = YAML::Node(YAML::NodeType::Sequence);
-  for (RefineParameter p : result.fixed_by_observability) fixed.push_back(RefineParameterName(p));
+  for (RefineParameter p : result.fixed_by_observability) fixed.push_back(StringNode(RefineParameterName(p)));
   n["fixed_unobservable"] = FlowNode(fixed);
-  if (!summary.covariance_message.empty()) n["covariance_message"] = summary.covariance_message;
+  if (!summary.covariance_message.empty()) n["covariance_message"] = StringNode(summary.covariance_message);
   return n;
 }
 
@@ -197,14 +197,14 @@ StatusOr<CalibrationResult> BuildCalibrationResult(const ResultInput& input) {
   }
 
   YAML::Node& doc = result.document;
-  doc["format"] = "activecal-result/1";
-  doc["dataset"] = input.dataset_path;
+  doc["format"] = StringNode("activecal-result/1");
+  doc["dataset"] = StringNode(input.dataset_path);
   if (input.images) doc["images"] = ImagesNode(*input.images);
   doc["closed_form"] = ClosedFormNode(dataset, result);
   doc["refined"] = RefinedNode(dataset, refined);
   if (!result.warnings.empty()) {
     YAML::Node w = YAML::Node(YAML::NodeType::Sequence);
-    for (const std::string& text : result.warnings) w.push_back(text);
+    for (const std::string& text : result.warnings) w.push_back(StringNode(text));
     doc["warnings"] = w;
   }
   if (input.truth) {
@@ -217,11 +217,10 @@ StatusOr<CalibrationResult> BuildCalibrationResult(const ResultInput& input) {
 }
 
 std::string ResultText(const YAML::Node& document, ResultFormat format) {
+  // Strings quoted in both forms (estimation/dataset/json_emit.h): a
+  // dataset folder named 1e5 stays a string.
   if (format == ResultFormat::kJson) return ToJson(document) + "\n";
-  YAML::Emitter e;
-  e.SetDoublePrecision(17);
-  e << document;
-  return std::string(e.c_str()) + "\n";
+  return ToYaml(document) + "\n";
 }
 
 std::string CameraFileText(const CalibrationEstimate& estimate) {
