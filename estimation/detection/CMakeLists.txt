@@ -4,6 +4,7 @@
 add_library(activecal_detection
   grey_image.cc
   image_detection.cc
+  image_file.cc
   irl_detector.cc
   real_import.cc
   subpixel_edges.cc

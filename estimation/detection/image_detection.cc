@@ -1,22 +1,20 @@
 #include "estimation/detection/image_detection.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "estimation/dataset/dataset_io.h"
+#include "estimation/dataset/input_guard.h"
 #include "estimation/dataset/json_emit.h"
+#include "estimation/dataset/yaml_reader.h"
 #include "estimation/dataset/yaml_writer.h"
+#include "estimation/detection/image_file.h"
 
 namespace activecal {
 namespace {
@@ -24,79 +22,56 @@ namespace {
 namespace fs = std::filesystem;
 
 // What a cached record was detected with: the same image detected with
-// another target or other settings is not the same detection.
-std::string DetectorSignature(const TargetDescription& t, const ImageDetectionOptions& o, bool undistort) {
+// another target, other settings, another camera.image_size (the size
+// check) or, when edge points are undistorted, another nominal camera is
+// not the same detection.
+std::string DetectorSignature(const TargetDescription& t, const ImageDetectionOptions& o, bool undistort,
+                              const CameraSection& camera) {
   std::ostringstream s;
   s.precision(17);
   s << TargetTypeName(t.type) << " " << t.rows << "x" << t.cols << " " << t.square << " " << t.marker << " "
     << t.radius << " " << t.dictionary << " " << t.first_id << " cb" << static_cast<int>(o.detect.chessboard_detector)
     << (o.detect.chessboard_fallback ? "f" : "") << " seg" << o.detect.segments << " con" << o.detect.conics
-    << " edge" << o.detect.conic_edge_points << " und" << undistort;
+    << " edge" << o.detect.conic_edge_points << " und" << undistort << " size " << camera.width << "x"
+    << camera.height;
+  if (undistort) {
+    const Camera& c = camera.camera;
+    s << " cam " << c.focal_length << " " << c.scale_x << " " << c.cx << " " << c.cy << " " << c.pixel_pitch_x
+      << " " << c.pixel_pitch_y;
+    for (double k : c.distortion) s << " " << k;
+  }
   return s.str();
 }
-
-// Silences stderr while it lives. OpenCV's PNG and JPEG readers let libpng
-// and libjpeg print their own errors ("libpng error: ...") before returning
-// an empty image; our warning already names the image and the reason, and a
-// program's stderr must stay one line per problem.
-class QuietStderr {
- public:
-  QuietStderr() {
-    std::fflush(stderr);
-    saved_ = ::dup(2);
-    const int null = ::open("/dev/null", O_WRONLY);
-    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
-    if (null >= 0) ::close(null);
-  }
-  ~QuietStderr() {
-    std::fflush(stderr);
-    if (saved_ >= 0) {
-      ::dup2(saved_, 2);
-      ::close(saved_);
-    }
-  }
-  QuietStderr(const QuietStderr&) = delete;
-  QuietStderr& operator=(const QuietStderr&) = delete;
-
- private:
-  int saved_ = -1;
-};
 
 std::string ResolveImage(const std::string& dataset_dir, const std::string& image) {
   const fs::path p(image);
   return (p.is_absolute() ? p : fs::path(dataset_dir) / p).string();
 }
 
-// One image, whose file hash the caller has taken: read, check, detect.
-// Never throws.
-ImageDetectionRecord DetectOne(const std::string& path, const std::string& name, const std::string& hash,
+// One image, whose bytes the caller has read (and hashed): header, decode,
+// check, detect. Never throws.
+ImageDetectionRecord DetectOne(const std::string& bytes, const std::string& name, const std::string& hash,
                                const CameraSection& camera, const TargetDescription& target,
                                const TargetDetectOptions& detect) {
   ImageDetectionRecord r;
   r.image = name;
   r.hash = hash;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    r.reason = "cannot be read";
-    return r;
-  }
-  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (bytes.empty()) {
     r.reason = "empty file";
     return r;
   }
-  cv::Mat image;
-  try {
-    const QuietStderr quiet;
-    image = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception& e) {
-    r.reason = std::string("cannot be decoded (") + e.err + ")";
+  // The header before a pixel is decoded (estimation/detection/image_file.h).
+  const StatusOr<ImageHeader> header = CheckImageHeader(bytes, camera.width, camera.height);
+  if (!header.ok()) {
+    r.reason = header.message();
     return r;
   }
-  if (image.empty()) {
-    r.reason = "cannot be decoded (not an image, or truncated)";
+  StatusOr<cv::Mat> decoded = DecodeGreyImage(bytes);
+  if (!decoded.ok()) {
+    r.reason = decoded.message();
     return r;
   }
+  const cv::Mat& image = *decoded;
   if (image.cols != camera.width || image.rows != camera.height) {
     r.reason = "is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) + ", camera.image_size says " +
                std::to_string(camera.width) + "x" + std::to_string(camera.height);
@@ -123,12 +98,14 @@ ImageDetectionRecord DetectOne(const std::string& path, const std::string& name,
 using yaml::FlowNode;
 
 YAML::Node RecordNode(const ImageDetectionRecord& r) {
+  // Strings marked as such (estimation/dataset/json_emit.h): an all-digit
+  // hash or an image named 00012 stays a string in the JSON.
   YAML::Node n;
-  n["image"] = r.image;
-  n["hash"] = r.hash;
+  n["image"] = StringNode(r.image);
+  n["hash"] = StringNode(r.hash);
   n["found"] = r.found;
-  n["reason"] = r.reason;
-  n["detector"] = r.detector;
+  n["reason"] = StringNode(r.reason);
+  n["detector"] = StringNode(r.detector);
   YAML::Node points(YAML::NodeType::Sequence), segments(YAML::NodeType::Sequence),
       conics(YAML::NodeType::Sequence);
   for (const auto& p : r.points) {
@@ -146,7 +123,7 @@ YAML::Node RecordNode(const ImageDetectionRecord& r) {
   }
   for (const auto& c : r.conics) {
     YAML::Node e;
-    e["kind"] = c.kind == ConicObservation::Kind::kCircle ? "circle" : "sphere";
+    e["kind"] = StringNode(c.kind == ConicObservation::Kind::kCircle ? "circle" : "sphere");
     e["id"] = c.id;
     YAML::Node edge(YAML::NodeType::Sequence);
     for (const auto& q : c.edge) {
@@ -164,47 +141,120 @@ YAML::Node RecordNode(const ImageDetectionRecord& r) {
   return n;
 }
 
-// Reads a cache record; throws YAML::Exception (or std::exception) on a
-// malformed one, which the caller turns into a warning.
-ImageDetectionRecord ParseRecord(const YAML::Node& n) {
+// An image point of a cached record: two finite numbers inside the image
+// (pixel centres at integers, datasets/FORMAT.md Conventions: Pixels).
+Eigen::Vector2d CachedPoint(const yaml::Node& u, const yaml::Node& v, const CameraSection& camera) {
+  const Eigen::Vector2d uv(u.Number(), v.Number());
+  if (!(uv.x() >= -0.5 && uv.x() <= camera.width - 0.5 && uv.y() >= -0.5 && uv.y() <= camera.height - 0.5)) {
+    yaml::Fail(u.path(), "image point (" + yaml::ShortNumber(uv.x()) + ", " + yaml::ShortNumber(uv.y()) +
+                             ") outside the " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                             " image");
+  }
+  return uv;
+}
+
+// A cache record, validated as the dataset's observations are
+// (estimation/dataset/dataset_io.cc): finite numbers, ids of the landmark's
+// features each seen once, two different points per segment, at least 5
+// edge points per conic, every point inside the image. A record that does
+// not validate is a ParseError naming its key; the caller detects that
+// image again.
+ImageDetectionRecord ParseRecord(const yaml::Node& n, const Dataset& d) {
+  n.RequireMap();
+  const LandmarkSection& l = d.landmark;
   ImageDetectionRecord r;
-  r.image = n["image"].as<std::string>();
-  r.hash = n["hash"].as<std::string>();
-  r.found = n["found"].as<bool>();
-  r.reason = n["reason"].as<std::string>();
-  r.detector = n["detector"].as<std::string>();
-  for (const auto& e : n["points"]) {
-    if (e.size() != 3) throw std::runtime_error("point record needs [id, u, v]");
-    r.points.push_back({e[0].as<int>(), Eigen::Vector2d(e[1].as<double>(), e[2].as<double>())});
+  r.image = n.Required("image").String();
+  r.hash = n.Required("hash").String();
+  r.found = n.Required("found").Bool();
+  r.reason = n.Required("reason").String();
+  r.detector = n.Required("detector").String();
+  std::set<int> seen_points, seen_segments, seen_circles, seen_spheres;
+  const auto once = [](std::set<int>* seen, const yaml::Node& id, int value, const char* what) {
+    if (!seen->insert(value).second) {
+      yaml::Fail(id.path(), std::string(what) + " id " + std::to_string(value) + " appears more than once");
+    }
+  };
+  const yaml::Node points = n.OptionalList("points");
+  for (size_t i = 0; i < points.ListSize(); ++i) {
+    const yaml::Node e = points[i];
+    e.RequireLength(3, "expected [id, u, v]");
+    const int id = e[0].Id(l.points.size(), "point", "landmark.points");
+    once(&seen_points, e[0], id, "point");
+    r.points.push_back({id, CachedPoint(e[1], e[2], d.camera)});
   }
-  for (const auto& e : n["segments"]) {
-    if (e.size() != 5) throw std::runtime_error("segment record needs [id, u1, v1, u2, v2]");
-    r.segments.push_back({e[0].as<int>(), Eigen::Vector2d(e[1].as<double>(), e[2].as<double>()),
-                          Eigen::Vector2d(e[3].as<double>(), e[4].as<double>())});
+  const yaml::Node segments = n.OptionalList("segments");
+  for (size_t i = 0; i < segments.ListSize(); ++i) {
+    const yaml::Node e = segments[i];
+    e.RequireLength(5, "expected [id, u1, v1, u2, v2]");
+    const int id = e[0].Id(l.segments.size(), "segment", "landmark.segments");
+    once(&seen_segments, e[0], id, "segment");
+    const Eigen::Vector2d a = CachedPoint(e[1], e[2], d.camera), b = CachedPoint(e[3], e[4], d.camera);
+    if (a == b) yaml::Fail(e.path(), "the two image points are the same, so they define no line");
+    r.segments.push_back({id, a, b});
   }
-  for (const auto& e : n["conics"]) {
+  const yaml::Node conics = n.OptionalList("conics");
+  for (size_t i = 0; i < conics.ListSize(); ++i) {
+    const yaml::Node e = conics[i];
+    e.RequireMap();
     ConicObservation c;
-    c.kind = e["kind"].as<std::string>() == "sphere" ? ConicObservation::Kind::kSphere
-                                                     : ConicObservation::Kind::kCircle;
-    c.id = e["id"].as<int>();
-    for (const auto& q : e["edge"]) c.edge.emplace_back(q[0].as<double>(), q[1].as<double>());
+    const yaml::Node kind = e.Required("kind");
+    const std::string k = kind.String();
+    if (k != "circle" && k != "sphere") {
+      yaml::Fail(kind.path(), "expected circle or sphere, got '" + yaml::Printable(k) + "'");
+    }
+    c.kind = k == "sphere" ? ConicObservation::Kind::kSphere : ConicObservation::Kind::kCircle;
+    const yaml::Node id = e.Required("id");
+    c.id = c.kind == ConicObservation::Kind::kCircle ? id.Id(l.circles.size(), "circle", "landmark.circles")
+                                                     : id.Id(l.spheres.size(), "sphere", "landmark.spheres");
+    once(c.kind == ConicObservation::Kind::kCircle ? &seen_circles : &seen_spheres, id, c.id, k.c_str());
+    const yaml::Node edge = e.Required("edge");
+    const size_t m = edge.Size();
+    if (m < 5) yaml::Fail(edge.path(), "expected at least 5 edge points, got " + std::to_string(m));
+    for (size_t j = 0; j < m; ++j) {
+      const yaml::Node q = edge[j];
+      q.RequireLength(2, "expected [u, v]");
+      c.edge.push_back(CachedPoint(q[0], q[1], d.camera));
+    }
     r.conics.push_back(std::move(c));
+  }
+  if (r.found && r.points.empty() && r.segments.empty() && r.conics.empty()) {
+    yaml::Fail(n.path(), "found, but no feature");
   }
   return r;
 }
 
-// Feature ids must name landmark features: a cache edited by hand (or from
-// another landmark) must not smuggle in a wrong correspondence.
-bool IdsValid(const ImageDetectionRecord& r, const LandmarkSection& l) {
-  for (const auto& p : r.points)
-    if (p.id < 0 || p.id >= static_cast<int>(l.points.size())) return false;
-  for (const auto& s : r.segments)
-    if (s.id < 0 || s.id >= static_cast<int>(l.segments.size())) return false;
-  for (const auto& c : r.conics) {
-    const size_t n = c.kind == ConicObservation::Kind::kCircle ? l.circles.size() : l.spheres.size();
-    if (c.id < 0 || c.id >= static_cast<int>(n)) return false;
+// The cache's records by image, those made with `signature` only. A cache
+// that cannot be read at all is one warning; a record that does not
+// validate is one warning, and its image is detected again.
+std::map<std::string, ImageDetectionRecord> ReadCache(const std::string& path, const std::string& signature,
+                                                      const Dataset& d, std::vector<std::string>* warnings) {
+  std::map<std::string, ImageDetectionRecord> cached;
+  std::error_code ec;
+  if (path.empty() || !fs::exists(path, ec)) return cached;
+  const StatusOr<bool> read = yaml::Guarded<bool>(path, [&]() {
+    const yaml::Node root = yaml::LoadFile(path, yaml::NonFinite::kNotAllowed, InputKind::kDetections);
+    root.RequireMap();
+    if (root.Required("format").String() != kDetectionsFormat || root.Required("detector").String() != signature) {
+      return true;  // another format or other settings: not this run's detections
+    }
+    const yaml::Node images = root.Required("images");
+    for (size_t i = 0; i < images.Size(); ++i) {
+      StatusOr<ImageDetectionRecord> r =
+          yaml::Guarded<ImageDetectionRecord>(path, [&]() { return ParseRecord(images[i], d); });
+      if (!r.ok()) {
+        warnings->push_back(r.message() + "; that image is detected again");
+      } else if (!cached.emplace(r->image, *r).second) {
+        warnings->push_back(path + ": " + images[i].path() + ": a second record of " + yaml::Printable(r->image) +
+                            ", ignored");
+      }
+    }
+    return true;
+  });
+  if (!read.ok()) {
+    warnings->push_back(read.message() + "; unreadable detection cache, detecting again");
+    cached.clear();
   }
-  return true;
+  return cached;
 }
 
 }  // namespace
@@ -231,29 +281,15 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
   TargetDetectOptions detect = options.detect;
   const bool undistort = options.undistort_with_nominal_camera && target.type == TargetType::kIrl2001;
   if (undistort) detect.camera = dataset->camera.camera;
-  const std::string signature = DetectorSignature(target, options, undistort);
+  const std::string signature = DetectorSignature(target, options, undistort, dataset->camera);
 
   // The cache: records by image name, kept only when made with this detector.
-  std::map<std::string, ImageDetectionRecord> cached;
-  if (!options.cache_path.empty() && fs::exists(options.cache_path)) {
-    try {
-      const YAML::Node root = YAML::LoadFile(options.cache_path);
-      if (root["format"].as<std::string>() == kDetectionsFormat &&
-          root["detector"].as<std::string>() == signature) {
-        for (const auto& n : root["images"]) {
-          ImageDetectionRecord r = ParseRecord(n);
-          if (IdsValid(r, dataset->landmark)) cached[r.image] = std::move(r);
-        }
-      }
-    } catch (const std::exception& e) {
-      summary.warnings.push_back(options.cache_path + ": unreadable detection cache, detecting again (" +
-                                 std::string(e.what()).substr(0, 80) + ")");
-      cached.clear();
-    }
-  }
+  std::map<std::string, ImageDetectionRecord> cached =
+      ReadCache(options.cache_path, signature, *dataset, &summary.warnings);
 
   std::vector<Observation> kept;
   for (size_t i = 0; i < dataset->observations.size(); ++i) {
+    if (options.should_stop && options.should_stop()) return Status::Error("interrupted");
     Observation& o = dataset->observations[i];
     const bool asks = !o.image.empty() && o.points.empty() && o.segments.empty() && o.conics.empty();
     if (!asks) {
@@ -264,13 +300,20 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
     ++summary.images_total;
     const std::string path = ResolveImage(dataset_dir, o.image);
     ImageDetectionRecord record;
-    const std::string hash = HashFile(path);  // "missing" when unreadable
+    // Read once through the input guard (a regular file within the image
+    // size limit, before a byte is hashed), hashed and decoded from memory.
+    StatusOr<std::string> bytes = ReadInputFile(path, InputKind::kImage);
+    const std::string hash = bytes.ok() ? HashBytes(*bytes) : "missing";
     const auto hit = cached.find(o.image);
-    if (hit != cached.end() && hit->second.hash == hash) {
+    if (!bytes.ok()) {
+      record.image = o.image;
+      record.hash = hash;
+      record.reason = bytes.message();
+    } else if (hit != cached.end() && hit->second.hash == hash) {
       record = hit->second;
       ++summary.reused;
     } else {
-      record = DetectOne(path, o.image, hash, dataset->camera, target, detect);
+      record = DetectOne(*bytes, o.image, hash, dataset->camera, target, detect);
     }
     if (record.found) {
       ++summary.images_detected;
@@ -287,22 +330,24 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
     summary.records.push_back(std::move(record));
   }
 
-  if (!options.cache_path.empty()) {
-    YAML::Node root;
-    root["format"] = kDetectionsFormat;
-    root["detector"] = signature;
-    YAML::Node images(YAML::NodeType::Sequence);
-    for (const auto& r : summary.records) images.push_back(RecordNode(r));
-    root["images"] = images;
-    const Status written = WriteFileAtomically(options.cache_path, ToJson(root) + "\n");
-    if (!written.ok()) return written;
-    summary.cache_written = true;
-  }
-
   if (kept.empty()) {
     return Status::Error("no usable image: the target was found in none of the " +
                          std::to_string(summary.images_total) + " images (first: " +
                          (summary.records.empty() ? std::string("?") : summary.records.front().image + ": " + summary.records.front().reason) + ")");
+  }
+  if (!options.cache_path.empty()) {
+    YAML::Node root;
+    root["format"] = StringNode(kDetectionsFormat);
+    root["detector"] = StringNode(signature);
+    YAML::Node images(YAML::NodeType::Sequence);
+    for (const auto& r : summary.records) images.push_back(RecordNode(r));
+    root["images"] = images;
+    summary.cache_json = ToJson(root) + "\n";
+    if (options.write_cache) {
+      const Status written = WriteFileAtomically(options.cache_path, summary.cache_json);
+      if (!written.ok()) return written;
+      summary.cache_written = true;
+    }
   }
   // Stations with no observation left keep their index (the estimators
   // report them as unobserved rather than renumbering them).

@@ -10,12 +10,19 @@
 // warning naming the image and the reason; the count is in the summary. Only
 // when no observation is left is it an error.
 //
+// Every image is read through the input guard and its header checked before
+// it is decoded (estimation/detection/image_file.h).
+//
 // Detections are cached in a JSON file (detections.json beside the result):
 // one record per image with the FNV-1a hash of its bytes. A later run reuses
-// a record whose image path, hash and target agree, and detects the rest.
+// a record whose image path and hash agree and which was made with the same
+// target, detector settings, camera.image_size (and nominal camera, when it
+// undistorts), after validating it as the dataset's observations are
+// (datasets/FORMAT.md, "Image datasets"); it detects the rest.
 #ifndef ACTIVECAL_ESTIMATION_DETECTION_IMAGE_DETECTION_H_
 #define ACTIVECAL_ESTIMATION_DETECTION_IMAGE_DETECTION_H_
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -33,6 +40,12 @@ struct ImageDetectionOptions {
   // fitting lines (removes the bias of straight lines on curved edges).
   bool undistort_with_nominal_camera = true;
   std::string cache_path;      // detections.json to read and write; empty: no cache
+  // Write the cache to cache_path when every image is done. A program that
+  // writes its outputs together (apps/common/output_transaction.h) turns
+  // this off and writes ImageDetectionSummary::cache_json itself.
+  bool write_cache = true;
+  // Polled before each image; true stops with the error "interrupted".
+  std::function<bool()> should_stop;
 };
 
 struct ImageDetectionRecord {
@@ -52,6 +65,7 @@ struct ImageDetectionSummary {
   int images_left_out = 0;  // of which it was not (removed from the dataset)
   int reused = 0;           // records taken from the cache instead of detected
   bool cache_written = false;
+  std::string cache_json;  // the cache's new contents (when cache_path is set)
   std::vector<std::string> warnings;           // one line per image left out, and cache problems
   std::vector<ImageDetectionRecord> records;   // every image that asked, in dataset order
   // For every observation kept, its index in the dataset before images were
@@ -65,8 +79,9 @@ bool NeedsDetection(const Dataset& dataset);
 // Detects the target in every such observation of `dataset` (images relative
 // to `dataset_dir`), fills in the features found, and removes the
 // observations whose image failed. Errors: no landmark.target, or no
-// observation left. A cache that cannot be read is a warning, one that
-// cannot be written an error (a half-written cache would be reused).
+// observation left (then no cache is written either). A cache that cannot be
+// read is a warning, one that cannot be written an error (a half-written
+// cache would be reused).
 StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std::string& dataset_dir,
                                                     const ImageDetectionOptions& options);
 

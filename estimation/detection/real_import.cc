@@ -9,8 +9,12 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
+
+#include "estimation/dataset/input_guard.h"
+#include "estimation/dataset/strict_number.h"
+#include "estimation/dataset/yaml_reader.h"
+#include "estimation/detection/image_file.h"
 
 namespace activecal {
 namespace fs = std::filesystem;
@@ -69,26 +73,30 @@ struct RawView {
   std::optional<Rigid3d> base_from_hand;
 };
 
-std::string ReadText(const fs::path& path, Status* status) {
-  std::ifstream in(path);
-  if (!in) {
-    *status = Status::Error(path.string() + ": cannot read");
+// Through the input guard (estimation/dataset/input_guard.h): a pose file
+// that is a folder, a FIFO or /dev/zero is refused by name.
+std::string ReadText(const fs::path& path, InputKind kind, Status* status) {
+  StatusOr<std::string> text = ReadInputFile(path.string(), kind);
+  if (!text.ok()) {
+    *status = Status::Error(path.string() + ": " + text.message());
     return "";
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return std::move(*text);
 }
 
 // robot_cali.txt: a count, then that many 4x4 row-major matrices (mm).
 StatusOr<std::vector<RawView>> ReadTabb(const fs::path& dir) {
   Status status;
   const fs::path file = dir / "robot_cali.txt";
-  const std::string text = ReadText(file, &status);
+  const std::string text = ReadText(file, InputKind::kPoseFile, &status);
   if (!status.ok()) return status;
   std::istringstream in(text);
   int count = 0;
   if (!(in >> count) || count <= 0) return Status::Error(file.string() + ": first line must be the pose count");
+  if (static_cast<size_t>(count) > limits::kMaxObservations) {
+    return Status::Error(file.string() + ": " + std::to_string(count) + " poses, more than the limit of " +
+                         std::to_string(limits::kMaxObservations) + " (datasets/FORMAT.md, Limits)");
+  }
   std::vector<RawView> views;
   for (int i = 0; i < count; ++i) {
     Eigen::Matrix4d m;
@@ -116,40 +124,58 @@ StatusOr<std::vector<RawView>> ReadTabb(const fs::path& dir) {
 }
 
 // franka_pose_rPe_N.yaml: vpPoseVector data [tx ty tz tux tuy tuz], rMe.
+// Read as the dataset is (estimation/dataset/yaml_reader.h): the input
+// guard, strict decimal numbers, no duplicate keys.
 StatusOr<Rigid3d> ReadVispPose(const fs::path& file) {
-  try {
-    const YAML::Node root = YAML::LoadFile(file.string());
-    const YAML::Node data = root["data"];
-    if (!data || !data.IsSequence() || data.size() != 6)
-      return Status::Error(file.string() + ": data: expected 6 numbers [tx ty tz tux tuy tuz]");
+  return yaml::Guarded<Rigid3d>(file.string(), [&]() {
+    const yaml::Node root = yaml::LoadFile(file.string(), yaml::NonFinite::kNotAllowed, InputKind::kPoseFile);
+    root.RequireMap();
+    const yaml::Node data = root.Required("data");
+    data.RequireLength(6, "expected 6 numbers [tx ty tz tux tuy tuz]");
     double v[6];
-    for (int i = 0; i < 6; ++i) {
-      v[i] = data[i].IsSequence() ? data[i][0].as<double>() : data[i].as<double>();
-      if (!std::isfinite(v[i])) return Status::Error(file.string() + ": data: not a finite number");
+    for (size_t i = 0; i < 6; ++i) {
+      const yaml::Node item = data[i];
+      if (item.IsSequence()) {
+        item.RequireLength(1, "expected [number]");
+        v[i] = item[0].Number();
+      } else {
+        v[i] = item.Number();
+      }
     }
     return Rigid3d::FromAngleAxis(Eigen::Vector3d(v[3], v[4], v[5]), Eigen::Vector3d(v[0], v[1], v[2]));
-  } catch (const YAML::Exception& e) {
-    return Status::Error(file.string() + ": " + e.msg);
-  }
+  });
 }
 
-// Files in dir matching prefix<N>suffix, sorted by N.
-std::vector<std::pair<int, fs::path>> NumberedFiles(const fs::path& dir, const std::string& pattern) {
+// Files in dir matching prefix<N>suffix, sorted by N. A name whose number
+// does not fit an int (chessboard-99999999999.jpg) is left out with a
+// warning rather than guessed at.
+std::vector<std::pair<int, fs::path>> NumberedFiles(const fs::path& dir, const std::string& pattern,
+                                                    std::vector<std::string>* warnings) {
   std::vector<std::pair<int, fs::path>> out;
   const std::regex re(pattern);
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     std::smatch m;
     const std::string name = entry.path().filename().string();
-    if (std::regex_match(name, m, re)) out.emplace_back(std::stoi(m[1].str()), entry.path());
+    if (!std::regex_match(name, m, re)) continue;
+    // Zero padding (image007) is decimal padding, not octal.
+    const std::string digits = m[1].str();
+    const size_t first = digits.find_first_not_of('0');
+    const std::string significant = first == std::string::npos ? "0" : digits.substr(first);
+    int64_t n = 0;
+    if (significant.size() > 10 || ParseDecimalInteger(significant, &n) != NumberSyntax::kOk || n > INT32_MAX) {
+      warnings->push_back(PrintableValue(name) + ": its number is out of range, left out");
+      continue;
+    }
+    out.emplace_back(static_cast<int>(n), entry.path());
   }
   std::sort(out.begin(), out.end());
   return out;
 }
 
-StatusOr<std::vector<RawView>> ReadVispEyeInHand(const fs::path& dir) {
+StatusOr<std::vector<RawView>> ReadVispEyeInHand(const fs::path& dir, std::vector<std::string>* warnings) {
   std::vector<RawView> views;
-  for (const auto& [n, image] : NumberedFiles(dir, R"(franka_image-(\d+)\.png)")) {
+  for (const auto& [n, image] : NumberedFiles(dir, R"(franka_image-(\d+)\.png)", warnings)) {
     const fs::path pose = dir / ("franka_pose_rPe_" + std::to_string(n) + ".yaml");
     if (!fs::exists(pose)) return Status::Error(pose.string() + ": missing (the pose of " + image.string() + ")");
     auto p = ReadVispPose(pose);
@@ -159,26 +185,39 @@ StatusOr<std::vector<RawView>> ReadVispEyeInHand(const fs::path& dir) {
   return views;
 }
 
-// px, py, u0, v0, kud from ViSP's franka_camera.xml; nullopt when absent.
-std::optional<Camera> ReadVispCamera(const fs::path& file) {
+// px, py, u0, v0, kud from ViSP's franka_camera.xml; nullopt when the file
+// is absent or lacks one of px, py, u0, v0. A value that is not a finite
+// decimal number (<px>e</px>, <px>1e999</px>), or a focal length that is not
+// positive, is an error naming the file and the tag.
+StatusOr<std::optional<Camera>> ReadVispCamera(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return std::optional<Camera>();
   Status status;
-  const std::string text = ReadText(file, &status);
-  if (!status.ok()) return std::nullopt;
+  const std::string text = ReadText(file, InputKind::kCameraFile, &status);
+  if (!status.ok()) return status;
+  Status bad;
   const auto tag = [&](const std::string& name) -> std::optional<double> {
-    const std::regex re("<" + name + R"(>\s*([-+0-9.eE]+)\s*</)" + name + ">");
+    const std::regex re("<" + name + R"(>\s*([^<]*?)\s*</)" + name + ">");
     std::smatch m;
     if (!std::regex_search(text, m, re)) return std::nullopt;
-    return std::stod(m[1].str());
+    double v = 0.0;
+    const NumberSyntax syntax = ParseDecimalNumber(m[1].str(), &v);
+    if (syntax != NumberSyntax::kOk && bad.ok()) {
+      bad = Status::Error(file.string() + ": <" + name + ">: " + NumberSyntaxMessage(syntax, m[1].str(), "number"));
+    }
+    return v;
   };
   const auto px = tag("px"), py = tag("py"), u0 = tag("u0"), v0 = tag("v0"), kud = tag("kud");
-  if (!px || !py || !u0 || !v0) return std::nullopt;
+  if (!bad.ok()) return bad;
+  if (!px || !py || !u0 || !v0) return std::optional<Camera>();
+  if (!(*px > 0.0) || !(*py > 0.0)) return Status::Error(file.string() + ": <px>, <py>: must be positive");
   Camera c;
   c.focal_length = *py;  // pitch 1: f in pixels, S = px / py
   c.scale_x = *px / *py;
   c.cx = *u0;
   c.cy = *v0;
   c.distortion = {kud.value_or(0.0), 0.0, 0.0, 0.0, 0.0};
-  return c;
+  return std::optional<Camera>(c);
 }
 
 double RotationAngle(const Eigen::Matrix3d& r) {
@@ -254,28 +293,33 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
       break;
     }
     case RealSource::kVispEyeInHand: {
-      auto v = ReadVispEyeInHand(dir);
+      auto v = ReadVispEyeInHand(dir, &result.warnings);
       if (!v.ok()) return v.status();
       raw = *v;
-      nominal = ReadVispCamera(dir / "franka_camera.xml");
+      auto camera = ReadVispCamera(dir / "franka_camera.xml");
+      if (!camera.ok()) return camera.status();
+      nominal = *camera;
       break;
     }
     case RealSource::kVispEyeToHand: {
       // The duality of header comment: base_from_hand := inverse(rMe).
-      auto v = ReadVispEyeInHand(dir);
+      auto v = ReadVispEyeInHand(dir, &result.warnings);
       if (!v.ok()) return v.status();
       raw = *v;
       for (RawView& view : raw) view.base_from_hand = view.base_from_hand->Inverse();
-      nominal = ReadVispCamera(dir / "franka_camera.xml");
+      auto camera = ReadVispCamera(dir / "franka_camera.xml");
+      if (!camera.ok()) return camera.status();
+      nominal = *camera;
       // The tag's id is not in apriltag-data.txt: the first image that shows
       // one 36h11 tag names it.
       TargetDescription probe = result.target;
       probe.cols = 587;  // every 36h11 id, 0-586
       probe.square = 2.0 * probe.marker;
       for (const RawView& view : raw) {
-        const cv::Mat img = cv::imread(view.file, cv::IMREAD_GRAYSCALE);
-        if (img.empty()) continue;
-        auto det = DetectTarget(img, probe, options.detect);
+        if (options.should_stop && options.should_stop()) return Status::Error("interrupted");
+        const StatusOr<cv::Mat> img = ReadGreyImageFile(view.file);
+        if (!img.ok()) continue;
+        auto det = DetectTarget(*img, probe, options.detect);
         if (det.ok() && det->points.size() == 4) {
           result.target.first_id = det->points[0].id / 4;
           break;
@@ -284,10 +328,10 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
       break;
     }
     case RealSource::kVispChessboard:
-      for (const auto& [n, image] : NumberedFiles(dir, R"(chessboard-(\d+)\.jpg)")) raw.push_back({image.string(), {}});
+      for (const auto& [n, image] : NumberedFiles(dir, R"(chessboard-(\d+)\.jpg)", &result.warnings)) raw.push_back({image.string(), {}});
       break;
     case RealSource::kVispCircles:
-      for (const auto& [n, image] : NumberedFiles(dir, R"(circles-(\d+)\.jpg)")) raw.push_back({image.string(), {}});
+      for (const auto& [n, image] : NumberedFiles(dir, R"(circles-(\d+)\.jpg)", &result.warnings)) raw.push_back({image.string(), {}});
       break;
   }
   if (raw.empty()) return Status::Error(input_dir + ": no images of this source's naming found");
@@ -298,16 +342,21 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
   std::vector<RawView> used;
   cv::Size size;
   for (const RawView& v : raw) {
-    const std::string name = fs::path(v.file).filename().string();
+    if (options.should_stop && options.should_stop()) return Status::Error("interrupted");
+    const std::string name = PrintableValue(fs::path(v.file).filename().string());
     if (!fs::exists(v.file)) {
       result.warnings.push_back(name + ": missing, left out");
       continue;
     }
-    const cv::Mat img = cv::imread(v.file, cv::IMREAD_GRAYSCALE);
-    if (img.empty()) {
-      result.warnings.push_back(name + ": unreadable or empty, left out");
+    // Through the input guard and the header check (image_file.h): a folder,
+    // a FIFO, a sparse 10 GB file or a 30000 x 30000 PNG is refused before
+    // it is decoded.
+    const StatusOr<cv::Mat> read = ReadGreyImageFile(v.file);
+    if (!read.ok()) {
+      result.warnings.push_back(name + ": " + read.message() + ", left out");
       continue;
     }
+    const cv::Mat& img = *read;
     if (size.area() == 0) size = img.size();
     if (img.size() != size) {
       std::ostringstream s;

@@ -45,6 +45,7 @@
 #ifndef ACTIVECAL_ESTIMATION_DETECTION_REAL_IMPORT_H_
 #define ACTIVECAL_ESTIMATION_DETECTION_REAL_IMPORT_H_
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -82,6 +83,9 @@ struct RealImportOptions {
   // is chosen so that its rotation relative to the first view agrees with
   // the robot's (rotation angles are invariant to the unknown hand-eye).
   bool disambiguate_symmetric_boards = true;
+  // Polled before each image; true stops the import with the error
+  // "interrupted".
+  std::function<bool()> should_stop;
 };
 
 struct RealImportResult {

@@ -57,7 +57,11 @@ StatusOr<TargetDetection> DetectChessboard(const cv::Mat& grey, const TargetDesc
   if (sb && cv::findChessboardCornersSB(grey, size, corners, cv::CALIB_CB_ACCURACY | cv::CALIB_CB_NORMALIZE_IMAGE)) {
     det.detector = "findChessboardCornersSB";
   } else if ((!sb || options.chessboard_fallback) &&
-             cv::findChessboardCorners(grey, size, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+             // CALIB_CB_FAST_CHECK: an image without the board is rejected in
+             // milliseconds instead of minutes (the full search's worst case).
+             cv::findChessboardCorners(grey, size, corners,
+                                       cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE |
+                                           cv::CALIB_CB_FAST_CHECK)) {
     // As OpenCV's samples/cpp/calibration.cpp: winSize 11 (a 23 x 23 window).
     cv::cornerSubPix(grey, corners, cv::Size(11, 11), cv::Size(-1, -1),
                      cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));

@@ -4,6 +4,7 @@
 // one warning each (estimation/detection/image_detection.h).
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -259,6 +260,67 @@ TEST(ImageDetection, CacheIsReusedWhenHashesMatch) {
   EXPECT_EQ(four->reused, 0);
   ASSERT_EQ(four->warnings.size(), 1u);
   EXPECT_NE(four->warnings[0].find("detections.json"), std::string::npos);
+}
+
+// The cache is validated as the dataset is (datasets/FORMAT.md, "Image
+// datasets"): a record edited into NaN, a repeated id, a segment of two equal
+// points or a point outside the image is not reused but detected again, with
+// a warning naming the record; a cache made for another camera.image_size is
+// not reused at all, so a cached run refuses what a fresh run refuses.
+TEST(ImageDetection, CacheRecordsAreValidatedBeforeReuse) {
+  TempDir tmp;
+  Rendered r = RenderCorridor(tmp.path(), 1);  // 6 images
+  ImageDetectionOptions options;
+  options.cache_path = tmp.Sub("detections.json");
+  Dataset first = r.dataset;
+  auto one = DetectDatasetImages(&first, tmp.path(), options);
+  ASSERT_TRUE(one.ok()) << one.message();
+  const std::string good = one->cache_json;
+  ASSERT_FALSE(good.empty());
+  // Strings are quoted: an all-digit hash stays a string.
+  for (const ImageDetectionRecord& rec : one->records) {
+    EXPECT_NE(good.find("\"hash\": \"" + rec.hash + "\""), std::string::npos) << rec.hash;
+  }
+  YAML::Node cache = YAML::Load(good);
+  const auto tamper = [&](int record, const std::function<void(YAML::Node)>& edit) {
+    YAML::Node copy = YAML::Clone(cache);
+    edit(copy["images"][record]);
+    // Plain YAML (which yaml-cpp reads as it reads JSON): .nan stays NaN.
+    YAML::Emitter e;
+    e << copy;
+    std::ofstream(options.cache_path) << e.c_str();
+  };
+  const std::vector<std::pair<std::string, std::function<void(YAML::Node)>>> cases = {
+      {"NaN", [](YAML::Node n) { n["points"][0][1] = ".nan"; }},
+      {"appears more than once", [](YAML::Node n) { n["points"][1][0] = n["points"][0][0].as<int>(); }},
+      {"the two image points are the same",
+       [](YAML::Node n) {
+         n["segments"][0][3] = n["segments"][0][1].as<double>();
+         n["segments"][0][4] = n["segments"][0][2].as<double>();
+       }},
+      {"outside the 640x480 image", [](YAML::Node n) { n["points"][2][1] = 5000.0; }},
+      {"unknown point id", [](YAML::Node n) { n["points"][0][0] = 99; }},
+  };
+  for (const auto& [reason, edit] : cases) {
+    tamper(2, edit);
+    Dataset d = r.dataset;
+    auto found = DetectDatasetImages(&d, tmp.path(), options);
+    ASSERT_TRUE(found.ok()) << reason << ": " << found.message();
+    EXPECT_EQ(found->reused, 5) << reason;  // the tampered record is detected again
+    EXPECT_EQ(found->images_detected, 6) << reason;
+    ASSERT_EQ(found->warnings.size(), 1u) << reason;
+    EXPECT_NE(found->warnings[0].find(reason), std::string::npos) << found->warnings[0];
+    EXPECT_NE(found->warnings[0].find("images[2]"), std::string::npos) << found->warnings[0];
+  }
+  // Another camera.image_size: no record is reused, and every image is
+  // refused as a fresh run refuses it.
+  std::ofstream(options.cache_path) << good;
+  Dataset resized = r.dataset;
+  resized.camera.width = 320;
+  resized.camera.camera.width = 320;
+  auto found = DetectDatasetImages(&resized, tmp.path(), options);
+  ASSERT_FALSE(found.ok());
+  EXPECT_NE(found.message().find("camera.image_size says 320x480"), std::string::npos) << found.message();
 }
 
 TEST(ImageDetection, BadImagesAreLeftOutWithOneWarningEach) {
