@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <sstream>
 
@@ -78,7 +79,13 @@ double Quantile(std::vector<double> v, double q) {
 namespace {
 
 // Median, 90th percentile and RMS of a sample.
+// Of no value at all: NaN (written "nan"), never a 0 that reads as a
+// perfect result.
 void Spread(const std::vector<double>& v, double* median, double* p90, double* rms) {
+  if (v.empty()) {
+    *median = *p90 = *rms = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
   *median = Quantile(v, 0.5);
   *p90 = Quantile(v, 0.9);
   *rms = Rms(v);
@@ -115,8 +122,31 @@ uint64_t ExperimentTrialSeed(uint64_t seed, int sweep, int trial) { return Trial
 
 Status ExperimentOptions::Validate() const {
   if (trials < 1) return Status::Error("--trials: must be at least 1");
+  if (trials > kMaxTrials) {
+    return Status::Error("--trials: must be at most " + std::to_string(kMaxTrials) +
+                         " (datasets/FORMAT.md, Limits), got " + std::to_string(trials));
+  }
   if (threads < 1) return Status::Error("--threads: must be at least 1");
+  if (threads > kMaxThreads) return Status::Error("--threads: must be at most " + std::to_string(kMaxThreads));
   if (methods.empty()) return Status::Error("--methods: at least one method is needed");
+  for (const auto& [flag, size] : std::vector<std::pair<const char*, size_t>>{
+           {"--noise_px", noise_px.size()}, {"--postures", postures.size()}, {"--outlier_rate", outlier_rate.size()},
+           {"--distance_m", distance_m.size()}}) {
+    if (size > kMaxSweepValues) {
+      return Status::Error(std::string(flag) + ": at most " + std::to_string(kMaxSweepValues) + " values, got " +
+                           std::to_string(size));
+    }
+  }
+  const int64_t runs = static_cast<int64_t>(trials) * static_cast<int64_t>(std::max<size_t>(1, noise_px.size())) *
+                       static_cast<int64_t>(std::max<size_t>(1, postures.size())) *
+                       static_cast<int64_t>(std::max<size_t>(1, outlier_rate.size())) *
+                       static_cast<int64_t>(std::max<size_t>(1, distance_m.size())) *
+                       static_cast<int64_t>(methods.size());
+  if (runs > kMaxTrialRuns) {
+    return Status::Error("--trials and the sweep: " + std::to_string(runs) +
+                         " runs (trials x sweep points x methods), more than the limit of " +
+                         std::to_string(kMaxTrialRuns) + " (datasets/FORMAT.md, Limits)");
+  }
   for (const std::string& m : methods) {
     const auto& known = KnownExperimentMethods();
     if (std::find(known.begin(), known.end(), m) == known.end()) {
@@ -345,9 +375,10 @@ std::vector<SummaryRow> Summarize(const std::vector<SweepPoint>& sweep,
       Spread(scale, &row.scale_median, &row.scale_p90, &row.scale_rmse);
       row.sqrt_crlb_position_m = Rms(crlb_pos);
       row.sqrt_crlb_heading_rad = Rms(crlb_head);
-      row.efficiency =
-          row.sqrt_crlb_position_m > 0.0 && row.trials_ok > 0 ? row.position_rmse_m / row.sqrt_crlb_position_m : 0.0;
-      row.seconds_median = Quantile(secs, 0.5);
+      row.efficiency = row.trials_ok == 0 ? std::numeric_limits<double>::quiet_NaN()
+                       : row.sqrt_crlb_position_m > 0.0 ? row.position_rmse_m / row.sqrt_crlb_position_m
+                                                        : 0.0;
+      row.seconds_median = secs.empty() ? std::numeric_limits<double>::quiet_NaN() : Quantile(secs, 0.5);
       rows.push_back(row);
     }
   }

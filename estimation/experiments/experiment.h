@@ -26,6 +26,13 @@ inline const std::vector<std::string>& KnownExperimentMethods() {
   return methods;
 }
 
+// Bounds on the work a run may be asked for (datasets/FORMAT.md, "Limits"):
+// every trial's record is held until the CSVs are written.
+inline constexpr int kMaxTrials = 1'000'000;            // per sweep point
+inline constexpr int64_t kMaxTrialRuns = 1'000'000;     // sweep points x trials x methods (or policies)
+inline constexpr size_t kMaxSweepValues = 1'000;        // values of one sweep flag
+inline constexpr int kMaxThreads = 256;
+
 struct ExperimentOptions {
   int trials = 10;  // per sweep point; small by default, scale up by flag
   // Sweep lists; an empty list keeps the scenario's value. The sweep is the

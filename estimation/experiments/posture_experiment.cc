@@ -128,7 +128,13 @@ void Summarize(const PostureExperimentOptions& o, PostureExperimentResult* r) {
 Status PostureExperimentOptions::Validate() const {
   if (policies.empty()) return Status::Error("--postures_policy: at least one policy is needed");
   if (trials < 1) return Status::Error("--trials: must be at least 1");
+  if (trials > kMaxTrials || static_cast<int64_t>(trials) * static_cast<int64_t>(policies.size()) > kMaxTrialRuns) {
+    return Status::Error("--trials: must be at most " + std::to_string(kMaxTrials) +
+                         " and trials x policies at most " + std::to_string(kMaxTrialRuns) +
+                         " (datasets/FORMAT.md, Limits), got " + std::to_string(trials));
+  }
   if (threads < 1) return Status::Error("--threads: must be at least 1");
+  if (threads > kMaxThreads) return Status::Error("--threads: must be at most " + std::to_string(kMaxThreads));
   if (!(target_sigma_m >= 0.0) || !std::isfinite(target_sigma_m)) {
     return Status::Error("--policy_target_sigma_m: must be finite and >= 0 (0: from the random policy)");
   }
@@ -155,6 +161,16 @@ StatusOr<PostureExperimentResult> RunPostureExperiment(const Scenario& scenario,
                                                        const PostureExperimentOptions& options,
                                                        const std::function<void(int, int)>& progress) {
   if (Status s = options.Validate(); !s.ok()) return s;
+  // The station must exist before any trial runs: every trial would fail on
+  // it, leaving a table of NaN.
+  const size_t num_stations = scenario.robot.base == BaseType::kPlanar ? scenario.stations.size()
+                                                                        : scenario.spatial_stations.size();
+  if (options.loop.station < 0 || static_cast<size_t>(options.loop.station) >= num_stations) {
+    return Status::Error("--policy_station: " + std::to_string(options.loop.station) +
+                         " is out of range: scenario '" + scenario.name + "' has " + std::to_string(num_stations) +
+                         " station" + (num_stations == 1 ? "" : "s") + " (0 to " +
+                         std::to_string(static_cast<int>(num_stations) - 1) + ")");
+  }
   PostureLoopOptions loop = options.loop;
   // The loop's refinement knows the simulation's noise (whitening: the
   // sigmas are then in metres of the real noise), serial (parallel trials).
@@ -182,7 +198,10 @@ StatusOr<PostureExperimentResult> RunPostureExperiment(const Scenario& scenario,
           t.message = r.message();
         }
       },
-      {}, progress);
+      loop.planner.refine.driver.should_stop, progress);
+  // Some loops were skipped or cut short: no half-filled table.
+  const auto& stop = loop.planner.refine.driver.should_stop;
+  if (stop && stop()) return Status::Error("interrupted");
   Summarize(options, &result);
   return result;
 }

@@ -53,6 +53,10 @@ Status PostureLoopOptions::Validate() const {
   if (station < 0) return Status::Error("station must not be negative");
   if (start_postures < 1) return Status::Error("start_postures must be at least 1");
   if (budget < start_postures) return Status::Error("budget must be at least start_postures");
+  if (budget > kMaxPostureBudget) {
+    return Status::Error("budget must be at most " + std::to_string(kMaxPostureBudget) +
+                         " images (datasets/FORMAT.md, Limits), got " + std::to_string(budget));
+  }
   return planner.Validate();
 }
 

@@ -32,6 +32,10 @@ enum class PosturePolicy { kPlanned, kRandom };
 const char* PosturePolicyName(PosturePolicy p);  // "planned", "random"
 StatusOr<PosturePolicy> ParsePosturePolicy(const std::string& name);
 
+// The most images a loop may end with at its station (datasets/FORMAT.md,
+// "Limits"): each step plans, simulates and refines once more.
+inline constexpr int kMaxPostureBudget = 1'000;
+
 struct PostureLoopOptions {
   PosturePolicy policy = PosturePolicy::kPlanned;
   int station = 0;         // the station whose postures are chosen; the others keep the scenario's

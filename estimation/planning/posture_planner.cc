@@ -113,6 +113,19 @@ double CriterionValue(PostureCriterion c, const Eigen::Matrix3d& cov) {
 
 Status PosturePlannerOptions::Validate() const {
   if (num_candidates < 1) return Status::Error("num_candidates must be at least 1");
+  if (num_candidates > kMaxPlannerCandidates) {
+    return Status::Error("num_candidates must be at most " + std::to_string(kMaxPlannerCandidates) +
+                         " (datasets/FORMAT.md, Limits), got " + std::to_string(num_candidates));
+  }
+  if (search_rounds > kMaxPlannerSearchRounds) {
+    return Status::Error("search_rounds must be at most " + std::to_string(kMaxPlannerSearchRounds) +
+                         " (datasets/FORMAT.md, Limits), got " + std::to_string(search_rounds));
+  }
+  if (search_rounds >= 0 && static_cast<int64_t>(num_candidates) * (1 + search_rounds) > kMaxPlannerCandidatesTotal) {
+    return Status::Error("num_candidates x (1 + search_rounds) must be at most " +
+                         std::to_string(kMaxPlannerCandidatesTotal) + " (datasets/FORMAT.md, Limits), got " +
+                         std::to_string(static_cast<int64_t>(num_candidates) * (1 + search_rounds)));
+  }
   if (max_attempts_per_candidate < 1) {
     return Status::Error("max_attempts_per_candidate must be at least 1");
   }
@@ -381,12 +394,16 @@ StatusOr<PosturePlanSummary> PlanNextPosture(const Dataset& dataset,
   summary.criterion = options.criterion;
   PortableRng rng(options.seed);
   std::vector<PostureCandidate> candidates;
+  const std::function<bool()>& should_stop = options.refine.driver.should_stop;
+  const auto stopped = [&]() { return should_stop && should_stop(); };
   // Draws until `wanted` more postures are accepted (or the attempts run
-  // out); `propose` gives the joints of one draw. Returns the new ones.
+  // out, or a stop is asked for); `propose` gives the joints of one draw.
+  // Returns the new ones.
   auto draw_candidates = [&](int wanted, const std::function<Eigen::VectorXd()>& propose) {
     std::vector<PostureCandidate> fresh;
     const long max_draws = static_cast<long>(wanted) * options.max_attempts_per_candidate;
     for (long k = 0; k < max_draws && static_cast<int>(fresh.size()) < wanted; ++k) {
+      if (k % 64 == 0 && stopped()) break;
       const Eigen::VectorXd q = propose();
       const int draw = summary.draws++;
       const PostureView view = CheckPosture(robot, world_from_base, camera, landmark,
@@ -408,25 +425,33 @@ StatusOr<PosturePlanSummary> PlanNextPosture(const Dataset& dataset,
     return fresh;
   };
   // Predicts and scores `fresh`, appends them to the candidates, re-ranks.
+  // In batches: each candidate's prediction depends only on the dataset and
+  // itself (I_0 + J_c^T J_c), so batches give the same numbers as one
+  // problem over all, with bounded memory and a stop check between them.
+  constexpr size_t kBatch = 256;
   auto rank = [&](std::vector<PostureCandidate> fresh) -> Status {
-    std::vector<Observation> predicted;
-    for (const PostureCandidate& c : fresh) {
-      predicted.push_back(
-          PredictObservation(dataset, estimate, station, c.joints, options.conic_edge_points));
-    }
-    auto covariances = PredictStationCovariances(dataset, estimate, station, predicted, options.refine);
-    if (!covariances.ok()) return covariances.status();
-    summary.current = covariances->current;
-    summary.current_criterion = summary.current.observable
-                                    ? CriterionValue(options.criterion, summary.current.covariance)
-                                    : std::numeric_limits<double>::infinity();
-    for (size_t i = 0; i < fresh.size(); ++i) {
-      fresh[i].predicted = covariances->with_candidate[i];
-      fresh[i].criterion_value =
-          fresh[i].predicted.observable
-              ? CriterionValue(options.criterion, fresh[i].predicted.covariance)
-              : std::numeric_limits<double>::infinity();
-      candidates.push_back(fresh[i]);
+    for (size_t begin = 0; begin < fresh.size(); begin += kBatch) {
+      if (stopped()) return Status::Error("interrupted");
+      const size_t end = std::min(fresh.size(), begin + kBatch);
+      std::vector<Observation> predicted;
+      for (size_t i = begin; i < end; ++i) {
+        predicted.push_back(
+            PredictObservation(dataset, estimate, station, fresh[i].joints, options.conic_edge_points));
+      }
+      auto covariances = PredictStationCovariances(dataset, estimate, station, predicted, options.refine);
+      if (!covariances.ok()) return covariances.status();
+      summary.current = covariances->current;
+      summary.current_criterion = summary.current.observable
+                                      ? CriterionValue(options.criterion, summary.current.covariance)
+                                      : std::numeric_limits<double>::infinity();
+      for (size_t i = begin; i < end; ++i) {
+        fresh[i].predicted = covariances->with_candidate[i - begin];
+        fresh[i].criterion_value =
+            fresh[i].predicted.observable
+                ? CriterionValue(options.criterion, fresh[i].predicted.covariance)
+                : std::numeric_limits<double>::infinity();
+        candidates.push_back(fresh[i]);
+      }
     }
     std::stable_sort(candidates.begin(), candidates.end(),
                      [](const PostureCandidate& a, const PostureCandidate& b) {
@@ -439,6 +464,7 @@ StatusOr<PosturePlanSummary> PlanNextPosture(const Dataset& dataset,
   std::vector<PostureCandidate> first = draw_candidates(options.num_candidates, [&]() {
     return DrawSteeredPosture(rng, robot, world_from_base, target, options.aim_jitter_rad);
   });
+  if (stopped()) return Status::Error("interrupted");
   if (first.empty()) {
     return Status::Error("no posture keeps the whole landmark in view from station " +
                          std::to_string(station) + " (" + std::to_string(summary.draws) +
@@ -465,6 +491,7 @@ StatusOr<PosturePlanSummary> PlanNextPosture(const Dataset& dataset,
       const double ay = std::tan(jitter * rng.Uniform(-1.0, 1.0));
       return SteerToward(robot, world_from_base, target, Eigen::Vector3d(ax, ay, 1.0).normalized(), q);
     });
+    if (stopped()) return Status::Error("interrupted");
     if (fresh.empty()) break;
     if (Status s = rank(std::move(fresh)); !s.ok()) return s;
   }

@@ -56,8 +56,15 @@ StatusOr<PostureCriterion> ParsePostureCriterion(const std::string& name);
 // The criterion's value of a 3x3 (x, y, theta) covariance; smaller is better.
 double CriterionValue(PostureCriterion c, const Eigen::Matrix3d& covariance);
 
+// Bounds on the work a planner call may be asked for (datasets/FORMAT.md,
+// "Limits"): candidates per round, local search rounds, and candidates in
+// all (each is kept with its prediction until the ranking is written).
+inline constexpr int kMaxPlannerCandidates = 100'000;
+inline constexpr int kMaxPlannerSearchRounds = 1'000;
+inline constexpr int64_t kMaxPlannerCandidatesTotal = 200'000;
+
 struct PosturePlannerOptions {
-  int num_candidates = 50;          // postures to rank (accepted draws)
+  int num_candidates = 50;          // postures to rank (accepted draws), at most kMaxPlannerCandidates
   int max_attempts_per_candidate = 20;  // draws give up after num_candidates * this
   uint64_t seed = 1;                // same seed, same candidates, same ranking
   PostureCriterion criterion = PostureCriterion::kTraceXy;
@@ -75,7 +82,7 @@ struct PosturePlannerOptions {
   // with a fresh aim jitter and checked as any draw) and ranks them with the
   // rest: the feasible set is searched more densely where the criterion is
   // small, at the cost of one more prediction per round.
-  int search_rounds = 0;
+  int search_rounds = 0;  // at most kMaxPlannerSearchRounds; candidates x (1 + rounds) at most kMaxPlannerCandidatesTotal
   int search_keep = 5;
   double search_step_rad = 0.25;
 
@@ -85,7 +92,9 @@ struct PosturePlannerOptions {
 
   // The measurement model and free parameters of the information: the
   // refinement's (sigma_px, priors, which parameters are free). Robust
-  // losses are ignored (the information is the Gaussian one).
+  // losses are ignored (the information is the Gaussian one). Its
+  // driver.should_stop is also polled between draws and between batches of
+  // predictions: a stop ends PlanNextPosture with the error "interrupted".
   RefineOptions refine;
 
   Status Validate() const;

@@ -13,6 +13,15 @@ constexpr const char* kParameterNames[kNumRefineParameters] = {
 bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
 bool NonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
 
+// Residuals are divided by their sigmas (whitened), so a sigma of 1e-300
+// overflows every residual to infinity and the solver fails far from the
+// cause; sigmas are held to a range in which whitening is exact. Pixels:
+// 1e-6 to 1e6 px; priors (metres, radians): 1e-9 to 1e6, or 0 for off.
+constexpr double kMinSigmaPx = 1e-6, kMaxSigmaPx = 1e6;
+constexpr double kMinPriorSigma = 1e-9, kMaxPriorSigma = 1e6;
+bool SigmaPx(double v) { return std::isfinite(v) && v >= kMinSigmaPx && v <= kMaxSigmaPx; }
+bool PriorSigma(double v) { return v == 0.0 || (std::isfinite(v) && v >= kMinPriorSigma && v <= kMaxPriorSigma); }
+
 }  // namespace
 
 const char* RefineParameterName(RefineParameter p) { return kParameterNames[static_cast<int>(p)]; }
@@ -65,10 +74,17 @@ StatusOr<LossType> ParseLossType(const std::string& name) {
 
 Status MeasurementModel::Validate() const {
   if (!Positive(sigma_px)) return Status::Error("sigma_px must be a positive number");
+  if (!SigmaPx(sigma_px)) return Status::Error("sigma_px must be in [1e-6, 1e6] px");
   if (!NonNegative(conic_sigma_px)) return Status::Error("conic_sigma_px must be >= 0");
+  if (conic_sigma_px != 0.0 && !SigmaPx(conic_sigma_px)) {
+    return Status::Error("conic_sigma_px must be 0 or in [1e-6, 1e6] px");
+  }
   for (const LossSpec* l : {&point_loss, &segment_loss, &conic_loss}) {
     if (l->type != LossType::kNone && !Positive(l->scale_px)) {
       return Status::Error("loss_scale_px must be a positive number");
+    }
+    if (l->type != LossType::kNone && !SigmaPx(l->scale_px)) {
+      return Status::Error("loss_scale_px must be in [1e-6, 1e6] px");
     }
   }
   if (!Positive(outlier_threshold_sigmas)) {
@@ -93,6 +109,10 @@ Status PriorOptions::Validate() const {
   if (!NonNegative(joint_sigma_rad)) return Status::Error("joint_sigma_rad must be >= 0");
   if (!NonNegative(joint_offset_sigma_rad)) {
     return Status::Error("joint_offset_sigma_rad must be >= 0");
+  }
+  for (double v : {odometry_sigma_xy_m, odometry_sigma_theta_rad, floor_sigma_m, floor_sigma_rad, joint_sigma_rad,
+                   joint_offset_sigma_rad}) {
+    if (!PriorSigma(v)) return Status::Error("prior sigmas must be 0 (off) or in [1e-9, 1e6] (m, rad)");
   }
   return Status::Ok();
 }

@@ -97,9 +97,12 @@ cv::Mat RenderObservation(const Camera& camera, const Rigid3d& camera_from_landm
   const double level[3] = {options.background_level, options.white_level, options.black_level};
 
   // Regions at the pixel corners (u - 1/2, v - 1/2): (w + 1) x (h + 1).
+  const auto stopped = [&](int y) { return y % 16 == 0 && options.should_stop && options.should_stop(); };
   cv::Mat corners(h + 1, w + 1, CV_8UC1);
-  for (int y = 0; y <= h; ++y)
+  for (int y = 0; y <= h; ++y) {
+    if (stopped(y)) return cv::Mat();
     for (int x = 0; x <= w; ++x) corners.at<uint8_t>(y, x) = scene.At(x - 0.5, y - 0.5);
+  }
 
   // A pixel is mixed when its corners disagree; mixed pixels and their
   // neighbours (two pixels around, so that a polygon's vertex poking into a
@@ -118,6 +121,7 @@ cv::Mat RenderObservation(const Camera& camera, const Rigid3d& camera_from_landm
   const int n = options.supersampling;
   cv::Mat image(h, w, CV_32FC1);
   for (int y = 0; y < h; ++y) {
+    if (stopped(y)) return cv::Mat();
     for (int x = 0; x < w; ++x) {
       if (!mixed.at<uint8_t>(y, x)) {
         image.at<float>(y, x) = static_cast<float>(level[corners.at<uint8_t>(y, x)]);

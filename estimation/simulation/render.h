@@ -23,6 +23,7 @@
 #define ACTIVECAL_ESTIMATION_SIMULATION_RENDER_H_
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -43,11 +44,15 @@ struct RenderOptions {
   double black_level = 30.0;      // grey level of the black polygons
   double white_level = 220.0;     // grey level of the white board
   double background_level = 110.0;  // grey level off the board
+  // Polled every few rows (an image of 100 Mpx takes minutes): true stops
+  // the rendering, which then returns an empty image.
+  std::function<bool()> should_stop;
 };
 
 // Renders the image (camera.width x camera.height, CV_8UC1) of the pattern
 // seen from camera_from_landmark. The noise is a function of `seed` only.
-// Requires camera.width, camera.height > 0 (checked).
+// Requires camera.width, camera.height > 0 (checked). Empty when
+// options.should_stop asked for a stop.
 cv::Mat RenderObservation(const Camera& camera, const Rigid3d& camera_from_landmark,
                           const PlanarPattern& pattern, const RenderOptions& options,
                           uint64_t seed);

@@ -53,7 +53,9 @@ StatusOr<DatasetRenderSummary> RenderDatasetImages(Simulation* simulation, const
     const Rigid3d camera_from_landmark = simulation->world_from_camera[i].Inverse() * world_from_landmark;
     // One seed per image, so an image does not depend on how many precede it.
     const uint64_t image_seed = seed * 1000003ULL + i;
+    if (options.render.should_stop && options.render.should_stop()) return Status::Error("interrupted");
     const cv::Mat image = RenderObservation(camera, camera_from_landmark, *pattern, options.render, image_seed);
+    if (image.empty()) return Status::Error("interrupted");
     char name[32];
     std::snprintf(name, sizeof(name), "%03zu.png", i);
     const fs::path relative = fs::path(options.image_folder) / name;
