@@ -1,10 +1,13 @@
 # Every apps/activecal_<name>.cc is one program; apps/common/ is the shared
-# command-line plumbing (flags to options, exit codes, interrupts, progress,
-# plots, the report) linked into each.
+# command-line plumbing (flag parsing, flags to options, exit codes,
+# interrupts, the output transaction, child processes, progress, plots, the
+# report) linked into each.
 add_library(activecal_app_common STATIC
   common/app.cc
+  common/child_process.cc
   common/interrupt.cc
   common/options_flags.cc
+  common/output_transaction.cc
   common/plot.cc
   common/progress.cc
   common/report.cc
@@ -12,15 +15,18 @@ add_library(activecal_app_common STATIC
 target_include_directories(activecal_app_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(activecal_app_common PUBLIC activecal::experiments activecal::detection gflags glog::glog
   PRIVATE opencv_imgproc opencv_imgcodecs)
-# The source revision at configure time, recorded in run.yaml files.
-execute_process(COMMAND git rev-parse HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE ACTIVECAL_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET RESULT_VARIABLE git_result)
-if(NOT git_result EQUAL 0 OR NOT ACTIVECAL_GIT_REVISION)
-  set(ACTIVECAL_GIT_REVISION "unknown")
-endif()
+# The source revision of the build (apps/common/git_revision.cmake, run at
+# every build), for --version and run.yaml.
+add_custom_target(activecal_git_revision
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/git_revision.h
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/common/git_revision.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/git_revision.h
+  COMMENT "Recording the source revision")
+add_dependencies(activecal_app_common activecal_git_revision)
+target_include_directories(activecal_app_common PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/common/run_info.cc PROPERTIES
-  COMPILE_DEFINITIONS ACTIVECAL_GIT_REVISION="${ACTIVECAL_GIT_REVISION}")
+  COMPILE_DEFINITIONS ACTIVECAL_VERSION="${PROJECT_VERSION}"
+  OBJECT_DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/git_revision.h)
 
 foreach(app activecal_calibrate activecal_check activecal_experiment activecal_import activecal_plan
         activecal_simulate)

@@ -8,7 +8,8 @@
 // (camera_matrix, distortion_coefficients; cv::FileStorage) beside it as
 // FILE's stem + "_camera.yml". With DIR/ground_truth.* present, the errors
 // of both methods against it are printed and written under `errors`.
-// Outputs are written atomically; on any error nothing is written, one line
+// Outputs are written together at the end (apps/common/output_transaction.h),
+// never over an input of the run; on any error nothing is written, one line
 // goes to stderr and the exit status is 1.
 #include <filesystem>
 #include <iostream>
@@ -21,6 +22,7 @@
 #include "apps/common/app.h"
 #include "apps/common/interrupt.h"
 #include "apps/common/options_flags.h"
+#include "apps/common/output_transaction.h"
 #include "apps/common/plot.h"
 #include "apps/common/report.h"
 #include "estimation/dataset/dataset_io.h"
@@ -92,14 +94,16 @@ StatusOr<Settings> ParseOptions() {
 }
 
 // An image dataset: detects the target first (estimation/detection/
-// image_detection.h), caching the detections in `detections_path`, and
-// prints a warning per image left out. None for a dataset that gives its
-// features.
+// image_detection.h), reading the detection cache at `detections_path`
+// (its new contents are written with the other outputs), and prints a
+// warning per image left out. None for a dataset that gives its features.
 StatusOr<std::optional<ImageDetectionSummary>> DetectImages(Dataset* dataset,
                                                             const std::string& detections_path) {
   if (!NeedsDetection(*dataset)) return std::optional<ImageDetectionSummary>();
   ImageDetectionOptions detect;
   detect.cache_path = detections_path;
+  detect.write_cache = false;
+  detect.should_stop = app::StopRequested();
   auto found = DetectDatasetImages(dataset, FLAGS_dataset, detect);
   if (!found.ok()) return Status::Error(FLAGS_dataset + ": " + found.message());
   for (const std::string& w : found->warnings) std::cerr << "warning: " << w << "\n";
@@ -156,12 +160,13 @@ std::string RunSummary(const std::optional<ImageDetectionSummary>& detections, c
   return out.str();
 }
 
-// --report=DIR (apps/common/report.h); prints its warnings and returns the
-// line stdout gives it.
+// --report=DIR (apps/common/report.h), written into its staged folder;
+// prints its warnings and returns the line stdout gives it.
 StatusOr<std::string> WriteReport(const Dataset& dataset, const CalibrationRun& run,
                                   const CalibrationResult& result, const RefineOptions& options,
                                   const std::optional<GroundTruth>& truth,
-                                  const std::optional<ImageDetectionSummary>& detections) {
+                                  const std::optional<ImageDetectionSummary>& detections,
+                                  app::OutputTransaction* outputs) {
   app::ReportInput in;
   in.dataset = &dataset;
   in.dataset_dir = FLAGS_dataset;
@@ -174,38 +179,60 @@ StatusOr<std::string> WriteReport(const Dataset& dataset, const CalibrationRun& 
   in.images_total = detections ? detections->images_total : 0;
   in.images_left_out = detections ? detections->images_left_out : 0;
   in.gnuplot = app::FindGnuplot();
-  auto written = app::WriteCalibrationReport(in, FLAGS_report);
-  if (!written.ok()) return Status::Error("--report: " + written.message());
-  for (const std::string& w : written->warnings) std::cerr << "warning: " << w << "\n";
+  const auto staged = outputs->StageFolder(FLAGS_report);
+  if (!staged.ok()) return Status::Error("--report: " + staged.message());
+  auto written = app::WriteCalibrationReport(in, *staged);
+  if (!written.ok()) return Status::Error("--report: " + outputs->Describe(written.message()));
+  for (const std::string& w : written->warnings) std::cerr << "warning: " << outputs->Describe(w) << "\n";
   return "report: " + FLAGS_report + "/report.md (" + std::to_string(written->files.size()) + " files)\n";
 }
 
-// The camera file (FILE's stem + "_camera.yml"), then the result: a result
-// file on disk means every output was written. Returns the camera file's
-// path.
-StatusOr<std::string> WriteFiles(const CalibrationRun& run, const CalibrationResult& result,
-                                 ResultFormat format) {
-  const std::string stem = FLAGS_out.substr(0, FLAGS_out.find_last_of('.'));
-  const std::string camera_path = stem + "_camera.yml";
-  if (Status s = WriteFileAtomically(camera_path, CameraFileText(run.refine.summary.estimate)); !s.ok()) {
-    return s;
-  }
-  if (Status s = WriteFileAtomically(FLAGS_out, ResultText(result.document, format)); !s.ok()) return s;
-  return camera_path;
+// The camera file beside the result (FILE's stem + "_camera.yml").
+std::string CameraPath() {
+  return FLAGS_out.substr(0, FLAGS_out.find_last_of('.')) + "_camera.yml";
 }
 
+// The detection cache beside the result.
+std::string DetectionsPath() {
+  return (std::filesystem::path(FLAGS_out).parent_path() / "detections.json").string();
+}
+
+// Every output is staged, then renamed into place in this order: the
+// detection cache, the report, the camera file, the result (apps/common/
+// output_transaction.h); a result on disk means the whole run finished.
 int Run() {
   const auto settings = ParseOptions();
   if (!settings.ok()) return app::Fail(settings.message());
+  const std::string camera_path = CameraPath(), detections_path = DetectionsPath();
+  const std::string what = FLAGS_out + " and " + camera_path;
+  app::SetInterruptedOutputs(what);
   auto dataset = ReadDataset(FLAGS_dataset);
   if (!dataset.ok()) return app::Fail(dataset.message());
-  const std::string detections_path =
-      (std::filesystem::path(FLAGS_out).parent_path() / "detections.json").string();
+  const bool detects = NeedsDetection(*dataset);
+
+  app::OutputTransaction outputs;
+  std::vector<std::string> images;
+  for (const Observation& o : dataset->observations) images.push_back(o.image);
+  outputs.AddDatasetInputs(FLAGS_dataset, images);
+  if (Status s = outputs.Declare(FLAGS_out, "the result"); !s.ok()) return app::Fail("--out: " + s.message());
+  if (Status s = outputs.Declare(camera_path, "the camera file"); !s.ok()) return app::Fail("--out: " + s.message());
+  if (detects) {
+    if (Status s = outputs.Declare(detections_path, "the detection cache"); !s.ok()) {
+      return app::Fail("--out: " + s.message());
+    }
+  }
+  if (!FLAGS_report.empty()) {
+    if (Status s = outputs.DeclareFolder(FLAGS_report, "the report"); !s.ok()) {
+      return app::Fail("--report: " + s.message());
+    }
+  }
+
   const auto detections = DetectImages(&*dataset, detections_path);
+  if (app::Interrupted()) return app::FailInterrupted(what);
   if (!detections.ok()) return app::Fail(detections.message());
 
   const auto run = Calibrate(*dataset, settings->refine);
-  if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
+  if (app::Interrupted()) return app::FailInterrupted(what);
   if (!run.ok()) return app::Fail(run.message());
   const auto truth = ReadTruth(*dataset);
   if (!truth.ok()) return app::Fail(truth.message());
@@ -224,21 +251,28 @@ int Run() {
   if (!result.ok()) return app::Fail(FLAGS_dataset + ": " + result.message());
   std::string summary = RunSummary(*detections, *run, *result);
 
-  // A signal stops the run here at the latest: once the result files are
-  // being written, both are.
-  if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
-  // The report before the result: a result file on disk means the whole run
-  // finished.
-  if (!FLAGS_report.empty()) {
-    const auto report = WriteReport(*dataset, *run, *result, settings->refine, *truth, *detections);
-    if (!report.ok()) return app::Fail(report.message());
-    summary += *report;
-    if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
+  const auto fail = [&](const std::string& message) {
+    if (app::Interrupted()) return app::FailInterrupted(what);
+    return app::Fail(outputs.Describe(message));
+  };
+  if (*detections) {
+    if (Status s = outputs.WriteFile(detections_path, (*detections)->cache_json); !s.ok()) return fail(s.message());
   }
-  const auto camera_path = WriteFiles(*run, *result, settings->format);
-  if (!camera_path.ok()) return app::Fail(camera_path.message());
+  if (!FLAGS_report.empty()) {
+    const auto report = WriteReport(*dataset, *run, *result, settings->refine, *truth, *detections, &outputs);
+    if (!report.ok()) return fail(report.message());
+    summary += *report;
+  }
+  if (app::Interrupted()) return app::FailInterrupted(what);
+  if (Status s = outputs.WriteFile(camera_path, CameraFileText(run->refine.summary.estimate)); !s.ok()) {
+    return fail(s.message());
+  }
+  if (Status s = outputs.WriteFile(FLAGS_out, ResultText(result->document, settings->format)); !s.ok()) {
+    return fail(s.message());
+  }
+  if (Status s = outputs.Commit(); !s.ok()) return fail(s.message());
   for (const std::string& w : result->warnings) std::cerr << app::ProgramName() << ": warning: " << w << "\n";
-  std::cout << summary << "wrote " << FLAGS_out << " and " << *camera_path << "\n";
+  std::cout << summary << "wrote " << FLAGS_out << " and " << camera_path << "\n";
   return 0;
 }
 
@@ -249,6 +283,5 @@ int main(int argc, char** argv) {
   activecal::app::Init(&argc, &argv,
                        "Joint calibration of camera, hand-eye and station poses.\n"
                        "Usage: activecal_calibrate --dataset=DIR --out=FILE(.json|.yaml)");
-  activecal::app::InstallInterruptHandler();
   return activecal::Run();
 }

@@ -19,6 +19,7 @@
 #include <iostream>
 #include <map>
 #include <sstream>
+#include <type_traits>
 
 #include <gflags/gflags.h>
 #include <yaml-cpp/yaml.h>
@@ -26,10 +27,13 @@
 #include "apps/common/app.h"
 #include "apps/common/interrupt.h"
 #include "apps/common/options_flags.h"
+#include "apps/common/output_transaction.h"
 #include "apps/common/plot.h"
 #include "apps/common/progress.h"
 #include "apps/common/run_info.h"
 #include "estimation/dataset/dataset_io.h"
+#include "estimation/dataset/json_emit.h"
+#include "estimation/dataset/strict_number.h"
 #include "estimation/experiments/experiment.h"
 #include "estimation/experiments/posture_experiment.h"
 
@@ -80,6 +84,8 @@ namespace {
 
 using namespace activecal;
 
+// A comma-separated list of decimal numbers (estimation/dataset/
+// strict_number.h: no hex, no octal, finite), at most kMaxSweepValues.
 template <typename T>
 StatusOr<std::vector<T>> ParseList(const std::string& flag, const std::string& text) {
   std::vector<T> out;
@@ -87,10 +93,24 @@ StatusOr<std::vector<T>> ParseList(const std::string& flag, const std::string& t
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    std::stringstream is(item);
-    T v;
-    if (!(is >> v) || !is.eof()) {
-      return Status::Error("--" + flag + ": '" + item + "' is not a number");
+    if (out.size() >= kMaxSweepValues) {
+      return Status::Error("--" + flag + ": more than " + std::to_string(kMaxSweepValues) + " values");
+    }
+    NumberSyntax syntax;
+    T v{};
+    if constexpr (std::is_integral_v<T>) {
+      int64_t i = 0;
+      syntax = ParseDecimalInteger(item, &i);
+      if (syntax == NumberSyntax::kOk && (i < INT32_MIN || i > INT32_MAX)) syntax = NumberSyntax::kOutOfRange;
+      v = static_cast<T>(i);
+    } else {
+      double d = 0.0;
+      syntax = ParseDecimalNumber(item, &d);
+      v = static_cast<T>(d);
+    }
+    if (syntax != NumberSyntax::kOk) {
+      return Status::Error("--" + flag + ": '" + PrintableValue(item) + "' is not a number (" +
+                           NumberSyntaxMessage(syntax, item, std::is_integral_v<T> ? "integer" : "number") + ")");
     }
     out.push_back(v);
   }
@@ -107,26 +127,26 @@ std::vector<std::string> SplitNames(const std::string& text) {
   return out;
 }
 
+// Every string quoted (estimation/dataset/json_emit.h): a flag value such
+// as --out=0x1A stays a string.
 std::string RunYaml(const ExperimentOptions& options) {
-  YAML::Emitter out;
-  out << YAML::BeginMap;
-  out << YAML::Key << "format" << YAML::Value << "activecal-experiment-run/1";
-  out << YAML::Key << "git_revision" << YAML::Value << app::GitRevision();
-  out << YAML::Key << "seed" << YAML::Value << options.seed;
-  out << YAML::Key << "flags" << YAML::Value << YAML::BeginMap;
+  YAML::Node doc;
+  doc["format"] = StringNode("activecal-experiment-run/1");
+  doc["git_revision"] = StringNode(app::GitRevision());
+  doc["seed"] = static_cast<unsigned long long>(options.seed);
+  YAML::Node flags_node(YAML::NodeType::Map);
   std::vector<gflags::CommandLineFlagInfo> flags;
   gflags::GetAllFlags(&flags);
   for (const auto& f : flags) {
     if (f.filename.find("activecal_experiment") == std::string::npos) continue;
-    out << YAML::Key << f.name << YAML::Value << f.current_value;
+    flags_node[f.name] = StringNode(f.current_value);
   }
-  out << YAML::EndMap;
-  out << YAML::Key << "inputs" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << FLAGS_scenario << YAML::Value << app::HashFile(FLAGS_scenario);
-  const std::string flagfile = gflags::GetCommandLineFlagInfoOrDie("flagfile").current_value;
-  if (!flagfile.empty()) out << YAML::Key << flagfile << YAML::Value << app::HashFile(flagfile);
-  out << YAML::EndMap << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
+  doc["flags"] = flags_node;
+  YAML::Node inputs(YAML::NodeType::Map);
+  inputs[StringNode(FLAGS_scenario)] = StringNode(app::HashFile(FLAGS_scenario));
+  for (const std::string& flagfile : app::FlagFiles()) inputs[StringNode(flagfile)] = StringNode(app::HashFile(flagfile));
+  doc["inputs"] = inputs;
+  return ToYaml(doc) + "\n";
 }
 
 // The sweep axis that varies (noise, postures, ...) with the others at their
@@ -347,28 +367,54 @@ StatusOr<PostureExperimentOptions> ParsePosturesOptions(const ExperimentOptions&
   planner.search_rounds = FLAGS_policy_search_rounds;
   planner.criterion = FLAGS_policy_criterion;
   planner.criterion_flag = "policy_criterion";
+  planner.candidates_flag = "policy_candidates";
+  planner.search_rounds_flag = "policy_search_rounds";
   if (Status s = app::ApplyPlannerFlags(planner, &o.loop.planner); !s.ok()) return s;
   o.target_sigma_m = FLAGS_policy_target_sigma_m;
   if (Status s = o.Validate(); !s.ok()) return s;
   return o;
 }
 
-Status CreateOutputFolder() {
-  std::error_code ec;
-  std::filesystem::create_directories(FLAGS_out, ec);
-  if (ec) return Status::Error(FLAGS_out + ": cannot create the output folder: " + ec.message());
+// The output folder's files are staged and renamed into place together
+// (apps/common/output_transaction.h): the plots first, then the CSVs, then
+// run.yaml, so that a run.yaml on disk means the whole run finished.
+// Nothing, not even the folder, exists before then.
+struct Outputs {
+  app::OutputTransaction transaction;
+  std::string staged;  // the folder's staged copy, where the plots are drawn
+};
+
+// Before the run: the folder can be made, and holds no input of the run.
+Status DeclareOutputs(Outputs* outputs) {
+  outputs->transaction.AddInput(FLAGS_scenario);
+  return outputs->transaction.DeclareFolder(FLAGS_out, "the output folder");
+}
+
+Status StageOutputs(Outputs* outputs) {
+  auto staged = outputs->transaction.StageFolder(FLAGS_out);
+  if (!staged.ok()) return staged.status();
+  outputs->staged = *staged;
   return Status::Ok();
 }
 
-// Writes OUT/<name> for every (name, text), atomically each.
-Status WriteOutputs(const std::vector<std::pair<std::string, std::string>>& files) {
+// Writes OUT/<name> for every (name, text), then renames everything into
+// place. A signal on the way stops it with nothing written.
+int CommitOutputs(Outputs* outputs, const std::vector<std::pair<std::string, std::string>>& files,
+                  const std::string& what) {
   for (const auto& [name, text] : files) {
-    if (Status s = WriteFileAtomically(FLAGS_out + "/" + name, text); !s.ok()) return s;
+    if (app::Interrupted()) return app::FailInterrupted(what);
+    if (Status s = outputs->transaction.WriteFile(FLAGS_out + "/" + name, text); !s.ok()) {
+      return app::Fail(outputs->transaction.Describe(s.message()));
+    }
   }
-  return Status::Ok();
+  if (Status s = outputs->transaction.Commit(); !s.ok()) {
+    if (app::Interrupted()) return app::FailInterrupted(what);
+    return app::Fail(outputs->transaction.Describe(s.message()));
+  }
+  return 0;
 }
 
-int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
+int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo, Outputs& outputs) {
   const auto o = ParsePosturesOptions(eo);
   if (!o.ok()) return app::Fail(o.message());
   // One condition: the loop runs at a single sweep point.
@@ -379,7 +425,8 @@ int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
   }
   auto scenario = ScenarioAt(scenario_in, sweep.front());
   if (!scenario.ok()) return app::Fail(scenario.message());
-  if (Status s = CreateOutputFolder(); !s.ok()) return app::Fail(s.message());
+  const std::string what = FLAGS_out + "/postures.csv, postures_summary.csv, postures_reach.csv, run.yaml";
+  app::SetInterruptedOutputs(what);
 
   // One loop per trial and policy.
   app::Progress progress("activecal_experiment", FLAGS_quiet, "loops");
@@ -388,23 +435,34 @@ int RunPosturesMode(const Scenario& scenario_in, const ExperimentOptions& eo) {
     total_loops = total;
     progress.Update(done, total);
   });
-  if (app::Interrupted()) {
-    return app::FailInterrupted(FLAGS_out + "/postures.csv, postures_summary.csv, postures_reach.csv, run.yaml");
-  }
+  if (app::Interrupted()) return app::FailInterrupted(what);
   progress.Finish(total_loops, total_loops);
   if (!result.ok()) return app::Fail(result.message());
-
-  if (Status s = WriteOutputs({{"postures.csv", PosturesCsv(*result)},
-                               {"postures_summary.csv", PosturesSummaryCsv(*result)},
-                               {"postures_reach.csv", PosturesReachCsv(*result)},
-                               {"run.yaml", RunYaml(eo)}});
-      !s.ok()) {
-    return app::Fail(s.message());
-  }
-  const std::string w = DrawPosturesPlot(*result, *o, FLAGS_out);
-  if (!w.empty()) std::cerr << "activecal_experiment: warning: " << w << "\n";
   int failed = 0;
-  for (const PostureTrialRecord& t : result->trials) failed += t.ok ? 0 : 1;
+  const PostureTrialRecord* first_failure = nullptr;
+  for (const PostureTrialRecord& t : result->trials) {
+    if (!t.ok && !first_failure) first_failure = &t;
+    failed += t.ok ? 0 : 1;
+  }
+  // Nothing to summarise: a table of NaN is no result.
+  if (first_failure && failed == static_cast<int>(result->trials.size())) {
+    return app::Fail("every loop failed (" + std::to_string(failed) + " of " + std::to_string(failed) +
+                     "; the first: " + first_failure->message + "); nothing written");
+  }
+
+  if (Status s = StageOutputs(&outputs); !s.ok()) return app::Fail(s.message());
+  const std::string w = DrawPosturesPlot(*result, *o, outputs.staged);
+  if (app::Interrupted()) return app::FailInterrupted(what);
+  if (const int rc = CommitOutputs(&outputs,
+                                   {{"postures.csv", PosturesCsv(*result)},
+                                    {"postures_summary.csv", PosturesSummaryCsv(*result)},
+                                    {"postures_reach.csv", PosturesReachCsv(*result)},
+                                    {"run.yaml", RunYaml(eo)}},
+                                   what);
+      rc != 0) {
+    return rc;
+  }
+  if (!w.empty()) std::cerr << "activecal_experiment: warning: " << outputs.transaction.Describe(w) << "\n";
   if (failed > 0) {
     std::cerr << "activecal_experiment: warning: " << failed
               << " loop(s) failed (see the message column of postures.csv)\n";
@@ -453,25 +511,47 @@ StatusOr<ExperimentOptions> ParseOptions() {
 }
 
 // The Monte Carlo sweep over the methods.
-int RunSweepMode(const Scenario& scenario, const ExperimentOptions& o) {
-  if (Status s = CreateOutputFolder(); !s.ok()) return app::Fail(s.message());
+int RunSweepMode(const Scenario& scenario, const ExperimentOptions& o, Outputs& outputs) {
+  const std::string what = FLAGS_out + "/trials.csv, summary.csv, run.yaml";
+  app::SetInterruptedOutputs(what);
   app::Progress progress("activecal_experiment", FLAGS_quiet);
   int total_trials = 0;
   auto result = RunExperiment(scenario, o, [&](int done, int total) {
     total_trials = total;
     progress.Update(done, total);
   });
-  if (app::Interrupted()) return app::FailInterrupted(FLAGS_out + "/trials.csv, summary.csv, run.yaml");
+  if (app::Interrupted()) return app::FailInterrupted(what);
   progress.Finish(total_trials, total_trials);
   if (!result.ok()) return app::Fail(result.message());
-
-  if (Status s = WriteOutputs(
-          {{"trials.csv", TrialsCsv(*result)}, {"summary.csv", SummaryCsv(*result)}, {"run.yaml", RunYaml(o)}});
-      !s.ok()) {
-    return app::Fail(s.message());
+  const TrialRecord* first_failure = nullptr;
+  size_t failed = 0;
+  for (const TrialRecord& t : result->trials) {
+    if (!t.ok && !first_failure) first_failure = &t;
+    failed += t.ok ? 0 : 1;
   }
-  for (const std::string& w : DrawPlots(*result, o, FLAGS_out)) {
-    std::cerr << "activecal_experiment: warning: " << w << "\n";
+  // Nothing to summarise: an RMSE over no trial is no result.
+  if (first_failure && failed == result->trials.size()) {
+    return app::Fail("every trial failed (" + std::to_string(failed) + " of " + std::to_string(failed) +
+                     "; the first, " + first_failure->method + ": " + first_failure->message + "); nothing written");
+  }
+
+  if (Status s = StageOutputs(&outputs); !s.ok()) return app::Fail(s.message());
+  const std::vector<std::string> warnings = DrawPlots(*result, o, outputs.staged);
+  if (app::Interrupted()) return app::FailInterrupted(what);
+  if (const int rc = CommitOutputs(
+          &outputs,
+          {{"trials.csv", TrialsCsv(*result)}, {"summary.csv", SummaryCsv(*result)}, {"run.yaml", RunYaml(o)}}, what);
+      rc != 0) {
+    return rc;
+  }
+  for (const std::string& w : warnings) {
+    std::cerr << "activecal_experiment: warning: " << outputs.transaction.Describe(w) << "\n";
+  }
+  for (const SummaryRow& r : result->summary) {
+    if (r.trials_ok == 0) {
+      std::cerr << "activecal_experiment: warning: every trial of " << r.method << " failed at noise "
+                << r.point.noise_px << " px, " << r.point.postures << " postures (its summary row is nan)\n";
+    }
   }
   if (FLAGS_table == "stations") std::cout << StationsTable(*result, o) << "\nover all trials:\n";
   std::cout << SummaryTable(*result);
@@ -491,11 +571,12 @@ int main(int argc, char** argv) {
             "  --policy_candidates=N --policy_criterion=trace_xy|det|heading ...] --out=DIR runs the\n"
             "  closed loop per trial (both policies on the same seeds) and writes OUT/postures.csv,\n"
             "  postures_summary.csv, postures_reach.csv, run.yaml and sigma_vs_images.png.");
-  app::InstallInterruptHandler();
   const auto options = ParseOptions();
   if (!options.ok()) return app::Fail(options.message());
   auto scenario = ReadScenario(FLAGS_scenario);
   if (!scenario.ok()) return app::Fail(scenario.message());
-  if (!FLAGS_postures_policy.empty()) return RunPosturesMode(*scenario, *options);
-  return RunSweepMode(*scenario, *options);
+  Outputs outputs;
+  if (Status s = DeclareOutputs(&outputs); !s.ok()) return app::Fail("--out: " + s.message());
+  if (!FLAGS_postures_policy.empty()) return RunPosturesMode(*scenario, *options, outputs);
+  return RunSweepMode(*scenario, *options, outputs);
 }

@@ -6,11 +6,14 @@
 // path and the detected features. Images that cannot be used are reported
 // one line each on stderr and left out; the summary counts them.
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include <gflags/gflags.h>
 
 #include "apps/common/app.h"
+#include "apps/common/interrupt.h"
+#include "apps/common/output_transaction.h"
 #include "estimation/dataset/dataset_io.h"
 #include "estimation/detection/real_import.h"
 
@@ -40,14 +43,45 @@ int Run() {
   }
   options.dataset_dir = FLAGS_out;
   options.absolute_image_paths = FLAGS_absolute_image_paths;
+  options.should_stop = app::StopRequested();
+  const std::string dataset_path = FLAGS_out + "/dataset.yaml";
+  app::SetInterruptedOutputs(dataset_path);
+  // dataset.yaml is written at the end (apps/common/output_transaction.h),
+  // never over a file of the source folder.
+  app::OutputTransaction outputs;
+  if (Status s = outputs.Declare(dataset_path, "the dataset"); !s.ok()) return app::Fail("--out: " + s.message());
   const auto result = ImportRealSet(*source, FLAGS_input, options);
+  if (app::Interrupted()) return app::FailInterrupted(dataset_path);
   if (!result.ok()) return app::Fail(result.message());
   for (const std::string& w : result->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  const Status written = WriteDataset(result->dataset, FLAGS_out);
-  if (!written.ok()) return app::Fail(written.message());
-  // Read it back as every tool will: the written dataset must be valid.
-  const auto check = ReadDataset(FLAGS_out);
-  if (!check.ok()) return app::Fail("the written dataset does not read back: " + check.message());
+  for (const std::string& f : result->image_files) outputs.AddInput(f);
+  const auto staged = outputs.StageFile(dataset_path);
+  if (!staged.ok()) return app::Fail(staged.message());
+  const std::string staged_dir = std::filesystem::path(*staged).parent_path().string();
+  if (Status s = WriteDataset(result->dataset, staged_dir); !s.ok()) return app::Fail(outputs.Describe(s.message()));
+  // Read it back as every tool will: the written dataset must be valid, and
+  // its image paths must lead from --out to the images.
+  DatasetReadOptions no_images;
+  no_images.check_images = false;
+  const auto check = ReadDataset(staged_dir, no_images);
+  if (!check.ok()) {
+    return app::Fail("the written dataset does not read back: " + outputs.Describe(check.message()));
+  }
+  for (const Observation& o : check->observations) {
+    // Lexically: --out may not exist yet (it is made at the commit).
+    const std::filesystem::path image =
+        (std::filesystem::path(o.image).is_absolute() ? std::filesystem::path(o.image)
+                                                      : std::filesystem::absolute(FLAGS_out) / o.image)
+            .lexically_normal();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(image, ec)) {
+      return app::Fail("the written dataset does not read back: image " + image.string() + " not found from --out");
+    }
+  }
+  if (Status s = outputs.Commit(); !s.ok()) {
+    if (app::Interrupted()) return app::FailInterrupted(dataset_path);
+    return app::Fail(outputs.Describe(s.message()));
+  }
   size_t points = 0, segments = 0;
   for (const auto& o : result->dataset.observations) {
     points += o.points.size();

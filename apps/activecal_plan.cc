@@ -8,8 +8,10 @@
 // has none) that keep the whole landmark in view at a usable scale as the
 // estimate predicts, predicts the station's covariance after adding each
 // (estimation/planning/posture_planner.h) and writes them ranked by the criterion,
-// best first, with their predicted sigmas. FILE is written atomically; on
-// any error nothing is written, one line goes to stderr, exit status 1.
+// best first, with their predicted sigmas. FILE is written through the
+// output transaction (apps/common/output_transaction.h), never over an input
+// of the run; on any error nothing is written, one line goes to stderr, exit
+// status 1.
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -21,9 +23,11 @@
 #include "apps/common/app.h"
 #include "apps/common/interrupt.h"
 #include "apps/common/options_flags.h"
+#include "apps/common/output_transaction.h"
 #include "estimation/refine/refine.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/dataset/dataset_io.h"
+#include "estimation/dataset/json_emit.h"
 #include "estimation/dataset/yaml_writer.h"
 #include "estimation/planning/posture_planner.h"
 
@@ -51,66 +55,61 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-// Numbers in the emitter's 10 digits: a report, and in JSON a number
-// written as text would be quoted.
-constexpr yaml::NumberForm kReport = yaml::NumberForm::kEmitter;
-
-void EmitSigmas(YAML::Emitter& e, const StationSigmas& s) {
-  yaml::EmitNumber(e, "sigma_x_m", s.sigma_x, kReport);
-  yaml::EmitNumber(e, "sigma_y_m", s.sigma_y, kReport);
-  yaml::EmitNumber(e, "sigma_theta_rad", s.sigma_theta, kReport);
-  yaml::EmitNumber(e, "sigma_position_m", s.sigma_position, kReport);
+YAML::Node SigmasNode(const StationSigmas& s) {
+  YAML::Node n;
+  n["sigma_x_m"] = s.sigma_x;
+  n["sigma_y_m"] = s.sigma_y;
+  n["sigma_theta_rad"] = s.sigma_theta;
+  n["sigma_position_m"] = s.sigma_position;
+  return n;
 }
 
-// YAML, or JSON when every collection is in flow style and every string
-// double-quoted (yaml-cpp's flow output is then JSON).
+void Append(YAML::Node* to, const YAML::Node& from) {
+  for (const auto& kv : from) (*to)[kv.first.Scalar()] = kv.second;
+}
+
+// The plan as a node tree, written as YAML or JSON with every string quoted
+// (estimation/dataset/json_emit.h: a dataset folder named 1e5 stays a
+// string).
 std::string Emit(const PosturePlanSummary& plan, const RefineResult& refined, bool json, int top) {
-  YAML::Emitter e;
-  e.SetDoublePrecision(10);
-  if (json) {
-    e.SetMapFormat(YAML::Flow);
-    e.SetSeqFormat(YAML::Flow);
-    e.SetStringFormat(YAML::DoubleQuoted);
-  }
-  e << YAML::BeginMap;
-  e << YAML::Key << "format" << YAML::Value << "activecal-plan/1";
-  e << YAML::Key << "dataset" << YAML::Value << FLAGS_dataset;
-  e << YAML::Key << "station" << YAML::Value << plan.station;
-  e << YAML::Key << "criterion" << YAML::Value << PostureCriterionName(plan.criterion);
-  e << YAML::Key << "seed" << YAML::Value << static_cast<unsigned long long>(FLAGS_seed);
-  e << YAML::Key << "sigma_px" << YAML::Value << FLAGS_sigma_px;
-  e << YAML::Key << "refinement" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "seed" << YAML::Value << refined.seed;
-  e << YAML::Key << "reprojection_rms_px" << YAML::Value << refined.summary.reprojection_rms_px;
-  e << YAML::Key << "converged" << YAML::Value << refined.summary.converged;
-  e << YAML::EndMap;
-  e << YAML::Key << "current" << YAML::Value << YAML::BeginMap;
-  EmitSigmas(e, plan.current);
-  e << YAML::Key << "criterion_value" << YAML::Value << plan.current_criterion;
-  e << YAML::EndMap;
-  e << YAML::Key << "sampling" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "drawn" << YAML::Value << plan.draws;
-  e << YAML::Key << "accepted" << YAML::Value << static_cast<int>(plan.ranked.size());
-  e << YAML::Key << "rejected_outside_limits" << YAML::Value << plan.rejected_limits;
-  e << YAML::Key << "rejected_not_in_view" << YAML::Value << plan.rejected_not_in_view;
-  e << YAML::EndMap;
-  e << YAML::Key << "ranked" << YAML::Value << YAML::BeginSeq;
+  YAML::Node doc;
+  doc["format"] = StringNode("activecal-plan/1");
+  doc["dataset"] = StringNode(FLAGS_dataset);
+  doc["station"] = plan.station;
+  doc["criterion"] = StringNode(PostureCriterionName(plan.criterion));
+  doc["seed"] = static_cast<unsigned long long>(FLAGS_seed);
+  doc["sigma_px"] = FLAGS_sigma_px;
+  YAML::Node refinement;
+  refinement["seed"] = StringNode(refined.seed);
+  refinement["reprojection_rms_px"] = refined.summary.reprojection_rms_px;
+  refinement["converged"] = refined.summary.converged;
+  doc["refinement"] = refinement;
+  YAML::Node current = SigmasNode(plan.current);
+  current["criterion_value"] = plan.current_criterion;
+  doc["current"] = current;
+  YAML::Node sampling;
+  sampling["drawn"] = plan.draws;
+  sampling["accepted"] = static_cast<int>(plan.ranked.size());
+  sampling["rejected_outside_limits"] = plan.rejected_limits;
+  sampling["rejected_not_in_view"] = plan.rejected_not_in_view;
+  doc["sampling"] = sampling;
+  YAML::Node ranked(YAML::NodeType::Sequence);
   int rank = 0;
   for (const PostureCandidate& c : plan.ranked) {
     if (top > 0 && rank >= top) break;
     if (!c.predicted.observable) continue;  // never with a determined current state
-    e << YAML::BeginMap;
-    e << YAML::Key << "rank" << YAML::Value << ++rank;
-    e << YAML::Key << "draw" << YAML::Value << c.draw;
-    yaml::EmitVector(e, "joints", c.joints, kReport);
-    e << YAML::Key << "criterion_value" << YAML::Value << c.criterion_value;
-    EmitSigmas(e, c.predicted);
-    yaml::EmitVector(e, "camera_position", c.world_from_camera.translation, kReport);
-    e << YAML::EndMap;
+    YAML::Node n;
+    n["rank"] = ++rank;
+    n["draw"] = c.draw;
+    n["joints"] = yaml::VectorNode(std::vector<double>(c.joints.data(), c.joints.data() + c.joints.size()));
+    n["criterion_value"] = c.criterion_value;
+    Append(&n, SigmasNode(c.predicted));
+    const Eigen::Vector3d& p = c.world_from_camera.translation;
+    n["camera_position"] = yaml::VectorNode({p.x(), p.y(), p.z()});
+    ranked.push_back(n);
   }
-  e << YAML::EndSeq;
-  e << YAML::EndMap;
-  return std::string(e.c_str()) + "\n";
+  doc["ranked"] = ranked;
+  return (json ? ToJson(doc) : ToYaml(doc)) + "\n";
 }
 
 // The flags as the planner's options. Errors name the flag.
@@ -168,11 +167,19 @@ int Run() {
   if (!json && !EndsWith(FLAGS_out, ".yaml") && !EndsWith(FLAGS_out, ".yml")) {
     return app::Fail("--out: '" + FLAGS_out + "' must end in .yaml or .json");
   }
+  app::SetInterruptedOutputs(FLAGS_out);
   const auto options = ParseOptions();
   if (!options.ok()) return app::Fail(options.message());
 
   auto dataset = ReadDataset(FLAGS_dataset);
   if (!dataset.ok()) return app::Fail(dataset.message());
+  // The plan is written once everything is computed, and never over the
+  // dataset's own files (apps/common/output_transaction.h).
+  app::OutputTransaction outputs;
+  std::vector<std::string> images;
+  for (const Observation& o : dataset->observations) images.push_back(o.image);
+  outputs.AddDatasetInputs(FLAGS_dataset, images);
+  if (Status s = outputs.Declare(FLAGS_out, "the plan"); !s.ok()) return app::Fail("--out: " + s.message());
   const int num_stations = static_cast<int>(dataset->stations.size());
   if (FLAGS_station >= num_stations) {
     return app::Fail("--station: " + std::to_string(FLAGS_station) + " is out of range: " +
@@ -185,11 +192,17 @@ int Run() {
   if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
   if (!refined.ok()) return app::Fail(refined.message());
   auto plan = PlanNextPosture(*dataset, refined->summary.estimate, FLAGS_station, *options);
+  if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
   if (!plan.ok()) return app::Fail(FLAGS_dataset + ": " + plan.message());
 
-  if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
-  const Status written = WriteFileAtomically(FLAGS_out, Emit(*plan, *refined, json, FLAGS_top));
-  if (!written.ok()) return app::Fail(written.message());
+  if (Status s = outputs.WriteFile(FLAGS_out, Emit(*plan, *refined, json, FLAGS_top)); !s.ok()) {
+    if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
+    return app::Fail(s.message());
+  }
+  if (Status s = outputs.Commit(); !s.ok()) {
+    if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
+    return app::Fail(s.message());
+  }
 
   const PostureCandidate& best = plan->ranked.front();
   std::cout << std::setprecision(4) << "station " << FLAGS_station << ": sigma_position "
@@ -209,6 +222,5 @@ int main(int argc, char** argv) {
                        "Ranks candidate arm postures by the predicted base pose uncertainty.\n"
                        "Usage: activecal_plan --dataset=DIR --station=K --candidates=N --out=FILE "
                        "[--criterion=trace_xy|det|heading] [--seed=N] [--top=M]");
-  activecal::app::InstallInterruptHandler();
   return activecal::Run();
 }

@@ -5,13 +5,21 @@
 // seed, same bytes. With --render, every observation's image is rendered
 // (estimation/simulation/render_dataset.h) into DIR/images/ and the features dropped,
 // giving an image dataset (the outliers of the scenario do not apply to it).
+// Everything is written at the end, together, or nothing is
+// (apps/common/output_transaction.h).
 #include <cmath>
+#include <filesystem>
+#include <functional>
 #include <iostream>
+#include <utility>
 
 #include <gflags/gflags.h>
 
 #include "apps/common/app.h"
+#include "apps/common/interrupt.h"
+#include "apps/common/output_transaction.h"
 #include "estimation/dataset/dataset_io.h"
+#include "estimation/dataset/input_guard.h"
 #include "estimation/simulation/render_dataset.h"
 #include "estimation/simulation/simulate.h"
 
@@ -50,15 +58,35 @@ int main(int argc, char** argv) {
   if (FLAGS_render_supersampling < 1 || FLAGS_render_supersampling > 16)
     return app::Fail("--render_supersampling: must be in [1, 16]");
 
+  if (FLAGS_postures > static_cast<int>(limits::kMaxObservations)) {
+    return app::Fail("--postures: must be at most " + std::to_string(limits::kMaxObservations) +
+                     " (datasets/FORMAT.md, Limits)");
+  }
+  const std::string what = FLAGS_out + "/dataset.yaml, ground_truth.yaml" + (FLAGS_render ? ", images/" : "");
+  app::SetInterruptedOutputs(what);
+
   auto scenario = ReadScenario(FLAGS_scenario);
   if (!scenario.ok()) return app::Fail(scenario.message());
   if (FLAGS_noise_px >= 0.0) scenario->noise_px = FLAGS_noise_px;
   if (FLAGS_outlier_rate >= 0.0) scenario->outlier_rate = FLAGS_outlier_rate;
   if (FLAGS_postures > 0) scenario->postures_per_station = FLAGS_postures;
 
+  // Every output staged and renamed into place together
+  // (apps/common/output_transaction.h): the images, then ground_truth.yaml,
+  // then dataset.yaml, so that a dataset on disk has its truth and images.
+  app::OutputTransaction outputs;
+  outputs.AddInput(FLAGS_scenario);
+  const std::string truth_path = FLAGS_out + "/ground_truth.yaml", dataset_path = FLAGS_out + "/dataset.yaml";
+  for (const auto& [path, role] : {std::pair<std::string, const char*>{truth_path, "the ground truth"},
+                                   std::pair<std::string, const char*>{dataset_path, "the dataset"}}) {
+    if (Status s = outputs.Declare(path, role); !s.ok()) return app::Fail("--out: " + s.message());
+  }
+
   auto sim = Simulate(*scenario, FLAGS_seed);
   if (!sim.ok()) return app::Fail(FLAGS_scenario + ": " + sim.message());
 
+  const auto staged = outputs.StageFolder(FLAGS_out);
+  if (!staged.ok()) return app::Fail(staged.message());
   int rendered = 0;
   if (FLAGS_render) {
     DatasetRenderOptions render;
@@ -67,17 +95,28 @@ int main(int argc, char** argv) {
     render.render.noise_sigma = FLAGS_render_noise;
     render.render.vignetting = FLAGS_render_vignetting;
     render.render.supersampling = FLAGS_render_supersampling;
-    auto images = RenderDatasetImages(&*sim, FLAGS_out, render, FLAGS_seed);
-    if (!images.ok()) return app::Fail(FLAGS_scenario + ": --render: " + images.message());
+    render.render.should_stop = app::StopRequested();
+    auto images = RenderDatasetImages(&*sim, *staged, render, FLAGS_seed);
+    if (app::Interrupted()) return app::FailInterrupted(what);
+    if (!images.ok()) return app::Fail(FLAGS_scenario + ": --render: " + outputs.Describe(images.message()));
     rendered = images->images;
   }
-
-  // Ground truth first: a dataset folder never holds a dataset without the
-  // truth it was made from.
-  const Status truth = WriteGroundTruth(sim->truth, FLAGS_out);
-  if (!truth.ok()) return app::Fail(truth.message());
-  const Status written = WriteDataset(sim->dataset, FLAGS_out);
-  if (!written.ok()) return app::Fail(written.message());
+  for (const auto& [path, write] :
+       {std::pair<std::string, std::function<Status(const std::string&)>>{
+            truth_path, [&](const std::string& dir) { return WriteGroundTruth(sim->truth, dir); }},
+        std::pair<std::string, std::function<Status(const std::string&)>>{
+            dataset_path, [&](const std::string& dir) { return WriteDataset(sim->dataset, dir); }}}) {
+    if (app::Interrupted()) return app::FailInterrupted(what);
+    const auto file = outputs.StageFile(path);
+    if (!file.ok()) return app::Fail(file.message());
+    if (Status s = write(std::filesystem::path(*file).parent_path().string()); !s.ok()) {
+      return app::Fail(outputs.Describe(s.message()));
+    }
+  }
+  if (Status s = outputs.Commit(); !s.ok()) {
+    if (app::Interrupted()) return app::FailInterrupted(what);
+    return app::Fail(outputs.Describe(s.message()));
+  }
 
   std::cout << "simulated '" << scenario->name << "' (seed " << FLAGS_seed << "): "
             << sim->truth.num_stations() << " stations, " << sim->dataset.observations.size()

@@ -28,7 +28,9 @@ activecal_test_suite(refine estimation/refine activecal::refine activecal::simul
   opencv_calib3d)
 activecal_test_suite(planning estimation/planning activecal::planning)
 activecal_test_suite(experiments estimation/experiments activecal::experiments)
-activecal_test_suite(apps apps activecal::simulation opencv_imgcodecs)
+# tests/apps also replays the fuzzers' corpora (tests/fuzz counts as the
+# apps layer), so it links the programs' common library too.
+activecal_test_suite(apps apps activecal::simulation activecal_app_common opencv_imgcodecs)
 
 # The layer rule over the whole tree, and the check itself on a planted
 # upward include.

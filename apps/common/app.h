@@ -1,14 +1,36 @@
 // Shared command-line plumbing for the activecal programs: gflags are read
 // only in apps/, and user errors end in one clear stderr line and exit 1.
+//
+// The command line is parsed here rather than by gflags::ParseCommandLineFlags,
+// which ignores unknown flags inside a --flagfile (--trails=1 ran 10 trials),
+// ignores arguments that are not flags, reads 0x10 as 16, and exits with its
+// own multi-line messages. Every argument must be a flag the program knows
+// (its own, or glog's such as --minloglevel): --name=value, --name value,
+// --bool, --nobool. --flagfile=FILE reads one flag a line (blank lines and
+// lines starting with # are skipped) through the input guard
+// (estimation/dataset/input_guard.h), nested up to kMaxFlagFileDepth. A flag
+// given twice in one flag file is an error (as a key given twice in a YAML
+// file); on the command line the last one wins, and the command line may
+// override a flag file. Numbers are decimal
+// (estimation/dataset/strict_number.h) and finite. --help and -h show the
+// program's own flags with their defaults, --helpfull every flag, --version
+// the source revision.
 #ifndef ACTIVECAL_APPS_COMMON_APP_H_
 #define ACTIVECAL_APPS_COMMON_APP_H_
 
 #include <string>
+#include <vector>
+
+#include "geometry/status.h"
 
 namespace activecal::app {
 
-// Parses flags and sets up logging (glog to stderr, no log files); `usage`
-// is the one-line description shown by --help.
+inline constexpr int kMaxFlagFileDepth = 8;
+
+// Installs the interrupt handler (apps/common/interrupt.h), parses the
+// command line as above and sets up logging (glog to stderr, no log files);
+// `usage` is the description --help shows. A bad command line prints one
+// "<program>: error: ..." line and exits 1; --help and --version exit 0.
 void Init(int* argc, char*** argv, const std::string& usage);
 
 // Prints "<program>: error: <message>" to stderr and returns exit code 1,
@@ -17,6 +39,21 @@ int Fail(const std::string& message);
 
 // The program's name as Init found it (argv[0] without its folder).
 const std::string& ProgramName();
+
+// The flag files read by Init, in order (inputs of the run).
+const std::vector<std::string>& FlagFiles();
+
+// One flag as written: --name=value (has_value), --name or --noname.
+struct FlagSetting {
+  std::string name;     // without dashes, as written (noquiet stays noquiet)
+  std::string value;
+  bool has_value = false;
+  std::string where;    // "the command line" or "FILE, line N"
+};
+
+// Splits a flag file's text into settings; an error names `source` and the
+// line ("FILE, line 3: expected --name=value, got 'trials=1'").
+StatusOr<std::vector<FlagSetting>> ParseFlagFileText(const std::string& text, const std::string& source);
 
 }  // namespace activecal::app
 

@@ -20,7 +20,7 @@
 namespace activecal::app {
 
 // --free and --fix: comma-separated parameter names (RefineParameterName),
-// --free applied first.
+// --free applied first; a name given to both is an error.
 Status ApplyParameterFlags(const std::string& free, const std::string& fix, ParameterSelection* parameters);
 
 // --loss (none, huber, cauchy, tukey) and --loss_scale_px (pixels). The
@@ -66,7 +66,11 @@ struct PlannerFlags {
   int search_rounds = PosturePlannerOptions().search_rounds;
   std::string criterion = PostureCriterionName(PosturePlannerOptions().criterion);
   std::string criterion_flag = "criterion";  // without the leading "--"
+  std::string candidates_flag = "candidates";
+  std::string search_rounds_flag = "search_rounds";
 };
+// Also checks the counts against the planner's limits (kMaxPlannerCandidates,
+// kMaxPlannerSearchRounds, kMaxPlannerCandidatesTotal), naming the flags.
 Status ApplyPlannerFlags(const PlannerFlags& flags, PosturePlannerOptions* planner);
 
 }  // namespace activecal::app

@@ -6,6 +6,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "apps/common/child_process.h"
+#include "apps/common/interrupt.h"
+
 namespace activecal::app {
 
 std::string GnuplotQuote(const std::string& s) {
@@ -25,8 +28,7 @@ std::string FindGnuplot() {
   if (const char* env = std::getenv("ACTIVECAL_GNUPLOT")) {
     return std::filesystem::exists(env) ? std::string(env) : std::string();
   }
-  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) return "gnuplot";
-  return "";
+  return FindExecutable("gnuplot").empty() ? "" : "gnuplot";
 }
 
 std::string WritePlot(const Plot& plot, const std::string& gnuplot) {
@@ -88,9 +90,19 @@ std::string RunGnuplot(const std::string& script, const std::string& png, const 
     gp << script;
     if (!gp) return "cannot write " + script_path + ": " + png + " not drawn";
   }
-  const std::string command = gnuplot + " " + Quote(script_path) + " 2>" + Quote(png + ".log");
-  const int rc = std::system(command.c_str());
-  if (rc != 0) return "gnuplot failed on " + png + " (see " + png + ".log and " + script_path + ")";
+  // RunChild, not std::system: an interrupt ends gnuplot and the wait
+  // (apps/common/child_process.h). A failed drawing leaves no PNG behind, so
+  // that no half-drawn figure is taken for one.
+  const ChildResult run = RunChild({gnuplot, script_path}, png + ".log", StopRequested());
+  std::error_code removed;
+  if (run.stopped) {
+    std::filesystem::remove(png, removed);
+    return "interrupted: " + png + " not drawn";
+  }
+  if (run.exit_code != 0) {
+    std::filesystem::remove(png, removed);
+    return "gnuplot failed on " + png + " (see " + png + ".log and " + script_path + ")";
+  }
   std::error_code ec;
   std::filesystem::remove(script_path, ec);
   std::filesystem::remove(png + ".log", ec);

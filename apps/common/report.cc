@@ -15,6 +15,7 @@
 
 #include "apps/common/plot.h"
 #include "estimation/dataset/dataset_io.h"
+#include "estimation/detection/image_file.h"
 
 namespace activecal::app {
 namespace {
@@ -251,8 +252,11 @@ std::string Overlay(const Dataset& d, const std::string& dataset_dir, const Cali
                     const std::string& png) {
   const Observation& o = d.observations[i];
   const fs::path path = fs::path(o.image).is_absolute() ? fs::path(o.image) : fs::path(dataset_dir) / o.image;
-  cv::Mat grey = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
-  if (grey.empty()) return path.string() + ": cannot be read, overlay left out";
+  // Through the input guard and the header check (a feature dataset's image
+  // was never read before).
+  const StatusOr<cv::Mat> read = ReadGreyImageFile(path.string(), d.camera.width, d.camera.height);
+  if (!read.ok()) return path.string() + ": " + read.message() + ", overlay left out";
+  const cv::Mat& grey = *read;
   cv::Mat img;
   cv::cvtColor(grey, img, cv::COLOR_GRAY2BGR);
   const Camera cam = EstimateCamera(d, e);
@@ -324,9 +328,13 @@ std::string Overlay(const Dataset& d, const std::string& dataset_dir, const Cali
       const bool left = box.x + box.width / 2 > img.cols / 2, top = box.y + box.height / 2 > img.rows / 2;
       const cv::Rect where(left ? 0 : img.cols - inset.cols, top ? 0 : img.rows - inset.rows - 24, inset.cols,
                            inset.rows);
-      inset.copyTo(img(where));
-      cv::rectangle(img, where, cv::Scalar(255, 255, 255), 1);
-      cv::rectangle(img, box, cv::Scalar(255, 255, 255), 1);
+      // A small image (under about 48 px high) has no room for the inset
+      // above the caption: then it is left out.
+      if ((where & cv::Rect(0, 0, img.cols, img.rows)) == where) {
+        inset.copyTo(img(where));
+        cv::rectangle(img, where, cv::Scalar(255, 255, 255), 1);
+        cv::rectangle(img, box, cv::Scalar(255, 255, 255), 1);
+      }
     }
   }
   cv::putText(img, "green: detected   red: refined model", cv::Point(8, img.rows - 10), cv::FONT_HERSHEY_SIMPLEX,
@@ -535,7 +543,13 @@ StatusOr<ReportSummary> WriteCalibrationReport(const ReportInput& in, const std:
     if (overlays.empty()) fs::create_directories(path("overlays"), ec);
     char name[40];
     std::snprintf(name, sizeof(name), "overlays/obs_%03zu.png", i);
-    const std::string w = Overlay(d, in.dataset_dir, e, i, path(name));
+    std::string w;
+    try {
+      w = Overlay(d, in.dataset_dir, e, i, path(name));
+    } catch (const cv::Exception& ex) {
+      // Drawing is a view of the result, never a reason to lose it.
+      w = path(name) + ": overlay not drawn (" + ex.err + ")";
+    }
     if (w.empty()) {
       overlays.push_back(name);
       summary.files.push_back(name);

@@ -102,7 +102,8 @@ inline Result RunProgram(const std::string& program, const std::string& args) {
 // Signal, then Wait.
 class Background {
  public:
-  Background(const std::string& program, const std::string& args) : tmp_("activecal_bg") {
+  Background(const std::string& program, const std::string& args)
+      : tmp_("activecal_bg"), program_(BinDir() + "/" + program) {
     const std::string command = "exec " + Quote(BinDir() + "/" + program) + " " + args + " >" +
                                 Quote(tmp_.Sub("stdout")) + " 2>" + Quote(tmp_.Sub("stderr"));
     pid_ = ::fork();
@@ -138,10 +139,23 @@ class Background {
   // bit in /proc/PID/status SigCgt), so that a signal sent next tests the
   // program and not its start-up (which takes a second under ASan). False
   // when it exits first or `timeout` passes.
+  //
+  // The process is the program only once the shell has exec'd it
+  // (/proc/PID/exe names it): before that it is /bin/sh, which catches
+  // SIGINT itself (dash does with -c), so its SigCgt bit would be taken for
+  // the program's and the signal would reach the program before its
+  // handler exists.
   bool WaitUntilCatching(int signal, std::chrono::milliseconds timeout) {
+    std::error_code ec;
+    const fs::path program = fs::canonical(program_, ec);
     const auto end = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < end) {
       if (!Running()) return false;
+      const fs::path exe = fs::read_symlink("/proc/" + std::to_string(pid_) + "/exe", ec);
+      if (ec || exe != program) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        continue;
+      }
       std::ifstream status("/proc/" + std::to_string(pid_) + "/status");
       std::string line;
       while (std::getline(status, line)) {
@@ -163,6 +177,7 @@ class Background {
 
  private:
   TempDir tmp_;
+  std::string program_;
   pid_t pid_ = -1;
   bool waited_ = false;
   int status_ = 0;
