@@ -1,6 +1,9 @@
 // Every file of the fuzzers' seed corpora (tests/fuzz/corpus/), crashes the
 // fuzzers once found included, replayed through the fuzz targets in the
-// ordinary suite, so a regression shows up without clang or libFuzzer.
+// ordinary suite, so a regression shows up without clang or libFuzzer. The
+// targets cover every reader of user files (datasets, scenarios, flag files,
+// the detection cache, images, the importers' files), hence this suite's
+// place beside the programs' (tests/fuzz counts as the apps layer).
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +19,21 @@
 #define LLVMFuzzerTestOneInput SolversFuzzOne
 #include "tests/fuzz/solvers_fuzzer.cc"
 #undef LLVMFuzzerTestOneInput
+#define LLVMFuzzerTestOneInput ScenarioReaderFuzzOne
+#include "tests/fuzz/scenario_reader_fuzzer.cc"
+#undef LLVMFuzzerTestOneInput
+#define LLVMFuzzerTestOneInput FlagFileFuzzOne
+#include "tests/fuzz/flag_file_fuzzer.cc"
+#undef LLVMFuzzerTestOneInput
+#define LLVMFuzzerTestOneInput ImageHeaderFuzzOne
+#include "tests/fuzz/image_header_fuzzer.cc"
+#undef LLVMFuzzerTestOneInput
+#define LLVMFuzzerTestOneInput ImporterFuzzOne
+#include "tests/fuzz/importer_fuzzer.cc"
+#undef LLVMFuzzerTestOneInput
+#define LLVMFuzzerTestOneInput DetectionCacheFuzzOne
+#include "tests/fuzz/detection_cache_fuzzer.cc"
+#undef LLVMFuzzerTestOneInput
 
 namespace {
 
@@ -29,16 +47,20 @@ std::vector<std::vector<uint8_t>> Corpus(const std::string& name) {
   return out;
 }
 
-TEST(FuzzCorpus, DatasetReaderReplaysEveryInput) {
-  const auto corpus = Corpus("dataset_reader");
-  EXPECT_GE(corpus.size(), 3u);
-  for (const auto& input : corpus) EXPECT_EQ(DatasetReaderFuzzOne(input.data(), input.size()), 0);
+using FuzzOne = int (*)(const uint8_t*, size_t);
+
+void Replay(const std::string& name, FuzzOne target, size_t at_least) {
+  const auto corpus = Corpus(name);
+  EXPECT_GE(corpus.size(), at_least) << name;
+  for (const auto& input : corpus) EXPECT_EQ(target(input.data(), input.size()), 0) << name;
 }
 
-TEST(FuzzCorpus, SolversReplayEveryInputIncludingFoundCrashes) {
-  const auto corpus = Corpus("solvers");
-  EXPECT_GE(corpus.size(), 4u);
-  for (const auto& input : corpus) EXPECT_EQ(SolversFuzzOne(input.data(), input.size()), 0);
-}
+TEST(FuzzCorpus, DatasetReaderReplaysEveryInput) { Replay("dataset_reader", DatasetReaderFuzzOne, 3); }
+TEST(FuzzCorpus, SolversReplayEveryInputIncludingFoundCrashes) { Replay("solvers", SolversFuzzOne, 4); }
+TEST(FuzzCorpus, ScenarioReaderReplaysEveryInput) { Replay("scenario_reader", ScenarioReaderFuzzOne, 2); }
+TEST(FuzzCorpus, FlagFileReplaysEveryInput) { Replay("flag_file", FlagFileFuzzOne, 3); }
+TEST(FuzzCorpus, ImageHeaderReplaysEveryInput) { Replay("image_header", ImageHeaderFuzzOne, 5); }
+TEST(FuzzCorpus, ImporterReplaysEveryInput) { Replay("importer", ImporterFuzzOne, 4); }
+TEST(FuzzCorpus, DetectionCacheReplaysEveryInput) { Replay("detection_cache", DetectionCacheFuzzOne, 1); }
 
 }  // namespace

@@ -1,7 +1,8 @@
 # libFuzzer targets (clang only): configure a separate tree with
 #   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DACTIVECAL_FUZZ=ON
 # and run e.g. build-fuzz/fuzz/dataset_reader_fuzzer tests/fuzz/corpus/dataset_reader
-# (.ci/run does this for a bounded time when clang is present).
+# (scripts/fuzz.sh does this for a bounded time for every target; .ci/run
+# calls it when clang is present).
 function(activecal_fuzzer fuzzer)
   add_executable(${fuzzer} ${fuzzer}.cc)
   target_link_libraries(${fuzzer} PRIVATE ${ARGN})
@@ -13,3 +14,8 @@ endfunction()
 
 activecal_fuzzer(dataset_reader_fuzzer activecal::dataset)
 activecal_fuzzer(solvers_fuzzer activecal::closed_form)
+activecal_fuzzer(scenario_reader_fuzzer activecal::simulation)
+activecal_fuzzer(flag_file_fuzzer activecal_app_common)
+activecal_fuzzer(image_header_fuzzer activecal::detection opencv_core)
+activecal_fuzzer(importer_fuzzer activecal::detection opencv_core opencv_imgcodecs)
+activecal_fuzzer(detection_cache_fuzzer activecal::detection opencv_core opencv_imgcodecs)

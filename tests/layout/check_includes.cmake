@@ -23,8 +23,9 @@
 # layer before it in the order geometry, kinematics, dataset, closed_form,
 # simulation, detection, refine, planning, experiments, apps: lower layers
 # serve as fixtures (a detector's test renders its images with the
-# simulator), never higher ones. tests/fuzz counts as closed_form,
-# tests/benchmarks as experiments.
+# simulator), never higher ones. tests/fuzz counts as apps (its targets
+# cover every reader, the programs' flag files included), tests/benchmarks as
+# experiments.
 
 cmake_policy(SET CMP0057 NEW)
 set(_layers geometry kinematics dataset closed_form simulation detection refine planning experiments apps)
@@ -48,7 +49,7 @@ function(_activecal_layer_of rel out_layer out_is_test)
     set(is_test TRUE)
     string(REGEX REPLACE "^tests/" "" path "${path}")
     if(path MATCHES "^fuzz/")
-      set(${out_layer} closed_form PARENT_SCOPE)
+      set(${out_layer} apps PARENT_SCOPE)
       set(${out_is_test} TRUE PARENT_SCOPE)
       return()
     elseif(path MATCHES "^benchmarks/")
