@@ -231,11 +231,13 @@ int Run() {
   if (app::Interrupted()) return app::FailInterrupted(what);
   if (!detections.ok()) return app::Fail(detections.message());
 
+  // The truth before the work, so that a bad ground-truth file is refused
+  // at once.
+  const auto truth = ReadTruth(*dataset);
+  if (!truth.ok()) return app::Fail(truth.message());
   const auto run = Calibrate(*dataset, settings->refine);
   if (app::Interrupted()) return app::FailInterrupted(what);
   if (!run.ok()) return app::Fail(run.message());
-  const auto truth = ReadTruth(*dataset);
-  if (!truth.ok()) return app::Fail(truth.message());
 
   ResultInput input;
   input.dataset = &*dataset;

@@ -23,6 +23,9 @@ namespace {
 std::string g_program = "activecal";
 std::vector<std::string> g_flag_files;
 
+// Paths are shown whole (within reason) in messages; values cut at 40.
+constexpr size_t kShownPath = 1024;
+
 // gflags' own flags that this parser does not implement: refused by name
 // rather than accepted and ignored.
 const std::set<std::string>& Unsupported() {
@@ -216,11 +219,11 @@ class ArgumentParser {
 
   void ReadFlagFile(const std::string& path, const std::string& where, int depth) {
     if (depth > kMaxFlagFileDepth) {
-      Exit("--flagfile=" + PrintableValue(path) + " (in " + where + "): flag files nested more than " +
+      Exit("--flagfile=" + PrintableValue(path, kShownPath) + " (in " + where + "): flag files nested more than " +
            std::to_string(kMaxFlagFileDepth) + " deep (one includes itself?)");
     }
     const StatusOr<std::string> text = ReadInputFile(path, InputKind::kFlagFile);
-    if (!text.ok()) Exit("--flagfile=" + PrintableValue(path) + ": " + text.message());
+    if (!text.ok()) Exit("--flagfile=" + PrintableValue(path, kShownPath) + ": " + text.message());
     g_flag_files.push_back(path);
     const StatusOr<std::vector<FlagSetting>> lines = ParseFlagFileText(*text, path);
     if (!lines.ok()) Exit(lines.message());
@@ -246,7 +249,7 @@ StatusOr<std::vector<FlagSetting>> ParseFlagFileText(const std::string& text, co
       continue;
     }
     s = s.substr(first);
-    const std::string where = PrintableValue(source) + ", line " + std::to_string(line);
+    const std::string where = PrintableValue(source, kShownPath) + ", line " + std::to_string(line);
     if (s.find('\0') != std::string::npos) return Status::Error(where + ": holds a NUL byte (not a text file?)");
     if (s.size() < 2 || s[0] != '-') {
       return Status::Error(where + ": expected --name=value, got '" + PrintableValue(s) + "'");

@@ -46,7 +46,7 @@ StatusOr<std::string> NearestExisting(const std::string& dir, const std::string&
       if (S_ISDIR(st.st_mode)) return p;
       return Status::Error(Parent(for_path) + ": cannot create the folder: " + p + " is a file, not a folder");
     }
-    if (errno != ENOENT) {
+    if (errno != ENOENT && errno != ENOTDIR) {
       return Status::Error(Parent(for_path) + ": cannot create the folder: " + p + ": " + std::strerror(errno));
     }
     if (p == "/") return Status::Error(Parent(for_path) + ": no existing folder above it");

@@ -419,7 +419,7 @@ YAML::Node ParseText(const std::string& text, const std::string& path) {
     if (!e.mark.is_null()) {
       where = " at line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1);
     }
-    Fail("", "malformed " + kind + where + ": " + Printable(e.msg));
+    Fail("", "malformed " + kind + where + ": " + PrintableValue(e.msg, 200));
   }
 }
 

@@ -33,6 +33,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "estimation/dataset/input_guard.h"
+#include "estimation/dataset/strict_number.h"
 #include "geometry/rigid3.h"
 #include "geometry/status.h"
 
@@ -169,11 +170,11 @@ StatusOr<T> Guarded(const std::string& file, Body body) {
   } catch (const ParseError& e) {
     return message(e.key, e.reason);
   } catch (const YAML::Exception& e) {
-    return message("", "YAML error: " + Printable(e.msg));
+    return message("", "YAML error: " + PrintableValue(e.msg, 200));
   } catch (const std::bad_alloc&) {
     return message("", "out of memory");
   } catch (const std::exception& e) {
-    return message("", std::string("error: ") + Printable(e.what()));
+    return message("", std::string("error: ") + PrintableValue(e.what(), 200));
   } catch (...) {
     return message("", "unexpected error");
   }

@@ -164,7 +164,7 @@ std::vector<std::pair<int, fs::path>> NumberedFiles(const fs::path& dir, const s
     const std::string significant = first == std::string::npos ? "0" : digits.substr(first);
     int64_t n = 0;
     if (significant.size() > 10 || ParseDecimalInteger(significant, &n) != NumberSyntax::kOk || n > INT32_MAX) {
-      warnings->push_back(PrintableValue(name) + ": its number is out of range, left out");
+      warnings->push_back(PrintableValue(name, 255) + ": its number is out of range, left out");
       continue;
     }
     out.emplace_back(static_cast<int>(n), entry.path());
@@ -343,7 +343,7 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
   cv::Size size;
   for (const RawView& v : raw) {
     if (options.should_stop && options.should_stop()) return Status::Error("interrupted");
-    const std::string name = PrintableValue(fs::path(v.file).filename().string());
+    const std::string name = PrintableValue(fs::path(v.file).filename().string(), 255);
     if (!fs::exists(v.file)) {
       result.warnings.push_back(name + ": missing, left out");
       continue;

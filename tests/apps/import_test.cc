@@ -82,7 +82,7 @@ TEST(Import, BadImagesAreLeftOutWithWarnings) {
   const Result r = RunProgram("activecal_import", "--source=visp_eye_in_hand --input=" + dir + " --out=" + dir + "/out");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("3 used, 4 left out (of 7)"), std::string::npos) << r.output;
-  for (const char* name : {"franka_image-4.png: unreadable", "franka_image-5.png: unreadable",
+  for (const char* name : {"franka_image-4.png: cannot be decoded: not an image", "franka_image-5.png: empty file",
                            "franka_image-6.png: size 320x240", "franka_image-7.png: chessboard not found"})
     EXPECT_NE(r.output.find(name), std::string::npos) << name << "\n" << r.output;
   EXPECT_EQ(RunProgram("activecal_check", "--dataset=" + dir + "/out").exit_code, 0);
