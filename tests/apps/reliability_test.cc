@@ -1,0 +1,1062 @@
+// Hostile inputs against every program: the classes of an outside attack on
+// the programs (FIFOs, devices, folders and sparse files where files belong,
+// alias bombs, duplicate keys, octal and hex numbers, unknown flags inside
+// flag files, stray arguments, unbounded counts, outputs onto inputs, full
+// disks, number-like strings in JSON, a detection cache trusted over its
+// dataset, ...), each as a case of this table. Every case runs the built
+// program under a time limit (a hang is a failure, not a stuck suite) and
+// checks what it must: a refusal is exit 1, not a signal, one stderr line
+// "<program>: error: ..." naming the file or flag and the reason, within
+// seconds, nothing in the output folder, no staging folder left behind and
+// the inputs unchanged; an accepted hostile input ends in a complete result.
+// Reliability.CasesPerProgram prints the count per program and the table of
+// classes.
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "estimation/dataset/yaml_reader.h"
+#include "tests/apps/app_runner.h"
+
+namespace activecal::apptest {
+namespace {
+
+const std::string kScenarios = ACTIVECAL_SOURCE_DIR "/datasets/scenarios";
+// A refusal comes at once; a run is killed (and fails) after kRunLimit.
+constexpr double kMaxRefusalSeconds = 10.0;
+constexpr int kRunLimitSeconds = 120;
+
+// --- Fixtures made once for the suite, copied for every case -----------------
+
+class Fixtures {
+ public:
+  static Fixtures& Get() {
+    static Fixtures* f = new Fixtures();
+    return *f;
+  }
+  bool ok() const { return ok_; }
+  // A feature dataset with its ground truth (corridor, 6 stations x 2).
+  const std::string& features() const { return features_; }
+  // An image dataset (the corridor rendered, 6 stations x 2 postures).
+  const std::string& images() const { return images_; }
+  // ViSP-like import folders made here: a chessboard set (3 images) and an
+  // eye-in-hand set (3 images, poses, camera file).
+  const std::string& chessboard() const { return chessboard_; }
+  const std::string& eye_in_hand() const { return eye_in_hand_; }
+
+ private:
+  Fixtures() : tmp_("activecal_reliability") {
+    features_ = tmp_.Sub("features");
+    images_ = tmp_.Sub("images");
+    const Result a = RunProgram("activecal_simulate", "--scenario=" + Quote(kScenarios + "/corridor.yaml") +
+                                                          " --postures=2 --seed=3 --out=" + Quote(features_));
+    const Result b = RunProgram("activecal_simulate", "--scenario=" + Quote(kScenarios + "/corridor.yaml") +
+                                                          " --postures=2 --seed=4 --render --out=" + Quote(images_));
+    chessboard_ = tmp_.Sub("chessboard");
+    eye_in_hand_ = tmp_.Sub("eye_in_hand");
+    fs::create_directories(chessboard_);
+    fs::create_directories(eye_in_hand_);
+    for (int i = 1; i <= 3; ++i) {
+      const cv::Mat board = Board(i);
+      cv::imwrite(chessboard_ + "/chessboard-" + std::to_string(i) + ".jpg", board);
+      cv::imwrite(eye_in_hand_ + "/franka_image-" + std::to_string(i) + ".png", board);
+      WriteText(eye_in_hand_ + "/franka_pose_rPe_" + std::to_string(i) + ".yaml",
+                "rows: 6\ncols: 1\ndata:\n  - [" + std::to_string(0.3 + 0.01 * i) +
+                    "]\n  - [0.0]\n  - [0.3]\n  - [3.0]\n  - [0.0]\n  - [" + std::to_string(0.1 * i) + "]\n");
+    }
+    WriteText(eye_in_hand_ + "/franka_camera.xml", CameraXml("600"));
+    ok_ = a.exit_code == 0 && b.exit_code == 0;
+  }
+
+  // A 9 x 6 inner-corner chessboard (10 x 7 squares of 40 px), turned a
+  // little per view, on a 640 x 480 grey image.
+  static cv::Mat Board(int view) {
+    cv::Mat image(480, 640, CV_8UC1, cv::Scalar(200));
+    const cv::Point2f centre(320, 240);
+    const double angle = 0.05 * view;
+    for (int r = 0; r < 7; ++r) {
+      for (int c = 0; c < 10; ++c) {
+        if ((r + c) % 2) continue;
+        std::vector<cv::Point> quad;
+        for (const auto& [dx, dy] : std::vector<std::pair<int, int>>{{0, 0}, {1, 0}, {1, 1}, {0, 1}}) {
+          const double x = (c + dx - 5) * 40.0, y = (r + dy - 3.5) * 40.0;
+          quad.emplace_back(static_cast<int>(centre.x + x * std::cos(angle) - y * std::sin(angle)),
+                            static_cast<int>(centre.y + x * std::sin(angle) + y * std::cos(angle)));
+        }
+        cv::fillConvexPoly(image, quad, cv::Scalar(30), cv::LINE_AA);
+      }
+    }
+    return image;
+  }
+
+ public:
+  static std::string CameraXml(const std::string& px) {
+    return "<?xml version=\"1.0\"?>\n<root>\n  <camera>\n    <model>\n      <px>" + px +
+           "</px>\n      <py>600</py>\n      <u0>320</u0>\n      <v0>240</v0>\n      <kud>0</kud>\n    </model>\n"
+           "  </camera>\n</root>\n";
+  }
+
+ private:
+  TempDir tmp_;
+  std::string features_, images_, chessboard_, eye_in_hand_;
+  bool ok_ = false;
+};
+
+// --- A case ----------------------------------------------------------------------
+
+// The case's own folder: a copy of the fixture it names, and an output folder.
+struct CaseDir {
+  explicit CaseDir(const std::string& copy_of) : tmp("activecal_rel_case") {
+    input = tmp.Sub("input");
+    out = tmp.Sub("out");
+    fs::create_directories(out);
+    if (!copy_of.empty()) fs::copy(copy_of, input, fs::copy_options::recursive);
+  }
+  TempDir tmp;
+  std::string input, out;
+  std::string Sub(const std::string& name) const { return tmp.Sub(name); }
+};
+
+enum class Expect {
+  kRefused,           // exit 1, one error line (warnings before it allowed when `warnings`)
+  kSucceeds,          // exit 0
+  kHelp,              // exit 0, the program's own flags on stdout, not glog's
+};
+
+struct Case {
+  std::string name;
+  std::string klass;  // the class of the issue this case belongs to
+  std::string program;
+  std::string fixture;  // "", "features", "images", "chessboard", "eye_in_hand"
+  // Spoils the copy and returns the arguments (paths already quoted).
+  std::function<std::string(CaseDir&)> setup;
+  Expect expect = Expect::kRefused;
+  std::vector<std::string> expected;  // in the error line (kRefused) or stdout (kHelp)
+  bool warnings = false;              // warning lines may precede the error
+  // Extra checks after the run (the result's contents, files left).
+  std::function<void(const CaseDir&, const Result&)> check;
+  bool in_case_dir = false;  // run with the case folder as the working folder
+};
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+
+std::string Fixture(const std::string& name) {
+  const Fixtures& f = Fixtures::Get();
+  if (name == "features") return f.features();
+  if (name == "images") return f.images();
+  if (name == "chessboard") return f.chessboard();
+  if (name == "eye_in_hand") return f.eye_in_hand();
+  return "";
+}
+
+// Names, sizes and bytes of the regular files under `dir` (FIFOs and devices
+// by name only), to check that a run left its inputs as they were.
+std::map<std::string, std::string> Fingerprint(const std::string& dir) {
+  std::map<std::string, std::string> out;
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return out;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    const std::string rel = fs::relative(it->path(), dir, ec).string();
+    const fs::file_status st = it->symlink_status(ec);
+    if (fs::is_regular_file(st)) {
+      struct stat s;
+      ::stat(it->path().c_str(), &s);
+      out[rel] = s.st_size < (1 << 24) ? ReadAll(it->path().string()) : "size " + std::to_string(s.st_size);
+    } else {
+      out[rel] = "type " + std::to_string(static_cast<int>(st.type()));
+    }
+  }
+  return out;
+}
+
+// Runs BinDir()/program under `timeout`, and the wall time it took.
+Result RunTimed(const std::string& program, const std::string& args, double* seconds,
+                const std::string& prefix = "") {
+  TempDir tmp("activecal_rel_run");
+  const std::string out = tmp.Sub("stdout"), err = tmp.Sub("stderr");
+  const std::string command = prefix + "timeout -s KILL " + std::to_string(kRunLimitSeconds) + " " +
+                              Quote(BinDir() + "/" + program) + " " + args + " >" + Quote(out) + " 2>" + Quote(err);
+  const auto start = std::chrono::steady_clock::now();
+  const int status = std::system(command.c_str());
+  *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return FromWaitStatus(status, out, err);
+}
+
+// Hidden staging folders (apps/common/output_transaction.h) left anywhere
+// under `dir`.
+std::vector<std::string> StagingLeft(const std::string& dir) {
+  std::vector<std::string> left;
+  for (const std::string& p : ListTree(dir)) {
+    if (p.find(".activecal-") != std::string::npos) left.push_back(p);
+  }
+  return left;
+}
+
+void ExpectRefusal(const Result& r, const Case& c) {
+  EXPECT_FALSE(r.signaled) << "killed by signal " << r.signal << ": " << r.err;
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  ASSERT_FALSE(r.err.empty());
+  std::string last = r.err;
+  if (c.warnings) {
+    last = r.err.substr(0, r.err.size() - 1);
+    last = r.err.substr(last.find_last_of('\n') == std::string::npos ? 0 : last.find_last_of('\n') + 1);
+  }
+  EXPECT_EQ(last.find('\n'), last.size() - 1) << "expected one stderr line, got:\n" << r.err;
+  EXPECT_EQ(last.rfind(c.program + ": error: ", 0), 0u) << r.err;
+  for (const char* bad : {"Check failed", "terminate", "*** ", "Aborted", "core dumped", "ERROR: ", "Sanitizer"}) {
+    EXPECT_EQ(r.err.find(bad), std::string::npos) << r.err;
+  }
+  for (const std::string& e : c.expected) EXPECT_NE(last.find(e), std::string::npos) << e << "\n" << r.err;
+  for (char ch : last) EXPECT_TRUE(ch == '\n' || static_cast<unsigned char>(ch) >= 0x20) << r.err;
+}
+
+class Reliability : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Reliability, HostileInput) {
+  ASSERT_TRUE(Fixtures::Get().ok());
+  const Case& c = GetParam();
+  CaseDir dir(Fixture(c.fixture));
+  const std::string args = c.setup(dir);
+  const auto before = Fingerprint(dir.input);
+  double seconds = 0.0;
+  const Result r = RunTimed(c.program, args, &seconds, c.in_case_dir ? "cd " + Quote(dir.tmp.path()) + " && " : "");
+  if (std::getenv("ACTIVECAL_SHOW_ERRORS")) std::printf("%s (%.2f s): %s", c.name.c_str(), seconds, r.err.c_str());
+  switch (c.expect) {
+    case Expect::kRefused:
+      ExpectRefusal(r, c);
+      EXPECT_LT(seconds, kMaxRefusalSeconds) << c.name;
+      EXPECT_TRUE(ListTree(dir.out).empty()) << "left in the output folder: " << ListTree(dir.out).front();
+      break;
+    case Expect::kSucceeds:
+      EXPECT_FALSE(r.signaled) << r.err;
+      EXPECT_EQ(r.exit_code, 0) << r.err;
+      break;
+    case Expect::kHelp:
+      EXPECT_EQ(r.exit_code, 0) << r.err;
+      for (const std::string& e : c.expected) EXPECT_NE(r.out.find(e), std::string::npos) << e << "\n" << r.out;
+      // The program's flags, not glog's or gflags' internals.
+      for (const char* internal : {"--logtostderr", "--minloglevel=", "--tab_completion", "--undefok"}) {
+        EXPECT_EQ(r.out.find(internal), std::string::npos) << internal << "\n" << r.out;
+      }
+      break;
+  }
+  EXPECT_TRUE(StagingLeft(dir.tmp.path()).empty()) << StagingLeft(dir.tmp.path()).front();
+  EXPECT_EQ(Fingerprint(dir.input), before) << "the run changed its input";
+  if (c.check) c.check(dir, r);
+}
+
+// --- The cases ---------------------------------------------------------------------
+
+// What each program needs to run, and one flag of each type it has.
+struct Program {
+  std::string name;
+  std::string fixture;
+  std::function<std::string(const CaseDir&)> base;  // the required flags
+  std::string int_flag, double_flag, bool_flag, misspelt, meant;
+};
+
+std::vector<Program> Programs() {
+  const std::string corridor = Quote(kScenarios + "/corridor.yaml");
+  return {
+      {"activecal_check", "features", [](const CaseDir& d) { return "--dataset=" + Quote(d.input); }, "v", "",
+       "check_images", "datset", "dataset"},
+      {"activecal_simulate", "",
+       [corridor](const CaseDir& d) { return "--scenario=" + corridor + " --postures=1 --out=" + Quote(d.out + "/sim"); },
+       "postures", "noise_px", "render", "senario", "scenario"},
+      {"activecal_calibrate", "features",
+       [](const CaseDir& d) { return "--dataset=" + Quote(d.input) + " --out=" + Quote(d.out + "/r.yaml"); },
+       "threads", "sigma_px", "fix_unobservable", "sigma_pxx", "sigma_px"},
+      {"activecal_plan", "features",
+       [](const CaseDir& d) {
+         return "--dataset=" + Quote(d.input) + " --station=0 --candidates=2 --out=" + Quote(d.out + "/p.yaml");
+       },
+       "candidates", "sigma_px", "", "candidate", "candidates"},
+      {"activecal_experiment", "",
+       [corridor](const CaseDir& d) {
+         return "--scenario=" + corridor + " --trials=1 --postures=2 --methods=closed_form --crlb=false --quiet --out=" +
+                Quote(d.out + "/exp");
+       },
+       "trials", "loss_scale_px", "quiet", "trails", "trials"},
+      {"activecal_import", "chessboard",
+       [](const CaseDir& d) {
+         return "--source=visp_chessboard --input=" + Quote(d.input) + " --out=" + Quote(d.out + "/imp");
+       },
+       "v", "", "absolute_image_paths", "sorce", "source"},
+  };
+}
+
+// A flag file written into the case folder; its quoted path.
+std::string FlagFile(const CaseDir& d, const std::string& text, const std::string& name = "run.flags") {
+  WriteText(d.Sub(name), text);
+  return Quote(d.Sub(name));
+}
+
+void AddFlagCases(const Program& p, std::vector<Case>* cases) {
+  const std::string short_name = p.name.substr(std::string("activecal_").size());
+  const auto add = [&](const std::string& name, const std::string& klass,
+                       std::function<std::string(CaseDir&)> extra, std::vector<std::string> expected,
+                       Expect expect = Expect::kRefused) {
+    const auto base = p.base;
+    cases->push_back({short_name + "_" + name, klass, p.name, p.fixture,
+                      [base, extra](CaseDir& d) { return base(d) + " " + extra(d); }, expect, expected, false, {}});
+  };
+  const std::string k_flags = "flags: unknown, stray or malformed";
+  const std::string k_flagfile = "flag files: unknown flags, non-files, limits";
+  const std::string k_numbers = "numbers: octal, hex, NaN, out of range";
+  add("UnknownFlag", k_flags, [](CaseDir&) { return std::string("--no_such_flag=1"); }, {"unknown flag --no_such_flag"});
+  add("MisspeltFlag", k_flags, [p](CaseDir&) { return "--" + p.misspelt + "=1"; },
+      {"unknown flag --" + p.misspelt, "did you mean --" + p.meant + "?"});
+  add("StrayArgument", k_flags, [](CaseDir&) { return std::string("extra"); }, {"unexpected argument 'extra'"});
+  add("ArgumentAfterDashes", k_flags, [](CaseDir&) { return std::string("-- extra"); },
+      {"unexpected argument 'extra'"});
+  add("GflagsFromEnv", k_flags, [](CaseDir&) { return std::string("--fromenv=out"); }, {"--fromenv is not supported"});
+  add("UnknownFlagInFlagFile", k_flagfile,
+      [](CaseDir& d) { return "--flagfile=" + FlagFile(d, "# a comment\n--no_such_flag=1\n"); },
+      {"unknown flag --no_such_flag", "run.flags, line 2"});
+  add("MisspeltFlagInFlagFile", k_flagfile,
+      [p](CaseDir& d) { return "--flagfile=" + FlagFile(d, "--" + p.misspelt + "=1\n"); },
+      {"unknown flag --" + p.misspelt, "did you mean --" + p.meant});
+  add("FlagFileNotAFlag", k_flagfile, [](CaseDir& d) { return "--flagfile=" + FlagFile(d, "trials=1\n"); },
+      {"run.flags, line 1: expected --name=value"});
+  add("FlagFileTwice", k_flagfile,
+      [p](CaseDir& d) { return "--flagfile=" + FlagFile(d, "--" + p.meant + "=a\n--" + p.meant + "=b\n"); },
+      {"--" + p.meant + " is given twice"});
+  add("FlagFileIncludesItself", k_flagfile,
+      [](CaseDir& d) { return "--flagfile=" + FlagFile(d, "--flagfile=" + d.Sub("run.flags") + "\n"); },
+      {"nested more than 8 deep"});
+  add("FlagFileBinary", k_flagfile,
+      [](CaseDir& d) { return "--flagfile=" + FlagFile(d, std::string("--a\0b=1\n", 7)); }, {"NUL byte"});
+  add("FlagFileDevZero", k_flagfile, [](CaseDir&) { return std::string("--flagfile=/dev/zero"); },
+      {"--flagfile=/dev/zero", "character device"});
+  add("FlagFileFifo", k_flagfile,
+      [](CaseDir& d) {
+        ::mkfifo(d.Sub("fifo.flags").c_str(), 0600);
+        return "--flagfile=" + Quote(d.Sub("fifo.flags"));
+      },
+      {"fifo.flags", "FIFO"});
+  add("FlagFileFolder", k_flagfile,
+      [](CaseDir& d) {
+        fs::create_directories(d.Sub("dir.flags"));
+        return "--flagfile=" + Quote(d.Sub("dir.flags"));
+      },
+      {"dir.flags", "is a folder"});
+  add("FlagFileMissing", k_flagfile, [](CaseDir& d) { return "--flagfile=" + Quote(d.Sub("none.flags")); },
+      {"none.flags", "file not found"});
+  add("FlagFileTooLarge", k_flagfile,
+      [](CaseDir& d) { return "--flagfile=" + FlagFile(d, std::string((1 << 20) + 1, '#')); },
+      {"above the 1 MiB limit for a flag file"});
+  if (!p.int_flag.empty()) {
+    add("IntegerHex", k_numbers, [p](CaseDir&) { return "--" + p.int_flag + "=0x10"; },
+        {"--" + p.int_flag, "not a decimal integer: '0x10'"});
+    add("IntegerOctal", k_numbers, [p](CaseDir&) { return "--" + p.int_flag + "=010"; },
+        {"--" + p.int_flag, "leading zero"});
+    add("IntegerOverflow", k_numbers, [p](CaseDir&) { return "--" + p.int_flag + "=99999999999"; },
+        {"--" + p.int_flag, "out of range"});
+    add("IntegerInFlagFileHex", k_numbers,
+        [p](CaseDir& d) { return "--flagfile=" + FlagFile(d, "--" + p.int_flag + "=0x10\n"); },
+        {"--" + p.int_flag, "not a decimal integer", "run.flags, line 1"});
+    add("MissingValue", k_flags, [p](CaseDir&) { return "--" + p.int_flag; }, {"--" + p.int_flag, "missing value"});
+  }
+  if (!p.double_flag.empty()) {
+    add("NumberNaN", k_numbers, [p](CaseDir&) { return "--" + p.double_flag + "=nan"; },
+        {"--" + p.double_flag, "must be a finite number"});
+    add("NumberHexFloat", k_numbers, [p](CaseDir&) { return "--" + p.double_flag + "=0x1p3"; },
+        {"--" + p.double_flag, "not a decimal number"});
+    add("NumberOverflow", k_numbers, [p](CaseDir&) { return "--" + p.double_flag + "=1e999"; },
+        {"--" + p.double_flag, "out of range"});
+  }
+  if (!p.bool_flag.empty()) {
+    add("BooleanJunk", k_flags, [p](CaseDir&) { return "--" + p.bool_flag + "=maybe"; },
+        {"--" + p.bool_flag, "invalid value 'maybe'"});
+  }
+  const std::string k_help = "--help, -h, --version";
+  const std::string own = "--" + p.meant + "=";
+  cases->push_back({short_name + "_Help", k_help, p.name, "", [](CaseDir&) { return std::string("--help"); },
+                    Expect::kHelp, {own, "--flagfile=FILE", "--version"}, false, {}});
+  cases->push_back({short_name + "_DashH", k_help, p.name, "", [](CaseDir&) { return std::string("-h"); },
+                    Expect::kHelp, {own}, false, {}});
+  cases->push_back({short_name + "_Version", k_help, p.name, "", [](CaseDir&) { return std::string("--version"); },
+                    Expect::kHelp, {p.name, "revision "}, false, {}});
+}
+
+// The dataset file of a copied dataset folder, as a node tree to edit.
+YAML::Node LoadDataset(const CaseDir& d) { return YAML::LoadFile(d.input + "/dataset.yaml"); }
+void SaveDataset(const CaseDir& d, const YAML::Node& root) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << root;
+  WriteText(d.input + "/dataset.yaml", std::string(e.c_str()) + "\n");
+}
+// dataset.yaml with `from` replaced by `to` (the first occurrence).
+void EditText(const std::string& file, const std::string& from, const std::string& to) {
+  std::string text = ReadAll(file);
+  const size_t at = text.find(from);
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  WriteText(file, text);
+}
+
+// Nested aliases of ten each, padded with references to reach `bytes`.
+std::string AliasBomb(size_t bytes) {
+  std::string text = "format: activecal-dataset/1\nname: bomb\na0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  for (int i = 1; i <= 9; ++i) {
+    text += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+    for (int k = 0; k < 10; ++k) text += (k ? ", *a" : "*a") + std::to_string(i - 1);
+    text += "]\n";
+  }
+  for (int k = 0; text.size() < bytes; ++k) text += "b" + std::to_string(k) + ": [*a9, *a9, *a9, *a9]\n";
+  return text;
+}
+
+void MakeSparse(const std::string& path, off_t size) {
+  const int fd = ::open(path.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
+  if (fd >= 0) {
+    if (::ftruncate(fd, size) != 0) std::perror("ftruncate");
+    ::close(fd);
+  }
+}
+
+void AddDatasetCases(const Program& p, std::vector<Case>* cases) {
+  const std::string short_name = p.name.substr(std::string("activecal_").size());
+  const auto add = [&](const std::string& name, const std::string& klass, std::function<void(CaseDir&)> spoil,
+                       std::vector<std::string> expected) {
+    const auto base = p.base;
+    cases->push_back({short_name + "_" + name, klass, p.name, p.fixture,
+                      [base, spoil](CaseDir& d) {
+                        spoil(d);
+                        return base(d);
+                      },
+                      Expect::kRefused, expected, false, {}});
+  };
+  const std::string k_files = "inputs that are not regular files, or too large";
+  const std::string k_yaml = "YAML: aliases, duplicate keys, documents, numbers";
+  const std::string k_counts = "counts beyond their limits";
+  const std::string ds = "dataset.yaml";
+  add("DatasetIsDevZero", k_files,
+      [ds](CaseDir& d) {
+        fs::remove(d.input + "/" + ds);
+        fs::create_symlink("/dev/zero", d.input + "/" + ds);
+      },
+      {ds, "character device"});
+  add("DatasetIsFifo", k_files,
+      [ds](CaseDir& d) {
+        fs::remove(d.input + "/" + ds);
+        ::mkfifo((d.input + "/" + ds).c_str(), 0600);
+      },
+      {ds, "FIFO"});
+  add("DatasetIsFolder", k_files,
+      [ds](CaseDir& d) {
+        fs::remove(d.input + "/" + ds);
+        fs::create_directories(d.input + "/" + ds);
+      },
+      {ds, "is a folder"});
+  add("DatasetSparse100MB", k_files, [ds](CaseDir& d) { MakeSparse(d.input + "/" + ds, 100 << 20); },
+      {ds, "above the 64 MiB limit for a dataset file"});
+  add("DatasetAliasBomb", k_yaml, [ds](CaseDir& d) { WriteText(d.input + "/" + ds, AliasBomb(1 << 20)); },
+      {ds, "aliases expand to more than 100000 nodes"});
+  add("DatasetDuplicateKey", k_yaml,
+      [](CaseDir& d) { EditText(d.input + "/dataset.yaml", "  scale_x:", "  focal_length: 1\n  scale_x:"); },
+      {"camera.focal_length: duplicate key"});
+  add("DatasetOctalImageSize", k_yaml,
+      [](CaseDir& d) { EditText(d.input + "/dataset.yaml", "[640, 480]", "[0640, 0400]"); },
+      {"camera.image_size[0]", "leading zero"});
+  add("DatasetHexStation", k_yaml,
+      [](CaseDir& d) { EditText(d.input + "/dataset.yaml", "station: 1", "station: 0x1"); },
+      {"station", "not an integer: '0x1'"});
+  add("DatasetTwoDocuments", k_yaml,
+      [](CaseDir& d) { WriteText(d.input + "/dataset.yaml", ReadAll(d.input + "/dataset.yaml") + "---\nname: b\n"); },
+      {"more than one YAML document"});
+  add("DatasetRawBytes", k_yaml,
+      [](CaseDir& d) { WriteText(d.input + "/dataset.yaml", std::string("format: [\x01\xfe\n\x1b[31m\n", 14)); },
+      {"malformed YAML"});
+  add("DatasetImageSizeHuge", k_counts,
+      [](CaseDir& d) { EditText(d.input + "/dataset.yaml", "[640, 480]", "[2000000000, 1]"); },
+      {"camera.image_size[0]", "above the limit"});
+  add("DatasetTooManyStations", k_counts,
+      [](CaseDir& d) {
+        YAML::Node root = LoadDataset(d);
+        YAML::Node stations(YAML::NodeType::Sequence);
+        for (int i = 0; i < 10001; ++i) stations.push_back(YAML::Node(YAML::NodeType::Map));
+        root["stations"] = stations;
+        SaveDataset(d, root);
+      },
+      {"stations", "more than the limit of 10000"});
+  add("ImageIsDevZero", k_files,
+      [](CaseDir& d) {
+        YAML::Node root = LoadDataset(d);
+        root["observations"][0]["image"] = "zero.png";
+        SaveDataset(d, root);
+        fs::create_symlink("/dev/zero", d.input + "/zero.png");
+      },
+      {"observations[0].image", "character device"});
+  add("ImageIsFifo", k_files,
+      [](CaseDir& d) {
+        YAML::Node root = LoadDataset(d);
+        root["observations"][1]["image"] = "fifo.png";
+        SaveDataset(d, root);
+        ::mkfifo((d.input + "/fifo.png").c_str(), 0600);
+      },
+      {"observations[1].image", "FIFO"});
+  add("ImageIsFolder", k_files,
+      [](CaseDir& d) {
+        YAML::Node root = LoadDataset(d);
+        root["observations"][2]["image"] = "folder.png";
+        SaveDataset(d, root);
+        fs::create_directories(d.input + "/folder.png");
+      },
+      {"observations[2].image", "is a folder"});
+  if (p.name != "activecal_plan") {  // the planner does not read the ground truth
+    add("GroundTruthIsDevZero", k_files,
+        [](CaseDir& d) {
+          fs::remove(d.input + "/ground_truth.yaml");
+          fs::create_symlink("/dev/zero", d.input + "/ground_truth.yaml");
+        },
+        {"ground_truth.yaml", "character device"});
+    add("GroundTruthDuplicateKey", k_yaml,
+        [](CaseDir& d) {
+          EditText(d.input + "/ground_truth.yaml", "hand_from_camera:", "format: x\nhand_from_camera:");
+        },
+        {"ground_truth.yaml", "format: duplicate key"});
+  }
+}
+
+// The outputs of calibrate and plan: never onto an input, never a folder,
+// names within the limit; a full disk is an error and leaves nothing.
+void AddOutputCases(const std::string& program, std::vector<Case>* cases) {
+  const std::string short_name = program.substr(std::string("activecal_").size());
+  const std::string extra = program == "activecal_plan" ? " --station=0 --candidates=2" : "";
+  const auto add = [&](const std::string& name, std::function<std::string(CaseDir&)> out,
+                       std::vector<std::string> expected) {
+    cases->push_back({short_name + "_" + name, "outputs onto inputs, folders, long names", program, "features",
+                      [extra, out](CaseDir& d) { return "--dataset=" + Quote(d.input) + extra + " --out=" + out(d); },
+                      Expect::kRefused, expected, false, {}});
+  };
+  add("OutIsTheDataset", [](CaseDir& d) { return Quote(d.input + "/dataset.yaml"); },
+      {"dataset.yaml", "refusing to write", "over an input of this run"});
+  add("OutIsTheGroundTruth", [](CaseDir& d) { return Quote(d.input + "/ground_truth.yaml"); },
+      {"ground_truth.yaml", "refusing to write"});
+  add("OutBesideAJsonDataset",
+      [](CaseDir& d) {
+        // dataset.yaml would win over the dataset.json beside it.
+        fs::rename(d.input + "/dataset.yaml", d.input + "/dataset.json");
+        return Quote(d.input + "/dataset.yaml");
+      },
+      {"dataset.yaml", "refusing to write"});
+  add("OutIsALinkToTheDataset",
+      [](CaseDir& d) {
+        fs::create_symlink(d.input + "/dataset.yaml", d.Sub("link.yaml"));
+        return Quote(d.Sub("link.yaml"));
+      },
+      {"link.yaml", "refusing to write"});
+  add("OutIsAFolder",
+      [](CaseDir& d) {
+        fs::create_directories(d.Sub("folder.yaml"));
+        return Quote(d.Sub("folder.yaml"));
+      },
+      {"folder.yaml", "is a folder"});
+  add("OutNameTooLong", [](CaseDir& d) { return Quote(d.out + "/" + std::string(251, 'n') + ".yaml"); },
+      {"longer than 255 bytes"});
+  // A legal name of 245 characters: the outputs' temporary names must not
+  // push it over the file system's limit.
+  cases->push_back({short_name + "_OutNameOf245Characters", "outputs onto inputs, folders, long names", program,
+                    "features",
+                    [extra](CaseDir& d) {
+                      return "--dataset=" + Quote(d.input) + extra + " --out=" + Quote(d.out + "/" + std::string(240, 'n') + ".yaml");
+                    },
+                    Expect::kSucceeds, {}, false,
+                    [](const CaseDir& d, const Result&) {
+                      EXPECT_TRUE(fs::exists(d.out + "/" + std::string(240, 'n') + ".yaml"));
+                    }});
+}
+
+void AddProgramCases(std::vector<Case>* cases) {
+  const std::string corridor = Quote(kScenarios + "/corridor.yaml");
+  const std::string k_counts = "counts beyond their limits";
+  const std::string k_lost = "lost or mixed data";
+  const std::string k_silent = "silently wrong results";
+  const std::string k_messages = "unclear messages";
+  // calibrate
+  cases->push_back({"calibrate_FreeAndFixTheSame", k_silent, "activecal_calibrate", "features",
+                    [](CaseDir& d) {
+                      return "--dataset=" + Quote(d.input) + " --out=" + Quote(d.out + "/r.yaml") +
+                             " --free=stations,focal_length --fix=focal_length";
+                    },
+                    Expect::kRefused, {"--free and --fix both name focal_length"}, false, {}});
+  cases->push_back({"calibrate_SigmaTiny", k_messages, "activecal_calibrate", "features",
+                    [](CaseDir& d) {
+                      return "--dataset=" + Quote(d.input) + " --out=" + Quote(d.out + "/r.yaml") + " --sigma_px=1e-300";
+                    },
+                    Expect::kRefused, {"sigma_px must be in [1e-6, 1e6] px"}, false, {}});
+  cases->push_back({"calibrate_EveryImageFails", k_lost, "activecal_calibrate", "images",
+                    [](CaseDir& d) {
+                      for (const std::string& f : ListTree(d.input + "/images")) {
+                        cv::imwrite(d.input + "/images/" + f, cv::Mat(480, 640, CV_8UC1, cv::Scalar(110)));
+                      }
+                      return "--dataset=" + Quote(d.input) + " --out=" + Quote(d.out + "/r.yaml");
+                    },
+                    Expect::kRefused, {"no usable image"}, true, {}});
+  cases->push_back({"calibrate_ImageHeader30000", k_counts, "activecal_calibrate", "images",
+                    [](CaseDir& d) {
+                      // A header that declares 30000 x 30000: refused from the
+                      // header, the others calibrate.
+                      std::string png = ReadAll(d.input + "/images/000.png");
+                      const char size[8] = {0, 0, 0x75, 0x30, 0, 0, 0x75, 0x30};
+                      png.replace(16, 8, size, 8);
+                      WriteText(d.input + "/images/000.png", png);
+                      return "--dataset=" + Quote(d.input) + " --out=" + Quote(d.out + "/r.yaml");
+                    },
+                    Expect::kSucceeds, {}, false,
+                    [](const CaseDir&, const Result& r) {
+                      EXPECT_NE(r.err.find("is 30000x30000 by its PNG header, above the limit"), std::string::npos)
+                          << r.err;
+                    }});
+  cases->push_back({"calibrate_ImageSparse10GB", k_counts, "activecal_calibrate", "images",
+                    [](CaseDir& d) {
+                      MakeSparse(d.input + "/images/001.png", 10LL << 30);
+                      return "--dataset=" + Quote(d.input) + " --out=" + Quote(d.out + "/r.yaml");
+                    },
+                    Expect::kSucceeds, {}, false,
+                    [](const CaseDir&, const Result& r) {
+                      EXPECT_NE(r.err.find("10.0 GiB, above the 512 MiB limit for an image"), std::string::npos) << r.err;
+                    }});
+  // The detection cache is trusted no more than the dataset: with the image
+  // size changed, a cached run refuses as a fresh one.
+  cases->push_back({"calibrate_CacheNotTrustedOverTheDataset", k_silent, "activecal_calibrate", "images",
+                    [](CaseDir& d) {
+                      const Result first = RunProgram("activecal_calibrate", "--dataset=" + Quote(d.input) + " --out=" +
+                                                                                 Quote(d.Sub("first/r.yaml")));
+                      EXPECT_EQ(first.exit_code, 0) << first.err;
+                      EditText(d.input + "/dataset.yaml", "[640, 480]", "[320, 480]");
+                      return "--dataset=" + Quote(d.input) + " --out=" + Quote(d.Sub("first/r.yaml"));
+                    },
+                    Expect::kRefused, {"no usable image", "camera.image_size says 320x480"}, true, {}});
+  // Number-like strings in JSON: a dataset folder named 1e5 and 0x1A.
+  for (const std::string folder : {"1e5", "0x1A"}) {
+    cases->push_back({"calibrate_JsonDatasetNamed" + std::string(folder == "1e5" ? "1e5" : "0x1A"), k_silent,
+                      "activecal_calibrate", "features",
+                      [folder](CaseDir& d) {
+                        fs::rename(d.input, d.Sub(folder));
+                        fs::create_directories(d.input);  // the copy's inputs moved
+                        return "--dataset=" + Quote(folder) + " --out=" + Quote(d.out + "/r.json");
+                      },
+                      Expect::kSucceeds, {}, false,
+                      [folder](const CaseDir& d, const Result& r) {
+                        const std::string json = ReadAll(d.out + "/r.json");
+                        EXPECT_NE(json.find("\"dataset\": \"" + folder + "\""), std::string::npos) << json.substr(0, 200);
+                        const StatusOr<bool> strict = yaml::Guarded<bool>("r.json", [&]() {
+                          const yaml::Node root(yaml::ParseText(json, "r.json"), "");
+                          EXPECT_EQ(root.Required("dataset").String(), folder);
+                          EXPECT_EQ(root.Required("dataset").yaml().Tag(), "!");
+                          return true;
+                        });
+                        EXPECT_TRUE(strict.ok()) << strict.message() << r.err;
+                      },
+                      /*in_case_dir=*/true});
+  }
+  // plan
+  const auto plan = [](const std::string& flags) {
+    return [flags](CaseDir& d) {
+      return "--dataset=" + Quote(d.input) + " --station=0 --out=" + Quote(d.out + "/p.yaml") + " " + flags;
+    };
+  };
+  cases->push_back({"plan_CandidatesHuge", k_counts, "activecal_plan", "features", plan("--candidates=1000000000"),
+                    Expect::kRefused, {"--candidates: must be at most 100000"}, false, {}});
+  cases->push_back({"plan_SearchRoundsHuge", k_counts, "activecal_plan", "features", plan("--search_rounds=1000000000"),
+                    Expect::kRefused, {"--search_rounds: must be at most 1000"}, false, {}});
+  cases->push_back({"plan_CandidatesTimesRounds", k_counts, "activecal_plan", "features",
+                    plan("--candidates=100000 --search_rounds=1000"), Expect::kRefused,
+                    {"at most 200000 candidates in all"}, false, {}});
+  // experiment
+  const auto exp = [corridor](const std::string& flags, const std::string& scenario = "") {
+    return [flags, scenario, corridor](CaseDir& d) {
+      return "--scenario=" + (scenario.empty() ? corridor : Quote(d.Sub(scenario))) + " --quiet --out=" +
+             Quote(d.out + "/exp") + " " + flags;
+    };
+  };
+  cases->push_back({"experiment_TrialsHuge", k_counts, "activecal_experiment", "", exp("--trials=1000000000"),
+                    Expect::kRefused, {"--trials: must be at most 1000000"}, false, {}});
+  cases->push_back({"experiment_TrialsTimesSweep", k_counts, "activecal_experiment", "",
+                    exp("--trials=1000000 --noise_px=0.1,0.2"), Expect::kRefused, {"more than the limit of 1000000"},
+                    false, {}});
+  cases->push_back({"experiment_ThreadsHuge", k_counts, "activecal_experiment", "", exp("--threads=100000"),
+                    Expect::kRefused, {"--threads: must be at most 256"}, false, {}});
+  cases->push_back({"experiment_SweepHexValue", k_silent, "activecal_experiment", "", exp("--noise_px=0.1,0x1"),
+                    Expect::kRefused, {"--noise_px: '0x1' is not a number"}, false, {}});
+  cases->push_back({"experiment_PolicyStationOutOfRange", k_silent, "activecal_experiment", "",
+                    exp("--trials=1 --postures_policy=planned --policy_station=99"), Expect::kRefused,
+                    {"--policy_station: 99 is out of range", "has 6 stations"}, false, {}});
+  cases->push_back({"experiment_PolicyCandidatesHuge", k_counts, "activecal_experiment", "",
+                    exp("--trials=1 --postures_policy=planned --policy_candidates=1000000000"), Expect::kRefused,
+                    {"--policy_candidates: must be at most 100000"}, false, {}});
+  cases->push_back({"experiment_EveryTrialFails", k_silent, "activecal_experiment", "",
+                    [corridor](CaseDir& d) {
+                      // No posture keeps the landmark 10000 px inside the image.
+                      WriteText(d.Sub("s.yaml"), ReadAll(kScenarios + "/corridor.yaml") + "");
+                      EditText(d.Sub("s.yaml"), "border_px: 10", "border_px: 10000");
+                      return "--scenario=" + Quote(d.Sub("s.yaml")) +
+                             " --trials=2 --postures=2 --methods=closed_form --crlb=false --quiet --out=" +
+                             Quote(d.out + "/exp");
+                    },
+                    Expect::kRefused, {"every trial failed (2 of 2", "nothing written"}, false, {}});
+  cases->push_back({"experiment_OutputOntoTheScenario", k_lost, "activecal_experiment", "",
+                    [](CaseDir& d) {
+                      fs::create_directories(d.Sub("o"));
+                      WriteText(d.Sub("o/run.yaml"), ReadAll(kScenarios + "/corridor.yaml"));
+                      return "--scenario=" + Quote(d.Sub("o/run.yaml")) +
+                             " --trials=1 --postures=2 --methods=closed_form --crlb=false --quiet --out=" +
+                             Quote(d.Sub("o"));
+                    },
+                    Expect::kRefused, {"run.yaml", "refusing to write"}, false,
+                    [](const CaseDir& d, const Result&) {
+                      EXPECT_EQ(ReadAll(d.Sub("o/run.yaml")), ReadAll(kScenarios + "/corridor.yaml"));
+                      EXPECT_EQ(ListTree(d.Sub("o")), std::vector<std::string>{"run.yaml"});
+                    }});
+  // simulate
+  const auto sim_scenario = [](const std::string& from, const std::string& to) {
+    return [from, to](CaseDir& d) {
+      WriteText(d.Sub("s.yaml"), ReadAll(kScenarios + "/corridor.yaml"));
+      EditText(d.Sub("s.yaml"), from, to);
+      return "--scenario=" + Quote(d.Sub("s.yaml")) + " --render --out=" + Quote(d.out + "/sim");
+    };
+  };
+  cases->push_back({"simulate_ImageSize2e9", k_counts, "activecal_simulate", "",
+                    sim_scenario("[640, 480]", "[2000000000, 2000000000]"), Expect::kRefused,
+                    {"camera.image_size[0]", "above the limit"}, false, {}});
+  cases->push_back({"simulate_ImagePixelsAboveLimit", k_counts, "activecal_simulate", "",
+                    sim_scenario("[640, 480]", "[20000, 20000]"), Expect::kRefused,
+                    {"camera.image_size", "above the limit of 100000000 pixels"}, false, {}});
+  cases->push_back({"simulate_PosturesHuge", k_counts, "activecal_simulate", "",
+                    sim_scenario("postures_per_station: 6", "postures_per_station: 1000000000"), Expect::kRefused,
+                    {"postures_per_station", "more than the limit of 100000 observations"}, false, {}});
+  cases->push_back({"simulate_PosturesFlagHuge", k_counts, "activecal_simulate", "",
+                    [corridor](CaseDir& d) { return "--scenario=" + corridor + " --postures=1000000000 --out=" + Quote(d.out + "/sim"); },
+                    Expect::kRefused, {"--postures: must be at most 100000"}, false, {}});
+  cases->push_back({"simulate_ScenarioIsDevZero", "inputs that are not regular files, or too large",
+                    "activecal_simulate", "",
+                    [](CaseDir& d) { return "--scenario=/dev/zero --out=" + Quote(d.out + "/sim"); }, Expect::kRefused,
+                    {"/dev/zero", "character device"}, false, {}});
+  cases->push_back({"simulate_OutputOntoTheScenario", k_lost, "activecal_simulate", "",
+                    [](CaseDir& d) {
+                      fs::create_directories(d.Sub("o"));
+                      WriteText(d.Sub("o/dataset.yaml"), ReadAll(kScenarios + "/corridor.yaml"));
+                      return "--scenario=" + Quote(d.Sub("o/dataset.yaml")) + " --postures=1 --out=" + Quote(d.Sub("o"));
+                    },
+                    Expect::kRefused, {"dataset.yaml", "refusing to write"}, false,
+                    [](const CaseDir& d, const Result&) {
+                      EXPECT_EQ(ReadAll(d.Sub("o/dataset.yaml")), ReadAll(kScenarios + "/corridor.yaml"));
+                      EXPECT_EQ(ListTree(d.Sub("o")), std::vector<std::string>{"dataset.yaml"});
+                    }});
+  // import
+  const auto visp = [](const std::string& source) {
+    return [source](CaseDir& d) {
+      return "--source=" + source + " --input=" + Quote(d.input) + " --out=" + Quote(d.out + "/imp");
+    };
+  };
+  const auto spoil_then = [](std::function<void(CaseDir&)> spoil, std::function<std::string(CaseDir&)> args) {
+    return [spoil, args](CaseDir& d) {
+      spoil(d);
+      return args(d);
+    };
+  };
+  cases->push_back({"import_FileNumberOverflow", k_messages, "activecal_import", "chessboard",
+                    spoil_then([](CaseDir& d) { fs::copy_file(d.input + "/chessboard-1.jpg", d.input + "/chessboard-99999999999.jpg"); },
+                               visp("visp_chessboard")),
+                    Expect::kSucceeds, {}, false,
+                    [](const CaseDir& d, const Result& r) {
+                      EXPECT_NE(r.err.find("chessboard-99999999999.jpg: its number is out of range, left out"),
+                                std::string::npos) << r.err;
+                      EXPECT_TRUE(fs::exists(d.out + "/imp/dataset.yaml"));
+                    }});
+  for (const auto& [name, px, reason] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"CameraXmlLetter", "e", "not a decimal number: 'e'"},
+           {"CameraXmlOverflow", "1e999", "out of range"},
+           {"CameraXmlNaN", "nan", "NaN is not allowed"},
+           {"CameraXmlHex", "0x258", "not a decimal number"},
+           {"CameraXmlNegative", "-600", "must be positive"}}) {
+    const std::string value = px;
+    cases->push_back({"import_" + name, "the importers' files", "activecal_import", "eye_in_hand",
+                      spoil_then([value](CaseDir& d) { WriteText(d.input + "/franka_camera.xml", Fixtures::CameraXml(value)); },
+                                 visp("visp_eye_in_hand")),
+                      Expect::kRefused, {"franka_camera.xml", reason}, false, {}});
+  }
+  const auto pose = [](std::function<void(const std::string&)> spoil) {
+    return [spoil](CaseDir& d) {
+      const std::string file = d.input + "/franka_pose_rPe_2.yaml";
+      fs::remove(file);
+      spoil(file);
+      return "--source=visp_eye_in_hand --input=" + Quote(d.input) + " --out=" + Quote(d.out + "/imp");
+    };
+  };
+  cases->push_back({"import_PoseFileIsFolder", "the importers' files", "activecal_import", "eye_in_hand",
+                    pose([](const std::string& f) { fs::create_directories(f); }), Expect::kRefused,
+                    {"franka_pose_rPe_2.yaml", "is a folder"}, false, {}});
+  cases->push_back({"import_PoseFileIsFifo", "the importers' files", "activecal_import", "eye_in_hand",
+                    pose([](const std::string& f) { ::mkfifo(f.c_str(), 0600); }), Expect::kRefused,
+                    {"franka_pose_rPe_2.yaml", "FIFO"}, false, {}});
+  cases->push_back({"import_PoseFileIsDevZero", "the importers' files", "activecal_import", "eye_in_hand",
+                    pose([](const std::string& f) { fs::create_symlink("/dev/zero", f); }), Expect::kRefused,
+                    {"franka_pose_rPe_2.yaml", "character device"}, false, {}});
+  cases->push_back({"import_PoseFileDuplicateKey", "the importers' files", "activecal_import", "eye_in_hand",
+                    pose([](const std::string& f) { WriteText(f, "data: [1, 2, 3, 4, 5, 6]\ndata: [1, 2, 3, 4, 5, 6]\n"); }),
+                    Expect::kRefused, {"franka_pose_rPe_2.yaml", "data: duplicate key"}, false, {}});
+  cases->push_back({"import_PoseFileHexNumber", "the importers' files", "activecal_import", "eye_in_hand",
+                    pose([](const std::string& f) { WriteText(f, "data: [0x1, 2, 3, 4, 5, 6]\n"); }), Expect::kRefused,
+                    {"franka_pose_rPe_2.yaml", "data[0]: not a number"}, false, {}});
+  cases->push_back({"import_TabbCountHuge", k_counts, "activecal_import", "chessboard",
+                    spoil_then([](CaseDir& d) { WriteText(d.input + "/robot_cali.txt", "1000000000\n1 0 0 0\n"); },
+                               visp("tabb")),
+                    Expect::kRefused, {"robot_cali.txt", "more than the limit of 100000"}, false, {}});
+  cases->push_back({"import_TabbPosesAreDevZero", "the importers' files", "activecal_import", "chessboard",
+                    spoil_then([](CaseDir& d) { fs::create_symlink("/dev/zero", d.input + "/robot_cali.txt"); },
+                               visp("tabb")),
+                    Expect::kRefused, {"robot_cali.txt", "character device"}, false, {}});
+  cases->push_back({"import_ImagesThatAreNotImages", "inputs that are not regular files, or too large",
+                    "activecal_import", "chessboard",
+                    spoil_then(
+                        [](CaseDir& d) {
+                          fs::remove(d.input + "/chessboard-1.jpg");
+                          ::mkfifo((d.input + "/chessboard-1.jpg").c_str(), 0600);
+                          MakeSparse(d.input + "/chessboard-2.jpg", 10LL << 30);
+                        },
+                        visp("visp_chessboard")),
+                    Expect::kSucceeds, {}, false,
+                    [](const CaseDir&, const Result& r) {
+                      EXPECT_NE(r.err.find("chessboard-1.jpg: is a FIFO"), std::string::npos) << r.err;
+                      EXPECT_NE(r.err.find("chessboard-2.jpg: is 10.0 GiB"), std::string::npos) << r.err;
+                    }});
+  // A large image without the board: the chessboard fallback rejects it in
+  // milliseconds (CALIB_CB_FAST_CHECK) instead of minutes.
+  cases->push_back({"import_ImageWithoutTheBoard", "hangs and unbounded work", "activecal_import", "chessboard",
+                    spoil_then(
+                        [](CaseDir& d) {
+                          cv::Mat noise(480, 640, CV_8UC1);
+                          cv::randu(noise, 0, 255);
+                          cv::imwrite(d.input + "/chessboard-4.jpg", noise);
+                        },
+                        visp("visp_chessboard")),
+                    Expect::kSucceeds, {}, false,
+                    [](const CaseDir&, const Result& r) {
+                      EXPECT_NE(r.err.find("chessboard-4.jpg: chessboard not found"), std::string::npos) << r.err;
+                    }});
+  cases->push_back({"import_InputIsAFile", "inputs that are not regular files, or too large", "activecal_import", "",
+                    [](CaseDir& d) {
+                      WriteText(d.Sub("file"), "x");
+                      return "--source=tabb --input=" + Quote(d.Sub("file")) + " --out=" + Quote(d.out + "/imp");
+                    },
+                    Expect::kRefused, {"not a folder"}, false, {}});
+  cases->push_back({"import_OutUnderAFile", "outputs onto inputs, folders, long names", "activecal_import",
+                    "chessboard",
+                    [](CaseDir& d) {
+                      WriteText(d.Sub("file"), "x");
+                      return "--source=visp_chessboard --input=" + Quote(d.input) + " --out=" + Quote(d.Sub("file/imp"));
+                    },
+                    Expect::kRefused, {"is a file, not a folder"}, false, {}});
+  // check
+  cases->push_back({"check_DatasetFolderIsAFifo", "inputs that are not regular files, or too large", "activecal_check",
+                    "",
+                    [](CaseDir& d) {
+                      ::mkfifo(d.Sub("fifo").c_str(), 0600);
+                      return "--dataset=" + Quote(d.Sub("fifo"));
+                    },
+                    Expect::kRefused, {"not a folder"}, false, {}});
+}
+
+std::vector<Case> AllCases() {
+  std::vector<Case> cases;
+  for (const Program& p : Programs()) {
+    AddFlagCases(p, &cases);
+    if (p.fixture == "features") AddDatasetCases(p, &cases);
+  }
+  for (const char* program : {"activecal_calibrate", "activecal_plan"}) AddOutputCases(program, &cases);
+  AddProgramCases(&cases);
+  return cases;
+}
+
+const std::vector<Case>& Cases() {
+  static const std::vector<Case>* cases = new std::vector<Case>(AllCases());
+  return *cases;
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, Reliability, ::testing::ValuesIn(Cases()),
+                         [](const ::testing::TestParamInfo<Case>& info) { return info.param.name; });
+
+// The count of cases per program, here and in the other end-to-end suites
+// (tests/apps/bad_input_test.cc: Reliability.CasesPerProgram counts this
+// table; bad_input's count is printed by BadInput.Count), and the classes.
+TEST(ReliabilityTable, CasesPerProgram) {
+  std::map<std::string, int> per_program;
+  std::map<std::string, std::set<std::string>> per_class;
+  for (const Case& c : Cases()) {
+    ++per_program[c.program];
+    per_class[c.klass].insert(c.name);
+  }
+  std::printf("hostile-input cases per program (this table):\n");
+  for (const auto& [program, n] : per_program) std::printf("  %-22s %d\n", program.c_str(), n);
+  std::printf("classes:\n");
+  for (const auto& [klass, names] : per_class) std::printf("  %-50s %zu cases\n", klass.c_str(), names.size());
+  constexpr int kMinCasesPerProgram = 30;  // this table alone; bad_input_test.cc adds its own
+  for (const auto& [program, n] : per_program) EXPECT_GE(n, kMinCasesPerProgram) << program;
+  EXPECT_EQ(per_program.size(), 6u);
+}
+
+// --- Full disks and write errors ------------------------------------------------
+//
+// Every program's outputs under a file size limit (RLIMIT_FSIZE, with
+// SIGXFSZ ignored: writes past it fail with EFBIG, as on a full disk) and,
+// where this test may mount one, on a 64 KiB tmpfs (ENOSPC): a non-zero exit
+// with one error line, nothing in the output folder, no staging folder.
+
+struct WriteCase {
+  std::string name, program;
+  std::string fixture;
+  std::function<std::string(const CaseDir&, const std::string& out)> args;
+};
+
+std::vector<WriteCase> WriteCases() {
+  const std::string corridor = Quote(kScenarios + "/corridor.yaml");
+  return {
+      {"Calibrate", "activecal_calibrate", "features",
+       [](const CaseDir& d, const std::string& out) { return "--dataset=" + Quote(d.input) + " --out=" + Quote(out + "/r.yaml"); }},
+      {"CalibrateReport", "activecal_calibrate", "features",
+       [](const CaseDir& d, const std::string& out) {
+         return "--dataset=" + Quote(d.input) + " --out=" + Quote(out + "/r.yaml") + " --report=" + Quote(out + "/report");
+       }},
+      {"CalibrateImages", "activecal_calibrate", "images",
+       [](const CaseDir& d, const std::string& out) { return "--dataset=" + Quote(d.input) + " --out=" + Quote(out + "/r.json"); }},
+      {"Plan", "activecal_plan", "features",
+       [](const CaseDir& d, const std::string& out) {
+         return "--dataset=" + Quote(d.input) + " --station=0 --candidates=40 --out=" + Quote(out + "/p.yaml");
+       }},
+      {"Simulate", "activecal_simulate", "",
+       [corridor](const CaseDir&, const std::string& out) { return "--scenario=" + corridor + " --postures=3 --out=" + Quote(out + "/sim"); }},
+      {"SimulateRender", "activecal_simulate", "",
+       [corridor](const CaseDir&, const std::string& out) {
+         return "--scenario=" + corridor + " --postures=1 --render --out=" + Quote(out + "/sim");
+       }},
+      {"Experiment", "activecal_experiment", "",
+       [corridor](const CaseDir&, const std::string& out) {
+         return "--scenario=" + corridor + " --trials=2 --postures=2 --methods=closed_form --crlb=false --quiet --out=" +
+                Quote(out + "/exp");
+       }},
+      {"Import", "activecal_import", "chessboard",
+       [](const CaseDir& d, const std::string& out) {
+         return "--source=visp_chessboard --input=" + Quote(d.input) + " --out=" + Quote(out + "/imp");
+       }},
+  };
+}
+
+void PrintTo(const WriteCase& c, std::ostream* os) { *os << c.name; }
+
+class WriteErrors : public ::testing::TestWithParam<WriteCase> {};
+
+// The error line names a write failure: the system's reason, an image
+// OpenCV could not write, or a PNG the commit found cut short.
+void ExpectWriteFailure(const Result& r, const std::string& program, const std::string& reason) {
+  EXPECT_FALSE(r.signaled) << "killed by signal " << r.signal << ": " << r.err;
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  const size_t last = r.err.rfind(program + ": error: ");
+  ASSERT_NE(last, std::string::npos) << r.err;
+  const std::string line = r.err.substr(last);
+  EXPECT_TRUE(line.find(reason) != std::string::npos || line.find("cannot write the image") != std::string::npos ||
+              line.find("incomplete PNG") != std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("Aborted"), std::string::npos) << r.err;
+}
+
+TEST_P(WriteErrors, FileSizeLimitFailsTheRunAndLeavesNothing) {
+  ASSERT_TRUE(Fixtures::Get().ok());
+  const WriteCase& c = GetParam();
+  CaseDir dir(Fixture(c.fixture));
+  // 512 bytes per file (dash counts 512-byte blocks): below the largest
+  // output of every program (the experiment's CSVs of two trials are about
+  // 530 bytes each); reading is not limited.
+  double seconds = 0.0;
+  const Result r = RunTimed(c.program, c.args(dir, dir.out), &seconds, "trap '' XFSZ; ulimit -f 1; exec ");
+  ExpectWriteFailure(r, c.program, "File too large");
+  EXPECT_TRUE(ListTree(dir.out).empty()) << ListTree(dir.out).front();
+}
+
+TEST_P(WriteErrors, FullDiskFailsTheRunAndLeavesNothing) {
+  ASSERT_TRUE(Fixtures::Get().ok());
+  const WriteCase& c = GetParam();
+  CaseDir dir(Fixture(c.fixture));
+  const std::string mount = dir.Sub("small_disk");
+  fs::create_directories(mount);
+  // A private mount namespace with a 64 KiB tmpfs; skipped where this test
+  // may not mount one (not root, or no unshare).
+  const std::string probe = "unshare -m sh -c " + Quote("mount -t tmpfs -o size=64k tmpfs " + mount) + " 2>/dev/null";
+  if (std::system(probe.c_str()) != 0) GTEST_SKIP() << "cannot mount a small tmpfs here";
+  double seconds = 0.0;
+  const std::string inner = "mount -t tmpfs -o size=64k tmpfs " + mount + " && mkdir " + mount + "/out && ";
+  const std::string args = c.args(dir, mount + "/out");
+  TempDir tmp("activecal_rel_disk");
+  const std::string command = "unshare -m sh -c " +
+                              Quote(inner + "timeout -s KILL " + std::to_string(kRunLimitSeconds) + " " +
+                                    Quote(BinDir() + "/" + c.program) + " " + args + " >" + tmp.Sub("stdout") +
+                                    " 2>" + tmp.Sub("stderr") + "; echo $? > " + tmp.Sub("rc") + "; ls -A " + mount +
+                                    "/out > " + tmp.Sub("left"));
+  (void)seconds;
+  std::system(command.c_str());
+  Result r;
+  r.exit_code = std::atoi(ReadAll(tmp.Sub("rc")).c_str());
+  r.err = ReadAll(tmp.Sub("stderr"));
+  // The outputs of some programs fit in 64 KiB: then the run succeeds whole.
+  if (r.exit_code == 0) {
+    std::printf("%s: fits in 64 KiB\n", c.name.c_str());
+    return;
+  }
+  ExpectWriteFailure(r, c.program, "No space left on device");
+  EXPECT_EQ(ReadAll(tmp.Sub("left")), "") << "left on the full disk";
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, WriteErrors, ::testing::ValuesIn(WriteCases()),
+                         [](const ::testing::TestParamInfo<WriteCase>& info) { return info.param.name; });
+
+// --- activecal_check on a 1 MB alias-amplified file: memory and time bounded ----
+
+TEST(ReliabilityBounds, CheckOnAMegabyteOfAliases) {
+  TempDir tmp("activecal_rel_bomb");
+  const std::string dir = tmp.Sub("bomb");
+  fs::create_directories(dir);
+  WriteText(dir + "/dataset.yaml", AliasBomb(1 << 20));
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    const std::string program = BinDir() + "/activecal_check";
+    const std::string flag = "--dataset=" + dir;
+    ::execl(program.c_str(), program.c_str(), flag.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  int status = 0;
+  struct rusage usage = {};
+  ASSERT_EQ(::wait4(pid, &status, 0, &usage), pid);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double rss_mb = usage.ru_maxrss / 1024.0;
+  std::printf("activecal_check on a %d-byte alias-amplified dataset: exit %d, %.3f s, peak RSS %.1f MB\n", 1 << 20,
+              WEXITSTATUS(status), seconds, rss_mb);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
+  constexpr double kMaxRssMb = 100.0;  // the issue's bound; memory is not timing
+  EXPECT_LT(rss_mb, kMaxRssMb);
+}
+
+}  // namespace
+}  // namespace activecal::apptest
