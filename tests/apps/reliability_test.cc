@@ -585,6 +585,51 @@ void AddOutputCases(const std::string& program, std::vector<Case>* cases) {
                     }});
 }
 
+// The scenario file of activecal_simulate and activecal_experiment, spoiled
+// as the dataset file is (the same guard and reader, InputKind::kScenario).
+void AddScenarioCases(const std::string& program, std::vector<Case>* cases) {
+  const std::string short_name = program.substr(std::string("activecal_").size());
+  const std::string k_files = "inputs that are not regular files, or too large";
+  const std::string k_yaml = "YAML: aliases, duplicate keys, documents, numbers";
+  const std::string k_numbers = "numbers: octal, hex, NaN, out of range";
+  const std::string tail = program == "activecal_simulate"
+                               ? std::string(" --postures=1")
+                               : std::string(" --trials=1 --postures=2 --methods=closed_form --crlb=false --quiet");
+  // `make` writes (or plants) d.Sub("s.yaml") from the corridor's text.
+  const auto add = [&](const std::string& name, const std::string& klass,
+                       std::function<void(const std::string& file)> make, std::vector<std::string> expected) {
+    cases->push_back({short_name + "_Scenario" + name, klass, program, "",
+                      [make, tail](CaseDir& d) {
+                        make(d.Sub("s.yaml"));
+                        return "--scenario=" + Quote(d.Sub("s.yaml")) + tail + " --out=" + Quote(d.out + "/o");
+                      },
+                      Expect::kRefused, expected, false, {}});
+  };
+  const auto edited = [](const std::string& from, const std::string& to) {
+    return [from, to](const std::string& file) {
+      WriteText(file, ReadAll(kScenarios + "/corridor.yaml"));
+      EditText(file, from, to);
+    };
+  };
+  add("IsFifo", k_files, [](const std::string& f) { ::mkfifo(f.c_str(), 0600); }, {"s.yaml", "FIFO"});
+  add("IsFolder", k_files, [](const std::string& f) { fs::create_directories(f); }, {"s.yaml", "is a folder"});
+  add("IsDevNull", k_files, [](const std::string& f) { fs::create_symlink("/dev/null", f); },
+      {"s.yaml", "character device"});
+  add("Sparse100MB", k_files, [](const std::string& f) { MakeSparse(f, 100 << 20); },
+      {"s.yaml", "above the 16 MiB limit for a scenario file"});
+  add("AliasBomb", k_yaml, [](const std::string& f) { WriteText(f, AliasBomb(1 << 20)); },
+      {"s.yaml", "aliases expand to more than 100000 nodes"});
+  add("DuplicateKey", k_yaml, edited("  scale_x:", "  focal_length: 1\n  scale_x:"),
+      {"camera.focal_length: duplicate key"});
+  add("TwoDocuments", k_yaml,
+      [](const std::string& f) { WriteText(f, ReadAll(kScenarios + "/corridor.yaml") + "---\nname: b\n"); },
+      {"more than one YAML document"});
+  add("OctalImageSize", k_numbers, edited("[640, 480]", "[0640, 0400]"), {"camera.image_size[0]", "leading zero"});
+  add("HexPostures", k_numbers, edited("postures_per_station: 6", "postures_per_station: 0x6"),
+      {"postures_per_station", "0x6"});
+  add("NaNFocalLength", k_numbers, edited("focal_length: 0.016", "focal_length: .nan"), {"focal_length"});
+}
+
 void AddProgramCases(std::vector<Case>* cases) {
   const std::string corridor = Quote(kScenarios + "/corridor.yaml");
   const std::string k_counts = "counts beyond their limits";
@@ -884,6 +929,7 @@ std::vector<Case> AllCases() {
     if (p.fixture == "features") AddDatasetCases(p, &cases);
   }
   for (const char* program : {"activecal_calibrate", "activecal_plan"}) AddOutputCases(program, &cases);
+  for (const char* program : {"activecal_simulate", "activecal_experiment"}) AddScenarioCases(program, &cases);
   AddProgramCases(&cases);
   return cases;
 }
@@ -910,7 +956,7 @@ TEST(ReliabilityTable, CasesPerProgram) {
   for (const auto& [program, n] : per_program) std::printf("  %-22s %d\n", program.c_str(), n);
   std::printf("classes:\n");
   for (const auto& [klass, names] : per_class) std::printf("  %-50s %zu cases\n", klass.c_str(), names.size());
-  constexpr int kMinCasesPerProgram = 30;  // this table alone; bad_input_test.cc adds its own
+  constexpr int kMinCasesPerProgram = 40;  // this table alone; bad_input_test.cc adds its own
   for (const auto& [program, n] : per_program) EXPECT_GE(n, kMinCasesPerProgram) << program;
   EXPECT_EQ(per_program.size(), 6u);
 }
