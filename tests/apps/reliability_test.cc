@@ -630,12 +630,65 @@ void AddScenarioCases(const std::string& program, std::vector<Case>* cases) {
   add("NaNFocalLength", k_numbers, edited("focal_length: 0.016", "focal_length: .nan"), {"focal_length"});
 }
 
+// A PNG whole on disk: it ends with its IEND chunk.
+bool PngComplete(const std::string& path) {
+  const std::string bytes = ReadAll(path);
+  return bytes.size() > 20 && bytes.compare(0, 4, "\x89PNG") == 0 &&
+         bytes.compare(bytes.size() - 8, 8, std::string("IEND\xae\x42\x60\x82", 8)) == 0;
+}
+
 void AddProgramCases(std::vector<Case>* cases) {
   const std::string corridor = Quote(kScenarios + "/corridor.yaml");
   const std::string k_counts = "counts beyond their limits";
   const std::string k_lost = "lost or mixed data";
   const std::string k_silent = "silently wrong results";
   const std::string k_messages = "unclear messages";
+  // The report on images too small for the overlay's inset (under about
+  // 48 px high): 46 px high images, every v (and the principal point) shifted
+  // by one constant (the same camera, cropped) so that the first view's
+  // features end 2 px below the image's top edge: its clipped feature box is
+  // then small enough to be magnified, and the inset does not fit above the
+  // caption. The report is written whole, every PNG complete.
+  cases->push_back({"calibrate_ReportOnImages46PxHigh", "crashes on small images", "activecal_calibrate", "features",
+                    [](CaseDir& d) {
+                      YAML::Node root = LoadDataset(d);
+                      YAML::Node obs = root["observations"];
+                      double top = -1e300;
+                      for (const auto& p : obs[0]["points"]) top = std::max(top, p["uv"][1].as<double>());
+                      for (const auto& g : obs[0]["segments"]) {
+                        for (int k = 0; k < 2; ++k) top = std::max(top, g["uv"][k][1].as<double>());
+                      }
+                      const double shift = top - 2.0;
+                      const auto shifted = [shift](YAML::Node uv) { uv[1] = uv[1].as<double>() - shift; };
+                      shifted(root["camera"]["principal_point"]);
+                      root["camera"]["image_size"] = YAML::Load("[640, 46]");
+                      fs::create_directories(d.input + "/img");
+                      for (size_t i = 0; i < obs.size(); ++i) {
+                        for (auto p : obs[i]["points"]) shifted(p["uv"]);
+                        for (auto g : obs[i]["segments"]) {
+                          shifted(g["uv"][0]);
+                          shifted(g["uv"][1]);
+                        }
+                        const std::string name = "img/obs_" + std::to_string(i) + ".png";
+                        cv::imwrite(d.input + "/" + name, cv::Mat(46, 640, CV_8UC1, cv::Scalar(120)));
+                        obs[i]["image"] = name;
+                      }
+                      SaveDataset(d, root);
+                      return "--dataset=" + Quote(d.input) + " --out=" + Quote(d.out + "/r.yaml") +
+                             " --report=" + Quote(d.out + "/report");
+                    },
+                    Expect::kSucceeds, {}, false,
+                    [](const CaseDir& d, const Result& r) {
+                      EXPECT_TRUE(fs::exists(d.out + "/report/report.md")) << r.err;
+                      int pngs = 0;
+                      for (const std::string& f : ListTree(d.out + "/report")) {
+                        if (fs::path(f).extension() != ".png") continue;
+                        ++pngs;
+                        EXPECT_TRUE(PngComplete(d.out + "/report/" + f)) << f;
+                      }
+                      EXPECT_GT(pngs, 0);
+                      EXPECT_TRUE(fs::exists(d.out + "/report/overlays/obs_000.png")) << r.err;
+                    }});
   // calibrate
   cases->push_back({"calibrate_FreeAndFixTheSame", k_silent, "activecal_calibrate", "features",
                     [](CaseDir& d) {
