@@ -141,7 +141,7 @@ enum class Expect {
 
 struct Case {
   std::string name;
-  std::string klass;  // the class of the issue this case belongs to
+  std::string klass;  // the class of hostile input it belongs to (the table)
   std::string program;
   std::string fixture;  // "", "features", "images", "chessboard", "eye_in_hand"
   // Spoils the copy and returns the arguments (paths already quoted).
@@ -1153,7 +1153,7 @@ TEST(ReliabilityBounds, CheckOnAMegabyteOfAliases) {
   std::printf("activecal_check on a %d-byte alias-amplified dataset: exit %d, %.3f s, peak RSS %.1f MB\n", 1 << 20,
               WEXITSTATUS(status), seconds, rss_mb);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
-  constexpr double kMaxRssMb = 100.0;  // the issue's bound; memory is not timing
+  constexpr double kMaxRssMb = 100.0;  // a bounded reader needs a few MB; memory is not timing
   EXPECT_LT(rss_mb, kMaxRssMb);
 }
 
