@@ -23,6 +23,12 @@ if(ACTIVECAL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# The fuzz targets are guided by the coverage of the code they reach, so
+# every library is instrumented for it (the runtime links into the fuzzers
+# only).
+if(ACTIVECAL_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
