@@ -1,8 +1,6 @@
 #include "apps/common/plot.h"
 
 #include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <charconv>
@@ -13,9 +11,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "apps/common/child_process.h"
+#include "apps/common/interrupt.h"
 #include "estimation/dataset/dataset_io.h"
-
-extern char** environ;
 
 namespace activecal::app {
 
@@ -76,8 +74,7 @@ std::string FindGnuplot() {
   if (const char* env = std::getenv("ACTIVECAL_GNUPLOT")) {
     return fs::exists(env) ? std::string(env) : std::string();
   }
-  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) return "gnuplot";
-  return "";
+  return FindExecutable("gnuplot").empty() ? "" : "gnuplot";
 }
 
 namespace {
@@ -89,25 +86,13 @@ std::string ReadBytes(const std::string& path) {
   return s.str();
 }
 
-// gnuplot on `script`, without a shell (a path may hold any character);
-// stderr into `log`. True when it ran and exited 0.
+// gnuplot on `script`, without a shell (a path may hold any character) and
+// interruptible: RunChild polls the programs' stop predicate and ends
+// gnuplot when asked (apps/common/child_process.h); stderr into `log`. True
+// when it ran and exited 0.
 bool RunGnuplotScript(const std::string& gnuplot, const std::string& script, const std::string& log) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  std::string program = gnuplot, arg = script;
-  char* argv[] = {program.data(), arg.data(), nullptr};
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, program.c_str(), &actions, nullptr, argv, environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return false;
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return false;
-  }
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  const ChildResult run = RunChild({gnuplot, script}, log, StopRequested());
+  return run.started && !run.stopped && run.exit_code == 0;
 }
 
 // The first line of gnuplot's complaint, for a one-line warning.

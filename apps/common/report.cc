@@ -18,6 +18,7 @@
 #include "apps/common/report_overlay.h"
 #include "apps/common/report_scene.h"
 #include "estimation/dataset/dataset_io.h"
+#include "estimation/detection/image_file.h"
 
 namespace activecal::app {
 namespace {
@@ -180,7 +181,14 @@ std::vector<OverlayResult> WriteOverlays(const ReportInput& in, const ReportMode
   const auto work = [&]() {
     for (size_t i = next++; i < out.size(); i = next++) {
       if (!out[i].wanted) continue;
-      auto png = RenderOverlay(in, m, i, features[i]);
+      // Drawing is a view of the result, never a reason to lose it: an
+      // OpenCV exception (an odd image size) leaves this overlay out.
+      StatusOr<std::string> png = Status::Error("");
+      try {
+        png = RenderOverlay(in, m, i, features[i]);
+      } catch (const std::exception& ex) {
+        png = Status::Error(out[i].file + ": overlay not drawn (" + ex.what() + ")");
+      }
       if (!png.ok()) {
         out[i].warning = png.message();
         continue;

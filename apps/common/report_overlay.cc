@@ -9,6 +9,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "estimation/detection/image_file.h"
+
 namespace activecal::app {
 namespace {
 
@@ -153,13 +155,11 @@ StatusOr<std::string> RenderOverlay(const ReportInput& in, const ReportModel& m,
   const Dataset& d = *in.dataset;
   const Observation& o = d.observations[i];
   const fs::path path = fs::path(o.image).is_absolute() ? fs::path(o.image) : fs::path(in.dataset_dir) / o.image;
-  cv::Mat grey;
-  try {
-    grey = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception&) {
-    grey.release();
-  }
-  if (grey.empty()) return Status::Error(path.string() + ": cannot be read, overlay left out");
+  // Through the input guard and the header check (a feature dataset's image
+  // was never read before).
+  const StatusOr<cv::Mat> read = ReadGreyImageFile(path.string(), d.camera.width, d.camera.height);
+  if (!read.ok()) return Status::Error(path.string() + ": " + read.message() + ", overlay left out");
+  const cv::Mat& grey = *read;
   cv::Mat raw;
   cv::cvtColor(grey, raw, cv::COLOR_GRAY2BGR);
   const int w = raw.cols, h = raw.rows;
