@@ -30,6 +30,8 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 find_package(yaml-cpp REQUIRED)
 find_package(gflags REQUIRED)
 find_package(glog REQUIRED)
+find_package(urdfdom REQUIRED)  # robot.urdf (kinematics/urdf_chain.h)
+find_package(console_bridge REQUIRED)
 
 # The layer rule (tests/layout/check_includes.cmake): a file that includes a
 # folder above its own stops the configuration, naming the include.

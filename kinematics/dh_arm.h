@@ -4,15 +4,24 @@
 // and arm_from_hand(q) = A_1 A_2 ... A_n. The paper's arm has 5 revolute
 // joints and a gripper; any number of revolute joints is accepted. Optional
 // joint offsets (for calibration) add to q.
+//
+// The same class holds an arm read from a URDF description instead
+// (kinematics/urdf_chain.h, the dataset's `robot.urdf`): arm_from_hand is then
+// the chain's base_from_tip, evaluated on any scalar too, so that everything
+// built on the arm (the frame chain, the refinement's Jets, joint offsets,
+// posture sampling within the limits) works on either description.
 #ifndef ACTIVECAL_KINEMATICS_DH_ARM_H_
 #define ACTIVECAL_KINEMATICS_DH_ARM_H_
 
 #include <cmath>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "geometry/rigid3.h"
+#include "kinematics/urdf_chain.h"
 
 namespace activecal {
 
@@ -46,13 +55,21 @@ class DhArm {
  public:
   DhArm() = default;
   explicit DhArm(std::vector<DhJoint> joints) : joints_(std::move(joints)) {}
+  // An arm whose kinematics are a URDF chain. joints() then holds one row
+  // per movable joint carrying only its limits (a, alpha, d, theta_offset
+  // unused and 0), for the code that samples postures within them.
+  explicit DhArm(std::shared_ptr<const UrdfChain> chain);
 
   int num_joints() const { return static_cast<int>(joints_.size()); }
   const std::vector<DhJoint>& joints() const { return joints_; }
+  // The URDF chain, or null for a DH table.
+  const UrdfChain* urdf() const { return urdf_.get(); }
+  bool is_urdf() const { return urdf_ != nullptr; }
 
   // arm_from_hand(q) as a 4x4 matrix; `offsets` (may be null) adds to q.
   template <typename T>
   Eigen::Matrix<T, 4, 4> ArmFromHandMatrix(const T* q, const T* offsets = nullptr) const {
+    if (urdf_) return urdf_->ArmFromHandMatrix(q, offsets);
     Eigen::Matrix<T, 4, 4> m = Eigen::Matrix<T, 4, 4>::Identity();
     for (int i = 0; i < num_joints(); ++i) {
       T theta = q[i] + T(joints_[i].theta_offset);
@@ -71,7 +88,17 @@ class DhArm {
 
  private:
   std::vector<DhJoint> joints_;
+  std::shared_ptr<const UrdfChain> urdf_;  // shared: arms are copied with their datasets
 };
+
+// A URDF robot with the kinematics of a DH table (rows as kinematics/dh_arm.h):
+// revolute joint i about its z axis, its origin the previous row's
+// Tz(d) Tx(a) Rx(alpha) times Rz(theta_offset_i), its limits the row's, and a
+// fixed joint to `tip_link` with the last row's Tz(d) Tx(a) Rx(alpha); links
+// base_link, link_1 ... link_n, tip_link; joints joint_1 ... joint_n. Its
+// chain from base_link to tip_link is the table's arm_from_hand to rounding.
+std::string UrdfFromDh(const std::vector<DhJoint>& rows, const std::string& base_link,
+                       const std::string& tip_link, const std::string& robot_name = "dh_arm");
 
 }  // namespace activecal
 

@@ -10,6 +10,7 @@ PACKAGES=(
   libgoogle-glog-dev libgflags-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev gnuplot-nox
+  liburdfdom-dev liborocos-kdl-dev
 )
 
 missing=()

@@ -18,7 +18,10 @@ function(activecal_test_suite name folder)
 endfunction()
 
 activecal_test_suite(geometry geometry activecal::geometry opencv_calib3d)
-activecal_test_suite(kinematics kinematics activecal::kinematics)
+# orocos-kdl (liborocos-kdl-dev) cross-checks the URDF chains' forward kinematics.
+find_package(orocos_kdl REQUIRED)
+activecal_test_suite(kinematics kinematics activecal::kinematics urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES})
+target_include_directories(kinematics_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 activecal_test_suite(dataset estimation/dataset activecal::dataset)
 activecal_test_suite(closed_form estimation/closed_form activecal::closed_form opencv_calib3d opencv_imgproc)
 activecal_test_suite(simulation estimation/simulation activecal::simulation)
