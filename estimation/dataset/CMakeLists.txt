@@ -6,9 +6,10 @@ add_library(activecal_dataset
   dataset_io.cc
   estimate.cc
   json_emit.cc
+  pose_formats.cc
   section_readers.cc
   target_layout.cc
   yaml_reader.cc
   yaml_writer.cc)
 add_library(activecal::dataset ALIAS activecal_dataset)
-target_link_libraries(activecal_dataset PUBLIC activecal::kinematics yaml-cpp glog::glog)
+target_link_libraries(activecal_dataset PUBLIC activecal::kinematics yaml-cpp glog::glog PRIVATE opencv_core)

@@ -4,6 +4,10 @@
 
 namespace activecal {
 
+const char* HandEyeSetupName(HandEyeSetup setup) {
+  return setup == HandEyeSetup::kEyeToHand ? "eye_to_hand" : "eye_in_hand";
+}
+
 Rigid3d ObservationBaseFromHand(const RobotModel& robot, const Observation& observation,
                                 const Eigen::VectorXd* joint_offsets) {
   if (observation.base_from_hand) return *observation.base_from_hand;

@@ -58,8 +58,39 @@ struct LandmarkSection {
   std::vector<Sphere3d> spheres;
 };
 
+// Where the camera is (the `robot.setup` extension, datasets/FORMAT.md). The
+// chain is the same in both; the setup says what its parts are physically.
+//   eye_in_hand  the camera on the hand: observations give base_from_hand,
+//                hand_from_camera is the hand-eye transform, a fixed arm's
+//                station (world = landmark frame) is landmark_from_base.
+//   eye_to_hand  the camera fixed, the landmark on the hand: the chain is
+//                the eye-in-hand one read backwards, so observations give
+//                hand_from_base, `hand_from_camera` is base_from_camera and
+//                the station is landmark_from_hand.
+enum class HandEyeSetup { kEyeInHand, kEyeToHand };
+const char* HandEyeSetupName(HandEyeSetup setup);  // "eye_in_hand", "eye_to_hand"
+
+// The names of the physical frames (the `robot.frames` extension), used to
+// label exported transforms (URDF joints, ROS static transforms).
+struct FrameNames {
+  std::string base = "base_link";
+  std::string hand = "tool0";
+  std::string camera = "camera_optical_frame";  // x right, y down, z forward (ROS optical frame)
+  std::string landmark = "calibration_target";
+};
+
 struct RobotSection {
   RobotModel model;  // base type, base_from_arm, arm_dh, hand_from_camera (nominal)
+  HandEyeSetup setup = HandEyeSetup::kEyeInHand;  // robot.setup
+  bool has_frames = false;                        // robot.frames given
+  FrameNames frames;
+  // robot.urdf, robot.base_link, robot.tip_link: the arm from a URDF file
+  // (path as written, relative to the dataset folder) instead of arm_dh;
+  // model.arm then holds the chain (kinematics/urdf_chain.h). `urdf_xml` is
+  // the file's text, so that a dataset can be written elsewhere with it.
+  std::string urdf;
+  std::string urdf_xml;
+  std::string base_link, tip_link;
 };
 
 struct Station {

@@ -14,6 +14,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -21,6 +22,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <set>
 #include <system_error>
 #include <utility>
@@ -55,6 +57,17 @@ using yaml::ShortNumber;
 
 // A conic has 5 degrees of freedom, so fewer edge points cannot fix one.
 constexpr int kMinConicEdgePoints = 5;
+
+// What one read carries along: the folder, the options, the pose reader
+// (which counts re-orthonormalised rotations for the warning) and, for the
+// writer's check of its own bytes, the URDF text to use instead of reading
+// the file (which may not be written yet).
+struct ReadContext {
+  std::string dir;
+  DatasetReadOptions options;
+  PoseReader poses;
+  const std::string* urdf_text = nullptr;
+};
 
 // ---------------------------------------------------------------------------
 // Reading.
@@ -95,12 +108,12 @@ CameraSection ParseCamera(const Node& node) {
   return section;
 }
 
-LandmarkSection ParseLandmark(const Node& node, bool with_target = true);
+LandmarkSection ParseLandmark(const Node& node, ReadContext& ctx, bool with_target = true);
 
 // `landmark.target` (a FORMAT.md extension): the target expands to points,
 // segments and circles. Lists given beside it (our writer emits them, for
 // readers that do not know targets) must be the expansion exactly.
-LandmarkSection ParseLandmarkTarget(const Node& node, const Rigid3d& world_from_landmark) {
+LandmarkSection ParseLandmarkTarget(const Node& node, const Rigid3d& world_from_landmark, ReadContext& ctx) {
   const TargetDescription target = ParseTargetDescription(node.Required("target"));
   LandmarkSection expanded = TargetLandmark(target);
   expanded.world_from_landmark = world_from_landmark;
@@ -119,7 +132,7 @@ LandmarkSection ParseLandmarkTarget(const Node& node, const Rigid3d& world_from_
     }
     copy["points"] = points;
   }
-  LandmarkSection listed = ParseLandmark(Node(copy, node.path()), /*with_target=*/false);
+  LandmarkSection listed = ParseLandmark(Node(copy, node.path()), ctx, /*with_target=*/false);
   const auto mismatch = [&](const char* what) {
     Fail(Join(node.path(), what), std::string("differs from the expansion of landmark.target (") +
                                       TargetTypeName(target.type) + "); give the target alone or its exact " +
@@ -144,10 +157,10 @@ LandmarkSection ParseLandmarkTarget(const Node& node, const Rigid3d& world_from_
   return expanded;
 }
 
-LandmarkSection ParseLandmark(const Node& node, bool with_target) {
+LandmarkSection ParseLandmark(const Node& node, ReadContext& ctx, bool with_target) {
   LandmarkSection landmark;
-  landmark.world_from_landmark = node.Required("world_from_landmark").Pose();
-  if (with_target && node.Optional("target")) return ParseLandmarkTarget(node, landmark.world_from_landmark);
+  landmark.world_from_landmark = ctx.poses.Read(node.Required("world_from_landmark"));
+  if (with_target && node.Optional("target")) return ParseLandmarkTarget(node, landmark.world_from_landmark, ctx);
   ParseLandmarkFeatures(node, &landmark);
   return landmark;
 }
@@ -159,25 +172,83 @@ BaseType ParseBaseType(const Node& node) {
   Fail(node.path(), "expected 'planar' or 'spatial', got '" + Printable(base) + "'");
 }
 
-RobotSection ParseRobot(const Node& node) {
+// robot.setup and robot.frames (datasets/FORMAT.md, "Extensions").
+void ParseSetupAndFrames(const Node& node, RobotSection* robot) {
+  if (const Node setup = node.Optional("setup")) {
+    const std::string name = setup.String();
+    if (name == "eye_in_hand") {
+      robot->setup = HandEyeSetup::kEyeInHand;
+    } else if (name == "eye_to_hand") {
+      robot->setup = HandEyeSetup::kEyeToHand;
+    } else {
+      Fail(setup.path(), "expected eye_in_hand or eye_to_hand, got '" + Printable(name) + "'");
+    }
+  }
+  if (const Node frames = node.Optional("frames")) {
+    frames.RequireMap();
+    robot->has_frames = true;
+    const auto name = [&frames](const char* key, std::string* out) {
+      if (!frames.Optional(key)) return;
+      *out = frames.Required(key).String();
+      if (out->empty()) Fail(Join(frames.path(), key), "empty frame name");
+    };
+    name("base", &robot->frames.base);
+    name("hand", &robot->frames.hand);
+    name("camera", &robot->frames.camera);
+    name("landmark", &robot->frames.landmark);
+  }
+}
+
+// robot.urdf with robot.base_link and robot.tip_link: the arm from a URDF
+// file relative to the dataset folder (kinematics/urdf_chain.h).
+void ParseUrdfArm(const Node& node, ReadContext& ctx, RobotSection* robot) {
+  const Node urdf = node.Required("urdf");
+  robot->urdf = urdf.String();
+  if (robot->urdf.empty()) Fail(urdf.path(), "empty path");
+  robot->base_link = node.Required("base_link").String();
+  robot->tip_link = node.Required("tip_link").String();
+  if (ctx.urdf_text != nullptr) {
+    robot->urdf_xml = *ctx.urdf_text;
+  } else {
+    const fs::path path = fs::path(robot->urdf).is_absolute() ? fs::path(robot->urdf) : fs::path(ctx.dir) / robot->urdf;
+    try {
+      robot->urdf_xml = yaml::ReadText(path.string());
+    } catch (const yaml::ParseError& e) {
+      Fail(urdf.path(), path.string() + ": " + e.reason);
+    }
+  }
+  auto chain = ParseUrdfChain(robot->urdf_xml, robot->base_link, robot->tip_link);
+  if (!chain.ok()) Fail(urdf.path(), chain.message());
+  robot->model.arm = DhArm(std::make_shared<const UrdfChain>(std::move(chain).value()));
+}
+
+RobotSection ParseRobot(const Node& node, ReadContext& ctx) {
   RobotSection robot;
   RobotModel& m = robot.model;
   m.base = ParseBaseType(node.Required("base"));
-  m.base_from_arm = node.Required("base_from_arm").Pose();
-  // A null arm_dh is an arm without joints (observations then give
-  // base_from_hand).
-  const Node dh = node.Required("arm_dh");
-  std::vector<DhJoint> joints;
-  if (!dh.IsNull()) {
-    dh.RequireSequence();
-    for (size_t i = 0; i < dh.size(); ++i) joints.push_back(ParseDhJoint(dh[i]));
+  m.base_from_arm = ctx.poses.Read(node.Required("base_from_arm"));
+  ParseSetupAndFrames(node, &robot);
+  if (node.Optional("urdf")) {
+    // The arm comes from the URDF: arm_dh, when given, must be empty.
+    const Node dh = node.Optional("arm_dh");
+    if (dh && !dh.IsNull() && dh.ListSize() > 0) Fail(dh.path(), "give either arm_dh or urdf, not both");
+    ParseUrdfArm(node, ctx, &robot);
+  } else {
+    // A null arm_dh is an arm without joints (observations then give
+    // base_from_hand).
+    const Node dh = node.Required("arm_dh");
+    std::vector<DhJoint> joints;
+    if (!dh.IsNull()) {
+      dh.RequireSequence();
+      for (size_t i = 0; i < dh.size(); ++i) joints.push_back(ParseDhJoint(dh[i]));
+    }
+    m.arm = DhArm(std::move(joints));
   }
-  m.arm = DhArm(std::move(joints));
-  m.hand_from_camera = node.Required("hand_from_camera").Pose();
+  m.hand_from_camera = ctx.poses.Read(node.Required("hand_from_camera"));
   return robot;
 }
 
-std::vector<Station> ParseStations(const Node& node, BaseType base) {
+std::vector<Station> ParseStations(const Node& node, BaseType base, ReadContext& ctx) {
   node.RequireSequence();
   std::vector<Station> stations;
   for (size_t i = 0; i < node.size(); ++i) {
@@ -195,7 +266,7 @@ std::vector<Station> ParseStations(const Node& node, BaseType base) {
         if (base != BaseType::kSpatial) {
           Fail(wfb.path(), "world_from_base is for base: spatial; give odometry for base: planar");
         }
-        station.world_from_base = wfb.Pose();
+        station.world_from_base = ctx.poses.Read(wfb);
       }
     }
     stations.push_back(station);
@@ -271,8 +342,46 @@ std::string ParseImage(const Node& node, const std::string& dir, const DatasetRe
   return image;
 }
 
-Observation ParseObservation(const Node& node, const Dataset& d, const std::string& dir,
-                             const DatasetReadOptions& options) {
+// observations[i].joints, in the arm's order; with joint_names (URDF arms)
+// the angles are picked by name, so a controller's full joint state (a
+// gripper's joints too) can be given as it is.
+Eigen::VectorXd ParseJoints(const Node& joints, const Node& names, const RobotSection& robot) {
+  const int n = robot.model.arm.num_joints();
+  if (n == 0) Fail(joints.path(), "joints given but robot.arm_dh is empty");
+  if (!names) {
+    const std::string why = robot.model.arm.is_urdf()
+                                ? "the URDF chain from " + robot.base_link + " to " + robot.tip_link + " has " +
+                                      Plural(static_cast<size_t>(n), "movable joint") + "; or give joint_names"
+                                : "the DH table has " + Plural(static_cast<size_t>(n), "joint");
+    return joints.Numbers(static_cast<size_t>(n), why);
+  }
+  if (!robot.model.arm.is_urdf()) Fail(names.path(), "joint_names need robot.urdf (a DH table's joints have no names)");
+  names.RequireSequence();
+  const std::vector<double> values = joints.NumberList();
+  if (values.size() != names.size()) {
+    Fail(joints.path(), "expected " + Plural(names.size(), "number") + " (as joint_names has), got " +
+                            std::to_string(values.size()));
+  }
+  std::vector<std::string> given;
+  for (size_t i = 0; i < names.size(); ++i) {
+    given.push_back(names[i].String());
+    for (size_t j = 0; j < i; ++j) {
+      if (given[j] == given[i]) Fail(names[i].path(), "joint '" + Printable(given[i]) + "' is named twice");
+    }
+  }
+  const std::vector<std::string> chain = robot.model.arm.urdf()->JointNames();
+  Eigen::VectorXd q(n);
+  for (int k = 0; k < n; ++k) {
+    const auto it = std::find(given.begin(), given.end(), chain[k]);
+    if (it == given.end()) Fail(names.path(), "joint '" + Printable(chain[k]) + "' of the URDF chain is missing");
+    q[k] = values[static_cast<size_t>(it - given.begin())];
+  }
+  return q;
+}
+
+Observation ParseObservation(const Node& node, const Dataset& d, ReadContext& ctx) {
+  const std::string& dir = ctx.dir;
+  const DatasetReadOptions& options = ctx.options;
   Observation obs;
   const Node station = node.Required("station");
   obs.station = station.Integer();
@@ -286,12 +395,12 @@ Observation ParseObservation(const Node& node, const Dataset& d, const std::stri
   const Node bfh = node.Optional("base_from_hand");
   if (joints && bfh) Fail(node.path(), "give exactly one of joints and base_from_hand, got both");
   if (!joints && !bfh) Fail(node.path(), "give exactly one of joints and base_from_hand, got neither");
+  const Node names = node.Optional("joint_names");
   if (joints) {
-    const int n = d.robot.model.arm.num_joints();
-    if (n == 0) Fail(joints.path(), "joints given but robot.arm_dh is empty");
-    obs.joints = joints.Numbers(static_cast<size_t>(n), "the DH table has " + Plural(static_cast<size_t>(n), "joint"));
+    obs.joints = ParseJoints(joints, names, d.robot);
   } else {
-    obs.base_from_hand = bfh.Pose();
+    if (names) Fail(names.path(), "joint_names given without joints");
+    obs.base_from_hand = ctx.poses.Read(bfh);
   }
   if (const Node image = node.Optional("image")) obs.image = ParseImage(image, dir, options);
   std::set<int> seen_points, seen_segments, seen_circles, seen_spheres;
@@ -310,25 +419,25 @@ Observation ParseObservation(const Node& node, const Dataset& d, const std::stri
   return obs;
 }
 
-Dataset ParseDatasetRoot(const Node& root, const std::string& dir, const DatasetReadOptions& options) {
+Dataset ParseDatasetRoot(const Node& root, ReadContext& ctx) {
   root.RequireMap();
   CheckFormat(root, kDatasetFormat);
   Dataset d;
   d.name = root.Required("name").String();
   d.camera = ParseCamera(root.Required("camera"));
-  d.landmark = ParseLandmark(root.Required("landmark"));
-  d.robot = ParseRobot(root.Required("robot"));
-  d.stations = ParseStations(root.Required("stations"), d.robot.model.base);
+  d.landmark = ParseLandmark(root.Required("landmark"), ctx);
+  d.robot = ParseRobot(root.Required("robot"), ctx);
+  d.stations = ParseStations(root.Required("stations"), d.robot.model.base, ctx);
   const Node observations = root.Required("observations");
   observations.RequireSequence();
   d.observations.reserve(observations.size());
   for (size_t i = 0; i < observations.size(); ++i) {
-    d.observations.push_back(ParseObservation(observations[i], d, dir, options));
+    d.observations.push_back(ParseObservation(observations[i], d, ctx));
   }
   return d;
 }
 
-GroundTruth ParseGroundTruthRoot(const Node& root, const Dataset& dataset) {
+GroundTruth ParseGroundTruthRoot(const Node& root, const Dataset& dataset, PoseReader& poses) {
   root.RequireMap();
   CheckFormat(root, kGroundTruthFormat);
   GroundTruth truth;
@@ -338,7 +447,7 @@ GroundTruth ParseGroundTruthRoot(const Node& root, const Dataset& dataset) {
   // Sensor pitch and size are specifications, shared with the dataset.
   truth.camera = dataset.camera.camera;
   truth.num_distortion = ParseIntrinsics(cam, &truth.camera);
-  truth.hand_from_camera = root.Required("hand_from_camera").Pose();
+  truth.hand_from_camera = poses.Read(root.Required("hand_from_camera"));
   const Node stations = root.Required("stations");
   stations.RequireSequence();
   if (stations.size() != dataset.stations.size()) {
@@ -357,7 +466,7 @@ GroundTruth ParseGroundTruthRoot(const Node& root, const Dataset& dataset) {
         Fail(s.path(), "expected {rotation, translation} as world_from_base (the dataset's base is "
                        "spatial), got " + Describe(s.yaml()));
       }
-      truth.spatial_stations.push_back(s.Pose());
+      truth.spatial_stations.push_back(poses.Read(s));
     }
   }
   return truth;
@@ -399,7 +508,8 @@ void ForEachItem(const YAML::Node& parent, const std::string& parent_key, const 
 void CollectUnknownPose(const YAML::Node& parent, const std::string& parent_key, const char* name,
                         std::vector<std::string>* out) {
   if (!parent.IsMap() || !parent[name]) return;
-  CollectUnknown(parent[name], Join(parent_key, name), {"rotation", "translation"}, out);
+  CollectUnknown(parent[name], Join(parent_key, name),
+                 {"rotation", "quaternion_wxyz", "quaternion_xyzw", "translation"}, out);
 }
 
 std::vector<std::string> UnknownKeysOf(const YAML::Node& root) {
@@ -425,7 +535,13 @@ std::vector<std::string> UnknownKeysOf(const YAML::Node& root) {
     CollectUnknown(n, k, {"center", "radius"}, &out);
   });
   const YAML::Node robot = root["robot"];
-  CollectUnknown(robot, "robot", {"base", "base_from_arm", "arm_dh", "hand_from_camera"}, &out);
+  CollectUnknown(robot, "robot",
+                 {"base", "base_from_arm", "arm_dh", "hand_from_camera", "setup", "frames", "urdf", "base_link",
+                  "tip_link"},
+                 &out);
+  if (robot.IsMap() && robot["frames"]) {
+    CollectUnknown(robot["frames"], "robot.frames", {"base", "hand", "camera", "landmark"}, &out);
+  }
   CollectUnknownPose(robot, "robot", "base_from_arm", &out);
   CollectUnknownPose(robot, "robot", "hand_from_camera", &out);
   ForEachItem(robot, "robot", "arm_dh", [&](const YAML::Node& n, const std::string& k) {
@@ -437,7 +553,7 @@ std::vector<std::string> UnknownKeysOf(const YAML::Node& root) {
   });
   ForEachItem(root, "", "observations", [&](const YAML::Node& n, const std::string& k) {
     CollectUnknown(n, k,
-                   {"station", "joints", "base_from_hand", "image", "points", "segments", "conics"},
+                   {"station", "joints", "joint_names", "base_from_hand", "image", "points", "segments", "conics"},
                    &out);
     CollectUnknownPose(n, k, "base_from_hand", &out);
     ForEachItem(n, k, "points", [&](const YAML::Node& p, const std::string& pk) {
@@ -547,12 +663,33 @@ void EmitDhJoint(YAML::Emitter& out, const DhJoint& j) {
   out << YAML::EndMap;
 }
 
-void EmitRobot(YAML::Emitter& out, const RobotModel& robot) {
+// The extensions (setup, frames, urdf) only when they say something, so
+// that a dataset without them is written as before.
+void EmitRobot(YAML::Emitter& out, const RobotSection& section) {
+  const RobotModel& robot = section.model;
   out << YAML::Key << "robot" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "base" << YAML::Value << BaseName(robot.base);
   EmitPose(out, "base_from_arm", robot.base_from_arm);
-  BeginList(out, "arm_dh", robot.arm.joints().empty());
-  for (const DhJoint& j : robot.arm.joints()) EmitDhJoint(out, j);
+  if (section.setup != HandEyeSetup::kEyeInHand) {
+    out << YAML::Key << "setup" << YAML::Value << HandEyeSetupName(section.setup);
+  }
+  if (section.has_frames) {
+    out << YAML::Key << "frames" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "base" << YAML::Value << YAML::DoubleQuoted << section.frames.base;
+    out << YAML::Key << "hand" << YAML::Value << YAML::DoubleQuoted << section.frames.hand;
+    out << YAML::Key << "camera" << YAML::Value << YAML::DoubleQuoted << section.frames.camera;
+    out << YAML::Key << "landmark" << YAML::Value << YAML::DoubleQuoted << section.frames.landmark;
+    out << YAML::EndMap;
+  }
+  if (robot.arm.is_urdf()) {
+    out << YAML::Key << "urdf" << YAML::Value << YAML::DoubleQuoted << section.urdf;
+    out << YAML::Key << "base_link" << YAML::Value << YAML::DoubleQuoted << section.base_link;
+    out << YAML::Key << "tip_link" << YAML::Value << YAML::DoubleQuoted << section.tip_link;
+    BeginList(out, "arm_dh", true);
+  } else {
+    BeginList(out, "arm_dh", robot.arm.joints().empty());
+    for (const DhJoint& j : robot.arm.joints()) EmitDhJoint(out, j);
+  }
   out << YAML::EndSeq;
   EmitPose(out, "hand_from_camera", robot.hand_from_camera);
   out << YAML::EndMap;
@@ -630,7 +767,7 @@ std::string EmitDataset(const Dataset& d) {
   out << YAML::Key << "name" << YAML::Value << YAML::DoubleQuoted << d.name;
   EmitCamera(out, d.camera);
   EmitLandmark(out, d.landmark);
-  EmitRobot(out, d.robot.model);
+  EmitRobot(out, d.robot);
   EmitStations(out, d.stations);
   BeginList(out, "observations", d.observations.empty());
   for (const Observation& o : d.observations) EmitObservation(out, o);
@@ -661,7 +798,8 @@ std::string EmitGroundTruth(const GroundTruth& t) {
 
 }  // namespace
 
-StatusOr<Dataset> ReadDataset(const std::string& dir, const DatasetReadOptions& options) {
+StatusOr<Dataset> ReadDataset(const std::string& dir, const DatasetReadOptions& options,
+                              std::vector<std::string>* warnings) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
     if (fs::exists(dir, ec)) {
@@ -671,9 +809,20 @@ StatusOr<Dataset> ReadDataset(const std::string& dir, const DatasetReadOptions& 
   }
   const std::optional<std::string> path = FindFile(dir, "dataset");
   if (!path) return Status::Error(dir + ": no dataset.yaml or dataset.json in the folder");
-  return Guarded<Dataset>(*path, [&]() {
-    return ParseDatasetRoot(yaml::LoadFile(*path), dir, options);
-  });
+  ReadContext ctx;
+  ctx.dir = dir;
+  ctx.options = options;
+  StatusOr<Dataset> d = Guarded<Dataset>(*path, [&]() { return ParseDatasetRoot(yaml::LoadFile(*path), ctx); });
+  if (d.ok()) {
+    for (const std::string& w : ctx.poses.Warnings(*path)) {
+      if (warnings != nullptr) {
+        warnings->push_back(w);
+      } else {
+        LOG(WARNING) << w;
+      }
+    }
+  }
+  return d;
 }
 
 std::vector<std::string> UnknownDatasetKeys(const std::string& dir) {
@@ -691,9 +840,11 @@ std::optional<std::string> FindGroundTruth(const std::string& dir) {
 StatusOr<GroundTruth> ReadGroundTruth(const std::string& dir, const Dataset& dataset) {
   const std::optional<std::string> path = FindGroundTruth(dir);
   if (!path) return Status::Error(dir + ": no ground_truth.yaml or ground_truth.json in the folder");
-  return Guarded<GroundTruth>(*path, [&]() {
-    return ParseGroundTruthRoot(yaml::LoadFile(*path), dataset);
-  });
+  PoseReader poses;
+  StatusOr<GroundTruth> truth =
+      Guarded<GroundTruth>(*path, [&]() { return ParseGroundTruthRoot(yaml::LoadFile(*path), dataset, poses); });
+  for (const std::string& w : poses.Warnings(*path)) LOG(WARNING) << w;
+  return truth;
 }
 
 Status WriteDataset(const Dataset& dataset, const std::string& dir) {
@@ -702,12 +853,26 @@ Status WriteDataset(const Dataset& dataset, const std::string& dir) {
   if (!text.ok()) return text.status();
   // Never write what the reader would refuse (NaN, bad ids, ...): check the
   // bytes with the reader itself, images aside (they may be written later).
-  DatasetReadOptions no_images;
-  no_images.check_images = false;
+  ReadContext ctx;
+  ctx.dir = dir;
+  ctx.options.check_images = false;
+  ctx.urdf_text = dataset.robot.model.arm.is_urdf() ? &dataset.robot.urdf_xml : nullptr;
   StatusOr<Dataset> check = Guarded<Dataset>(path, [&]() {
-    return ParseDatasetRoot(Node(yaml::ParseText(*text, path), ""), dir, no_images);
+    return ParseDatasetRoot(Node(yaml::ParseText(*text, path), ""), ctx);
   });
   if (!check.ok()) return Status::Error("refusing to write an invalid dataset: " + check.message());
+  // A URDF named relative to the folder goes with it (its text is part of
+  // the dataset), written before the dataset that names it.
+  if (dataset.robot.model.arm.is_urdf() && !fs::path(dataset.robot.urdf).is_absolute()) {
+    const std::string urdf_path = (fs::path(dir) / dataset.robot.urdf).string();
+    std::error_code ec;
+    const StatusOr<std::string> present =
+        fs::exists(urdf_path, ec) ? Guarded<std::string>(urdf_path, [&]() { return yaml::ReadText(urdf_path); })
+                                  : StatusOr<std::string>(Status::Error("absent"));
+    if (!present.ok() || *present != dataset.robot.urdf_xml) {
+      if (Status s = WriteFileAtomically(urdf_path, dataset.robot.urdf_xml); !s.ok()) return s;
+    }
+  }
   return WriteFileAtomically(path, *text);
 }
 
@@ -721,7 +886,8 @@ Status WriteGroundTruth(const GroundTruth& truth, const std::string& dir) {
   stub.robot.model.base = truth.base;
   stub.stations.resize(truth.num_stations());
   StatusOr<GroundTruth> check = Guarded<GroundTruth>(path, [&]() {
-    return ParseGroundTruthRoot(Node(yaml::ParseText(*text, path), ""), stub);
+    PoseReader poses;
+    return ParseGroundTruthRoot(Node(yaml::ParseText(*text, path), ""), stub, poses);
   });
   if (!check.ok()) {
     return Status::Error("refusing to write invalid ground truth: " + check.message());

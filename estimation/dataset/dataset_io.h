@@ -20,10 +20,13 @@ struct DatasetReadOptions {
 
 // Reads DIR/dataset.yaml, else DIR/dataset.json, and validates it fully:
 // required keys, lengths, numbers (no NaN or Inf), positive pitch and focal
-// length, orthonormal rotations (to 1e-6), ids in range, station indices in
-// range, joint counts equal to the DH table, images present.
-// Error messages read "FILE: KEY: reason".
-StatusOr<Dataset> ReadDataset(const std::string& dir, const DatasetReadOptions& options = {});
+// length, rotations (orthonormal to 1e-6, or to 1e-3 and re-orthonormalised
+// with a warning), ids in range, station indices in range, joint counts
+// equal to the DH table or URDF chain, images present.
+// Error messages read "FILE: KEY: reason". `warnings` (may be null: then
+// they are logged) receives one line per kind of repair made.
+StatusOr<Dataset> ReadDataset(const std::string& dir, const DatasetReadOptions& options = {},
+                              std::vector<std::string>* warnings = nullptr);
 
 // Key paths in DIR's dataset file that the contract does not define (e.g.
 // "camera.pixel_pich"). The reader ignores them, so that the format can be

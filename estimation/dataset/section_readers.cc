@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "estimation/dataset/pose_formats.h"
 #include "estimation/dataset/target_layout.h"
 
 namespace activecal {
@@ -29,7 +30,48 @@ Sphere3d ParseSphere(const Node& node) {
   return sphere;
 }
 
+// The rotation of a pose node: 3 rows, or one of the two quaternion keys.
+Eigen::Quaterniond ParsePoseRotation(const Node& node, std::string* warning) {
+  const Node rotation = node.Optional("rotation");
+  const Node wxyz = node.Optional("quaternion_wxyz");
+  const Node xyzw = node.Optional("quaternion_xyzw");
+  const int given = (rotation ? 1 : 0) + (wxyz ? 1 : 0) + (xyzw ? 1 : 0);
+  if (given == 0) Fail(Join(node.path(), "rotation"), "missing required key (or quaternion_wxyz / quaternion_xyzw)");
+  if (given > 1) Fail(node.path(), "give exactly one of rotation, quaternion_wxyz and quaternion_xyzw");
+  if (rotation) {
+    const std::string expected = "expected a 3x3 rotation [[r11, r12, r13], [r21, ...], [r31, ...]]";
+    if (!rotation.IsSequence()) Fail(rotation.path(), expected + ", got " + yaml::Describe(rotation.yaml()));
+    if (rotation.size() != 3) Fail(rotation.path(), expected + ", got " + yaml::Plural(rotation.size(), "row"));
+    Eigen::Matrix3d r;
+    for (size_t i = 0; i < 3; ++i) r.row(static_cast<Eigen::Index>(i)) = rotation[i].Vector3();
+    auto checked = CheckedRotation(r, warning);
+    if (!checked.ok()) Fail(rotation.path(), checked.message());
+    return Eigen::Quaterniond(*checked);
+  }
+  const Node& q = wxyz ? wxyz : xyzw;
+  const Eigen::VectorXd v = q.Numbers(4, wxyz ? "w, x, y, z" : "x, y, z, w");
+  const Eigen::Vector4d as_wxyz = wxyz ? Eigen::Vector4d(v[0], v[1], v[2], v[3]) : Eigen::Vector4d(v[3], v[0], v[1], v[2]);
+  auto checked = CheckedQuaternion(as_wxyz, warning);
+  if (!checked.ok()) Fail(q.path(), checked.message());
+  return *checked;
+}
+
 }  // namespace
+
+Rigid3d PoseReader::Read(const Node& node) {
+  node.RequireMap();
+  std::string warning;
+  const Eigen::Quaterniond q = ParsePoseRotation(node, &warning);
+  const Eigen::Vector3d t = node.Required("translation").Vector3();
+  if (!warning.empty() && repaired_++ == 0) first_ = node.path() + ": " + warning;
+  return Rigid3d(q, t);
+}
+
+std::vector<std::string> PoseReader::Warnings(const std::string& file) const {
+  if (repaired_ == 0) return {};
+  return {file + ": " + std::to_string(repaired_) + (repaired_ == 1 ? " pose" : " poses") +
+          " re-orthonormalised (rotation not orthonormal to 1e-6, within 1e-3), the first " + first_};
+}
 
 void ParsePixelPitch(const Node& pitch, Camera* camera) {
   const Eigen::VectorXd p = pitch.Numbers(2, "dx, dy in m/px");

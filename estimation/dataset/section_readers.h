@@ -5,6 +5,9 @@
 #ifndef ACTIVECAL_ESTIMATION_DATASET_SECTION_READERS_H_
 #define ACTIVECAL_ESTIMATION_DATASET_SECTION_READERS_H_
 
+#include <string>
+#include <vector>
+
 #include "estimation/dataset/dataset.h"
 #include "estimation/dataset/target_description.h"
 #include "estimation/dataset/yaml_reader.h"
@@ -12,6 +15,23 @@
 #include "kinematics/dh_arm.h"
 
 namespace activecal {
+
+// The contract's poses (datasets/FORMAT.md, "Conventions": Poses):
+// {rotation: 3 rows, translation} or {quaternion_wxyz: [w, x, y, z] |
+// quaternion_xyzw: [x, y, z, w], translation}. A rotation (or quaternion
+// norm) off by more than 1e-6 but at most 1e-3 is re-orthonormalised and
+// counted, so that a file written with rounded numbers reads with one
+// warning instead of being refused; beyond 1e-3 it is refused.
+class PoseReader {
+ public:
+  Rigid3d Read(const yaml::Node& node);
+  // One line naming the count and the first such pose, or nothing.
+  std::vector<std::string> Warnings(const std::string& file) const;
+
+ private:
+  int repaired_ = 0;
+  std::string first_;  // "key: what"
+};
 
 // camera.pixel_pitch: [dx, dy] in m/px, both positive.
 void ParsePixelPitch(const yaml::Node& pitch, Camera* camera);

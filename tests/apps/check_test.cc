@@ -112,8 +112,8 @@ const std::vector<Edit> kEdits = {
     {"JointCount", "dataset.json", "[-0.02, 0.1, -0.1, 0.0, 0.01]", "[-0.02, 0.1, -0.1, 0.0]",
      {"observations[0].joints: expected 5 numbers (the DH table has 5 joints), got 4"}},
     {"RotationNotOrthonormal", "dataset.json", "[[0, 0, 1], [1, 0, 0], [0, 1, 0]]",
-     "[[0, 0, 1.001], [1, 0, 0], [0, 1, 0]]",
-     {"robot.hand_from_camera.rotation: rotation not orthonormal to 1e-6"}},
+     "[[0, 0, 1.01], [1, 0, 0], [0, 1, 0]]",
+     {"robot.hand_from_camera.rotation: rotation not orthonormal to 1e-3"}},
     {"BothJointsAndBaseFromHand", "dataset.json", "\"station\": 1,",
      "\"station\": 1, \"base_from_hand\": {\"rotation\": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "
      "\"translation\": [0, 0, 1]},",

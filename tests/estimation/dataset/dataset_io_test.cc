@@ -936,18 +936,34 @@ TEST_P(DatasetBadInput, NegativeStation) {
             {"observations[2].station", "station index -1 out of range"});
 }
 
+// Beyond 1e-3 a rotation is refused (datasets/FORMAT.md, Conventions: Poses);
+// within it, re-orthonormalised with a warning (DatasetIo tests below).
 TEST_P(DatasetBadInput, RotationNotOrthonormal) {
   ExpectBad([](YAML::Node& r) {
     YAML::Node row = r["landmark"]["world_from_landmark"]["rotation"][0];
-    row[0] = row[0].as<double>() + 1e-4;
-  }, {"landmark.world_from_landmark.rotation", "rotation not orthonormal to 1e-6"});
+    row[0] = row[0].as<double>() + 1e-2;
+  }, {"landmark.world_from_landmark.rotation", "rotation not orthonormal to 1e-3"});
 }
 
 TEST_P(DatasetBadInput, RotationIsAReflection) {
   ExpectBad([](YAML::Node& r) {
     YAML::Node rot = r["robot"]["hand_from_camera"]["rotation"];
     for (int j = 0; j < 3; ++j) rot[2][j] = -rot[2][j].as<double>();
-  }, {"robot.hand_from_camera.rotation", "rotation not orthonormal to 1e-6"});
+  }, {"robot.hand_from_camera.rotation", "rotation is a reflection (det -1)"});
+}
+
+TEST_P(DatasetBadInput, QuaternionNotUnit) {
+  ExpectBad([](YAML::Node& r) {
+    YAML::Node pose = r["robot"]["hand_from_camera"];
+    pose.remove("rotation");
+    pose["quaternion_wxyz"] = std::vector<double>{0.5, 0.5, 0.5, 0.6};
+  }, {"robot.hand_from_camera.quaternion_wxyz", "quaternion norm 1.05 is not 1 (to 1e-3)"});
+}
+
+TEST_P(DatasetBadInput, RotationAndQuaternionBoth) {
+  ExpectBad([](YAML::Node& r) {
+    r["robot"]["hand_from_camera"]["quaternion_xyzw"] = std::vector<double>{0.0, 0.0, 0.0, 1.0};
+  }, {"robot.hand_from_camera", "give exactly one of rotation, quaternion_wxyz and quaternion_xyzw"});
 }
 
 TEST_P(DatasetBadInput, RotationWithinToleranceIsAccepted) {
@@ -1083,7 +1099,7 @@ TEST_F(GroundTruthBadInput, NegativeFocalLength) {
 
 TEST_F(GroundTruthBadInput, RotationNotOrthonormal) {
   ExpectBad([](YAML::Node& r) { r["hand_from_camera"]["rotation"][1][1] = 3.0; },
-            {"hand_from_camera.rotation", "rotation not orthonormal to 1e-6"});
+            {"hand_from_camera.rotation", "rotation not orthonormal to 1e-3"});
 }
 
 // The hand-written JSON dataset "from a tool outside the project".
