@@ -2,6 +2,7 @@
 # OpenCV, the IRL-2001 detector, sub-pixel edges, image datasets and the
 # importers of public real image sets.
 add_library(activecal_detection
+  folder_import.cc
   grey_image.cc
   image_detection.cc
   irl_detector.cc

@@ -358,6 +358,7 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
   d.landmark = TargetLandmark(result.target);
   d.landmark.target = result.target;
   d.robot.model.base = BaseType::kSpatial;
+  if (source == RealSource::kVispEyeToHand) d.robot.setup = HandEyeSetup::kEyeToHand;
   const bool per_view_stations = source == RealSource::kVispChessboard || source == RealSource::kVispCircles;
   d.stations.resize(per_view_stations ? used.size() : 1);
   const fs::path out_dir = fs::absolute(options.dataset_dir.empty() ? "." : options.dataset_dir);
@@ -375,6 +376,11 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
     result.image_files.push_back(used[i].file);
   }
   return result;
+}
+
+int DisambiguateSymmetricBoards(const TargetDescription& target, const std::vector<Rigid3d>& base_from_hand,
+                                const cv::Size& image_size, std::vector<TargetDetection>* detections) {
+  return Disambiguate(target, base_from_hand, image_size, detections);
 }
 
 }  // namespace activecal

@@ -94,6 +94,13 @@ struct RealImportResult {
   std::vector<std::string> image_files;  // absolute paths, in observation order
 };
 
+// RealImportOptions::disambiguate_symmetric_boards for any import: reverses
+// the corner order of the views whose rotation relative to the first view
+// disagrees with the robot's (base_from_hand or hand_from_base: the
+// relative rotation angles are the same). Returns the views flipped.
+int DisambiguateSymmetricBoards(const TargetDescription& target, const std::vector<Rigid3d>& base_from_hand,
+                                const cv::Size& image_size, std::vector<TargetDetection>* detections);
+
 // Imports the set in `input_dir`. Fails (one line) when the folder or its
 // pose file is missing or malformed, or when no image is usable.
 StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& input_dir,

@@ -1,0 +1,501 @@
+#include "estimation/detection/folder_import.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "estimation/dataset/target_layout.h"
+#include "estimation/dataset/yaml_reader.h"
+#include "estimation/detection/real_import.h"
+
+namespace activecal {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+bool IsImageFile(const fs::path& p) {
+  static const char* kExtensions[] = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm"};
+  const std::string ext = Lower(p.extension().string());
+  for (const char* e : kExtensions)
+    if (ext == e) return true;
+  return false;
+}
+
+// Regular, visible files of a folder that `keep` accepts, in natural order.
+StatusOr<std::vector<fs::path>> ListFiles(const std::string& dir, const char* what, bool (*keep)(const fs::path&)) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return Status::Error(dir + ": " + what + " folder not found");
+  if (!fs::is_directory(dir, ec)) return Status::Error(dir + ": not a folder (" + what + " are read from a folder)");
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.empty() || name[0] == '.') continue;
+    std::error_code e2;
+    if (!fs::is_regular_file(entry.path(), e2)) continue;
+    if (keep(entry.path())) files.push_back(entry.path());
+  }
+  if (ec) return Status::Error(dir + ": cannot list: " + ec.message());
+  std::sort(files.begin(), files.end(),
+            [](const fs::path& a, const fs::path& b) { return NaturalLess(a.filename().string(), b.filename().string()); });
+  return files;
+}
+
+bool AnyFile(const fs::path&) { return true; }
+
+// The last run of digits in a file stem, or -1 ("image_07" -> 7).
+long LastNumber(const std::string& stem) {
+  size_t end = stem.size();
+  while (end > 0 && !std::isdigit(static_cast<unsigned char>(stem[end - 1]))) --end;
+  size_t begin = end;
+  while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
+  if (begin == end || end - begin > 9) return -1;
+  return std::stol(stem.substr(begin, end - begin));
+}
+
+// One pose file per image: by the same stem, else by the same last number
+// in the stem (ViSP's franka_image-3.png with franka_pose_rPe_3.yaml).
+StatusOr<std::vector<PosedImage>> PairWithPoseFiles(const std::vector<fs::path>& images, const std::string& dir,
+                                                    const PoseConvention& convention,
+                                                    std::vector<std::string>* warnings) {
+  auto files = ListFiles(dir, "pose", AnyFile);
+  if (!files.ok()) return files.status();
+  // Images in the same folder as the poses are not pose files.
+  std::vector<fs::path> poses;
+  for (const fs::path& p : *files)
+    if (!IsImageFile(p)) poses.push_back(p);
+  if (poses.empty()) return Status::Error(dir + ": no pose files in the folder");
+  std::map<std::string, fs::path> by_stem;
+  std::map<long, std::vector<fs::path>> by_number;
+  for (const fs::path& p : poses) {
+    by_stem[p.stem().string()] = p;
+    by_number[LastNumber(p.stem().string())].push_back(p);
+  }
+  std::vector<PosedImage> pairs;
+  int repaired = 0;
+  std::string first_repair;
+  for (const fs::path& image : images) {
+    const std::string stem = image.stem().string();
+    fs::path pose;
+    if (by_stem.count(stem)) {
+      pose = by_stem[stem];
+    } else {
+      const long n = LastNumber(stem);
+      const auto it = by_number.find(n);
+      if (n >= 0 && it != by_number.end() && it->second.size() == 1) pose = it->second.front();
+    }
+    if (pose.empty()) {
+      warnings->push_back(image.filename().string() + ": no pose file with its stem or number in " + dir +
+                          ", left out");
+      continue;
+    }
+    std::string warning;
+    auto written = ReadPoseFile(pose.string(), convention, &warning);
+    if (!written.ok()) return written.status();
+    if (!warning.empty() && repaired++ == 0) first_repair = pose.string() + ": " + warning;
+    pairs.push_back(PosedImage{image.string(), pose.string(), written->pose});
+  }
+  if (repaired > 0) {
+    warnings->push_back(std::to_string(repaired) + " pose files' rotations re-orthonormalised (not orthonormal "
+                        "to 1e-6, within 1e-3), the first " + first_repair);
+  }
+  if (pairs.empty()) {
+    return Status::Error(dir + ": no pose file matches an image (pose files are matched by the image's stem, or "
+                               "by the last number in it)");
+  }
+  return pairs;
+}
+
+// The base_from_hand an observation gives for `setup` (see the header).
+Rigid3d ObservedBaseFromHand(const Rigid3d& written, PoseDirection direction, HandEyeSetup setup) {
+  const Rigid3d base_from_hand = ToBaseFromHand(written, direction);
+  return setup == HandEyeSetup::kEyeInHand ? base_from_hand : base_from_hand.Inverse();
+}
+
+// Detects the target in every paired image and builds the dataset.
+StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const FolderImportOptions& options,
+                                          const TargetDescription& target, HandEyeSetup setup,
+                                          PoseDirection direction, std::optional<Rigid3d> hand_from_camera_guess,
+                                          FolderImportResult result) {
+  result.target = target;
+  result.setup = setup;
+  result.poses_are = direction;
+  result.images_total = static_cast<int>(pairs.size());
+  std::vector<TargetDetection> detections;
+  std::vector<PosedImage> used;
+  cv::Size size;
+  for (const PosedImage& p : pairs) {
+    const std::string name = fs::path(p.image).filename().string();
+    cv::Mat image;
+    try {
+      image = cv::imread(p.image, cv::IMREAD_GRAYSCALE);
+    } catch (const cv::Exception& e) {
+      result.warnings.push_back(name + ": cannot be decoded (" + e.msg + "), left out");
+      continue;
+    }
+    if (image.empty()) {
+      result.warnings.push_back(name + ": unreadable or empty, left out");
+      continue;
+    }
+    if (size.area() == 0) size = image.size();
+    if (image.size() != size) {
+      std::ostringstream s;
+      s << name << ": size " << image.cols << "x" << image.rows << " differs from the first image's " << size.width
+        << "x" << size.height << ", left out";
+      result.warnings.push_back(s.str());
+      continue;
+    }
+    auto det = DetectTarget(image, target, options.detect);
+    if (!det.ok()) {
+      result.warnings.push_back(name + ": " + det.message() + ", left out");
+      continue;
+    }
+    detections.push_back(*det);
+    used.push_back(p);
+  }
+  if (used.empty()) {
+    std::ostringstream s;
+    s << "the target (" << TargetTypeName(target.type) << " " << target.rows << " x " << target.cols
+      << ") was found in none of the " << pairs.size() << " images; check --target_rows and --target_cols "
+      << "(a chessboard counts inner corners, a ChArUco board squares)";
+    return Status::Error(s.str());
+  }
+  result.images_used = static_cast<int>(used.size());
+  if (options.disambiguate_symmetric_boards && IsHalfTurnSymmetric(target) && used.size() >= 3) {
+    std::vector<Rigid3d> base_from_hand;
+    for (const PosedImage& p : used) base_from_hand.push_back(ObservedBaseFromHand(p.written_pose, direction, setup));
+    result.boards_flipped = DisambiguateSymmetricBoards(target, base_from_hand, size, &detections);
+  }
+  result.pairs = std::move(pairs);
+
+  Dataset& d = result.dataset;
+  d.name = options.name;
+  d.camera.width = size.width;
+  d.camera.height = size.height;
+  d.camera.has_pixel_pitch = false;
+  d.camera.num_distortion = 5;
+  Camera camera;
+  if (options.intrinsics) {
+    camera = *options.intrinsics;
+  } else {
+    camera.focal_length = size.width;
+    camera.cx = 0.5 * (size.width - 1);
+    camera.cy = 0.5 * (size.height - 1);
+  }
+  camera.pixel_pitch_x = camera.pixel_pitch_y = 1.0;
+  camera.width = size.width;
+  camera.height = size.height;
+  d.camera.camera = camera;
+  d.landmark = TargetLandmark(target);
+  d.landmark.target = target;
+  d.robot.model.base = BaseType::kSpatial;
+  d.robot.setup = setup;
+  if (options.frames) {
+    d.robot.has_frames = true;
+    d.robot.frames = *options.frames;
+  }
+  if (hand_from_camera_guess) d.robot.model.hand_from_camera = *hand_from_camera_guess;
+  d.stations.resize(1);
+  const fs::path out_dir = fs::absolute(options.dataset_dir.empty() ? "." : options.dataset_dir);
+  for (size_t i = 0; i < used.size(); ++i) {
+    Observation o;
+    o.station = 0;
+    o.base_from_hand = ObservedBaseFromHand(used[i].written_pose, direction, setup);
+    const fs::path file = fs::absolute(used[i].image);
+    o.image = options.absolute_image_paths ? file.string() : fs::relative(file, out_dir).generic_string();
+    if (o.image.empty()) o.image = file.string();
+    o.points = detections[i].points;
+    o.segments = detections[i].segments;
+    o.conics = detections[i].conics;
+    d.observations.push_back(std::move(o));
+  }
+  return result;
+}
+
+// The direction and setup to use: the poses file's when it says, the
+// flags' otherwise; a flag that contradicts the file is an error.
+Status Resolve(const FolderImportOptions& options, const PoseFileFacts& facts, const std::string& file,
+               PoseDirection* direction, HandEyeSetup* setup) {
+  if (facts.direction && options.poses_are && *facts.direction != *options.poses_are) {
+    return Status::Error("--poses_are=" + std::string(PoseDirectionName(*options.poses_are)) + " contradicts " +
+                         file + ", whose poses are " + PoseDirectionName(*facts.direction));
+  }
+  if (facts.setup && options.setup && *facts.setup != *options.setup) {
+    return Status::Error("--setup=" + std::string(HandEyeSetupName(*options.setup)) + " contradicts " + file +
+                         ", a " + HandEyeSetupName(*facts.setup) + " calibration");
+  }
+  *direction = facts.direction ? *facts.direction : options.poses_are.value_or(PoseDirection::kBaseFromHand);
+  if (!facts.setup && !options.setup) {
+    return Status::Error("--setup: missing: eye_in_hand (the camera on the hand, the target fixed) or eye_to_hand "
+                         "(the camera fixed, the target on the hand)");
+  }
+  *setup = facts.setup ? *facts.setup : *options.setup;
+  return Status::Ok();
+}
+
+StatusOr<Rigid3d> GuessPose(const yaml::Node& node) {
+  // {x, y, z, qx, qy, qz, qw}, as cal_data.yaml writes its guesses.
+  const Eigen::Vector3d t(node.Required("x").Number(), node.Required("y").Number(), node.Required("z").Number());
+  const Eigen::Vector4d q(node.Required("qw").Number(), node.Required("qx").Number(), node.Required("qy").Number(),
+                          node.Required("qz").Number());
+  auto rotation = CheckedQuaternion(q, nullptr);
+  if (!rotation.ok()) yaml::Fail(node.path(), rotation.message());
+  return Rigid3d(*rotation, t);
+}
+
+}  // namespace
+
+bool NaturalLess(const std::string& a, const std::string& b) {
+  size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    const bool da = std::isdigit(static_cast<unsigned char>(a[i])), db = std::isdigit(static_cast<unsigned char>(b[j]));
+    if (da && db) {
+      size_t ie = i, je = j;
+      while (ie < a.size() && std::isdigit(static_cast<unsigned char>(a[ie]))) ++ie;
+      while (je < b.size() && std::isdigit(static_cast<unsigned char>(b[je]))) ++je;
+      // Compare as numbers: strip leading zeros, then by length, then digits.
+      size_t ia = i, jb = j;
+      while (ia + 1 < ie && a[ia] == '0') ++ia;
+      while (jb + 1 < je && b[jb] == '0') ++jb;
+      if (ie - ia != je - jb) return ie - ia < je - jb;
+      const int c = a.compare(ia, ie - ia, b, jb, je - jb);
+      if (c != 0) return c < 0;
+      if (ie - i != je - j) return ie - i < je - j;  // fewer leading zeros first
+      i = ie;
+      j = je;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i;
+      ++j;
+    }
+  }
+  return a.size() - i < b.size() - j;
+}
+
+Status FolderImportOptions::Validate() const {
+  if (Status s = convention.Validate(); !s.ok()) return s;
+  return ValidateTarget(target);
+}
+
+StatusOr<FolderImportResult> ImportFolder(const FolderImportOptions& options) {
+  if (options.images.empty()) return Status::Error("--images: missing (the folder of images)");
+  if (options.poses.empty()) return Status::Error("--poses: missing (a poses file, or a folder of one per image)");
+  if (Status s = options.Validate(); !s.ok()) return Status::Error("--target: " + s.message());
+  auto images = ListFiles(options.images, "image", IsImageFile);
+  if (!images.ok()) return images.status();
+  if (images->empty()) {
+    return Status::Error(options.images + ": no images (png, jpg, jpeg, bmp, tif, tiff, pgm, ppm) in the folder");
+  }
+  FolderImportResult result;
+  PoseFileFacts facts;
+  std::vector<PosedImage> pairs;
+  std::error_code ec;
+  if (fs::is_directory(options.poses, ec)) {
+    auto paired = PairWithPoseFiles(*images, options.poses, options.convention, &result.warnings);
+    if (!paired.ok()) return paired.status();
+    pairs = std::move(paired).value();
+    result.pose_layout = "one pose file per image, matched by stem";
+  } else {
+    if (!fs::exists(options.poses, ec)) return Status::Error(options.poses + ": poses file not found");
+    auto list = ReadPoseList(options.poses, options.convention);
+    if (!list.ok()) return list.status();
+    facts = list->facts;
+    for (const std::string& w : list->warnings) result.warnings.push_back(w);
+    result.pose_layout = list->layout;
+    if (list->poses.size() != images->size()) {
+      std::ostringstream s;
+      s << options.poses << ": " << list->poses.size() << (list->poses.size() == 1 ? " pose" : " poses") << " ("
+        << list->layout << ") for " << images->size() << " images in " << options.images
+        << ": give one pose per image, in the images' sorted order (first " << images->front().filename().string()
+        << ", last " << images->back().filename().string() << ")";
+      return Status::Error(s.str());
+    }
+    for (size_t i = 0; i < images->size(); ++i) {
+      pairs.push_back(PosedImage{(*images)[i].string(), list->poses[i].where, list->poses[i].pose});
+    }
+  }
+  PoseDirection direction = PoseDirection::kBaseFromHand;
+  HandEyeSetup setup = HandEyeSetup::kEyeInHand;
+  if (Status s = Resolve(options, facts, options.poses, &direction, &setup); !s.ok()) return s;
+  FolderImportOptions with_frames = options;
+  if (!with_frames.frames && facts.frames) with_frames.frames = facts.frames;
+  return BuildDataset(std::move(pairs), with_frames, options.target, setup, direction, std::nullopt,
+                      std::move(result));
+}
+
+StatusOr<FolderImportResult> ImportIndustrialCalibration(const std::string& cal_data,
+                                                         const FolderImportOptions& options) {
+  std::error_code ec;
+  const fs::path file = fs::is_directory(cal_data, ec) ? fs::path(cal_data) / "cal_data.yaml" : fs::path(cal_data);
+  const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+  struct Parsed {
+    std::vector<std::pair<std::string, std::string>> data;  // image, pose (relative to dir)
+    TargetDescription target;
+    std::optional<Camera> intrinsics;
+    bool static_camera = false;
+    std::optional<Rigid3d> camera_guess;
+  };
+  auto parsed = yaml::Guarded<Parsed>(file.string(), [&]() {
+    const yaml::Node root = yaml::LoadFile(file.string());
+    root.RequireMap();
+    Parsed p;
+    const yaml::Node data = root.Required("data");
+    data.RequireSequence();
+    for (size_t i = 0; i < data.size(); ++i) {
+      p.data.emplace_back(data[i].Required("image").String(), data[i].Required("pose").String());
+    }
+    if (p.data.empty()) yaml::Fail("data", "the list is empty");
+    const yaml::Node finder = root.Required("target_finder");
+    const std::string type = finder.Required("type").String();
+    if (type != "CharucoGridTargetFinder") {
+      yaml::Fail("target_finder.type", "'" + yaml::Printable(type) +
+                                           "' is not supported (supported: CharucoGridTargetFinder); import "
+                                           "with --source=folder and --target=... instead");
+    }
+    // industrial_calibration's rows x cols are OpenCV's squaresY x squaresX.
+    p.target.type = TargetType::kCharuco;
+    p.target.rows = finder.Required("rows").Integer();
+    p.target.cols = finder.Required("cols").Integer();
+    p.target.square = finder.Required("chessboard_dim").PositiveNumber();
+    p.target.marker = finder.Required("aruco_marker_dim").PositiveNumber();
+    p.target.dictionary = finder.Required("dictionary").Integer();
+    if (Status s = ValidateTarget(p.target); !s.ok()) yaml::Fail("target_finder", s.message());
+    if (const yaml::Node k = root.Optional("intrinsics")) {
+      Camera c;
+      const double fx = k.Required("fx").PositiveNumber(), fy = k.Required("fy").PositiveNumber();
+      c.focal_length = fy;
+      c.scale_x = fx / fy;
+      c.cx = k.Required("cx").Number();
+      c.cy = k.Required("cy").Number();
+      p.intrinsics = c;
+    }
+    if (const yaml::Node s = root.Optional("static_camera")) p.static_camera = s.Bool();
+    // The camera guess: camera_mount is the base for a static camera, the
+    // tool mount otherwise; either way our hand_from_camera. The target's
+    // guess is not used: its frame depends on the detector's ChArUco board
+    // convention (OpenCV before 4.6 turns the board 180 degrees about x),
+    // and the refinement's other seeds place the target.
+    if (const yaml::Node g = root.Optional("camera_mount_to_camera_guess")) p.camera_guess = *GuessPose(g);
+    return p;
+  });
+  if (!parsed.ok()) return parsed.status();
+  FolderImportResult result;
+  std::vector<PosedImage> pairs;
+  PoseConvention named = options.convention;
+  int repaired = 0;
+  for (const auto& [image, pose] : parsed->data) {
+    const fs::path pose_path = dir / pose;
+    std::string warning;
+    auto written = ReadPoseFile(pose_path.string(), named, &warning);
+    if (!written.ok()) return written.status();
+    if (!warning.empty()) ++repaired;
+    pairs.push_back(PosedImage{(dir / image).string(), pose_path.string(), written->pose});
+  }
+  if (repaired > 0) result.warnings.push_back(std::to_string(repaired) + " pose files re-orthonormalised");
+  result.pose_layout = "cal_data.yaml pairs, poses as x, y, z, qx, qy, qz, qw (the tool mount in the base frame)";
+  FolderImportOptions o = options;
+  if (parsed->intrinsics && !o.intrinsics) o.intrinsics = parsed->intrinsics;
+  if (o.name == "folder") o.name = fs::absolute(dir).filename().string();
+  const HandEyeSetup setup = parsed->static_camera ? HandEyeSetup::kEyeToHand : HandEyeSetup::kEyeInHand;
+  if (options.setup && *options.setup != setup) {
+    return Status::Error("--setup=" + std::string(HandEyeSetupName(*options.setup)) + " contradicts " +
+                         file.string() + " (static_camera: " + (parsed->static_camera ? "true" : "false") + ")");
+  }
+  return BuildDataset(std::move(pairs), o, parsed->target, setup, PoseDirection::kBaseFromHand,
+                      parsed->camera_guess, std::move(result));
+}
+
+StatusOr<Camera> ReadIntrinsicsFile(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return Status::Error(path + ": intrinsics file not found");
+  cv::Mat k, dist;
+  int width = 0, height = 0;
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::READ);
+    if (fs.isOpened()) {
+      fs["camera_matrix"] >> k;
+      fs["distortion_coefficients"] >> dist;
+      if (!fs["image_width"].empty()) fs["image_width"] >> width;
+      if (!fs["image_height"].empty()) fs["image_height"] >> height;
+    }
+  } catch (const cv::Exception&) {
+    k.release();  // not FileStorage: ROS camera_info below
+  }
+  if (k.empty()) {
+    // ViSP's camera XML (vpXmlParserCamera): px, py, u0, v0 and kud (its
+    // distorted model's k1).
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string xml = text.str();
+    const auto tag = [&xml](const std::string& name) -> std::optional<double> {
+      const std::regex re("<" + name + R"(>\s*([-+0-9.eE]+)\s*</)" + name + ">");
+      std::smatch m;
+      if (!std::regex_search(xml, m, re)) return std::nullopt;
+      double v = 0.0;
+      std::istringstream number(m[1].str());
+      if (!(number >> v) || !std::isfinite(v)) return std::nullopt;
+      return v;
+    };
+    const auto px = tag("px"), py = tag("py"), u0 = tag("u0"), v0 = tag("v0"), kud = tag("kud");
+    if (px && py && u0 && v0) {
+      k = (cv::Mat_<double>(3, 3) << *px, 0, *u0, 0, *py, *v0, 0, 0, 1);
+      dist = (cv::Mat_<double>(1, 5) << kud.value_or(0.0), 0, 0, 0, 0);
+    }
+  }
+  if (k.empty()) {
+    // ROS camera_info YAML: camera_matrix: {rows: 3, cols: 3, data: [...]}.
+    try {
+      const YAML::Node root = YAML::LoadFile(path);
+      if (!root.IsMap()) return Status::Error(path + ": not a camera file (OpenCV FileStorage, ROS camera_info YAML or ViSP XML)");
+      const YAML::Node km = root["camera_matrix"]["data"];
+      if (km && km.IsSequence() && km.size() == 9) {
+        k = cv::Mat(3, 3, CV_64F);
+        for (int i = 0; i < 9; ++i) k.at<double>(i / 3, i % 3) = km[i].as<double>();
+        const YAML::Node dm = root["distortion_coefficients"]["data"];
+        if (dm && dm.IsSequence()) {
+          dist = cv::Mat(1, static_cast<int>(dm.size()), CV_64F);
+          for (size_t i = 0; i < dm.size(); ++i) dist.at<double>(0, static_cast<int>(i)) = dm[i].as<double>();
+        }
+      }
+    } catch (const YAML::Exception& e) {
+      return Status::Error(path + ": neither OpenCV FileStorage nor ROS camera_info YAML (" + e.msg + ")");
+    }
+  }
+  if (k.empty() || k.rows != 3 || k.cols != 3) {
+    return Status::Error(path + ": no 3x3 camera_matrix (OpenCV FileStorage, ROS camera_info YAML or ViSP XML)");
+  }
+  cv::Mat k64;
+  k.convertTo(k64, CV_64F);
+  std::vector<double> d;
+  if (!dist.empty()) {
+    cv::Mat d64;
+    dist.convertTo(d64, CV_64F);
+    d.assign(d64.begin<double>(), d64.end<double>());
+  }
+  if (d.size() > 5) {
+    for (size_t i = 5; i < d.size(); ++i) {
+      if (d[i] != 0.0) return Status::Error(path + ": distortion_coefficients beyond k1, k2, p1, p2, k3 are not supported");
+    }
+    d.resize(5);
+  }
+  d.resize(5, 0.0);
+  const auto camera = FromOpenCv(cv::Matx33d(k64), d, 1.0, 1.0, width, height);
+  if (!camera) return Status::Error(path + ": camera_matrix is not a camera (fx, fy must be positive, skew 0)");
+  return *camera;
+}
+
+}  // namespace activecal

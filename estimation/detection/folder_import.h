@@ -1,0 +1,117 @@
+// A user's own hand-eye data as a dataset (datasets/FORMAT.md): a folder of
+// images and the robot's poses in the formats robots and calibration tools
+// write (estimation/dataset/pose_formats.h), or the sample files of the
+// tools users come from.
+//
+//   ImportFolder                 images in a folder, paired in natural sort
+//                                order (2 before 10) with the poses of one
+//                                file (one pose each, in the same order), or
+//                                with one pose file per image matched by
+//                                stem (image_07.png with pose_07.yaml or
+//                                07.txt: the same stem, else the same last
+//                                number in it).
+//   ImportIndustrialCalibration  ros-industrial industrial_calibration's
+//                                cal_data.yaml (image/pose pairs, the ChArUco
+//                                target, intrinsics, static_camera) with its
+//                                poses/N.yaml (x, y, z, qx, qy, qz, qw: the
+//                                tool mount's pose in the base frame).
+//
+// The poses file may be easy_handeye2's saved samples: its robot transforms
+// are the poses, and its calibration type fixes their direction and the
+// setup (eye_on_base: effector_from_base, the camera fixed).
+//
+// The dataset: the landmark is the target, and the world its frame
+// (world_from_landmark identity); one spatial station, a fixed arm. For
+// eye_in_hand, observations give base_from_hand and the station is
+// landmark_from_base; for eye_to_hand the chain is read backwards (as the
+// ViSP eye-to-hand import, estimation/detection/real_import.h):
+// observations give hand_from_base, `hand_from_camera` is base_from_camera
+// and the station landmark_from_hand. `robot.setup` records which, so that
+// results are exported under the right names.
+//
+// Images are detected here (estimation/detection/targets.h); an image that
+// cannot be used is one warning and is left out, as its pose.
+#ifndef ACTIVECAL_ESTIMATION_DETECTION_FOLDER_IMPORT_H_
+#define ACTIVECAL_ESTIMATION_DETECTION_FOLDER_IMPORT_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "estimation/dataset/dataset.h"
+#include "estimation/dataset/pose_formats.h"
+#include "estimation/detection/targets.h"
+#include "geometry/status.h"
+
+namespace activecal {
+
+struct FolderImportOptions {
+  std::string images;  // folder of images (png, jpg, jpeg, bmp, tif, tiff, pgm, ppm; any case)
+  std::string poses;   // one file of poses, or a folder of one pose file per image
+  // How the poses' numbers read (format, units, angle order and unit);
+  // its direction is `poses_are`'s.
+  PoseConvention convention;
+  // Absent: taken from the poses file when it says (easy_handeye2 samples),
+  // otherwise base_from_hand (poses_are) or an error (setup, which has no
+  // safe default).
+  std::optional<PoseDirection> poses_are;
+  std::optional<HandEyeSetup> setup;
+  TargetDescription target;
+  // Nominal intrinsics (a starting guess); absent: f = image width in
+  // pixels, principal point at the image centre, no distortion.
+  std::optional<Camera> intrinsics;
+  std::optional<FrameNames> frames;  // names for exports (else the poses file's, else defaults)
+  std::string name = "folder";       // the dataset's name
+  // Image paths in the dataset: relative to dataset_dir, or absolute.
+  std::string dataset_dir;
+  bool absolute_image_paths = false;
+  TargetDetectOptions detect;
+  // Chessboards symmetric under a half turn: each view's corner order made
+  // to agree with the robot's rotation (DisambiguateSymmetricBoards).
+  bool disambiguate_symmetric_boards = true;
+
+  Status Validate() const;
+};
+
+// One image and the pose that goes with it.
+struct PosedImage {
+  std::string image;       // path
+  std::string pose_where;  // "poses.txt:3", "poses/3.yaml"
+  Rigid3d written_pose;    // as read, metres, before the direction
+};
+
+struct FolderImportResult {
+  Dataset dataset;
+  TargetDescription target;
+  HandEyeSetup setup = HandEyeSetup::kEyeInHand;
+  PoseDirection poses_are = PoseDirection::kBaseFromHand;
+  std::string pose_layout;             // how the poses were read
+  std::vector<PosedImage> pairs;       // every image with its pose, in order
+  int images_total = 0;
+  int images_used = 0;
+  int boards_flipped = 0;
+  std::vector<std::string> warnings;   // images left out, repairs, pairing notes
+};
+
+StatusOr<FolderImportResult> ImportFolder(const FolderImportOptions& options);
+
+// cal_data.yaml (or the folder holding it). The pose fields are named, the
+// target and the setup come from the file; `options` gives the rest
+// (dataset_dir, image paths, detector). Unsupported target finders are
+// named in the error.
+StatusOr<FolderImportResult> ImportIndustrialCalibration(const std::string& cal_data,
+                                                         const FolderImportOptions& options);
+
+// Nominal intrinsics from a camera file: OpenCV FileStorage camera_matrix
+// and distortion_coefficients (cv::calibrateCamera's, our *_camera.yml),
+// ROS camera_info YAML (camera_matrix: {data}, distortion_coefficients:
+// {data}) or ViSP's camera XML (px, py, u0, v0, kud as k1). f = fy in
+// pixels, S = fx / fy.
+StatusOr<Camera> ReadIntrinsicsFile(const std::string& path);
+
+// Natural order: digit runs compare as numbers ("img2" < "img10").
+bool NaturalLess(const std::string& a, const std::string& b);
+
+}  // namespace activecal
+
+#endif  // ACTIVECAL_ESTIMATION_DETECTION_FOLDER_IMPORT_H_
