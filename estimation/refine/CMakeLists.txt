@@ -5,7 +5,9 @@
 # closed form then the refinement, and its result file (activecal-result/1).
 add_library(activecal_refine
   calibration.cc
+  convention_check.cc
   covariance.cc
+  exports.cc
   cramer_rao.cc
   information.cc
   observability.cc
@@ -14,7 +16,8 @@ add_library(activecal_refine
   problem.cc
   refine.cc
   result.cc
-  seeds.cc)
+  seeds.cc
+  uncertainty.cc)
 add_library(activecal::refine ALIAS activecal_refine)
 target_link_libraries(activecal_refine PUBLIC activecal::closed_form Ceres::ceres
   PRIVATE yaml-cpp opencv_core opencv_calib3d)

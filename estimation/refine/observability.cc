@@ -13,6 +13,14 @@ bool IsAngleColumn(const std::string& name) {
          name.find("joint") != std::string::npos;
 }
 
+// The coefficient of a "distortion.k3" column, or -1.
+int DistortionCoefficientOf(const std::string& column) {
+  for (int k = 0; k < kNumDistortionCoefficients; ++k) {
+    if (column == std::string("distortion.") + DistortionCoefficientName(k)) return k;
+  }
+  return -1;
+}
+
 std::string FormatNumber(double v) {
   std::ostringstream s;
   s.precision(3);
@@ -30,6 +38,7 @@ StatusOr<ObservabilityReport> AnalyzeObservability(BundleProblem* bp) {
   const InformationResult& in = report.information;
   const RefineOptions& options = bp->options();
   std::set<int> groups;
+  std::set<int> coefficients;
   std::vector<std::string> parts;
 
   for (const Eigen::VectorXd& v : in.null_directions) {
@@ -40,6 +49,7 @@ StatusOr<ObservabilityReport> AnalyzeObservability(BundleProblem* bp) {
       if (std::abs(v[c]) < kNullComponentFraction * m) continue;
       names.push_back(in.columns[c].name);
       direction_groups.insert(static_cast<int>(in.columns[c].group));
+      if (const int k = DistortionCoefficientOf(in.columns[c].name); k >= 0) coefficients.insert(k);
     }
     std::string group_list;
     for (int gi : direction_groups) {
@@ -83,12 +93,14 @@ StatusOr<ObservabilityReport> AnalyzeObservability(BundleProblem* bp) {
     }
     if (sigma > bound) {
       groups.insert(static_cast<int>(col.group));
+      if (const int k = DistortionCoefficientOf(col.name); k >= 0) coefficients.insert(k);
       parts.push_back(std::string(RefineParameterName(col.group)) + " (" + col.name +
                       ": predicted sigma " + what + " at sigma_px " +
                       FormatNumber(options.measurement.sigma_px) + ")");
     }
   }
   for (int gi : groups) report.undetermined.push_back(static_cast<RefineParameter>(gi));
+  report.undetermined_distortion.assign(coefficients.begin(), coefficients.end());
   if (!parts.empty()) {
     std::string msg = "the data cannot determine ";
     for (size_t i = 0; i < parts.size(); ++i) msg += (i ? "; " : "") + parts[i];

@@ -26,6 +26,8 @@ namespace activecal {
 struct ObservabilityReport {
   InformationResult information;
   std::vector<RefineParameter> undetermined;  // named parameter groups
+  // Of distortion, the coefficients (0..4: k1, k2, p1, p2, k3) undetermined.
+  std::vector<int> undetermined_distortion;
   std::string message;                         // empty when everything is determined
   bool ok() const { return message.empty(); }
 };

@@ -17,6 +17,11 @@ bool NonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
 
 const char* RefineParameterName(RefineParameter p) { return kParameterNames[static_cast<int>(p)]; }
 
+const char* DistortionCoefficientName(int k) {
+  static const char* kNames[kNumDistortionCoefficients] = {"k1", "k2", "p1", "p2", "k3"};
+  return k >= 0 && k < kNumDistortionCoefficients ? kNames[k] : "?";
+}
+
 StatusOr<RefineParameter> ParseRefineParameter(const std::string& name) {
   for (int i = 0; i < kNumRefineParameters; ++i) {
     if (name == kParameterNames[i]) return static_cast<RefineParameter>(i);
@@ -25,7 +30,8 @@ StatusOr<RefineParameter> ParseRefineParameter(const std::string& name) {
   for (int i = 0; i < kNumRefineParameters; ++i) {
     known += (i ? ", " : "") + std::string(kParameterNames[i]);
   }
-  return Status::Error("unknown parameter '" + name + "' (known: " + known + ")");
+  return Status::Error("unknown parameter '" + name + "' (known: " + known +
+                       ", and the distortion coefficients k1, k2, p1, p2, k3)");
 }
 
 Status ParameterSelection::Apply(const std::string& names, bool is_free) {
@@ -35,9 +41,23 @@ Status ParameterSelection::Apply(const std::string& names, bool is_free) {
     name.erase(0, name.find_first_not_of(" \t"));
     name.erase(name.find_last_not_of(" \t") + 1);
     if (name.empty()) continue;
+    int coefficient = -1;
+    for (int k = 0; k < kNumDistortionCoefficients; ++k) {
+      const std::string n = DistortionCoefficientName(k);
+      if (name == n || name == "distortion." + n) coefficient = k;
+    }
+    if (coefficient >= 0) {
+      if (is_free && !IsFree(RefineParameter::kDistortion)) {
+        Set(RefineParameter::kDistortion, true);
+        distortion_held.fill(true);
+      }
+      distortion_held[coefficient] = !is_free;
+      continue;
+    }
     const auto p = ParseRefineParameter(name);
     if (!p.ok()) return p.status();
     Set(*p, is_free);
+    if (*p == RefineParameter::kDistortion) distortion_held.fill(false);
   }
   return Status::Ok();
 }
@@ -122,6 +142,14 @@ Status RefineOptions::Validate() const {
     if (!s.ok()) return s;
   }
   return Status::Ok();
+}
+
+RefineOptions ProgramDefaultOptions() {
+  RefineOptions o;
+  o.parameters.Set(RefineParameter::kDistortion, true);
+  o.parameters.distortion_held = {false, false, true, true, true};  // k1, k2 free; p1, p2, k3 held
+  o.observability.fix_undetermined_distortion = true;
+  return o;
 }
 
 }  // namespace activecal

@@ -35,13 +35,28 @@ StatusOr<RefineParameter> ParseRefineParameter(const std::string& name);
 // What is free. Defaults: focal_length, scale_x, principal_point,
 // hand_from_camera and stations free; distortion, joint_offsets and the
 // landmark fixed (datasets/FORMAT.md, the result contract).
+// The distortion coefficients by name, in the camera block's order
+// (geometry/camera.h): "k1", "k2", "p1", "p2", "k3".
+inline constexpr int kNumDistortionCoefficients = 5;
+const char* DistortionCoefficientName(int k);
+
 struct ParameterSelection {
   std::array<bool, kNumRefineParameters> free = {true, true, true, false, true, false, true, false};
+  // While distortion is free, the coefficients held at their seed anyway
+  // (by name: the observability check holds the ones the data cannot
+  // determine, activecal_calibrate frees k1 and k2 only by default).
+  std::array<bool, kNumDistortionCoefficients> distortion_held = {false, false, false, false, false};
 
   bool IsFree(RefineParameter p) const { return free[static_cast<int>(p)]; }
   void Set(RefineParameter p, bool is_free) { free[static_cast<int>(p)] = is_free; }
+  bool IsDistortionCoefficientFree(int k) const {
+    return IsFree(RefineParameter::kDistortion) && !distortion_held[k];
+  }
   // Applies a comma-separated list of names ("focal_length,distortion");
-  // an unknown name is an error naming it. Empty lists are accepted.
+  // an unknown name is an error naming it. Empty lists are accepted. The
+  // coefficient names k1, k2, p1, p2, k3 free or hold one coefficient:
+  // freeing one while distortion is fixed frees distortion with only the
+  // coefficients named; "distortion" frees or fixes them all.
   Status Apply(const std::string& names, bool is_free);
 };
 
@@ -121,7 +136,13 @@ struct ObservabilityOptions {
   double max_sigma_distortion = 1.0;
   // What to do about an undetermined parameter: refuse (default) or fix it
   // at its seed and go on (only the non-station parameters can be fixed).
+  // Distortion is fixed coefficient by coefficient: only those the data
+  // cannot determine.
   bool fix_unobservable = false;
+  // Hold the distortion coefficients the data cannot determine without
+  // refusing, even when fix_unobservable is off: for distortion freed by
+  // default rather than asked for (activecal_calibrate's k1, k2).
+  bool fix_undetermined_distortion = false;
 
   Status Validate() const;
 };
@@ -152,6 +173,12 @@ struct RefineOptions {
 
   Status Validate() const;
 };
+
+// What activecal_calibrate solves with when given no flags: RefineOptions'
+// defaults (which the experiments keep) with distortion k1 and k2 free,
+// held by name where the data cannot determine them
+// (ObservabilityOptions::fix_undetermined_distortion).
+RefineOptions ProgramDefaultOptions();
 
 }  // namespace activecal
 

@@ -328,6 +328,13 @@ void BundleProblem::Fix(RefineParameter p) {
   if (!features_.empty()) CollectFreeBlocks();
 }
 
+void BundleProblem::FixDistortionCoefficient(int k) {
+  if (k < 0 || k >= kNumDistortionCoefficients) return;
+  options_.parameters.distortion_held[k] = true;
+  RefreshIntrinsics();
+  if (!features_.empty()) CollectFreeBlocks();
+}
+
 void BundleProblem::RefreshIntrinsics() {
   ceres::Problem& problem = *problem_;
   {
@@ -341,10 +348,9 @@ void BundleProblem::RefreshIntrinsics() {
         fixed.push_back(kCx);
         fixed.push_back(kCy);
       }
-      const bool distortion = sel.IsFree(RefineParameter::kDistortion);
       for (int k = kK1; k < kIntrinsicsSize; ++k) {
         const bool in_model = k <= kK2 || num_distortion_ == 5;
-        if (!distortion || !in_model) fixed.push_back(k);
+        if (!sel.IsDistortionCoefficientFree(k - kK1) || !in_model) fixed.push_back(k);
       }
       double* block = intrinsics_.data();
       if (static_cast<int>(fixed.size()) == kIntrinsicsSize) {
@@ -399,10 +405,8 @@ void BundleProblem::CollectFreeBlocks() {
       names.push_back("principal_point.cy");
     }
     const char* dn[5] = {"k1", "k2", "p1", "p2", "k3"};
-    if (sel.IsFree(RefineParameter::kDistortion)) {
-      for (int k = 0; k < (num_distortion_ == 5 ? 5 : 2); ++k) {
-        names.push_back(std::string("distortion.") + dn[k]);
-      }
+    for (int k = 0; k < (num_distortion_ == 5 ? 5 : 2); ++k) {
+      if (sel.IsDistortionCoefficientFree(k)) names.push_back(std::string("distortion.") + dn[k]);
     }
     if (!problem.IsParameterBlockConstant(intrinsics_.data())) {
       const int index = static_cast<int>(free_blocks_.size());

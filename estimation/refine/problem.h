@@ -100,6 +100,9 @@ class BundleProblem {
 
   // Fixes a whole named parameter (e.g. after the observability check).
   void Fix(RefineParameter p);
+  // Holds one distortion coefficient (0..4: k1, k2, p1, p2, k3) at its
+  // current value, the others keeping their state.
+  void FixDistortionCoefficient(int k);
   bool IsFree(RefineParameter p) const { return options_.parameters.IsFree(p); }
   const RefineOptions& options() const { return options_; }
   int reduced_size() const;  // columns outside the station group

@@ -39,11 +39,21 @@ StatusOr<RefineResult> Refine(const Dataset& dataset, const std::vector<NamedSee
   if (!options.driver.refine_every_seed) candidates.resize(1);
   BundleProblem* first = candidates.front().first.get();
   if (options.observability.check) {
-    for (int attempt = 0; attempt < kNumRefineParameters + 1; ++attempt) {
+    for (int attempt = 0; attempt < kNumRefineParameters + kNumDistortionCoefficients + 1; ++attempt) {
       auto report = AnalyzeObservability(first);
       if (!report.ok()) return report.status();
       result.observability = std::move(report).value();
       if (result.observability.ok()) break;
+      // Distortion coefficients are held by name, only those undetermined.
+      const ObservabilityOptions& o = options.observability;
+      if (!result.observability.undetermined_distortion.empty() &&
+          (o.fix_undetermined_distortion || o.fix_unobservable)) {
+        for (int k : result.observability.undetermined_distortion) {
+          for (auto& c : candidates) c.first->FixDistortionCoefficient(k);
+          result.fixed_distortion_by_observability.push_back(DistortionCoefficientName(k));
+        }
+        continue;
+      }
       if (!options.observability.fix_unobservable) return Status::Error(result.observability.message);
       bool fixed_any = false;
       for (RefineParameter p : result.observability.undetermined) {

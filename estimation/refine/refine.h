@@ -34,6 +34,9 @@ struct RefineResult {
   std::vector<std::pair<std::string, double>> seed_costs;  // per usable candidate
   std::vector<std::string> rejected_seeds;                // "name: why"
   std::vector<RefineParameter> fixed_by_observability;
+  // Distortion coefficients held because the data cannot determine them
+  // ("k3"), one by one rather than the whole of distortion.
+  std::vector<std::string> fixed_distortion_by_observability;
 };
 StatusOr<RefineResult> Refine(const Dataset& dataset, const std::vector<NamedSeed>& seeds,
                               const RefineOptions& options);

@@ -8,6 +8,7 @@
 #include "estimation/dataset/json_emit.h"
 #include "estimation/dataset/yaml_writer.h"
 #include "estimation/refine/problem.h"
+#include "kinematics/urdf_chain.h"
 
 namespace activecal {
 namespace {
@@ -122,6 +123,103 @@ YAML::Node RefinedNode(const Dataset& dataset, const RefineResult& result) {
   return n;
 }
 
+constexpr double kDegPerRad = 180.0 / M_PI;
+
+YAML::Node Mm(const Eigen::Vector3d& m) { return VectorNode({1e3 * m.x(), 1e3 * m.y(), 1e3 * m.z()}); }
+YAML::Node Deg(const Eigen::Vector3d& r) {
+  return VectorNode({kDegPerRad * r.x(), kDegPerRad * r.y(), kDegPerRad * r.z()});
+}
+
+// A pose and its sigmas in mm and degrees (uncertainty.h: rotations about
+// the parent frame's axes).
+YAML::Node PoseSigmaNode(const PoseSigma& p, const std::string& meaning) {
+  YAML::Node n;
+  if (!meaning.empty()) n["meaning"] = meaning;
+  if (p.planar) {
+    const Pose2d q = Rigid3ToPlanar(p.pose);
+    n["x_mm"] = 1e3 * q.x;
+    n["y_mm"] = 1e3 * q.y;
+    n["theta_deg"] = kDegPerRad * q.theta;
+    if (p.has_sigma) {
+      n["x_sigma_mm"] = 1e3 * p.planar_sigma.x();
+      n["y_sigma_mm"] = 1e3 * p.planar_sigma.y();
+      n["theta_sigma_deg"] = kDegPerRad * p.planar_sigma.z();
+    }
+    return n;
+  }
+  n["translation_mm"] = Mm(p.pose.translation);
+  n["rpy_deg"] = Deg(UrdfRpy(p.pose.RotationMatrix()));
+  if (p.has_sigma) {
+    n["translation_sigma_mm"] = Mm(p.translation_sigma_m);
+    n["rotation_sigma_deg"] = Deg(p.rotation_sigma_rad);
+  }
+  return n;
+}
+
+// refined.uncertainty (datasets/FORMAT.md, "Result and plan files").
+YAML::Node UncertaintyNode(const Dataset& dataset, const UncertaintySummary& u) {
+  YAML::Node n;
+  YAML::Node noise;
+  noise["sigma_px"] = u.noise.sigma_px;
+  noise["source"] = u.noise.a_posteriori ? "a_posteriori" : "given";
+  noise["assumed_sigma_px"] = u.noise.assumed_sigma_px;
+  noise["variance_factor"] = u.noise.variance_factor;
+  noise["residuals"] = u.noise.residuals;
+  noise["parameters"] = u.noise.parameters;
+  n["noise"] = noise;
+  if (!u.has_covariance) n["covariance_message"] = u.covariance_message;
+  YAML::Node camera;
+  for (const ParameterSigma& p : u.intrinsics) {
+    YAML::Node c;
+    c["value"] = p.value;
+    if (p.free) {
+      c["sigma"] = p.sigma;
+    } else {
+      c["held"] = true;
+    }
+    if (!p.unit.empty()) c["unit"] = p.unit;
+    camera[p.name] = FlowNode(c);
+  }
+  n["camera"] = camera;
+  const bool eye_to_hand = dataset.robot.setup == HandEyeSetup::kEyeToHand;
+  n["hand_from_camera"] = PoseSigmaNode(
+      u.hand_eye, eye_to_hand ? "base_from_camera: the camera in the robot base frame (eye-to-hand)"
+                              : "hand_from_camera: the camera in the hand (flange) frame (eye-in-hand)");
+  YAML::Node stations(YAML::NodeType::Sequence);
+  for (const PoseSigma& p : u.stations) stations.push_back(PoseSigmaNode(p, ""));
+  n["stations"] = stations;
+  YAML::Node correlations(YAML::NodeType::Sequence);
+  for (const Correlation& c : u.correlations) {
+    YAML::Node k;
+    k["a"] = c.a;
+    k["b"] = c.b;
+    k["rho"] = c.rho;
+    k["meaning"] = c.meaning;
+    correlations.push_back(k);
+  }
+  n["correlations"] = correlations;
+  return n;
+}
+
+YAML::Node PerImageNode(const UncertaintySummary& u) {
+  YAML::Node list(YAML::NodeType::Sequence);
+  for (const ImageResidual& r : u.images) {
+    YAML::Node n;
+    n["observation"] = r.observation;
+    if (!r.image.empty()) n["image"] = r.image;
+    n["station"] = r.station;
+    n["features"] = r.features;
+    n["rms_px"] = r.rms_px;
+    n["worst_px"] = r.worst_px;
+    n["worst_feature"] = r.worst_feature;
+    n["outliers"] = r.outliers;
+    n["flagged"] = r.flagged;
+    if (r.flagged) n["why"] = r.why;
+    list.push_back(FlowNode(n));
+  }
+  return list;
+}
+
 // The closed_form section's estimate, its name and its RMS (see
 // CalibrationResult).
 Status SelectClosedForm(const Dataset& dataset, const CalibrationRun& run, const RefineOptions& options,
@@ -146,10 +244,46 @@ Status SelectClosedForm(const Dataset& dataset, const CalibrationRun& run, const
 
 }  // namespace
 
-std::vector<std::string> CalibrationWarnings(const Dataset& dataset, const RefineResult& result,
-                                             double sigma_px) {
+Status PoorFitOptions::Validate() const {
+  if (!(max_rms_px > 0.0)) return Status::Error("--max_rms_px must be positive");
+  if (!(max_outlier_fraction > 0.0 && max_outlier_fraction <= 1.0)) {
+    return Status::Error("--max_outlier_fraction must be in (0, 1]");
+  }
+  return Status::Ok();
+}
+
+std::vector<std::string> PoorFitReasons(const Dataset& dataset, const RefineResult& result,
+                                        const RefineOptions& options, const PoorFitOptions& poor_fit) {
   std::vector<std::string> out;
   const RefineSummary& summary = result.summary;
+  if (!(summary.reprojection_rms_px <= poor_fit.max_rms_px)) {
+    std::ostringstream w;
+    w << "the reprojection RMS is " << summary.reprojection_rms_px << " px, above " << poor_fit.max_rms_px
+      << " px (--max_rms_px): the images and the robot's poses do not agree";
+    out.push_back(w.str());
+  }
+  size_t features = 0;
+  for (const Observation& o : dataset.observations) features += o.points.size() + o.segments.size() + o.conics.size();
+  if (features > 0 && summary.outliers.size() > poor_fit.max_outlier_fraction * features) {
+    std::ostringstream w;
+    w << summary.outliers.size() << " of " << features << " features are off by more than "
+      << options.measurement.outlier_threshold_sigmas * options.measurement.sigma_px << " px (more than "
+      << std::lround(100.0 * poor_fit.max_outlier_fraction) << "%, --max_outlier_fraction)";
+    out.push_back(w.str());
+  }
+  return out;
+}
+
+std::vector<std::string> CalibrationWarnings(const Dataset& dataset, const RefineResult& result,
+                                             double sigma_px, bool sigma_given) {
+  std::vector<std::string> out;
+  const RefineSummary& summary = result.summary;
+  if (!result.fixed_distortion_by_observability.empty()) {
+    std::string names;
+    for (const std::string& k : result.fixed_distortion_by_observability) names += (names.empty() ? "" : ", ") + k;
+    out.push_back("the data cannot determine distortion " + names + ": held at the nominal value" +
+                  (result.fixed_distortion_by_observability.size() == 1 ? "" : "s") + ", not estimated");
+  }
   if (!result.fixed_by_observability.empty()) {
     std::string names;
     for (RefineParameter p : result.fixed_by_observability) {
@@ -159,7 +293,7 @@ std::vector<std::string> CalibrationWarnings(const Dataset& dataset, const Refin
                   ": fixed at the seed's values (--fix_unobservable), so they are not estimated");
   }
   if (!summary.converged) out.push_back("the refinement did not converge: " + summary.termination);
-  if (summary.reprojection_rms_px > kMisfitFactor * sigma_px) {
+  if (sigma_given && summary.reprojection_rms_px > kMisfitFactor * sigma_px) {
     std::ostringstream w;
     w << "reprojection RMS " << summary.reprojection_rms_px << " px is "
       << summary.reprojection_rms_px / sigma_px << " times --sigma_px=" << sigma_px
@@ -170,7 +304,9 @@ std::vector<std::string> CalibrationWarnings(const Dataset& dataset, const Refin
   for (const Observation& o : dataset.observations) {
     features += o.points.size() + o.segments.size() + o.conics.size();
   }
-  if (features > 0 && summary.outliers.size() > kOutlierFractionWarn * features) {
+  // With the noise measured rather than given, outliers are judged
+  // against it in the per-image table instead.
+  if (sigma_given && features > 0 && summary.outliers.size() > kOutlierFractionWarn * features) {
     std::ostringstream w;
     w << summary.outliers.size() << " of " << features << " features ("
       << std::lround(100.0 * summary.outliers.size() / features)
@@ -190,7 +326,16 @@ StatusOr<CalibrationResult> BuildCalibrationResult(const ResultInput& input) {
   const RefineResult& refined = input.run->refine;
   CalibrationResult result;
   if (Status s = SelectClosedForm(dataset, *input.run, *input.options, &result); !s.ok()) return s;
-  result.warnings = CalibrationWarnings(dataset, refined, input.options->measurement.sigma_px);
+  result.warnings = CalibrationWarnings(dataset, refined, input.options->measurement.sigma_px, input.sigma_given);
+  if (input.uncertainty) {
+    int flagged = 0;
+    for (const ImageResidual& r : input.uncertainty->images) flagged += r.flagged ? 1 : 0;
+    if (flagged > 0) {
+      result.warnings.push_back(std::to_string(flagged) + " of " + std::to_string(input.uncertainty->images.size()) +
+                                " images fit worse than the rest (refined.per_image, flagged)");
+    }
+    for (const std::string& w : input.uncertainty->warnings) result.warnings.push_back(w);
+  }
   if (input.truth) {
     result.closed_errors = CompareWithTruth(*result.closed, *input.truth);
     result.refined_errors = CompareWithTruth(refined.summary.estimate, *input.truth);
@@ -202,6 +347,15 @@ StatusOr<CalibrationResult> BuildCalibrationResult(const ResultInput& input) {
   if (input.images) doc["images"] = ImagesNode(*input.images);
   doc["closed_form"] = ClosedFormNode(dataset, result);
   doc["refined"] = RefinedNode(dataset, refined);
+  if (!refined.fixed_distortion_by_observability.empty()) {
+    YAML::Node held(YAML::NodeType::Sequence);
+    for (const std::string& k : refined.fixed_distortion_by_observability) held.push_back(k);
+    doc["refined"]["fixed_unobservable_distortion"] = FlowNode(held);
+  }
+  if (input.uncertainty) {
+    doc["refined"]["uncertainty"] = UncertaintyNode(dataset, *input.uncertainty);
+    doc["refined"]["per_image"] = PerImageNode(*input.uncertainty);
+  }
   if (!result.warnings.empty()) {
     YAML::Node w = YAML::Node(YAML::NodeType::Sequence);
     for (const std::string& text : result.warnings) w.push_back(text);

@@ -18,6 +18,7 @@
 #include "estimation/refine/calibration.h"
 #include "estimation/refine/options.h"
 #include "estimation/refine/refine.h"
+#include "estimation/refine/uncertainty.h"
 #include "geometry/status.h"
 
 namespace activecal {
@@ -42,7 +43,26 @@ struct ResultInput {
   const RefineOptions* options = nullptr;
   const GroundTruth* truth = nullptr;  // optional: `errors`
   std::optional<ResultImages> images;  // image datasets: `images`
+  // Optional: the a-posteriori sigmas in mm and degrees, the per-image
+  // table and the correlations (`refined.uncertainty`, `refined.per_image`).
+  const UncertaintySummary* uncertainty = nullptr;
+  // Whether the noise was given (--sigma_px): only then is a reprojection
+  // RMS far above it a warning.
+  bool sigma_given = true;
 };
+
+// When a refined result is unusable: the thresholds a result must meet to
+// be written without --allow_poor_fit (activecal_calibrate's exit code 3,
+// README "Programs").
+struct PoorFitOptions {
+  double max_rms_px = 10.0;            // reprojection RMS above this: unusable
+  double max_outlier_fraction = 0.5;   // more features than this above 4 sigma_px: unusable
+
+  Status Validate() const;
+};
+// Why the result is unusable, one line per reason; empty when it is not.
+std::vector<std::string> PoorFitReasons(const Dataset& dataset, const RefineResult& result,
+                                        const RefineOptions& options, const PoorFitOptions& poor_fit);
 
 struct CalibrationResult {
   // What the `closed_form` section holds: the paper's closed form when it
@@ -67,8 +87,10 @@ StatusOr<CalibrationResult> BuildCalibrationResult(const ResultInput& input);
 // (degenerate data gets a result with a warning, or a refusal): parameters
 // fixed as unobservable, no convergence, a reprojection RMS far above
 // sigma_px, many outliers, a rank-deficient Jacobian. One line each.
+// `sigma_given`: whether sigma_px was the user's (a reprojection RMS far
+// above a default sigma says nothing).
 std::vector<std::string> CalibrationWarnings(const Dataset& dataset, const RefineResult& result,
-                                             double sigma_px);
+                                             double sigma_px, bool sigma_given = true);
 
 enum class ResultFormat { kYaml, kJson };
 // The document as file text: YAML with 17 significant digits, or JSON
