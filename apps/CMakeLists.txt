@@ -3,6 +3,7 @@
 # plots, the report) linked into each.
 add_library(activecal_app_common STATIC
   common/app.cc
+  common/convention_advice.cc
   common/interrupt.cc
   common/options_flags.cc
   common/plot.cc

@@ -10,6 +10,7 @@
 // of both methods against it are printed and written under `errors`.
 // Outputs are written atomically; on any error nothing is written, one line
 // goes to stderr and the exit status is 1.
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -19,6 +20,8 @@
 #include <gflags/gflags.h>
 
 #include "apps/common/app.h"
+#include "apps/common/convention_advice.h"
+#include "apps/common/exit_codes.h"
 #include "apps/common/interrupt.h"
 #include "apps/common/options_flags.h"
 #include "apps/common/plot.h"
@@ -26,17 +29,23 @@
 #include "estimation/dataset/dataset_io.h"
 #include "estimation/detection/image_detection.h"
 #include "estimation/refine/calibration.h"
+#include "estimation/refine/convention_check.h"
+#include "estimation/refine/exports.h"
 #include "estimation/refine/result.h"
+#include "estimation/refine/uncertainty.h"
 
 DEFINE_string(dataset, "", "dataset folder (dataset.yaml or dataset.json)");
 DEFINE_string(out, "", "result file, .json or .yaml");
 DEFINE_string(free, "", "comma-separated parameters to free (focal_length, scale_x, "
                         "principal_point, distortion, hand_from_camera, joint_offsets, stations, "
-                        "landmark)");
-DEFINE_string(fix, "", "comma-separated parameters to fix (names as for --free)");
+                        "landmark, or one distortion coefficient k1, k2, p1, p2, k3). Free by default: "
+                        "focal_length, scale_x, principal_point, hand_from_camera, stations and distortion k1, k2 "
+                        "(held by name where the data cannot determine them)");
+DEFINE_string(fix, "", "comma-separated parameters to fix (names as for --free; --fix=distortion holds k1, k2 too)");
 DEFINE_string(loss, "none", "robust loss: none, huber, cauchy or tukey");
 DEFINE_double(loss_scale_px, 2.0, "robust loss scale, pixels");
-DEFINE_double(sigma_px, 1.0, "pixel noise sigma of the features");
+DEFINE_double(sigma_px, 1.0, "pixel noise sigma of the features. Not given: the result's sigmas come from the "
+                              "measured residual (a-posteriori variance factor); given: they hold at this sigma");
 DEFINE_double(odometry_sigma_xy_m, 0.0,
               "odometry prior on the stations' x, y (m; planar bases; 0: none). With "
               "--odometry_sigma_theta_rad; both or neither");
@@ -51,6 +60,15 @@ DEFINE_string(report, "", "also write a report into this folder: report.md, 3-D 
                           "histograms, image overlays, cameras.ply (apps/common/report.h)");
 DEFINE_bool(fix_unobservable, false,
             "fix parameters the data cannot determine instead of refusing to solve");
+DEFINE_bool(allow_poor_fit, false,
+            "write a result whose reprojection RMS or outlier fraction says it is unusable (otherwise exit 3, "
+            "nothing written)");
+DEFINE_double(max_rms_px, 10.0, "a refined reprojection RMS above this (px) makes the result unusable");
+DEFINE_double(max_outlier_fraction, 0.5,
+              "more features than this fraction off by over 4 --sigma_px makes the result unusable");
+DEFINE_bool(check_conventions, true,
+            "before solving, when the robot's poses fit the images badly, try the usual mistakes (inverted, "
+            "transposed, mm/m, the other setup) and refuse (exit 4) naming the one that fits");
 
 namespace activecal {
 namespace {
@@ -63,7 +81,21 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 struct Settings {
   RefineOptions refine;
   ResultFormat format = ResultFormat::kYaml;
+  bool sigma_given = false;  // --sigma_px on the command line
+  PoorFitOptions poor_fit;
 };
+
+// Whether the user named distortion or one of its coefficients in --free.
+bool NamesDistortion(const std::string& list) {
+  for (const char* name : {"distortion", "k1", "k2", "p1", "p2", "k3"}) {
+    std::string padded = "," + list + ",";
+    padded.erase(std::remove(padded.begin(), padded.end(), ' '), padded.end());
+    if (padded.find("," + std::string(name) + ",") != std::string::npos ||
+        padded.find(",distortion." + std::string(name) + ",") != std::string::npos)
+      return true;
+  }
+  return false;
+}
 
 // Errors name the flag.
 StatusOr<Settings> ParseOptions() {
@@ -75,6 +107,16 @@ StatusOr<Settings> ParseOptions() {
   } else if (!EndsWith(FLAGS_out, ".yaml") && !EndsWith(FLAGS_out, ".yml")) {
     return Status::Error("--out: '" + FLAGS_out + "' must end in .json or .yaml");
   }
+  // Distortion k1, k2 free by default (ProgramDefaultOptions); the
+  // observability check holds by name the coefficients the data cannot
+  // determine, without refusing since the user did not ask for them, unless
+  // --free names distortion.
+  settings.refine = ProgramDefaultOptions();
+  settings.refine.observability.fix_undetermined_distortion = !NamesDistortion(FLAGS_free);
+  settings.sigma_given = !gflags::GetCommandLineFlagInfoOrDie("sigma_px").is_default;
+  settings.poor_fit.max_rms_px = FLAGS_max_rms_px;
+  settings.poor_fit.max_outlier_fraction = FLAGS_max_outlier_fraction;
+  if (Status s = settings.poor_fit.Validate(); !s.ok()) return s;
   app::RefineFlags flags;
   flags.free = FLAGS_free;
   flags.fix = FLAGS_fix;
@@ -161,7 +203,8 @@ std::string RunSummary(const std::optional<ImageDetectionSummary>& detections, c
 StatusOr<std::string> WriteReport(const Dataset& dataset, const CalibrationRun& run,
                                   const CalibrationResult& result, const RefineOptions& options,
                                   const std::optional<GroundTruth>& truth,
-                                  const std::optional<ImageDetectionSummary>& detections) {
+                                  const std::optional<ImageDetectionSummary>& detections,
+                                  const std::string& extra_markdown) {
   app::ReportInput in;
   in.dataset = &dataset;
   in.dataset_dir = FLAGS_dataset;
@@ -174,41 +217,99 @@ StatusOr<std::string> WriteReport(const Dataset& dataset, const CalibrationRun& 
   in.images_total = detections ? detections->images_total : 0;
   in.images_left_out = detections ? detections->images_left_out : 0;
   in.gnuplot = app::FindGnuplot();
+  in.extra_markdown = extra_markdown;
   auto written = app::WriteCalibrationReport(in, FLAGS_report);
   if (!written.ok()) return Status::Error("--report: " + written.message());
   for (const std::string& w : written->warnings) std::cerr << "warning: " << w << "\n";
   return "report: " + FLAGS_report + "/report.md (" + std::to_string(written->files.size()) + " files)\n";
 }
 
-// The camera file (FILE's stem + "_camera.yml"), then the result: a result
-// file on disk means every output was written. Returns the camera file's
-// path.
-StatusOr<std::string> WriteFiles(const CalibrationRun& run, const CalibrationResult& result,
-                                 ResultFormat format) {
+// The camera file (FILE's stem + "_camera.yml"), the exports (stem +
+// "_exports.yaml", "_exports.urdf"; estimation/refine/exports.h), then the
+// result: a result file on disk means every output was written. Returns the
+// files written besides the result.
+StatusOr<std::vector<std::string>> WriteFiles(const CalibrationRun& run, const CalibrationResult& result,
+                                              const std::vector<ExportedTransform>& exports, ResultFormat format) {
   const std::string stem = FLAGS_out.substr(0, FLAGS_out.find_last_of('.'));
   const std::string camera_path = stem + "_camera.yml";
   if (Status s = WriteFileAtomically(camera_path, CameraFileText(run.refine.summary.estimate)); !s.ok()) {
     return s;
   }
+  const std::string exports_yaml = stem + "_exports.yaml", exports_urdf = stem + "_exports.urdf";
+  if (Status s = WriteFileAtomically(exports_yaml, ResultText(ExportsDocument(exports), ResultFormat::kYaml));
+      !s.ok()) {
+    return s;
+  }
+  if (Status s = WriteFileAtomically(exports_urdf, ExportsUrdf(exports)); !s.ok()) return s;
   if (Status s = WriteFileAtomically(FLAGS_out, ResultText(result.document, format)); !s.ok()) return s;
-  return camera_path;
+  return std::vector<std::string>{camera_path, exports_yaml, exports_urdf};
+}
+
+// The convention check before solving (estimation/refine/convention_check.h):
+// a named mistake refuses (exit 4) with the fix; a bad fit with none named
+// is a warning. Returns 0 to go on.
+int CheckConventionsOrRefuse(const Dataset& dataset) {
+  if (!FLAGS_check_conventions) return 0;
+  auto check = CheckConventions(dataset);
+  if (!check.ok()) {
+    std::cerr << app::ProgramName() << ": warning: convention check not run: " << check.message() << "\n";
+    return 0;
+  }
+  if (check->mistake_found()) {
+    std::cerr << app::ProgramName() << ": error: " << FLAGS_dataset << ": " << app::DatasetAdvice(*check, dataset)
+              << ": " << check->finding << "; nothing written (--check_conventions=false solves as given)"
+              << std::endl;
+    return app::kExitPoseConvention;
+  }
+  if (!check->finding.empty()) std::cerr << app::ProgramName() << ": warning: " << check->finding << "\n";
+  return 0;
+}
+
+// The noise line of stdout: what the sigmas hold at.
+std::string NoiseLine(const UncertaintySummary& u) {
+  std::ostringstream out;
+  out << "pixel noise: " << u.noise.sigma_px << " px ("
+      << (u.noise.a_posteriori ? "measured from the residuals; --sigma_px gives it instead"
+                               : "as given by --sigma_px")
+      << "); every sigma below holds at it\n";
+  return out.str();
 }
 
 int Run() {
   const auto settings = ParseOptions();
   if (!settings.ok()) return app::Fail(settings.message());
-  auto dataset = ReadDataset(FLAGS_dataset);
+  std::vector<std::string> read_warnings;
+  auto dataset = ReadDataset(FLAGS_dataset, {}, &read_warnings);
   if (!dataset.ok()) return app::Fail(dataset.message());
+  for (const std::string& w : read_warnings) std::cerr << app::ProgramName() << ": warning: " << w << "\n";
   const std::string detections_path =
       (std::filesystem::path(FLAGS_out).parent_path() / "detections.json").string();
   const auto detections = DetectImages(&*dataset, detections_path);
   if (!detections.ok()) return app::Fail(detections.message());
 
+  if (const int code = CheckConventionsOrRefuse(*dataset); code != 0) return code;
   const auto run = Calibrate(*dataset, settings->refine);
   if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
   if (!run.ok()) return app::Fail(run.message());
   const auto truth = ReadTruth(*dataset);
   if (!truth.ok()) return app::Fail(truth.message());
+  // The sigmas at the measured noise (or the given one), in mm and degrees.
+  UncertaintyOptions uncertainty_options;
+  if (settings->sigma_given) uncertainty_options.given_sigma_px = FLAGS_sigma_px;
+  auto uncertainty = AnalyzeUncertainty(*dataset, run->refine, settings->refine, uncertainty_options);
+  if (!uncertainty.ok()) {
+    std::cerr << app::ProgramName() << ": warning: no uncertainty: " << uncertainty.message() << "\n";
+  }
+  // An unusable result exits 3 and writes nothing, unless asked for.
+  const std::vector<std::string> poor_fit =
+      PoorFitReasons(*dataset, run->refine, settings->refine, settings->poor_fit);
+  if (!poor_fit.empty() && !FLAGS_allow_poor_fit) {
+    for (const std::string& why : poor_fit) std::cerr << app::ProgramName() << ": error: unusable result: " << why << "\n";
+    std::cerr << app::ProgramName() << ": error: " << FLAGS_dataset
+              << ": the calibration does not fit the data, nothing written (--allow_poor_fit writes it anyway)"
+              << std::endl;
+    return app::kExitPoorFit;
+  }
 
   ResultInput input;
   input.dataset = &*dataset;
@@ -216,13 +317,23 @@ int Run() {
   input.run = &*run;
   input.options = &settings->refine;
   input.truth = *truth ? &**truth : nullptr;
+  input.uncertainty = uncertainty.ok() ? &*uncertainty : nullptr;
+  input.sigma_given = settings->sigma_given;
   if (*detections) {
     const ImageDetectionSummary& d = **detections;
     input.images = ResultImages{d.images_total, d.images_detected, d.images_left_out, d.reused, detections_path};
   }
-  const auto result = BuildCalibrationResult(input);
+  auto result = BuildCalibrationResult(input);
   if (!result.ok()) return app::Fail(FLAGS_dataset + ": " + result.message());
+  for (const std::string& why : poor_fit) {
+    result->warnings.push_back("unusable result (--allow_poor_fit): " + why);
+    result->document["warnings"].push_back(result->warnings.back());
+  }
+  const std::vector<ExportedTransform> exports =
+      ExportedTransforms(*dataset, run->refine.summary.estimate, uncertainty.ok() ? &*uncertainty : nullptr);
   std::string summary = RunSummary(*detections, *run, *result);
+  if (uncertainty.ok()) summary += NoiseLine(*uncertainty);
+  summary += ExportsSummaryText(exports);
 
   // A signal stops the run here at the latest: once the result files are
   // being written, both are.
@@ -230,15 +341,21 @@ int Run() {
   // The report before the result: a result file on disk means the whole run
   // finished.
   if (!FLAGS_report.empty()) {
-    const auto report = WriteReport(*dataset, *run, *result, settings->refine, *truth, *detections);
+    const std::string extra =
+        uncertainty.ok() ? UncertaintyMarkdown(*uncertainty, *dataset) + "\n## Exports\n\n```\n" +
+                               ExportsSummaryText(exports) + "```\n"
+                         : std::string();
+    const auto report = WriteReport(*dataset, *run, *result, settings->refine, *truth, *detections, extra);
     if (!report.ok()) return app::Fail(report.message());
     summary += *report;
     if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
   }
-  const auto camera_path = WriteFiles(*run, *result, settings->format);
-  if (!camera_path.ok()) return app::Fail(camera_path.message());
+  const auto written = WriteFiles(*run, *result, exports, settings->format);
+  if (!written.ok()) return app::Fail(written.message());
   for (const std::string& w : result->warnings) std::cerr << app::ProgramName() << ": warning: " << w << "\n";
-  std::cout << summary << "wrote " << FLAGS_out << " and " << *camera_path << "\n";
+  std::cout << summary << "wrote " << FLAGS_out;
+  for (const std::string& f : *written) std::cout << ", " << f;
+  std::cout << "\n";
   return 0;
 }
 

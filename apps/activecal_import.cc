@@ -5,33 +5,260 @@
 // arm) or one per image (no robot), and per image its base_from_hand, its
 // path and the detected features. Images that cannot be used are reported
 // one line each on stderr and left out; the summary counts them.
+//
+// activecal_import --source=folder --images=DIR --poses=FILE_OR_DIR --out=DIR
+// --pose_format=... --setup=... --target=...: a user's own images and robot
+// poses (estimation/detection/folder_import.h, the pose formats of
+// estimation/dataset/pose_formats.h); --source=industrial_calibration
+// --input=cal_data.yaml (or its folder): ros-industrial's sample files.
+// Before writing, the convention check (estimation/refine/convention_check.h)
+// tries the usual pose mistakes when the poses fit the images badly and,
+// when one fits, names the flag and exits 4 (apps/common/exit_codes.h)
+// without writing.
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include <gflags/gflags.h>
 
 #include "apps/common/app.h"
+#include "apps/common/convention_advice.h"
+#include "apps/common/exit_codes.h"
 #include "estimation/dataset/dataset_io.h"
+#include "estimation/dataset/section_readers.h"
+#include "estimation/dataset/target_layout.h"
+#include "estimation/dataset/yaml_reader.h"
+#include "estimation/detection/folder_import.h"
 #include "estimation/detection/real_import.h"
+#include "estimation/refine/convention_check.h"
 
-DEFINE_string(source, "", "tabb, visp_eye_in_hand, visp_eye_to_hand, visp_chessboard or visp_circles (required)");
-DEFINE_string(input, "", "the source's folder, e.g. ../shared/datasets/real/tabb_rwhec_dataset1 (required)");
+DEFINE_string(source, "",
+              "tabb, visp_eye_in_hand, visp_eye_to_hand, visp_chessboard, visp_circles (the public real sets), "
+              "folder (your images and robot poses) or industrial_calibration (ros-industrial's cal_data.yaml) "
+              "(required)");
+DEFINE_string(input, "", "the source's folder, e.g. ../shared/datasets/real/tabb_rwhec_dataset1, or cal_data.yaml "
+                         "for --source=industrial_calibration");
 DEFINE_string(out, "", "output dataset folder (created; required)");
 DEFINE_string(chessboard_detector, "classic",
               "classic: findChessboardCorners + cornerSubPix (reproduces the published calibrations); sb: "
               "cv::findChessboardCornersSB (lower reprojection RMS, but see estimation/detection/real_import.h)");
 DEFINE_bool(absolute_image_paths, false,
             "write absolute image paths (default: relative to --out, so the images may stay where they are)");
+// --source=folder
+DEFINE_string(images, "", "--source=folder: the folder of images (png, jpg, bmp, tif, pgm, ppm), paired with the "
+                          "poses in natural sort order (2 before 10)");
+DEFINE_string(poses, "", "--source=folder: a file of poses (one per image, in the images' order: one per line, "
+                         "numbers in a row, an OpenCV FileStorage list of 4x4 matrices or easy_handeye2 samples) or a "
+                         "folder of one pose file per image, matched by stem or by the number in it");
+DEFINE_string(pose_format, "", "how a pose's numbers read: matrix4x4 (row by row), xyz_quat_xyzw, xyz_quat_wxyz, "
+                               "xyz_rotvec (axis times angle) or xyz_rpy (see --rpy_order); not needed when the "
+                               "pose files name their fields (x, y, z, qx, ...) or hold matrices");
+DEFINE_string(pose_units, "m", "the poses' translations: m or mm");
+DEFINE_string(pose_angle_units, "rad", "xyz_rotvec and xyz_rpy angles: rad or deg");
+DEFINE_string(rpy_order, "rpy", "xyz_rpy's angles: rpy (roll pitch yaw, R = Rz(yaw) Ry(pitch) Rx(roll): ROS, "
+                                "URDF, Fanuc W P R), ypr (the same R, yaw first: KUKA A B C) or xyz_intrinsic "
+                                "(R = Rx(a) Ry(b) Rz(c): Staubli)");
+DEFINE_bool(pose_rotations_transposed, false, "the poses' rotations are written column by column: use R^T");
+DEFINE_string(poses_are, "", "base_from_hand (the hand's pose in the base frame, what most controllers report; the "
+                             "default) or hand_from_base");
+DEFINE_string(setup, "", "eye_in_hand (the camera on the hand, the target fixed) or eye_to_hand (the camera fixed, "
+                         "the target on the hand); required for --source=folder unless the poses file says");
+DEFINE_string(target, "", "--source=folder: chessboard, charuco, apriltag or circle_grid (or --target_file)");
+DEFINE_int32(target_rows, 0, "chessboard: inner corners down; charuco: squares down; apriltag, circle_grid: rows");
+DEFINE_int32(target_cols, 0, "chessboard: inner corners across; charuco: squares across; apriltag, circle_grid: "
+                             "columns");
+DEFINE_double(target_square_m, 0.0, "square side (chessboard, charuco) or centre spacing (apriltag, circle_grid), m");
+DEFINE_double(target_marker_m, 0.0, "charuco marker side, apriltag tag side, m");
+DEFINE_int32(target_dictionary, 0, "charuco: OpenCV aruco dictionary id (0 DICT_4X4_50, 10 DICT_6X6_250, ...)");
+DEFINE_double(target_radius_m, 0.0, "circle_grid: circle radius, m");
+DEFINE_int32(target_first_id, 0, "apriltag: the first tag's id");
+DEFINE_string(target_file, "", "a target YAML instead of the --target flags: {type, rows, cols, square, marker, "
+                               "radius, dictionary, first_id} (the dataset's landmark.target), top level or under "
+                               "target:");
+DEFINE_string(intrinsics, "", "nominal intrinsics (a starting guess): an OpenCV camera file (camera_matrix, "
+                              "distortion_coefficients) or ROS camera_info YAML; default: f = image width, centre");
+DEFINE_string(base_frame, "", "frame names for the exports (default base_link, or the poses file's)");
+DEFINE_string(hand_frame, "", "(default tool0)");
+DEFINE_string(camera_frame, "", "(default camera_optical_frame: x right, y down, z forward)");
+DEFINE_string(target_frame, "", "(default calibration_target)");
+DEFINE_string(name, "", "the dataset's name (default: the images' folder name)");
+DEFINE_bool(check_conventions, true,
+            "before writing, try the usual pose mistakes (inverted, transposed, mm/m, the other setup) when the poses "
+            "fit badly, and refuse (exit 4) naming the flag when one fits");
 
 namespace activecal {
 namespace {
 
+constexpr const char* kNamedSources = "tabb, visp_eye_in_hand, visp_eye_to_hand, visp_chessboard, visp_circles";
+
+StatusOr<TargetDescription> TargetFromFlags() {
+  if (!FLAGS_target_file.empty()) {
+    return yaml::Guarded<TargetDescription>(FLAGS_target_file, [&]() {
+      const yaml::Node root = yaml::LoadFile(FLAGS_target_file);
+      root.RequireMap();
+      return ParseTargetDescription(root.Optional("target") ? root.Required("target") : root);
+    });
+  }
+  if (FLAGS_target.empty()) return Status::Error("--target: missing (chessboard, charuco, apriltag, circle_grid; or --target_file)");
+  TargetDescription t;
+  if (FLAGS_target == "chessboard") {
+    t.type = TargetType::kChessboard;
+  } else if (FLAGS_target == "charuco") {
+    t.type = TargetType::kCharuco;
+  } else if (FLAGS_target == "apriltag") {
+    t.type = TargetType::kAprilTag;
+  } else if (FLAGS_target == "circle_grid") {
+    t.type = TargetType::kCircleGrid;
+  } else {
+    return Status::Error("--target: unknown target '" + FLAGS_target + "' (known: chessboard, charuco, apriltag, circle_grid)");
+  }
+  t.rows = FLAGS_target_rows;
+  t.cols = FLAGS_target_cols;
+  t.square = FLAGS_target_square_m;
+  t.marker = FLAGS_target_marker_m;
+  t.radius = FLAGS_target_radius_m;
+  t.dictionary = FLAGS_target_dictionary;
+  t.first_id = FLAGS_target_first_id;
+  if (Status s = ValidateTarget(t); !s.ok()) return Status::Error("--target: " + s.message());
+  return t;
+}
+
+// The flags of --source=folder and industrial_calibration; errors name the flag.
+StatusOr<FolderImportOptions> FolderOptions() {
+  FolderImportOptions o;
+  o.images = FLAGS_images;
+  o.poses = FLAGS_poses;
+  if (!FLAGS_pose_format.empty()) {
+    auto f = ParsePoseFormat(FLAGS_pose_format);
+    if (!f.ok()) return Status::Error("--pose_format: " + f.message());
+    o.convention.format = *f;
+  }
+  if (FLAGS_pose_units == "mm") {
+    o.convention.metres_per_unit = 1e-3;
+  } else if (FLAGS_pose_units != "m") {
+    return Status::Error("--pose_units: expected m or mm, got '" + FLAGS_pose_units + "'");
+  }
+  if (FLAGS_pose_angle_units == "deg") {
+    o.convention.degrees = true;
+  } else if (FLAGS_pose_angle_units != "rad") {
+    return Status::Error("--pose_angle_units: expected rad or deg, got '" + FLAGS_pose_angle_units + "'");
+  }
+  auto order = ParseRpyOrder(FLAGS_rpy_order);
+  if (!order.ok()) return Status::Error("--rpy_order: " + order.message());
+  o.convention.rpy_order = *order;
+  o.convention.transpose_rotations = FLAGS_pose_rotations_transposed;
+  if (!FLAGS_poses_are.empty()) {
+    auto d = ParsePoseDirection(FLAGS_poses_are);
+    if (!d.ok()) return Status::Error("--poses_are: " + d.message());
+    o.poses_are = *d;
+  }
+  if (!FLAGS_setup.empty()) {
+    auto s = ParseHandEyeSetup(FLAGS_setup);
+    if (!s.ok()) return Status::Error("--setup: " + s.message());
+    o.setup = *s;
+  }
+  if (!FLAGS_intrinsics.empty()) {
+    auto c = ReadIntrinsicsFile(FLAGS_intrinsics);
+    if (!c.ok()) return Status::Error("--intrinsics: " + c.message());
+    o.intrinsics = *c;
+  }
+  if (!FLAGS_base_frame.empty() || !FLAGS_hand_frame.empty() || !FLAGS_camera_frame.empty() ||
+      !FLAGS_target_frame.empty()) {
+    FrameNames f;
+    if (!FLAGS_base_frame.empty()) f.base = FLAGS_base_frame;
+    if (!FLAGS_hand_frame.empty()) f.hand = FLAGS_hand_frame;
+    if (!FLAGS_camera_frame.empty()) f.camera = FLAGS_camera_frame;
+    if (!FLAGS_target_frame.empty()) f.landmark = FLAGS_target_frame;
+    o.frames = f;
+  }
+  o.dataset_dir = FLAGS_out;
+  o.absolute_image_paths = FLAGS_absolute_image_paths;
+  if (FLAGS_chessboard_detector == "classic") o.detect.chessboard_detector = ChessboardDetector::kClassic;
+  return o;
+}
+
+// The check before writing: a named mistake refuses (exit 4), a bad fit with
+// none named is a warning.
+int CheckConventionsOrRefuse(const FolderImportResult& r, const FolderImportOptions& o) {
+  if (!FLAGS_check_conventions) return 0;
+  auto check = CheckConventions(r.dataset);
+  if (!check.ok()) {
+    std::fprintf(stderr, "warning: convention check not run: %s\n", check.message().c_str());
+    return 0;
+  }
+  if (check->mistake_found()) {
+    app::ImportReading reading;
+    reading.poses_are = r.poses_are;
+    reading.setup = r.setup;
+    reading.millimetres = o.convention.metres_per_unit != 1.0;
+    reading.transposed = o.convention.transpose_rotations;
+    std::fprintf(stderr, "%s: error: %s: %s; nothing written (--check_conventions=false writes the dataset as read)\n",
+                 app::ProgramName().c_str(), app::ImportAdvice(*check, reading).c_str(), check->finding.c_str());
+    return app::kExitPoseConvention;
+  }
+  if (!check->finding.empty()) std::fprintf(stderr, "warning: %s\n", check->finding.c_str());
+  if (check->applicable) std::printf("poses:        fit the images (closed-form RMS %.3g px)\n", check->as_given_rms_px());
+  return 0;
+}
+
+int RunFolder() {
+  if (FLAGS_out.empty()) return app::Fail("--out is required: the dataset folder to write");
+  auto options = FolderOptions();
+  if (!options.ok()) return app::Fail(options.message());
+  StatusOr<FolderImportResult> result = Status::Error("unset");
+  if (FLAGS_source == "folder") {
+    auto target = TargetFromFlags();
+    if (!target.ok()) return app::Fail(target.message());
+    options->target = *target;
+    options->name = FLAGS_name.empty() ? std::filesystem::path(FLAGS_images).filename().string() : FLAGS_name;
+    if (options->name.empty()) options->name = "folder";
+    result = ImportFolder(*options);
+  } else {
+    if (FLAGS_input.empty()) return app::Fail("--input is required: cal_data.yaml or the folder holding it");
+    if (!FLAGS_name.empty()) options->name = FLAGS_name;
+    result = ImportIndustrialCalibration(FLAGS_input, *options);
+  }
+  if (!result.ok()) return app::Fail(result.message());
+  for (const std::string& w : result->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (const int code = CheckConventionsOrRefuse(*result, *options); code != 0) return code;
+  const Status written = WriteDataset(result->dataset, FLAGS_out);
+  if (!written.ok()) return app::Fail(written.message());
+  const auto check = ReadDataset(FLAGS_out);
+  if (!check.ok()) return app::Fail("the written dataset does not read back: " + check.message());
+  size_t points = 0, segments = 0;
+  for (const auto& o : result->dataset.observations) {
+    points += o.points.size();
+    segments += o.segments.size();
+  }
+  const TargetDescription& t = result->target;
+  std::printf("source:       %s (%s %d x %d, square %g m)\n", FLAGS_source.c_str(), TargetTypeName(t.type), t.rows,
+              t.cols, t.square);
+  std::printf("setup:        %s, poses read as %s (%s)\n", HandEyeSetupName(result->setup),
+              PoseDirectionName(result->poses_are), result->pose_layout.c_str());
+  if (!result->pairs.empty()) {
+    const PosedImage& first = result->pairs.front();
+    const PosedImage& last = result->pairs.back();
+    std::printf("pairing:      %s with %s ... %s with %s\n", std::filesystem::path(first.image).filename().c_str(),
+                first.pose_where.c_str(), std::filesystem::path(last.image).filename().c_str(), last.pose_where.c_str());
+  }
+  std::printf("images:       %d used, %d left out (of %d)\n", result->images_used,
+              result->images_total - result->images_used, result->images_total);
+  if (result->boards_flipped > 0)
+    std::printf("corner order: reversed in %d views to agree with the robot poses\n", result->boards_flipped);
+  std::printf("features:     %zu points, %zu segments\n", points, segments);
+  std::printf("dataset:      %s/dataset.yaml\n", FLAGS_out.c_str());
+  return 0;
+}
+
 int Run() {
-  if (FLAGS_source.empty()) return app::Fail("--source is required (tabb, visp_eye_in_hand, visp_eye_to_hand, visp_chessboard, visp_circles)");
+  if (FLAGS_source.empty()) {
+    return app::Fail(std::string("--source is required (") + kNamedSources + ", folder, industrial_calibration)");
+  }
+  if (FLAGS_source == "folder" || FLAGS_source == "industrial_calibration") return RunFolder();
   if (FLAGS_input.empty()) return app::Fail("--input is required: the source's folder");
   if (FLAGS_out.empty()) return app::Fail("--out is required: the dataset folder to write");
   const auto source = ParseRealSource(FLAGS_source);
-  if (!source.ok()) return app::Fail("--source: " + source.message());
+  if (!source.ok()) return app::Fail("--source: " + source.message() + " (or folder, industrial_calibration)");
   RealImportOptions options;
   if (FLAGS_chessboard_detector == "sb") {
     options.detect.chessboard_detector = ChessboardDetector::kSectorBased;
@@ -70,6 +297,11 @@ int Run() {
 
 int main(int argc, char** argv) {
   activecal::app::Init(&argc, &argv,
-                       "activecal_import --source=tabb|visp_eye_in_hand|visp_eye_to_hand|visp_chessboard|visp_circles --input=DIR --out=DIR");
+                       "activecal_import --source=tabb|visp_eye_in_hand|visp_eye_to_hand|visp_chessboard|visp_circles "
+                       "--input=DIR --out=DIR\n"
+                       "activecal_import --source=folder --images=DIR --poses=FILE_OR_DIR --out=DIR "
+                       "--pose_format=... --setup=eye_in_hand|eye_to_hand --target=... --target_rows=N "
+                       "--target_cols=N --target_square_m=S\n"
+                       "activecal_import --source=industrial_calibration --input=cal_data.yaml --out=DIR");
   return activecal::Run();
 }

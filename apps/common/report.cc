@@ -450,6 +450,7 @@ std::string Markdown(const ReportInput& in, const std::vector<std::string>& figu
   MarkdownSummary(in, md);
   MarkdownStations(in, md);
   MarkdownCamera(in, md);
+  if (!in.extra_markdown.empty()) md << "\n" << in.extra_markdown;
   if (!s.outliers.empty()) {
     md << "\n## Outliers\n\n| observation | feature | residual (px) |\n|---|---|---|\n";
     for (const OutlierReport& o : s.outliers)

@@ -41,6 +41,9 @@ struct ReportInput {
   const GroundTruth* truth = nullptr;      // optional
   int images_total = 0, images_left_out = 0;  // image datasets
   std::string gnuplot;                     // FindGnuplot(); empty: no figures
+  // Sections the program adds after the camera table, Markdown (the
+  // a-posteriori uncertainty in mm and degrees, estimation/refine/uncertainty.h).
+  std::string extra_markdown;
 };
 
 struct ReportSummary {
