@@ -28,6 +28,7 @@ activecal_test_suite(simulation estimation/simulation activecal::simulation)
 activecal_test_suite(detection estimation/detection activecal::detection activecal::simulation
   opencv_aruco opencv_calib3d opencv_imgproc opencv_imgcodecs)
 activecal_test_suite(refine estimation/refine activecal::refine activecal::simulation activecal::detection
+  urdfdom::urdfdom_model
   opencv_calib3d)
 activecal_test_suite(planning estimation/planning activecal::planning)
 activecal_test_suite(experiments estimation/experiments activecal::experiments)
