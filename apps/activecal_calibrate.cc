@@ -304,10 +304,10 @@ int Run() {
   const std::vector<std::string> poor_fit =
       PoorFitReasons(*dataset, run->refine, settings->refine, settings->poor_fit);
   if (!poor_fit.empty() && !FLAGS_allow_poor_fit) {
-    for (const std::string& why : poor_fit) std::cerr << app::ProgramName() << ": error: unusable result: " << why << "\n";
-    std::cerr << app::ProgramName() << ": error: " << FLAGS_dataset
-              << ": the calibration does not fit the data, nothing written (--allow_poor_fit writes it anyway)"
-              << std::endl;
+    std::string why;
+    for (const std::string& w : poor_fit) why += (why.empty() ? "" : "; ") + w;
+    std::cerr << app::ProgramName() << ": error: " << FLAGS_dataset << ": unusable result: " << why
+              << "; nothing written (--allow_poor_fit writes it anyway)" << std::endl;
     return app::kExitPoorFit;
   }
 

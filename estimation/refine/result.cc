@@ -256,7 +256,12 @@ std::vector<std::string> PoorFitReasons(const Dataset& dataset, const RefineResu
                                         const RefineOptions& options, const PoorFitOptions& poor_fit) {
   std::vector<std::string> out;
   const RefineSummary& summary = result.summary;
-  if (!(summary.reprojection_rms_px <= poor_fit.max_rms_px)) {
+  // Under a robust loss the RMS holds the outliers the loss discounts: the
+  // outlier fraction alone judges the fit then.
+  const MeasurementModel& m = options.measurement;
+  const bool robust = m.point_loss.type != LossType::kNone || m.segment_loss.type != LossType::kNone ||
+                      m.conic_loss.type != LossType::kNone;
+  if (!robust && !(summary.reprojection_rms_px <= poor_fit.max_rms_px)) {
     std::ostringstream w;
     w << "the reprojection RMS is " << summary.reprojection_rms_px << " px, above " << poor_fit.max_rms_px
       << " px (--max_rms_px): the images and the robot's poses do not agree";
@@ -326,13 +331,18 @@ StatusOr<CalibrationResult> BuildCalibrationResult(const ResultInput& input) {
   const RefineResult& refined = input.run->refine;
   CalibrationResult result;
   if (Status s = SelectClosedForm(dataset, *input.run, *input.options, &result); !s.ok()) return s;
-  result.warnings = CalibrationWarnings(dataset, refined, input.options->measurement.sigma_px, input.sigma_given);
+  // Under a robust loss the user expects outliers and the loss's sigma_px
+  // judges them, given or not; otherwise a default sigma_px says nothing.
+  const MeasurementModel& m = input.options->measurement;
+  const bool robust = m.point_loss.type != LossType::kNone || m.segment_loss.type != LossType::kNone ||
+                      m.conic_loss.type != LossType::kNone;
+  result.warnings = CalibrationWarnings(dataset, refined, m.sigma_px, input.sigma_given || robust);
   if (input.uncertainty) {
     int flagged = 0;
     for (const ImageResidual& r : input.uncertainty->images) flagged += r.flagged ? 1 : 0;
     if (flagged > 0) {
       result.warnings.push_back(std::to_string(flagged) + " of " + std::to_string(input.uncertainty->images.size()) +
-                                " images fit worse than the rest (refined.per_image, flagged)");
+                                " images hold an outlier or fit worse than 3 noise sigmas (refined.per_image, flagged)");
     }
     for (const std::string& w : input.uncertainty->warnings) result.warnings.push_back(w);
   }

@@ -61,6 +61,8 @@ struct PoorFitOptions {
   Status Validate() const;
 };
 // Why the result is unusable, one line per reason; empty when it is not.
+// Under a robust loss only the outlier fraction counts (the RMS then holds
+// the outliers the loss discounted).
 std::vector<std::string> PoorFitReasons(const Dataset& dataset, const RefineResult& result,
                                         const RefineOptions& options, const PoorFitOptions& poor_fit);
 

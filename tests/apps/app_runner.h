@@ -171,10 +171,11 @@ class Background {
 // A refusal: exit 1, not killed, exactly one non-empty stderr line starting
 // with "<program>: error: " and holding every string of `expected`, and no
 // sign of a crash (glog CHECK, uncaught exception, sanitizer report).
+// `exit_code`: 1, or a documented refusal's code (apps/common/exit_codes.h).
 inline void ExpectCleanFailure(const Result& r, const std::string& program,
-                               const std::vector<std::string>& expected) {
+                               const std::vector<std::string>& expected, int exit_code = 1) {
   EXPECT_FALSE(r.signaled) << "killed by signal " << r.signal << ": " << r.err;
-  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.exit_code, exit_code) << r.err;
   ASSERT_FALSE(r.err.empty());
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "expected one stderr line, got:\n" << r.err;
   for (const char* bad : {"Check failed", "terminate", "*** ", "Aborted", "core dumped", "ERROR: "}) {

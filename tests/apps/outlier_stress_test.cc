@@ -70,7 +70,7 @@ class OutlierStress : public ::testing::Test {
                                 "--dataset=" + Quote(tmp_->Sub("corridor")) + " --out=" + Quote(file) + " " + flags);
     EXPECT_FALSE(r.signaled) << r.err;
     if (r.exit_code != 0) {
-      ExpectCleanFailure(r, "activecal_calibrate", {});
+      ExpectCleanFailure(r, "activecal_calibrate", {}, r.exit_code == 3 ? 3 : 1);  // 3: unusable result
       return -1.0;
     }
     const std::string text = ReadAll(file);
