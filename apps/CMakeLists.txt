@@ -5,6 +5,7 @@
 add_library(activecal_app_common STATIC
   common/app.cc
   common/child_process.cc
+  common/convention_advice.cc
   common/interrupt.cc
   common/options_flags.cc
   common/output_transaction.cc

@@ -11,6 +11,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev gnuplot-nox
   chromium  # the report page is checked in headless chromium (tests/apps/report_page_test.cc)
+  liburdfdom-dev liborocos-kdl-dev
 )
 
 missing=()

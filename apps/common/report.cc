@@ -135,6 +135,7 @@ std::string Markdown(const ReportInput& in, const ReportModel& m, const std::vec
   MarkdownSummary(in, m, md);
   MarkdownStations(m, in.truth != nullptr, md);
   MarkdownCamera(m, in.truth != nullptr, md);
+  if (!in.extra_markdown.empty()) md << "\n" << in.extra_markdown;
   const RefineSummary& s = in.refined->summary;
   if (!s.outliers.empty()) {
     md << "\n## Outliers\n\n| observation | feature | residual (px) |\n|---|---|---|\n";

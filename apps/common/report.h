@@ -79,6 +79,9 @@ struct ReportInput {
   std::vector<std::string> left_out;          // one line per image left out, with why
   std::string gnuplot;                     // FindGnuplot(); empty: no figures
   ReportOptions report;
+  // Sections the program adds after the camera table, Markdown (the
+  // a-posteriori uncertainty in mm and degrees, estimation/refine/uncertainty.h).
+  std::string extra_markdown;
 };
 
 struct ReportSummary {
