@@ -76,6 +76,8 @@ void ParseImageSize(const Node& size, int* width, int* height) {
   }
   *width = w;
   *height = h;
+}
+
 Rigid3d PoseReader::Read(const Node& node) {
   node.RequireMap();
   std::string warning;

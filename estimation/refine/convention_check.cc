@@ -189,7 +189,7 @@ ConventionTrial Try(const Dataset& dataset, const ViewPoses& views, PoseReading 
   }
   trial.ok = std::isfinite(closed->reprojection_rms_px);
   trial.rms_px = trial.ok ? closed->reprojection_rms_px : std::numeric_limits<double>::infinity();
-  if (!closed->world_from_base.empty() && !fit_hand_eye) trial.world_from_base = closed->world_from_base.front();
+  if (!closed->estimate.world_from_base.empty() && !fit_hand_eye) trial.world_from_base = closed->estimate.world_from_base.front();
   return trial;
 }
 
