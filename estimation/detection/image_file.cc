@@ -5,6 +5,7 @@
 
 #include <cctype>
 #include <cstdio>
+#include <mutex>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -228,27 +229,49 @@ StatusOr<ImageHeader> WebP(const Bytes& b) {
 // and libjpeg print their own errors ("libpng error: ...") before returning
 // an empty image; our warning already names the image and the reason, and a
 // program's stderr must stay one line per problem.
+//
+// fd 2 is the process's, so the silencing is shared: the first of any
+// number of concurrent readers (the report's overlays decode on several
+// threads) redirects it, the last one restores it. Without the count, two
+// overlapping readers would save each other's /dev/null and leave the
+// program's stderr silenced for good.
 class QuietStderr {
  public:
   QuietStderr() {
+    std::lock_guard<std::mutex> lock(Mutex());
+    if (Users()++ > 0) return;
     std::fflush(stderr);
-    saved_ = ::dup(2);
+    Saved() = ::dup(2);
     const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
-    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
+    if (Saved() >= 0 && null >= 0) ::dup2(null, 2);
     if (null >= 0) ::close(null);
   }
   ~QuietStderr() {
+    std::lock_guard<std::mutex> lock(Mutex());
+    if (--Users() > 0) return;
     std::fflush(stderr);
-    if (saved_ >= 0) {
-      ::dup2(saved_, 2);
-      ::close(saved_);
+    if (Saved() >= 0) {
+      ::dup2(Saved(), 2);
+      ::close(Saved());
+      Saved() = -1;
     }
   }
   QuietStderr(const QuietStderr&) = delete;
   QuietStderr& operator=(const QuietStderr&) = delete;
 
  private:
-  int saved_ = -1;
+  static std::mutex& Mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static int& Users() {
+    static int n = 0;
+    return n;
+  }
+  static int& Saved() {
+    static int fd = -1;
+    return fd;
+  }
 };
 
 }  // namespace
