@@ -21,7 +21,7 @@
 namespace activecal {
 namespace {
 
-// The accuracy bound: predicted sigma within 10 % of the
+// The planner's accuracy bound: predicted sigma within 10 % of the
 // refinement's (median over trials).
 constexpr double kPredictionTolerance = 0.10;
 // The same information built two ways (dense Schur here, the refinement's
@@ -293,7 +293,7 @@ TEST(PosturePlanner, PredictionEqualsComputeInformationWithTheObservation) {
   }
 }
 
-// The check: refine, plan, take the best posture (simulated with
+// The active loop's check: refine, plan, take the best posture (simulated with
 // noise at the truth), refine again; the sigma the planner predicted is the
 // refinement's sigma with the new image to within 10 % (median).
 TEST(PosturePlanner, PredictedSigmaMatchesTheRefinementWithTheNewImage) {
@@ -404,7 +404,7 @@ TEST(PostureLoop, OptionsAreChecked) {
   EXPECT_DOUBLE_EQ(ImagesToReach(r, 1.0), 2.0);
 }
 
-// The experiment: 100 trials of the corridor, station 0 starting
+// The planning experiment: 100 trials of the corridor, station 0 starting
 // with 2 postures, a budget of 12, planned against random; prints the median
 // images ratio and writes the sigma-against-images curves as CSV to
 // $ACTIVECAL_PLAN_CSV (default posture_loop.csv in the working folder).
