@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <sstream>
 
@@ -30,6 +31,8 @@ namespace {
 
 // Step 5 searches f from this many of the best combinations.
 constexpr size_t kSearchedCandidates = 2;
+// Points a view keeps for the one-dimensional searches (SearchData).
+constexpr size_t kSearchPointsPerView = 24;
 
 bool HasChain(const Observation& o) { return o.joints.has_value() || o.base_from_hand.has_value(); }
 
@@ -106,13 +109,23 @@ ViewPoses SolveViews(const Dataset& dataset, const Camera& camera, const ChainCl
   ClosedFormOptions known = options.per_view;
   known.solver.estimate_intrinsics = false;
   known.resolve_with_median_intrinsics = false;
-  auto views = SolveViewsClosedForm(with_camera, known);
+  // PnP first; the paper's line/point solution only where a view has no
+  // PnP pose (segments only, too few points): it costs far more per view.
+  std::vector<std::optional<Rigid3d>> pnp(n);
+  bool need_paper = false;
+  for (int k = 0; k < n; ++k) {
+    pnp[k] = PnpPose(dataset.observations[k], dataset.landmark, camera);
+    const Observation& o = dataset.observations[k];
+    need_paper = need_paper || (!pnp[k] && (!o.points.empty() || !o.segments.empty()));
+  }
+  StatusOr<ClosedFormSeed> views = Status::Error("not needed: every view has its PnP pose");
+  if (need_paper) views = SolveViewsClosedForm(with_camera, known);
   if (views.ok()) out.seed = *views;
   const Rigid3d& world_from_landmark = dataset.landmark.world_from_landmark;
   for (int k = 0; k < n; ++k) {
     const Observation& o = dataset.observations[k];
-    if (const auto pnp = PnpPose(o, dataset.landmark, camera)) {
-      out.world_from_camera[k] = world_from_landmark * pnp->Inverse();
+    if (pnp[k]) {
+      out.world_from_camera[k] = world_from_landmark * pnp[k]->Inverse();
     } else if (views.ok() && views->views[k].ok()) {
       out.world_from_camera[k] = views->world_from_camera[k];
     }
@@ -400,8 +413,8 @@ std::optional<std::array<double, 2>> RadialDistortion(const Dataset& dataset, co
 
 class ChainSolver {
  public:
-  ChainSolver(const Dataset& dataset, const ChainClosedFormOptions& options)
-      : dataset_(dataset), options_(options), station_views_(StationViews(dataset)) {}
+  ChainSolver(const Dataset& dataset, const ChainClosedFormOptions& options, bool first_pass = true)
+      : dataset_(dataset), options_(options), station_views_(StationViews(dataset)), first_pass_(first_pass) {}
 
   // Steps 2-5 with the pixels undistorted by `distorted` (its distortion;
   // its intrinsics are the nominal ones of the candidates).
@@ -415,7 +428,11 @@ class ChainSolver {
     undistorting.camera.camera = nominal;
     ClosedFormOptions paper = options_.per_view;
     paper.solver.estimate_intrinsics = true;
-    auto paper_views = SolveViewsClosedForm(undistorting, paper);
+    // The paper's per-view intrinsics: not again in the distortion pass
+    // (its k1, k2 move the pixels by a fraction of a pixel, and on a large
+    // board this solve is the closed form's most costly step).
+    StatusOr<ClosedFormSeed> paper_views = Status::Error("the paper's per-view intrinsics: first pass only");
+    if (first_pass_) paper_views = SolveViewsClosedForm(undistorting, paper);
     if (paper_views.ok() && paper_views->intrinsics_estimated) {
       intrinsics.push_back({"view medians (the paper's per-view f, S)", paper_views->camera});
     }
@@ -617,8 +634,9 @@ class ChainSolver {
     return a.rms_px < b.rms_px;
   }
 
-  void Score(Candidate* c) const {
-    const ChainResiduals r = EvaluateChain(dataset_, c->estimate);
+  void Score(Candidate* c) const { Score(c, dataset_); }
+  void Score(Candidate* c, const Dataset& data) const {
+    const ChainResiduals r = EvaluateChain(data, c->estimate);
     c->variant.ok = r.coordinates > 0;
     c->variant.rms_px = r.rms_px;
     c->variant.unpredictable = r.unpredictable;
@@ -653,12 +671,13 @@ class ChainSolver {
 
   // Every posed view's landmark points (and located round objects) in its
   // camera frame, for the hand-eye from located points.
-  std::vector<LocatedPointView> LocatedViews(const ViewPoses& views) const {
+  std::vector<LocatedPointView> LocatedViews(const ViewPoses& views) const { return LocatedViews(views, dataset_); }
+  std::vector<LocatedPointView> LocatedViews(const ViewPoses& views, const Dataset& data) const {
     std::vector<LocatedPointView> out;
-    const LandmarkSection& l = dataset_.landmark;
-    for (size_t k = 0; k < dataset_.observations.size(); ++k) {
-      const Observation& o = dataset_.observations[k];
-      if (!HasChain(o) || o.station < 0 || o.station >= static_cast<int>(dataset_.stations.size())) continue;
+    const LandmarkSection& l = data.landmark;
+    for (size_t k = 0; k < data.observations.size(); ++k) {
+      const Observation& o = data.observations[k];
+      if (!HasChain(o) || o.station < 0 || o.station >= static_cast<int>(data.stations.size())) continue;
       LocatedPointView v;
       v.station = o.station;
       v.base_from_hand = ObservationBaseFromHand(dataset_.robot.model, o);
@@ -800,6 +819,24 @@ class ChainSolver {
     return Intrinsics{"planar homographies (" + k->form + ")", c};
   }
 
+  // The dataset the search profiles on: every view's points thinned to at
+  // most kSearchPointsPerView, evenly over its list (segments and conics
+  // kept); the dataset itself when no view has more.
+  const Dataset& SearchData() {
+    if (search_data_) return *search_data_;
+    bool thin = false;
+    for (const Observation& o : dataset_.observations) thin = thin || o.points.size() > kSearchPointsPerView;
+    if (!thin) return dataset_;
+    search_data_ = std::make_unique<Dataset>(dataset_);
+    for (Observation& o : search_data_->observations) {
+      if (o.points.size() <= kSearchPointsPerView) continue;
+      std::vector<PointObservation> kept;
+      for (size_t i = 0; i < kSearchPointsPerView; ++i) kept.push_back(o.points[i * o.points.size() / kSearchPointsPerView]);
+      o.points = std::move(kept);
+    }
+    return *search_data_;
+  }
+
   static bool he_kind_rotation_only(const std::string& kind) {
     return kind == "located points' rotation, nominal translation";
   }
@@ -813,36 +850,36 @@ class ChainSolver {
     const std::string hand_eye_kind = winner->variant.hand_eye;
     // At each f the views' poses (PnP), the hand-eye of the winner's kind
     // and the stations are solved again: a profile of the chain's RMS over f.
-    const auto evaluate = [&](double value, Candidate* c) {
+    const auto evaluate = [&](double value, Candidate* c, const Dataset& data) {
       Camera cam = base;
       if (parameter == 0) cam.focal_length = base.focal_length * std::exp(value);
       if (parameter == 1) cam.cx = base.cx + value;
       if (parameter == 2) cam.cy = base.cy + value;
       ViewPoses views = winner_views;
-      for (size_t k = 0; k < dataset_.observations.size(); ++k) {
-        const Observation& o = dataset_.observations[k];
-        if (const auto pnp = PnpPose(o, dataset_.landmark, cam)) {
+      for (size_t k = 0; k < data.observations.size(); ++k) {
+        const Observation& o = data.observations[k];
+        if (const auto pnp = PnpPose(o, data.landmark, cam)) {
           views.world_from_camera[k] = dataset_.landmark.world_from_landmark * pnp->Inverse();
         }
         if (!o.conics.empty()) {
-          views.round[k] = LocateRoundObjects(o, dataset_.landmark, cam);
-          if (!PnpPose(o, dataset_.landmark, cam) && views.round[k].camera_from_landmark) {
+          views.round[k] = LocateRoundObjects(o, data.landmark, cam);
+          if (!PnpPose(o, data.landmark, cam) && views.round[k].camera_from_landmark) {
             views.world_from_camera[k] = dataset_.landmark.world_from_landmark * views.round[k].camera_from_landmark->Inverse();
             views.posed_by_round[k] = 1;
           }
         }
       }
       Rigid3d x = winner->estimate.hand_from_camera;
-      ResolveRoundAmbiguity(dataset_, station_views_, x, &views);
+      ResolveRoundAmbiguity(data, station_views_, x, &views);
       if (hand_eye_kind == "AX = XB") {
-        auto he = SolveHandEye(MotionPairs(dataset_, views, station_views_), dataset_.robot.model.hand_from_camera,
+        auto he = SolveHandEye(MotionPairs(data, views, station_views_), dataset_.robot.model.hand_from_camera,
                                options_.hand_eye);
         if (he.ok()) {
           x = he->hand_from_camera;
           c->hand_eye = *he;
         }
       } else if (hand_eye_kind != "nominal") {
-        auto he = SolveHandEyeFromLocatedPoints(LocatedViews(views), dataset_.robot.model.hand_from_camera);
+        auto he = SolveHandEyeFromLocatedPoints(LocatedViews(views, data), dataset_.robot.model.hand_from_camera);
         if (he.ok()) {
           x = he_kind_rotation_only(hand_eye_kind) ? Rigid3d(he->hand_from_camera.rotation,
                                                              dataset_.robot.model.hand_from_camera.translation)
@@ -851,11 +888,11 @@ class ChainSolver {
           c->hand_eye.hand_from_camera = x;
         }
       }
-      ResolveRoundAmbiguity(dataset_, station_views_, x, &views);
-      auto stations = GeneralizedStations(dataset_, cam, views, station_views_, x, options_.station, nullptr);
+      ResolveRoundAmbiguity(data, station_views_, x, &views);
+      auto stations = GeneralizedStations(data, cam, views, station_views_, x, options_.station, nullptr);
       if (!stations.ok()) return std::numeric_limits<double>::infinity();
-      c->estimate = MakeEstimate(dataset_, cam, x, *stations);
-      Score(c);
+      c->estimate = MakeEstimate(data, cam, x, *stations);
+      Score(c, data);
       return c->variant.unpredictable > 0 ? std::numeric_limits<double>::infinity() : c->variant.rms_px;
     };
     // Golden-section search over the range (log f, or the centre's offset in px).
@@ -864,7 +901,11 @@ class ChainSolver {
     double lo = -range, hi = range;
     Candidate c1 = *winner, c2 = *winner;
     double x1 = hi - phi * (hi - lo), x2 = lo + phi * (hi - lo);
-    double f1 = evaluate(x1, &c1), f2 = evaluate(x2, &c2);
+    // The profile on at most kSearchPointsPerView points a view (the
+    // minimum moves little, each step costs far less on a 400-corner board);
+    // the value found is then scored on every feature.
+    const Dataset& data = SearchData();
+    double f1 = evaluate(x1, &c1, data), f2 = evaluate(x2, &c2, data);
     for (int i = 2; i < options_.focal_search_evaluations; ++i) {
       if (f1 < f2) {
         hi = x2;
@@ -872,18 +913,19 @@ class ChainSolver {
         f2 = f1;
         c2 = c1;
         x1 = hi - phi * (hi - lo);
-        f1 = evaluate(x1, &c1);
+        f1 = evaluate(x1, &c1, data);
       } else {
         lo = x1;
         x1 = x2;
         f1 = f2;
         c1 = c2;
         x2 = lo + phi * (hi - lo);
-        f2 = evaluate(x2, &c2);
+        f2 = evaluate(x2, &c2, data);
       }
     }
     Candidate& found = f1 < f2 ? c1 : c2;
-    const double rms = std::min(f1, f2);
+    double rms = std::min(f1, f2);
+    if (&data != &dataset_ && std::isfinite(rms)) rms = evaluate(f1 < f2 ? x1 : x2, &found, dataset_);
     if (std::isfinite(rms) && rms < winner->variant.rms_px) {
       std::ostringstream name;
       if (parameter == 0) {
@@ -906,6 +948,8 @@ class ChainSolver {
   std::vector<std::vector<int>> station_views_;
   std::vector<ViewPoses> views_;
   bool paper_medians_kept_ = false;
+  std::unique_ptr<Dataset> search_data_;
+  bool first_pass_ = true;
   std::vector<std::string> hand_eye_notes_;
 };
 
@@ -916,7 +960,28 @@ bool Improves(const ChainClosedForm& a, const ChainClosedForm& b) {
 
 }  // namespace
 
+// The paper's per-view solution with the winner's intrinsics, for the
+// result's per-view report, where the candidates used PnP instead.
+static StatusOr<ChainClosedForm> WithViews(const Dataset& dataset, const ChainClosedFormOptions& options,
+                                           StatusOr<ChainClosedForm> cf) {
+  if (!cf.ok() || cf->views.views.size() == dataset.observations.size()) return cf;
+  Dataset with_camera = dataset;
+  with_camera.camera.camera = cf->estimate.camera;
+  ClosedFormOptions known = options.per_view;
+  known.solver.estimate_intrinsics = false;
+  known.resolve_with_median_intrinsics = false;
+  auto seed = SolveViewsClosedForm(with_camera, known);
+  if (seed.ok()) cf->views = *seed;
+  return cf;
+}
+
+static StatusOr<ChainClosedForm> SolveChainClosedFormPasses(const Dataset& dataset, const ChainClosedFormOptions& options);
+
 StatusOr<ChainClosedForm> SolveChainClosedForm(const Dataset& dataset, const ChainClosedFormOptions& options) {
+  return WithViews(dataset, options, SolveChainClosedFormPasses(dataset, options));
+}
+
+static StatusOr<ChainClosedForm> SolveChainClosedFormPasses(const Dataset& dataset, const ChainClosedFormOptions& options) {
   if (const Status s = options.Validate(); !s.ok()) return Status::Error("closed form: invalid options: " + s.message());
   if (dataset.observations.empty()) return Status::Error("closed form: the dataset has no observations");
   if (dataset.stations.empty()) return Status::Error("closed form: the dataset has no stations");
@@ -941,7 +1006,7 @@ StatusOr<ChainClosedForm> SolveChainClosedForm(const Dataset& dataset, const Cha
   if (!k) return first;
   Camera distorted = first->estimate.camera;
   distorted.distortion = {(*k)[0], (*k)[1], 0.0, 0.0, 0.0};
-  auto second = ChainSolver(dataset, options).Run(distorted, "the first pass's, undistorted with k1, k2");
+  auto second = ChainSolver(dataset, options, false).Run(distorted, "the first pass's, undistorted with k1, k2");
   if (!second.ok() || !Improves(*second, *first)) return first;
   second->notes.push_back("distortion: k1, k2 by linear least squares at the chain's predictions");
   return second;

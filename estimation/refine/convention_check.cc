@@ -182,7 +182,13 @@ ConventionTrial Try(const Dataset& dataset, const ViewPoses& views, PoseReading 
   } else {
     trial.hand_from_camera = d.robot.model.hand_from_camera;
   }
-  auto closed = BestClosedForm(d, CalibrationOptions());
+  // The check tells readings apart by hundreds of pixels: the closed form
+  // without its one-dimensional searches and second pass is enough, and a
+  // fraction of the cost on large boards.
+  CalibrationOptions quick;
+  quick.closed_form.search_focal_length = false;
+  quick.closed_form.passes = 1;
+  auto closed = BestClosedForm(d, quick);
   if (!closed.ok()) {
     trial.message = closed.message();
     return trial;
