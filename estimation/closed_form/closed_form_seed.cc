@@ -323,7 +323,12 @@ Status ClosedFormOptions::Validate() const {
   return Status::Ok();
 }
 
-StatusOr<ClosedFormSeed> SolveViewsClosedForm(const Dataset& dataset, const ClosedFormOptions& options) {
+namespace {
+
+// Every view solved alone (the seed's views, world_from_camera and failed
+// views), after the options and the observation count are checked.
+StatusOr<ClosedFormSeed> SolveViews(const Dataset& dataset, const ClosedFormOptions& options,
+                                    std::vector<ViewData>* data) {
   if (const Status valid = options.Validate(); !valid.ok()) {
     return Status::Error("closed form: invalid options: " + valid.message());
   }
@@ -334,26 +339,24 @@ StatusOr<ClosedFormSeed> SolveViewsClosedForm(const Dataset& dataset, const Clos
   seed.hand_from_camera = dataset.robot.model.hand_from_camera;
   seed.views.resize(num_obs);
   seed.world_from_camera.assign(num_obs, Rigid3d::Identity());
-  std::vector<ViewData> data;
-  SolveEveryView(dataset, options, &seed, &data);
+  SolveEveryView(dataset, options, &seed, data);
   return seed;
 }
 
+}  // namespace
+
+StatusOr<ClosedFormSeed> SolveViewsClosedForm(const Dataset& dataset, const ClosedFormOptions& options) {
+  std::vector<ViewData> data;
+  return SolveViews(dataset, options, &data);
+}
+
 StatusOr<ClosedFormSeed> SeedFromClosedForm(const Dataset& dataset, const ClosedFormOptions& options) {
-  if (const Status valid = options.Validate(); !valid.ok()) {
-    return Status::Error("closed form: invalid options: " + valid.message());
-  }
+  std::vector<ViewData> data;
+  auto solved = SolveViews(dataset, options, &data);
+  if (!solved.ok()) return solved;
+  ClosedFormSeed seed = std::move(solved).value();
   const int num_obs = static_cast<int>(dataset.observations.size());
   const int num_stations = static_cast<int>(dataset.stations.size());
-  if (num_obs == 0) return Status::Error("closed form: the dataset has no observations");
-
-  ClosedFormSeed seed;
-  seed.camera = dataset.camera.camera;
-  seed.hand_from_camera = dataset.robot.model.hand_from_camera;
-  seed.views.resize(num_obs);
-  seed.world_from_camera.assign(num_obs, Rigid3d::Identity());
-  std::vector<ViewData> data;
-  SolveEveryView(dataset, options, &seed, &data);
   if (static_cast<int>(seed.failed_views.size()) == num_obs) {
     std::ostringstream m;
     m << "closed form: no observation could be solved (observation 0: " << ToString(seed.views[0].status);
