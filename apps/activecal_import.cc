@@ -203,6 +203,23 @@ int CheckConventionsOrRefuse(const FolderImportResult& r, const FolderImportOpti
   return 0;
 }
 
+// The last lines of an import's summary (either importer's result: images
+// used and left out, corner order, features, the dataset written).
+template <typename ImportResult>
+void PrintImportTail(const ImportResult& result) {
+  size_t points = 0, segments = 0;
+  for (const auto& o : result.dataset.observations) {
+    points += o.points.size();
+    segments += o.segments.size();
+  }
+  std::printf("images:       %d used, %d left out (of %d)\n", result.images_used,
+              result.images_total - result.images_used, result.images_total);
+  if (result.boards_flipped > 0)
+    std::printf("corner order: reversed in %d views to agree with the robot poses\n", result.boards_flipped);
+  std::printf("features:     %zu points, %zu segments\n", points, segments);
+  std::printf("dataset:      %s/dataset.yaml\n", FLAGS_out.c_str());
+}
+
 int RunFolder() {
   if (FLAGS_out.empty()) return app::Fail("--out is required: the dataset folder to write");
   auto options = FolderOptions();
@@ -227,11 +244,6 @@ int RunFolder() {
   if (!written.ok()) return app::Fail(written.message());
   const auto check = ReadDataset(FLAGS_out);
   if (!check.ok()) return app::Fail("the written dataset does not read back: " + check.message());
-  size_t points = 0, segments = 0;
-  for (const auto& o : result->dataset.observations) {
-    points += o.points.size();
-    segments += o.segments.size();
-  }
   const TargetDescription& t = result->target;
   std::printf("source:       %s (%s %d x %d, square %g m)\n", FLAGS_source.c_str(), TargetTypeName(t.type), t.rows,
               t.cols, t.square);
@@ -243,12 +255,7 @@ int RunFolder() {
     std::printf("pairing:      %s with %s ... %s with %s\n", std::filesystem::path(first.image).filename().c_str(),
                 first.pose_where.c_str(), std::filesystem::path(last.image).filename().c_str(), last.pose_where.c_str());
   }
-  std::printf("images:       %d used, %d left out (of %d)\n", result->images_used,
-              result->images_total - result->images_used, result->images_total);
-  if (result->boards_flipped > 0)
-    std::printf("corner order: reversed in %d views to agree with the robot poses\n", result->boards_flipped);
-  std::printf("features:     %zu points, %zu segments\n", points, segments);
-  std::printf("dataset:      %s/dataset.yaml\n", FLAGS_out.c_str());
+  PrintImportTail(*result);
   return 0;
 }
 
@@ -308,20 +315,10 @@ int Run() {
     if (app::Interrupted()) return app::FailInterrupted(dataset_path);
     return app::Fail(outputs.Describe(s.message()));
   }
-  size_t points = 0, segments = 0;
-  for (const auto& o : result->dataset.observations) {
-    points += o.points.size();
-    segments += o.segments.size();
-  }
   std::printf("source:       %s (%s %dx%d, square %g m)\n", FLAGS_source.c_str(),
               TargetTypeName(result->target.type), result->target.cols, result->target.rows,
               result->target.square);
-  std::printf("images:       %d used, %d left out (of %d)\n", result->images_used,
-              result->images_total - result->images_used, result->images_total);
-  if (result->boards_flipped > 0)
-    std::printf("corner order: reversed in %d views to agree with the robot poses\n", result->boards_flipped);
-  std::printf("features:     %zu points, %zu segments\n", points, segments);
-  std::printf("dataset:      %s/dataset.yaml\n", FLAGS_out.c_str());
+  PrintImportTail(*result);
   return 0;
 }
 
