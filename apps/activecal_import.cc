@@ -240,10 +240,27 @@ int RunFolder() {
   if (!result.ok()) return app::Fail(result.message());
   for (const std::string& w : result->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (const int code = CheckConventionsOrRefuse(*result, *options); code != 0) return code;
-  const Status written = WriteDataset(result->dataset, FLAGS_out);
-  if (!written.ok()) return app::Fail(written.message());
-  const auto check = ReadDataset(FLAGS_out);
-  if (!check.ok()) return app::Fail("the written dataset does not read back: " + check.message());
+  // As for the public sets: dataset.yaml staged, read back, then renamed
+  // into place (apps/common/output_transaction.h), never over an input.
+  const std::string dataset_path = FLAGS_out + "/dataset.yaml";
+  app::SetInterruptedOutputs(dataset_path);
+  app::OutputTransaction outputs;
+  if (Status s = outputs.Declare(dataset_path, "the dataset"); !s.ok()) return app::Fail("--out: " + s.message());
+  for (const PosedImage& pair : result->pairs) outputs.AddInput(pair.image);
+  const auto staged = outputs.StageFile(dataset_path);
+  if (!staged.ok()) return app::Fail(staged.message());
+  const std::string staged_dir = std::filesystem::path(*staged).parent_path().string();
+  if (Status s = WriteDataset(result->dataset, staged_dir); !s.ok()) return app::Fail(outputs.Describe(s.message()));
+  DatasetReadOptions no_images;
+  no_images.check_images = false;
+  const auto check = ReadDataset(staged_dir, no_images);
+  if (!check.ok()) {
+    return app::Fail("the written dataset does not read back: " + outputs.Describe(check.message()));
+  }
+  if (Status s = outputs.Commit(); !s.ok()) {
+    if (app::Interrupted()) return app::FailInterrupted(dataset_path);
+    return app::Fail(outputs.Describe(s.message()));
+  }
   const TargetDescription& t = result->target;
   std::printf("source:       %s (%s %d x %d, square %g m)\n", FLAGS_source.c_str(), TargetTypeName(t.type), t.rows,
               t.cols, t.square);
