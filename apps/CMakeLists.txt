@@ -17,7 +17,8 @@ add_library(activecal_app_common STATIC
   common/report_model.cc
   common/report_overlay.cc
   common/report_scene.cc
-  common/run_info.cc)
+  common/run_info.cc
+  common/user_stderr.cc)
 target_include_directories(activecal_app_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(activecal_app_common PUBLIC activecal::experiments activecal::detection gflags glog::glog
   PRIVATE opencv_imgproc opencv_imgcodecs)

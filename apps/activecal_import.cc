@@ -17,6 +17,7 @@
 // without writing.
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <string>
 
 #include <gflags/gflags.h>
@@ -185,7 +186,7 @@ int CheckConventionsOrRefuse(const FolderImportResult& r, const FolderImportOpti
   if (!FLAGS_check_conventions) return 0;
   auto check = CheckConventions(r.dataset);
   if (!check.ok()) {
-    std::fprintf(stderr, "warning: convention check not run: %s\n", check.message().c_str());
+    std::cerr << "warning: convention check not run: " << check.message() << std::endl;
     return 0;
   }
   if (check->mistake_found()) {
@@ -194,11 +195,11 @@ int CheckConventionsOrRefuse(const FolderImportResult& r, const FolderImportOpti
     reading.setup = r.setup;
     reading.millimetres = o.convention.metres_per_unit != 1.0;
     reading.transposed = o.convention.transpose_rotations;
-    std::fprintf(stderr, "%s: error: %s: %s; nothing written (--check_conventions=false writes the dataset as read)\n",
-                 app::ProgramName().c_str(), app::ImportAdvice(*check, reading).c_str(), check->finding.c_str());
+    std::cerr << app::ProgramName() << ": error: " << app::ImportAdvice(*check, reading) << ": " << check->finding
+              << "; nothing written (--check_conventions=false writes the dataset as read)" << std::endl;
     return app::kExitPoseConvention;
   }
-  if (!check->finding.empty()) std::fprintf(stderr, "warning: %s\n", check->finding.c_str());
+  if (!check->finding.empty()) std::cerr << "warning: " << check->finding << std::endl;
   if (check->applicable) std::printf("poses:        fit the images (closed-form RMS %.3g px)\n", check->as_given_rms_px());
   return 0;
 }
@@ -238,7 +239,7 @@ int RunFolder() {
     result = ImportIndustrialCalibration(FLAGS_input, *options);
   }
   if (!result.ok()) return app::Fail(result.message());
-  for (const std::string& w : result->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const std::string& w : result->warnings) std::cerr << "warning: " << w << std::endl;
   if (const int code = CheckConventionsOrRefuse(*result, *options); code != 0) return code;
   // As for the public sets: dataset.yaml staged, read back, then renamed
   // into place (apps/common/output_transaction.h), never over an input.
@@ -303,7 +304,7 @@ int Run() {
   const auto result = ImportRealSet(*source, FLAGS_input, options);
   if (app::Interrupted()) return app::FailInterrupted(dataset_path);
   if (!result.ok()) return app::Fail(result.message());
-  for (const std::string& w : result->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const std::string& w : result->warnings) std::cerr << "warning: " << w << std::endl;
   for (const std::string& f : result->image_files) outputs.AddInput(f);
   const auto staged = outputs.StageFile(dataset_path);
   if (!staged.ok()) return app::Fail(staged.message());

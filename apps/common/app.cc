@@ -14,6 +14,7 @@
 
 #include "apps/common/interrupt.h"
 #include "apps/common/run_info.h"
+#include "apps/common/user_stderr.h"
 #include "estimation/dataset/input_guard.h"
 #include "estimation/dataset/strict_number.h"
 
@@ -275,7 +276,9 @@ StatusOr<std::vector<FlagSetting>> ParseFlagFileText(const std::string& text, co
 }
 
 void Init(int* argc, char*** argv, const std::string& usage) {
-  // First: from here on a signal ends the run with its one line.
+  // First: the programs' own stderr (apps/common/user_stderr.h), then the
+  // handler, so that from here on a signal ends the run with its one line.
+  BindUserStderr();
   InstallInterruptHandler();
   const std::string path = (*argc > 0) ? (*argv)[0] : "activecal";
   g_program = path.substr(path.find_last_of('/') + 1);

@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "apps/common/app.h"
+#include "apps/common/user_stderr.h"
 
 namespace activecal::app {
 namespace {
@@ -48,8 +49,9 @@ extern "C" void OnSignal(int signal) {
   if (g_phase.compare_exchange_strong(expected, kExiting)) {
     const int current = g_current.load();
     const int k = signal == SIGTERM ? 1 : 0;
-    ssize_t ignored = ::write(2, g_lines[current][k], g_lengths[current][k]);
-    (void)ignored;
+    // The programs' stderr, not fd 2: a decoding thread may have fd 2 on
+    // /dev/null at this moment (apps/common/user_stderr.h).
+    WriteUserStderr(g_lines[current][k], g_lengths[current][k]);
     ::_exit(128 + signal);
   }
 }

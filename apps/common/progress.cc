@@ -4,10 +4,12 @@
 
 #include <unistd.h>
 
+#include "apps/common/user_stderr.h"
+
 namespace activecal::app {
 
 Progress::Progress(std::string label, bool quiet, std::string unit)
-    : label_(std::move(label)), unit_(std::move(unit)), quiet_(quiet), terminal_(isatty(fileno(stderr)) == 1),
+    : label_(std::move(label)), unit_(std::move(unit)), quiet_(quiet), terminal_(isatty(UserStderrFd()) == 1),
       start_(std::chrono::steady_clock::now()), last_draw_(start_) {}
 
 std::string Progress::Line(int done, int total) const {
@@ -30,25 +32,23 @@ void Progress::Update(int done, int total) {
   const auto now = std::chrono::steady_clock::now();
   if (terminal_) {
     if (done < total && now - last_draw_ < std::chrono::milliseconds(100)) return;
-    std::fprintf(stderr, "\r%s\033[K", Line(done, total).c_str());
+    WriteUserStderr("\r" + Line(done, total) + "\033[K");
   } else {
     const int decile = total > 0 ? 10 * done / total : 10;
     if (decile == last_decile_ && now - last_draw_ < std::chrono::seconds(10)) return;
     last_decile_ = decile;
-    std::fprintf(stderr, "%s\n", Line(done, total).c_str());
+    WriteUserStderr(Line(done, total) + "\n");
   }
-  std::fflush(stderr);
   last_draw_ = now;
 }
 
 void Progress::Finish(int done, int total) {
   if (quiet_) return;
   if (terminal_) {
-    std::fprintf(stderr, "\r%s\033[K\n", Line(done, total).c_str());
+    WriteUserStderr("\r" + Line(done, total) + "\033[K\n");
   } else if (last_decile_ != 10) {
-    std::fprintf(stderr, "%s\n", Line(done, total).c_str());
+    WriteUserStderr(Line(done, total) + "\n");
   }
-  std::fflush(stderr);
 }
 
 }  // namespace activecal::app
