@@ -15,6 +15,7 @@ add_library(activecal_closed_form
   hand_eye.cc
   line_solver.cc
   planar_intrinsics.cc
+  point_thinning.cc
   station_pose.cc)
 add_library(activecal::closed_form ALIAS activecal_closed_form)
 target_link_libraries(activecal_closed_form PUBLIC activecal::dataset Ceres::ceres PRIVATE opencv_calib3d)

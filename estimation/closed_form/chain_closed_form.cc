@@ -13,6 +13,7 @@
 
 #include "estimation/closed_form/chain_residuals.h"
 #include "estimation/closed_form/conic_views.h"
+#include "estimation/closed_form/point_thinning.h"
 #include "kinematics/frame_chain.h"
 
 namespace activecal {
@@ -31,8 +32,23 @@ namespace {
 
 // Step 5 searches f from this many of the best combinations.
 constexpr size_t kSearchedCandidates = 2;
-// Points a view keeps for the one-dimensional searches (SearchData).
+// Points a view keeps for the candidates' scores and the one-dimensional
+// searches (SearchData): a view's pose has 6 degrees of freedom, so 24
+// points spread over the image fix it nearly as well as 400 do, at a
+// twentieth of the cost of every per-point step (the stations' generalized
+// camera, the located points, the paper's RANSAC, the scores).
 constexpr size_t kSearchPointsPerView = 24;
+// Later passes search a tenth of the range with 3/5 of the evaluations (at
+// least kMinNarrowEvaluations): with the defaults (+-50 %, 25) the bracket
+// ends at 2e-4 of f (0.3 px at f = 1600 px) instead of 1.3e-5, far inside
+// the closed form's own error, and a pass is kept only when it reprojects
+// better than the one before.
+constexpr double kNarrowSearchRange = 0.1;
+constexpr double kNarrowSearchEvaluations = 0.6;
+constexpr int kMinNarrowEvaluations = 8;
+// The best candidates scored on the thinned data are scored again on every
+// feature before the search and the choice.
+constexpr size_t kRescoredCandidates = 4;
 
 bool HasChain(const Observation& o) { return o.joints.has_value() || o.base_from_hand.has_value(); }
 
@@ -372,6 +388,7 @@ struct Candidate {
   bool from_axxb = false;
   HandEyeSolution hand_eye;
   int views_index = 0;  // into the ViewPoses of the intrinsics candidates
+  std::vector<Rigid3d> mean_fallback;  // the view mean's stations, for stations the postures do not fix
 };
 
 // Radial k1, k2 by linear least squares at the chain's predictions (Zhang
@@ -413,8 +430,17 @@ std::optional<std::array<double, 2>> RadialDistortion(const Dataset& dataset, co
 
 class ChainSolver {
  public:
-  ChainSolver(const Dataset& dataset, const ChainClosedFormOptions& options, bool first_pass = true)
-      : dataset_(dataset), options_(options), station_views_(StationViews(dataset)), first_pass_(first_pass) {}
+  // `first_pass`: the paper's per-view intrinsics are a candidate.
+  // `narrow_search`: the search of step 5 starts from an estimate that a
+  // full search already gave (a later pass), so it covers a tenth of the
+  // range with fewer evaluations (kNarrowSearchRange).
+  ChainSolver(const Dataset& dataset, const ChainClosedFormOptions& options, bool first_pass = true,
+              bool narrow_search = false)
+      : dataset_(dataset),
+        options_(options),
+        station_views_(StationViews(dataset)),
+        first_pass_(first_pass),
+        narrow_search_(narrow_search) {}
 
   // Steps 2-5 with the pixels undistorted by `distorted` (its distortion;
   // its intrinsics are the nominal ones of the candidates).
@@ -424,7 +450,10 @@ class ChainSolver {
     ChainClosedForm out;
     // Step 2: intrinsics candidates.
     std::vector<Intrinsics> intrinsics = {{base_name, nominal}};
-    Dataset undistorting = dataset_;
+    // The paper's per-view solutions (and their RANSAC) on the thinned
+    // views: their f and S are medians over the views, and each view's pose
+    // is solved again below (PnP on every point).
+    Dataset undistorting = SearchData();
     undistorting.camera.camera = nominal;
     ClosedFormOptions paper = options_.per_view;
     paper.solver.estimate_intrinsics = true;
@@ -505,7 +534,8 @@ class ChainSolver {
         } else {
           hand_eye_notes_.push_back(he.message() + ": nominal hand-eye kept");
         }
-        auto located = SolveHandEyeFromLocatedPoints(LocatedViews(views), dataset_.robot.model.hand_from_camera);
+        auto located =
+            SolveHandEyeFromLocatedPoints(LocatedViews(views, SearchData()), dataset_.robot.model.hand_from_camera);
         if (located.ok()) {
           located_solution = *located;
           hand_eyes.push_back({"located points (AX = XB without rotations)", located->hand_from_camera});
@@ -544,8 +574,9 @@ class ChainSolver {
           }
           mean.push_back(*m);
         }
-        auto general = GeneralizedStations(dataset_, intrinsics[c].camera, resolved, station_views_, x, options_.station,
-                                           mean_failure.empty() ? &mean : nullptr);
+        // On the thinned data (scored again on every feature if among the best).
+        auto general = GeneralizedStations(SearchData(), intrinsics[c].camera, resolved, station_views_, x,
+                                           options_.station, mean_failure.empty() ? &mean : nullptr);
         for (int kind = 0; kind < 2; ++kind) {
           Candidate cand;
           cand.variant.intrinsics = intrinsics[c].name;
@@ -561,7 +592,8 @@ class ChainSolver {
             cand.variant.message = general.message();
           } else {
             cand.estimate = MakeEstimate(dataset_, intrinsics[c].camera, x, kind == 0 ? mean : *general);
-            Score(&cand);
+            cand.mean_fallback = kind == 1 && mean_failure.empty() ? mean : std::vector<Rigid3d>();
+            Score(&cand, SearchData());
           }
           candidates.push_back(cand);
         }
@@ -570,12 +602,29 @@ class ChainSolver {
     // Step 5: the lowest whole-chain RMS (fewest unpredictable features
     // first), after the search of f from each of the best few.
     std::vector<const Candidate*> ranked;
+    const size_t first_variant = out.variants.size();
     for (const Candidate& c : candidates) {
       out.variants.push_back(c.variant);
       if (c.variant.ok) ranked.push_back(&c);
     }
     std::stable_sort(ranked.begin(), ranked.end(),
                      [](const Candidate* a, const Candidate* b) { return Better(a->variant, b->variant); });
+    // The best few on every feature (the stations of "all postures at once"
+    // solved again from all of them), ranked again among themselves.
+    if (&SearchData() != &dataset_) {
+      const size_t n = std::min(ranked.size(), kRescoredCandidates);
+      for (size_t i = 0; i < n; ++i) {
+        Candidate* c = &candidates[static_cast<size_t>(ranked[i] - candidates.data())];
+        Rescore(c);
+        out.variants[first_variant + static_cast<size_t>(ranked[i] - candidates.data())] = c->variant;
+      }
+      std::stable_sort(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(n),
+                       [](const Candidate* a, const Candidate* b) {
+                         if (a->variant.ok != b->variant.ok) return a->variant.ok;
+                         return Better(a->variant, b->variant);
+                       });
+      while (!ranked.empty() && !ranked.front()->variant.ok) ranked.erase(ranked.begin());
+    }
     const Candidate* best = ranked.empty() ? nullptr : ranked.front();
     if (best == nullptr) {
       std::string why = "closed form: no combination gives an estimate";
@@ -635,11 +684,32 @@ class ChainSolver {
   }
 
   void Score(Candidate* c) const { Score(c, dataset_); }
+
+  // A candidate scored on the thinned data, on every feature: its
+  // generalized stations solved again from all points (the view mean's
+  // stations do not depend on the points kept).
+  void Rescore(Candidate* c) {
+    if (c->variant.stations == "all postures at once") {
+      ViewPoses resolved = views_[static_cast<size_t>(c->views_index)];
+      ResolveRoundAmbiguity(dataset_, station_views_, c->estimate.hand_from_camera, &resolved);
+      auto general = GeneralizedStations(dataset_, c->estimate.camera, resolved, station_views_,
+                                         c->estimate.hand_from_camera, options_.station,
+                                         c->mean_fallback.empty() ? nullptr : &c->mean_fallback);
+      if (!general.ok()) {
+        c->variant.ok = false;
+        c->variant.message = general.message();
+        return;
+      }
+      c->estimate = MakeEstimate(dataset_, c->estimate.camera, c->estimate.hand_from_camera, *general);
+    }
+    Score(c);
+  }
   void Score(Candidate* c, const Dataset& data) const {
     const ChainResiduals r = EvaluateChain(data, c->estimate);
     c->variant.ok = r.coordinates > 0;
     c->variant.rms_px = r.rms_px;
     c->variant.unpredictable = r.unpredictable;
+    c->variant.thinned = &data != &dataset_;
     if (!c->variant.ok) c->variant.message = "no feature to evaluate";
   }
 
@@ -819,21 +889,17 @@ class ChainSolver {
     return Intrinsics{"planar homographies (" + k->form + ")", c};
   }
 
-  // The dataset the search profiles on: every view's points thinned to at
-  // most kSearchPointsPerView, evenly over its list (segments and conics
-  // kept); the dataset itself when no view has more.
+  // The dataset the candidates are scored and the search profiles on: every
+  // view's points thinned to at most kSearchPointsPerView, spread over the
+  // image (SpreadPoints; segments and conics kept); the dataset itself when
+  // no view has more.
   const Dataset& SearchData() {
     if (search_data_) return *search_data_;
     bool thin = false;
     for (const Observation& o : dataset_.observations) thin = thin || o.points.size() > kSearchPointsPerView;
     if (!thin) return dataset_;
     search_data_ = std::make_unique<Dataset>(dataset_);
-    for (Observation& o : search_data_->observations) {
-      if (o.points.size() <= kSearchPointsPerView) continue;
-      std::vector<PointObservation> kept;
-      for (size_t i = 0; i < kSearchPointsPerView; ++i) kept.push_back(o.points[i * o.points.size() / kSearchPointsPerView]);
-      o.points = std::move(kept);
-    }
+    for (Observation& o : search_data_->observations) o.points = SpreadPoints(o.points, kSearchPointsPerView);
     return *search_data_;
   }
 
@@ -897,7 +963,13 @@ class ChainSolver {
     };
     // Golden-section search over the range (log f, or the centre's offset in px).
     const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
-    const double range = parameter == 0 ? std::log(options_.focal_search_range) : options_.center_search_px;
+    double range = parameter == 0 ? std::log(options_.focal_search_range) : options_.center_search_px;
+    int evaluations = options_.focal_search_evaluations;
+    if (narrow_search_) {
+      range *= kNarrowSearchRange;
+      evaluations = std::max(kMinNarrowEvaluations, static_cast<int>(kNarrowSearchEvaluations * evaluations));
+      evaluations = std::min(evaluations, options_.focal_search_evaluations);
+    }
     double lo = -range, hi = range;
     Candidate c1 = *winner, c2 = *winner;
     double x1 = hi - phi * (hi - lo), x2 = lo + phi * (hi - lo);
@@ -906,7 +978,7 @@ class ChainSolver {
     // the value found is then scored on every feature.
     const Dataset& data = SearchData();
     double f1 = evaluate(x1, &c1, data), f2 = evaluate(x2, &c2, data);
-    for (int i = 2; i < options_.focal_search_evaluations; ++i) {
+    for (int i = 2; i < evaluations; ++i) {
       if (f1 < f2) {
         hi = x2;
         x2 = x1;
@@ -950,6 +1022,7 @@ class ChainSolver {
   bool paper_medians_kept_ = false;
   std::unique_ptr<Dataset> search_data_;
   bool first_pass_ = true;
+  bool narrow_search_ = false;
   std::vector<std::string> hand_eye_notes_;
 };
 
@@ -964,7 +1037,7 @@ bool Improves(const ChainClosedForm& a, const ChainClosedForm& b) {
 // result's per-view report, where the candidates used PnP instead.
 static StatusOr<ChainClosedForm> WithViews(const Dataset& dataset, const ChainClosedFormOptions& options,
                                            StatusOr<ChainClosedForm> cf) {
-  if (!cf.ok() || cf->views.views.size() == dataset.observations.size()) return cf;
+  if (!options.paper_views || !cf.ok() || cf->views.views.size() == dataset.observations.size()) return cf;
   Dataset with_camera = dataset;
   with_camera.camera.camera = cf->estimate.camera;
   ClosedFormOptions known = options.per_view;
@@ -995,7 +1068,8 @@ static StatusOr<ChainClosedForm> SolveChainClosedFormPasses(const Dataset& datas
   // pass, not an iteration to convergence); kept when the chain reprojects
   // better.
   for (int pass = 1; pass < options.passes; ++pass) {
-    auto again = ChainSolver(dataset, options).Run(first->estimate.camera, "pass " + std::to_string(pass) + "'s");
+    auto again = ChainSolver(dataset, options, true, options.search_focal_length)
+                     .Run(first->estimate.camera, "pass " + std::to_string(pass) + "'s");
     if (!again.ok() || !Improves(*again, *first)) break;
     first = std::move(again);
   }
@@ -1006,7 +1080,8 @@ static StatusOr<ChainClosedForm> SolveChainClosedFormPasses(const Dataset& datas
   if (!k) return first;
   Camera distorted = first->estimate.camera;
   distorted.distortion = {(*k)[0], (*k)[1], 0.0, 0.0, 0.0};
-  auto second = ChainSolver(dataset, options, false).Run(distorted, "the first pass's, undistorted with k1, k2");
+  auto second = ChainSolver(dataset, options, false, options.search_focal_length)
+                    .Run(distorted, "the first pass's, undistorted with k1, k2");
   if (!second.ok() || !Improves(*second, *first)) return first;
   second->notes.push_back("distortion: k1, k2 by linear least squares at the chain's predictions");
   return second;

@@ -71,6 +71,11 @@ struct ChainClosedFormOptions {
   bool hold_scale_x = false;
   bool hold_principal_point = false;
   bool hold_hand_from_camera = false;
+  // Also fill ChainClosedForm::views with the paper's per-view solution at
+  // the winner's intrinsics (RANSAC over every feature of every view: on a
+  // 400-corner board as costly as the rest of the closed form). The chain
+  // itself never needs it: views with points are posed by PnP.
+  bool paper_views = false;
   Status Validate() const;
 };
 
@@ -83,6 +88,10 @@ struct ChainVariant {
   std::string message;     // why it failed
   double rms_px = 0.0;
   int unpredictable = 0;
+  // rms_px and unpredictable over each view's points thinned to a few
+  // spread over the image (the candidates not among the best few); false:
+  // over every feature.
+  bool thinned = false;
 };
 
 struct ChainClosedForm {
@@ -96,6 +105,9 @@ struct ChainClosedForm {
   HandEyeSolution hand_eye;            // the winner's AX = XB solution, when used
   // The paper's per-view solution with the winner's intrinsics: each view's
   // status and pose, the failed views (line/point views; stations empty).
+  // Solved for every view only with options.paper_views; otherwise it holds
+  // the views the chain itself needed the paper's solution for (no PnP
+  // pose), if any.
   ClosedFormSeed views;
 };
 

@@ -1,9 +1,10 @@
 #include "estimation/closed_form/hand_eye.h"
 
 #include <cmath>
-#include <functional>
+#include <algorithm>
 #include <map>
 #include <sstream>
+#include <vector>
 
 #include <Eigen/SVD>
 
@@ -122,14 +123,65 @@ Status LocatedHandEyeOptions::Validate() const {
 
 namespace {
 
-// The normal equations of sum_i (b - G_i x - g_i)^T W_i (b - G_i x - g_i)
-// with b eliminated, accumulated over one group (a station's point).
-struct Group {
-  Eigen::Matrix3d sum_w = Eigen::Matrix3d::Zero();
-  Eigen::Matrix<double, 3, Eigen::Dynamic> sum_wg;
-  Eigen::Vector3d sum_wgg = Eigen::Vector3d::Zero();
-  int count = 0;
+// One located point: its weight W (the camera-frame weights turned into the
+// base frame), its view's arm pose and its group (a station's point).
+struct LocatedTerm {
+  Eigen::Matrix3d w;
+  Eigen::Matrix3d r_bh;                    // base_from_hand's rotation
+  const Eigen::Vector3d* p = nullptr;      // the point in its camera frame
+  const Eigen::Vector3d* t_bh = nullptr;   // base_from_hand's translation
+  int group = 0;
 };
+
+// The normal equations of sum_i (b - G_i x - g_i)^T W_i (b - G_i x - g_i)
+// with each group's b (a station's point in the base frame) eliminated,
+// solved for x (N unknowns, fixed size); false when rank-deficient. A group
+// of one point carries no constraint and is left out.
+// `linearize(term, &G, &g)` gives a term's G (3 x N) and g.
+template <int N, typename Linearize>
+bool SolveEliminated(const std::vector<LocatedTerm>& terms, int num_groups, double rank_tolerance,
+                     const Linearize& linearize, Eigen::Matrix<double, N, 1>* x) {
+  using Gmat = Eigen::Matrix<double, 3, N>;
+  struct Group {
+    Eigen::Matrix3d sum_w = Eigen::Matrix3d::Zero();
+    Gmat sum_wg = Gmat::Zero();
+    Eigen::Vector3d sum_wgg = Eigen::Vector3d::Zero();
+    Eigen::Matrix<double, N, N> sum_gwg = Eigen::Matrix<double, N, N>::Zero();
+    Eigen::Matrix<double, N, 1> sum_gwg0 = Eigen::Matrix<double, N, 1>::Zero();
+    int count = 0;
+  };
+  std::vector<Group> groups(static_cast<size_t>(num_groups));
+  for (const LocatedTerm& term : terms) {
+    Gmat g;
+    Eigen::Vector3d g0;
+    linearize(term, &g, &g0);
+    Group& grp = groups[static_cast<size_t>(term.group)];
+    const Gmat wg = term.w * g;
+    grp.sum_w += term.w;
+    grp.sum_wg += wg;
+    grp.sum_wgg += term.w * g0;
+    grp.sum_gwg += g.transpose() * wg;
+    grp.sum_gwg0 += wg.transpose() * g0;
+    ++grp.count;
+  }
+  Eigen::Matrix<double, N, N> h = Eigen::Matrix<double, N, N>::Zero();
+  Eigen::Matrix<double, N, 1> b = Eigen::Matrix<double, N, 1>::Zero();
+  for (const Group& grp : groups) {
+    if (grp.count < 2) continue;
+    const Eigen::Matrix3d inv = grp.sum_w.inverse();
+    h += grp.sum_gwg - grp.sum_wg.transpose() * inv * grp.sum_wg;
+    b += grp.sum_gwg0 - grp.sum_wg.transpose() * inv * grp.sum_wgg;
+  }
+  // Minimise x^T H x + 2 b^T x: H x = -b, with H scaled to a unit diagonal.
+  Eigen::Matrix<double, N, 1> d = h.diagonal().cwiseAbs().cwiseSqrt();
+  for (int i = 0; i < N; ++i) d[i] = d[i] > 0.0 ? 1.0 / d[i] : 1.0;
+  const Eigen::Matrix<double, N, N> hs = d.asDiagonal() * h * d.asDiagonal();
+  Eigen::JacobiSVD<Eigen::Matrix<double, N, N>> svd(hs, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const auto& sv = svd.singularValues();
+  if (!(sv[N - 1] > rank_tolerance * sv[0])) return false;
+  *x = d.asDiagonal() * svd.solve(-(d.asDiagonal() * b));
+  return x->allFinite();
+}
 
 }  // namespace
 
@@ -138,79 +190,41 @@ StatusOr<HandEyeSolution> SolveHandEyeFromLocatedPoints(const std::vector<Locate
                                                         const LocatedHandEyeOptions& options) {
   if (const Status s = options.Validate(); !s.ok()) return s;
   const Eigen::Matrix3d r_nominal = nominal.RotationMatrix();
-  // Weights in the camera frame: across the ray 1, along it depth_weight^2.
-  const auto weight = [&](const Rigid3d& base_from_hand, const Eigen::Vector3d& p_c) {
-    const Eigen::Vector3d ray = p_c.normalized();
-    const Eigen::Matrix3d w_c = Eigen::Matrix3d::Identity() - (1.0 - options.depth_weight * options.depth_weight) *
-                                                                   ray * ray.transpose();
-    const Eigen::Matrix3d r = base_from_hand.RotationMatrix() * r_nominal;  // base_from_camera, nominal
-    return Eigen::Matrix3d(r * w_c * r.transpose() / std::max(p_c.squaredNorm(), 1e-12));
-  };
-  // Unknown x = (vec R_X column-major (9), t_X (3)); per view and point
-  // G x = R_bh (R_X p + t_X), g = t_bh.
-  const auto solve = [&](int n_unknowns, const std::function<void(const LocatedPointView&, const Eigen::Vector3d&,
-                                                                   Eigen::Matrix<double, 3, Eigen::Dynamic>*,
-                                                                   Eigen::Vector3d*)>& linearize,
-                         Eigen::VectorXd* x) -> bool {
-    std::map<std::pair<int, int>, Group> groups;
-    for (const LocatedPointView& v : views) {
-      for (size_t k = 0; k < v.point_ids.size(); ++k) {
-        Eigen::Matrix<double, 3, Eigen::Dynamic> g(3, n_unknowns);
-        Eigen::Vector3d g0;
-        linearize(v, v.camera_points[k], &g, &g0);
-        const Eigen::Matrix3d w = weight(v.base_from_hand, v.camera_points[k]);
-        Group& grp = groups[{v.station, v.point_ids[k]}];
-        if (grp.count == 0) grp.sum_wg = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, n_unknowns);
-        grp.sum_w += w;
-        grp.sum_wg += w * g;
-        grp.sum_wgg += w * g0;
-        ++grp.count;
-        (void)grp;
-      }
+  // Each point's weight in the camera frame: across the ray 1, along it
+  // depth_weight^2; in the base frame through the nominal rotation.
+  std::vector<LocatedTerm> terms;
+  std::map<std::pair<int, int>, int> group_of;  // (station, point id) -> group
+  for (const LocatedPointView& v : views) {
+    const Eigen::Matrix3d r_bh = v.base_from_hand.RotationMatrix();
+    const Eigen::Matrix3d r = r_bh * r_nominal;  // base_from_camera, nominal
+    for (size_t k = 0; k < v.point_ids.size() && k < v.camera_points.size(); ++k) {
+      const Eigen::Vector3d& p_c = v.camera_points[k];
+      const Eigen::Vector3d ray = p_c.normalized();
+      const Eigen::Matrix3d w_c =
+          Eigen::Matrix3d::Identity() - (1.0 - options.depth_weight * options.depth_weight) * ray * ray.transpose();
+      LocatedTerm term;
+      term.w = r * w_c * r.transpose() / std::max(p_c.squaredNorm(), 1e-12);
+      term.r_bh = r_bh;
+      term.p = &p_c;
+      term.t_bh = &v.base_from_hand.translation;
+      term.group = group_of.emplace(std::make_pair(v.station, v.point_ids[k]), static_cast<int>(group_of.size()))
+                       .first->second;
+      terms.push_back(term);
     }
-    Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n_unknowns, n_unknowns);
-    Eigen::VectorXd b = Eigen::VectorXd::Zero(n_unknowns);
-    // Second pass: sum_i G^T W G etc. minus the group terms.
-    for (const LocatedPointView& v : views) {
-      for (size_t k = 0; k < v.point_ids.size(); ++k) {
-        const Group& grp = groups[{v.station, v.point_ids[k]}];
-        if (grp.count < 2) continue;
-        Eigen::Matrix<double, 3, Eigen::Dynamic> g(3, n_unknowns);
-        Eigen::Vector3d g0;
-        linearize(v, v.camera_points[k], &g, &g0);
-        const Eigen::Matrix3d w = weight(v.base_from_hand, v.camera_points[k]);
-        h += g.transpose() * w * g;
-        b += g.transpose() * w * g0;
-      }
-    }
-    for (const auto& [key, grp] : groups) {
-      if (grp.count < 2) continue;
-      const Eigen::Matrix3d inv = grp.sum_w.inverse();
-      h -= grp.sum_wg.transpose() * inv * grp.sum_wg;
-      b -= grp.sum_wg.transpose() * inv * grp.sum_wgg;
-    }
-    // Minimise x^T H x + 2 b^T x: H x = -b.
-    Eigen::VectorXd d = h.diagonal().cwiseAbs().cwiseSqrt();
-    for (int i = 0; i < d.size(); ++i) d[i] = d[i] > 0.0 ? 1.0 / d[i] : 1.0;
-    const Eigen::MatrixXd hs = d.asDiagonal() * h * d.asDiagonal();
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(hs, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const Eigen::VectorXd& sv = svd.singularValues();
-    if (!(sv[sv.size() - 1] > options.rank_tolerance * sv[0])) return false;
-    *x = d.asDiagonal() * svd.solve(-(d.asDiagonal() * b));
-    return x->allFinite();
-  };
+  }
+  const int num_groups = static_cast<int>(group_of.size());
   HandEyeSolution out;
   for (const LocatedPointView& v : views) out.pairs_used += static_cast<int>(v.point_ids.size());
-  Eigen::VectorXd x;
-  const bool rotation_ok = solve(
-      12,
-      [](const LocatedPointView& v, const Eigen::Vector3d& p, Eigen::Matrix<double, 3, Eigen::Dynamic>* g,
-         Eigen::Vector3d* g0) {
-        const Eigen::Matrix3d r_bh = v.base_from_hand.RotationMatrix();
+  // Unknown x = (vec R_X column-major (9), t_X (3)); per view and point
+  // G x = R_bh (R_X p + t_X), g = t_bh.
+  Eigen::Matrix<double, 12, 1> x;
+  const bool rotation_ok = SolveEliminated<12>(
+      terms, num_groups, options.rank_tolerance,
+      [](const LocatedTerm& term, Eigen::Matrix<double, 3, 12>* g, Eigen::Vector3d* g0) {
         // R_X p = (p^T kron I) vec(R_X).
-        for (int c = 0; c < 3; ++c) g->block<3, 3>(0, 3 * c) = r_bh * p[c];
-        g->block<3, 3>(0, 9) = r_bh;
-        *g0 = v.base_from_hand.translation;
+        for (int c = 0; c < 3; ++c) g->block<3, 3>(0, 3 * c) = term.r_bh * (*term.p)[c];
+        g->block<3, 3>(0, 9) = term.r_bh;
+        *g0 = *term.t_bh;
       },
       &x);
   Eigen::Matrix3d r = r_nominal;
@@ -228,18 +242,17 @@ StatusOr<HandEyeSolution> SolveHandEyeFromLocatedPoints(const std::vector<Locate
     why << "the arm's motions and the located points do not determine the hand-eye rotation; ";
   }
   // t_X with R_X fixed: G x = R_bh t_X, g = R_bh R_X p + t_bh.
-  const bool translation_ok = solve(
-      3,
-      [&r](const LocatedPointView& v, const Eigen::Vector3d& p, Eigen::Matrix<double, 3, Eigen::Dynamic>* g,
-           Eigen::Vector3d* g0) {
-        const Eigen::Matrix3d r_bh = v.base_from_hand.RotationMatrix();
-        *g = r_bh;
-        *g0 = r_bh * (r * p) + v.base_from_hand.translation;
+  Eigen::Matrix<double, 3, 1> xt;
+  const bool translation_ok = SolveEliminated<3>(
+      terms, num_groups, options.rank_tolerance,
+      [&r](const LocatedTerm& term, Eigen::Matrix<double, 3, 3>* g, Eigen::Vector3d* g0) {
+        *g = term.r_bh;
+        *g0 = term.r_bh * (r * *term.p) + *term.t_bh;
       },
-      &x);
+      &xt);
   Eigen::Vector3d t = nominal.translation;
   if (translation_ok) {
-    t = x;
+    t = xt;
     out.translation_determined = true;
   } else {
     why << "the arm's motions do not determine the hand-eye translation";

@@ -4,6 +4,7 @@
 // the simulator's conventions; the closed form itself links no refinement.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -11,6 +12,7 @@
 #include "estimation/closed_form/chain_residuals.h"
 #include "estimation/dataset/estimate.h"
 #include "tests/estimation/refine/bundle_scene.h"
+#include "tests/estimation/refine/chessboard_scene.h"
 
 namespace activecal {
 namespace {
@@ -270,6 +272,29 @@ TEST(ChainClosedForm, NoisyNearSceneReprojectsAtTheNoise) {
   // within a few centimetres of the truth at 2 m seeds a converging solve.
   EXPECT_LT(e.station_rel, 0.02);
   EXPECT_LT(e.hand_eye_rad, 0.02);
+}
+
+// A large board (408 corners a view): the candidates are scored and the
+// search profiles on each view's corners thinned to a few spread over the
+// image. Listed row by row or column by column, the thinned corners must
+// still fix every pose: exact data give the exact chain either way (a
+// stride over the list would keep one column of a column-major list,
+// collinear corners that fix no pose).
+TEST(ChainClosedFormExact, LargeBoardEitherCornerOrder) {
+  testing::ChessboardSceneSpec spec;
+  spec.views = 10;
+  spec.noise_px = 0.0;
+  spec.distortion = {0.0, 0.0, 0.0, 0.0, 0.0};
+  const testing::ChessboardScene scene = testing::MakeChessboardScene(spec);
+  const double distance_m = 0.5 * (spec.distance_min_m + spec.distance_max_m);
+  ExpectExact(scene.dataset, scene.truth, distance_m, {}, "row-major corners", false);
+  Dataset by_columns = scene.dataset;
+  for (Observation& o : by_columns.observations) {
+    std::stable_sort(o.points.begin(), o.points.end(), [&](const PointObservation& a, const PointObservation& b) {
+      return std::make_pair(a.id % spec.cols, a.id / spec.cols) < std::make_pair(b.id % spec.cols, b.id / spec.cols);
+    });
+  }
+  ExpectExact(by_columns, scene.truth, distance_m, {}, "column-major corners", false);
 }
 
 }  // namespace
