@@ -38,14 +38,15 @@ constexpr size_t kSearchedCandidates = 2;
 // twentieth of the cost of every per-point step (the stations' generalized
 // camera, the located points, the paper's RANSAC, the scores).
 constexpr size_t kSearchPointsPerView = 24;
-// Later passes search a tenth of the range with 3/5 of the evaluations (at
-// least kMinNarrowEvaluations): with the defaults (+-50 %, 25) the bracket
-// ends at 2e-4 of f (0.3 px at f = 1600 px) instead of 1.3e-5, far inside
-// the closed form's own error, and a pass is kept only when it reprojects
-// better than the one before.
-constexpr double kNarrowSearchRange = 0.1;
-constexpr double kNarrowSearchEvaluations = 0.6;
-constexpr int kMinNarrowEvaluations = 8;
+// Later passes (from an estimate a full search already gave) search the
+// same range with 3/5 of the evaluations (at least kMinLaterEvaluations):
+// a coarser last bracket (1.5e-3 of f with the defaults, against 1.3e-5),
+// yet on the corridor's 20-trial study the closed form's error is no worse
+// than with full searches (0.0736 / 0.779 m at 0.1 / 1 px), while a tenth of
+// the range was (0.783 m at 1 px: the second pass may still move f far); a
+// pass is kept only when it reprojects better than the one before.
+constexpr double kLaterSearchEvaluations = 0.6;
+constexpr int kMinLaterEvaluations = 8;
 // The best candidates scored on the thinned data are scored again on every
 // feature before the search and the choice.
 constexpr size_t kRescoredCandidates = 4;
@@ -431,16 +432,16 @@ std::optional<std::array<double, 2>> RadialDistortion(const Dataset& dataset, co
 class ChainSolver {
  public:
   // `first_pass`: the paper's per-view intrinsics are a candidate.
-  // `narrow_search`: the search of step 5 starts from an estimate that a
-  // full search already gave (a later pass), so it covers a tenth of the
-  // range with fewer evaluations (kNarrowSearchRange).
+  // `later_pass`: the search of step 5 starts from an estimate that a full
+  // search already gave, so it takes fewer evaluations
+  // (kLaterSearchEvaluations).
   ChainSolver(const Dataset& dataset, const ChainClosedFormOptions& options, bool first_pass = true,
-              bool narrow_search = false)
+              bool later_pass = false)
       : dataset_(dataset),
         options_(options),
         station_views_(StationViews(dataset)),
         first_pass_(first_pass),
-        narrow_search_(narrow_search) {}
+        later_pass_(later_pass) {}
 
   // Steps 2-5 with the pixels undistorted by `distorted` (its distortion;
   // its intrinsics are the nominal ones of the candidates).
@@ -963,11 +964,10 @@ class ChainSolver {
     };
     // Golden-section search over the range (log f, or the centre's offset in px).
     const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
-    double range = parameter == 0 ? std::log(options_.focal_search_range) : options_.center_search_px;
+    const double range = parameter == 0 ? std::log(options_.focal_search_range) : options_.center_search_px;
     int evaluations = options_.focal_search_evaluations;
-    if (narrow_search_) {
-      range *= kNarrowSearchRange;
-      evaluations = std::max(kMinNarrowEvaluations, static_cast<int>(kNarrowSearchEvaluations * evaluations));
+    if (later_pass_) {
+      evaluations = std::max(kMinLaterEvaluations, static_cast<int>(kLaterSearchEvaluations * evaluations));
       evaluations = std::min(evaluations, options_.focal_search_evaluations);
     }
     double lo = -range, hi = range;
@@ -1022,7 +1022,7 @@ class ChainSolver {
   bool paper_medians_kept_ = false;
   std::unique_ptr<Dataset> search_data_;
   bool first_pass_ = true;
-  bool narrow_search_ = false;
+  bool later_pass_ = false;
   std::vector<std::string> hand_eye_notes_;
 };
 
@@ -1068,7 +1068,7 @@ static StatusOr<ChainClosedForm> SolveChainClosedFormPasses(const Dataset& datas
   // pass, not an iteration to convergence); kept when the chain reprojects
   // better.
   for (int pass = 1; pass < options.passes; ++pass) {
-    auto again = ChainSolver(dataset, options, true, options.search_focal_length)
+    auto again = ChainSolver(dataset, options, true, true)
                      .Run(first->estimate.camera, "pass " + std::to_string(pass) + "'s");
     if (!again.ok() || !Improves(*again, *first)) break;
     first = std::move(again);
@@ -1080,7 +1080,7 @@ static StatusOr<ChainClosedForm> SolveChainClosedFormPasses(const Dataset& datas
   if (!k) return first;
   Camera distorted = first->estimate.camera;
   distorted.distortion = {(*k)[0], (*k)[1], 0.0, 0.0, 0.0};
-  auto second = ChainSolver(dataset, options, false, options.search_focal_length)
+  auto second = ChainSolver(dataset, options, false, true)
                     .Run(distorted, "the first pass's, undistorted with k1, k2");
   if (!second.ok() || !Improves(*second, *first)) return first;
   second->notes.push_back("distortion: k1, k2 by linear least squares at the chain's predictions");
