@@ -1,11 +1,15 @@
 #include "estimation/closed_form/chain_closed_form.h"
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <functional>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
@@ -25,6 +29,7 @@ Status ChainClosedFormOptions::Validate() const {
   if (!(focal_search_range > 1.0)) return Status::Error("focal_search_range must be > 1");
   if (focal_search_evaluations < 3) return Status::Error("focal_search_evaluations must be >= 3");
   if (passes < 1) return Status::Error("passes must be >= 1");
+  if (threads < 1) return Status::Error("threads must be >= 1");
   return Status::Ok();
 }
 
@@ -50,6 +55,32 @@ constexpr int kMinLaterEvaluations = 8;
 // The best candidates scored on the thinned data are scored again on every
 // feature before the search and the choice.
 constexpr size_t kRescoredCandidates = 4;
+
+// Calls work(i) for i in [0, n), on up to `threads` threads (this one
+// among them); an exception in any is rethrown here after all have ended.
+void ForEachOnThreads(size_t n, int threads, const std::function<void(size_t)>& work) {
+  const size_t count = std::min(n, static_cast<size_t>(std::max(threads, 1)));
+  if (count <= 1) {
+    for (size_t i = 0; i < n; ++i) work(i);
+    return;
+  }
+  std::atomic<size_t> next{0};
+  std::vector<std::exception_ptr> errors(count);
+  const auto run = [&](size_t t) {
+    try {
+      for (size_t i = next++; i < n; i = next++) work(i);
+    } catch (...) {
+      errors[t] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < count; ++t) pool.emplace_back(run, t);
+  run(0);
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+}
 
 bool HasChain(const Observation& o) { return o.joints.has_value() || o.base_from_hand.has_value(); }
 
@@ -640,15 +671,26 @@ class ChainSolver {
     }
     Candidate winner = *best;
     if (options_.search_focal_length) {
-      for (size_t i = 0; i < ranked.size() && i < kSearchedCandidates; ++i) {
-        Candidate searched = *ranked[i];
-        if (!options_.hold_focal_length) SearchIntrinsic(0, &searched, &out);
+      // Each of the best few searched on its own thread (the searches read
+      // the views and the thinned data, built before, and write only their
+      // own candidate), merged in rank order: the same winner and variants
+      // for any thread count.
+      const size_t n = std::min(ranked.size(), kSearchedCandidates);
+      std::vector<Candidate> searched(n);
+      std::vector<std::vector<ChainVariant>> found(n);
+      SearchData();
+      ForEachOnThreads(n, options_.threads, [&](size_t i) {
+        searched[i] = *ranked[i];
+        if (!options_.hold_focal_length) SearchIntrinsic(0, &searched[i], &found[i]);
         if (options_.search_principal_point && !options_.hold_principal_point) {
-          SearchIntrinsic(1, &searched, &out);
-          SearchIntrinsic(2, &searched, &out);
-          if (!options_.hold_focal_length) SearchIntrinsic(0, &searched, &out);
+          SearchIntrinsic(1, &searched[i], &found[i]);
+          SearchIntrinsic(2, &searched[i], &found[i]);
+          if (!options_.hold_focal_length) SearchIntrinsic(0, &searched[i], &found[i]);
         }
-        if (Better(searched.variant, winner.variant)) winner = searched;
+      });
+      for (size_t i = 0; i < n; ++i) {
+        out.variants.insert(out.variants.end(), found[i].begin(), found[i].end());
+        if (Better(searched[i].variant, winner.variant)) winner = searched[i];
       }
     }
     out.estimate = winner.estimate;
@@ -894,6 +936,8 @@ class ChainSolver {
   // view's points thinned to at most kSearchPointsPerView, spread over the
   // image (SpreadPoints; segments and conics kept); the dataset itself when
   // no view has more.
+  // SearchData() once it has been called (const: for the search threads).
+  const Dataset& BuiltSearchData() const { return search_data_ ? *search_data_ : dataset_; }
   const Dataset& SearchData() {
     if (search_data_) return *search_data_;
     bool thin = false;
@@ -911,7 +955,7 @@ class ChainSolver {
   // Step 5's search of f with the generalized stations (each step closed
   // form), keeping the winner's S and principal point.
   // parameter 0: f; 1, 2: cx, cy.
-  void SearchIntrinsic(int parameter, Candidate* winner, ChainClosedForm* out) {
+  void SearchIntrinsic(int parameter, Candidate* winner, std::vector<ChainVariant>* variants) const {
     const ViewPoses& winner_views = views_[winner->views_index];
     const Camera base = winner->estimate.camera;
     const std::string hand_eye_kind = winner->variant.hand_eye;
@@ -976,7 +1020,7 @@ class ChainSolver {
     // The profile on at most kSearchPointsPerView points a view (the
     // minimum moves little, each step costs far less on a 400-corner board);
     // the value found is then scored on every feature.
-    const Dataset& data = SearchData();
+    const Dataset& data = BuiltSearchData();
     double f1 = evaluate(x1, &c1, data), f2 = evaluate(x2, &c2, data);
     for (int i = 2; i < evaluations; ++i) {
       if (f1 < f2) {
@@ -1010,7 +1054,7 @@ class ChainSolver {
       }
       found.variant.intrinsics = name.str();
       found.variant.stations = "all postures at once";
-      out->variants.push_back(found.variant);
+      variants->push_back(found.variant);
       *winner = found;
     }
   }

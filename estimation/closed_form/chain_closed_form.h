@@ -76,6 +76,9 @@ struct ChainClosedFormOptions {
   // 400-corner board as costly as the rest of the closed form). The chain
   // itself never needs it: views with points are posed by PnP.
   bool paper_views = false;
+  // Threads for step 5's searches from the best few combinations (each on
+  // its own thread; results identical for any count).
+  int threads = 1;
   Status Validate() const;
 };
 

@@ -1,5 +1,6 @@
 #include "estimation/refine/calibration.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -26,6 +27,7 @@ StatusOr<ChainClosedForm> BestClosedForm(const Dataset& dataset, const Calibrati
   closed_form.hold_scale_x = !free.IsFree(RefineParameter::kScaleX);
   closed_form.hold_principal_point = !free.IsFree(RefineParameter::kPrincipalPoint);
   closed_form.hold_hand_from_camera = !free.IsFree(RefineParameter::kHandFromCamera);
+  closed_form.threads = std::max(closed_form.threads, options.refine.solver.threads);
   return SolveChainClosedForm(dataset, closed_form);
 }
 

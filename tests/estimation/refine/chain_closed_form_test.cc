@@ -274,6 +274,30 @@ TEST(ChainClosedForm, NoisyNearSceneReprojectsAtTheNoise) {
   EXPECT_LT(e.hand_eye_rad, 0.02);
 }
 
+// Step 5's searches run on several threads with results identical to one
+// thread's, to the last bit.
+TEST(ChainClosedForm, SameResultOnAnyThreadCount) {
+  SceneSpec spec;
+  spec.noise_px = 0.5;
+  spec.postures = 6;
+  const Scene scene = MakeScene(spec);
+  ChainClosedFormOptions one, three;
+  three.threads = 3;
+  auto a = SolveChainClosedForm(scene.dataset, one);
+  auto b = SolveChainClosedForm(scene.dataset, three);
+  ASSERT_TRUE(a.ok() && b.ok()) << a.message() << b.message();
+  EXPECT_EQ(a->reprojection_rms_px, b->reprojection_rms_px);
+  EXPECT_EQ(a->intrinsics_source, b->intrinsics_source);
+  EXPECT_EQ(a->estimate.camera.focal_length, b->estimate.camera.focal_length);
+  EXPECT_EQ(a->estimate.hand_from_camera.translation, b->estimate.hand_from_camera.translation);
+  ASSERT_EQ(a->estimate.world_from_base.size(), b->estimate.world_from_base.size());
+  for (size_t k = 0; k < a->estimate.world_from_base.size(); ++k) {
+    EXPECT_EQ(a->estimate.world_from_base[k].translation, b->estimate.world_from_base[k].translation);
+  }
+  ASSERT_EQ(a->variants.size(), b->variants.size());
+  for (size_t i = 0; i < a->variants.size(); ++i) EXPECT_EQ(a->variants[i].rms_px, b->variants[i].rms_px);
+}
+
 // A large board (408 corners a view): the candidates are scored and the
 // search profiles on each view's corners thinned to a few spread over the
 // image. Listed row by row or column by column, the thinned corners must
