@@ -24,6 +24,12 @@
 //     stations re-solved and the chain re-evaluated.
 //     Steps 2-5 run a second time from the first pass's intrinsics, so
 //     that the views' poses and the hand-eye follow the f found.
+//     Cost: the combinations are scored, and f searched, on each view's
+//     points thinned to 24 spread over the image (point_thinning.h; a pose
+//     has 6 degrees of freedom), and the best four scored again on every
+//     feature before the choice, so a 400-corner board costs little more
+//     than a 24-corner one; the searches from the best two run on
+//     `threads` threads with the same result for any count.
 //  6. Optionally the radial distortion k1, k2 by linear least squares at the
 //     chain's predictions (Zhang 2000, sec. 3.3), then steps 3-5 once more
 //     on the pixels undistorted with it.
