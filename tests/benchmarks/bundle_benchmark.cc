@@ -9,6 +9,7 @@
 //   build/bench/bundle_benchmark --benchmark_filter=Refine
 // The exponent of time against size is fitted from the 1k/10k/100k rows
 // (the refinement) and the 30/100/300 rows (OpenCV).
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -25,6 +26,7 @@
 #include "estimation/refine/seeds.h"
 #include "estimation/refine/opencv_baseline.h"
 #include "estimation/simulation/simulate.h"
+#include "tests/benchmarks/minimal_ceres_reference.h"
 #include "tests/estimation/refine/bundle_scene.h"
 
 namespace activecal {
@@ -156,6 +158,53 @@ BENCHMARK(BM_RefineObservations)
     ->Arg(1000)
     ->Arg(10000)
     ->Arg(100000)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+// One solve of the refinement beside one of the minimal Ceres program of
+// the same structure (tests/benchmarks/minimal_ceres_reference.h), same
+// scene, same seed, same tolerances, in the same run: both solve times, the
+// ratio, iterations and both station errors.
+void BM_PerSolveVsMinimalCeres(benchmark::State& state) {
+  const BenchScene& scene = Synthetic(static_cast<int>(state.range(0)));
+  const CalibrationEstimate seed = Seed(scene);
+  RefineOptions options;
+  options.measurement.sigma_px = 0.5;
+  options.driver.compute_covariance = false;
+  double ours_s = 0, minimal_s = 0;
+  RefineSummary ours;
+  ceres::Solver::Summary minimal;
+  minimal::Problem reference;
+  for (auto _ : state) {
+    auto bp = BuildProblem(scene.dataset, seed, options);
+    if (!bp.ok()) {
+      state.SkipWithError(bp.message().c_str());
+      return;
+    }
+    auto start = std::chrono::steady_clock::now();
+    ours = Solve(bp->get());
+    ours_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    reference = minimal::BuildProblem(scene.dataset, seed, 0.5);
+    start = std::chrono::steady_clock::now();
+    minimal = minimal::Solve(&reference);
+    minimal_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    state.SetIterationTime(ours_s);
+  }
+  std::vector<Rigid3d> stations;
+  for (const auto& s : reference.parameters->stations) stations.push_back(PlanarToRigid3(Pose2d{s[0], s[1], s[2]}));
+  state.counters["observations"] = static_cast<double>(scene.dataset.observations.size());
+  state.counters["ours_s"] = ours_s;
+  state.counters["minimal_s"] = minimal_s;
+  state.counters["ratio"] = ours_s / minimal_s;
+  state.counters["ours_iterations"] = ours.iterations;
+  state.counters["minimal_iterations"] = static_cast<double>(minimal.iterations.size());
+  state.counters["ours_station_rms_m"] = StationRms(ours.estimate.world_from_base, scene.truth);
+  state.counters["minimal_station_rms_m"] = StationRms(stations, scene.truth);
+}
+BENCHMARK(BM_PerSolveVsMinimalCeres)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
