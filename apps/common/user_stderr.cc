@@ -34,13 +34,17 @@ class FdBuffer : public std::streambuf {
 }  // namespace
 
 void BindUserStderr() {
-  static FdBuffer buffer;  // lives as long as std::cerr may use it
   if (g_fd.load() != 2) return;
   const int fd = ::fcntl(2, F_DUPFD_CLOEXEC, 3);
   if (fd < 0) return;  // fd 2 itself, as before
   g_fd.store(fd);
+  // Never destroyed: std::ios_base::Init's destructor flushes std::cerr at
+  // exit, after every static of ours is gone, so a static buffer would be
+  // flushed dead (ASan: SEGV in ostream::flush). Reachable to the end, so
+  // not a leak either.
+  static FdBuffer* const buffer = new FdBuffer;
   std::cerr.flush();
-  std::cerr.rdbuf(&buffer);
+  std::cerr.rdbuf(buffer);
 }
 
 int UserStderrFd() { return g_fd.load(); }
