@@ -1153,7 +1153,14 @@ TEST(ReliabilityBounds, CheckOnAMegabyteOfAliases) {
   std::printf("activecal_check on a %d-byte alias-amplified dataset: exit %d, %.3f s, peak RSS %.1f MB\n", 1 << 20,
               WEXITSTATUS(status), seconds, rss_mb);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
-  constexpr double kMaxRssMb = 100.0;  // a bounded reader needs a few MB; memory is not timing
+  // A bounded reader needs a few MB (memory is not timing); the unbounded
+  // one took 937 MB. Under AddressSanitizer the program's own shadow memory
+  // and allocator caches come to about 100 MB, so the bound is wider there.
+#if defined(__SANITIZE_ADDRESS__)
+  constexpr double kMaxRssMb = 400.0;
+#else
+  constexpr double kMaxRssMb = 100.0;
+#endif
   EXPECT_LT(rss_mb, kMaxRssMb);
 }
 
