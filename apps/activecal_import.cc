@@ -180,6 +180,25 @@ StatusOr<FolderImportOptions> FolderOptions() {
   return o;
 }
 
+// Writes `dataset` as dataset_path into the transaction's staging folder and
+// reads it back (images not opened) as every tool will; the read-back
+// dataset, or the message to fail with. Both importers' last step before the
+// commit.
+StatusOr<Dataset> StageDataset(const Dataset& dataset, const std::string& dataset_path,
+                               app::OutputTransaction* outputs) {
+  const auto staged = outputs->StageFile(dataset_path);
+  if (!staged.ok()) return staged.status();
+  const std::string staged_dir = std::filesystem::path(*staged).parent_path().string();
+  if (Status s = WriteDataset(dataset, staged_dir); !s.ok()) return Status::Error(outputs->Describe(s.message()));
+  DatasetReadOptions no_images;
+  no_images.check_images = false;
+  auto check = ReadDataset(staged_dir, no_images);
+  if (!check.ok()) {
+    return Status::Error("the written dataset does not read back: " + outputs->Describe(check.message()));
+  }
+  return check;
+}
+
 // The check before writing: a named mistake refuses (exit 4), a bad fit with
 // none named is a warning.
 int CheckConventionsOrRefuse(const FolderImportResult& r, const FolderImportOptions& o) {
@@ -248,15 +267,8 @@ int RunFolder() {
   app::OutputTransaction outputs;
   if (Status s = outputs.Declare(dataset_path, "the dataset"); !s.ok()) return app::Fail("--out: " + s.message());
   for (const PosedImage& pair : result->pairs) outputs.AddInput(pair.image);
-  const auto staged = outputs.StageFile(dataset_path);
-  if (!staged.ok()) return app::Fail(staged.message());
-  const std::string staged_dir = std::filesystem::path(*staged).parent_path().string();
-  if (Status s = WriteDataset(result->dataset, staged_dir); !s.ok()) return app::Fail(outputs.Describe(s.message()));
-  DatasetReadOptions no_images;
-  no_images.check_images = false;
-  const auto check = ReadDataset(staged_dir, no_images);
-  if (!check.ok()) {
-    return app::Fail("the written dataset does not read back: " + outputs.Describe(check.message()));
+  if (const auto check = StageDataset(result->dataset, dataset_path, &outputs); !check.ok()) {
+    return app::Fail(check.message());
   }
   if (Status s = outputs.Commit(); !s.ok()) {
     if (app::Interrupted()) return app::FailInterrupted(dataset_path);
@@ -306,18 +318,10 @@ int Run() {
   if (!result.ok()) return app::Fail(result.message());
   for (const std::string& w : result->warnings) std::cerr << "warning: " << w << std::endl;
   for (const std::string& f : result->image_files) outputs.AddInput(f);
-  const auto staged = outputs.StageFile(dataset_path);
-  if (!staged.ok()) return app::Fail(staged.message());
-  const std::string staged_dir = std::filesystem::path(*staged).parent_path().string();
-  if (Status s = WriteDataset(result->dataset, staged_dir); !s.ok()) return app::Fail(outputs.Describe(s.message()));
-  // Read it back as every tool will: the written dataset must be valid, and
+  // Read back as every tool will: the written dataset must be valid, and
   // its image paths must lead from --out to the images.
-  DatasetReadOptions no_images;
-  no_images.check_images = false;
-  const auto check = ReadDataset(staged_dir, no_images);
-  if (!check.ok()) {
-    return app::Fail("the written dataset does not read back: " + outputs.Describe(check.message()));
-  }
+  const auto check = StageDataset(result->dataset, dataset_path, &outputs);
+  if (!check.ok()) return app::Fail(check.message());
   for (const Observation& o : check->observations) {
     // Lexically: --out may not exist yet (it is made at the commit).
     const std::filesystem::path image =
