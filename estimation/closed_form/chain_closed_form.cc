@@ -969,12 +969,11 @@ class ChainSolver {
       ViewPoses views = winner_views;
       for (size_t k = 0; k < data.observations.size(); ++k) {
         const Observation& o = data.observations[k];
-        if (const auto pnp = PnpPose(o, data.landmark, cam)) {
-          views.world_from_camera[k] = dataset_.landmark.world_from_landmark * pnp->Inverse();
-        }
+        const auto pnp = PnpPose(o, data.landmark, cam);
+        if (pnp) views.world_from_camera[k] = dataset_.landmark.world_from_landmark * pnp->Inverse();
         if (!o.conics.empty()) {
           views.round[k] = LocateRoundObjects(o, data.landmark, cam);
-          if (!PnpPose(o, data.landmark, cam) && views.round[k].camera_from_landmark) {
+          if (!pnp && views.round[k].camera_from_landmark) {
             views.world_from_camera[k] = dataset_.landmark.world_from_landmark * views.round[k].camera_from_landmark->Inverse();
             views.posed_by_round[k] = 1;
           }
