@@ -21,7 +21,7 @@ add_library(activecal_app_common STATIC
   common/user_stderr.cc)
 target_include_directories(activecal_app_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(activecal_app_common PUBLIC activecal::experiments activecal::detection gflags glog::glog
-  PRIVATE opencv_imgproc opencv_imgcodecs)
+  PRIVATE opencv_imgproc)
 # The source revision of the build (apps/common/git_revision.cmake, run at
 # every build), for --version and run.yaml.
 add_custom_target(activecal_git_revision

@@ -6,9 +6,9 @@
 #include <filesystem>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "estimation/dataset/image_codec.h"
 #include "estimation/detection/image_file.h"
 
 namespace activecal::app {
@@ -250,17 +250,13 @@ StatusOr<std::string> RenderOverlay(const ReportInput& in, const ReportModel& m,
   const int x0 = std::min(canvas.cols - bar_px - 6, 14 + text_width);
   cv::line(canvas, cv::Point(x0, y2 - line / 3), cv::Point(x0 + bar_px, y2 - line / 3), kYellow,
            std::max(2, static_cast<int>(2 * text)));
-  std::vector<uchar> png;
-  try {
-    // No parameters: OpenCV's fast path (the Sub filter at zlib's best
-    // speed), twice as fast as any explicit compression level and the bulk of
-    // an overlay's time.
-    if (!cv::imencode(".png", canvas, png))
-      return Status::Error("overlay of observation " + std::to_string(i) + " cannot be encoded");
-  } catch (const cv::Exception& e) {
-    return Status::Error("overlay of observation " + std::to_string(i) + " cannot be encoded: " + e.what());
-  }
-  return std::string(png.begin(), png.end());
+  // No parameters: OpenCV's fast path (the Sub filter at zlib's best speed),
+  // twice as fast as any explicit compression level and the bulk of an
+  // overlay's time.
+  const StatusOr<std::vector<unsigned char>> png = EncodeImage(".png", canvas);
+  if (!png.ok())
+    return Status::Error("overlay of observation " + std::to_string(i) + " cannot be encoded: " + png.message());
+  return std::string(png->begin(), png->end());
 }
 
 }  // namespace activecal::app

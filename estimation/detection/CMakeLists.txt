@@ -12,4 +12,4 @@ add_library(activecal_detection
   targets.cc)
 add_library(activecal::detection ALIAS activecal_detection)
 target_link_libraries(activecal_detection PUBLIC activecal::dataset opencv_core
-  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco)
+  PRIVATE opencv_imgproc opencv_calib3d opencv_aruco)

@@ -10,11 +10,12 @@
 #include <sstream>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "estimation/dataset/input_guard.h"
 #include "estimation/dataset/target_layout.h"
 #include "estimation/dataset/yaml_reader.h"
+#include "estimation/detection/image_file.h"
 #include "estimation/detection/real_import.h"
 
 namespace activecal {
@@ -139,17 +140,15 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
   cv::Size size;
   for (const PosedImage& p : pairs) {
     const std::string name = fs::path(p.image).filename().string();
-    cv::Mat image;
-    try {
-      image = cv::imread(p.image, cv::IMREAD_GRAYSCALE);
-    } catch (const cv::Exception& e) {
-      result.warnings.push_back(name + ": cannot be decoded (" + e.msg + "), left out");
+    // Through the input guard (a size limit before a byte is read) and the
+    // quiet decoder, as every image a program reads.
+    StatusOr<std::string> bytes = ReadInputFile(p.image, InputKind::kImage);
+    StatusOr<cv::Mat> decoded = bytes.ok() ? DecodeGreyImage(*bytes) : StatusOr<cv::Mat>(bytes.status());
+    if (!decoded.ok()) {
+      result.warnings.push_back(name + ": " + decoded.message() + ", left out");
       continue;
     }
-    if (image.empty()) {
-      result.warnings.push_back(name + ": unreadable or empty, left out");
-      continue;
-    }
+    const cv::Mat& image = *decoded;
     if (size.area() == 0) size = image.size();
     if (image.size() != size) {
       std::ostringstream s;

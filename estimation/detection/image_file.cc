@@ -9,8 +9,8 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
+#include "estimation/dataset/image_codec.h"
 #include "estimation/dataset/input_guard.h"
 
 namespace activecal {
@@ -326,19 +326,8 @@ StatusOr<ImageHeader> CheckImageHeader(const std::string& bytes, int expected_wi
 }
 
 StatusOr<cv::Mat> DecodeGreyImage(const std::string& bytes) {
-  cv::Mat image;
-  try {
-    const QuietStderr quiet;
-    const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,
-                         const_cast<char*>(bytes.data()));  // imdecode only reads it
-    image = cv::imdecode(buffer, cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception& e) {
-    return Status::Error(std::string("cannot be decoded (") + e.err + ")");
-  } catch (const std::bad_alloc&) {
-    return Status::Error("cannot be decoded (out of memory)");
-  }
-  if (image.empty()) return Status::Error("cannot be decoded (not an image, or truncated)");
-  return image;
+  const QuietStderr quiet;
+  return DecodeImage(bytes, DecodeAs::kGrey);
 }
 
 StatusOr<cv::Mat> ReadGreyImageFile(const std::string& path, int expected_width, int expected_height) {

@@ -7,4 +7,4 @@ add_library(activecal_simulation
   simulate.cc)
 add_library(activecal::simulation ALIAS activecal_simulation)
 target_link_libraries(activecal_simulation PUBLIC activecal::dataset opencv_core
-  PRIVATE yaml-cpp opencv_imgproc opencv_imgcodecs)
+  PRIVATE yaml-cpp opencv_imgproc)

@@ -6,7 +6,8 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
+
+#include "estimation/dataset/image_codec.h"
 
 namespace activecal {
 
@@ -60,13 +61,7 @@ StatusOr<DatasetRenderSummary> RenderDatasetImages(Simulation* simulation, const
     std::snprintf(name, sizeof(name), "%03zu.png", i);
     const fs::path relative = fs::path(options.image_folder) / name;
     const fs::path path = fs::path(dataset_dir) / relative;
-    bool written = false;
-    try {
-      written = cv::imwrite(path.string(), image);
-    } catch (const cv::Exception& e) {
-      return Status::Error(path.string() + ": cannot write the image (" + e.what() + ")");
-    }
-    if (!written) return Status::Error(path.string() + ": cannot write the image");
+    if (Status written = WriteImageFile(path.string(), image); !written.ok()) return written;
     summary.mean_intensity += cv::mean(image)[0];
     Observation& o = dataset.observations[i];
     o.image = relative.generic_string();

@@ -1,0 +1,115 @@
+#include "estimation/dataset/image_codec.h"
+
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "estimation/dataset/image_codec_module.h"
+
+#ifndef ACTIVECAL_IMAGE_CODEC_MODULE
+#error "ACTIVECAL_IMAGE_CODEC_MODULE (the module's path in the build) is set by estimation/dataset/CMakeLists.txt"
+#endif
+
+namespace activecal {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kModuleFile = "libactivecal_image_codec.so";
+
+struct Loaded {
+  const ActivecalImageCodecApi* api = nullptr;
+  std::string error;  // why api is null
+};
+
+// The running program's folder, empty where /proc is not mounted.
+std::string ProgramFolder() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : self.parent_path().string();
+}
+
+Loaded Load() {
+  std::vector<std::string> candidates;
+  const std::string folder = ProgramFolder();
+  if (!folder.empty()) candidates.push_back((fs::path(folder) / kModuleFile).string());
+  candidates.push_back(ACTIVECAL_IMAGE_CODEC_MODULE);
+  Loaded out;
+  for (const std::string& path : candidates) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) continue;
+    // Kept loaded for the life of the program: never dlclose'd.
+    void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (handle == nullptr) {
+      const char* why = ::dlerror();
+      out.error = path + ": " + (why ? why : "dlopen failed");
+      continue;
+    }
+    using Entry = const ActivecalImageCodecApi* (*)();
+    const auto entry = reinterpret_cast<Entry>(::dlsym(handle, kActivecalImageCodecSymbol));
+    const ActivecalImageCodecApi* api = entry ? entry() : nullptr;
+    if (api == nullptr || api->version != kActivecalImageCodecVersion) {
+      out.error = path + ": not this build's image codec module";
+      continue;
+    }
+    out.api = api;
+    out.error.clear();
+    return out;
+  }
+  if (out.error.empty()) {
+    out.error = std::string(kModuleFile) + " is neither next to the program" +
+                (folder.empty() ? std::string() : " (" + folder + ")") + " nor at " + ACTIVECAL_IMAGE_CODEC_MODULE;
+  }
+  return out;
+}
+
+// Loaded once, by whichever thread asks first (a function-local static's
+// initialisation is thread-safe).
+const Loaded& Module() {
+  static const Loaded loaded = Load();
+  return loaded;
+}
+
+Status ModuleMissing() {
+  return Status::Error("OpenCV's image codecs cannot be loaded (" + Module().error +
+                       "); rebuild, or keep the module beside the program");
+}
+
+}  // namespace
+
+StatusOr<cv::Mat> DecodeImage(const std::string& bytes, DecodeAs as) {
+  const ActivecalImageCodecApi* api = Module().api;
+  if (api == nullptr) return Status::Error("cannot be decoded: " + ModuleMissing().message());
+  cv::Mat image;
+  std::string error;
+  if (!api->decode(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), as == DecodeAs::kGrey ? 1 : 0,
+                   &image, &error)) {
+    return Status::Error("cannot be decoded (" + error + ")");
+  }
+  return image;
+}
+
+StatusOr<std::vector<unsigned char>> EncodeImage(const std::string& extension, const cv::Mat& image) {
+  const ActivecalImageCodecApi* api = Module().api;
+  if (api == nullptr) return ModuleMissing();
+  std::vector<unsigned char> out;
+  std::string error;
+  if (!api->encode(extension.c_str(), &image, &out, &error)) return Status::Error(error);
+  return out;
+}
+
+Status WriteImageFile(const std::string& path, const cv::Mat& image) {
+  const std::string extension = fs::path(path).extension().string();
+  if (extension.empty()) return Status::Error(path + ": cannot write the image (no extension names its format)");
+  StatusOr<std::vector<unsigned char>> bytes = EncodeImage(extension, image);
+  if (!bytes.ok()) return Status::Error(path + ": cannot write the image (" + bytes.message() + ")");
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (out) out.write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
+  out.close();
+  if (!out) return Status::Error(path + ": cannot write the image (the file cannot be written)");
+  return Status::Ok();
+}
+
+}  // namespace activecal

@@ -1,0 +1,46 @@
+// Image decoding and encoding through OpenCV's codecs (libopencv_imgcodecs),
+// loaded the first time a program decodes or encodes an image.
+//
+// Why loaded and not linked: Debian's libopencv_imgcodecs links GDAL and
+// GDCM and, through them, about 120 more shared libraries. Loading those and
+// running their static initialisers costs about 0.14 s at every program start
+// (an empty program linked to it starts in 0.15 s, without it in 0.01 s):
+// a quarter of the bundled corridor's whole calibration, paid by every run,
+// most of which decode no image at all. The codecs therefore live in a small
+// module, libactivecal_image_codec.so (image_codec_module.cc), loaded once
+// and kept.
+//
+// The module is looked for next to the running program first (a program
+// copied with its module keeps working), then where this build wrote it.
+#ifndef ACTIVECAL_ESTIMATION_DATASET_IMAGE_CODEC_H_
+#define ACTIVECAL_ESTIMATION_DATASET_IMAGE_CODEC_H_
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "geometry/status.h"
+
+namespace activecal {
+
+enum class DecodeAs {
+  kGrey,    // 8-bit, one channel (cv::IMREAD_GRAYSCALE)
+  kColour,  // 8-bit BGR (cv::IMREAD_COLOR)
+};
+
+// cv::imdecode of an image file's bytes. Errors: "cannot be decoded
+// (<OpenCV's reason>)", "cannot be decoded (not an image, or truncated)",
+// or, where the module cannot be loaded, a message naming its path.
+StatusOr<cv::Mat> DecodeImage(const std::string& bytes, DecodeAs as);
+
+// cv::imencode with OpenCV's default parameters; extension as ".png".
+StatusOr<std::vector<unsigned char>> EncodeImage(const std::string& extension, const cv::Mat& image);
+
+// Encodes the image by its file name's extension and writes it. Error
+// messages name the path.
+Status WriteImageFile(const std::string& path, const cv::Mat& image);
+
+}  // namespace activecal
+
+#endif  // ACTIVECAL_ESTIMATION_DATASET_IMAGE_CODEC_H_
