@@ -14,6 +14,7 @@ add_library(activecal_closed_form
   conic_views.cc
   hand_eye.cc
   line_solver.cc
+  minimize_1d.cc
   planar_intrinsics.cc
   point_thinning.cc
   station_pose.cc)

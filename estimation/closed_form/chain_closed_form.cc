@@ -17,6 +17,7 @@
 
 #include "estimation/closed_form/chain_residuals.h"
 #include "estimation/closed_form/conic_views.h"
+#include "estimation/closed_form/minimize_1d.h"
 #include "estimation/closed_form/point_thinning.h"
 #include "kinematics/frame_chain.h"
 
@@ -28,6 +29,8 @@ Status ChainClosedFormOptions::Validate() const {
   }
   if (!(focal_search_range > 1.0)) return Status::Error("focal_search_range must be > 1");
   if (focal_search_evaluations < 3) return Status::Error("focal_search_evaluations must be >= 3");
+  if (!(search_tolerance > 0.0 && search_tolerance < 0.5))
+    return Status::Error("search_tolerance must be in (0, 0.5)");
   if (passes < 1) return Status::Error("passes must be >= 1");
   if (threads < 1) return Status::Error("threads must be >= 1");
   return Status::Ok();
@@ -44,12 +47,12 @@ constexpr size_t kSearchedCandidates = 2;
 // camera, the located points, the paper's RANSAC, the scores).
 constexpr size_t kSearchPointsPerView = 24;
 // Later passes (from an estimate a full search already gave) search the
-// same range with 3/5 of the evaluations (at least kMinLaterEvaluations):
-// a coarser last bracket (1.5e-3 of f with the defaults, against 1.3e-5),
-// yet on the corridor's 20-trial study the closed form's error is no worse
-// than with full searches (0.0736 / 0.779 m at 0.1 / 1 px), while a tenth of
-// the range was (0.783 m at 1 px: the second pass may still move f far); a
-// pass is kept only when it reprojects better than the one before.
+// same range to the same tolerance with at most 3/5 of the evaluations (at
+// least kMinLaterEvaluations). Brent's method ends most searches in 8-12
+// evaluations either way (the bundled corridor: 8-11 in the first pass,
+// 8-12 in the second), so the cap binds only on a rough profile; a tenth of
+// the range instead lost 0.5 % of the corridor's 20-trial closed form at
+// 1 px (the second pass may still move f far).
 constexpr double kLaterSearchEvaluations = 0.6;
 constexpr int kMinLaterEvaluations = 8;
 // The best candidates scored on the thinned data are scored again on every
@@ -1005,42 +1008,35 @@ class ChainSolver {
       Score(c, data);
       return c->variant.unpredictable > 0 ? std::numeric_limits<double>::infinity() : c->variant.rms_px;
     };
-    // Golden-section search over the range (log f, or the centre's offset in px).
-    const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
+    // Brent's method over the range (log f, or the centre's offset in px),
+    // from the winner's own value (0).
     const double range = parameter == 0 ? std::log(options_.focal_search_range) : options_.center_search_px;
     int evaluations = options_.focal_search_evaluations;
     if (later_pass_) {
       evaluations = std::max(kMinLaterEvaluations, static_cast<int>(kLaterSearchEvaluations * evaluations));
       evaluations = std::min(evaluations, options_.focal_search_evaluations);
     }
-    double lo = -range, hi = range;
-    Candidate c1 = *winner, c2 = *winner;
-    double x1 = hi - phi * (hi - lo), x2 = lo + phi * (hi - lo);
     // The profile on at most kSearchPointsPerView points a view (the
     // minimum moves little, each step costs far less on a 400-corner board);
     // the value found is then scored on every feature.
     const Dataset& data = BuiltSearchData();
-    double f1 = evaluate(x1, &c1, data), f2 = evaluate(x2, &c2, data);
-    for (int i = 2; i < evaluations; ++i) {
-      if (f1 < f2) {
-        hi = x2;
-        x2 = x1;
-        f2 = f1;
-        c2 = c1;
-        x1 = hi - phi * (hi - lo);
-        f1 = evaluate(x1, &c1, data);
-      } else {
-        lo = x1;
-        x1 = x2;
-        f1 = f2;
-        c1 = c2;
-        x2 = lo + phi * (hi - lo);
-        f2 = evaluate(x2, &c2, data);
+    Candidate found = *winner, trial = *winner;
+    double rms = std::numeric_limits<double>::infinity(), found_x = 0.0;
+    const auto profile = [&](double x) {
+      trial = *winner;
+      const double value = evaluate(x, &trial, data);
+      if (value < rms) {
+        rms = value;
+        found_x = x;
+        found = trial;
       }
-    }
-    Candidate& found = f1 < f2 ? c1 : c2;
-    double rms = std::min(f1, f2);
-    if (&data != &dataset_ && std::isfinite(rms)) rms = evaluate(f1 < f2 ? x1 : x2, &found, dataset_);
+      return value;
+    };
+    Minimize1DOptions search;
+    search.tolerance = options_.search_tolerance * range;
+    search.max_evaluations = evaluations;
+    Minimize1D(profile, -range, range, 0.0, search);
+    if (&data != &dataset_ && std::isfinite(rms)) rms = evaluate(found_x, &found, dataset_);
     if (std::isfinite(rms) && rms < winner->variant.rms_px) {
       std::ostringstream name;
       if (parameter == 0) {

@@ -56,10 +56,17 @@ struct ChainClosedFormOptions {
   HandEyeOptions hand_eye;
   PlanarIntrinsicsOptions planar_intrinsics;
   StationPoseOptions station;
-  // Step 5's one-dimensional search of f: over [nominal / r, nominal * r].
+  // Step 5's one-dimensional search of f: over [nominal / r, nominal * r],
+  // by Brent's method (minimize_1d.h) from the current f, at most
+  // focal_search_evaluations evaluations (each solves the views, hand-eye and
+  // stations again), stopping once the minimum is bracketed to about
+  // 4 x search_tolerance x the range (the range: log r for f,
+  // center_search_px for the centre). 1e-5: the last bracket of the 25-step
+  // golden section this replaced (3.2e-5 of the range).
   bool search_focal_length = true;
   double focal_search_range = 1.5;
   int focal_search_evaluations = 25;
+  double search_tolerance = 1e-5;
   // Then cx and cy the same way (within +- center_search_px), and f again.
   bool search_principal_point = true;
   double center_search_px = 15.0;
