@@ -684,12 +684,7 @@ class ChainSolver {
       SearchData();
       ForEachOnThreads(n, options_.threads, [&](size_t i) {
         searched[i] = *ranked[i];
-        if (!options_.hold_focal_length) SearchIntrinsic(0, &searched[i], &found[i]);
-        if (options_.search_principal_point && !options_.hold_principal_point) {
-          SearchIntrinsic(1, &searched[i], &found[i]);
-          SearchIntrinsic(2, &searched[i], &found[i]);
-          if (!options_.hold_focal_length) SearchIntrinsic(0, &searched[i], &found[i]);
-        }
+        SearchFrom(&searched[i], &found[i]);
       });
       for (size_t i = 0; i < n; ++i) {
         out.variants.insert(out.variants.end(), found[i].begin(), found[i].end());
@@ -955,58 +950,98 @@ class ChainSolver {
     return kind == "located points' rotation, nominal translation";
   }
 
-  // Step 5's search of f with the generalized stations (each step closed
-  // form), keeping the winner's S and principal point.
-  // parameter 0: f; 1, 2: cx, cy.
-  void SearchIntrinsic(int parameter, Candidate* winner, std::vector<ChainVariant>* variants) const {
-    const ViewPoses& winner_views = views_[winner->views_index];
+  // The chain with camera cam from the candidate `from`: the views' poses
+  // (PnP), the hand-eye of from's kind and the stations solved again on
+  // data; c holds the estimate and its score. Its RMS, or +inf where the
+  // chain cannot be solved or predicts no feature of some kind.
+  double EvaluateAt(const Candidate& from, const Camera& cam, Candidate* c, const Dataset& data) const {
+    ViewPoses views = views_[from.views_index];
+    for (size_t k = 0; k < data.observations.size(); ++k) {
+      const Observation& o = data.observations[k];
+      const auto pnp = PnpPose(o, data.landmark, cam);
+      if (pnp) views.world_from_camera[k] = dataset_.landmark.world_from_landmark * pnp->Inverse();
+      if (!o.conics.empty()) {
+        views.round[k] = LocateRoundObjects(o, data.landmark, cam);
+        if (!pnp && views.round[k].camera_from_landmark) {
+          views.world_from_camera[k] = dataset_.landmark.world_from_landmark * views.round[k].camera_from_landmark->Inverse();
+          views.posed_by_round[k] = 1;
+        }
+      }
+    }
+    Rigid3d x = from.estimate.hand_from_camera;
+    ResolveRoundAmbiguity(data, station_views_, x, &views);
+    if (from.variant.hand_eye == "AX = XB") {
+      auto he = SolveHandEye(MotionPairs(data, views, station_views_), dataset_.robot.model.hand_from_camera,
+                             options_.hand_eye);
+      if (he.ok()) {
+        x = he->hand_from_camera;
+        c->hand_eye = *he;
+      }
+    } else if (from.variant.hand_eye != "nominal") {
+      auto he = SolveHandEyeFromLocatedPoints(LocatedViews(views, data), dataset_.robot.model.hand_from_camera);
+      if (he.ok()) {
+        x = he_kind_rotation_only(from.variant.hand_eye) ? Rigid3d(he->hand_from_camera.rotation,
+                                                           dataset_.robot.model.hand_from_camera.translation)
+                                                 : he->hand_from_camera;
+        c->hand_eye = *he;
+        c->hand_eye.hand_from_camera = x;
+      }
+    }
+    ResolveRoundAmbiguity(data, station_views_, x, &views);
+    auto stations = GeneralizedStations(data, cam, views, station_views_, x, options_.station, nullptr);
+    if (!stations.ok()) return std::numeric_limits<double>::infinity();
+    c->estimate = MakeEstimate(data, cam, x, *stations);
+    Score(c, data);
+    return c->variant.unpredictable > 0 ? std::numeric_limits<double>::infinity() : c->variant.rms_px;
+  }
+
+  // Step 5 from one of the best combinations: f, then cx, cy and f again,
+  // each searched along the postures (SearchIntrinsic).
+  //
+  // Where the views' points are thinned, the searches compare candidates on
+  // the thinned data only, and the result is solved and scored on every
+  // feature once, at the end: kept when it reprojects better there than the
+  // combination it started from. Scoring every search's result on every
+  // feature instead cost four times the searches themselves on a 28-view,
+  // 408-corner board.
+  void SearchFrom(Candidate* winner, std::vector<ChainVariant>* variants) const {
+    const Candidate start = *winner;
+    const bool thinned = &BuiltSearchData() != &dataset_;
+    double reference = thinned ? std::numeric_limits<double>::infinity() : winner->variant.rms_px;
+    bool moved = false;
+    if (!options_.hold_focal_length) moved = SearchIntrinsic(0, winner, variants, &reference) || moved;
+    if (options_.search_principal_point && !options_.hold_principal_point) {
+      moved = SearchIntrinsic(1, winner, variants, &reference) || moved;
+      moved = SearchIntrinsic(2, winner, variants, &reference) || moved;
+      if (!options_.hold_focal_length) moved = SearchIntrinsic(0, winner, variants, &reference) || moved;
+    }
+    if (!thinned || !moved) return;
+    Candidate full = *winner;
+    const double rms = EvaluateAt(*winner, winner->estimate.camera, &full, dataset_);
+    if (std::isfinite(rms) && rms < start.variant.rms_px) {
+      full.variant.intrinsics = winner->variant.intrinsics;
+      full.variant.stations = winner->variant.stations;
+      variants->push_back(full.variant);
+      *winner = full;
+    } else {
+      *winner = start;
+    }
+  }
+
+  // One search of step 5, keeping the winner's other intrinsics; parameter
+  // 0: f; 1, 2: cx, cy. The winner is replaced, and true returned, where the
+  // search found an RMS below *reference (the winner's on the search data;
+  // +inf: not known yet, then its value at the start), which becomes the
+  // new reference.
+  bool SearchIntrinsic(int parameter, Candidate* winner, std::vector<ChainVariant>* variants,
+                       double* reference) const {
     const Camera base = winner->estimate.camera;
-    const std::string hand_eye_kind = winner->variant.hand_eye;
-    // At each f the views' poses (PnP), the hand-eye of the winner's kind
-    // and the stations are solved again: a profile of the chain's RMS over f.
     const auto evaluate = [&](double value, Candidate* c, const Dataset& data) {
       Camera cam = base;
       if (parameter == 0) cam.focal_length = base.focal_length * std::exp(value);
       if (parameter == 1) cam.cx = base.cx + value;
       if (parameter == 2) cam.cy = base.cy + value;
-      ViewPoses views = winner_views;
-      for (size_t k = 0; k < data.observations.size(); ++k) {
-        const Observation& o = data.observations[k];
-        const auto pnp = PnpPose(o, data.landmark, cam);
-        if (pnp) views.world_from_camera[k] = dataset_.landmark.world_from_landmark * pnp->Inverse();
-        if (!o.conics.empty()) {
-          views.round[k] = LocateRoundObjects(o, data.landmark, cam);
-          if (!pnp && views.round[k].camera_from_landmark) {
-            views.world_from_camera[k] = dataset_.landmark.world_from_landmark * views.round[k].camera_from_landmark->Inverse();
-            views.posed_by_round[k] = 1;
-          }
-        }
-      }
-      Rigid3d x = winner->estimate.hand_from_camera;
-      ResolveRoundAmbiguity(data, station_views_, x, &views);
-      if (hand_eye_kind == "AX = XB") {
-        auto he = SolveHandEye(MotionPairs(data, views, station_views_), dataset_.robot.model.hand_from_camera,
-                               options_.hand_eye);
-        if (he.ok()) {
-          x = he->hand_from_camera;
-          c->hand_eye = *he;
-        }
-      } else if (hand_eye_kind != "nominal") {
-        auto he = SolveHandEyeFromLocatedPoints(LocatedViews(views, data), dataset_.robot.model.hand_from_camera);
-        if (he.ok()) {
-          x = he_kind_rotation_only(hand_eye_kind) ? Rigid3d(he->hand_from_camera.rotation,
-                                                             dataset_.robot.model.hand_from_camera.translation)
-                                                   : he->hand_from_camera;
-          c->hand_eye = *he;
-          c->hand_eye.hand_from_camera = x;
-        }
-      }
-      ResolveRoundAmbiguity(data, station_views_, x, &views);
-      auto stations = GeneralizedStations(data, cam, views, station_views_, x, options_.station, nullptr);
-      if (!stations.ok()) return std::numeric_limits<double>::infinity();
-      c->estimate = MakeEstimate(data, cam, x, *stations);
-      Score(c, data);
-      return c->variant.unpredictable > 0 ? std::numeric_limits<double>::infinity() : c->variant.rms_px;
+      return EvaluateAt(*winner, cam, c, data);
     };
     // Brent's method over the range (log f, or the centre's offset in px),
     // from the winner's own value (0).
@@ -1017,17 +1052,18 @@ class ChainSolver {
       evaluations = std::min(evaluations, options_.focal_search_evaluations);
     }
     // The profile on at most kSearchPointsPerView points a view (the
-    // minimum moves little, each step costs far less on a 400-corner board);
-    // the value found is then scored on every feature.
+    // minimum moves little, each step costs far less on a 400-corner board;
+    // SearchFrom scores the end result on every feature).
     const Dataset& data = BuiltSearchData();
     Candidate found = *winner, trial = *winner;
-    double rms = std::numeric_limits<double>::infinity(), found_x = 0.0;
+    double rms = std::numeric_limits<double>::infinity();
+    double at_start = std::numeric_limits<double>::quiet_NaN();
     const auto profile = [&](double x) {
       trial = *winner;
       const double value = evaluate(x, &trial, data);
+      if (std::isnan(at_start)) at_start = value;
       if (value < rms) {
         rms = value;
-        found_x = x;
         found = trial;
       }
       return value;
@@ -1036,8 +1072,10 @@ class ChainSolver {
     search.tolerance = options_.search_tolerance * range;
     search.max_evaluations = evaluations;
     Minimize1D(profile, -range, range, 0.0, search);
-    if (&data != &dataset_ && std::isfinite(rms)) rms = evaluate(found_x, &found, dataset_);
-    if (std::isfinite(rms) && rms < winner->variant.rms_px) {
+    if (std::isinf(*reference) && !std::isnan(at_start)) *reference = at_start;
+    if (!(std::isfinite(rms) && rms < *reference)) return false;
+    *reference = rms;
+    {
       std::ostringstream name;
       if (parameter == 0) {
         name << winner->variant.intrinsics << ", f searched along the postures (" << found.estimate.camera.focal_length
@@ -1052,6 +1090,7 @@ class ChainSolver {
       variants->push_back(found.variant);
       *winner = found;
     }
+    return true;
   }
 
   const Dataset& dataset_;

@@ -54,6 +54,32 @@ std::vector<Row> BuildRows(const StationFeatures& f) {
   return rows;
 }
 
+// A tall matrix's singular values and right singular vectors through its
+// triangular factor: A = QR (Householder, backward stable) has A's singular
+// values and right singular vectors, so the SVD runs on the small square R.
+// Eigen's JacobiSVD of A would first factor every row with column pivoting
+// itself, the larger part of a station's solve at hundreds of rows.
+Eigen::JacobiSVD<Eigen::MatrixXd> RightSvd(const Eigen::MatrixXd& a, unsigned int options) {
+  if (a.rows() <= a.cols()) return Eigen::JacobiSVD<Eigen::MatrixXd>(a, options);
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(a);
+  const Eigen::MatrixXd r = qr.matrixQR().topRows(a.cols()).triangularView<Eigen::Upper>();
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(r, options);
+}
+
+// Least squares A x = b of full column rank: x, or nullopt where A's
+// smallest singular value is below rank_tolerance x its largest.
+template <int N>
+std::optional<Eigen::Matrix<double, N, 1>> SolveFullRank(const Eigen::MatrixXd& a, const Eigen::VectorXd& b,
+                                                         double rank_tolerance) {
+  if (a.rows() < N) return std::nullopt;
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(a);
+  const Eigen::Matrix<double, N, N> r = qr.matrixQR().template topRows<N>().template triangularView<Eigen::Upper>();
+  const Eigen::JacobiSVD<Eigen::Matrix<double, N, N>> svd(r);
+  const auto& s = svd.singularValues();
+  if (!(s[N - 1] > rank_tolerance * s[0])) return std::nullopt;
+  return Eigen::Matrix<double, N, 1>(qr.solve(b));
+}
+
 // Homogeneous least squares: the unit null vector of A (columns scaled to
 // unit norm for conditioning), or nullopt when A's null space is not one
 // direction.
@@ -66,7 +92,7 @@ std::optional<Eigen::VectorXd> NullVector(const Eigen::MatrixXd& a, double rank_
     d[c] = norm > 0.0 ? 1.0 / norm : 1.0;
   }
   const Eigen::MatrixXd as = a * d.asDiagonal();
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(as, Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd = RightSvd(as, Eigen::ComputeFullV);
   const Eigen::VectorXd& s = svd.singularValues();
   if (s.size() < n - 1 || !(s[n - 2] > rank_tolerance * s[0])) return std::nullopt;
   Eigen::VectorXd v = d.asDiagonal() * svd.matrixV().col(n - 1);
@@ -158,12 +184,9 @@ StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, 
       }
       at.conservativeResize(k, 3);
       bt.conservativeResize(k);
-      Eigen::JacobiSVD<Eigen::MatrixXd> tsvd(at, Eigen::ComputeThinU | Eigen::ComputeThinV);
-      if (tsvd.singularValues().size() < 3 ||
-          !(tsvd.singularValues()[2] > options.rank_tolerance * tsvd.singularValues()[0])) {
-        return Status::Error("the features do not determine the base translation");
-      }
-      const Eigen::Vector3d t_bf = tsvd.solve(bt);
+      const auto solved = SolveFullRank<3>(at, bt, options.rank_tolerance);
+      if (!solved) return Status::Error("the features do not determine the base translation");
+      const Eigen::Vector3d t_bf = *solved;
       // base_from_landmark = base_from_feature * feature_from_landmark.
       const Eigen::Matrix3d r_bl = r_bf * frame;
       const Rigid3d base_from_landmark(r_bl, t_bf - r_bl * centroid);
@@ -242,12 +265,9 @@ StatusOr<Rigid3d> SolvePlanar(const StationFeatures& f, std::vector<Row> rows, c
       }
       at.conservativeResize(k, 2);
       bt.conservativeResize(k);
-      Eigen::JacobiSVD<Eigen::MatrixXd> tsvd(at, Eigen::ComputeThinU | Eigen::ComputeThinV);
-      if (tsvd.singularValues().size() < 2 ||
-          !(tsvd.singularValues()[1] > options.rank_tolerance * tsvd.singularValues()[0])) {
-        return Status::Error("the features do not determine the base position");
-      }
-      const Eigen::Vector2d eg = tsvd.solve(bt);
+      const auto solved = SolveFullRank<2>(at, bt, options.rank_tolerance);
+      if (!solved) return Status::Error("the features do not determine the base position");
+      const Eigen::Vector2d eg = *solved;
       Pose2d pose;
       pose.theta = std::atan2(s, c);
       pose.x = -(c * eg[0] - s * eg[1]);
