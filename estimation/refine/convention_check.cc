@@ -4,10 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include "estimation/closed_form/point_thinning.h"
 #include "estimation/refine/calibration.h"
 
 namespace activecal {
@@ -15,6 +17,11 @@ namespace {
 
 constexpr int kMinPoints = 4;        // a view's points for a target pose
 constexpr int kMinStationViews = 3;  // views for a robot-world hand-eye solution
+// The readings differ by hundreds of pixels: a view's points thinned to this
+// many, spread over the image (point_thinning.h), tell them apart as well as
+// the 400 corners of a large board do, at a small part of the cost of the
+// camera fit, the PnP and the closed forms of each reading.
+constexpr size_t kCheckPointsPerView = 48;
 
 std::string Px(double v) {
   char buf[32];
@@ -278,8 +285,16 @@ Status ConventionCheckOptions::Validate() const {
   return Status::Ok();
 }
 
-StatusOr<ConventionCheckSummary> CheckConventions(const Dataset& dataset, const ConventionCheckOptions& options) {
+StatusOr<ConventionCheckSummary> CheckConventions(const Dataset& given, const ConventionCheckOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
+  std::optional<Dataset> thinned;
+  for (const Observation& o : given.observations) {
+    if (o.points.size() <= kCheckPointsPerView) continue;
+    thinned = given;
+    for (Observation& t : thinned->observations) t.points = SpreadPoints(t.points, kCheckPointsPerView);
+    break;
+  }
+  const Dataset& dataset = thinned ? *thinned : given;
   ConventionCheckSummary summary;
   std::map<int, int> posed_per_station;
   bool any_joints = false, any_non_identity = false;
