@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -193,10 +194,112 @@ struct ChainDerivative {
   std::array<int, kMaxCostBlocks> size{};          // ambient size of each chain block
 };
 
+// ceres::QuaternionToRotation (normalising) of q = (w, x, y, z) and its
+// derivative with respect to each of the four: R = M(q) / |q|^2 with M the
+// scaled rotation (quadratic in q), so dR/dq_i = (dM/dq_i - 2 q_i R) / |q|^2.
+inline void RotationAndDerivatives(const double* q, Eigen::Matrix3d* r, std::array<Eigen::Matrix3d, 4>* dr) {
+  const double a = q[0], b = q[1], c = q[2], d = q[3];
+  const double n = a * a + b * b + c * c + d * d;
+  Eigen::Matrix3d m;
+  m << a * a + b * b - c * c - d * d, 2 * (b * c - a * d), 2 * (a * c + b * d),  //
+      2 * (a * d + b * c), a * a - b * b + c * c - d * d, 2 * (c * d - a * b),    //
+      2 * (b * d - a * c), 2 * (a * b + c * d), a * a - b * b - c * c + d * d;
+  *r = m / n;
+  std::array<Eigen::Matrix3d, 4> dm;
+  dm[0] << a, -d, c, d, a, -b, -c, b, a;
+  dm[1] << b, c, d, c, -b, -a, d, a, -b;
+  dm[2] << -c, b, a, b, c, d, -a, d, -c;
+  dm[3] << -d, -a, b, a, -d, c, b, c, d;
+  for (int i = 0; i < 4; ++i) (*dr)[i] = (2.0 * dm[i] - 2.0 * q[i] * *r) / n;
+}
+
+// The chain and its derivative by hand, for every case but the arm's own
+// blocks (joint offsets, joints) asked for: with R_wc, t_wc the camera in
+// the world and d = t_wl - t_wc,
+//   C = [R_wc^T R_wl | R_wc^T d],
+// a change dR_wc, dt_wc, dR_wl, dt_wl moves it by
+//   [dR_wc^T R_wl + R_wc^T dR_wl | dR_wc^T d + R_wc^T (dt_wl - dt_wc)],
+// where R_wc = R_wb R_bh R_hc and t_wc = R_wb (R_bh t_hc + t_bh) + t_wb.
+// The Jets it replaces (8 wide, two or three passes over the chain) were
+// most of a refinement's Jacobian time; tests/estimation/refine/costs_test.cc
+// holds both to the autodiff reference.
+inline void EvaluateChainByHand(const ViewGeometry& view, double const* const* blocks, int columns,
+                                ChainDerivative* out) {
+  const double* station = blocks[kStationBlock];
+  Eigen::Matrix3d r_wb, d_r_wb_theta = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d t_wb;
+  std::array<Eigen::Matrix3d, 4> d_r_wb, d_r_hc, d_r_wl;
+  const bool planar = view.base == BaseType::kPlanar;
+  if (planar) {
+    const double c = std::cos(station[2]), s = std::sin(station[2]);
+    r_wb << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
+    d_r_wb_theta << -s, -c, 0.0, c, -s, 0.0, 0.0, 0.0, 0.0;
+    t_wb << station[0], station[1], 0.0;
+  } else {
+    RotationAndDerivatives(station, &r_wb, &d_r_wb);
+    t_wb << station[4], station[5], station[6];
+  }
+  Eigen::Matrix3d r_hc, r_wl;
+  RotationAndDerivatives(blocks[kHandFromCameraBlock], &r_hc, &d_r_hc);
+  RotationAndDerivatives(blocks[kLandmarkBlock], &r_wl, &d_r_wl);
+  const Eigen::Vector3d t_hc(blocks[kHandFromCameraBlock][4], blocks[kHandFromCameraBlock][5],
+                             blocks[kHandFromCameraBlock][6]);
+  const Eigen::Vector3d t_wl(blocks[kLandmarkBlock][4], blocks[kLandmarkBlock][5], blocks[kLandmarkBlock][6]);
+  Eigen::Matrix4d base_from_hand = view.base_from_hand;
+  if (view.uses_arm()) {
+    base_from_hand = view.base_from_arm *
+                     view.arm->ArmFromHandMatrix<double>(blocks[kJointsBlock], blocks[kJointOffsetsBlock]);
+  }
+  const Eigen::Matrix3d r_bh = base_from_hand.topLeftCorner<3, 3>();
+  const Eigen::Vector3d t_bh = base_from_hand.topRightCorner<3, 1>();
+  const Eigen::Matrix3d r_bc = r_bh * r_hc;
+  const Eigen::Vector3d t_bc = r_bh * t_hc + t_bh;  // the camera in the base frame
+  const Eigen::Matrix3d r_wh = r_wb * r_bh;
+  const Eigen::Matrix3d r_wc = r_wh * r_hc;
+  const Eigen::Vector3d t_wc = r_wb * t_bc + t_wb;
+  const Eigen::Vector3d d = t_wl - t_wc;
+  const Eigen::Matrix3d r_cw = r_wc.transpose();
+  out->camera_from_landmark.leftCols<3>() = r_cw * r_wl;
+  out->camera_from_landmark.col(3) = r_cw * d;
+  out->jacobian.setZero(12, columns);
+  // One column from the change of C's rotation part (dc_r) and translation
+  // part (dc_t).
+  const auto put = [out](int column, const Eigen::Matrix3d& dc_r, const Eigen::Vector3d& dc_t) {
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) out->jacobian(4 * a + b, column) = dc_r(a, b);
+      out->jacobian(4 * a + 3, column) = dc_t(a);
+    }
+  };
+  const Eigen::Matrix3d zero = Eigen::Matrix3d::Zero();
+  // A change of the camera's pose in the world (dR_wc, dt_wc).
+  const auto camera_moves = [&](int column, const Eigen::Matrix3d& d_r_wc, const Eigen::Vector3d& d_t_wc) {
+    put(column, d_r_wc.transpose() * r_wl, d_r_wc.transpose() * d - r_cw * d_t_wc);
+  };
+  if (const int c0 = out->first_column[kStationBlock]; c0 >= 0) {
+    if (planar) {
+      camera_moves(c0, zero, Eigen::Vector3d::UnitX());
+      camera_moves(c0 + 1, zero, Eigen::Vector3d::UnitY());
+      camera_moves(c0 + 2, d_r_wb_theta * r_bc, d_r_wb_theta * t_bc);
+    } else {
+      for (int i = 0; i < 4; ++i) camera_moves(c0 + i, d_r_wb[i] * r_bc, d_r_wb[i] * t_bc);
+      for (int k = 0; k < 3; ++k) camera_moves(c0 + 4 + k, zero, Eigen::Vector3d::Unit(k));
+    }
+  }
+  if (const int c0 = out->first_column[kHandFromCameraBlock]; c0 >= 0) {
+    for (int i = 0; i < 4; ++i) camera_moves(c0 + i, r_wh * d_r_hc[i], Eigen::Vector3d::Zero());
+    for (int k = 0; k < 3; ++k) camera_moves(c0 + 4 + k, zero, r_wh.col(k));
+  }
+  if (const int c0 = out->first_column[kLandmarkBlock]; c0 >= 0) {
+    for (int i = 0; i < 4; ++i) put(c0 + i, r_cw * d_r_wl[i], Eigen::Vector3d::Zero());
+    for (int k = 0; k < 3; ++k) put(c0 + 4 + k, zero, r_cw.col(k));
+  }
+}
+
 // Evaluates the chain once for a view's blocks (in ChainCostBlock order).
 // want[b] asks for the derivative of block b (the intrinsics, block 2, never
-// enter the chain). The derivative comes from Jets in passes of kChainStride
-// parameters; only the blocks asked for are seeded.
+// enter the chain). By hand (EvaluateChainByHand) unless the arm's blocks
+// are asked for; then from Jets in passes of kChainStride parameters, only
+// the blocks asked for seeded.
 inline constexpr int kChainStride = 8;
 inline void EvaluateChain(const ViewGeometry& view, int num_joints, double const* const* blocks,
                           const std::array<bool, kMaxCostBlocks>& want, ChainDerivative* out) {
@@ -210,6 +313,10 @@ inline void EvaluateChain(const ViewGeometry& view, int num_joints, double const
     const bool asked = b != kIntrinsicsBlock && want[b] && out->size[b] > 0;
     out->first_column[b] = asked ? columns : -1;
     if (asked) columns += out->size[b];
+  }
+  if (columns > 0 && out->first_column[kJointOffsetsBlock] < 0 && out->first_column[kJointsBlock] < 0) {
+    EvaluateChainByHand(view, blocks, columns, out);
+    return;
   }
   out->jacobian.resize(12, columns);
   if (columns == 0) {

@@ -99,7 +99,8 @@ class ViewCost : public ceres::CostFunction {
         const int size = chain.size[b];
         Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> j(
             jacobians[b] + static_cast<size_t>(row) * size, m, size);
-        j.noalias() = d_chain * chain.jacobian.middleCols(chain.first_column[b], size);
+        // Coefficient-wise: a 2 x 12 by 12 x 7 product is too small for GEMM.
+        j.noalias() = d_chain.lazyProduct(chain.jacobian.middleCols(chain.first_column[b], size));
       }
     }
     return true;

@@ -3,6 +3,7 @@
 // the view costs against the autodiff reference, and value checks against
 // hand computations.
 #include <array>
+#include <functional>
 #include <memory>
 #include <random>
 
@@ -205,9 +206,12 @@ TEST_P(CostGradient, WholeViewSegments) {
 // per feature: ChainedCost) to rounding.
 constexpr double kReferenceTolerance = 1e-9;
 
+// arm_constant: the arm's blocks (joint offsets, joints) are in the cost
+// but held constant (no Jacobian asked for them): the chain's derivative is
+// then by hand (EvaluateChainByHand), through the arm's forward kinematics.
 template <typename Feature>
 void ExpectMatchesReference(const ViewGeometry& view, const std::vector<Feature>& features, Blocks& b,
-                            bool with_arm) {
+                            bool with_arm, bool arm_constant = false) {
   std::unique_ptr<ceres::CostFunction> cost(ViewCost<Feature>::Create(view, features));
   std::vector<const double*> params = {b.station.data(), b.hand_from_camera.data(), b.intrinsics.data(),
                                        b.landmark.data()};
@@ -221,7 +225,7 @@ void ExpectMatchesReference(const ViewGeometry& view, const std::vector<Feature>
   std::vector<double*> jac_ptr;
   for (size_t k = 0; k < sizes.size(); ++k) {
     jac[k].resize(static_cast<size_t>(rows) * sizes[k]);
-    jac_ptr.push_back(jac[k].data());
+    jac_ptr.push_back(arm_constant && k >= kJointOffsetsBlock ? nullptr : jac[k].data());
   }
   std::vector<double> r(rows);
   ASSERT_TRUE(cost->Evaluate(params.data(), r.data(), jac_ptr.data()));
@@ -239,6 +243,7 @@ void ExpectMatchesReference(const ViewGeometry& view, const std::vector<Feature>
     ASSERT_TRUE(reference->Evaluate(params.data(), rr.data(), ref_ptr.data()));
     for (int i = 0; i < m; ++i) EXPECT_NEAR(r[row + i], rr[i], kReferenceTolerance * (1.0 + std::abs(rr[i])));
     for (size_t k = 0; k < sizes.size(); ++k) {
+      if (jac_ptr[k] == nullptr) continue;
       double scale = 0.0, worst = 0.0;
       for (int i = 0; i < m; ++i) {
         for (int c = 0; c < sizes[k]; ++c) {
@@ -274,6 +279,60 @@ TEST_P(CostGradient, ViewCostsMatchTheAutodiffReference) {
   ExpectMatchesReference(view, points, b, with_arm);
   ExpectMatchesReference(view, segments, b, with_arm);
   ExpectMatchesReference(view, conics, b, with_arm);
+  if (with_arm) {
+    ExpectMatchesReference(view, points, b, with_arm, true);
+    ExpectMatchesReference(view, segments, b, with_arm, true);
+    ExpectMatchesReference(view, conics, b, with_arm, true);
+  }
+}
+
+// Only some blocks asked for (the others constant in the problem): each
+// asked block's columns by hand equal the reference's.
+TEST(ChainByHand, AnySubsetOfBlocksMatchesTheReference) {
+  const testing::Scene scene = testing::MakeScene(testing::SceneSpec{});
+  for (bool spatial : {false, true}) {
+    Blocks b = MakeBlocks(scene, 2, -0.2, spatial);
+    // Off the unit sphere, as a block may drift between manifold updates.
+    for (double& q : {std::ref(b.hand_from_camera[0]), std::ref(b.landmark[1])}) q *= 1.01;
+    const ViewGeometry view = MakeView(scene, 2, false, spatial);
+    const double* blocks[4] = {b.station.data(), b.hand_from_camera.data(), b.intrinsics.data(), b.landmark.data()};
+    for (int mask = 1; mask < 8; ++mask) {
+      std::array<bool, kMaxCostBlocks> want{};
+      want[kStationBlock] = mask & 1;
+      want[kHandFromCameraBlock] = mask & 2;
+      want[kLandmarkBlock] = mask & 4;
+      ChainDerivative by_hand;
+      EvaluateChain(view, 0, blocks, want, &by_hand);
+      // The reference: Jets over every block, one column per parameter.
+      using Jet = ceres::Jet<double, 21>;
+      std::array<std::array<Jet, 7>, 3> x;
+      const int sizes[3] = {view.station_size(), 7, 7};
+      const double* values[3] = {b.station.data(), b.hand_from_camera.data(), b.landmark.data()};
+      int column = 0;
+      for (int k = 0; k < 3; ++k)
+        for (int i = 0; i < sizes[k]; ++i) x[k][i] = Jet(values[k][i], column++);
+      const Eigen::Matrix<Jet, 3, 4> c =
+          CameraFromLandmark34<Jet>(view, x[0].data(), x[1].data(), x[2].data(), nullptr, nullptr);
+      const int first[3] = {0, sizes[0], sizes[0] + 7};
+      const int block_ids[3] = {kStationBlock, kHandFromCameraBlock, kLandmarkBlock};
+      for (int k = 0; k < 3; ++k) {
+        const int c0 = by_hand.first_column[block_ids[k]];
+        ASSERT_EQ(c0 >= 0, static_cast<bool>(want[block_ids[k]])) << "mask " << mask;
+        if (c0 < 0) continue;
+        for (int a = 0; a < 3; ++a) {
+          for (int e = 0; e < 4; ++e) {
+            EXPECT_NEAR(by_hand.camera_from_landmark(a, e), c(a, e).a, 1e-12);
+            for (int i = 0; i < sizes[k]; ++i) {
+              EXPECT_NEAR(by_hand.jacobian(4 * a + e, c0 + i), c(a, e).v[first[k] + i],
+                          1e-9 * (1.0 + std::abs(c(a, e).v[first[k] + i])))
+                  << "spatial " << spatial << " mask " << mask << " block " << k << " entry (" << a << ", " << e
+                  << ") parameter " << i;
+            }
+          }
+        }
+      }
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(AllForms, CostGradient,
