@@ -15,3 +15,7 @@ activecal_benchmark(calibrate_benchmark activecal::simulation activecal::dataset
   opencv_imgproc yaml-cpp)
 # The programs it times (build/bin), overridable by $ACTIVECAL_CALIBRATE.
 target_compile_definitions(calibrate_benchmark PRIVATE ACTIVECAL_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
+activecal_benchmark(chessboard_detector_benchmark activecal::detection activecal::simulation opencv_calib3d
+  opencv_imgcodecs opencv_imgproc)
+# The real sets are read from ../shared/datasets/real beside the checkout.
+target_compile_definitions(chessboard_detector_benchmark PRIVATE ACTIVECAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
