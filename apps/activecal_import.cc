@@ -176,7 +176,9 @@ StatusOr<FolderImportOptions> FolderOptions() {
   }
   o.dataset_dir = FLAGS_out;
   o.absolute_image_paths = FLAGS_absolute_image_paths;
-  if (FLAGS_chessboard_detector == "classic") o.detect.chessboard_detector = ChessboardDetector::kClassic;
+  // Both named: the library's default is not this flag's.
+  o.detect.chessboard_detector =
+      FLAGS_chessboard_detector == "sb" ? ChessboardDetector::kSectorBased : ChessboardDetector::kClassic;
   return o;
 }
 

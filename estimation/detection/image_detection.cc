@@ -21,6 +21,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Classic with its fallback used to be classic alone (the fallback went
+// from SB to classic only): such a record may say "not found" where SB now
+// finds the board, so the tag differs from those caches' "f".
+const char* FallbackTag(ChessboardDetector detector) {
+  return detector == ChessboardDetector::kClassic ? "fsb" : "f";
+}
+
 // What a cached record was detected with: the same image detected with
 // another target, other settings, another camera.image_size (the size
 // check) or, when edge points are undistorted, another nominal camera is
@@ -31,7 +38,7 @@ std::string DetectorSignature(const TargetDescription& t, const ImageDetectionOp
   s.precision(17);
   s << TargetTypeName(t.type) << " " << t.rows << "x" << t.cols << " " << t.square << " " << t.marker << " "
     << t.radius << " " << t.dictionary << " " << t.first_id << " cb" << static_cast<int>(o.detect.chessboard_detector)
-    << (o.detect.chessboard_fallback ? "f" : "") << " seg" << o.detect.segments << " con" << o.detect.conics
+    << (o.detect.chessboard_fallback ? FallbackTag(o.detect.chessboard_detector) : "") << " seg" << o.detect.segments << " con" << o.detect.conics
     << " edge" << o.detect.conic_edge_points << " und" << undistort << " size " << camera.width << "x"
     << camera.height;
   if (undistort) {

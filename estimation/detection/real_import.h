@@ -72,6 +72,8 @@ struct RealImportOptions {
   // left*.jpg fx 536.1 vs 535.9), while findChessboardCornersSB's corners,
   // though of lower RMS, pull calibrateCamera to distortions that are not
   // physical (Tabb: k3 = -5.5, cx 12 px off). See tests/estimation/refine/real_data_test.cc.
+  // Classic finds every board of these sets, so its fallback to SB
+  // (TargetDetectOptions::chessboard_fallback) changes none of them.
   TargetDetectOptions detect = ClassicChessboard();
   static TargetDetectOptions ClassicChessboard() {
     TargetDetectOptions o;

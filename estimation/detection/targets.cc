@@ -48,24 +48,43 @@ void GridSegmentObservations(int rows, int cols, const std::vector<PointObservat
   }
 }
 
+// One detector's corners, in OpenCV's order; false when it finds no board.
+bool FindChessboard(ChessboardDetector detector, const cv::Mat& grey, const cv::Size& size,
+                    std::vector<cv::Point2f>* corners) {
+  if (detector == ChessboardDetector::kSectorBased) {
+    return cv::findChessboardCornersSB(grey, size, *corners, cv::CALIB_CB_ACCURACY | cv::CALIB_CB_NORMALIZE_IMAGE);
+  }
+  // CALIB_CB_FAST_CHECK: an image without the board is rejected in
+  // milliseconds instead of minutes (the full search's worst case).
+  if (!cv::findChessboardCorners(grey, size, *corners,
+                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK)) {
+    return false;
+  }
+  // As OpenCV's samples/cpp/calibration.cpp: winSize 11 (a 23 x 23 window).
+  // On renders winSize 5 is less accurate (0.05 against 0.035 px mean on
+  // the 24 x 17 board, tests/benchmarks/chessboard_detector_benchmark.cc).
+  cv::cornerSubPix(grey, *corners, cv::Size(11, 11), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
+  return true;
+}
+
+const char* ChessboardDetectorFunction(ChessboardDetector detector) {
+  return detector == ChessboardDetector::kSectorBased ? "findChessboardCornersSB"
+                                                      : "findChessboardCorners+cornerSubPix";
+}
+
 StatusOr<TargetDetection> DetectChessboard(const cv::Mat& grey, const TargetDescription& t,
                                            const TargetDetectOptions& options) {
   TargetDetection det;
   std::vector<cv::Point2f> corners;
   const cv::Size size(t.cols, t.rows);
-  const bool sb = options.chessboard_detector == ChessboardDetector::kSectorBased;
-  if (sb && cv::findChessboardCornersSB(grey, size, corners, cv::CALIB_CB_ACCURACY | cv::CALIB_CB_NORMALIZE_IMAGE)) {
-    det.detector = "findChessboardCornersSB";
-  } else if ((!sb || options.chessboard_fallback) &&
-             // CALIB_CB_FAST_CHECK: an image without the board is rejected in
-             // milliseconds instead of minutes (the full search's worst case).
-             cv::findChessboardCorners(grey, size, corners,
-                                       cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE |
-                                           cv::CALIB_CB_FAST_CHECK)) {
-    // As OpenCV's samples/cpp/calibration.cpp: winSize 11 (a 23 x 23 window).
-    cv::cornerSubPix(grey, corners, cv::Size(11, 11), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
-    det.detector = "findChessboardCorners+cornerSubPix";
+  const ChessboardDetector first = options.chessboard_detector;
+  const ChessboardDetector other =
+      first == ChessboardDetector::kClassic ? ChessboardDetector::kSectorBased : ChessboardDetector::kClassic;
+  if (FindChessboard(first, grey, size, &corners)) {
+    det.detector = ChessboardDetectorFunction(first);
+  } else if (options.chessboard_fallback && FindChessboard(other, grey, size, &corners)) {
+    det.detector = ChessboardDetectorFunction(other);
   } else {
     return Status::Error("chessboard not found");
   }

@@ -3,8 +3,8 @@
 // segment and circle ids of the target's layout (estimation/dataset/
 // target_layout.h, which also says what rows, cols, square ... count).
 //
-//   chessboard   cv::findChessboardCornersSB (falling back to
-//                findChessboardCorners + cornerSubPix). The ids follow
+//   chessboard   cv::findChessboardCorners + cornerSubPix (falling back to
+//                findChessboardCornersSB; ChessboardDetector). The ids follow
 //                OpenCV's corner order; a board whose pattern is symmetric
 //                under a half turn (both counts even or both odd) is
 //                ambiguous by nature, as in every OpenCV-based tool.
@@ -30,18 +30,29 @@
 
 namespace activecal {
 
+// The two differ little in corner accuracy and much in time; figures from
+// tests/benchmarks/chessboard_detector_benchmark.cc (renders with blur 0.8
+// px and noise 2 grey levels: mean / max corner error against the truth,
+// and time per image on a loaded 2-core machine).
 enum class ChessboardDetector {
-  // cv::findChessboardCornersSB (CALIB_CB_ACCURACY): the lower reprojection
-  // error on the real sets (0.26 px against 0.41 px on OpenCV's left*.jpg).
+  // cv::findChessboardCornersSB (CALIB_CB_ACCURACY). Renders: 0.074 / 0.38
+  // px on the 24 x 17 board at 1920 x 1200, 0.069 / 0.39 px on a 6 x 5 board
+  // at 640 x 480; about 2.8 s and 0.15 s per image. On the real sets the
+  // lower reprojection error (0.26 px against 0.41 px on OpenCV's left*.jpg).
   kSectorBased,
   // cv::findChessboardCorners + cornerSubPix (winSize 11): the pipeline
   // of OpenCV's own samples, which reproduces their published calibrations.
+  // Renders: 0.035 / 0.21 px and 0.027 / 0.11 px on the same boards; about
+  // 20 ms and 2 ms per image.
   kClassic,
 };
 
 struct TargetDetectOptions {
-  ChessboardDetector chessboard_detector = ChessboardDetector::kSectorBased;
-  bool chessboard_fallback = true;   // kSectorBased: try kClassic when SB fails
+  // The default is the faster detector: it is as accurate on the renders
+  // (more, at 0.8 px blur), and with the fallback it still finds every
+  // board the other finds.
+  ChessboardDetector chessboard_detector = ChessboardDetector::kClassic;
+  bool chessboard_fallback = true;   // try the other detector when the chosen one finds no board
   int min_charuco_corners = 4;       // fewer is "not found"
   int conic_edge_points = 48;        // circle_grid: edge points per circle
   bool segments = true;              // emit line observations (chessboard, charuco, apriltag)

@@ -17,6 +17,13 @@ namespace activecal {
 namespace {
 
 constexpr double kChessboardCornerTolerancePx = 0.15;
+// The default detector on the 24 x 17 board at 1920 x 1200 (blur 0.8 px,
+// noise 2 grey levels). It measures 0.035 px mean and 0.21 px worst over
+// four views of the hand-eye scene (tests/benchmarks/
+// chessboard_detector_benchmark.cc), SB with CALIB_CB_ACCURACY 0.074 and
+// 0.38: the bounds hold the default to SB's accuracy.
+constexpr double kLargeBoardMeanTolerancePx = 0.075;
+constexpr double kLargeBoardMaxTolerancePx = 0.4;
 constexpr double kCircleCenterTolerancePx = 0.3;     // blob centres (perspective bias included)
 // Edge points to the true image ellipse. Blur moves a curved edge's step
 // towards its centre by about sigma^2 / (2 R), 0.03 px for these 12 px circles.
@@ -82,6 +89,76 @@ TEST(Targets, ChessboardExpandsAndDetects) {
   }
   EXPECT_LT(std::min(err_fwd, err_rev), kChessboardCornerTolerancePx) << det->detector;
   EXPECT_EQ(det->segments.size(), 11u);
+}
+
+TEST(Targets, DefaultChessboardDetectorOnTheLargeBoard) {
+  TargetDescription t;
+  t.type = TargetType::kChessboard;
+  t.rows = 17;
+  t.cols = 24;
+  t.square = 0.03;
+  const LandmarkSection l = TargetLandmark(t);
+  // The hand-eye chessboard scene's camera (tests/estimation/refine/chessboard_scene.h).
+  Camera cam;
+  cam.focal_length = 1650.0;
+  cam.scale_x = 1.0008;
+  cam.cx = 966.8;
+  cam.cy = 595.4;
+  cam.distortion = {-0.11, 0.085, 0.0004, -0.0003, -0.02};
+  cam.width = 1920;
+  cam.height = 1200;
+  const Eigen::Vector3d centre(0.5 * (t.cols - 1) * t.square, 0.5 * (t.rows - 1) * t.square, 0.0);
+  for (const auto& [distance, tilt] : std::vector<std::pair<double, double>>{{1.0, 0.3}, {1.2, 0.55}}) {
+    const Rigid3d pose = LookingAt(centre, distance, tilt);
+    const int n = t.rows * t.cols;
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector2d uv;
+      ASSERT_TRUE(cam.Project(pose * l.points[i], &uv) && cam.InImage(uv, 15.0)) << distance << " " << i;
+    }
+    const cv::Mat img = RenderObservation(cam, pose, ChessboardPattern(t.rows, t.cols, t.square), Options(), 10);
+    const auto det = DetectTarget(img, t);
+    ASSERT_TRUE(det.ok()) << det.message();
+    EXPECT_EQ(det->detector, "findChessboardCorners+cornerSubPix");
+    ASSERT_EQ(det->points.size(), static_cast<size_t>(n));
+    double sum_fwd = 0, sum_rev = 0, max_fwd = 0, max_rev = 0;
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector2d a, b;
+      ASSERT_TRUE(cam.Project(pose * l.points[i], &a));
+      ASSERT_TRUE(cam.Project(pose * l.points[n - 1 - i], &b));
+      const double ea = (det->points[i].uv - a).norm(), eb = (det->points[i].uv - b).norm();
+      sum_fwd += ea;
+      sum_rev += eb;
+      max_fwd = std::max(max_fwd, ea);
+      max_rev = std::max(max_rev, eb);
+    }
+    const bool fwd = sum_fwd <= sum_rev;
+    const double mean = (fwd ? sum_fwd : sum_rev) / n, max = fwd ? max_fwd : max_rev;
+    std::printf("24 x 17 board at %.1f m, tilt %.2f rad: corner error mean %.4f px, max %.4f px\n", distance, tilt,
+                mean, max);
+    EXPECT_LT(mean, kLargeBoardMeanTolerancePx) << distance;
+    EXPECT_LT(max, kLargeBoardMaxTolerancePx) << distance;
+  }
+}
+
+// Each detector on its own name (the fallback only runs when the chosen one fails).
+TEST(Targets, ChessboardDetectorAndFallback) {
+  TargetDescription t;
+  t.type = TargetType::kChessboard;
+  t.rows = 5;
+  t.cols = 6;
+  t.square = 0.03;
+  const Camera cam = TestCamera();
+  const Rigid3d pose = LookingAt(Eigen::Vector3d(0.075, 0.06, 0), 0.6, 0.3);
+  const cv::Mat img = RenderObservation(cam, pose, ChessboardPattern(t.rows, t.cols, t.square), Options(), 1);
+  TargetDetectOptions o;
+  o.chessboard_detector = ChessboardDetector::kSectorBased;
+  auto det = DetectTarget(img, t, o);
+  ASSERT_TRUE(det.ok()) << det.message();
+  EXPECT_EQ(det->detector, "findChessboardCornersSB");
+  o.chessboard_detector = ChessboardDetector::kClassic;
+  det = DetectTarget(img, t, o);
+  ASSERT_TRUE(det.ok()) << det.message();
+  EXPECT_EQ(det->detector, "findChessboardCorners+cornerSubPix");
 }
 
 TEST(Targets, CircleGridCentersAndEllipseEdges) {
