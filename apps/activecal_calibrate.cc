@@ -52,7 +52,8 @@ DEFINE_double(odometry_sigma_xy_m, 0.0,
               "odometry prior on the stations' x, y (m; planar bases; 0: none). With "
               "--odometry_sigma_theta_rad; both or neither");
 DEFINE_double(odometry_sigma_theta_rad, 0.0, "odometry prior on the stations' heading (rad; 0: none)");
-DEFINE_int32(threads, 0, "threads for seeds solved side by side and Jacobian evaluations; 0: the machine's cores (results do not depend on it)");
+DEFINE_int32(threads, 0, "threads for images detected side by side, seeds solved side by side and Jacobian "
+                         "evaluations; 0: the machine's cores (results do not depend on it)");
 DEFINE_double(floor_sigma_m, 0.0, "base: spatial: prior holding each base's height at --floor_height_m (m); "
                                   "with --floor_sigma_rad, 0 for off");
 DEFINE_double(floor_sigma_rad, 0.0, "base: spatial: prior holding each base level (rad)");
@@ -147,6 +148,7 @@ StatusOr<std::optional<ImageDetectionSummary>> DetectImages(Dataset* dataset,
   detect.cache_path = detections_path;
   detect.write_cache = false;
   detect.should_stop = app::StopRequested();
+  detect.threads = app::ThreadsFromFlag(FLAGS_threads);
   auto found = DetectDatasetImages(dataset, FLAGS_dataset, detect);
   if (!found.ok()) return Status::Error(FLAGS_dataset + ": " + found.message());
   for (const std::string& w : found->warnings) std::cerr << "warning: " << w << "\n";

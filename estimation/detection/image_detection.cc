@@ -1,10 +1,16 @@
 #include "estimation/detection/image_detection.h"
 
+#include <algorithm>
+#include <atomic>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
+#include <system_error>
+#include <thread>
 
 #include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
@@ -266,6 +272,11 @@ std::map<std::string, ImageDetectionRecord> ReadCache(const std::string& path, c
 
 }  // namespace
 
+Status ImageDetectionOptions::Validate() const {
+  if (threads < 1) return Status::Error("detection threads must be >= 1, got " + std::to_string(threads));
+  return Status::Ok();
+}
+
 bool NeedsDetection(const Dataset& dataset) {
   for (const Observation& o : dataset.observations) {
     if (!o.image.empty() && o.points.empty() && o.segments.empty() && o.conics.empty()) return true;
@@ -276,6 +287,7 @@ bool NeedsDetection(const Dataset& dataset) {
 StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std::string& dataset_dir,
                                                     const ImageDetectionOptions& options) {
   ImageDetectionSummary summary;
+  if (Status valid = options.Validate(); !valid.ok()) return valid;
   if (!NeedsDetection(*dataset)) {
     for (size_t i = 0; i < dataset->observations.size(); ++i) summary.kept_from.push_back(static_cast<int>(i));
     return summary;
@@ -294,34 +306,94 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
   std::map<std::string, ImageDetectionRecord> cached =
       ReadCache(options.cache_path, signature, *dataset, &summary.warnings);
 
-  std::vector<Observation> kept;
+  // The observations that ask for detection, in dataset order. Stopping is
+  // polled here for every observation, as before images were read on
+  // several threads, so a stop requested before the first image still stops.
+  std::vector<size_t> asking;
   for (size_t i = 0; i < dataset->observations.size(); ++i) {
     if (options.should_stop && options.should_stop()) return Status::Error("interrupted");
+    const Observation& o = dataset->observations[i];
+    if (!o.image.empty() && o.points.empty() && o.segments.empty() && o.conics.empty()) asking.push_back(i);
+  }
+
+  // Read, hash and detect each image on up to options.threads threads. Each
+  // image's record depends on its bytes and the settings alone and goes to
+  // its own slot, and everything order-dependent (counts, warnings, the
+  // dataset) is assembled afterwards in dataset order: the same result for
+  // any thread count.
+  struct Slot {
+    ImageDetectionRecord record;
+    bool reused = false;
+  };
+  std::vector<Slot> slots(asking.size());
+  std::atomic<size_t> next{0};
+  std::atomic<bool> stopped{false};
+  std::mutex stop_mutex;  // should_stop is the caller's: called from one thread at a time
+  std::mutex error_mutex;
+  std::exception_ptr error;
+  const auto work = [&]() {
+    try {
+      for (size_t k = next++; k < asking.size() && !stopped; k = next++) {
+        if (options.should_stop) {
+          const std::lock_guard<std::mutex> lock(stop_mutex);
+          if (options.should_stop()) {
+            stopped = true;
+            break;
+          }
+        }
+        const Observation& o = dataset->observations[asking[k]];
+        const std::string path = ResolveImage(dataset_dir, o.image);
+        Slot& slot = slots[k];
+        // Read once through the input guard (a regular file within the image
+        // size limit, before a byte is hashed), hashed and decoded from memory.
+        StatusOr<std::string> bytes = ReadInputFile(path, InputKind::kImage);
+        const std::string hash = bytes.ok() ? HashBytes(*bytes) : "missing";
+        const auto hit = cached.find(o.image);
+        if (!bytes.ok()) {
+          slot.record.image = o.image;
+          slot.record.hash = hash;
+          slot.record.reason = bytes.message();
+        } else if (hit != cached.end() && hit->second.hash == hash) {
+          slot.record = hit->second;
+          slot.reused = true;
+        } else {
+          slot.record = DetectOne(*bytes, o.image, hash, dataset->camera, target, detect);
+        }
+      }
+    } catch (...) {
+      // Rethrown on the calling thread, as the one-thread loop would throw.
+      const std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      stopped = true;
+    }
+  };
+  const size_t threads = std::min<size_t>(static_cast<size_t>(options.threads), asking.size());
+  std::vector<std::thread> pool;  // the calling thread is the last worker
+  for (size_t t = 1; t < threads; ++t) {
+    try {
+      pool.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;  // no more threads to be had: those started share the images
+    }
+  }
+  work();
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  if (stopped) return Status::Error("interrupted");
+
+  std::vector<Observation> kept;
+  size_t k = 0;
+  for (size_t i = 0; i < dataset->observations.size(); ++i) {
     Observation& o = dataset->observations[i];
-    const bool asks = !o.image.empty() && o.points.empty() && o.segments.empty() && o.conics.empty();
-    if (!asks) {
+    if (k >= asking.size() || asking[k] != i) {
       kept.push_back(std::move(o));
       summary.kept_from.push_back(static_cast<int>(i));
       continue;
     }
     ++summary.images_total;
-    const std::string path = ResolveImage(dataset_dir, o.image);
-    ImageDetectionRecord record;
-    // Read once through the input guard (a regular file within the image
-    // size limit, before a byte is hashed), hashed and decoded from memory.
-    StatusOr<std::string> bytes = ReadInputFile(path, InputKind::kImage);
-    const std::string hash = bytes.ok() ? HashBytes(*bytes) : "missing";
-    const auto hit = cached.find(o.image);
-    if (!bytes.ok()) {
-      record.image = o.image;
-      record.hash = hash;
-      record.reason = bytes.message();
-    } else if (hit != cached.end() && hit->second.hash == hash) {
-      record = hit->second;
-      ++summary.reused;
-    } else {
-      record = DetectOne(*bytes, o.image, hash, dataset->camera, target, detect);
-    }
+    Slot& slot = slots[k++];
+    ImageDetectionRecord& record = slot.record;
+    if (slot.reused) ++summary.reused;
     if (record.found) {
       ++summary.images_detected;
       o.points = record.points;
@@ -331,8 +403,8 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
       summary.kept_from.push_back(static_cast<int>(i));
     } else {
       ++summary.images_left_out;
-      summary.warnings.push_back("observations[" + std::to_string(i) + "]: " + path + ": " + record.reason +
-                                 "; left out");
+      summary.warnings.push_back("observations[" + std::to_string(i) + "]: " + ResolveImage(dataset_dir, o.image) +
+                                 ": " + record.reason + "; left out");
     }
     summary.records.push_back(std::move(record));
   }

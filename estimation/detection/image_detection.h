@@ -44,8 +44,15 @@ struct ImageDetectionOptions {
   // writes its outputs together (apps/common/output_transaction.h) turns
   // this off and writes ImageDetectionSummary::cache_json itself.
   bool write_cache = true;
-  // Polled before each image; true stops with the error "interrupted".
+  // Images read, decoded and detected side by side (>= 1). The result
+  // (features, records, warnings and their order) is the same for any
+  // count; each thread holds one decoded image at a time.
+  int threads = 1;
+  // Polled before each image, from one thread at a time; true stops with the
+  // error "interrupted" (the images in progress finish first).
   std::function<bool()> should_stop;
+
+  Status Validate() const;  // threads >= 1
 };
 
 struct ImageDetectionRecord {
@@ -78,10 +85,10 @@ bool NeedsDetection(const Dataset& dataset);
 
 // Detects the target in every such observation of `dataset` (images relative
 // to `dataset_dir`), fills in the features found, and removes the
-// observations whose image failed. Errors: no landmark.target, or no
-// observation left (then no cache is written either). A cache that cannot be
-// read is a warning, one that cannot be written an error (a half-written
-// cache would be reused).
+// observations whose image failed. Errors: options that do not validate, no
+// landmark.target, or no observation left (then no cache is written
+// either). A cache that cannot be read is a warning, one that cannot be
+// written an error (a half-written cache would be reused).
 StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std::string& dataset_dir,
                                                     const ImageDetectionOptions& options);
 

@@ -371,6 +371,97 @@ TEST(ImageDetection, BadImagesAreLeftOutWithOneWarningEach) {
   EXPECT_LT(CornerRms(d.observations, {r.truth.begin() + 8, r.truth.end()}), kCornerRmsPx);
 }
 
+// Images read and detected on several threads give what one thread gives,
+// to the bit and in the same order: features, records, warnings, the kept
+// observations and the cache's contents, bad images included.
+TEST(ImageDetection, ThreadCountDoesNotChangeTheResult) {
+  TempDir tmp;
+  Rendered r = RenderCorridor(tmp.path(), 2);  // 12 images
+  const auto path = [&](int i) { return tmp.Sub(r.dataset.observations[i].image); };
+  std::ofstream(path(2), std::ios::binary).flush();  // empty
+  std::ofstream(path(5)) << "not an image\n";
+  ASSERT_TRUE(cv::imwrite(path(8), cv::Mat(480, 640, CV_8UC1, cv::Scalar(110))));  // landmark absent
+  fs::remove(path(9));
+  const auto detect = [&](int threads, const std::string& cache, Dataset* d) {
+    ImageDetectionOptions options;
+    options.threads = threads;
+    options.cache_path = cache;
+    auto found = DetectDatasetImages(d, tmp.path(), options);
+    EXPECT_TRUE(found.ok()) << found.message();
+    return *found;
+  };
+  const auto expect_same = [](const ImageDetectionSummary& a, const Dataset& da, const ImageDetectionSummary& b,
+                              const Dataset& db) {
+    EXPECT_EQ(a.images_total, b.images_total);
+    EXPECT_EQ(a.images_detected, b.images_detected);
+    EXPECT_EQ(a.images_left_out, b.images_left_out);
+    EXPECT_EQ(a.reused, b.reused);
+    EXPECT_EQ(a.warnings, b.warnings);
+    EXPECT_EQ(a.kept_from, b.kept_from);
+    EXPECT_EQ(a.cache_json, b.cache_json);
+    ASSERT_EQ(a.records.size(), b.records.size());
+    for (size_t i = 0; i < a.records.size(); ++i) {
+      const ImageDetectionRecord &x = a.records[i], &y = b.records[i];
+      EXPECT_EQ(x.image, y.image);
+      EXPECT_EQ(x.hash, y.hash);
+      EXPECT_EQ(x.found, y.found);
+      EXPECT_EQ(x.reason, y.reason);
+      EXPECT_EQ(x.detector, y.detector);
+    }
+    ASSERT_EQ(da.observations.size(), db.observations.size());
+    for (size_t i = 0; i < da.observations.size(); ++i) {
+      const Observation &x = da.observations[i], &y = db.observations[i];
+      EXPECT_EQ(x.image, y.image);
+      ASSERT_EQ(x.points.size(), y.points.size());
+      for (size_t k = 0; k < x.points.size(); ++k) {
+        EXPECT_EQ(x.points[k].id, y.points[k].id);
+        EXPECT_EQ(x.points[k].uv, y.points[k].uv);  // exactly
+      }
+      ASSERT_EQ(x.segments.size(), y.segments.size());
+      for (size_t k = 0; k < x.segments.size(); ++k) {
+        EXPECT_EQ(x.segments[k].id, y.segments[k].id);
+        EXPECT_EQ(x.segments[k].uv1, y.segments[k].uv1);
+        EXPECT_EQ(x.segments[k].uv2, y.segments[k].uv2);
+      }
+    }
+  };
+  Dataset one = r.dataset, three = r.dataset;
+  const ImageDetectionSummary a = detect(1, tmp.Sub("one.json"), &one);
+  const ImageDetectionSummary b = detect(3, tmp.Sub("three.json"), &three);
+  EXPECT_EQ(a.images_detected, 8);
+  EXPECT_EQ(a.warnings.size(), 4u);
+  expect_same(a, one, b, three);
+  // Reusing the cache: the same on either count too.
+  Dataset one_again = r.dataset, three_again = r.dataset;
+  const ImageDetectionSummary c = detect(1, tmp.Sub("one.json"), &one_again);
+  const ImageDetectionSummary d = detect(3, tmp.Sub("one.json"), &three_again);
+  EXPECT_EQ(c.reused, 11);  // every image still there, found or not
+  expect_same(c, one_again, d, three_again);
+}
+
+TEST(ImageDetection, StopsOnAnyThreadCount) {
+  TempDir tmp;
+  Rendered r = RenderCorridor(tmp.path(), 1);  // 6 images
+  for (int threads : {1, 3}) {
+    int polls = 0;
+    ImageDetectionOptions options;
+    options.threads = threads;
+    // Called from one thread at a time (ImageDetectionOptions::should_stop),
+    // so a plain counter is enough: the stop comes before the third image.
+    options.should_stop = [&polls]() { return ++polls > 6 + 2; };
+    Dataset d = r.dataset;
+    auto found = DetectDatasetImages(&d, tmp.path(), options);
+    ASSERT_FALSE(found.ok()) << threads;
+    EXPECT_EQ(found.message(), "interrupted");
+  }
+  ImageDetectionOptions zero;
+  zero.threads = 0;
+  Dataset d = r.dataset;
+  auto found = DetectDatasetImages(&d, tmp.path(), zero);
+  ASSERT_FALSE(found.ok());
+  EXPECT_NE(found.message().find("threads"), std::string::npos) << found.message();
+}
+
 TEST(ImageDetection, NoUsableImageIsAnError) {
   TempDir tmp;
   Rendered r = RenderCorridor(tmp.path(), 1);
