@@ -42,6 +42,8 @@ std::string Format(const char* fmt, double v) {
 Status UncertaintyOptions::Validate() const {
   if (given_sigma_px && !(*given_sigma_px > 0.0)) return Status::Error("the given sigma_px must be positive");
   if (!(outlier_sigmas > 0.0) || !(flag_image_sigmas > 0.0)) return Status::Error("sigma multiples must be positive");
+  if (!(flag_floor_px >= 0.0) || !std::isfinite(flag_floor_px))
+    return Status::Error("flag_floor_px must be finite and >= 0");
   return Status::Ok();
 }
 
@@ -116,15 +118,23 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
     r.rms_px = pi.residuals > 0 ? std::sqrt(pi.ss_px / pi.residuals) : 0.0;
     r.worst_px = pi.worst;
     r.worst_feature = pi.worst_label;
-    for (double rms : pi.rms) r.outliers += rms > u.outlier_sigmas * noise.sigma_px ? 1 : 0;
-    if (r.rms_px > u.flag_image_sigmas * noise.sigma_px) {
+    const double feature_limit = std::max(u.outlier_sigmas * noise.sigma_px, u.flag_floor_px);
+    const double image_limit = std::max(u.flag_image_sigmas * noise.sigma_px, u.flag_floor_px);
+    // "4 times the noise (0.3 px)", or "the 0.25 px floor (noise 0.02 px)"
+    // where the floor decides.
+    const auto above = [&](double sigmas, double limit) {
+      return limit > sigmas * noise.sigma_px
+                 ? "the " + Format("%.3g", limit) + " px floor (noise " + Format("%.3g", noise.sigma_px) + " px)"
+                 : Format("%.3g", sigmas) + " times the noise (" + Format("%.3g", noise.sigma_px) + " px)";
+    };
+    for (double rms : pi.rms) r.outliers += rms > feature_limit ? 1 : 0;
+    if (r.rms_px > image_limit) {
       r.flagged = true;
-      r.why = "RMS " + Format("%.3g", r.rms_px) + " px is above " + Format("%.3g", u.flag_image_sigmas) +
-              " times the noise (" + Format("%.3g", noise.sigma_px) + " px)";
+      r.why = "RMS " + Format("%.3g", r.rms_px) + " px is above " + above(u.flag_image_sigmas, image_limit);
     } else if (r.outliers > 0) {
       r.flagged = true;
       r.why = std::to_string(r.outliers) + (r.outliers == 1 ? " feature" : " features") + " above " +
-              Format("%.3g", u.outlier_sigmas) + " times the noise, the worst " + r.worst_feature + " at " +
+              above(u.outlier_sigmas, feature_limit) + ", the worst " + r.worst_feature + " at " +
               Format("%.3g", r.worst_px) + " px";
     }
     out.images.push_back(r);

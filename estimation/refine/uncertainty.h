@@ -42,6 +42,12 @@ struct UncertaintyOptions {
   // An image is flagged when its RMS residual exceeds this many noise sigmas
   // or it has an outlier.
   double flag_image_sigmas = 3.0;
+  // Neither a feature nor an image is flagged at or below this RMS (px),
+  // however small the measured noise: within a sub-pixel corner detector's
+  // own precision. On clean renders OpenCV's classic chessboard detector
+  // leaves 0.02 px of noise and a few corners at 0.13-0.15 px, which the
+  // relative tests alone flagged in half the images.
+  double flag_floor_px = 0.25;
 
   Status Validate() const;
 };

@@ -2,6 +2,7 @@
 // exact ground truth (tests/estimation/refine/hand_eye_scene.h): the
 // convention check naming each usual pose mistake, the a-posteriori sigmas
 // against the truth with a distorted lens, and every export read back.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -260,6 +261,66 @@ TEST(Exports, EveryFormReadsBack) {
                  t.parent_from_child, "URDF <joint> " + t.name);
     }
   }
+}
+
+}  // namespace
+}  // namespace activecal
+
+namespace activecal {
+namespace {
+
+// The per-image flags on nearly exact corners (0.02 px of noise, as the
+// classic chessboard detector leaves on clean renders): a corner 0.15 px
+// off is within any sub-pixel detector's precision and flags nothing; one
+// 2 px off still flags its image, the floor named as the limit.
+constexpr double kTinyNoisePx = 0.02;
+constexpr double kWithinPrecisionPx = 0.14;  // per axis: a feature RMS of 0.14 px
+constexpr double kOutlierPx = 2.0;
+
+// The flagged observations after one corner of observation 1 is moved by
+// (offset, offset) px, with the given floor.
+std::vector<int> FlaggedWith(double offset, double floor, std::string* why, double* noise) {
+  HandEyeSpec spec;
+  spec.k1 = 0.0;
+  spec.noise_px = kTinyNoisePx;
+  spec.seed = 7;
+  HandEyeScene scene = MakeHandEyeScene(spec);
+  scene.dataset.observations[1].points[5].uv += Eigen::Vector2d(offset, offset);
+  CalibrationOptions options;
+  options.refine = ProgramDefaultOptions();
+  auto run = CalibrateDataset(scene.dataset, options);
+  EXPECT_TRUE(run.ok()) << run.message();
+  if (!run.ok()) return {};
+  UncertaintyOptions u;
+  u.flag_floor_px = floor;
+  auto summary = AnalyzeUncertainty(scene.dataset, run->refine, options.refine, u);
+  EXPECT_TRUE(summary.ok()) << summary.message();
+  if (!summary.ok()) return {};
+  *noise = summary->noise.sigma_px;
+  std::vector<int> flagged;
+  for (const ImageResidual& r : summary->images) {
+    if (!r.flagged) continue;
+    flagged.push_back(r.observation);
+    if (r.observation == 1) *why = r.why;
+  }
+  return flagged;
+}
+
+TEST(ImageFlags, NothingBelowTheFloorIsFlagged) {
+  const double floor = UncertaintyOptions().flag_floor_px;
+  std::string why;
+  double noise = 0.0;
+  // 0.14 px: above 4 times the measured noise, below the floor.
+  EXPECT_TRUE(FlaggedWith(kWithinPrecisionPx, floor, &why, &noise).empty()) << why;
+  EXPECT_LT(4.0 * noise, kWithinPrecisionPx);
+  // Without the floor the relative test alone flags it.
+  EXPECT_EQ(FlaggedWith(kWithinPrecisionPx, 0.0, &why, &noise), std::vector<int>{1});
+  EXPECT_NE(why.find("times the noise"), std::string::npos) << why;
+  // 2 px: flagged either way.
+  EXPECT_EQ(FlaggedWith(kOutlierPx, floor, &why, &noise), std::vector<int>{1});
+  UncertaintyOptions bad;
+  bad.flag_floor_px = -1.0;
+  EXPECT_FALSE(bad.Validate().ok());
 }
 
 }  // namespace
