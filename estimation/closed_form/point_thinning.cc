@@ -59,4 +59,13 @@ std::vector<PointObservation> SpreadPoints(const std::vector<PointObservation>& 
   return out;
 }
 
+std::optional<Dataset> ThinnedPoints(const Dataset& dataset, size_t n) {
+  bool thin = false;
+  for (const Observation& o : dataset.observations) thin = thin || o.points.size() > n;
+  if (!thin) return std::nullopt;
+  std::optional<Dataset> out = dataset;
+  for (Observation& o : out->observations) o.points = SpreadPoints(o.points, n);
+  return out;
+}
+
 }  // namespace activecal

@@ -7,6 +7,7 @@
 #define ACTIVECAL_ESTIMATION_CLOSED_FORM_POINT_THINNING_H_
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "estimation/dataset/dataset.h"
@@ -20,6 +21,11 @@ namespace activecal {
 // with any row length. Spread, not a stride over the list: a stride that
 // divides the row length keeps one column, collinear points that fix no pose.
 std::vector<PointObservation> SpreadPoints(const std::vector<PointObservation>& points, size_t n);
+
+// The dataset with every view's points thinned by SpreadPoints to at most n
+// (segments and conics kept); nullopt when no view has more than n, so that
+// callers keep reading the dataset itself.
+std::optional<Dataset> ThinnedPoints(const Dataset& dataset, size_t n);
 
 }  // namespace activecal
 

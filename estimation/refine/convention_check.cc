@@ -287,13 +287,7 @@ Status ConventionCheckOptions::Validate() const {
 
 StatusOr<ConventionCheckSummary> CheckConventions(const Dataset& given, const ConventionCheckOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
-  std::optional<Dataset> thinned;
-  for (const Observation& o : given.observations) {
-    if (o.points.size() <= kCheckPointsPerView) continue;
-    thinned = given;
-    for (Observation& t : thinned->observations) t.points = SpreadPoints(t.points, kCheckPointsPerView);
-    break;
-  }
+  const std::optional<Dataset> thinned = ThinnedPoints(given, kCheckPointsPerView);
   const Dataset& dataset = thinned ? *thinned : given;
   ConventionCheckSummary summary;
   std::map<int, int> posed_per_station;
