@@ -1,15 +1,13 @@
 #include "estimation/closed_form/chain_closed_form.h"
 
 #include <algorithm>
-#include <atomic>
-#include <exception>
 #include <functional>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
-#include <thread>
+#include <utility>
 
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
@@ -19,6 +17,7 @@
 #include "estimation/closed_form/conic_views.h"
 #include "estimation/closed_form/minimize_1d.h"
 #include "estimation/closed_form/point_thinning.h"
+#include "estimation/dataset/threads.h"
 #include "kinematics/frame_chain.h"
 
 namespace activecal {
@@ -58,32 +57,6 @@ constexpr int kMinLaterEvaluations = 8;
 // The best candidates scored on the thinned data are scored again on every
 // feature before the search and the choice.
 constexpr size_t kRescoredCandidates = 4;
-
-// Calls work(i) for i in [0, n), on up to `threads` threads (this one
-// among them); an exception in any is rethrown here after all have ended.
-void ForEachOnThreads(size_t n, int threads, const std::function<void(size_t)>& work) {
-  const size_t count = std::min(n, static_cast<size_t>(std::max(threads, 1)));
-  if (count <= 1) {
-    for (size_t i = 0; i < n; ++i) work(i);
-    return;
-  }
-  std::atomic<size_t> next{0};
-  std::vector<std::exception_ptr> errors(count);
-  const auto run = [&](size_t t) {
-    try {
-      for (size_t i = next++; i < n; i = next++) work(i);
-    } catch (...) {
-      errors[t] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (size_t t = 1; t < count; ++t) pool.emplace_back(run, t);
-  run(0);
-  for (std::thread& t : pool) t.join();
-  for (const std::exception_ptr& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
-}
 
 bool HasChain(const Observation& o) { return o.joints.has_value() || o.base_from_hand.has_value(); }
 
@@ -938,11 +911,9 @@ class ChainSolver {
   const Dataset& BuiltSearchData() const { return search_data_ ? *search_data_ : dataset_; }
   const Dataset& SearchData() {
     if (search_data_) return *search_data_;
-    bool thin = false;
-    for (const Observation& o : dataset_.observations) thin = thin || o.points.size() > kSearchPointsPerView;
-    if (!thin) return dataset_;
-    search_data_ = std::make_unique<Dataset>(dataset_);
-    for (Observation& o : search_data_->observations) o.points = SpreadPoints(o.points, kSearchPointsPerView);
+    std::optional<Dataset> thinned = ThinnedPoints(dataset_, kSearchPointsPerView);
+    if (!thinned) return dataset_;
+    search_data_ = std::make_unique<Dataset>(std::move(*thinned));
     return *search_data_;
   }
 

@@ -14,6 +14,7 @@ add_library(activecal_dataset
   section_readers.cc
   strict_number.cc
   target_layout.cc
+  threads.cc
   yaml_reader.cc
   yaml_writer.cc)
 add_library(activecal::dataset ALIAS activecal_dataset)

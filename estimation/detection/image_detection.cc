@@ -3,14 +3,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
-#include <exception>
 #include <filesystem>
 #include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
-#include <system_error>
-#include <thread>
 
 #include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
@@ -18,6 +15,7 @@
 #include "estimation/dataset/dataset_io.h"
 #include "estimation/dataset/input_guard.h"
 #include "estimation/dataset/json_emit.h"
+#include "estimation/dataset/threads.h"
 #include "estimation/dataset/yaml_reader.h"
 #include "estimation/dataset/yaml_writer.h"
 #include "estimation/detection/image_file.h"
@@ -326,59 +324,43 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
     bool reused = false;
   };
   std::vector<Slot> slots(asking.size());
-  std::atomic<size_t> next{0};
   std::atomic<bool> stopped{false};
   std::mutex stop_mutex;  // should_stop is the caller's: called from one thread at a time
-  std::mutex error_mutex;
-  std::exception_ptr error;
-  const auto work = [&]() {
+  ForEachOnThreads(asking.size(), options.threads, [&](size_t k) {
+    if (stopped) return;
+    if (options.should_stop) {
+      const std::lock_guard<std::mutex> lock(stop_mutex);
+      if (options.should_stop()) {
+        stopped = true;
+        return;
+      }
+    }
     try {
-      for (size_t k = next++; k < asking.size() && !stopped; k = next++) {
-        if (options.should_stop) {
-          const std::lock_guard<std::mutex> lock(stop_mutex);
-          if (options.should_stop()) {
-            stopped = true;
-            break;
-          }
-        }
-        const Observation& o = dataset->observations[asking[k]];
-        const std::string path = ResolveImage(dataset_dir, o.image);
-        Slot& slot = slots[k];
-        // Read once through the input guard (a regular file within the image
-        // size limit, before a byte is hashed), hashed and decoded from memory.
-        StatusOr<std::string> bytes = ReadInputFile(path, InputKind::kImage);
-        const std::string hash = bytes.ok() ? HashBytes(*bytes) : "missing";
-        const auto hit = cached.find(o.image);
-        if (!bytes.ok()) {
-          slot.record.image = o.image;
-          slot.record.hash = hash;
-          slot.record.reason = bytes.message();
-        } else if (hit != cached.end() && hit->second.hash == hash) {
-          slot.record = hit->second;
-          slot.reused = true;
-        } else {
-          slot.record = DetectOne(*bytes, o.image, hash, dataset->camera, target, detect);
-        }
+      const Observation& o = dataset->observations[asking[k]];
+      const std::string path = ResolveImage(dataset_dir, o.image);
+      Slot& slot = slots[k];
+      // Read once through the input guard (a regular file within the image
+      // size limit, before a byte is hashed), hashed and decoded from memory.
+      StatusOr<std::string> bytes = ReadInputFile(path, InputKind::kImage);
+      const std::string hash = bytes.ok() ? HashBytes(*bytes) : "missing";
+      const auto hit = cached.find(o.image);
+      if (!bytes.ok()) {
+        slot.record.image = o.image;
+        slot.record.hash = hash;
+        slot.record.reason = bytes.message();
+      } else if (hit != cached.end() && hit->second.hash == hash) {
+        slot.record = hit->second;
+        slot.reused = true;
+      } else {
+        slot.record = DetectOne(*bytes, o.image, hash, dataset->camera, target, detect);
       }
     } catch (...) {
-      // Rethrown on the calling thread, as the one-thread loop would throw.
-      const std::lock_guard<std::mutex> lock(error_mutex);
-      if (!error) error = std::current_exception();
+      // The other threads start no new image; ForEachOnThreads rethrows it
+      // on the calling thread, as the one-thread loop would throw.
       stopped = true;
+      throw;
     }
-  };
-  const size_t threads = std::min<size_t>(static_cast<size_t>(options.threads), asking.size());
-  std::vector<std::thread> pool;  // the calling thread is the last worker
-  for (size_t t = 1; t < threads; ++t) {
-    try {
-      pool.emplace_back(work);
-    } catch (const std::system_error&) {
-      break;  // no more threads to be had: those started share the images
-    }
-  }
-  work();
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  });
   if (stopped) return Status::Error("interrupted");
 
   std::vector<Observation> kept;
