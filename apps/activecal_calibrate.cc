@@ -12,11 +12,15 @@
 // never over an input of the run; on any error nothing is written, one line
 // goes to stderr and the exit status is 1.
 #include <algorithm>
+#include <atomic>
 #include <filesystem>
+#include <functional>
+#include <future>
 #include <iostream>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <system_error>
 
 #include <gflags/gflags.h>
 
@@ -156,12 +160,16 @@ StatusOr<std::optional<ImageDetectionSummary>> DetectImages(Dataset* dataset,
 }
 
 // The paper's closed form, then the joint refinement seeded from it and
-// from the dataset's own seeds (estimation/refine/calibration.h). Never
+// from the dataset's own seeds (estimation/refine/calibration.h), stopped
+// by a signal or once `refused` (the convention check's) is true. Never
 // passes on a non-finite estimate as if it were one.
-StatusOr<CalibrationRun> Calibrate(const Dataset& dataset, const RefineOptions& options) {
+StatusOr<CalibrationRun> Calibrate(const Dataset& dataset, const RefineOptions& options,
+                                   const std::function<bool()>& refused) {
   CalibrationOptions calibration;
   calibration.refine = options;
-  calibration.closed_form.per_view.ransac.should_stop = app::StopRequested();
+  calibration.closed_form.per_view.ransac.should_stop = [stop = app::StopRequested(), refused] {
+    return refused() || stop();
+  };
   auto run = CalibrateDataset(dataset, calibration);
   if (!run.ok()) return Status::Error(FLAGS_dataset + ": " + run.message());
   if (Status s = CheckEstimate(dataset, run->refine.summary.estimate); !s.ok()) {
@@ -246,12 +254,28 @@ std::string CameraPath() { return Stem() + "_camera.yml"; }
 std::string ExportsYamlPath() { return Stem() + "_exports.yaml"; }
 std::string ExportsUrdfPath() { return Stem() + "_exports.urdf"; }
 
-// The convention check before solving (estimation/refine/convention_check.h):
-// a named mistake refuses (exit 4) with the fix; a bad fit with none named
-// is a warning. Returns 0 to go on.
-int CheckConventionsOrRefuse(const Dataset& dataset) {
-  if (!FLAGS_check_conventions) return 0;
-  auto check = CheckConventions(dataset);
+// The convention check (estimation/refine/convention_check.h), computed
+// beside the calibration: they only read the dataset, and the check is a
+// tenth of a 28-view run. A named mistake sets *refused, which stops the
+// calibration at its next poll.
+std::future<StatusOr<ConventionCheckSummary>> StartConventionCheck(const Dataset& dataset,
+                                                                   std::atomic<bool>* refused) {
+  const auto check = [&dataset, refused] {
+    auto c = CheckConventions(dataset);
+    if (c.ok() && c->mistake_found()) *refused = true;
+    return c;
+  };
+  try {
+    return std::async(std::launch::async, check);
+  } catch (const std::system_error&) {
+    // No thread to be had: the check runs here, before the calibration.
+    return std::async(std::launch::deferred, check);
+  }
+}
+
+// Its outcome: a named mistake refuses (exit 4) with the fix; a bad fit
+// with none named is a warning. Returns 0 to go on.
+int ConventionsOrRefuse(const Dataset& dataset, const StatusOr<ConventionCheckSummary>& check) {
   if (!check.ok()) {
     std::cerr << app::ProgramName() << ": warning: convention check not run: " << check.message() << "\n";
     return 0;
@@ -324,8 +348,18 @@ int Run() {
   // at once.
   const auto truth = ReadTruth(*dataset);
   if (!truth.ok()) return app::Fail(truth.message());
-  if (const int code = CheckConventionsOrRefuse(*dataset); code != 0) return code;
-  const auto run = Calibrate(*dataset, settings->refine);
+  std::atomic<bool> refused{false};
+  std::optional<std::future<StatusOr<ConventionCheckSummary>>> conventions;
+  if (FLAGS_check_conventions) conventions = StartConventionCheck(*dataset, &refused);
+  RefineOptions refine = settings->refine;
+  refine.driver.should_stop = [stop = refine.driver.should_stop, &refused] { return refused || (stop && stop()); };
+  const auto run = Calibrate(*dataset, refine, [&refused] { return refused.load(); });
+  if (conventions) {
+    // Joined before any return: the check reads the dataset.
+    const StatusOr<ConventionCheckSummary> check = conventions->get();
+    if (app::Interrupted()) return app::FailInterrupted(what);
+    if (const int code = ConventionsOrRefuse(*dataset, check); code != 0) return code;
+  }
   if (app::Interrupted()) return app::FailInterrupted(what);
   if (!run.ok()) return app::Fail(run.message());
   // The sigmas at the measured noise (or the given one), in mm and degrees.

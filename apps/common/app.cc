@@ -1,6 +1,9 @@
 #include "apps/common/app.h"
 
 #include <sys/stat.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <algorithm>
 #include <cstdio>
@@ -275,7 +278,24 @@ StatusOr<std::vector<FlagSetting>> ParseFlagFileText(const std::string& text, co
   return out;
 }
 
+// glibc's default allocator hands every block above 128 KiB (and any free
+// space above 128 KiB at the heap's top) back to the system, so an image
+// decoded, thresholded and freed 28 times faults its pages in 28 times: on
+// the 28-view 1920 x 1200 set a third of the detection's time was page
+// faults. Blocks up to 32 MiB (larger than any image a run keeps) come from
+// the heap, and up to 128 MiB of free heap is kept for the next image.
+// Peak memory is unchanged (what is kept was in use a moment before).
+namespace {
+void TuneAllocator() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 128 << 20);
+#endif
+}
+}  // namespace
+
 void Init(int* argc, char*** argv, const std::string& usage) {
+  TuneAllocator();
   // First: the programs' own stderr (apps/common/user_stderr.h), then the
   // handler, so that from here on a signal ends the run with its one line.
   BindUserStderr();

@@ -27,8 +27,9 @@ namespace activecal::app {
 
 inline constexpr int kMaxFlagFileDepth = 8;
 
-// Installs the interrupt handler (apps/common/interrupt.h), parses the
-// command line as above and sets up logging (glog to stderr, no log files);
+// Tunes the allocator for large images (app.cc says why), installs the
+// interrupt handler (apps/common/interrupt.h), parses the command line as
+// above and sets up logging (glog to stderr, no log files);
 // `usage` is the description --help shows. A bad command line prints one
 // "<program>: error: ..." line and exits 1; --help and --version exit 0.
 void Init(int* argc, char*** argv, const std::string& usage);

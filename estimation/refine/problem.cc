@@ -526,18 +526,6 @@ std::vector<double> BundleProblem::FeatureRmsPx() {
   return rms;
 }
 
-double BundleProblem::FeatureRmsPx(const FeatureBlock& f) {
-  const ceres::CostFunction* cost = problem_->GetCostFunctionForResidualBlock(f.residual_block);
-  std::vector<double> r(cost->num_residuals());
-  double c = 0.0;
-  if (!problem_->EvaluateResidualBlock(f.residual_block, false, &c, r.data(), nullptr)) {
-    return std::numeric_limits<double>::infinity();
-  }
-  double sum = 0.0;
-  for (int i = 0; i < f.num_residuals; ++i) sum += r[f.first_residual + i] * r[f.first_residual + i];
-  return std::sqrt(sum / std::max(1, f.num_residuals)) * f.sigma_px;
-}
-
 double BundleProblem::ReprojectionRmsPx() {
   const std::vector<double> rms = FeatureRmsPx();
   double sum = 0.0;

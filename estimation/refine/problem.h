@@ -102,10 +102,10 @@ class BundleProblem {
   double Cost();
   // RMS in pixels of every feature residual component (no loss, no priors).
   double ReprojectionRmsPx();
-  // The RMS residual of one feature in pixels (no loss).
-  double FeatureRmsPx(const FeatureBlock& feature);
-  // The same for every feature (features() order), each residual block
-  // evaluated once; infinite where a block does not evaluate.
+  // The RMS residual in pixels (no loss) of every feature (features()
+  // order), each residual block evaluated once (a view's block holds all its
+  // features: asking feature by feature would evaluate it once per feature);
+  // infinite where a block does not evaluate.
   std::vector<double> FeatureRmsPx();
   // Every feature's residuals in pixels (whitened residual times its sigma,
   // no loss), features() order; false when some block does not evaluate

@@ -71,8 +71,10 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
     std::vector<double> rms;
   };
   std::map<int, PerImage> per_image;
-  for (const FeatureBlock& f : bp.features()) {
-    const double rms = bp.FeatureRmsPx(f);
+  const std::vector<double> feature_rms = bp.FeatureRmsPx();
+  for (size_t k = 0; k < bp.features().size(); ++k) {
+    const FeatureBlock& f = bp.features()[k];
+    const double rms = feature_rms[k];
     if (!std::isfinite(rms)) continue;
     PerImage& pi = per_image[f.observation];
     ++pi.features;
