@@ -149,9 +149,11 @@ bool IsBareScalar(const YAML::Node& scalar) {
   return IsJsonNumber(s) || s == "true" || s == "false" || s == "null";
 }
 
-std::string ToJson(const YAML::Node& node) {
+std::string ToJson(const YAML::Node& node) { return ToJson(node, 0); }
+
+std::string ToJson(const YAML::Node& node, int indent) {
   std::ostringstream out;
-  Json(node, out, 0);
+  Json(node, out, indent);
   return out.str();
 }
 

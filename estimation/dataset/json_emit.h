@@ -31,6 +31,9 @@ bool IsBareScalar(const YAML::Node& scalar);
 // Pretty-printed JSON (two-space indent), sequences of scalars on one line;
 // no trailing newline.
 std::string ToJson(const YAML::Node& node);
+// The same as it is written `indent` spaces deep inside a document (its
+// inner lines indented so much more), to be pasted there.
+std::string ToJson(const YAML::Node& node, int indent);
 
 // YAML with the same quoting rule (strings double-quoted), the nodes' flow
 // or block styles kept; no trailing newline.

@@ -152,6 +152,9 @@ YAML::Node RecordNode(const ImageDetectionRecord& r) {
   return n;
 }
 
+// A record as the cache's images list holds it (4 spaces deep).
+std::string RecordJson(const ImageDetectionRecord& r) { return ToJson(RecordNode(r), 4); }
+
 // An image point of a cached record: two finite numbers inside the image
 // (pixel centres at integers, datasets/FORMAT.md Conventions: Pixels).
 Eigen::Vector2d CachedPoint(const yaml::Node& u, const yaml::Node& v, const CameraSection& camera) {
@@ -322,6 +325,7 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
   struct Slot {
     ImageDetectionRecord record;
     bool reused = false;
+    std::string json;  // the record as the cache writes it (RecordJson), made on the slot's thread
   };
   std::vector<Slot> slots(asking.size());
   std::atomic<bool> stopped{false};
@@ -354,6 +358,7 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
       } else {
         slot.record = DetectOne(*bytes, o.image, hash, dataset->camera, target, detect);
       }
+      if (!options.cache_path.empty()) slot.json = RecordJson(slot.record);
     } catch (...) {
       // The other threads start no new image; ForEachOnThreads rethrows it
       // on the calling thread, as the one-thread loop would throw.
@@ -364,6 +369,7 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
   if (stopped) return Status::Error("interrupted");
 
   std::vector<Observation> kept;
+  std::vector<std::string> record_json;  // summary.records' cache text
   size_t k = 0;
   for (size_t i = 0; i < dataset->observations.size(); ++i) {
     Observation& o = dataset->observations[i];
@@ -389,6 +395,7 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
                                  ": " + record.reason + "; left out");
     }
     summary.records.push_back(std::move(record));
+    record_json.push_back(std::move(slot.json));
   }
 
   if (kept.empty()) {
@@ -397,13 +404,13 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
                          (summary.records.empty() ? std::string("?") : summary.records.front().image + ": " + summary.records.front().reason) + ")");
   }
   if (!options.cache_path.empty()) {
-    YAML::Node root;
-    root["format"] = StringNode(kDetectionsFormat);
-    root["detector"] = StringNode(signature);
-    YAML::Node images(YAML::NodeType::Sequence);
-    for (const auto& r : summary.records) images.push_back(RecordNode(r));
-    root["images"] = images;
-    summary.cache_json = ToJson(root) + "\n";
+    // ToJson's layout of {format, detector, images: [records]}, the
+    // records' text made beside their detection (each a 400-corner list).
+    std::string& out = summary.cache_json;
+    out = "{\n  \"format\": " + ToJson(StringNode(kDetectionsFormat)) + ",\n  \"detector\": " +
+          ToJson(StringNode(signature)) + ",\n  \"images\": [";
+    for (size_t i = 0; i < record_json.size(); ++i) out += (i == 0 ? "\n    " : ",\n    ") + record_json[i];
+    out += record_json.empty() ? "]\n}\n" : "\n  ]\n}\n";
     if (options.write_cache) {
       const Status written = WriteFileAtomically(options.cache_path, summary.cache_json);
       if (!written.ok()) return written;

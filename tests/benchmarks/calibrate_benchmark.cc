@@ -11,6 +11,13 @@
 //    noise 2 grey levels), `activecal_calibrate` with no detection cache
 //    against OpenCV's cv::imread + findChessboardCorners + cornerSubPix
 //    (winSize 11, as samples/cpp/calibration.cpp) + the same calibration.
+//    OpenCV's pipeline runs in a fresh process, as a user's program would
+//    and as ours does (this benchmark run again with --opencv_pipeline=DIR,
+//    timed from its first imread, its start-up not counted): in this
+//    process its time depends on what ran before it (after the corners-given
+//    benchmark the allocator already holds image-sized blocks, and it is
+//    30 % faster than alone). Its in-process time is reported too
+//    (opencv_inprocess_s, ratio_inprocess).
 //
 // Counters: both wall times (s), their ratio activecal / OpenCV, and each
 // method's errors against the truth: hand-eye translation (mm) and rotation
@@ -20,6 +27,7 @@
 // $TMPDIR/activecal_bench_chessboard{,_images}.
 //
 //   build/bench/calibrate_benchmark
+//   build/bench/calibrate_benchmark --opencv_pipeline=DIR   (the baseline alone)
 //   ACTIVECAL_CALIBRATE=/path/to/old/activecal_calibrate build/bench/calibrate_benchmark
 #include <chrono>
 #include <cmath>
@@ -192,15 +200,48 @@ void BM_CornersGiven(benchmark::State& state) {
 }
 BENCHMARK(BM_CornersGiven)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3);
 
+// OpenCV's detect + calibrate pipeline on the images of the dataset in
+// `dir`, timed from the first imread to the hand-eye.
+StatusOr<Errors> OpenCvPipeline(const std::string& dir, double* seconds) {
+  auto dataset = ReadDataset(dir);
+  if (!dataset.ok()) return dataset.status();
+  const cv::Size pattern(Scene().dataset.landmark.target->cols, Scene().dataset.landmark.target->rows);
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::vector<cv::Point2f>> corners;
+  for (const Observation& o : dataset->observations) {
+    const cv::Mat grey = cv::imread((fs::path(dir) / o.image).string(), cv::IMREAD_GRAYSCALE);
+    std::vector<cv::Point2f> c;
+    if (!cv::findChessboardCorners(grey, pattern, c, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+      return Status::Error("OpenCV found no board in " + o.image);
+    }
+    cv::cornerSubPix(grey, c, cv::Size(11, 11), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
+    corners.push_back(std::move(c));
+  }
+  auto errors = OpenCvCalibration(corners);
+  *seconds = Seconds(start);
+  return errors;
+}
+
+// The same in a fresh process: this program with --opencv_pipeline=DIR,
+// which prints "seconds he_mm he_deg f_px".
+StatusOr<Errors> OpenCvPipelineProcess(const std::string& dir, double* seconds) {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return Status::Error("/proc/self/exe: " + ec.message());
+  const std::string command = self.string() + " --opencv_pipeline=" + dir;
+  FILE* child = popen(command.c_str(), "r");
+  if (child == nullptr) return Status::Error(command + ": cannot start");
+  Errors e;
+  const int read = std::fscanf(child, "%lf %lf %lf %lf", seconds, &e.hand_eye_mm, &e.hand_eye_deg, &e.focal_px);
+  const int rc = pclose(child);
+  if (read != 4 || rc != 0) return Status::Error(command + ": failed (exit status " + std::to_string(rc) + ")");
+  return e;
+}
+
 void BM_FromImages(benchmark::State& state) {
   const std::string dir = SceneDir(true);
-  auto dataset = ReadDataset(dir);
-  if (!dataset.ok()) {
-    state.SkipWithError(dataset.message().c_str());
-    return;
-  }
-  const cv::Size pattern(Scene().dataset.landmark.target->cols, Scene().dataset.landmark.target->rows);
-  double ours_s = 0, opencv_s = 0;
+  double ours_s = 0, opencv_s = 0, inprocess_s = 0;
   Errors ours, opencv;
   for (auto _ : state) {
     auto ran = RunActivecal(dir, &ours_s);
@@ -209,26 +250,39 @@ void BM_FromImages(benchmark::State& state) {
       return;
     }
     ours = *ran;
-    const auto start = std::chrono::steady_clock::now();
-    std::vector<std::vector<cv::Point2f>> corners;
-    for (const Observation& o : dataset->observations) {
-      const cv::Mat grey = cv::imread((fs::path(dir) / o.image).string(), cv::IMREAD_GRAYSCALE);
-      std::vector<cv::Point2f> c;
-      if (!cv::findChessboardCorners(grey, pattern, c, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
-        state.SkipWithError(("OpenCV found no board in " + o.image).c_str());
-        return;
-      }
-      cv::cornerSubPix(grey, c, cv::Size(11, 11), cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
-      corners.push_back(std::move(c));
+    auto baseline = OpenCvPipelineProcess(dir, &opencv_s);
+    auto inprocess = OpenCvPipeline(dir, &inprocess_s);
+    if (!baseline.ok() || !inprocess.ok()) {
+      state.SkipWithError((baseline.ok() ? inprocess : baseline).message().c_str());
+      return;
     }
-    opencv = *OpenCvCalibration(corners);
-    opencv_s = Seconds(start);
+    opencv = *baseline;
     state.SetIterationTime(ours_s);
   }
   Report(state, ours_s, ours, opencv_s, opencv);
+  state.counters["opencv_inprocess_s"] = inprocess_s;
+  state.counters["ratio_inprocess"] = ours_s / inprocess_s;
 }
 BENCHMARK(BM_FromImages)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(2);
 
 }  // namespace
 }  // namespace activecal
+
+int main(int argc, char** argv) {
+  const std::string flag = "--opencv_pipeline=";
+  if (argc == 2 && std::string(argv[1]).rfind(flag, 0) == 0) {
+    double seconds = 0.0;
+    const auto e = activecal::OpenCvPipeline(std::string(argv[1]).substr(flag.size()), &seconds);
+    if (!e.ok()) {
+      std::fprintf(stderr, "%s\n", e.message().c_str());
+      return 1;
+    }
+    std::printf("%.6f %.9g %.9g %.9g\n", seconds, e->hand_eye_mm, e->hand_eye_deg, e->focal_px);
+    return 0;
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
