@@ -2,8 +2,8 @@
 # (eqs. 9-26, RANSAC), circles and spheres (eqs. 27-30), the whole dataset's
 # seed, the closed form of the whole chain. Ceres only for the two local fits of
 # one conic (an ellipse to its edge points, a circle of known radius to its
-# views), never the full problem; OpenCV's PnP for a view's pose once the
-# intrinsics are known.
+# views), never the full problem; IPPE (planar landmarks) or OpenCV's SQPNP for a
+# view's pose once the intrinsics are known.
 add_library(activecal_closed_form
   chain_closed_form.cc
   chain_residuals.cc
@@ -16,6 +16,7 @@ add_library(activecal_closed_form
   line_solver.cc
   minimize_1d.cc
   planar_intrinsics.cc
+  planar_pose.cc
   point_thinning.cc
   station_pose.cc)
 add_library(activecal::closed_form ALIAS activecal_closed_form)

@@ -16,6 +16,7 @@
 #include "estimation/closed_form/chain_residuals.h"
 #include "estimation/closed_form/conic_views.h"
 #include "estimation/closed_form/minimize_1d.h"
+#include "estimation/closed_form/planar_pose.h"
 #include "estimation/closed_form/point_thinning.h"
 #include "estimation/dataset/threads.h"
 #include "kinematics/frame_chain.h"
@@ -77,37 +78,48 @@ struct ViewPoses {
   std::vector<char> posed_by_round;
 };
 
-// A view's pose from its points with the intrinsics known: OpenCV's PnP
-// (IPPE for coplanar points, SQPNP otherwise) on the undistorted rays; far
+// A view's pose from its points with the intrinsics known: IPPE for
+// coplanar points (planar_pose.h), OpenCV's SQPNP otherwise, on the
+// undistorted rays; far
 // from a small landmark it keeps the landmark's position (across and along
 // the line of sight) where a linear solution does not. Nullopt for fewer
 // than 4 points or a failure.
 std::optional<Rigid3d> PnpPose(const Observation& o, const LandmarkSection& l, const Camera& camera) {
-  std::vector<cv::Point3d> object;
-  std::vector<cv::Point2d> image;
+  std::vector<Eigen::Vector3d> object;
+  std::vector<Eigen::Vector2d> image;
   for (const PointObservation& p : o.points) {
     if (p.id < 0 || p.id >= static_cast<int>(l.points.size())) continue;
     const auto ray = Unproject(camera, p.uv);
     if (!ray) continue;
-    object.emplace_back(l.points[p.id].x(), l.points[p.id].y(), l.points[p.id].z());
+    object.push_back(l.points[p.id]);
     image.emplace_back(ray->x(), ray->y());
   }
   if (object.size() < 4) return std::nullopt;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (const auto& x : object) centroid += Eigen::Vector3d(x.x, x.y, x.z);
+  for (const auto& x : object) centroid += x;
   centroid /= static_cast<double>(object.size());
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const auto& x : object) {
-    const Eigen::Vector3d d = Eigen::Vector3d(x.x, x.y, x.z) - centroid;
-    scatter += d * d.transpose();
-  }
+  for (const auto& x : object) scatter += (x - centroid) * (x - centroid).transpose();
   const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvalues();
-  const bool planar = ev[0] <= 1e-10 * ev[2];
+  if (ev[0] <= 1e-10 * ev[2]) {
+    // Planar: IPPE (planar_pose.h), OpenCV's SOLVEPNP_IPPE without its
+    // allocations (this runs for every view at every trial camera).
+    const auto planar = SolvePlanarPose(object, image);
+    if (!planar.ok()) return std::nullopt;
+    const Rigid3d& pose = planar->front().camera_from_landmark;
+    if (!pose.rotation.coeffs().allFinite() || !pose.translation.allFinite()) return std::nullopt;
+    return pose;
+  }
+  std::vector<cv::Point3d> cv_object;
+  std::vector<cv::Point2d> cv_image;
+  for (size_t i = 0; i < object.size(); ++i) {
+    cv_object.emplace_back(object[i].x(), object[i].y(), object[i].z());
+    cv_image.emplace_back(image[i].x(), image[i].y());
+  }
   cv::Mat rvec, tvec;
   bool ok = false;
   try {
-    ok = cv::solvePnP(object, image, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false,
-                      planar ? cv::SOLVEPNP_IPPE : cv::SOLVEPNP_SQPNP);
+    ok = cv::solvePnP(cv_object, cv_image, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_SQPNP);
   } catch (const cv::Exception&) {
     ok = false;
   }

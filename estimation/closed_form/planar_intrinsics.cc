@@ -1,5 +1,6 @@
 #include "estimation/closed_form/planar_intrinsics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -45,17 +46,27 @@ StatusOr<Eigen::Matrix3d> PlaneHomography(const PlanarView& view) {
   const size_t n = view.plane.size();
   if (n < 4 || view.uv.size() != n) return Status::Error("a homography needs >= 4 point pairs");
   const Eigen::Matrix3d tp = Normalizer(view.plane), tu = Normalizer(view.uv);
-  Eigen::MatrixXd a(2 * n, 9);
+  Eigen::Matrix<double, 9, 9> ata = Eigen::Matrix<double, 9, 9>::Zero();
   for (size_t k = 0; k < n; ++k) {
     const Eigen::Vector3d x = tp * view.plane[k].homogeneous();
     const Eigen::Vector3d u = tu * view.uv[k].homogeneous();
-    a.row(2 * k) << 0, 0, 0, -x.transpose(), u.y() * x.transpose();
-    a.row(2 * k + 1) << x.transpose(), 0, 0, 0, -u.x() * x.transpose();
+    Eigen::Matrix<double, 9, 1> r1, r2;
+    r1 << 0, 0, 0, -x, u.y() * x;
+    r2 << x, 0, 0, 0, -u.x() * x;
+    ata.selfadjointView<Eigen::Lower>().rankUpdate(r1);
+    ata.selfadjointView<Eigen::Lower>().rankUpdate(r2);
   }
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
-  const Eigen::VectorXd& s = svd.singularValues();
-  if (!(s[7] > 1e-9 * s[0])) return Status::Error("the points do not determine a homography (collinear)");
-  const Eigen::VectorXd h = svd.matrixV().col(8);
+  // H is the eigenvector of A^T A of the least eigenvalue: with the points
+  // normalised A is well conditioned, and a 9 x 9 symmetric eigensolver
+  // costs a fraction of an SVD of the 2n x 9 system (which cost as much as
+  // the rest of a view's pose). The next eigenvalue must stand clear of
+  // rounding (squared singular values: 1e-12 is a singular value ratio of
+  // 1e-6).
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eig(ata);
+  if (eig.info() != Eigen::Success) return Status::Error("the homography's eigensolver failed");
+  const Eigen::Matrix<double, 9, 1>& ev = eig.eigenvalues();
+  if (!(ev[1] > 1e-12 * ev[8])) return Status::Error("the points do not determine a homography (collinear)");
+  const Eigen::Matrix<double, 9, 1> h = eig.eigenvectors().col(0);
   Eigen::Matrix3d hn;
   hn << h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], h[8];
   Eigen::Matrix3d hm = tu.inverse() * hn * tp;

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <sstream>
 #include <system_error>
 
@@ -282,6 +283,9 @@ std::string ReadText(const std::string& path, InputKind kind) {
 
 namespace {
 
+// Files at least this large are parsed on two threads (ParseText).
+constexpr size_t kParallelParseBytes = 64 * 1024;
+
 // The event pass before the tree is built (see the header): duplicate keys,
 // documents, nodes and alias expansion. Each collection is a frame holding
 // its key path and, for a mapping, the keys seen so far.
@@ -403,15 +407,35 @@ class StructureCheck : public YAML::EventHandler {
 YAML::Node ParseText(const std::string& text, const std::string& path) {
   const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
   const std::string kind = json ? "JSON" : "YAML";
+  const auto check_structure = [&text, json] {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    StructureCheck check(json);
+    while (parser.HandleNextDocument(check)) {
+    }
+  };
   try {
-    {
-      std::istringstream in(text);
-      YAML::Parser parser(in);
-      StructureCheck check(json);
-      while (parser.HandleNextDocument(check)) {
+    // A large file's tree is built beside its event pass (a 28-view,
+    // 400-corner dataset: 0.1 s beside 0.25 s, one after the other before),
+    // and used only when the pass accepts the file. Building it first is
+    // safe: yaml-cpp's tree shares aliases instead of expanding them, refuses
+    // deep nesting and keeps a repeated key's first value, so its time and
+    // memory are bounded by the file's size (input_guard.h's limit).
+    std::future<YAML::Node> tree;
+    if (text.size() >= kParallelParseBytes) {
+      try {
+        tree = std::async(std::launch::async, [&text] { return YAML::Load(text); });
+      } catch (const std::system_error&) {
+        // No thread to be had: one after the other.
       }
     }
-    return YAML::Load(text);
+    try {
+      check_structure();
+    } catch (...) {
+      if (tree.valid()) tree.wait();  // it reads `text`; its result or failure is not wanted
+      throw;
+    }
+    return tree.valid() ? tree.get() : YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {
     Fail("", "malformed " + kind + " at line " + std::to_string(e.mark.line + 1) + ": nested too deeply");
   } catch (const YAML::Exception& e) {

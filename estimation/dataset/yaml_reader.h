@@ -12,8 +12,9 @@
 // library may throw, so that no exception leaves a library's readers.
 //
 // Files come through the input guard (estimation/dataset/input_guard.h:
-// regular files within a size limit) and a first pass over the parser's
-// events before any node is built: a key given twice in one mapping is
+// regular files within a size limit) and a pass over the parser's events
+// that must accept the file before its tree is used (a large file's tree is
+// built beside it, on a second thread): a key given twice in one mapping is
 // refused (yaml-cpp would keep the first silently), so are a second YAML
 // document, more than limits::kMaxYamlNodes nodes and aliases that add more
 // than limits::kMaxAliasNodes (a small file of nested aliases expands to

@@ -71,6 +71,28 @@ TEST(YamlReader, AliasExpansionIsBoundedAndRefusedAtOnce) {
   ExpectError(s, "aliases expand to more than 100000 nodes");
 }
 
+// Files of 64 KiB or more are parsed on two threads (the tree beside the
+// event pass): the pass's refusals still stand, a syntax error is still
+// named at its line, and an accepted file reads the same.
+TEST(YamlReader, LargeFilesAreCheckedAsSmallOnes) {
+  std::string body = "points:\n";
+  for (int i = 0; i < 4000; ++i) body += "  - {id: " + std::to_string(i) + ", uv: [1.25, 2.5]}\n";
+  ASSERT_GT(body.size(), 64u * 1024u);
+  const int lines = 4001;
+  ExpectError(ParseOnly(body + "name: a\nname: b\n"), "name: duplicate key (at lines " + std::to_string(lines + 1) +
+                                                         " and " + std::to_string(lines + 2) + ")");
+  ExpectError(ParseOnly(body + "---\na: 1\n"), "more than one YAML document");
+  ExpectError(ParseOnly(body + "bad: [1, 2\n"), "malformed YAML at line");
+  ExpectError(ParseOnly(AliasBomb(8) + body), "aliases expand to more than");
+  const Status read = Parse(body + "name: a\n", [](const yaml::Node& root) {
+    EXPECT_EQ(root.Required("points").Size(), 4000u);
+    EXPECT_EQ(root.Required("points")[3999].Required("id").Integer(), 3999);
+    EXPECT_EQ(root.Required("points")[17].Required("uv").Vector2(), Eigen::Vector2d(1.25, 2.5));
+    EXPECT_EQ(root.Required("name").String(), "a");
+  });
+  EXPECT_TRUE(read.ok()) << read.message();
+}
+
 TEST(YamlReader, IntegersAndNumbersAreDecimal) {
   const auto integer = [](const std::string& text) {
     return Parse(text, [](const yaml::Node& root) { root.Required("v").Integer(); });
