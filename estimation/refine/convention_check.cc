@@ -20,8 +20,11 @@ constexpr int kMinStationViews = 3;  // views for a robot-world hand-eye solutio
 // The readings differ by hundreds of pixels: a view's points thinned to this
 // many, spread over the image (point_thinning.h), tell them apart as well as
 // the 400 corners of a large board do, at a small part of the cost of the
-// camera fit, the PnP and the closed forms of each reading.
-constexpr size_t kCheckPointsPerView = 48;
+// camera fit, the PnP and the closed forms of each reading. 24 as the closed
+// form's searches (a view's pose has 6 degrees of freedom); the check runs
+// beside the calibration, which it slowed by a fifth of the 28-view image
+// run at 48.
+constexpr size_t kCheckPointsPerView = 24;
 
 std::string Px(double v) {
   char buf[32];

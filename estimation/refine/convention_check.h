@@ -24,7 +24,7 @@
 // nominal hand-eye does not make the right reading look wrong. A reading is
 // named when it fits `improvement` times better than the poses as given
 // and under `good_fit_px`. All of it runs on every view's points thinned to
-// 48 spread over the image (convention_check.cc): the readings differ by
+// 24 spread over the image (convention_check.cc): the readings differ by
 // hundreds of pixels, so the RMS it reports is the thinned points'.
 //
 // Inverted poses and a swapped setup are one chain (eye-to-hand's chain is

@@ -19,9 +19,9 @@
 //    30 % faster than alone). Its in-process time is reported too
 //    (opencv_inprocess_s, ratio_inprocess).
 //
-// Counters: both wall times (s), their ratio activecal / OpenCV, and each
-// method's errors against the truth: hand-eye translation (mm) and rotation
-// (deg), f (px). The program is ACTIVECAL_CALIBRATE (default build/bin/
+// Counters: both wall times (s, means over the iterations), their ratio
+// activecal / OpenCV, and each method's errors against the truth: hand-eye
+// translation (mm) and rotation (deg), f (px). The program is ACTIVECAL_CALIBRATE (default build/bin/
 // activecal_calibrate beside this benchmark's build/bench/), so an older
 // build can be timed on the same scene. The scene is written once to
 // $TMPDIR/activecal_bench_chessboard{,_images}.
@@ -185,16 +185,18 @@ void BM_CornersGiven(benchmark::State& state) {
   double ours_s = 0, opencv_s = 0;
   Errors ours, opencv;
   for (auto _ : state) {
-    auto ran = RunActivecal(dir, &ours_s);
+    double seconds = 0.0;
+    auto ran = RunActivecal(dir, &seconds);
     if (!ran.ok()) {
       state.SkipWithError(ran.message().c_str());
       return;
     }
     ours = *ran;
+    ours_s += seconds / static_cast<double>(state.max_iterations);
+    state.SetIterationTime(seconds);
     const auto start = std::chrono::steady_clock::now();
     opencv = *OpenCvCalibration(corners);
-    opencv_s = Seconds(start);
-    state.SetIterationTime(ours_s);
+    opencv_s += Seconds(start) / static_cast<double>(state.max_iterations);
   }
   Report(state, ours_s, ours, opencv_s, opencv);
 }
@@ -243,21 +245,26 @@ void BM_FromImages(benchmark::State& state) {
   const std::string dir = SceneDir(true);
   double ours_s = 0, opencv_s = 0, inprocess_s = 0;
   Errors ours, opencv;
+  const double n = static_cast<double>(state.max_iterations);
   for (auto _ : state) {
-    auto ran = RunActivecal(dir, &ours_s);
+    double seconds = 0.0, baseline_s = 0.0, in_s = 0.0;
+    auto ran = RunActivecal(dir, &seconds);
     if (!ran.ok()) {
       state.SkipWithError(ran.message().c_str());
       return;
     }
     ours = *ran;
-    auto baseline = OpenCvPipelineProcess(dir, &opencv_s);
-    auto inprocess = OpenCvPipeline(dir, &inprocess_s);
+    auto baseline = OpenCvPipelineProcess(dir, &baseline_s);
+    auto inprocess = OpenCvPipeline(dir, &in_s);
     if (!baseline.ok() || !inprocess.ok()) {
       state.SkipWithError((baseline.ok() ? inprocess : baseline).message().c_str());
       return;
     }
     opencv = *baseline;
-    state.SetIterationTime(ours_s);
+    ours_s += seconds / n;
+    opencv_s += baseline_s / n;
+    inprocess_s += in_s / n;
+    state.SetIterationTime(seconds);
   }
   Report(state, ours_s, ours, opencv_s, opencv);
   state.counters["opencv_inprocess_s"] = inprocess_s;
