@@ -1,5 +1,7 @@
 #include "estimation/dataset/yaml_reader.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -8,10 +10,12 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <optional>
 #include <sstream>
 #include <system_error>
 
 #include <unordered_map>
+#include <vector>
 
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
@@ -329,6 +333,11 @@ class StructureCheck : public YAML::EventHandler {
   }
   void OnMapEnd() override { Close(); }
 
+  // The top-level mapping's keys in order, and the length of each of its
+  // values that is a list (for LoadSplit's result to be checked against).
+  const std::vector<std::string>& top_keys() const { return top_keys_; }
+  const std::unordered_map<std::string, size_t>& top_list_sizes() const { return top_list_sizes_; }
+
  private:
   struct Frame {
     bool map = false;
@@ -358,6 +367,7 @@ class StructureCheck : public YAML::EventHandler {
     if (f.expect_key) {
       f.expect_key = false;
       f.key = scalar ? *scalar : "";
+      if (frames_.size() == 1) top_keys_.push_back(scalar ? *scalar : "?");
       if (scalar) {
         const auto [it, inserted] = f.lines.emplace(*scalar, mark.line + 1);
         if (!inserted) {
@@ -391,6 +401,7 @@ class StructureCheck : public YAML::EventHandler {
   void Close() {
     if (frames_.empty()) return;
     const Frame& f = frames_.back();
+    if (frames_.size() == 2 && !f.map && frames_[0].map) top_list_sizes_[frames_[0].key] = f.index;
     if (f.anchor != YAML::NullAnchor) expanded_[f.anchor] = nodes_ - f.first_node;
     frames_.pop_back();
   }
@@ -400,17 +411,183 @@ class StructureCheck : public YAML::EventHandler {
   size_t nodes_ = 0, alias_nodes_ = 0;
   std::vector<Frame> frames_;
   std::unordered_map<YAML::anchor_t, size_t> expanded_;  // anchor -> nodes it expands to
+  std::vector<std::string> top_keys_;
+  std::unordered_map<std::string, size_t> top_list_sizes_;
 };
+
+// Files at least this large whose bulk is one top-level block list are
+// built in two halves on two threads (LoadSplit).
+constexpr size_t kSplitParseBytes = 256 * 1024;
+
+// A line of the text: [begin, end), end at its newline (or the text's end).
+struct Line {
+  size_t begin = 0, end = 0;
+};
+
+std::vector<Line> Lines(const std::string& text) {
+  std::vector<Line> out;
+  for (size_t b = 0; b < text.size();) {
+    const size_t e = std::min(text.find('\n', b), text.size());
+    out.push_back({b, e});
+    b = e + 1;
+  }
+  return out;
+}
+
+size_t IndentOf(const std::string& text, const Line& l) {
+  size_t i = l.begin;
+  while (i < l.end && text[i] == ' ') ++i;
+  return i - l.begin;
+}
+
+bool BlankOrComment(const std::string& text, const Line& l) {
+  const size_t i = l.begin + IndentOf(text, l);
+  return i == l.end || text[i] == '#';
+}
+
+// "- ..." or "-" at column `indent`.
+bool ItemAt(const std::string& text, const Line& l, size_t indent) {
+  const size_t i = l.begin + indent;
+  return IndentOf(text, l) == indent && i < l.end && text[i] == '-' && (i + 1 == l.end || text[i + 1] == ' ');
+}
+
+// "name:" alone at column 0 (a comment may follow): the name, else "".
+std::string KeyAlone(const std::string& text, const Line& l) {
+  size_t i = l.begin;
+  while (i < l.end && (std::isalnum(static_cast<unsigned char>(text[i])) || text[i] == '_')) ++i;
+  if (i == l.begin || i >= l.end || text[i] != ':') return "";
+  const std::string name = text.substr(l.begin, i - l.begin);
+  for (++i; i < l.end && text[i] == ' ';) ++i;
+  return i == l.end || text[i] == '#' ? name : "";
+}
+
+// A plain block-style document whose largest part is one top-level list
+// (a dataset's observations) built as three documents, the list's two
+// halves on two threads: the text before and after the list (the key's
+// value left empty), then the halves' items appended in order. Nullopt
+// where the text is not so simple (anchors, aliases, tags, directives,
+// complex keys, tabs, carriage returns, document markers, no such list) or
+// a part does not parse as expected: the caller then loads the whole text.
+// What it builds is checked against the event pass (ParseText) before use.
+struct SplitTree {
+  YAML::Node root;
+  std::string key;  // the list's
+};
+
+std::optional<SplitTree> LoadSplit(const std::string& text) {
+  if (text.find_first_of("&*!%\t\r") != std::string::npos) return std::nullopt;
+  const std::vector<Line> lines = Lines(text);
+  for (const Line& l : lines) {
+    const size_t i = l.begin + IndentOf(text, l);
+    if (i < l.end && text[i] == '?') return std::nullopt;
+    if (text.compare(l.begin, 3, "---") == 0 || text.compare(l.begin, 3, "...") == 0) return std::nullopt;
+  }
+  // The top-level block list spanning the most bytes: items from line
+  // first_item to line end (exclusive), each starting "- " at `indent`.
+  std::string key;
+  size_t best_bytes = 0, first_item = 0, end = 0;
+  std::vector<size_t> items;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const std::string name = KeyAlone(text, lines[i]);
+    if (name.empty()) continue;
+    size_t j = i + 1;
+    while (j < lines.size() && BlankOrComment(text, lines[j])) ++j;
+    if (j == lines.size()) break;
+    const size_t indent = IndentOf(text, lines[j]);
+    if (!ItemAt(text, lines[j], indent)) continue;
+    std::vector<size_t> starts;
+    size_t k = j;
+    for (; k < lines.size(); ++k) {
+      if (BlankOrComment(text, lines[k])) continue;
+      const size_t ind = IndentOf(text, lines[k]);
+      if (ind < indent) break;
+      if (ind == indent) {
+        if (!ItemAt(text, lines[k], indent)) {
+          if (indent == 0) break;  // the next top-level key
+          return std::nullopt;     // not a plain block list
+        }
+        starts.push_back(k);
+      }
+    }
+    const size_t bytes = (k < lines.size() ? lines[k].begin : text.size()) - lines[j].begin;
+    if (bytes > best_bytes && starts.size() >= 2) {
+      best_bytes = bytes;
+      key = name;
+      first_item = j;
+      end = k;
+      items = starts;
+    }
+    i = k - 1;
+  }
+  if (key.empty() || best_bytes < text.size() / 2) return std::nullopt;
+  const size_t list_begin = lines[first_item].begin;
+  const size_t list_end = end < lines.size() ? lines[end].begin : text.size();
+  // The second half starts at the item nearest the list's middle byte.
+  size_t middle = items[1];
+  for (size_t s : items) {
+    if (s == items.front()) continue;
+    if (lines[s].begin <= list_begin + (list_end - list_begin) / 2) middle = s;
+  }
+  const size_t half = lines[middle].begin;
+  const std::string head = text.substr(0, list_begin) + text.substr(list_end);
+  std::future<YAML::Node> second;
+  try {
+    second = std::async(std::launch::async, [&text, half, list_end] {
+      return YAML::Load(text.substr(half, list_end - half));
+    });
+  } catch (const std::system_error&) {
+    return std::nullopt;
+  }
+  try {
+    YAML::Node first = YAML::Load(text.substr(list_begin, half - list_begin));
+    YAML::Node root = YAML::Load(head);
+    YAML::Node rest = second.get();
+    const YAML::Node& read = root;
+    if (!root.IsMap() || !first.IsSequence() || !rest.IsSequence() || !read[key] || !read[key].IsNull()) {
+      return std::nullopt;
+    }
+    YAML::Node list(YAML::NodeType::Sequence);
+    for (const YAML::Node& item : first) list.push_back(item);
+    for (const YAML::Node& item : rest) list.push_back(item);
+    root[key] = list;
+    return SplitTree{root, key};
+  } catch (...) {
+    if (second.valid()) second.wait();
+    return std::nullopt;
+  }
+}
+
+// A large file's tree: LoadSplit's where it applies (key set), else the
+// whole text's (key empty).
+SplitTree LoadLarge(const std::string& text) {
+  if (std::optional<SplitTree> split = LoadSplit(text)) return std::move(*split);
+  return SplitTree{YAML::Load(text), ""};
+}
+
+// LoadLarge's tree where it was not split or agrees with the event pass
+// `check` (the same top-level keys, the list as long), else the whole
+// text's.
+YAML::Node Checked(const std::string& text, SplitTree tree, const StructureCheck& check) {
+  if (tree.key.empty()) return tree.root;
+  std::vector<std::string> keys;
+  for (const auto& kv : tree.root) keys.push_back(kv.first.Scalar());
+  const auto size = check.top_list_sizes().find(tree.key);
+  if (keys == check.top_keys() && size != check.top_list_sizes().end() &&
+      size->second == tree.root[tree.key].size()) {
+    return tree.root;
+  }
+  return YAML::Load(text);
+}
 
 }  // namespace
 
 YAML::Node ParseText(const std::string& text, const std::string& path) {
   const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
   const std::string kind = json ? "JSON" : "YAML";
-  const auto check_structure = [&text, json] {
+  StructureCheck check(json);
+  const auto check_structure = [&text, &check] {
     std::istringstream in(text);
     YAML::Parser parser(in);
-    StructureCheck check(json);
     while (parser.HandleNextDocument(check)) {
     }
   };
@@ -421,10 +598,15 @@ YAML::Node ParseText(const std::string& text, const std::string& path) {
     // safe: yaml-cpp's tree shares aliases instead of expanding them, refuses
     // deep nesting and keeps a repeated key's first value, so its time and
     // memory are bounded by the file's size (input_guard.h's limit).
-    std::future<YAML::Node> tree;
+    // A very large one's tree is built in halves (LoadSplit), checked
+    // against the pass.
+    std::future<SplitTree> tree;
     if (text.size() >= kParallelParseBytes) {
+      const bool split = text.size() >= kSplitParseBytes && !json;
       try {
-        tree = std::async(std::launch::async, [&text] { return YAML::Load(text); });
+        tree = std::async(std::launch::async, [&text, split] {
+          return split ? LoadLarge(text) : SplitTree{YAML::Load(text), ""};
+        });
       } catch (const std::system_error&) {
         // No thread to be had: one after the other.
       }
@@ -435,7 +617,7 @@ YAML::Node ParseText(const std::string& text, const std::string& path) {
       if (tree.valid()) tree.wait();  // it reads `text`; its result or failure is not wanted
       throw;
     }
-    return tree.valid() ? tree.get() : YAML::Load(text);
+    return tree.valid() ? Checked(text, tree.get(), check) : YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {
     Fail("", "malformed " + kind + " at line " + std::to_string(e.mark.line + 1) + ": nested too deeply");
   } catch (const YAML::Exception& e) {

@@ -1,5 +1,7 @@
 #include "estimation/refine/calibration.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -36,6 +38,38 @@ std::string ClosedFormDescription(const ChainClosedForm& c) {
          c.stations_source;
 }
 
+double StationSpread(const RefineSummary& s, double sigma_px, int* station) {
+  if (!s.has_covariance || !(sigma_px > 0.0) || !std::isfinite(s.reprojection_rms_px)) return 0.0;
+  // The covariance holds at sigma_px; at the measured noise it scales by
+  // (RMS / sigma_px)^2.
+  const double scale = (s.reprojection_rms_px / sigma_px) * (s.reprojection_rms_px / sigma_px);
+  const Eigen::Vector3d landmark = s.estimate.world_from_landmark.translation;
+  double worst = 0.0;
+  const size_t n = std::min(s.station_covariance.size(), s.estimate.world_from_base.size());
+  for (size_t k = 0; k < n; ++k) {
+    const Eigen::MatrixXd& c = s.station_covariance[k];
+    // Planar (x, y, theta): the first two; spatial (rotation, translation): the last three.
+    Eigen::MatrixXd position;
+    if (c.rows() == 3 && c.cols() == 3) {
+      position = c.topLeftCorner(2, 2);
+    } else if (c.rows() == 6 && c.cols() == 6) {
+      position = c.bottomRightCorner(3, 3);
+    } else {
+      continue;
+    }
+    if (!position.allFinite()) continue;
+    const double distance = (s.estimate.world_from_base[k].translation - landmark).norm();
+    if (!(distance > 1e-6)) continue;
+    const double largest = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(position).eigenvalues().maxCoeff();
+    const double fraction = std::sqrt(std::max(0.0, largest * scale)) / distance;
+    if (fraction > worst) {
+      worst = fraction;
+      if (station != nullptr) *station = static_cast<int>(k);
+    }
+  }
+  return worst;
+}
+
 bool CredibleResult(const Dataset& dataset, const RefineResult& result, double sigma_px, std::string* why) {
   const RefineSummary& s = result.summary;
   std::ostringstream w;
@@ -48,6 +82,11 @@ bool CredibleResult(const Dataset& dataset, const RefineResult& result, double s
       << sigma_px;
   } else if (features > 0 && s.outliers.size() > kOutlierFractionWarn * features) {
     w << s.outliers.size() << " of " << features << " features are outliers";
+  } else if (int station = -1; StationSpread(s, sigma_px, &station) > kFlatStationFraction) {
+    w << "station " << station << "'s position is uncertain to "
+      << std::to_string(100.0 * StationSpread(s, sigma_px, &station)).substr(0, 4)
+      << " % of its distance to the landmark (above " << 100.0 * kFlatStationFraction
+      << " %: the cost may have several minima)";
   }
   if (why != nullptr) *why = w.str();
   return w.str().empty();
@@ -76,7 +115,10 @@ StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const Calibrat
   std::string why_not;
   if (from_closed_form) {
     run.seeds.push_back(NamedSeed{"closed_form", run.closed_form_estimate});
-    auto first = Refine(dataset, run.seeds, refine);
+    // The credibility test reads the stations' covariance.
+    RefineOptions first_options = refine;
+    if (options.other_seeds_only_when_needed) first_options.driver.compute_covariance = true;
+    auto first = Refine(dataset, run.seeds, first_options);
     if (!first.ok() && first.message() == "interrupted") return first.status();
     if (first.ok()) {
       run.refine = std::move(first).value();
@@ -84,8 +126,9 @@ StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const Calibrat
       if (CredibleResult(dataset, run.refine, refine.measurement.sigma_px, &why_not) &&
           options.other_seeds_only_when_needed) {
         run.seed_policy = "the closed form's refinement is credible (converged, RMS within " +
-                          std::to_string(kMisfitFactor).substr(0, 3) + " x sigma_px, outliers within 20%): "
-                          "no other seed refined";
+                          std::to_string(kMisfitFactor).substr(0, 3) + " x sigma_px, outliers within 20%, "
+                          "stations within " + std::to_string(100.0 * kFlatStationFraction).substr(0, 3) +
+                          " % of their distance): no other seed refined";
         return run;
       }
       if (!options.other_seeds_only_when_needed) why_not = "every seed is refined (multi-start)";

@@ -41,10 +41,21 @@ struct CalibrationOptions {
 // converged, its reprojection RMS is at most kMisfitFactor sigma_px and at
 // most kOutlierFractionWarn of the features are outliers -- the same tests
 // after which the result file warns that the data do not fit (refine/
-// result.h), so a credible result is one that would get no such warning.
+// result.h) -- and no station's position is uncertain to more than
+// kFlatStationFraction of its distance to the landmark. That last is the
+// threshold effect: where the landmark spans few pixels for the noise (the
+// corridor at 1 px: 5-8 % of 5-8 m) the cost has several minima, and one
+// solve from the closed form ended above the lowest in 16-18 of 200 trials;
+// the bundled corridor's stations are within 2.2 %, a near view's far less.
 inline constexpr double kMisfitFactor = 3.0;
 inline constexpr double kOutlierFractionWarn = 0.2;
+inline constexpr double kFlatStationFraction = 0.03;
 bool CredibleResult(const Dataset& dataset, const RefineResult& result, double sigma_px, std::string* why = nullptr);
+// The largest, over the stations, standard deviation of a station's
+// position (its covariance's largest axis, scaled to the measured noise:
+// (RMS / sigma_px)^2) over its distance to the landmark; `station` the one.
+// 0 without a covariance.
+double StationSpread(const RefineSummary& summary, double sigma_px, int* station = nullptr);
 
 struct CalibrationRun {
   // The closed form, when it succeeded (closed_form_message says why not).

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "estimation/dataset/json_emit.h"
+
 namespace activecal {
 namespace {
 
@@ -91,6 +93,50 @@ TEST(YamlReader, LargeFilesAreCheckedAsSmallOnes) {
     EXPECT_EQ(root.Required("name").String(), "a");
   });
   EXPECT_TRUE(read.ok()) << read.message();
+}
+
+// Files of 256 KiB or more whose bulk is one top-level block list are built
+// in two halves (the list split at an item): the tree is the one the whole
+// text gives, whatever the list's indentation, comments or flow items, and
+// texts it cannot split exactly (anchors, tags, another document) are read
+// whole.
+TEST(YamlReader, ASplitLargeListReadsAsTheWholeText) {
+  const auto dataset_like = [](const std::string& indent, int items) {
+    std::string t = "format: activecal-dataset/1\nname: \"big\"\ncamera:\n  image_size: [1920, 1200]\n";
+    t += "observations: # the bulk\n";
+    for (int i = 0; i < items; ++i) {
+      t += indent + "- station: " + std::to_string(i % 3) + "\n";
+      if (i % 7 == 0) t += "# a comment at column 0\n\n";
+      t += indent + "  points:\n";
+      for (int k = 0; k < 4; ++k) t += indent + "    - {id: " + std::to_string(k) + ", uv: [1.5, 2.25]}\n";
+      t += indent + "  joints: [0.1,\n" + indent + "    0.2, 0.3]\n";
+    }
+    return t + "stations:\n  - [0, 0, 0]\n  - [1, 0, 0.5]\nrobot: {base: planar}\n";
+  };
+  for (const std::string& indent : {std::string(""), std::string("  ")}) {
+    const std::string text = dataset_like(indent, 1500);
+    ASSERT_GT(text.size(), 256u * 1024u);
+    const YAML::Node whole = YAML::Load(text);
+    const StatusOr<bool> same = yaml::Guarded<bool>("t.yaml", [&] {
+      const YAML::Node split = yaml::ParseText(text, "t.yaml");
+      EXPECT_EQ(ToJson(split), ToJson(whole));
+      EXPECT_EQ(split["observations"].size(), 1500u);
+      return true;
+    });
+    EXPECT_TRUE(same.ok()) << same.message();
+  }
+  // Anchors and aliases, tags, a second document: read whole, refused as before.
+  const std::string base = dataset_like("  ", 1500);
+  const std::string anchored = base + "extra: &a [1, 2]\nagain: *a\n";
+  EXPECT_TRUE(ParseOnly(anchored).ok());
+  const StatusOr<bool> tagged = yaml::Guarded<bool>("t.yaml", [&] {
+    EXPECT_EQ(yaml::ParseText(base + "tag: !!str 5\n", "t.yaml")["tag"].Tag(), "tag:yaml.org,2002:str");
+    return true;
+  });
+  EXPECT_TRUE(tagged.ok());
+  ExpectError(ParseOnly(base + "---\nb: 1\n"), "more than one YAML document");
+  ExpectError(ParseOnly(base + "observations: []\n"), "observations: duplicate key");
+  ExpectError(ParseOnly(base + "bad: [1, 2\n"), "malformed YAML at line");
 }
 
 TEST(YamlReader, IntegersAndNumbersAreDecimal) {
