@@ -1,5 +1,7 @@
 #include "estimation/refine/calibration.h"
 
+#include <utility>
+
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
@@ -70,6 +72,16 @@ double StationSpread(const RefineSummary& s, double sigma_px, int* station) {
   return worst;
 }
 
+namespace {
+
+std::pair<double, int> WorstStation(const RefineSummary& s, double sigma_px) {
+  int station = -1;
+  const double spread = StationSpread(s, sigma_px, &station);
+  return {spread, station};
+}
+
+}  // namespace
+
 bool CredibleResult(const Dataset& dataset, const RefineResult& result, double sigma_px, std::string* why) {
   const RefineSummary& s = result.summary;
   std::ostringstream w;
@@ -82,9 +94,8 @@ bool CredibleResult(const Dataset& dataset, const RefineResult& result, double s
       << sigma_px;
   } else if (features > 0 && s.outliers.size() > kOutlierFractionWarn * features) {
     w << s.outliers.size() << " of " << features << " features are outliers";
-  } else if (int station = -1; StationSpread(s, sigma_px, &station) > kFlatStationFraction) {
-    w << "station " << station << "'s position is uncertain to "
-      << std::to_string(100.0 * StationSpread(s, sigma_px, &station)).substr(0, 4)
+  } else if (const auto [spread, station] = WorstStation(s, sigma_px); spread > kFlatStationFraction) {
+    w << "station " << station << "'s position is uncertain to " << std::to_string(100.0 * spread).substr(0, 4)
       << " % of its distance to the landmark (above " << 100.0 * kFlatStationFraction
       << " %: the cost may have several minima)";
   }
