@@ -10,6 +10,7 @@ add_library(activecal_dataset
   image_codec.cc
   input_guard.cc
   json_emit.cc
+  plain_yaml.cc
   pose_formats.cc
   section_readers.cc
   strict_number.cc

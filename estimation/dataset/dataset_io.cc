@@ -117,9 +117,11 @@ LandmarkSection ParseLandmarkTarget(const Node& node, const Rigid3d& world_from_
   if (node.OptionalList("spheres").ListSize() > 0) {
     Fail(Join(node.path(), "spheres"), "not allowed beside landmark.target (a target has no spheres)");
   }
-  // Segments listed without points refer to the target's points.
-  YAML::Node copy = YAML::Clone(node.yaml());
-  if (!copy["points"] || node.OptionalList("points").ListSize() == 0) {
+  // Segments listed without points refer to the target's points (the
+  // section read again with them filled in).
+  std::optional<Node> filled;
+  if (!node.Optional("points") || node.OptionalList("points").ListSize() == 0) {
+    YAML::Node copy = YAML::Clone(node.yaml());
     YAML::Node points(YAML::NodeType::Sequence);
     for (const Eigen::Vector3d& p : expanded.points) {
       YAML::Node xyz(YAML::NodeType::Sequence);
@@ -127,8 +129,9 @@ LandmarkSection ParseLandmarkTarget(const Node& node, const Rigid3d& world_from_
       points.push_back(xyz);
     }
     copy["points"] = points;
+    filled.emplace(copy, node.path());
   }
-  LandmarkSection listed = ParseLandmark(Node(copy, node.path()), ctx, /*with_target=*/false);
+  LandmarkSection listed = ParseLandmark(filled ? *filled : node, ctx, /*with_target=*/false);
   const auto mismatch = [&](const char* what) {
     Fail(Join(node.path(), what), std::string("differs from the expansion of landmark.target (") +
                                       TargetTypeName(target.type) + "); give the target alone or its exact " +
@@ -466,13 +469,13 @@ GroundTruth ParseGroundTruthRoot(const Node& root, const Dataset& dataset, PoseR
     const Node s = stations[i];
     if (truth.base == BaseType::kPlanar) {
       if (!s.IsSequence()) {
-        Fail(s.path(), "expected [x, y, theta] (the dataset's base is planar), got " + Describe(s.yaml()));
+        Fail(s.path(), "expected [x, y, theta] (the dataset's base is planar), got " + Describe(s));
       }
       truth.planar_stations.push_back(s.PlanarPose());
     } else {
       if (!s.IsMap()) {
         Fail(s.path(), "expected {rotation, translation} as world_from_base (the dataset's base is "
-                       "spatial), got " + Describe(s.yaml()));
+                       "spatial), got " + Describe(s));
       }
       truth.spatial_stations.push_back(poses.Read(s));
     }
@@ -839,7 +842,7 @@ std::vector<std::string> UnknownDatasetKeys(const std::string& dir) {
   const std::optional<std::string> path = FindFile(dir, "dataset");
   if (!path) return {};
   StatusOr<std::vector<std::string>> keys = Guarded<std::vector<std::string>>(
-      *path, [&]() { return UnknownKeysOf(yaml::LoadFile(*path).yaml()); });
+      *path, [&]() { return UnknownKeysOf(yaml::ParseText(yaml::ReadText(*path), *path)); });
   return keys.ok() ? *keys : std::vector<std::string>{};
 }
 
@@ -868,7 +871,7 @@ Status WriteDataset(const Dataset& dataset, const std::string& dir) {
   ctx.options.check_images = false;
   ctx.urdf_text = dataset.robot.model.arm.is_urdf() ? &dataset.robot.urdf_xml : nullptr;
   StatusOr<Dataset> check = Guarded<Dataset>(path, [&]() {
-    return ParseDatasetRoot(Node(yaml::ParseText(*text, path), ""), ctx);
+    return ParseDatasetRoot(yaml::ParseDocument(*text, path), ctx);
   });
   if (!check.ok()) return Status::Error("refusing to write an invalid dataset: " + check.message());
   // A URDF named relative to the folder goes with it (its text is part of
@@ -897,7 +900,7 @@ Status WriteGroundTruth(const GroundTruth& truth, const std::string& dir) {
   stub.stations.resize(truth.num_stations());
   StatusOr<GroundTruth> check = Guarded<GroundTruth>(path, [&]() {
     PoseReader poses;
-    return ParseGroundTruthRoot(Node(yaml::ParseText(*text, path), ""), stub, poses);
+    return ParseGroundTruthRoot(yaml::ParseDocument(*text, path), stub, poses);
   });
   if (!check.ok()) {
     return Status::Error("refusing to write invalid ground truth: " + check.message());

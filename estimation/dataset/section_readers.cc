@@ -40,7 +40,7 @@ Eigen::Quaterniond ParsePoseRotation(const Node& node, std::string* warning) {
   if (given > 1) Fail(node.path(), "give exactly one of rotation, quaternion_wxyz and quaternion_xyzw");
   if (rotation) {
     const std::string expected = "expected a 3x3 rotation [[r11, r12, r13], [r21, ...], [r31, ...]]";
-    if (!rotation.IsSequence()) Fail(rotation.path(), expected + ", got " + yaml::Describe(rotation.yaml()));
+    if (!rotation.IsSequence()) Fail(rotation.path(), expected + ", got " + yaml::Describe(rotation));
     if (rotation.size() != 3) Fail(rotation.path(), expected + ", got " + yaml::Plural(rotation.size(), "row"));
     Eigen::Matrix3d r;
     for (size_t i = 0; i < 3; ++i) r.row(static_cast<Eigen::Index>(i)) = rotation[i].Vector3();

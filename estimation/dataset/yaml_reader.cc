@@ -78,33 +78,132 @@ std::string Plural(size_t n, const char* word) {
 Node::Node(YAML::Node node, std::string path, NonFinite non_finite)
     : node_(node), path_(std::move(path)), non_finite_(non_finite) {}
 
+Node::Node(std::shared_ptr<const PlainTree> tree, uint32_t index, std::string path, NonFinite non_finite)
+    : tree_(std::move(tree)), index_(index), path_(std::move(path)), non_finite_(non_finite) {}
+
+YAML::Node Node::yaml() const { return tree_ ? ToYamlCpp(*tree_, index_) : node_; }
+
+YAML::NodeType::value Node::Type() const {
+  if (!tree_) return node_.Type();
+  switch (tree_->at(index_).kind) {
+    case PlainNode::Kind::kNull:
+      return YAML::NodeType::Null;
+    case PlainNode::Kind::kScalar:
+      return YAML::NodeType::Scalar;
+    case PlainNode::Kind::kSequence:
+      return YAML::NodeType::Sequence;
+    case PlainNode::Kind::kMap:
+      return YAML::NodeType::Map;
+  }
+  return YAML::NodeType::Undefined;
+}
+
+const std::string& Node::Scalar() const {
+  if (!tree_) return node_.Scalar();
+  static const std::string kEmpty;  // yaml-cpp's Scalar() of a collection or null
+  const PlainNode& n = tree_->at(index_);
+  return n.kind == PlainNode::Kind::kScalar ? n.scalar : kEmpty;
+}
+
+size_t Node::size() const {
+  if (!tree_) return node_.size();
+  const PlainNode& n = tree_->at(index_);
+  if (n.kind == PlainNode::Kind::kSequence) return n.children.size();
+  if (n.kind == PlainNode::Kind::kMap) return n.children.size() / 2;
+  return 0;
+}
+
+std::string Node::Describe() const {
+  switch (Type()) {
+    case YAML::NodeType::Undefined:
+    case YAML::NodeType::Null:
+      return "nothing";
+    case YAML::NodeType::Scalar:
+      return "'" + Printable(Scalar()) + "'";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a mapping";
+  }
+  return "something else";
+}
+
+namespace {
+
+// What yaml-cpp's const operator[] gives for a key a node does not have: a
+// node that is not there, whose use throws YAML::InvalidNode naming the key.
+template <typename Key>
+YAML::Node Missing(const Key& key) {
+  const YAML::Node empty(YAML::NodeType::Map);
+  return empty[key];
+}
+
+}  // namespace
+
+Node Node::ByKey(const char* key, std::string path) const {
+  if (!tree_) return Child(node_[key], std::move(path));
+  const PlainNode& n = tree_->at(index_);
+  switch (n.kind) {
+    case PlainNode::Kind::kMap:
+      if (const std::optional<uint32_t> child = tree_->Find(index_, key)) {
+        return Node(tree_, *child, std::move(path), non_finite_);
+      }
+      return Child(Missing(key), std::move(path));
+    case PlainNode::Kind::kNull:
+    case PlainNode::Kind::kSequence:
+      return Child(Missing(key), std::move(path));
+    case PlainNode::Kind::kScalar:
+      break;
+  }
+  // yaml-cpp throws here (BadSubscript): let it.
+  const YAML::Node converted = yaml();
+  return Child(converted[key], std::move(path));
+}
+
+Node Node::ByIndex(size_t i, std::string path) const {
+  if (!tree_) return Child(node_[i], std::move(path));
+  const PlainNode& n = tree_->at(index_);
+  switch (n.kind) {
+    case PlainNode::Kind::kSequence:
+      if (i < n.children.size()) return Node(tree_, n.children[i], std::move(path), non_finite_);
+      return Child(Missing(i), std::move(path));
+    case PlainNode::Kind::kNull:
+      return Child(Missing(i), std::move(path));
+    case PlainNode::Kind::kScalar:  // yaml-cpp throws (BadSubscript)
+    case PlainNode::Kind::kMap:     // yaml-cpp looks for a key that reads as i
+      break;
+  }
+  const YAML::Node converted = yaml();
+  return Child(converted[i], std::move(path));
+}
+
 void Node::RequireMap() const {
-  if (node_.IsMap()) return;
-  if (path_.empty()) Fail("", "expected a mapping at the top level, got " + Describe(node_));
-  Fail(path_, "expected a mapping, got " + Describe(node_));
+  if (IsMap()) return;
+  if (path_.empty()) Fail("", "expected a mapping at the top level, got " + Describe());
+  Fail(path_, "expected a mapping, got " + Describe());
 }
 
 void Node::RequireSequence() const {
-  if (!node_.IsSequence()) Fail(path_, "expected a list, got " + Describe(node_));
+  if (!IsSequence()) Fail(path_, "expected a list, got " + Describe());
 }
 
 void Node::RequireLength(size_t n, const std::string& expected) const {
-  if (!node_.IsSequence()) Fail(path_, expected + ", got " + Describe(node_));
-  if (node_.size() != n) Fail(path_, expected + ", got " + std::to_string(node_.size()));
+  if (!IsSequence()) Fail(path_, expected + ", got " + Describe());
+  if (size() != n) Fail(path_, expected + ", got " + std::to_string(size()));
 }
 
 Node Node::Required(const char* key) const {
   RequireMap();
-  const YAML::Node child = node_[key];
-  if (!child) Fail(Join(path_, key), "missing required key");
-  return Child(child, Join(path_, key));
+  Node child = ByKey(key, Join(path_, key));
+  if (!child) Fail(child.path(), "missing required key");
+  return child;
 }
 
-Node Node::Optional(const char* key) const { return Child(node_[key], Join(path_, key)); }
+Node Node::Optional(const char* key) const { return ByKey(key, Join(path_, key)); }
 
 bool Node::Has(const char* key) const {
-  if (!node_ || !node_.IsMap()) return false;
-  const YAML::Node child = node_[key];
+  if (!*this || !IsMap()) return false;
+  const Node child = ByKey(key, "");
   return child && !child.IsNull();
 }
 
@@ -114,54 +213,54 @@ Node Node::OptionalList(const char* key) const {
   return list;
 }
 
-size_t Node::ListSize() const { return (node_ && node_.IsSequence()) ? node_.size() : 0; }
+size_t Node::ListSize() const { return (*this && IsSequence()) ? size() : 0; }
 
 size_t Node::Size() const {
   RequireSequence();
-  return node_.size();
+  return size();
 }
 
-Node Node::operator[](size_t i) const { return Child(node_[i], Index(path_, i)); }
+Node Node::operator[](size_t i) const { return ByIndex(i, Index(path_, i)); }
 
 // ---------------------------------------------------------------------------
 // Scalars.
 
-namespace {
-
 // A number, an integer or a boolean is a bare scalar: a quoted one ("0.5" in
 // JSON or YAML) is a string (datasets/FORMAT.md, Conventions: Numbers), and
 // so is one with an explicit tag (!!str 5; yaml-cpp gives plain scalars the
-// tag "?" and quoted ones "!").
-void RequireBareScalar(const YAML::Node& node, const std::string& path, const std::string& expected) {
-  if (!node.IsScalar()) Fail(path, expected + ", got " + Describe(node));
-  if (node.Tag() == "!") Fail(path, expected + ", got the string " + Describe(node));
-  if (node.Tag() != "?" && !node.Tag().empty()) {
-    Fail(path, expected + ", got " + Describe(node) + " tagged " + Printable(node.Tag()));
+// tag "?" and quoted ones "!"; a plain tree has no tags).
+void Node::RequireBareScalar(const std::string& expected) const {
+  if (Type() != YAML::NodeType::Scalar) Fail(path_, expected + ", got " + Describe());
+  if (tree_) {
+    if (tree_->at(index_).quoted) Fail(path_, expected + ", got the string " + Describe());
+    return;
+  }
+  if (node_.Tag() == "!") Fail(path_, expected + ", got the string " + Describe());
+  if (node_.Tag() != "?" && !node_.Tag().empty()) {
+    Fail(path_, expected + ", got " + Describe() + " tagged " + Printable(node_.Tag()));
   }
 }
 
-}  // namespace
-
 double Node::Number() const {
-  RequireBareScalar(node_, path_, "expected a number");
+  RequireBareScalar("expected a number");
   double v = 0.0;
-  const NumberSyntax syntax = ParseDecimalNumber(node_.Scalar(), &v);
+  const NumberSyntax syntax = ParseDecimalNumber(Scalar(), &v);
   switch (syntax) {
     case NumberSyntax::kOk:
       return v;
     case NumberSyntax::kNaN:
     case NumberSyntax::kInf:
-      if (non_finite_ == NonFinite::kMustBeFinite) Fail(path_, "must be finite, got " + Describe(node_));
+      if (non_finite_ == NonFinite::kMustBeFinite) Fail(path_, "must be finite, got " + Describe());
       Fail(path_, syntax == NumberSyntax::kNaN ? "NaN is not allowed (every number must be finite)"
                                                : "Inf is not allowed (every number must be finite)");
     case NumberSyntax::kOutOfRange:
-      Fail(path_, "number out of range of a double: " + Describe(node_));
+      Fail(path_, "number out of range of a double: " + Describe());
     case NumberSyntax::kLeadingZero:
-      Fail(path_, NumberSyntaxMessage(syntax, node_.Scalar(), "number"));
+      Fail(path_, NumberSyntaxMessage(syntax, Scalar(), "number"));
     case NumberSyntax::kNotANumber:
       break;
   }
-  Fail(path_, "not a number: " + Describe(node_));
+  Fail(path_, "not a number: " + Describe());
 }
 
 double Node::PositiveNumber() const {
@@ -177,28 +276,28 @@ double Node::NonNegativeNumber() const {
 }
 
 int Node::Integer() const {
-  RequireBareScalar(node_, path_, "expected an integer");
+  RequireBareScalar("expected an integer");
   int64_t v = 0;
-  const NumberSyntax syntax = ParseDecimalInteger(node_.Scalar(), &v);
-  if (syntax == NumberSyntax::kLeadingZero) Fail(path_, NumberSyntaxMessage(syntax, node_.Scalar(), "integer"));
+  const NumberSyntax syntax = ParseDecimalInteger(Scalar(), &v);
+  if (syntax == NumberSyntax::kLeadingZero) Fail(path_, NumberSyntaxMessage(syntax, Scalar(), "integer"));
   if (syntax == NumberSyntax::kOutOfRange || (syntax == NumberSyntax::kOk && (v < INT32_MIN || v > INT32_MAX))) {
-    Fail(path_, "integer out of range: " + Describe(node_));
+    Fail(path_, "integer out of range: " + Describe());
   }
-  if (syntax != NumberSyntax::kOk) Fail(path_, "not an integer: " + Describe(node_));
+  if (syntax != NumberSyntax::kOk) Fail(path_, "not an integer: " + Describe());
   return static_cast<int>(v);
 }
 
 bool Node::Bool() const {
-  RequireBareScalar(node_, path_, "expected true or false");
-  const std::string& s = node_.Scalar();
+  RequireBareScalar("expected true or false");
+  const std::string& s = Scalar();
   if (s == "true" || s == "True" || s == "TRUE") return true;
   if (s == "false" || s == "False" || s == "FALSE") return false;
-  Fail(path_, "expected true or false, got " + Describe(node_));
+  Fail(path_, "expected true or false, got " + Describe());
 }
 
 std::string Node::String() const {
-  if (!node_.IsScalar()) Fail(path_, "expected a string, got " + Describe(node_));
-  return node_.Scalar();
+  if (Type() != YAML::NodeType::Scalar) Fail(path_, "expected a string, got " + Describe());
+  return Scalar();
 }
 
 int Node::Id(size_t count, const char* what, const char* owner) const {
@@ -233,8 +332,8 @@ Eigen::Vector3d Node::Vector3() const { return Numbers(3); }
 
 Eigen::Matrix3d Node::Rotation() const {
   const std::string expected = "expected a 3x3 rotation [[r11, r12, r13], [r21, ...], [r31, ...]]";
-  if (!node_.IsSequence()) Fail(path_, expected + ", got " + Describe(node_));
-  if (node_.size() != 3) Fail(path_, expected + ", got " + Plural(node_.size(), "row"));
+  if (!IsSequence()) Fail(path_, expected + ", got " + Describe());
+  if (size() != 3) Fail(path_, expected + ", got " + Plural(size(), "row"));
   Eigen::Matrix3d r;
   for (size_t i = 0; i < 3; ++i) r.row(static_cast<Eigen::Index>(i)) = (*this)[i].Vector3();
   const double error = OrthonormalityError(r);
@@ -253,19 +352,19 @@ Rigid3d Node::Pose() const {
 }
 
 Pose2d Node::PlanarPose() const {
-  if (!node_.IsSequence()) Fail(path_, "expected [x, y, theta], got " + Describe(node_));
+  if (!IsSequence()) Fail(path_, "expected [x, y, theta], got " + Describe());
   const Eigen::VectorXd v = Numbers(3, "x, y, theta");
   return Pose2d{v[0], v[1], v[2]};
 }
 
 int Node::Distortion(std::array<double, 5>* out) const {
-  if (!node_.IsSequence() || (node_.size() != 2 && node_.size() != 5)) {
+  if (!IsSequence() || (size() != 2 && size() != 5)) {
     Fail(path_, "expected 2 numbers (k1, k2) or 5 (k1, k2, p1, p2, k3), got " +
-                    (node_.IsSequence() ? std::to_string(node_.size()) : Describe(node_)));
+                    (IsSequence() ? std::to_string(size()) : Describe()));
   }
   out->fill(0.0);
-  for (size_t i = 0; i < node_.size(); ++i) (*out)[i] = (*this)[i].Number();
-  return static_cast<int>(node_.size());
+  for (size_t i = 0; i < size(); ++i) (*out)[i] = (*this)[i].Number();
+  return static_cast<int>(size());
 }
 
 // ---------------------------------------------------------------------------
@@ -629,8 +728,15 @@ YAML::Node ParseText(const std::string& text, const std::string& path) {
   }
 }
 
+Node ParseDocument(const std::string& text, const std::string& path, NonFinite non_finite) {
+  if (std::optional<PlainTree> tree = ParsePlain(text)) {
+    return Node(std::make_shared<const PlainTree>(std::move(*tree)), 0, "", non_finite);
+  }
+  return Node(ParseText(text, path), "", non_finite);
+}
+
 Node LoadFile(const std::string& path, NonFinite non_finite, InputKind kind) {
-  return Node(ParseText(ReadText(path, kind), path), "", non_finite);
+  return ParseDocument(ReadText(path, kind), path, non_finite);
 }
 
 }  // namespace activecal::yaml

@@ -12,7 +12,11 @@
 // library may throw, so that no exception leaves a library's readers.
 //
 // Files come through the input guard (estimation/dataset/input_guard.h:
-// regular files within a size limit) and a pass over the parser's events
+// regular files within a size limit). Text in the plain subset that tools
+// write is read by our own parser into a compact tree
+// (estimation/dataset/plain_yaml.h, which says what it accepts); a Node reads
+// it exactly as it reads yaml-cpp's. Any other text, and every text with a
+// mistake in it, goes to yaml-cpp, through a pass over the parser's events
 // that must accept the file before its tree is used (a large file's tree is
 // built beside it, on a second thread): a key given twice in one mapping is
 // refused (yaml-cpp would keep the first silently), so are a second YAML
@@ -26,6 +30,7 @@
 #include <array>
 #include <cstddef>
 #include <exception>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -34,6 +39,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "estimation/dataset/input_guard.h"
+#include "estimation/dataset/plain_yaml.h"
 #include "estimation/dataset/strict_number.h"
 #include "geometry/rigid3.h"
 #include "geometry/status.h"
@@ -68,20 +74,30 @@ std::string Plural(size_t n, const char* word);
 enum class NonFinite { kNotAllowed, kMustBeFinite };
 
 // A node and its key path. Children inherit the path and the NonFinite rule.
-// Every reader fails with ParseError{path, reason}.
+// Every reader fails with ParseError{path, reason}. The node is yaml-cpp's or
+// a plain tree's (plain_yaml.h); both read the same, the same text giving the
+// same values and the same messages, including yaml-cpp's own exceptions
+// for what yaml-cpp refuses (a key looked up in a scalar, a node used after a
+// missing key), which a plain tree's node raises by handing the operation to
+// yaml-cpp.
 class Node {
  public:
   Node(YAML::Node node, std::string path, NonFinite non_finite = NonFinite::kNotAllowed);
+  Node(std::shared_ptr<const PlainTree> tree, uint32_t index, std::string path,
+       NonFinite non_finite = NonFinite::kNotAllowed);
 
-  const YAML::Node& yaml() const { return node_; }
+  // As a yaml-cpp node (a plain tree's node converted: a copy).
+  YAML::Node yaml() const;
   const std::string& path() const { return path_; }
 
   // Present in the file (a null value is present).
-  explicit operator bool() const { return static_cast<bool>(node_); }
-  bool IsNull() const { return node_.IsNull(); }
-  bool IsMap() const { return node_.IsMap(); }
-  bool IsSequence() const { return node_.IsSequence(); }
-  size_t size() const { return node_.size(); }
+  explicit operator bool() const { return tree_ != nullptr || static_cast<bool>(node_); }
+  bool IsNull() const { return Type() == YAML::NodeType::Null; }
+  bool IsMap() const { return Type() == YAML::NodeType::Map; }
+  bool IsSequence() const { return Type() == YAML::NodeType::Sequence; }
+  size_t size() const;
+  // What the node is, as Describe(YAML::Node) says it.
+  std::string Describe() const;
 
   // "expected a mapping, got X" (at the top level: "expected a mapping at the
   // top level, got X"); "expected a list, got X".
@@ -139,11 +155,23 @@ class Node {
 
  private:
   Node Child(YAML::Node node, std::string path) const { return Node(node, std::move(path), non_finite_); }
+  // yaml-cpp's NodeType (a yaml-cpp node after a missing key throws, as
+  // yaml-cpp does).
+  YAML::NodeType::value Type() const;
+  const std::string& Scalar() const;
+  // this[key] and this[i] as yaml-cpp's const operator[] gives them.
+  Node ByKey(const char* key, std::string path) const;
+  Node ByIndex(size_t i, std::string path) const;
+  void RequireBareScalar(const std::string& expected) const;
 
-  YAML::Node node_;
+  YAML::Node node_;                         // when tree_ is null
+  std::shared_ptr<const PlainTree> tree_;  // else this node is tree_->at(index_)
+  uint32_t index_ = 0;
   std::string path_;
   NonFinite non_finite_;
 };
+
+inline std::string Describe(const Node& node) { return node.Describe(); }
 
 // The top-level `format` key must be `expected`.
 void CheckFormat(const Node& root, const char* expected);
@@ -156,7 +184,10 @@ std::string ReadText(const std::string& path, InputKind kind = InputKind::kDatas
 // after the event pass described above; a syntax error or a duplicate key
 // names its line and column.
 YAML::Node ParseText(const std::string& text, const std::string& path);
-// ParseText(ReadText(path, kind)) as the top-level node, key path "".
+// The top-level node of `text`: a plain tree's where the text is in the
+// plain subset (plain_yaml.h), else ParseText's.
+Node ParseDocument(const std::string& text, const std::string& path, NonFinite non_finite = NonFinite::kNotAllowed);
+// ParseDocument(ReadText(path, kind), path) (key path "").
 Node LoadFile(const std::string& path, NonFinite non_finite = NonFinite::kNotAllowed,
               InputKind kind = InputKind::kDataset);
 
