@@ -3,9 +3,51 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
 #include <ceres/covariance.h>
 
+#include "estimation/refine/information.h"
+
 namespace activecal {
+
+std::optional<Eigen::MatrixXd> NormalEquationsCovariance(BundleProblem* bp) {
+  const MeasurementModel& m = bp->options().measurement;
+  for (const LossSpec& l : {m.point_loss, m.segment_loss, m.conic_loss}) {
+    if (l.type != LossType::kNone) return std::nullopt;
+  }
+  const int n = static_cast<int>(bp->columns().size());
+  if (n == 0 || n > kNormalEquationsMaxColumns) return std::nullopt;
+  auto jacobian = WhitenedJacobian(bp);
+  if (!jacobian.ok()) return std::nullopt;
+  const ceres::CRSMatrix& j = *jacobian;
+  // J^T J, its upper triangle row by row, then mirrored.
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n, n);
+  for (int r = 0; r < j.num_rows; ++r) {
+    for (int a = j.rows[r]; a < j.rows[r + 1]; ++a) {
+      const int ca = j.cols[a];
+      const double va = j.values[a];
+      for (int b = j.rows[r]; b < j.rows[r + 1]; ++b) {
+        const int cb = j.cols[b];
+        if (cb >= ca) h(ca, cb) += va * j.values[b];
+      }
+    }
+  }
+  h.triangularView<Eigen::StrictlyLower>() = h.transpose().triangularView<Eigen::StrictlyLower>();
+  // Columns scaled to a unit diagonal: the condition is then unit-free.
+  Eigen::VectorXd d(n);
+  for (int c = 0; c < n; ++c) {
+    if (!(h(c, c) > 0.0) || !std::isfinite(h(c, c))) return std::nullopt;  // an empty column
+    d[c] = 1.0 / std::sqrt(h(c, c));
+  }
+  const Eigen::MatrixXd scaled = d.asDiagonal() * h * d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
+  if (eig.info() != Eigen::Success) return std::nullopt;
+  const Eigen::VectorXd& lambda = eig.eigenvalues();  // ascending
+  if (!(lambda[0] > 0.0) || !(lambda[n - 1] <= kNormalEquationsMaxCondition * lambda[0])) return std::nullopt;
+  const Eigen::MatrixXd& v = eig.eigenvectors();
+  const Eigen::MatrixXd inverse = v * lambda.cwiseInverse().asDiagonal() * v.transpose();
+  return Eigen::MatrixXd(d.asDiagonal() * inverse * d.asDiagonal());
+}
 
 void ComputeCovariance(BundleProblem* bp, RefineSummary* summary) {
   ceres::Covariance::Options co;
@@ -23,7 +65,8 @@ void ComputeCovariance(BundleProblem* bp, RefineSummary* summary) {
     summary->covariance_message = "no free parameters";
     return;
   }
-  if (!covariance.Compute(pairs, &bp->problem())) {
+  const std::optional<Eigen::MatrixXd> dense = NormalEquationsCovariance(bp);
+  if (!dense && !covariance.Compute(pairs, &bp->problem())) {
     summary->covariance_message =
         "covariance not computed: the Jacobian is rank deficient at the solution";
     return;
@@ -36,7 +79,11 @@ void ComputeCovariance(BundleProblem* bp, RefineSummary* summary) {
   for (size_t b = 0; b < blocks.size(); ++b) {
     const int size = bp->problem().ParameterBlockTangentSize(blocks[b]);
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(size, size);
-    covariance.GetCovarianceBlockInTangentSpace(blocks[b], blocks[b], c.data());
+    if (dense) {
+      c = dense->block(column, column, size, size);
+    } else {
+      covariance.GetCovarianceBlockInTangentSpace(blocks[b], blocks[b], c.data());
+    }
     for (int i = 0; i < size; ++i, ++column) {
       summary->column_names.push_back(bp->columns()[column].name);
       summary->column_sigmas[column] = std::sqrt(std::max(0.0, c(i, i)));

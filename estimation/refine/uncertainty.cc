@@ -4,11 +4,13 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include <ceres/covariance.h>
 
+#include "estimation/refine/covariance.h"
 #include "estimation/refine/problem.h"
 #include "kinematics/urdf_chain.h"
 
@@ -170,9 +172,19 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
     for (int c = 0; c < block_size[b]; ++c) global_columns.push_back(block_offset[b] + c);
   Eigen::MatrixXd global_cov = Eigen::MatrixXd::Zero(global_columns.size(), global_columns.size());
   std::map<int, Eigen::MatrixXd> station_cov;
+  // The normal equations' where they are as exact (covariance.h), else
+  // SPARSE_QR's.
+  const std::optional<Eigen::MatrixXd> dense = blocks.empty() ? std::nullopt : NormalEquationsCovariance(&bp);
+  const auto block_of = [&](int a, int b, Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>* c) {
+    if (dense) {
+      *c = dense->block(block_offset[a], block_offset[b], block_size[a], block_size[b]);
+    } else {
+      covariance.GetCovarianceBlockInTangentSpace(blocks[a], blocks[b], c->data());
+    }
+  };
   if (blocks.empty()) {
     out.covariance_message = "no free parameters";
-  } else if (!covariance.Compute(pairs, &bp.problem())) {
+  } else if (!dense && !covariance.Compute(pairs, &bp.problem())) {
     out.covariance_message = "covariance not computed: the Jacobian is rank deficient at the solution";
   } else {
     out.has_covariance = true;
@@ -185,7 +197,7 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
       for (size_t j = i; j < globals.size(); ++j) {
         const int a = globals[i], b = globals[j];
         Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(block_size[a], block_size[b]);
-        covariance.GetCovarianceBlockInTangentSpace(blocks[a], blocks[b], c.data());
+        block_of(a, b, &c);
         global_cov.block(global_start[a], global_start[b], block_size[a], block_size[b]) = c;
         global_cov.block(global_start[b], global_start[a], block_size[b], block_size[a]) = c.transpose();
       }
@@ -195,7 +207,7 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
       const int k = bp.free_block_station()[b];
       if (k < 0) continue;
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(block_size[b], block_size[b]);
-      covariance.GetCovarianceBlockInTangentSpace(blocks[b], blocks[b], c.data());
+      block_of(static_cast<int>(b), static_cast<int>(b), &c);
       station_cov[k] = Eigen::MatrixXd(c) * noise.variance_factor;
     }
   }
