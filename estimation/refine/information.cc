@@ -214,7 +214,7 @@ StatusOr<InformationResult> ComputeInformation(BundleProblem* bp) {
     }
     // A tall J's SVD through its QR (J = Q R: the same singular values and
     // right vectors, R's SVD is n x n; Householder QR is backward stable,
-    // so nothing of the condition is lost): 5x faster than the SVD of J
+    // so nothing of the condition is lost): 3x faster than the SVD of J
     // itself on a 28-view, 408-corner board (22,848 rows).
     Eigen::MatrixXd a;
     if (js.rows() > js.cols()) {
