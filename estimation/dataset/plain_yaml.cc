@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <utility>
 
 #include "estimation/dataset/input_guard.h"
@@ -9,10 +10,10 @@
 namespace activecal::yaml {
 
 std::optional<uint32_t> PlainTree::Find(uint32_t map, const char* key) const {
-  const PlainNode& m = at(map);
-  for (size_t i = 0; i + 1 < m.children.size(); i += 2) {
-    const PlainNode& k = at(m.children[i]);
-    if (k.kind == PlainNode::Kind::kScalar && k.scalar == key) return m.children[i + 1];
+  const std::string_view name(key);
+  for (size_t i = 0; i + 1 < at(map).size; i += 2) {
+    const uint32_t k = Child(map, i);
+    if (at(k).kind == PlainNode::Kind::kScalar && Scalar(k) == name) return Child(map, i + 1);
   }
   return std::nullopt;
 }
@@ -28,7 +29,7 @@ bool NameStart(char c) {
 }
 bool NameChar(char c) { return NameStart(c) || c == '.' || c == '-'; }
 bool FlowPlainChar(char c) { return NameStart(c) || c == '.' || c == '-' || c == '+' || c == '~' || c == '/'; }
-bool IsNullText(const std::string& s) { return s == "~" || s == "null" || s == "Null" || s == "NULL"; }
+bool IsNullText(std::string_view s) { return s == "~" || s == "null" || s == "Null" || s == "NULL"; }
 
 // The subset's grammar (plain_yaml.h). Every function either consumes what
 // it reads or throws Decline; positions are byte offsets into the text.
@@ -36,7 +37,7 @@ class Parser {
  public:
   struct Decline {};
 
-  explicit Parser(const std::string& text) : t_(text), n_(text.size()) {}
+  explicit Parser(std::string text) : n_(text.size()) { tree_.text = std::move(text); }
 
   PlainTree Run() {
     // One node for about every separator: the tree is allocated once.
@@ -45,7 +46,10 @@ class Parser {
       if (!(c == '\n' || (c >= 0x20 && c <= 0x7e))) No();
       separators += c == ',' || c == ':' || c == '\n' || c == '[' || c == '{';
     }
+    // Offsets are 32-bit (the input guard's limit is far below).
+    if (n_ > std::numeric_limits<uint32_t>::max() / 2) No();
     tree_.nodes.reserve(std::min(separators, limits::kMaxYamlNodes));
+    tree_.children.reserve(std::min(separators, limits::kMaxYamlNodes));
     const size_t line = ContentLine(0);
     if (line == n_) No();  // only comments: yaml-cpp's null document
     const int ind = IndentAt(line);
@@ -74,12 +78,35 @@ class Parser {
     return static_cast<uint32_t>(tree_.nodes.size() - 1);
   }
 
-  uint32_t NewScalar(std::string text, bool quoted) {
-    if (!quoted && IsNullText(text)) return New(PlainNode::Kind::kNull);
+  // A scalar that is the document's bytes [begin, begin + size).
+  uint32_t NewScalar(size_t begin, size_t size, bool quoted) {
+    if (!quoted && IsNullText(std::string_view(t_).substr(begin, size))) return New(PlainNode::Kind::kNull);
     const uint32_t i = New(PlainNode::Kind::kScalar);
-    tree_.nodes[i].scalar = std::move(text);
+    tree_.nodes[i].begin = static_cast<uint32_t>(begin);
+    tree_.nodes[i].size = static_cast<uint32_t>(size);
     tree_.nodes[i].quoted = quoted;
     return i;
+  }
+  // A quoted scalar whose escapes changed its bytes: kept after the document.
+  uint32_t NewDecoded(const std::string& decoded) {
+    const size_t begin = tree_.text.size();
+    tree_.text += decoded;
+    const uint32_t i = New(PlainNode::Kind::kScalar);
+    tree_.nodes[i].begin = static_cast<uint32_t>(begin);
+    tree_.nodes[i].size = static_cast<uint32_t>(decoded.size());
+    tree_.nodes[i].quoted = true;
+    return i;
+  }
+
+  // A collection's children are gathered on pending_ as they are read (its
+  // nested collections have moved theirs out by then) and moved into
+  // tree_.children, one contiguous range, when it closes.
+  size_t Open() const { return pending_.size(); }
+  void Close(uint32_t node, size_t mark) {
+    tree_.nodes[node].begin = static_cast<uint32_t>(tree_.children.size());
+    tree_.nodes[node].size = static_cast<uint32_t>(pending_.size() - mark);
+    tree_.children.insert(tree_.children.end(), pending_.begin() + static_cast<std::ptrdiff_t>(mark), pending_.end());
+    pending_.resize(mark);
   }
 
   void Enter() {
@@ -87,16 +114,16 @@ class Parser {
   }
   void Leave() { --depth_; }
 
-  // A mapping's next key: refused where given before.
-  void AddKey(uint32_t map, uint32_t key) {
-    const PlainNode& k = tree_.nodes[key];
-    if (k.kind != PlainNode::Kind::kScalar) No();
-    const std::vector<uint32_t>& c = tree_.nodes[map].children;
-    if (c.size() / 2 >= kMaxPlainKeys) No();
-    for (size_t i = 0; i < c.size(); i += 2) {
-      if (tree_.nodes[c[i]].scalar == k.scalar) No();
+  // A mapping's next key (its keys so far: pending_ from `mark`, every
+  // other one): refused where given before.
+  void AddKey(size_t mark, uint32_t key) {
+    if (tree_.nodes[key].kind != PlainNode::Kind::kScalar) No();
+    if ((pending_.size() - mark) / 2 >= kMaxPlainKeys) No();
+    const std::string_view name = tree_.Scalar(key);
+    for (size_t i = mark; i < pending_.size(); i += 2) {
+      if (tree_.Scalar(pending_[i]) == name) No();
     }
-    tree_.nodes[map].children.push_back(key);
+    pending_.push_back(key);
   }
 
   // --- Lines.
@@ -204,20 +231,20 @@ class Parser {
     }
     while (e > v && t_[e - 1] == ' ') --e;
     *end = e;
-    return NewScalar(t_.substr(v, e - v), false);
+    return NewScalar(v, e - v, false);
   }
 
   uint32_t BlockMap(size_t key_pos, int col) {
     Enter();
     const uint32_t map = New(PlainNode::Kind::kMap);
+    const size_t mark = Open();
     size_t k = key_pos;
     while (true) {
       if (!KeyAt(k)) No();
       size_t e = k;
       while (NameChar(t_[e])) ++e;
-      std::string name = t_.substr(k, e - k);
-      if (IsNullText(name)) No();
-      AddKey(map, NewScalar(std::move(name), false));
+      if (IsNullText(std::string_view(t_).substr(k, e - k))) No();
+      AddKey(mark, NewScalar(k, e - k, false));
       size_t v = e + 1;
       while (At(v) == ' ') ++v;
       uint32_t value = 0;
@@ -227,7 +254,7 @@ class Parser {
       } else {
         value = InlineValue(v, col);
       }
-      tree_.nodes[map].children.push_back(value);
+      pending_.push_back(value);
       const size_t line = ContentLine(pos_);
       pos_ = line;
       if (line == n_) break;
@@ -236,6 +263,7 @@ class Parser {
       if (ind > col || IsDash(line + static_cast<size_t>(ind))) No();
       k = line + static_cast<size_t>(ind);
     }
+    Close(map, mark);
     Leave();
     return map;
   }
@@ -243,6 +271,7 @@ class Parser {
   uint32_t BlockSequence(size_t line, int s) {
     Enter();
     const uint32_t seq = New(PlainNode::Kind::kSequence);
+    const size_t mark = Open();
     size_t l = line;
     while (true) {
       const size_t dash = l + static_cast<size_t>(s);
@@ -259,7 +288,7 @@ class Parser {
       } else {
         item = InlineValue(v, s);
       }
-      tree_.nodes[seq].children.push_back(item);
+      pending_.push_back(item);
       const size_t next = ContentLine(pos_);
       pos_ = next;
       if (next == n_) break;
@@ -270,6 +299,7 @@ class Parser {
       if (!IsDash(next + static_cast<size_t>(s))) break;
       l = next;
     }
+    Close(seq, mark);
     Leave();
     return seq;
   }
@@ -280,6 +310,7 @@ class Parser {
   uint32_t Quoted(size_t* i) {
     const char q = t_[*i];
     std::string out;
+    bool changed = false;  // an escape or '' resolved: out differs from the bytes
     size_t p = *i + 1;
     while (true) {
       const char c = At(p);
@@ -287,6 +318,7 @@ class Parser {
       if (c == q) {
         if (q == '\'' && At(p + 1) == '\'') {
           out += '\'';
+          changed = true;
           p += 2;
           continue;
         }
@@ -305,14 +337,16 @@ class Parser {
           case 't': out += '\t'; break;
           default: No();
         }
+        changed = true;
         p += 2;
         continue;
       }
       out += c;
       ++p;
     }
+    const size_t begin = *i + 1;
     *i = p + 1;
-    return NewScalar(std::move(out), true);
+    return changed ? NewDecoded(out) : NewScalar(begin, p - begin, true);
   }
 
   // Spaces (and, where `multiline`, newlines) in flow context.
@@ -338,10 +372,10 @@ class Parser {
     if (e == *i) No();
     const char next = At(e);
     if (!(next == ' ' || next == '\n' || next == ',' || next == ']' || next == '}' || next == ':')) No();
-    std::string text = t_.substr(*i, e - *i);
-    if (text == "-") No();
+    if (e - *i == 1 && t_[*i] == '-') No();
+    const size_t begin = *i;
     *i = e;
-    return NewScalar(std::move(text), false);
+    return NewScalar(begin, e - begin, false);
   }
 
   uint32_t FlowValue(size_t* i, bool multiline) {
@@ -357,6 +391,7 @@ class Parser {
     const bool map = t_[*i] == '{';
     const char close = map ? '}' : ']';
     const uint32_t node = New(map ? PlainNode::Kind::kMap : PlainNode::Kind::kSequence);
+    const size_t mark = Open();
     size_t p = *i + 1;
     Space(&p, multiline);
     if (At(p) == close) {
@@ -366,7 +401,7 @@ class Parser {
         if (map) {
           const bool quoted_key = At(p) == '"' || At(p) == '\'';
           const uint32_t key = quoted_key ? Quoted(&p) : FlowPlain(&p);
-          AddKey(node, key);
+          AddKey(mark, key);
           Space(&p, /*multiline=*/false);  // an implicit key and its ':' share a line
           if (At(p) != ':') No();
           ++p;
@@ -375,7 +410,7 @@ class Parser {
           if (At(p) == ',' || At(p) == '}') No();  // an empty value
         }
         const uint32_t value = FlowValue(&p, multiline);
-        tree_.nodes[node].children.push_back(value);
+        pending_.push_back(value);
         Space(&p, multiline);
         if (At(p) == ',') {
           ++p;
@@ -391,22 +426,24 @@ class Parser {
       }
     }
     *i = p;
+    Close(node, mark);
     Leave();
     return node;
   }
 
-  const std::string& t_;
+  PlainTree tree_;                // declared first: t_ refers to its text
+  const std::string& t_ = tree_.text;  // the document (decoded scalars are appended after n_)
   const size_t n_;
+  std::vector<uint32_t> pending_;
   size_t pos_ = 0;  // block context: the start of the line to read next
   int depth_ = 0;
-  PlainTree tree_;
 };
 
 }  // namespace
 
-std::optional<PlainTree> ParsePlain(const std::string& text) {
+std::optional<PlainTree> ParsePlain(std::string text) {
   try {
-    return Parser(text).Run();
+    return Parser(std::move(text)).Run();
   } catch (const Parser::Decline&) {
     return std::nullopt;
   }
@@ -418,19 +455,19 @@ YAML::Node ToYamlCpp(const PlainTree& tree, uint32_t index) {
     case PlainNode::Kind::kNull:
       return YAML::Node(YAML::NodeType::Null);
     case PlainNode::Kind::kScalar: {
-      YAML::Node s(n.scalar);
+      YAML::Node s(std::string(tree.Scalar(index)));
       s.SetTag(n.quoted ? "!" : "?");
       return s;
     }
     case PlainNode::Kind::kSequence: {
       YAML::Node s(YAML::NodeType::Sequence);
-      for (uint32_t c : n.children) s.push_back(ToYamlCpp(tree, c));
+      for (size_t k = 0; k < n.size; ++k) s.push_back(ToYamlCpp(tree, tree.Child(index, k)));
       return s;
     }
     case PlainNode::Kind::kMap: {
       YAML::Node m(YAML::NodeType::Map);
-      for (size_t i = 0; i + 1 < n.children.size(); i += 2) {
-        m.force_insert(ToYamlCpp(tree, n.children[i]), ToYamlCpp(tree, n.children[i + 1]));
+      for (size_t k = 0; k + 1 < n.size; k += 2) {
+        m.force_insert(ToYamlCpp(tree, tree.Child(index, k)), ToYamlCpp(tree, tree.Child(index, k + 1)));
       }
       return m;
     }

@@ -36,6 +36,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -45,26 +46,35 @@ namespace activecal::yaml {
 // Deeper nesting is left to yaml-cpp (its own limit words the error).
 inline constexpr int kMaxPlainDepth = 200;
 
+// 12 bytes a node: a 730 kB dataset's tree is 2 MB (its first touch of
+// memory costs more than the parse).
 struct PlainNode {
   enum class Kind : uint8_t { kNull, kScalar, kSequence, kMap };
   Kind kind = Kind::kNull;
   bool quoted = false;  // a quoted scalar: a string, never a number
-  std::string scalar;   // kScalar: its text, escapes resolved
-  // kSequence: the items; kMap: key, value, key, value, ... in file order.
-  std::vector<uint32_t> children;
+  // kScalar: its text, PlainTree::text[begin, begin + size) (escapes
+  // resolved); kSequence: its items, PlainTree::children[begin, begin +
+  // size); kMap: key, value, key, value, ... there, in file order.
+  uint32_t begin = 0, size = 0;
 };
 
 // Node 0 is the document's root.
 struct PlainTree {
+  std::string text;  // the document, then the quoted scalars with escapes resolved
   std::vector<PlainNode> nodes;
+  std::vector<uint32_t> children;
 
   const PlainNode& at(uint32_t i) const { return nodes[i]; }
+  std::string_view Scalar(uint32_t i) const { return std::string_view(text).substr(at(i).begin, at(i).size); }
+  // The k-th child (items; a mapping's keys and values alternate).
+  uint32_t Child(uint32_t i, size_t k) const { return children[at(i).begin + k]; }
   // A mapping's value for `key`, or nullopt.
   std::optional<uint32_t> Find(uint32_t map, const char* key) const;
 };
 
-// The tree of `text`, or nullopt where the text is outside the subset.
-std::optional<PlainTree> ParsePlain(const std::string& text);
+// The tree of `text` (kept in the tree), or nullopt where the text is
+// outside the subset.
+std::optional<PlainTree> ParsePlain(std::string text);
 
 // The node as yaml-cpp would have built it (plain scalars tagged "?",
 // quoted ones "!"): for the few readers that work on yaml-cpp nodes.

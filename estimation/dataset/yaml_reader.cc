@@ -98,18 +98,17 @@ YAML::NodeType::value Node::Type() const {
   return YAML::NodeType::Undefined;
 }
 
-const std::string& Node::Scalar() const {
+std::string Node::Scalar() const {
   if (!tree_) return node_.Scalar();
-  static const std::string kEmpty;  // yaml-cpp's Scalar() of a collection or null
-  const PlainNode& n = tree_->at(index_);
-  return n.kind == PlainNode::Kind::kScalar ? n.scalar : kEmpty;
+  // yaml-cpp's Scalar() of a collection or null is empty.
+  return tree_->at(index_).kind == PlainNode::Kind::kScalar ? std::string(tree_->Scalar(index_)) : std::string();
 }
 
 size_t Node::size() const {
   if (!tree_) return node_.size();
   const PlainNode& n = tree_->at(index_);
-  if (n.kind == PlainNode::Kind::kSequence) return n.children.size();
-  if (n.kind == PlainNode::Kind::kMap) return n.children.size() / 2;
+  if (n.kind == PlainNode::Kind::kSequence) return n.size;
+  if (n.kind == PlainNode::Kind::kMap) return n.size / 2;
   return 0;
 }
 
@@ -165,7 +164,7 @@ Node Node::ByIndex(size_t i, std::string path) const {
   const PlainNode& n = tree_->at(index_);
   switch (n.kind) {
     case PlainNode::Kind::kSequence:
-      if (i < n.children.size()) return Node(tree_, n.children[i], std::move(path), non_finite_);
+      if (i < n.size) return Node(tree_, tree_->Child(index_, i), std::move(path), non_finite_);
       return Child(Missing(i), std::move(path));
     case PlainNode::Kind::kNull:
       return Child(Missing(i), std::move(path));
@@ -289,7 +288,7 @@ int Node::Integer() const {
 
 bool Node::Bool() const {
   RequireBareScalar("expected true or false");
-  const std::string& s = Scalar();
+  const std::string s = Scalar();
   if (s == "true" || s == "True" || s == "TRUE") return true;
   if (s == "false" || s == "False" || s == "FALSE") return false;
   Fail(path_, "expected true or false, got " + Describe());
@@ -729,9 +728,8 @@ YAML::Node ParseText(const std::string& text, const std::string& path) {
 }
 
 Node ParseDocument(const std::string& text, const std::string& path, NonFinite non_finite) {
-  if (std::optional<PlainTree> tree = ParsePlain(text)) {
-    return Node(std::make_shared<const PlainTree>(std::move(*tree)), 0, "", non_finite);
-  }
+  std::optional<PlainTree> tree = ParsePlain(text);  // a copy: the tree keeps its text
+  if (tree) return Node(std::make_shared<const PlainTree>(std::move(*tree)), 0, "", non_finite);
   return Node(ParseText(text, path), "", non_finite);
 }
 

@@ -158,7 +158,7 @@ class Node {
   // yaml-cpp's NodeType (a yaml-cpp node after a missing key throws, as
   // yaml-cpp does).
   YAML::NodeType::value Type() const;
-  const std::string& Scalar() const;
+  std::string Scalar() const;
   // this[key] and this[i] as yaml-cpp's const operator[] gives them.
   Node ByKey(const char* key, std::string path) const;
   Node ByIndex(size_t i, std::string path) const;
