@@ -63,6 +63,9 @@ class Parser {
       BlockNodeAt(line, ind);
     }
     if (ContentLine(pos_) != n_) No();
+    if (n_ + decoded_.size() > std::numeric_limits<uint32_t>::max() / 2) No();
+    for (uint32_t i : decoded_nodes_) tree_.nodes[i].begin += static_cast<uint32_t>(n_);
+    tree_.text += decoded_;
     return std::move(tree_);
   }
 
@@ -87,14 +90,16 @@ class Parser {
     tree_.nodes[i].quoted = quoted;
     return i;
   }
-  // A quoted scalar whose escapes changed its bytes: kept after the document.
+  // A quoted scalar whose escapes changed its bytes: kept after the
+  // document (in decoded_ until the parse ends, so that the document's
+  // text never changes under the parse).
   uint32_t NewDecoded(const std::string& decoded) {
-    const size_t begin = tree_.text.size();
-    tree_.text += decoded;
     const uint32_t i = New(PlainNode::Kind::kScalar);
-    tree_.nodes[i].begin = static_cast<uint32_t>(begin);
+    tree_.nodes[i].begin = static_cast<uint32_t>(decoded_.size());
     tree_.nodes[i].size = static_cast<uint32_t>(decoded.size());
     tree_.nodes[i].quoted = true;
+    decoded_ += decoded;
+    decoded_nodes_.push_back(i);
     return i;
   }
 
@@ -242,7 +247,7 @@ class Parser {
     while (true) {
       if (!KeyAt(k)) No();
       size_t e = k;
-      while (NameChar(t_[e])) ++e;
+      while (NameChar(At(e))) ++e;
       if (IsNullText(std::string_view(t_).substr(k, e - k))) No();
       AddKey(mark, NewScalar(k, e - k, false));
       size_t v = e + 1;
@@ -431,10 +436,12 @@ class Parser {
     return node;
   }
 
-  PlainTree tree_;                // declared first: t_ refers to its text
-  const std::string& t_ = tree_.text;  // the document (decoded scalars are appended after n_)
+  PlainTree tree_;                      // declared first: t_ refers to its text
+  const std::string& t_ = tree_.text;  // the document, unchanged until Run returns
   const size_t n_;
   std::vector<uint32_t> pending_;
+  std::string decoded_;                 // quoted scalars with escapes resolved
+  std::vector<uint32_t> decoded_nodes_;  // their nodes (begin: into decoded_)
   size_t pos_ = 0;  // block context: the start of the line to read next
   int depth_ = 0;
 };

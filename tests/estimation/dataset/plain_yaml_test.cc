@@ -120,9 +120,10 @@ TEST(PlainYaml, HandWrittenCasesAgreeWithYamlCpp) {
       "- a\n- b: 1\n  c: 2\n-   d: 3\n",
       "a: 'x'   # c\nb: \"y\"\n",
       "  a: 1\n  b: 2\n",
+      "a: \"x\\ny\"\nb: 'it''s'\nc: last",  // escapes resolved; no newline at the end
   };
   for (const std::string& t : accepted) EXPECT_EQ(Disagreement(t), "") << t;
-  for (size_t i : {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13}) {
+  for (size_t i : {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 14}) {
     EXPECT_TRUE(yaml::ParsePlain(accepted[i]).has_value()) << accepted[i];
   }
 }
@@ -196,6 +197,8 @@ TEST(PlainYaml, RandomEditsOfADatasetAreDeclinedOrReadAsYamlCppReadsThem) {
   ExpectRandomEditsAgree(base, 7);
   // The same as JSON, on several lines (as the detection cache is written).
   ExpectRandomEditsAgree(ToJson(YAML::Load(base), 2) + "\n", 8);
+  // Quoted scalars with escapes, and no newline at the end.
+  ExpectRandomEditsAgree("format: x\nname: \"a\\\\b \\\"q\\\"\"\nlist:\n- {k: 'it''s', v: [1, -2.5e-3]}\n- \"\\n\"\nlast: end", 9);
 }
 
 // The readers on a plain tree and on yaml-cpp's tree of the same text.
