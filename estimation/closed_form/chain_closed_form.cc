@@ -40,6 +40,10 @@ namespace {
 
 // Step 5 searches f from this many of the best combinations.
 constexpr size_t kSearchedCandidates = 2;
+
+// The name of Zhang's candidate (PlanarCandidate), "planar homographies
+// (fx, fy, cx, cy)" and the like.
+constexpr const char* kPlanarHomographies = "planar homographies";
 // Points a view keeps for the candidates' scores and the one-dimensional
 // searches (SearchData): a view's pose has 6 degrees of freedom, so 24
 // points spread over the image fix it nearly as well as 400 do, at a
@@ -673,9 +677,13 @@ class ChainSolver {
       });
       for (size_t i = 0; i < n; ++i) {
         out.variants.insert(out.variants.end(), found[i].begin(), found[i].end());
-        if (Better(searched[i].variant, winner.variant)) winner = searched[i];
+        if (Better(searched[i].variant, winner.variant)) {
+          winner = searched[i];
+          out.intrinsics_searched = true;
+        }
       }
     }
+    out.views_thinned = &BuiltSearchData() != &dataset_;
     out.estimate = winner.estimate;
     out.reprojection_rms_px = winner.variant.rms_px;
     out.unpredictable_features = winner.variant.unpredictable;
@@ -912,7 +920,7 @@ class ChainSolver {
     c.scale_x = (k->fx * nominal.pixel_pitch_x) / c.focal_length;
     c.cx = k->cx;
     c.cy = k->cy;
-    return Intrinsics{"planar homographies (" + k->form + ")", c};
+    return Intrinsics{std::string(kPlanarHomographies) + " (" + k->form + ")", c};
   }
 
   // The dataset the candidates are scored and the search profiles on: every
@@ -1129,9 +1137,18 @@ static StatusOr<ChainClosedForm> SolveChainClosedFormPasses(const Dataset& datas
   // pass, not an iteration to convergence); kept when the chain reprojects
   // better.
   for (int pass = 1; pass < options.passes; ++pass) {
+    // (Without a search, every later pass runs, as it always did.)
+    const bool searches = options.search_focal_length &&
+                          (!options.hold_focal_length || (options.search_principal_point && !options.hold_principal_point));
+    if (options.later_pass_only_after_search && searches && !first->intrinsics_searched && first->views_thinned &&
+        first->intrinsics_source.rfind(kPlanarHomographies, 0) == 0) {
+      break;
+    }
     auto again = ChainSolver(dataset, options, true, true)
                      .Run(first->estimate.camera, "pass " + std::to_string(pass) + "'s");
+    ++first->passes_run;
     if (!again.ok() || !Improves(*again, *first)) break;
+    again->passes_run = first->passes_run;
     first = std::move(again);
   }
   if (!options.estimate_distortion) return first;

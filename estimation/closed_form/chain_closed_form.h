@@ -74,6 +74,17 @@ struct ChainClosedFormOptions {
   // intrinsics (a fixed count: the views' poses and the hand-eye then follow
   // the f the search found).
   int passes = 2;
+  // No later pass where the first pass's winner is the planar homographies'
+  // intrinsics unmoved by step 5's search, on views of more points than the
+  // search uses (kSearchPointsPerView, 24): a later pass exists to let the
+  // views, hand-eye and stations follow a searched f or centre, and Zhang's
+  // f, S and centre from every point of every view are what the search's
+  // thinned profiles could not improve. On the 28-view 24 x 17 chessboard
+  // the later pass never improved and cost a quarter of the calibration.
+  // Every other winner keeps its later passes (on the round scenario's
+  // 4-point views the homographies' intrinsics win unmoved and a later pass
+  // does improve them).
+  bool later_pass_only_after_search = true;
   // Step 6 (k1, k2); off by default because the refinement keeps the
   // distortion fixed by default, at the seed's value.
   bool estimate_distortion = false;
@@ -115,6 +126,15 @@ struct ChainClosedForm {
   double reprojection_rms_px = 0.0;  // the whole chain over every feature
   int unpredictable_features = 0;
   std::string intrinsics_source, hand_eye_source, stations_source;  // the winner's
+  // Whether step 5's search moved the winner's intrinsics (the pass's
+  // winner is a searched combination, not one of its candidates).
+  bool intrinsics_searched = false;
+  // Whether the candidates were scored and searched on each view's points
+  // thinned to kSearchPointsPerView (views with more points).
+  bool views_thinned = false;
+  // Passes of steps 2-5 run (ChainClosedFormOptions::passes, fewer where a
+  // later pass was skipped; step 6's pass not counted).
+  int passes_run = 1;
   // What the data could not determine and kept its nominal value, in words.
   std::vector<std::string> notes;
   std::vector<ChainVariant> variants;  // every combination tried

@@ -54,12 +54,16 @@ class SigtermLatency : public ::testing::TestWithParam<LatencyCase> {
  public:
   static void SetUpTestSuite() {
     tmp_ = new TempDir("activecal_latency");
-    // A feature dataset of 6 stations x 6 postures (the calibration and the
-    // planner), an image dataset (the detector), a chessboard folder (the
-    // importer).
+    // A feature dataset of 6 stations x 6 postures (the planner), one of 6 x
+    // 24 (the calibration: the 6 x 6 one now calibrates in 0.2 s, before
+    // the signal), an image dataset (the detector), a chessboard folder
+    // (the importer).
     Result a = RunProgram("activecal_simulate", "--scenario=" + Quote(kCorridor) + " --postures=6 --seed=5 --out=" +
                                                     Quote(tmp_->Sub("features")));
     ASSERT_EQ(a.exit_code, 0) << a.err;
+    Result l = RunProgram("activecal_simulate", "--scenario=" + Quote(kCorridor) + " --postures=24 --seed=5 --out=" +
+                                                    Quote(tmp_->Sub("features_long")));
+    ASSERT_EQ(l.exit_code, 0) << l.err;
     Result b = RunProgram("activecal_simulate", "--scenario=" + Quote(kCorridor) +
                                                     " --postures=8 --seed=6 --render --out=" + Quote(tmp_->Sub("images")));
     ASSERT_EQ(b.exit_code, 0) << b.err;
@@ -81,7 +85,7 @@ std::vector<LatencyCase> Cases() {
   return {
       {"CalibrateSolving", "activecal_calibrate",
        [](const std::string& f, const std::string& out) {
-         return "--dataset=" + Quote(f + "/features") + " --out=" + Quote(out + "/result.yaml");
+         return "--dataset=" + Quote(f + "/features_long") + " --out=" + Quote(out + "/result.yaml");
        },
        milliseconds(300)},
       {"CalibrateDetecting", "activecal_calibrate",

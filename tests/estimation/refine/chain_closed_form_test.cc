@@ -298,6 +298,40 @@ TEST(ChainClosedForm, SameResultOnAnyThreadCount) {
   for (size_t i = 0; i < a->variants.size(); ++i) EXPECT_EQ(a->variants[i].rms_px, b->variants[i].rms_px);
 }
 
+// A later pass runs only where step 5's search moved the intrinsics: on the
+// 28-view 24 x 17 chessboard the homographies' intrinsics win unmoved, the
+// later pass is skipped, and running it anyway changes nothing; on a small
+// noisy landmark the search moves f and the later pass runs from it.
+TEST(ChainClosedForm, LaterPassOnlyAfterASearchMovedTheIntrinsics) {
+  testing::ChessboardSceneSpec board;
+  board.distortion = {0.0, 0.0, 0.0, 0.0, 0.0};
+  const testing::ChessboardScene chessboard = testing::MakeChessboardScene(board);
+  ChainClosedFormOptions always;
+  always.later_pass_only_after_search = false;
+  auto skipped = SolveChainClosedForm(chessboard.dataset);
+  auto run = SolveChainClosedForm(chessboard.dataset, always);
+  ASSERT_TRUE(skipped.ok() && run.ok()) << skipped.message() << run.message();
+  EXPECT_FALSE(skipped->intrinsics_searched) << skipped->intrinsics_source;
+  EXPECT_EQ(skipped->intrinsics_source, run->intrinsics_source);
+  EXPECT_EQ(skipped->reprojection_rms_px, run->reprojection_rms_px);
+  EXPECT_EQ(skipped->estimate.camera.focal_length, run->estimate.camera.focal_length);
+  EXPECT_EQ(skipped->estimate.hand_from_camera.translation, run->estimate.hand_from_camera.translation);
+  EXPECT_EQ(skipped->passes_run, 1);
+  EXPECT_EQ(run->passes_run, 2);
+
+  SceneSpec spec;
+  spec.noise_px = 0.5;
+  spec.postures = 6;
+  const Scene scene = MakeScene(spec);
+  auto near = SolveChainClosedForm(scene.dataset);
+  ASSERT_TRUE(near.ok()) << near.message();
+  bool later_pass = false;
+  for (const ChainVariant& v : near->variants) later_pass = later_pass || v.intrinsics.rfind("pass 1's", 0) == 0;
+  EXPECT_TRUE(later_pass);
+  EXPECT_TRUE(near->intrinsics_searched);
+  EXPECT_EQ(near->passes_run, 2);
+}
+
 // A large board (408 corners a view): the candidates are scored and the
 // search profiles on each view's corners thinned to a few spread over the
 // image. Listed row by row or column by column, the thinned corners must
