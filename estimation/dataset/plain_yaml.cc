@@ -24,6 +24,10 @@ namespace {
 // check here compares each key with the ones before it).
 constexpr size_t kMaxPlainKeys = 512;
 
+// yaml-cpp refuses an implicit key whose ':' is more than 1024 characters
+// from its start; longer ones are left to it.
+constexpr size_t kMaxKeyChars = 1000;
+
 bool NameStart(char c) {
   return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
 }
@@ -98,9 +102,16 @@ class Parser {
     tree_.nodes[i].begin = static_cast<uint32_t>(decoded_.size());
     tree_.nodes[i].size = static_cast<uint32_t>(decoded.size());
     tree_.nodes[i].quoted = true;
+    tree_.nodes[i].decoded = true;
     decoded_ += decoded;
     decoded_nodes_.push_back(i);
     return i;
+  }
+
+  // A scalar's text during the parse (a decoded one's is still in decoded_).
+  std::string_view Text(uint32_t i) const {
+    const PlainNode& n = tree_.nodes[i];
+    return std::string_view(n.decoded ? decoded_ : t_).substr(n.begin, n.size);
   }
 
   // A collection's children are gathered on pending_ as they are read (its
@@ -124,9 +135,9 @@ class Parser {
   void AddKey(size_t mark, uint32_t key) {
     if (tree_.nodes[key].kind != PlainNode::Kind::kScalar) No();
     if ((pending_.size() - mark) / 2 >= kMaxPlainKeys) No();
-    const std::string_view name = tree_.Scalar(key);
+    const std::string_view name = Text(key);
     for (size_t i = mark; i < pending_.size(); i += 2) {
-      if (tree_.Scalar(pending_[i]) == name) No();
+      if (Text(pending_[i]) == name) No();
     }
     pending_.push_back(key);
   }
@@ -249,6 +260,7 @@ class Parser {
       size_t e = k;
       while (NameChar(At(e))) ++e;
       if (IsNullText(std::string_view(t_).substr(k, e - k))) No();
+      if (e - k > kMaxKeyChars) No();
       AddKey(mark, NewScalar(k, e - k, false));
       size_t v = e + 1;
       while (At(v) == ' ') ++v;
@@ -363,6 +375,9 @@ class Parser {
       } else if (c == '\n') {
         if (!multiline) No();
         ++*i;
+        // A document marker at a line's start ends a flow collection for
+        // yaml-cpp ("end of flow not found").
+        if (t_.compare(*i, 3, "---") == 0 || t_.compare(*i, 3, "...") == 0) No();
       } else if (c == '#') {
         No();  // comments inside a flow collection are left to yaml-cpp
       } else {
@@ -396,6 +411,7 @@ class Parser {
     const bool map = t_[*i] == '{';
     const char close = map ? '}' : ']';
     const uint32_t node = New(map ? PlainNode::Kind::kMap : PlainNode::Kind::kSequence);
+    tree_.nodes[node].flow = true;
     const size_t mark = Open();
     size_t p = *i + 1;
     Space(&p, multiline);
@@ -405,10 +421,11 @@ class Parser {
       while (true) {
         if (map) {
           const bool quoted_key = At(p) == '"' || At(p) == '\'';
+          const size_t key_start = p;
           const uint32_t key = quoted_key ? Quoted(&p) : FlowPlain(&p);
           AddKey(mark, key);
           Space(&p, /*multiline=*/false);  // an implicit key and its ':' share a line
-          if (At(p) != ':') No();
+          if (At(p) != ':' || p - key_start > kMaxKeyChars) No();
           ++p;
           if (!quoted_key && !(At(p) == ' ' || At(p) == '\n')) No();
           Space(&p, multiline);
@@ -468,11 +485,15 @@ YAML::Node ToYamlCpp(const PlainTree& tree, uint32_t index) {
     }
     case PlainNode::Kind::kSequence: {
       YAML::Node s(YAML::NodeType::Sequence);
+      s.SetTag("?");
+      s.SetStyle(n.flow ? YAML::EmitterStyle::Flow : YAML::EmitterStyle::Block);
       for (size_t k = 0; k < n.size; ++k) s.push_back(ToYamlCpp(tree, tree.Child(index, k)));
       return s;
     }
     case PlainNode::Kind::kMap: {
       YAML::Node m(YAML::NodeType::Map);
+      m.SetTag("?");
+      m.SetStyle(n.flow ? YAML::EmitterStyle::Flow : YAML::EmitterStyle::Block);
       for (size_t k = 0; k + 1 < n.size; k += 2) {
         m.force_insert(ToYamlCpp(tree, tree.Child(index, k)), ToYamlCpp(tree, tree.Child(index, k + 1)));
       }

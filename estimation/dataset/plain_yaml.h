@@ -51,7 +51,9 @@ inline constexpr int kMaxPlainDepth = 200;
 struct PlainNode {
   enum class Kind : uint8_t { kNull, kScalar, kSequence, kMap };
   Kind kind = Kind::kNull;
-  bool quoted = false;  // a quoted scalar: a string, never a number
+  bool quoted = false;   // a quoted scalar: a string, never a number
+  bool flow = false;     // a collection written [...] or {...}
+  bool decoded = false;  // a scalar whose escapes were resolved (its text follows the document's)
   // kScalar: its text, PlainTree::text[begin, begin + size) (escapes
   // resolved); kSequence: its items, PlainTree::children[begin, begin +
   // size); kMap: key, value, key, value, ... there, in file order.

@@ -28,6 +28,9 @@ namespace fs = std::filesystem;
 // Where two trees differ ("" when they are the same).
 std::string Difference(const YAML::Node& a, const YAML::Node& b, const std::string& at = "root") {
   if (a.Type() != b.Type()) return at + ": type " + std::to_string(a.Type()) + " vs " + std::to_string(b.Type());
+  if ((a.IsSequence() || a.IsMap()) && (a.Tag() != b.Tag() || a.Style() != b.Style())) {
+    return at + ": tag or style differs ('" + a.Tag() + "' vs '" + b.Tag() + "')";
+  }
   switch (a.Type()) {
     case YAML::NodeType::Scalar:
       if (a.Scalar() != b.Scalar()) return at + ": '" + a.Scalar() + "' vs '" + b.Scalar() + "'";
@@ -159,6 +162,14 @@ TEST(PlainYaml, WhatItDoesNotUnderstandIsDeclined) {
       "a: [x y]\n",                // a space in a flow scalar
       "null: 1\n",                 // a null key
       "\"a\": 1\n",                // a quoted block key
+      "{\"a\\/\": 1, \"a\\/\": 2}\n",  // keys given twice, written with escapes
+      "{'it''s': 1, 'it''s': 2}\n",
+      "{\"a\\/b\": 1, \"a/b\": 2}\n",
+      "[1,\n--- ]\n",             // a document marker inside a flow collection
+      "{\"a\": 1,\n\"b\": [\n...\n]}\n",
+      std::string(1025, 'k') + ": 1\n",  // keys beyond yaml-cpp's 1024 characters
+      "{" + std::string(1025, 'k') + ": 1}\n",
+      "{\"" + std::string(1023, 'k') + "\": 1}\n",
   };
   for (const std::string& t : declined) {
     EXPECT_FALSE(yaml::ParsePlain(t).has_value()) << t;
@@ -189,6 +200,19 @@ void ExpectRandomEditsAgree(const std::string& base, unsigned seed) {
   }
   // Many edits keep the text in the subset: the comparison is not vacuous.
   EXPECT_GT(accepted, kEdits / 6);
+}
+
+// A mistake is declined here, so ParseDocument words it as the yaml-cpp path
+// does.
+TEST(PlainYaml, MistakesGetTheYamlCppPathsMessages) {
+  for (const std::string& t : {std::string("{'it''s': 1, 'it''s': 2}\n"), std::string("a: 1\nb: 2\na: 3\n")}) {
+    const StatusOr<bool> read = yaml::Guarded<bool>("t.yaml", [&]() {
+      (void)yaml::ParseDocument(t, "t.yaml");
+      return true;
+    });
+    ASSERT_FALSE(read.ok()) << t;
+    EXPECT_NE(read.message().find("duplicate key"), std::string::npos) << read.message();
+  }
 }
 
 TEST(PlainYaml, RandomEditsOfADatasetAreDeclinedOrReadAsYamlCppReadsThem) {
