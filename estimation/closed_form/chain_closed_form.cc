@@ -481,6 +481,12 @@ class ChainSolver {
     undistorting.camera.camera = nominal;
     ClosedFormOptions paper = options_.per_view;
     paper.solver.estimate_intrinsics = true;
+    // Its second pass poses every view again with the medians known; where
+    // the views were thinned (large boards) and every view has 4 or more
+    // points, PnP on every point poses them all below (ViewsFromSeed) and
+    // that pass's poses are never read: left out (half of this solve, a
+    // tenth of the closed form on the 28-view 24 x 17 board).
+    if (&SearchData() != &dataset_ && EveryViewHasPnpPoints()) paper.resolve_with_median_intrinsics = false;
     // The paper's per-view intrinsics: not again in the distortion pass
     // (its k1, k2 move the pixels by a fraction of a pixel, and on a large
     // board this solve is the closed form's most costly step).
@@ -662,7 +668,11 @@ class ChainSolver {
       return Status::Error(why);
     }
     Candidate winner = *best;
-    if (options_.search_focal_length) {
+    out.views_thinned = &BuiltSearchData() != &dataset_;
+    const bool homographies_lead =
+        out.views_thinned && best->variant.intrinsics.rfind(kPlanarHomographies, 0) == 0;
+    out.search_skipped = options_.search_focal_length && options_.search_only_off_homographies && homographies_lead;
+    if (options_.search_focal_length && !out.search_skipped) {
       // Each of the best few searched on its own thread (the searches read
       // the views and the thinned data, built before, and write only their
       // own candidate), merged in rank order: the same winner and variants
@@ -683,7 +693,6 @@ class ChainSolver {
         }
       }
     }
-    out.views_thinned = &BuiltSearchData() != &dataset_;
     out.estimate = winner.estimate;
     out.reprojection_rms_px = winner.variant.rms_px;
     out.unpredictable_features = winner.variant.unpredictable;
@@ -712,6 +721,18 @@ class ChainSolver {
   }
 
  private:
+  // Whether every view has 4 or more of the landmark's points (PnpPose's
+  // least).
+  bool EveryViewHasPnpPoints() const {
+    const int n = static_cast<int>(dataset_.landmark.points.size());
+    for (const Observation& o : dataset_.observations) {
+      int valid = 0;
+      for (const PointObservation& p : o.points) valid += p.id >= 0 && p.id < n ? 1 : 0;
+      if (valid < 4) return false;
+    }
+    return true;
+  }
+
   static bool Better(const ChainVariant& a, const ChainVariant& b) {
     if (a.unpredictable != b.unpredictable) return a.unpredictable < b.unpredictable;
     return a.rms_px < b.rms_px;
@@ -722,7 +743,7 @@ class ChainSolver {
   // A candidate scored on the thinned data, on every feature: its
   // generalized stations solved again from all points (the view mean's
   // stations do not depend on the points kept).
-  void Rescore(Candidate* c) {
+  void Rescore(Candidate* c) const {
     if (c->variant.stations == "all postures at once") {
       ViewPoses resolved = views_[static_cast<size_t>(c->views_index)];
       ResolveRoundAmbiguity(dataset_, station_views_, c->estimate.hand_from_camera, &resolved);

@@ -85,6 +85,15 @@ struct ChainClosedFormOptions {
   // 4-point views the homographies' intrinsics win unmoved and a later pass
   // does improve them).
   bool later_pass_only_after_search = true;
+  // No search of step 5 either where the best combination (rescored on
+  // every feature) takes the planar homographies' intrinsics and the views
+  // were thinned for the searches (more than 24 points a view): for the
+  // same reason, the searches' thinned profiles do not improve Zhang's
+  // intrinsics from every point, and the refinement starts from the
+  // combination either way. On the 28-view 24 x 17 chessboard the searches
+  // were half of the closed form and never changed its winner (with the
+  // distortion pass, neither pass's). Off: every pass searches.
+  bool search_only_off_homographies = true;
   // Step 6 (k1, k2); off by default because the refinement keeps the
   // distortion fixed by default, at the seed's value.
   bool estimate_distortion = false;
@@ -129,6 +138,9 @@ struct ChainClosedForm {
   // Whether step 5's search moved the winner's intrinsics (the pass's
   // winner is a searched combination, not one of its candidates).
   bool intrinsics_searched = false;
+  // Whether a pass of the winner's left step 5's searches out
+  // (ChainClosedFormOptions::search_only_off_homographies).
+  bool search_skipped = false;
   // Whether the candidates were scored and searched on each view's points
   // thinned to kSearchPointsPerView (views with more points).
   bool views_thinned = false;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <utility>
 
 #include <Eigen/Dense>
 
@@ -54,45 +55,83 @@ std::vector<Row> BuildRows(const StationFeatures& f) {
   return rows;
 }
 
-// A tall matrix's singular values and right singular vectors through its
-// triangular factor: A = QR (Householder, backward stable) has A's singular
-// values and right singular vectors, so the SVD runs on the small square R.
-// Eigen's JacobiSVD of A would first factor every row with column pivoting
-// itself, the larger part of a station's solve at hundreds of rows.
-Eigen::JacobiSVD<Eigen::MatrixXd> RightSvd(const Eigen::MatrixXd& a, unsigned int options) {
-  if (a.rows() <= a.cols()) return Eigen::JacobiSVD<Eigen::MatrixXd>(a, options);
-  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(a);
-  const Eigen::MatrixXd r = qr.matrixQR().topRows(a.cols()).triangularView<Eigen::Upper>();
-  return Eigen::JacobiSVD<Eigen::MatrixXd>(r, options);
-}
+// The triangular factor R of a tall matrix A given row by row: A = QR
+// (Householder, backward stable) has A's singular values, right singular
+// vectors and column norms, and the least-squares solution of A x = b is
+// R's back-substitution of Q^T b (b carried as A's last column). Blocks of
+// kBlockRows rows are stacked under the R so far and factored again
+// (tall-skinny QR): A itself is never stored, and each factorization fits
+// in cache. One QR of a whole 45,696 x 10 station matrix (a 28-view,
+// 408-corner board) was the larger part of the station's solve.
+class TriangularFactor {
+ public:
+  static constexpr int kBlockRows = 256;
+  explicit TriangularFactor(int cols) : cols_(cols), buffer_(Eigen::MatrixXd::Zero(kBlockRows + cols, cols)) {}
 
-// Least squares A x = b of full column rank: x, or nullopt where A's
-// smallest singular value is below rank_tolerance x its largest.
+  // The next row of A, to be written in full.
+  Eigen::MatrixXd::RowXpr NextRow() {
+    if (used_ == buffer_.rows()) Fold();
+    ++rows_;
+    return buffer_.row(used_++);
+  }
+  int rows() const { return rows_; }
+  // R: min(rows, cols) x cols, upper triangular (trapezoidal for fewer rows
+  // than columns, with A's singular values and right vectors all the same).
+  Eigen::MatrixXd R() {
+    Fold();
+    const int k = std::min(used_, cols_);
+    Eigen::MatrixXd r = buffer_.topRows(k);
+    return r;
+  }
+
+ private:
+  void Fold() {
+    if (used_ == 0) return;
+    Eigen::Ref<Eigen::MatrixXd> block = buffer_.topRows(used_);
+    const Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(block);  // in place
+    const int k = std::min(used_, cols_);
+    // Keep R (the upper triangle), clear the reflectors below it.
+    for (int c = 0; c < cols_; ++c) {
+      for (int r = c + 1; r < used_; ++r) buffer_(r, c) = 0.0;
+    }
+    used_ = k;
+  }
+
+  int cols_;
+  Eigen::MatrixXd buffer_;
+  int used_ = 0;  // rows of buffer_ in use (R's first)
+  int rows_ = 0;  // rows of A
+};
+
+// Least squares A x = b of full column rank from the factor of [A b]
+// (N + 1 columns): x, or nullopt where A's smallest singular value is
+// below rank_tolerance x its largest.
 template <int N>
-std::optional<Eigen::Matrix<double, N, 1>> SolveFullRank(const Eigen::MatrixXd& a, const Eigen::VectorXd& b,
-                                                         double rank_tolerance) {
-  if (a.rows() < N) return std::nullopt;
-  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(a);
-  const Eigen::Matrix<double, N, N> r = qr.matrixQR().template topRows<N>().template triangularView<Eigen::Upper>();
+std::optional<Eigen::Matrix<double, N, 1>> SolveFullRank(TriangularFactor* ab, double rank_tolerance) {
+  if (ab->rows() < N) return std::nullopt;
+  const Eigen::MatrixXd rab = ab->R();
+  const Eigen::Matrix<double, N, N> r = rab.template topLeftCorner<N, N>().template triangularView<Eigen::Upper>();
   const Eigen::JacobiSVD<Eigen::Matrix<double, N, N>> svd(r);
   const auto& s = svd.singularValues();
   if (!(s[N - 1] > rank_tolerance * s[0])) return std::nullopt;
-  return Eigen::Matrix<double, N, 1>(qr.solve(b));
+  const Eigen::Matrix<double, N, 1> qtb = rab.col(N).template head<N>();
+  return Eigen::Matrix<double, N, 1>(r.template triangularView<Eigen::Upper>().solve(qtb));
 }
 
-// Homogeneous least squares: the unit null vector of A (columns scaled to
-// unit norm for conditioning), or nullopt when A's null space is not one
-// direction.
-std::optional<Eigen::VectorXd> NullVector(const Eigen::MatrixXd& a, double rank_tolerance) {
-  const int n = static_cast<int>(a.cols());
-  if (a.rows() < n - 1) return std::nullopt;
+// Homogeneous least squares: the unit null vector of A given as its factor
+// (columns scaled to unit norm for conditioning), or nullopt when A's null
+// space is not one direction.
+std::optional<Eigen::VectorXd> NullVector(TriangularFactor* a, double rank_tolerance) {
+  const Eigen::MatrixXd r = a->R();
+  const int n = static_cast<int>(r.cols());
+  if (a->rows() < n - 1) return std::nullopt;
   Eigen::VectorXd d(n);
   for (int c = 0; c < n; ++c) {
-    const double norm = a.col(c).norm();
+    const double norm = r.col(c).norm();  // A's column norm
     d[c] = norm > 0.0 ? 1.0 / norm : 1.0;
   }
-  const Eigen::MatrixXd as = a * d.asDiagonal();
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd = RightSvd(as, Eigen::ComputeFullV);
+  const Eigen::MatrixXd rs = r * d.asDiagonal();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(rs, Eigen::ComputeFullV);
   const Eigen::VectorXd& s = svd.singularValues();
   if (s.size() < n - 1 || !(s[n - 2] > rank_tolerance * s[0])) return std::nullopt;
   Eigen::VectorXd v = d.asDiagonal() * svd.matrixV().col(n - 1);
@@ -138,21 +177,21 @@ StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, 
   const int rot_cols = planar ? 2 : 3;
   const int n = 3 * rot_cols + 4;
   // Unknowns: columns of M = base_from_feature rotation (first rot_cols), t, 1.
-  const auto fill = [&](const std::vector<Row>& rs, Eigen::MatrixXd* a) {
-    a->setZero(static_cast<int>(rs.size()), n);
-    for (size_t i = 0; i < rs.size(); ++i) {
-      const Row& r = rs[i];
+  const auto fill = [&](const std::vector<Row>& rs, TriangularFactor* a) {
+    for (const Row& r : rs) {
       const Eigen::Vector3d p = r.is_normal ? Eigen::Vector3d(frame * r.landmark)
                                             : Eigen::Vector3d(frame * (r.landmark - centroid));
-      for (int c = 0; c < rot_cols; ++c) a->block<1, 3>(i, 3 * c) = r.weight * p[c] * r.a.transpose();
-      if (!r.is_normal) a->block<1, 3>(i, 3 * rot_cols) = r.weight * r.a.transpose();
-      (*a)(i, n - 1) = r.weight * r.beta;
+      auto row = a->NextRow();
+      row.setZero();
+      for (int c = 0; c < rot_cols; ++c) row.segment<3>(3 * c) = r.weight * p[c] * r.a.transpose();
+      if (!r.is_normal) row.segment<3>(3 * rot_cols) = r.weight * r.a.transpose();
+      row[n - 1] = r.weight * r.beta;
     }
   };
   const auto solve = [&](const std::vector<Row>& rs) -> StatusOr<Rigid3d> {
-    Eigen::MatrixXd a;
+    TriangularFactor a(n);
     fill(rs, &a);
-    const auto v = NullVector(a, options.rank_tolerance);
+    const auto v = NullVector(&a, options.rank_tolerance);
     if (!v) return Status::Error("the features do not determine the base rotation");
     Rigid3d best;
     double best_score = std::numeric_limits<double>::infinity();
@@ -172,19 +211,15 @@ StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, 
         r_bf = ProjectToRotation(m);
       }
       // t with R fixed: a^T t = -(beta + a^T R p).
-      Eigen::MatrixXd at(rs.size(), 3);
-      Eigen::VectorXd bt(rs.size());
-      int k = 0;
+      TriangularFactor atb(4);
       for (const Row& r : rs) {
         if (r.is_normal) continue;
         const Eigen::Vector3d p = frame * (r.landmark - centroid);
-        at.row(k) = r.weight * r.a.transpose();
-        bt[k] = -r.weight * (r.beta + r.a.dot(r_bf * p));
-        ++k;
+        auto row = atb.NextRow();
+        row.head<3>() = r.weight * r.a.transpose();
+        row[3] = -r.weight * (r.beta + r.a.dot(r_bf * p));
       }
-      at.conservativeResize(k, 3);
-      bt.conservativeResize(k);
-      const auto solved = SolveFullRank<3>(at, bt, options.rank_tolerance);
+      const auto solved = SolveFullRank<3>(&atb, options.rank_tolerance);
       if (!solved) return Status::Error("the features do not determine the base translation");
       const Eigen::Vector3d t_bf = *solved;
       // base_from_landmark = base_from_feature * feature_from_landmark.
@@ -229,19 +264,19 @@ StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, 
 // Planar base: (c, s, e, g) of base_from_world over world points X.
 StatusOr<Rigid3d> SolvePlanar(const StationFeatures& f, std::vector<Row> rows, const StationPoseOptions& options) {
   const auto solve = [&](const std::vector<Row>& rs) -> StatusOr<Rigid3d> {
-    Eigen::MatrixXd a(rs.size(), 5);
-    for (size_t i = 0; i < rs.size(); ++i) {
-      const Row& r = rs[i];
+    TriangularFactor a(5);
+    for (const Row& r : rs) {
       const Eigen::Vector3d& x = r.landmark;  // world frame here
       // p_b = (c x1 + s x2 + e, -s x1 + c x2 + g, x3); normals without e, g.
-      a(i, 0) = r.a.x() * x.x() + r.a.y() * x.y();
-      a(i, 1) = r.a.x() * x.y() - r.a.y() * x.x();
-      a(i, 2) = r.is_normal ? 0.0 : r.a.x();
-      a(i, 3) = r.is_normal ? 0.0 : r.a.y();
-      a(i, 4) = r.a.z() * x.z() + r.beta;
-      a.row(i) *= r.weight;
+      auto row = a.NextRow();
+      row[0] = r.a.x() * x.x() + r.a.y() * x.y();
+      row[1] = r.a.x() * x.y() - r.a.y() * x.x();
+      row[2] = r.is_normal ? 0.0 : r.a.x();
+      row[3] = r.is_normal ? 0.0 : r.a.y();
+      row[4] = r.a.z() * x.z() + r.beta;
+      row *= r.weight;
     }
-    const auto v = NullVector(a, options.rank_tolerance);
+    const auto v = NullVector(&a, options.rank_tolerance);
     if (!v) return Status::Error("the features do not determine the base pose");
     Rigid3d best;
     double best_score = std::numeric_limits<double>::infinity();
@@ -251,21 +286,17 @@ StatusOr<Rigid3d> SolvePlanar(const StationFeatures& f, std::vector<Row> rows, c
       if (!(norm > 0.0)) continue;
       const double c = theta_c / norm, s = theta_s / norm;
       // (e, g) with the heading fixed.
-      Eigen::MatrixXd at(rs.size(), 2);
-      Eigen::VectorXd bt(rs.size());
-      int k = 0;
+      TriangularFactor atb(3);
       for (const Row& r : rs) {
         if (r.is_normal) continue;
         const Eigen::Vector3d& x = r.landmark;
-        at(k, 0) = r.weight * r.a.x();
-        at(k, 1) = r.weight * r.a.y();
-        bt[k] = -r.weight * (r.a.x() * (c * x.x() + s * x.y()) + r.a.y() * (-s * x.x() + c * x.y()) +
-                             r.a.z() * x.z() + r.beta);
-        ++k;
+        auto row = atb.NextRow();
+        row[0] = r.weight * r.a.x();
+        row[1] = r.weight * r.a.y();
+        row[2] = -r.weight * (r.a.x() * (c * x.x() + s * x.y()) + r.a.y() * (-s * x.x() + c * x.y()) +
+                              r.a.z() * x.z() + r.beta);
       }
-      at.conservativeResize(k, 2);
-      bt.conservativeResize(k);
-      const auto solved = SolveFullRank<2>(at, bt, options.rank_tolerance);
+      const auto solved = SolveFullRank<2>(&atb, options.rank_tolerance);
       if (!solved) return Status::Error("the features do not determine the base position");
       const Eigen::Vector2d eg = *solved;
       Pose2d pose;
@@ -327,12 +358,12 @@ StatusOr<StationPoseSolution> SolveStationPose(const StationFeatures& features, 
       r.landmark = r.is_normal ? Eigen::Vector3d(world_from_landmark.rotation * r.landmark)
                                : Eigen::Vector3d(world_from_landmark * r.landmark);
     }
-    auto w = SolvePlanar(features, rows, options);
+    auto w = SolvePlanar(features, std::move(rows), options);
     if (!w.ok()) return w.status();
     out.world_from_base = *w;
     return out;
   }
-  auto bl = SolveSpatial(features, rows, options);
+  auto bl = SolveSpatial(features, std::move(rows), options);
   if (!bl.ok()) return bl.status();
   // world_from_base = world_from_landmark * landmark_from_base.
   out.world_from_base = world_from_landmark * bl->Inverse();

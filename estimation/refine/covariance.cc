@@ -20,19 +20,7 @@ std::optional<Eigen::MatrixXd> NormalEquationsCovariance(BundleProblem* bp) {
   auto jacobian = WhitenedJacobian(bp);
   if (!jacobian.ok()) return std::nullopt;
   const ceres::CRSMatrix& j = *jacobian;
-  // J^T J, its upper triangle row by row, then mirrored.
-  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n, n);
-  for (int r = 0; r < j.num_rows; ++r) {
-    for (int a = j.rows[r]; a < j.rows[r + 1]; ++a) {
-      const int ca = j.cols[a];
-      const double va = j.values[a];
-      for (int b = j.rows[r]; b < j.rows[r + 1]; ++b) {
-        const int cb = j.cols[b];
-        if (cb >= ca) h(ca, cb) += va * j.values[b];
-      }
-    }
-  }
-  h.triangularView<Eigen::StrictlyLower>() = h.transpose().triangularView<Eigen::StrictlyLower>();
+  const Eigen::MatrixXd h = InformationMatrix(j);
   // Columns scaled to a unit diagonal: the condition is then unit-free.
   Eigen::VectorXd d(n);
   for (int c = 0; c < n; ++c) {

@@ -4,11 +4,13 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <unordered_map>
 #include <utility>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <Eigen/SVD>
+#include <ceres/manifold.h>
 
 namespace activecal {
 namespace {
@@ -21,18 +23,96 @@ constexpr double kDenseSvdMaxEntries = 1e7;
 
 StatusOr<ceres::CRSMatrix> WhitenedJacobian(BundleProblem* bp,
                                             const std::vector<ceres::ResidualBlockId>& residual_blocks) {
-  ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = bp->free_blocks();
-  eo.residual_blocks = residual_blocks;
-  eo.apply_loss_function = false;
-  eo.num_threads = bp->options().solver.threads;
-  ceres::CRSMatrix j;
-  if (!bp->problem().Evaluate(eo, nullptr, nullptr, nullptr, &j)) {
-    return Status::Error("the Jacobian cannot be evaluated at these parameter values");
+  // Each residual block's cost evaluated here and written straight into the
+  // CRS matrix: ceres::Problem::Evaluate builds its own sparse matrix and
+  // copies it into a CRSMatrix, which on a 28-view, 408-corner board
+  // (22,848 rows) cost five times the evaluation itself.
+  ceres::Problem& problem = bp->problem();
+  std::vector<ceres::ResidualBlockId> blocks = residual_blocks;
+  if (blocks.empty()) problem.GetResidualBlocks(&blocks);
+  std::unordered_map<const double*, int> first_column;
+  int n = 0;
+  for (double* b : bp->free_blocks()) {
+    first_column[b] = n;
+    n += problem.ParameterBlockTangentSize(b);
   }
-  if (j.num_cols != static_cast<int>(bp->columns().size())) {
-    return Status::Error("internal: Jacobian has " + std::to_string(j.num_cols) + " columns, " +
+  if (n != static_cast<int>(bp->columns().size())) {
+    return Status::Error("internal: Jacobian has " + std::to_string(n) + " columns, " +
                          std::to_string(bp->columns().size()) + " names");
+  }
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  ceres::CRSMatrix j;
+  j.num_cols = n;
+  j.num_rows = 0;
+  std::vector<double*> params;
+  // Sized first: growing the arrays as they fill was most of the time.
+  size_t rows = 0, entries = 0;
+  for (ceres::ResidualBlockId id : blocks) {
+    problem.GetParameterBlocksForResidualBlock(id, &params);
+    const size_t m = static_cast<size_t>(problem.GetCostFunctionForResidualBlock(id)->num_residuals());
+    size_t width = 0;
+    for (double* p : params) {
+      if (first_column.count(p) > 0) width += static_cast<size_t>(problem.ParameterBlockTangentSize(p));
+    }
+    rows += m;
+    entries += m * width;
+  }
+  j.rows.reserve(rows + 1);
+  j.cols.reserve(entries);
+  j.values.reserve(entries);
+  j.rows.push_back(0);
+  std::vector<RowMajor> ambient;
+  std::vector<double*> jacobians;
+  std::vector<double> residuals;
+  std::vector<RowMajor> tangent;
+  for (ceres::ResidualBlockId id : blocks) {
+    const ceres::CostFunction* cost = problem.GetCostFunctionForResidualBlock(id);
+    problem.GetParameterBlocksForResidualBlock(id, &params);
+    const int m = cost->num_residuals();
+    const size_t np = params.size();
+    ambient.resize(np);
+    tangent.resize(np);
+    jacobians.assign(np, nullptr);
+    std::vector<int> offset(np, -1);
+    for (size_t i = 0; i < np; ++i) {
+      const auto it = first_column.find(params[i]);
+      if (it == first_column.end()) continue;
+      offset[i] = it->second;
+      ambient[i].resize(m, problem.ParameterBlockSize(params[i]));
+      jacobians[i] = ambient[i].data();
+    }
+    residuals.resize(static_cast<size_t>(m));
+    if (!cost->Evaluate(params.data(), residuals.data(), jacobians.data()) ||
+        !std::all_of(residuals.begin(), residuals.end(), [](double v) { return std::isfinite(v); })) {
+      return Status::Error("the Jacobian cannot be evaluated at these parameter values");
+    }
+    for (size_t i = 0; i < np; ++i) {
+      if (offset[i] < 0) continue;
+      const ceres::Manifold* manifold = problem.GetManifold(params[i]);
+      if (manifold == nullptr) {
+        tangent[i] = ambient[i];
+        continue;
+      }
+      RowMajor plus(manifold->AmbientSize(), manifold->TangentSize());
+      if (!manifold->PlusJacobian(params[i], plus.data())) {
+        return Status::Error("the Jacobian cannot be evaluated at these parameter values");
+      }
+      tangent[i] = ambient[i] * plus;
+    }
+    for (int r = 0; r < m; ++r) {
+      for (size_t i = 0; i < np; ++i) {
+        if (offset[i] < 0) continue;
+        for (int c = 0; c < tangent[i].cols(); ++c) {
+          j.cols.push_back(offset[i] + c);
+          j.values.push_back(tangent[i](r, c));
+        }
+      }
+      j.rows.push_back(static_cast<int>(j.cols.size()));
+    }
+    j.num_rows += m;
+  }
+  for (double v : j.values) {
+    if (!std::isfinite(v)) return Status::Error("the Jacobian cannot be evaluated at these parameter values");
   }
   return j;
 }
@@ -57,16 +137,47 @@ BlockInformation::BlockInformation(std::vector<int> column_group, int num_groups
   }
 }
 
+void ForEachRowRun(const ceres::CRSMatrix& j, int row_begin, int row_end,
+                   const std::function<void(const int* columns, int k, const Eigen::MatrixXd& btb)>& add) {
+  // A run's B^T B at once, then one scatter a run instead of one a row.
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  Eigen::MatrixXd g;
+  int r = row_begin;
+  while (r < row_end) {
+    const int begin = j.rows[r], k = j.rows[r + 1] - begin;
+    int e = r + 1;
+    while (e < row_end && j.rows[e + 1] - j.rows[e] == k &&
+           std::equal(j.cols.begin() + j.rows[e], j.cols.begin() + j.rows[e] + k, j.cols.begin() + begin)) {
+      ++e;
+    }
+    // The run's values are contiguous in J: a row-major block, read in place.
+    const Eigen::Map<const RowMajor> b(j.values.data() + begin, e - r, k);
+    g.setZero(k, k);
+    g.selfadjointView<Eigen::Lower>().rankUpdate(b.transpose());
+    add(j.cols.data() + begin, k, g);
+    r = e;
+  }
+}
+
+Eigen::MatrixXd InformationMatrix(const ceres::CRSMatrix& j) {
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(j.num_cols, j.num_cols);
+  ForEachRowRun(j, 0, j.num_rows, [&h](const int* cols, int k, const Eigen::MatrixXd& g) {
+    for (int a = 0; a < k; ++a) {
+      for (int c = 0; c < k; ++c) h(cols[a], cols[c]) += a >= c ? g(a, c) : g(c, a);
+    }
+  });
+  return h;
+}
+
 void BlockInformation::AddRows(const ceres::CRSMatrix& j, int row_begin, int row_end) {
-  for (int r = row_begin; r < row_end; ++r) {
-    for (int a = j.rows[r]; a < j.rows[r + 1]; ++a) {
-      const int ca = j.cols[a];
-      const double va = j.values[a];
-      if (va == 0.0) continue;
-      for (int b = j.rows[r]; b < j.rows[r + 1]; ++b) {
-        const int cb = j.cols[b];
-        const double v = va * j.values[b];
-        const int ga = column_group_[ca], gb = column_group_[cb];
+  ForEachRowRun(j, row_begin, row_end, [this](const int* cols, int k, const Eigen::MatrixXd& g) {
+    for (int a = 0; a < k; ++a) {
+      const int ca = cols[a];
+      const int ga = column_group_[ca];
+      for (int c = 0; c < k; ++c) {
+        const int cb = cols[c];
+        const double v = a >= c ? g(a, c) : g(c, a);
+        const int gb = column_group_[cb];
         if (ga >= 0 && gb >= 0) {
           if (ga == gb) hgg_[ga](column_local_[ca], column_local_[cb]) += v;
           // Different groups never share a residual.
@@ -77,7 +188,7 @@ void BlockInformation::AddRows(const ceres::CRSMatrix& j, int row_begin, int row
         }
       }
     }
-  }
+  });
 }
 
 Eigen::VectorXd BlockInformation::UnitDiagonalScale() const {
@@ -218,7 +329,7 @@ StatusOr<InformationResult> ComputeInformation(BundleProblem* bp) {
     // itself on a 28-view, 408-corner board (22,848 rows).
     Eigen::MatrixXd a;
     if (js.rows() > js.cols()) {
-      const Eigen::HouseholderQR<Eigen::MatrixXd> qr(js);
+      const Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(js);  // in place
       a = qr.matrixQR().topRows(n).triangularView<Eigen::Upper>();
     } else {
       a = std::move(js);

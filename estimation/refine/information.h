@@ -28,6 +28,7 @@
 #ifndef ACTIVECAL_ESTIMATION_REFINE_INFORMATION_H_
 #define ACTIVECAL_ESTIMATION_REFINE_INFORMATION_H_
 
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -44,6 +45,16 @@ namespace activecal {
 // block in the problem's order when empty).
 StatusOr<ceres::CRSMatrix> WhitenedJacobian(BundleProblem* problem,
                                             const std::vector<ceres::ResidualBlockId>& residual_blocks = {});
+
+// J^T J of rows [row_begin, row_end) of J as runs of consecutive rows on the
+// same columns (one residual block's rows: a view's every corner): for each
+// run, its columns (k of them, J's column indices) and its k x k block
+// B^T B, lower triangle filled. The caller scatters each run's block.
+void ForEachRowRun(const ceres::CRSMatrix& j, int row_begin, int row_end,
+                   const std::function<void(const int* columns, int k, const Eigen::MatrixXd& btb)>& add);
+
+// J^T J of the whole J (num_cols x num_cols, both triangles).
+Eigen::MatrixXd InformationMatrix(const ceres::CRSMatrix& j);
 
 // J^T J held in the blocks of a Schur elimination: each column belongs to a
 // group g >= 0 (eliminated; a station) or to the kept block (-1). Different

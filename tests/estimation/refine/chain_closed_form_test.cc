@@ -332,6 +332,36 @@ TEST(ChainClosedForm, LaterPassOnlyAfterASearchMovedTheIntrinsics) {
   EXPECT_EQ(near->passes_run, 2);
 }
 
+// Where Zhang's intrinsics lead on views thinned for the searches (the
+// 28-view 24 x 17 board, with and without the distortion pass), step 5's
+// searches are left out: with them the winner is the same combination,
+// unmoved. Views of few points keep their searches.
+TEST(ChainClosedForm, NoSearchWhereTheHomographiesLeadOnThinnedViews) {
+  const testing::ChessboardScene chessboard = testing::MakeChessboardScene({});
+  for (const bool distortion : {false, true}) {
+    ChainClosedFormOptions skipping, searching;
+    skipping.estimate_distortion = searching.estimate_distortion = distortion;
+    searching.search_only_off_homographies = false;
+    auto skipped = SolveChainClosedForm(chessboard.dataset, skipping);
+    auto searched = SolveChainClosedForm(chessboard.dataset, searching);
+    ASSERT_TRUE(skipped.ok() && searched.ok()) << skipped.message() << searched.message();
+    EXPECT_TRUE(skipped->views_thinned);
+    EXPECT_TRUE(skipped->search_skipped) << skipped->intrinsics_source;
+    EXPECT_FALSE(searched->search_skipped);
+    EXPECT_FALSE(searched->intrinsics_searched) << searched->intrinsics_source;
+    EXPECT_EQ(skipped->intrinsics_source, searched->intrinsics_source);
+    EXPECT_EQ(skipped->hand_eye_source, searched->hand_eye_source);
+    EXPECT_EQ(skipped->estimate.camera.focal_length, searched->estimate.camera.focal_length);
+    EXPECT_EQ(skipped->reprojection_rms_px, searched->reprojection_rms_px);
+  }
+  SceneSpec spec;
+  spec.noise_px = 0.5;
+  spec.postures = 6;
+  auto near = SolveChainClosedForm(MakeScene(spec).dataset);
+  ASSERT_TRUE(near.ok()) << near.message();
+  EXPECT_FALSE(near->search_skipped);
+}
+
 // A large board (408 corners a view): the candidates are scored and the
 // search profiles on each view's corners thinned to a few spread over the
 // image. Listed row by row or column by column, the thinned corners must

@@ -3,7 +3,9 @@
 // named tolerance where it is used (a planar-base scene, the 28-view
 // chessboard with its spatial base and 5 distortion coefficients), and
 // nothing where it must not be used (a robust loss, a rank-deficient
-// problem), which ComputeCovariance then leaves to SPARSE_QR.
+// problem), which ComputeCovariance then leaves to SPARSE_QR. And the
+// Jacobian both read (information.h's WhitenedJacobian, written straight
+// from each residual block's cost) against ceres::Problem::Evaluate's.
 #include "estimation/refine/covariance.h"
 
 #include <algorithm>
@@ -14,6 +16,7 @@
 #include <ceres/covariance.h>
 #include <gtest/gtest.h>
 
+#include "estimation/refine/information.h"
 #include "estimation/refine/problem.h"
 #include "tests/estimation/refine/bundle_scene.h"
 #include "tests/estimation/refine/chessboard_scene.h"
@@ -107,6 +110,59 @@ TEST(NormalEquationsCovariance, LeftToSparseQrWhenRankDeficient) {
   ComputeCovariance(bp->get(), &summary);
   EXPECT_FALSE(summary.has_covariance);
   EXPECT_NE(summary.covariance_message.find("rank deficient"), std::string::npos) << summary.covariance_message;
+}
+
+// The same Jacobian as ceres::Problem::Evaluate (free blocks, tangent
+// spaces, no loss) over every block and over a reordered subset.
+constexpr double kSameJacobian = 1e-12;
+
+Eigen::MatrixXd Dense(const ceres::CRSMatrix& j) {
+  Eigen::MatrixXd d = Eigen::MatrixXd::Zero(j.num_rows, j.num_cols);
+  for (int r = 0; r < j.num_rows; ++r)
+    for (int a = j.rows[r]; a < j.rows[r + 1]; ++a) d(r, j.cols[a]) += j.values[a];
+  return d;
+}
+
+void ExpectSameJacobianAsCeres(const Dataset& dataset, const CalibrationEstimate& at, const RefineOptions& options) {
+  auto bp = BuildProblem(dataset, at, options);
+  ASSERT_TRUE(bp.ok()) << bp.message();
+  std::vector<ceres::ResidualBlockId> all;
+  (*bp)->problem().GetResidualBlocks(&all);
+  std::vector<ceres::ResidualBlockId> subset(all.rbegin(), all.rend());
+  subset.resize(std::max<size_t>(1, subset.size() / 2));
+  for (const std::vector<ceres::ResidualBlockId>& blocks : {std::vector<ceres::ResidualBlockId>{}, subset}) {
+    auto ours = WhitenedJacobian(bp->get(), blocks);
+    ASSERT_TRUE(ours.ok()) << ours.message();
+    ceres::Problem::EvaluateOptions eo;
+    eo.parameter_blocks = (*bp)->free_blocks();
+    eo.residual_blocks = blocks;
+    eo.apply_loss_function = false;
+    ceres::CRSMatrix reference;
+    ASSERT_TRUE((*bp)->problem().Evaluate(eo, nullptr, nullptr, nullptr, &reference));
+    ASSERT_EQ(ours->num_rows, reference.num_rows);
+    ASSERT_EQ(ours->num_cols, reference.num_cols);
+    const Eigen::MatrixXd a = Dense(*ours), b = Dense(reference);
+    EXPECT_LE((a - b).cwiseAbs().maxCoeff(), kSameJacobian * b.cwiseAbs().maxCoeff());
+    // And J^T J from its runs of rows as from every entry.
+    EXPECT_LE((InformationMatrix(*ours) - b.transpose() * b).cwiseAbs().maxCoeff(),
+              kSameJacobian * (b.transpose() * b).cwiseAbs().maxCoeff());
+  }
+}
+
+TEST(WhitenedJacobian, SameAsCeresOnAPlanarBaseScene) {
+  testing::SceneSpec spec;
+  spec.noise_px = 0.5;
+  const testing::Scene scene = testing::MakeScene(spec);
+  ExpectSameJacobianAsCeres(scene.dataset, EstimateFromTruth(scene.dataset, scene.truth), RefineOptions{});
+}
+
+TEST(WhitenedJacobian, SameAsCeresOnTheChessboardWithDistortion) {
+  testing::ChessboardSceneSpec spec;
+  spec.views = 6;
+  const testing::ChessboardScene scene = testing::MakeChessboardScene(spec);
+  RefineOptions options;
+  ASSERT_TRUE(options.parameters.Apply("distortion", true).ok());
+  ExpectSameJacobianAsCeres(scene.dataset, EstimateFromTruth(scene.dataset, scene.truth), options);
 }
 
 }  // namespace
