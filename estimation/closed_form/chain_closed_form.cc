@@ -44,6 +44,15 @@ constexpr size_t kSearchedCandidates = 2;
 // The name of Zhang's candidate (PlanarCandidate), "planar homographies
 // (fx, fy, cx, cy)" and the like.
 constexpr const char* kPlanarHomographies = "planar homographies";
+
+// Whether a combination's intrinsics come from the planar homographies:
+// Zhang's own, or their principal point with another candidate's f ("planar
+// homographies' principal point, ..."). On the 28-view 24 x 17 board the
+// latter leads the first pass (the lens's distortion biases Zhang's f), and
+// step 5's search from it changed neither pass's result: the distortion
+// pass's winner, Zhang's own, is the same with or without it (and so is the
+// first pass's alone, without the distortion pass).
+bool HomographyIntrinsics(const std::string& name) { return name.rfind(kPlanarHomographies, 0) == 0; }
 // Points a view keeps for the candidates' scores and the one-dimensional
 // searches (SearchData): a view's pose has 6 degrees of freedom, so 24
 // points spread over the image fix it nearly as well as 400 do, at a
@@ -486,7 +495,10 @@ class ChainSolver {
     // points, PnP on every point poses them all below (ViewsFromSeed) and
     // that pass's poses are never read: left out (half of this solve, a
     // tenth of the closed form on the 28-view 24 x 17 board).
-    if (&SearchData() != &dataset_ && EveryViewHasPnpPoints()) paper.resolve_with_median_intrinsics = false;
+    // (Should PnP fail on a view after all, the pass runs: ViewsFromSeed's
+    // caller below.)
+    paper_second_pass_skipped_ = first_pass_ && &SearchData() != &dataset_ && EveryViewHasPnpPoints();
+    if (paper_second_pass_skipped_) paper.resolve_with_median_intrinsics = false;
     // The paper's per-view intrinsics: not again in the distortion pass
     // (its k1, k2 move the pixels by a fraction of a pixel, and on a large
     // board this solve is the closed form's most costly step).
@@ -541,7 +553,17 @@ class ChainSolver {
     for (size_t c = 0; c < intrinsics.size(); ++c) {
       if (c == 1 && paper_medians_kept_ && paper_views.ok() && paper_views->intrinsics_estimated &&
           options_.per_view.resolve_with_median_intrinsics) {
-        views_.push_back(ViewsFromSeed(*paper_views));
+        bool all_by_pnp = true;
+        ViewPoses from_seed = ViewsFromSeed(*paper_views, &all_by_pnp);
+        if (paper_second_pass_skipped_ && !all_by_pnp) {
+          // A view PnP could not pose takes the paper's pose at the medians:
+          // the second pass after all.
+          paper.resolve_with_median_intrinsics = true;
+          paper_views = SolveViewsClosedForm(undistorting, paper);
+          paper_second_pass_skipped_ = false;
+          if (paper_views.ok()) from_seed = ViewsFromSeed(*paper_views);
+        }
+        views_.push_back(std::move(from_seed));
       } else {
         views_.push_back(SolveViews(dataset_, intrinsics[c].camera, options_));
       }
@@ -669,9 +691,11 @@ class ChainSolver {
     }
     Candidate winner = *best;
     out.views_thinned = &BuiltSearchData() != &dataset_;
-    const bool homographies_lead =
-        out.views_thinned && best->variant.intrinsics.rfind(kPlanarHomographies, 0) == 0;
-    out.search_skipped = options_.search_focal_length && options_.search_only_off_homographies && homographies_lead;
+    const bool homographies_lead = out.views_thinned && HomographyIntrinsics(best->variant.intrinsics);
+    const bool searches = options_.search_focal_length &&
+                          (!options_.hold_focal_length ||
+                           (options_.search_principal_point && !options_.hold_principal_point));
+    out.search_skipped = searches && options_.search_only_off_homographies && homographies_lead;
     if (options_.search_focal_length && !out.search_skipped) {
       // Each of the best few searched on its own thread (the searches read
       // the views and the thinned data, built before, and write only their
@@ -717,6 +741,10 @@ class ChainSolver {
       out.notes.push_back("hand-eye: " + winner.hand_eye.degenerate);
     }
     out.views = views_[winner.views_index].seed;
+    // The view medians' seed without its second pass holds the views' poses
+    // at their own f: not the per-view solution at the winner's intrinsics
+    // (WithViews solves that when asked for).
+    if (paper_second_pass_skipped_ && paper_medians_kept_ && winner.views_index == 1) out.views = ClosedFormSeed();
     return out;
   }
 
@@ -770,7 +798,8 @@ class ChainSolver {
 
   // The paper's second pass as view poses (line/point views; round objects
   // located with the same camera).
-  ViewPoses ViewsFromSeed(const ClosedFormSeed& seed) const {
+  // `all_by_pnp`: set false where a view with points was not posed by PnP.
+  ViewPoses ViewsFromSeed(const ClosedFormSeed& seed, bool* all_by_pnp = nullptr) const {
     ViewPoses out;
     const int n = static_cast<int>(dataset_.observations.size());
     out.seed = seed;
@@ -781,8 +810,9 @@ class ChainSolver {
       const Observation& o = dataset_.observations[k];
       if (const auto pnp = PnpPose(o, dataset_.landmark, seed.camera)) {
         out.world_from_camera[k] = dataset_.landmark.world_from_landmark * pnp->Inverse();
-      } else if (seed.views[k].ok()) {
-        out.world_from_camera[k] = seed.world_from_camera[k];
+      } else {
+        if (all_by_pnp != nullptr && !o.points.empty()) *all_by_pnp = false;
+        if (seed.views[k].ok()) out.world_from_camera[k] = seed.world_from_camera[k];
       }
       if (o.conics.empty()) continue;
       out.round[k] = LocateRoundObjects(o, dataset_.landmark, seed.camera);
@@ -1110,6 +1140,9 @@ class ChainSolver {
   std::vector<std::vector<int>> station_views_;
   std::vector<ViewPoses> views_;
   bool paper_medians_kept_ = false;
+  // This pass's paper solution skipped its second pass (every view posed
+  // by PnP instead).
+  bool paper_second_pass_skipped_ = false;
   std::unique_ptr<Dataset> search_data_;
   bool first_pass_ = true;
   bool later_pass_ = false;
@@ -1162,7 +1195,7 @@ static StatusOr<ChainClosedForm> SolveChainClosedFormPasses(const Dataset& datas
     const bool searches = options.search_focal_length &&
                           (!options.hold_focal_length || (options.search_principal_point && !options.hold_principal_point));
     if (options.later_pass_only_after_search && searches && !first->intrinsics_searched && first->views_thinned &&
-        first->intrinsics_source.rfind(kPlanarHomographies, 0) == 0) {
+        HomographyIntrinsics(first->intrinsics_source)) {
       break;
     }
     auto again = ChainSolver(dataset, options, true, true)

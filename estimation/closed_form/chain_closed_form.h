@@ -86,13 +86,14 @@ struct ChainClosedFormOptions {
   // does improve them).
   bool later_pass_only_after_search = true;
   // No search of step 5 either where the best combination (rescored on
-  // every feature) takes the planar homographies' intrinsics and the views
+  // every feature) takes the planar homographies' intrinsics (Zhang's, or
+  // their principal point with another candidate's f) and the views
   // were thinned for the searches (more than 24 points a view): for the
   // same reason, the searches' thinned profiles do not improve Zhang's
   // intrinsics from every point, and the refinement starts from the
   // combination either way. On the 28-view 24 x 17 chessboard the searches
-  // were half of the closed form and never changed its winner (with the
-  // distortion pass, neither pass's). Off: every pass searches.
+  // were half of the closed form and its result is the same without them,
+  // with and without the distortion pass. Off: every pass searches.
   bool search_only_off_homographies = true;
   // Step 6 (k1, k2); off by default because the refinement keeps the
   // distortion fixed by default, at the seed's value.

@@ -40,6 +40,8 @@ StatusOr<ceres::CRSMatrix> WhitenedJacobian(BundleProblem* bp,
     return Status::Error("internal: Jacobian has " + std::to_string(n) + " columns, " +
                          std::to_string(bp->columns().size()) + " names");
   }
+  // Within a row, columns follow the residual block's parameter order (not
+  // sorted as Ceres' are): every reader here takes (column, value) pairs.
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   ceres::CRSMatrix j;
   j.num_cols = n;
@@ -78,7 +80,9 @@ StatusOr<ceres::CRSMatrix> WhitenedJacobian(BundleProblem* bp,
       const auto it = first_column.find(params[i]);
       if (it == first_column.end()) continue;
       offset[i] = it->second;
-      ambient[i].resize(m, problem.ParameterBlockSize(params[i]));
+      // NaN until written, as Ceres does: an entry the cost leaves unset
+      // fails the finite test below instead of keeping a stale value.
+      ambient[i].setConstant(m, problem.ParameterBlockSize(params[i]), std::numeric_limits<double>::quiet_NaN());
       jacobians[i] = ambient[i].data();
     }
     residuals.resize(static_cast<size_t>(m));
