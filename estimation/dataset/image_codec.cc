@@ -80,6 +80,14 @@ Status ModuleMissing() {
 }  // namespace
 
 StatusOr<cv::Mat> DecodeImage(const std::string& bytes, DecodeAs as) {
+  // OpenCV picks its decoder by signature, and its DICOM decoder (GDCM)
+  // asserts on a malformed file, aborting the process. No format read here
+  // is DICOM: bytes with its signature ("DICM" at byte 128) are refused
+  // before OpenCV sees them, whatever their first bytes claim (a fuzzed
+  // WebP header took that path).
+  if (bytes.size() >= 132 && bytes.compare(128, 4, "DICM") == 0) {
+    return Status::Error("cannot be decoded (it carries a DICOM signature at byte 128; DICOM is not read here)");
+  }
   const ActivecalImageCodecApi* api = Module().api;
   if (api == nullptr) return Status::Error("cannot be decoded: " + ModuleMissing().message());
   cv::Mat image;
