@@ -75,6 +75,7 @@ class TriangularFactor {
     return buffer_.row(used_++);
   }
   int rows() const { return rows_; }
+  int cols() const { return cols_; }
   // R: min(rows, cols) x cols, upper triangular (trapezoidal for fewer rows
   // than columns, with A's singular values and right vectors all the same).
   Eigen::MatrixXd R() {
@@ -122,9 +123,9 @@ std::optional<Eigen::Matrix<double, N, 1>> SolveFullRank(TriangularFactor* ab, d
 // (columns scaled to unit norm for conditioning), or nullopt when A's null
 // space is not one direction.
 std::optional<Eigen::VectorXd> NullVector(TriangularFactor* a, double rank_tolerance) {
-  const Eigen::MatrixXd r = a->R();
-  const int n = static_cast<int>(r.cols());
+  const int n = a->cols();
   if (a->rows() < n - 1) return std::nullopt;
+  const Eigen::MatrixXd r = a->R();
   Eigen::VectorXd d(n);
   for (int c = 0; c < n; ++c) {
     const double norm = r.col(c).norm();  // A's column norm

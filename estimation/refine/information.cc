@@ -67,6 +67,7 @@ StatusOr<ceres::CRSMatrix> WhitenedJacobian(BundleProblem* bp,
   std::vector<double*> jacobians;
   std::vector<double> residuals;
   std::vector<RowMajor> tangent;
+  std::vector<int> offset;
   for (ceres::ResidualBlockId id : blocks) {
     const ceres::CostFunction* cost = problem.GetCostFunctionForResidualBlock(id);
     problem.GetParameterBlocksForResidualBlock(id, &params);
@@ -75,7 +76,7 @@ StatusOr<ceres::CRSMatrix> WhitenedJacobian(BundleProblem* bp,
     ambient.resize(np);
     tangent.resize(np);
     jacobians.assign(np, nullptr);
-    std::vector<int> offset(np, -1);
+    offset.assign(np, -1);
     for (size_t i = 0; i < np; ++i) {
       const auto it = first_column.find(params[i]);
       if (it == first_column.end()) continue;
