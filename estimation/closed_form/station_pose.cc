@@ -4,9 +4,12 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/Dense>
+
+#include "geometry/triangular_factor.h"
 
 namespace activecal {
 
@@ -30,11 +33,15 @@ struct Row {
 
 std::vector<Row> BuildRows(const StationFeatures& f) {
   std::vector<Row> rows;
+  rows.reserve(2 * f.rays.size() + f.plane_points.size() + 6 * f.located.size());
+  // Each view's rotation once (a quaternion's matrix per row was a tenth of
+  // a large board's station solve).
+  std::vector<Eigen::Matrix3d> r_cb(f.camera_from_base.size());
+  for (size_t v = 0; v < r_cb.size(); ++v) r_cb[v] = f.camera_from_base[v].RotationMatrix();
   const auto add = [&](int view, const Eigen::Vector3d& w, double rhs, const Eigen::Vector3d& p, bool normal) {
     const Rigid3d& cb = f.camera_from_base[view];
-    const Eigen::Matrix3d r_cb = cb.RotationMatrix();
     Row row;
-    row.a = r_cb.transpose() * w;
+    row.a = r_cb[view].transpose() * w;
     row.beta = (normal ? 0.0 : w.dot(cb.translation)) - rhs;
     row.landmark = p;
     row.is_normal = normal;
@@ -55,68 +62,96 @@ std::vector<Row> BuildRows(const StationFeatures& f) {
   return rows;
 }
 
-// The triangular factor R of a tall matrix A given row by row: A = QR
-// (Householder, backward stable) has A's singular values, right singular
-// vectors and column norms, and the least-squares solution of A x = b is
-// R's back-substitution of Q^T b (b carried as A's last column). Blocks of
-// kBlockRows rows are stacked under the R so far and factored again
-// (tall-skinny QR): A itself is never stored, and each factorization fits
-// in cache. One QR of a whole 45,696 x 10 station matrix (a 28-view,
-// 408-corner board) was the larger part of the station's solve.
-class TriangularFactor {
+// The Gram matrix G = A^T A of a tall matrix given row by row, blocks of
+// rows at a time (one rank update each). Its eigenvectors are A's right
+// singular vectors and its eigenvalues their squares, but only to eps x
+// cond(A)^2 where the QR (TriangularFactor) keeps eps x cond(A): it is used
+// where A is well enough conditioned for that to stay below 1e-11
+// (kGramMinRatio), and the QR decides everything else (rank deficiency,
+// near-degenerate geometry). A station's rows (45,696 x 10 on a 28-view,
+// 408-corner board) are factored this way in a fifth of the QR's time; the
+// stations met so far have ratios of 0.1-0.5.
+constexpr double kGramMinRatio = 1e-2;  // smallest accepted sigma ratio of A
+class GramAccumulator {
  public:
   static constexpr int kBlockRows = 256;
-  explicit TriangularFactor(int cols) : cols_(cols), buffer_(Eigen::MatrixXd::Zero(kBlockRows + cols, cols)) {}
-
+  explicit GramAccumulator(int cols)
+      : gram_(Eigen::MatrixXd::Zero(cols, cols)), buffer_(Eigen::MatrixXd::Zero(kBlockRows, cols)) {}
   // The next row of A, to be written in full.
   Eigen::MatrixXd::RowXpr NextRow() {
-    if (used_ == buffer_.rows()) Fold();
+    if (used_ == kBlockRows) Flush();
     ++rows_;
     return buffer_.row(used_++);
   }
   int rows() const { return rows_; }
-  int cols() const { return cols_; }
-  // R: min(rows, cols) x cols, upper triangular (trapezoidal for fewer rows
-  // than columns, with A's singular values and right vectors all the same).
-  Eigen::MatrixXd R() {
-    Fold();
-    const int k = std::min(used_, cols_);
-    Eigen::MatrixXd r = buffer_.topRows(k);
-    return r;
+  int cols() const { return static_cast<int>(gram_.cols()); }
+  // G, both triangles.
+  Eigen::MatrixXd Gram() {
+    Flush();
+    return gram_.selfadjointView<Eigen::Lower>();
   }
 
  private:
-  void Fold() {
+  void Flush() {
     if (used_ == 0) return;
-    Eigen::Ref<Eigen::MatrixXd> block = buffer_.topRows(used_);
-    const Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(block);  // in place
-    const int k = std::min(used_, cols_);
-    // Keep R (the upper triangle), clear the reflectors below it.
-    for (int c = 0; c < cols_; ++c) {
-      for (int r = c + 1; r < used_; ++r) buffer_(r, c) = 0.0;
-    }
-    used_ = k;
+    gram_.selfadjointView<Eigen::Lower>().rankUpdate(buffer_.topRows(used_).transpose());
+    used_ = 0;
   }
-
-  int cols_;
+  Eigen::MatrixXd gram_;  // lower triangle
   Eigen::MatrixXd buffer_;
-  int used_ = 0;  // rows of buffer_ in use (R's first)
-  int rows_ = 0;  // rows of A
+  int used_ = 0;
+  int rows_ = 0;
 };
 
-// Least squares A x = b of full column rank from the factor of [A b]
-// (N + 1 columns): x, or nullopt where A's smallest singular value is
-// below rank_tolerance x its largest.
-template <int N>
-std::optional<Eigen::Matrix<double, N, 1>> SolveFullRank(TriangularFactor* ab, double rank_tolerance) {
+// NullVector's answer from the Gram matrix: the unit null vector, or nullopt
+// where A's conditioning leaves the answer to the QR (*decided false).
+std::optional<Eigen::VectorXd> NullVectorFromGram(GramAccumulator* a, bool* decided) {
+  *decided = false;
+  const int n = a->cols();
+  if (a->rows() < n - 1) return std::nullopt;
+  const Eigen::MatrixXd g = a->Gram();
+  Eigen::VectorXd d(n);
+  for (int c = 0; c < n; ++c) {
+    const double norm = std::sqrt(std::max(g(c, c), 0.0));  // A's column norm
+    d[c] = norm > 0.0 ? 1.0 / norm : 1.0;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * g * d.asDiagonal());
+  if (eig.info() != Eigen::Success) return std::nullopt;
+  const Eigen::VectorXd& l = eig.eigenvalues();  // ascending: sigma^2
+  if (!(l[1] >= kGramMinRatio * kGramMinRatio * l[n - 1])) return std::nullopt;
+  *decided = true;
+  return Eigen::VectorXd((d.asDiagonal() * eig.eigenvectors().col(0)).normalized());
+}
+
+// SolveFullRank's answer from the Gram matrix of [A B]: X, or nullopt
+// where A's conditioning leaves the answer to the QR.
+template <int N, int K = 1>
+std::optional<Eigen::Matrix<double, N, K>> SolveFromGram(GramAccumulator* ab) {
+  if (ab->rows() < N) return std::nullopt;
+  const Eigen::MatrixXd g = ab->Gram();
+  const Eigen::Matrix<double, N, N> ata = g.template topLeftCorner<N, N>();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(ata, Eigen::EigenvaluesOnly);
+  if (eig.info() != Eigen::Success) return std::nullopt;
+  const auto& l = eig.eigenvalues();
+  if (!(l[0] >= kGramMinRatio * kGramMinRatio * l[N - 1])) return std::nullopt;
+  const Eigen::Matrix<double, N, K> atb = g.template block<N, K>(0, N);
+  return Eigen::Matrix<double, N, K>(ata.llt().solve(atb));
+}
+
+// Least squares A X = B of full column rank from the factor of [A B]
+// (N + K columns: the right-hand sides share A's factor, as Q^T B is R's
+// last K columns): X, or nullopt where A's smallest singular value is below
+// rank_tolerance x its largest.
+template <int N, int K = 1>
+std::optional<Eigen::Matrix<double, N, K>> SolveFullRank(TriangularFactor* ab, double rank_tolerance) {
   if (ab->rows() < N) return std::nullopt;
   const Eigen::MatrixXd rab = ab->R();
   const Eigen::Matrix<double, N, N> r = rab.template topLeftCorner<N, N>().template triangularView<Eigen::Upper>();
   const Eigen::JacobiSVD<Eigen::Matrix<double, N, N>> svd(r);
   const auto& s = svd.singularValues();
   if (!(s[N - 1] > rank_tolerance * s[0])) return std::nullopt;
-  const Eigen::Matrix<double, N, 1> qtb = rab.col(N).template head<N>();
-  return Eigen::Matrix<double, N, 1>(r.template triangularView<Eigen::Upper>().solve(qtb));
+  const Eigen::Matrix<double, N, K> qtb = rab.template block<N, K>(0, N);
+  return Eigen::Matrix<double, N, K>(r.template triangularView<Eigen::Upper>().solve(qtb));
 }
 
 // Homogeneous least squares: the unit null vector of A given as its factor
@@ -140,15 +175,34 @@ std::optional<Eigen::VectorXd> NullVector(TriangularFactor* a, double rank_toler
 }
 
 // Depth of a row's point in its camera, the point given in the frame that
-// base_from_frame maps from (normal rows: +inf).
-double RowDepth(const StationFeatures& f, const Row& row, const Rigid3d& base_from_frame) {
-  if (row.is_normal) return std::numeric_limits<double>::infinity();
-  const Eigen::Vector3d p_b = base_from_frame * row.landmark;
-  return (f.camera_from_base[row.view] * p_b).z();
-}
+// base_from_frame maps from (normal rows: +inf): each view's
+// camera_from_frame composed once, its depth row kept.
+class RowDepths {
+ public:
+  RowDepths(const StationFeatures& f, const Rigid3d& base_from_frame) {
+    const Eigen::Matrix3d r_bf = base_from_frame.RotationMatrix();
+    z_.resize(f.camera_from_base.size());
+    for (size_t v = 0; v < z_.size(); ++v) {
+      const Eigen::Matrix3d r_cb = f.camera_from_base[v].RotationMatrix();
+      const Eigen::RowVector3d z_row = r_cb.row(2);
+      z_[v].head<3>() = (z_row * r_bf).transpose();
+      z_[v][3] = z_row.dot(base_from_frame.translation) + f.camera_from_base[v].translation.z();
+    }
+  }
+  double operator()(const Row& row) const {
+    if (row.is_normal) return std::numeric_limits<double>::infinity();
+    const Eigen::Vector4d& z = z_[static_cast<size_t>(row.view)];
+    return z.head<3>().dot(row.landmark) + z[3];
+  }
+
+ private:
+  std::vector<Eigen::Vector4d> z_;  // per view: camera z as (row, offset) over the frame's points
+};
 
 // Spatial base: base_from_landmark from the rows over P in the landmark frame.
-StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, const StationPoseOptions& options) {
+// *by_gram: whether the last solve's null vector came from the Gram matrix.
+StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, const StationPoseOptions& options,
+                               bool* by_gram) {
   // A feature frame whose z = 0 is the points' best plane: a planar
   // landmark then leaves R's third column out of the point rows.
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
@@ -177,61 +231,106 @@ StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, 
   const bool planar = !any_normal && eig.eigenvalues()[0] <= 1e-12 * std::max(eig.eigenvalues()[2], 1e-300);
   const int rot_cols = planar ? 2 : 3;
   const int n = 3 * rot_cols + 4;
+  // Each row's point in the feature frame (normals: rotated only), once.
+  std::vector<Eigen::Vector3d> p(rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = rows[i];
+    p[i] = r.is_normal ? Eigen::Vector3d(frame * r.landmark) : Eigen::Vector3d(frame * (r.landmark - centroid));
+  }
   // Unknowns: columns of M = base_from_feature rotation (first rot_cols), t, 1.
-  const auto fill = [&](const std::vector<Row>& rs, TriangularFactor* a) {
-    for (const Row& r : rs) {
-      const Eigen::Vector3d p = r.is_normal ? Eigen::Vector3d(frame * r.landmark)
-                                            : Eigen::Vector3d(frame * (r.landmark - centroid));
-      auto row = a->NextRow();
-      row.setZero();
-      for (int c = 0; c < rot_cols; ++c) row.segment<3>(3 * c) = r.weight * p[c] * r.a.transpose();
-      if (!r.is_normal) row.segment<3>(3 * rot_cols) = r.weight * r.a.transpose();
-      row[n - 1] = r.weight * r.beta;
-    }
-  };
   const auto solve = [&](const std::vector<Row>& rs) -> StatusOr<Rigid3d> {
-    TriangularFactor a(n);
-    fill(rs, &a);
-    const auto v = NullVector(&a, options.rank_tolerance);
+    const auto fill = [&](auto* a) {
+      for (size_t i = 0; i < rs.size(); ++i) {
+        const Row& r = rs[i];
+        auto row = a->NextRow();
+        row.setZero();
+        for (int c = 0; c < rot_cols; ++c) row.template segment<3>(3 * c) = r.weight * p[i][c] * r.a.transpose();
+        if (!r.is_normal) row.template segment<3>(3 * rot_cols) = r.weight * r.a.transpose();
+        row[n - 1] = r.weight * r.beta;
+      }
+    };
+    bool decided = false;
+    std::optional<Eigen::VectorXd> v;
+    if (options.gram_when_well_conditioned) {
+      GramAccumulator gram(n);
+      fill(&gram);
+      v = NullVectorFromGram(&gram, &decided);
+    }
+    *by_gram = decided;
+    if (!decided) {
+      TriangularFactor a(n);
+      fill(&a);
+      v = NullVector(&a, options.rank_tolerance);
+    }
     if (!v) return Status::Error("the features do not determine the base rotation");
-    Rigid3d best;
-    double best_score = std::numeric_limits<double>::infinity();
+    // The null vector's two signs: a planar landmark's rotation either way
+    // (its third column is the cross product), a spatial one's only where M
+    // keeps det > 0.
+    std::vector<Eigen::Matrix3d> r_bf;
     for (double sign : {1.0, -1.0}) {
       Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
       for (int c = 0; c < rot_cols; ++c) m.col(c) = sign * v->segment<3>(3 * c);
-      Eigen::Matrix3d r_bf;
       if (planar) {
         Eigen::JacobiSVD<Eigen::Matrix<double, 3, 2>> svd(Eigen::Matrix<double, 3, 2>(m.leftCols<2>()),
                                                            Eigen::ComputeFullU | Eigen::ComputeFullV);
         const Eigen::Matrix<double, 3, 2> c2 = svd.matrixU().leftCols<2>() * svd.matrixV().transpose();
-        r_bf.col(0) = c2.col(0);
-        r_bf.col(1) = c2.col(1);
-        r_bf.col(2) = c2.col(0).cross(c2.col(1));
-      } else {
-        if (m.determinant() <= 0.0) continue;
-        r_bf = ProjectToRotation(m);
+        Eigen::Matrix3d r;
+        r.col(0) = c2.col(0);
+        r.col(1) = c2.col(1);
+        r.col(2) = c2.col(0).cross(c2.col(1));
+        r_bf.push_back(r);
+      } else if (m.determinant() > 0.0) {
+        r_bf.push_back(ProjectToRotation(m));
       }
-      // t with R fixed: a^T t = -(beta + a^T R p).
-      TriangularFactor atb(4);
-      for (const Row& r : rs) {
+    }
+    if (r_bf.empty()) return Status::Error("no solution puts the landmark in front of the cameras");
+    // t with R fixed: a^T t = -(beta + a^T R p), one right-hand side per
+    // sign (the same a rows, one factor).
+    const int signs = static_cast<int>(r_bf.size());
+    const auto fill_t = [&](auto* atb) {
+      for (size_t i = 0; i < rs.size(); ++i) {
+        const Row& r = rs[i];
         if (r.is_normal) continue;
-        const Eigen::Vector3d p = frame * (r.landmark - centroid);
-        auto row = atb.NextRow();
-        row.head<3>() = r.weight * r.a.transpose();
-        row[3] = -r.weight * (r.beta + r.a.dot(r_bf * p));
+        auto row = atb->NextRow();
+        row.template head<3>() = r.weight * r.a.transpose();
+        for (int j = 0; j < signs; ++j) row[3 + j] = -r.weight * (r.beta + r.a.dot(r_bf[j] * p[i]));
       }
-      const auto solved = SolveFullRank<3>(&atb, options.rank_tolerance);
+    };
+    const auto solve_t = [&](auto tag) -> std::optional<Eigen::Matrix<double, 3, decltype(tag)::value>> {
+      constexpr int kSigns = decltype(tag)::value;
+      if (options.gram_when_well_conditioned) {
+        GramAccumulator gram(3 + kSigns);
+        fill_t(&gram);
+        if (auto x = SolveFromGram<3, kSigns>(&gram)) return x;
+      }
+      TriangularFactor atb(3 + kSigns);
+      fill_t(&atb);
+      return SolveFullRank<3, kSigns>(&atb, options.rank_tolerance);
+    };
+    std::vector<Eigen::Vector3d> t_bf;
+    if (signs == 2) {
+      const auto solved = solve_t(std::integral_constant<int, 2>());
       if (!solved) return Status::Error("the features do not determine the base translation");
-      const Eigen::Vector3d t_bf = *solved;
+      t_bf = {solved->col(0), solved->col(1)};
+    } else {
+      const auto solved = solve_t(std::integral_constant<int, 1>());
+      if (!solved) return Status::Error("the features do not determine the base translation");
+      t_bf = {*solved};
+    }
+    Rigid3d best;
+    double best_score = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < signs; ++j) {
       // base_from_landmark = base_from_feature * feature_from_landmark.
-      const Eigen::Matrix3d r_bl = r_bf * frame;
-      const Rigid3d base_from_landmark(r_bl, t_bf - r_bl * centroid);
+      const Eigen::Matrix3d r_bl = r_bf[j] * frame;
+      const Rigid3d base_from_landmark(r_bl, t_bf[j] - r_bl * centroid);
+      const RowDepths depth(f, base_from_landmark);
       int behind = 0;
       double residual = 0.0;
-      for (const Row& r : rs) {
+      for (size_t i = 0; i < rs.size(); ++i) {
+        const Row& r = rs[i];
         if (r.is_normal) continue;
-        if (!(RowDepth(f, r, base_from_landmark) > 0.0)) ++behind;
-        residual += std::pow(r.weight * (r.a.dot(base_from_landmark * r.landmark) + r.beta), 2);
+        if (!(depth(r) > 0.0)) ++behind;
+        residual += std::pow(r.weight * (r.a.dot(r_bf[j] * p[i] + t_bf[j]) + r.beta), 2);
       }
       const double score = behind * 1e30 + residual;
       if (score < best_score) {
@@ -245,8 +344,9 @@ StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, 
   };
   auto first = solve(rows);
   if (!first.ok() || !options.depth_weighting) return first;
+  const RowDepths depth(f, *first);
   for (Row& r : rows) {
-    const double z = RowDepth(f, r, *first);
+    const double z = depth(r);
     r.weight = std::isfinite(z) ? 1.0 / std::max(z, 1e-6) : 1.0;
   }
   // Normal rows: weight like a feature at the station's median depth.
@@ -263,55 +363,86 @@ StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, 
 }
 
 // Planar base: (c, s, e, g) of base_from_world over world points X.
-StatusOr<Rigid3d> SolvePlanar(const StationFeatures& f, std::vector<Row> rows, const StationPoseOptions& options) {
+StatusOr<Rigid3d> SolvePlanar(const StationFeatures& f, std::vector<Row> rows, const StationPoseOptions& options,
+                              bool* by_gram) {
   const auto solve = [&](const std::vector<Row>& rs) -> StatusOr<Rigid3d> {
-    TriangularFactor a(5);
-    for (const Row& r : rs) {
-      const Eigen::Vector3d& x = r.landmark;  // world frame here
-      // p_b = (c x1 + s x2 + e, -s x1 + c x2 + g, x3); normals without e, g.
-      auto row = a.NextRow();
-      row[0] = r.a.x() * x.x() + r.a.y() * x.y();
-      row[1] = r.a.x() * x.y() - r.a.y() * x.x();
-      row[2] = r.is_normal ? 0.0 : r.a.x();
-      row[3] = r.is_normal ? 0.0 : r.a.y();
-      row[4] = r.a.z() * x.z() + r.beta;
-      row *= r.weight;
+    const auto fill = [&](auto* a) {
+      for (const Row& r : rs) {
+        const Eigen::Vector3d& x = r.landmark;  // world frame here
+        // p_b = (c x1 + s x2 + e, -s x1 + c x2 + g, x3); normals without e, g.
+        auto row = a->NextRow();
+        row[0] = r.a.x() * x.x() + r.a.y() * x.y();
+        row[1] = r.a.x() * x.y() - r.a.y() * x.x();
+        row[2] = r.is_normal ? 0.0 : r.a.x();
+        row[3] = r.is_normal ? 0.0 : r.a.y();
+        row[4] = r.a.z() * x.z() + r.beta;
+        row *= r.weight;
+      }
+    };
+    bool decided = false;
+    std::optional<Eigen::VectorXd> v;
+    if (options.gram_when_well_conditioned) {
+      GramAccumulator gram(5);
+      fill(&gram);
+      v = NullVectorFromGram(&gram, &decided);
     }
-    const auto v = NullVector(&a, options.rank_tolerance);
+    *by_gram = decided;
+    if (!decided) {
+      TriangularFactor a(5);
+      fill(&a);
+      v = NullVector(&a, options.rank_tolerance);
+    }
     if (!v) return Status::Error("the features do not determine the base pose");
-    Rigid3d best;
-    double best_score = std::numeric_limits<double>::infinity();
-    for (double sign : {1.0, -1.0}) {
-      const double theta_c = sign * (*v)[0], theta_s = sign * (*v)[1];
-      const double norm = std::hypot(theta_c, theta_s);
-      if (!(norm > 0.0)) continue;
-      const double c = theta_c / norm, s = theta_s / norm;
-      // (e, g) with the heading fixed.
-      TriangularFactor atb(3);
+    const double norm = std::hypot((*v)[0], (*v)[1]);
+    if (!(norm > 0.0)) return Status::Error("no heading solution");
+    // The null vector's two signs: (c, s) and (-c, -s), each with its (e, g)
+    // from the same rows (one right-hand side per sign, one factor).
+    const double cs[2][2] = {{(*v)[0] / norm, (*v)[1] / norm}, {-(*v)[0] / norm, -(*v)[1] / norm}};
+    const auto fill_t = [&](auto* atb) {
       for (const Row& r : rs) {
         if (r.is_normal) continue;
         const Eigen::Vector3d& x = r.landmark;
-        auto row = atb.NextRow();
+        auto row = atb->NextRow();
         row[0] = r.weight * r.a.x();
         row[1] = r.weight * r.a.y();
-        row[2] = -r.weight * (r.a.x() * (c * x.x() + s * x.y()) + r.a.y() * (-s * x.x() + c * x.y()) +
-                              r.a.z() * x.z() + r.beta);
+        for (int j = 0; j < 2; ++j) {
+          const double c = cs[j][0], s = cs[j][1];
+          row[2 + j] = -r.weight * (r.a.x() * (c * x.x() + s * x.y()) + r.a.y() * (-s * x.x() + c * x.y()) +
+                                    r.a.z() * x.z() + r.beta);
+        }
       }
-      const auto solved = SolveFullRank<2>(&atb, options.rank_tolerance);
-      if (!solved) return Status::Error("the features do not determine the base position");
-      const Eigen::Vector2d eg = *solved;
+    };
+    std::optional<Eigen::Matrix2d> solved;
+    if (options.gram_when_well_conditioned) {
+      GramAccumulator gram_t(4);
+      fill_t(&gram_t);
+      solved = SolveFromGram<2, 2>(&gram_t);
+    }
+    if (!solved) {
+      TriangularFactor atb(4);
+      fill_t(&atb);
+      solved = SolveFullRank<2, 2>(&atb, options.rank_tolerance);
+    }
+    if (!solved) return Status::Error("the features do not determine the base position");
+    Rigid3d best;
+    double best_score = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < 2; ++j) {
+      const double c = cs[j][0], s = cs[j][1];
+      const Eigen::Vector2d eg = solved->col(j);
       Pose2d pose;
       pose.theta = std::atan2(s, c);
       pose.x = -(c * eg[0] - s * eg[1]);
       pose.y = -(s * eg[0] + c * eg[1]);
       const Rigid3d world_from_base = PlanarToRigid3(pose);
       const Rigid3d base_from_world = world_from_base.Inverse();
+      const RowDepths depth(f, base_from_world);
+      const Eigen::Matrix3d r_bw = base_from_world.RotationMatrix();
       int behind = 0;
       double residual = 0.0;
       for (const Row& r : rs) {
         if (r.is_normal) continue;
-        if (!(RowDepth(f, r, base_from_world) > 0.0)) ++behind;
-        residual += std::pow(r.weight * (r.a.dot(base_from_world * r.landmark) + r.beta), 2);
+        if (!(depth(r) > 0.0)) ++behind;
+        residual += std::pow(r.weight * (r.a.dot(r_bw * r.landmark + base_from_world.translation) + r.beta), 2);
       }
       const double score = behind * 1e30 + residual;
       if (score < best_score) {
@@ -325,10 +456,10 @@ StatusOr<Rigid3d> SolvePlanar(const StationFeatures& f, std::vector<Row> rows, c
   };
   auto first = solve(rows);
   if (!first.ok() || !options.depth_weighting) return first;
-  const Rigid3d base_from_world = first->Inverse();
+  const RowDepths depth(f, first->Inverse());
   std::vector<double> depths;
   for (Row& r : rows) {
-    const double z = RowDepth(f, r, base_from_world);
+    const double z = depth(r);
     if (std::isfinite(z)) {
       r.weight = 1.0 / std::max(z, 1e-6);
       depths.push_back(z);
@@ -359,12 +490,12 @@ StatusOr<StationPoseSolution> SolveStationPose(const StationFeatures& features, 
       r.landmark = r.is_normal ? Eigen::Vector3d(world_from_landmark.rotation * r.landmark)
                                : Eigen::Vector3d(world_from_landmark * r.landmark);
     }
-    auto w = SolvePlanar(features, std::move(rows), options);
+    auto w = SolvePlanar(features, std::move(rows), options, &out.by_gram);
     if (!w.ok()) return w.status();
     out.world_from_base = *w;
     return out;
   }
-  auto bl = SolveSpatial(features, std::move(rows), options);
+  auto bl = SolveSpatial(features, std::move(rows), options, &out.by_gram);
   if (!bl.ok()) return bl.status();
   // world_from_base = world_from_landmark * landmark_from_base.
   out.world_from_base = world_from_landmark * bl->Inverse();

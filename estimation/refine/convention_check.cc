@@ -99,9 +99,15 @@ ViewPoses EstimateViewPoses(const Dataset& d, int max_views) {
     std::vector<cv::Mat> rvecs, tvecs;
     cv::Mat k_fit = k.clone(), dist_fit = dist.clone();
     try {
+      // CALIB_USE_LU: each Levenberg-Marquardt step solved by LU, not by an
+      // SVD of the 129 x 129 normal equations of 20 views (most of
+      // the check's time on the 28-view board, beside the calibration on a
+      // 2-core machine); the readings differ by hundreds of pixels, far
+      // beyond what the two solvers' rounding changes.
       cv::calibrateCamera(obj, img, cv::Size(std::max(1, d.camera.width), std::max(1, d.camera.height)), k_fit,
                           dist_fit, rvecs, tvecs,
-                          cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_FIX_K3 | cv::CALIB_FIX_TANGENT_DIST);
+                          cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_FIX_K3 | cv::CALIB_FIX_TANGENT_DIST |
+                              cv::CALIB_USE_LU);
       std::vector<double> dv(dist_fit.begin<double>(), dist_fit.end<double>());
       const auto camera = FromOpenCv(cv::Matx33d(k_fit), dv, out.camera.pixel_pitch_x, out.camera.pixel_pitch_y,
                                      d.camera.width, d.camera.height);

@@ -8,9 +8,11 @@
 #include <utility>
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <ceres/manifold.h>
+#include <glog/logging.h>
+
+#include "geometry/triangular_factor.h"
 
 namespace activecal {
 namespace {
@@ -59,10 +61,11 @@ StatusOr<ceres::CRSMatrix> WhitenedJacobian(BundleProblem* bp,
     rows += m;
     entries += m * width;
   }
-  j.rows.reserve(rows + 1);
-  j.cols.reserve(entries);
-  j.values.reserve(entries);
-  j.rows.push_back(0);
+  j.rows.resize(rows + 1);
+  j.cols.resize(entries);
+  j.values.resize(entries);
+  j.rows[0] = 0;
+  size_t next_entry = 0;  // j's entries written so far
   std::vector<RowMajor> ambient;
   std::vector<double*> jacobians;
   std::vector<double> residuals;
@@ -104,18 +107,31 @@ StatusOr<ceres::CRSMatrix> WhitenedJacobian(BundleProblem* bp,
       }
       tangent[i] = ambient[i] * plus;
     }
+    size_t width_total = 0;
+    for (size_t i = 0; i < np; ++i) width_total += offset[i] < 0 ? 0 : static_cast<size_t>(tangent[i].cols());
+    CHECK_LE(next_entry + static_cast<size_t>(m) * width_total, entries);
+    CHECK_LE(static_cast<size_t>(j.num_rows + m), rows);
     for (int r = 0; r < m; ++r) {
+      int* cols = j.cols.data() + next_entry;
+      double* values = j.values.data() + next_entry;
       for (size_t i = 0; i < np; ++i) {
         if (offset[i] < 0) continue;
-        for (int c = 0; c < tangent[i].cols(); ++c) {
-          j.cols.push_back(offset[i] + c);
-          j.values.push_back(tangent[i](r, c));
+        const int width = static_cast<int>(tangent[i].cols());
+        const double* from = tangent[i].data() + static_cast<Eigen::Index>(r) * width;  // row-major
+        for (int c = 0; c < width; ++c) {
+          *cols++ = offset[i] + c;
+          *values++ = from[c];
         }
       }
-      j.rows.push_back(static_cast<int>(j.cols.size()));
+      next_entry = static_cast<size_t>(cols - j.cols.data());
+      j.rows[static_cast<size_t>(j.num_rows + r + 1)] = static_cast<int>(next_entry);
     }
     j.num_rows += m;
   }
+  // The sizes counted above are the sizes written (a cost's parameter
+  // blocks do not change between the two loops).
+  CHECK_EQ(next_entry, entries);
+  CHECK_EQ(static_cast<size_t>(j.num_rows), rows);
   for (double v : j.values) {
     if (!std::isfinite(v)) return Status::Error("the Jacobian cannot be evaluated at these parameter values");
   }
@@ -323,22 +339,18 @@ StatusOr<InformationResult> ComputeInformation(BundleProblem* bp) {
   const bool dense = static_cast<double>(j.num_rows) * n <= kDenseSvdMaxEntries;
   if (dense) {
     // Small enough: the SVD of the column-scaled J itself, which resolves
-    // condition numbers up to ~1e15 (the normal equations only ~1e7).
-    Eigen::MatrixXd js = Eigen::MatrixXd::Zero(j.num_rows, n);
+    // condition numbers up to ~1e15 (the normal equations only ~1e7),
+    // through its QR (J = Q R: the same singular values and right vectors,
+    // R's SVD is n x n; Householder QR is backward stable, so nothing of the
+    // condition is lost): 3x faster than the SVD of J itself on a 28-view,
+    // 408-corner board (22,848 rows). R is accumulated block by block of
+    // J's rows (geometry/triangular_factor.h), J never stored dense.
+    TriangularFactor factor(n);
     for (int r = 0; r < j.num_rows; ++r) {
-      for (int a = j.rows[r]; a < j.rows[r + 1]; ++a) js(r, j.cols[a]) = j.values[a] * d[j.cols[a]];
+      auto row = factor.NextRow();
+      for (int a = j.rows[r]; a < j.rows[r + 1]; ++a) row[j.cols[a]] = j.values[a] * d[j.cols[a]];
     }
-    // A tall J's SVD through its QR (J = Q R: the same singular values and
-    // right vectors, R's SVD is n x n; Householder QR is backward stable,
-    // so nothing of the condition is lost): 3x faster than the SVD of J
-    // itself on a 28-view, 408-corner board (22,848 rows).
-    Eigen::MatrixXd a;
-    if (js.rows() > js.cols()) {
-      const Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(js);  // in place
-      a = qr.matrixQR().topRows(n).triangularView<Eigen::Upper>();
-    } else {
-      a = std::move(js);
-    }
+    const Eigen::MatrixXd a = factor.R();
     Eigen::BDCSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
     const Eigen::VectorXd& sv = svd.singularValues();
     out.null_directions.clear();
