@@ -14,26 +14,26 @@ std::optional<Eigen::Vector2d> PixelToNormalized(const Camera& camera, const Eig
       camera.distortion[0] != 0.0 || camera.distortion[1] != 0.0 || camera.distortion[2] != 0.0 ||
       camera.distortion[3] != 0.0 || camera.distortion[4] != 0.0;
   if (!distorted) return target;
-  // Gauss-Newton on distort(x) = target from x = target; the distortion is a
-  // smooth polynomial, so a numerically differentiated Jacobian is enough and
-  // converges quadratically near the solution.
+  // Newton on distort(x) = target from x = target, with the model's own
+  // Jacobian (camera.h's polynomial differentiated; central differences
+  // cost five evaluations an iteration, and every closed form undistorts
+  // every point of every view): quadratic near the solution.
+  const double k1 = camera.distortion[0], k2 = camera.distortion[1], p1 = camera.distortion[2],
+               p2 = camera.distortion[3], k3 = camera.distortion[4];
   Eigen::Vector2d x = target;
   for (int iteration = 0; iteration < 50; ++iteration) {
     double xd, yd;
     camera.Distort(x.x(), x.y(), &xd, &yd);
     const Eigen::Vector2d r(xd - target.x(), yd - target.y());
     if (r.norm() < 1e-15) return x;
+    const double xn = x.x(), yn = x.y(), r2 = xn * xn + yn * yn;
+    const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const double d_radial = k1 + r2 * (2.0 * k2 + 3.0 * r2 * k3);  // d radial / d r^2
     Eigen::Matrix2d j;
-    const double h = 1e-7;
-    for (int k = 0; k < 2; ++k) {
-      Eigen::Vector2d xp = x, xm = x;
-      xp[k] += h;
-      xm[k] -= h;
-      double xdp, ydp, xdm, ydm;
-      camera.Distort(xp.x(), xp.y(), &xdp, &ydp);
-      camera.Distort(xm.x(), xm.y(), &xdm, &ydm);
-      j.col(k) = Eigen::Vector2d(xdp - xdm, ydp - ydm) / (2.0 * h);
-    }
+    j(0, 0) = radial + 2.0 * xn * xn * d_radial + 2.0 * p1 * yn + 6.0 * p2 * xn;
+    j(0, 1) = 2.0 * xn * yn * d_radial + 2.0 * p1 * xn + 2.0 * p2 * yn;
+    j(1, 0) = j(0, 1);
+    j(1, 1) = radial + 2.0 * yn * yn * d_radial + 6.0 * p1 * yn + 2.0 * p2 * xn;
     if (std::abs(j.determinant()) < 1e-12) return std::nullopt;
     x -= j.inverse() * r;
     if (!x.allFinite()) return std::nullopt;

@@ -3,9 +3,12 @@
 #include <sys/stat.h>
 #if defined(__GLIBC__)
 #include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
 #endif
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -285,11 +288,40 @@ StatusOr<std::vector<FlagSetting>> ParseFlagFileText(const std::string& text, co
 // faults. Blocks up to 32 MiB (larger than any image a run keeps) come from
 // the heap, and up to 128 MiB of free heap is kept for the next image.
 // Peak memory is unchanged (what is kept was in use a moment before).
+//
+// The heap's first kHugePageHeap bytes are then asked for transparent huge
+// pages (MADV_HUGEPAGE; the kernel's default "madvise" mode gives them only
+// where asked): every first touch of a 4 KiB page is a fault, a costly one
+// in a virtual machine, and a 28-view, 408-corner calibration touched 3,700
+// of them (its Jacobians, 5 MB each, and the dataset's tree), a tenth of
+// its run. The same as glibc's own glibc.malloc.hugetlb=1 tunable, which
+// only the environment can set. Resident memory grows by at most the
+// unused part of the last 2 MiB page touched. Not under the sanitizers
+// (their allocators are their own).
 namespace {
+constexpr size_t kHugePageHeap = size_t{64} << 20;
+constexpr uintptr_t kHugePage = uintptr_t{2} << 20;
+
 void TuneAllocator() {
 #if defined(__GLIBC__)
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 128 << 20);
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+  // Grow the heap once by kHugePageHeap (the top pad of the next growth),
+  // keep it (free space below the trim threshold stays), and advise it.
+  const uintptr_t before = reinterpret_cast<uintptr_t>(sbrk(0));
+  mallopt(M_TOP_PAD, static_cast<int>(kHugePageHeap));
+  void* volatile grow = malloc(size_t{1} << 20);  // volatile: not elided with its free
+  free(grow);
+  mallopt(M_TOP_PAD, 128 << 10);  // glibc's default
+  const uintptr_t after = reinterpret_cast<uintptr_t>(sbrk(0));
+  const uintptr_t begin = (before + kHugePage - 1) & ~(kHugePage - 1), end = after & ~(kHugePage - 1);
+  // Advice only: where it is refused (no transparent huge pages), nothing
+  // changes.
+  if (before != static_cast<uintptr_t>(-1) && end > begin) {
+    madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+  }
+#endif
 #endif
 }
 }  // namespace

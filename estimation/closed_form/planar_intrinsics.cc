@@ -46,16 +46,24 @@ StatusOr<Eigen::Matrix3d> PlaneHomography(const PlanarView& view) {
   const size_t n = view.plane.size();
   if (n < 4 || view.uv.size() != n) return Status::Error("a homography needs >= 4 point pairs");
   const Eigen::Matrix3d tp = Normalizer(view.plane), tu = Normalizer(view.uv);
+  // A^T A summed a block of rows at a time (one rank update per block runs
+  // as a matrix product; one per row was most of a view's pose).
+  constexpr int kBlock = 64;
   Eigen::Matrix<double, 9, 9> ata = Eigen::Matrix<double, 9, 9>::Zero();
+  Eigen::Matrix<double, 9, kBlock> rows;  // A's rows as columns
+  int used = 0;
   for (size_t k = 0; k < n; ++k) {
     const Eigen::Vector3d x = tp * view.plane[k].homogeneous();
     const Eigen::Vector3d u = tu * view.uv[k].homogeneous();
-    Eigen::Matrix<double, 9, 1> r1, r2;
-    r1 << 0, 0, 0, -x, u.y() * x;
-    r2 << x, 0, 0, 0, -u.x() * x;
-    ata.selfadjointView<Eigen::Lower>().rankUpdate(r1);
-    ata.selfadjointView<Eigen::Lower>().rankUpdate(r2);
+    rows.col(used) << 0, 0, 0, -x, u.y() * x;
+    rows.col(used + 1) << x, 0, 0, 0, -u.x() * x;
+    used += 2;
+    if (used == kBlock) {
+      ata.selfadjointView<Eigen::Lower>().rankUpdate(rows);
+      used = 0;
+    }
   }
+  if (used > 0) ata.selfadjointView<Eigen::Lower>().rankUpdate(rows.leftCols(used));
   // H is the eigenvector of A^T A of the least eigenvalue: with the points
   // normalised A is well conditioned, and a 9 x 9 symmetric eigensolver
   // costs a fraction of an SVD of the 2n x 9 system (which cost as much as
