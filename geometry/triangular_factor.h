@@ -25,13 +25,24 @@ class TriangularFactor {
   // Rows of A per block: at least this many, and 4 x the columns (the R
   // carried along is refactored with every block).
   static constexpr int kMinBlockRows = 256;
-  explicit TriangularFactor(int cols)
-      : cols_(cols), buffer_(Eigen::MatrixXd::Zero(std::max(kMinBlockRows, 4 * cols) + cols, cols)) {}
+  // `max_rows`, where known (> 0): A's rows, so that a short wide A is held
+  // in no more than its own size (one block, factored once); more rows are
+  // still taken, in full blocks.
+  explicit TriangularFactor(int cols, int max_rows = 0)
+      : cols_(cols), buffer_(Eigen::MatrixXd::Zero(BufferRows(cols, max_rows), cols)) {}
 
   // The next row of A, zero on return, to be written (in full or only its
   // nonzeros).
   Eigen::MatrixXd::RowXpr NextRow() {
-    if (used_ == buffer_.rows()) Fold();
+    if (used_ == buffer_.rows()) {
+      Fold();
+      if (used_ == buffer_.rows()) {
+        // More rows than max_rows said: a full block from here on.
+        const Eigen::Index old_rows = buffer_.rows();
+        buffer_.conservativeResize(BufferRows(cols_, 0), Eigen::NoChange);
+        buffer_.bottomRows(buffer_.rows() - old_rows).setZero();
+      }
+    }
     ++rows_;
     return buffer_.row(used_++);
   }
@@ -47,6 +58,11 @@ class TriangularFactor {
   }
 
  private:
+  static int BufferRows(int cols, int max_rows) {
+    const int block = std::max(kMinBlockRows, 4 * cols) + cols;
+    return max_rows > 0 ? std::min(block, std::max(max_rows, 1)) : block;
+  }
+
   void Fold() {
     if (used_ == 0) return;
     Eigen::Ref<Eigen::MatrixXd> block = buffer_.topRows(used_);

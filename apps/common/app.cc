@@ -295,9 +295,11 @@ StatusOr<std::vector<FlagSetting>> ParseFlagFileText(const std::string& text, co
 // in a virtual machine, and a 28-view, 408-corner calibration touched 3,700
 // of them (its Jacobians, 5 MB each, and the dataset's tree), a tenth of
 // its run. The same as glibc's own glibc.malloc.hugetlb=1 tunable, which
-// only the environment can set. Resident memory grows by at most the
-// unused part of the last 2 MiB page touched. Not under the sanitizers
-// (their allocators are their own).
+// only the environment can set. Resident memory is counted in 2 MiB pages
+// there (the kernel's khugepaged may also fill partly used ones), so it can
+// grow by up to the 64 MiB advised: measured, the 28-view board's peak fell
+// from 37 to 34 MB (fewer page tables). Not under the sanitizers (their
+// allocators are their own).
 namespace {
 constexpr size_t kHugePageHeap = size_t{64} << 20;
 constexpr uintptr_t kHugePage = uintptr_t{2} << 20;

@@ -77,10 +77,11 @@ class GramAccumulator {
   static constexpr int kBlockRows = 256;
   explicit GramAccumulator(int cols)
       : gram_(Eigen::MatrixXd::Zero(cols, cols)), buffer_(Eigen::MatrixXd::Zero(kBlockRows, cols)) {}
-  // The next row of A, to be written in full.
+  // The next row of A, zero on return (as TriangularFactor's).
   Eigen::MatrixXd::RowXpr NextRow() {
     if (used_ == kBlockRows) Flush();
     ++rows_;
+    buffer_.row(used_).setZero();
     return buffer_.row(used_++);
   }
   int rows() const { return rows_; }
@@ -103,9 +104,14 @@ class GramAccumulator {
   int rows_ = 0;
 };
 
+// The accepted ratio: kGramMinRatio, or the caller's rank tolerance where
+// that is stricter.
+double GramRatio(double rank_tolerance) { return std::max(kGramMinRatio, rank_tolerance); }
+
 // NullVector's answer from the Gram matrix: the unit null vector, or nullopt
-// where A's conditioning leaves the answer to the QR (*decided false).
-std::optional<Eigen::VectorXd> NullVectorFromGram(GramAccumulator* a, bool* decided) {
+// where A's conditioning (or A = 0) leaves the answer to the QR (*decided
+// false).
+std::optional<Eigen::VectorXd> NullVectorFromGram(GramAccumulator* a, double rank_tolerance, bool* decided) {
   *decided = false;
   const int n = a->cols();
   if (a->rows() < n - 1) return std::nullopt;
@@ -118,24 +124,29 @@ std::optional<Eigen::VectorXd> NullVectorFromGram(GramAccumulator* a, bool* deci
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * g * d.asDiagonal());
   if (eig.info() != Eigen::Success) return std::nullopt;
   const Eigen::VectorXd& l = eig.eigenvalues();  // ascending: sigma^2
-  if (!(l[1] >= kGramMinRatio * kGramMinRatio * l[n - 1])) return std::nullopt;
+  const double ratio = GramRatio(rank_tolerance);
+  if (!(l[n - 1] > 0.0) || !(l[1] >= ratio * ratio * l[n - 1])) return std::nullopt;
   *decided = true;
   return Eigen::VectorXd((d.asDiagonal() * eig.eigenvectors().col(0)).normalized());
 }
 
 // SolveFullRank's answer from the Gram matrix of [A B]: X, or nullopt
-// where A's conditioning leaves the answer to the QR.
+// where A's conditioning (or A = 0) leaves the answer to the QR.
 template <int N, int K = 1>
-std::optional<Eigen::Matrix<double, N, K>> SolveFromGram(GramAccumulator* ab) {
+std::optional<Eigen::Matrix<double, N, K>> SolveFromGram(GramAccumulator* ab, double rank_tolerance) {
   if (ab->rows() < N) return std::nullopt;
   const Eigen::MatrixXd g = ab->Gram();
   const Eigen::Matrix<double, N, N> ata = g.template topLeftCorner<N, N>();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(ata, Eigen::EigenvaluesOnly);
   if (eig.info() != Eigen::Success) return std::nullopt;
   const auto& l = eig.eigenvalues();
-  if (!(l[0] >= kGramMinRatio * kGramMinRatio * l[N - 1])) return std::nullopt;
-  const Eigen::Matrix<double, N, K> atb = g.template block<N, K>(0, N);
-  return Eigen::Matrix<double, N, K>(ata.llt().solve(atb));
+  const double ratio = GramRatio(rank_tolerance);
+  if (!(l[N - 1] > 0.0) || !(l[0] >= ratio * ratio * l[N - 1])) return std::nullopt;
+  const Eigen::LLT<Eigen::Matrix<double, N, N>> llt(ata);
+  if (llt.info() != Eigen::Success) return std::nullopt;
+  const Eigen::Matrix<double, N, K> x = llt.solve(g.template block<N, K>(0, N));
+  if (!x.allFinite()) return std::nullopt;
+  return x;
 }
 
 // Least squares A X = B of full column rank from the factor of [A B]
@@ -254,7 +265,7 @@ StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, 
     if (options.gram_when_well_conditioned) {
       GramAccumulator gram(n);
       fill(&gram);
-      v = NullVectorFromGram(&gram, &decided);
+      v = NullVectorFromGram(&gram, options.rank_tolerance, &decided);
     }
     *by_gram = decided;
     if (!decided) {
@@ -301,7 +312,7 @@ StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, 
       if (options.gram_when_well_conditioned) {
         GramAccumulator gram(3 + kSigns);
         fill_t(&gram);
-        if (auto x = SolveFromGram<3, kSigns>(&gram)) return x;
+        if (auto x = SolveFromGram<3, kSigns>(&gram, options.rank_tolerance)) return x;
       }
       TriangularFactor atb(3 + kSigns);
       fill_t(&atb);
@@ -384,7 +395,7 @@ StatusOr<Rigid3d> SolvePlanar(const StationFeatures& f, std::vector<Row> rows, c
     if (options.gram_when_well_conditioned) {
       GramAccumulator gram(5);
       fill(&gram);
-      v = NullVectorFromGram(&gram, &decided);
+      v = NullVectorFromGram(&gram, options.rank_tolerance, &decided);
     }
     *by_gram = decided;
     if (!decided) {
@@ -416,7 +427,7 @@ StatusOr<Rigid3d> SolvePlanar(const StationFeatures& f, std::vector<Row> rows, c
     if (options.gram_when_well_conditioned) {
       GramAccumulator gram_t(4);
       fill_t(&gram_t);
-      solved = SolveFromGram<2, 2>(&gram_t);
+      solved = SolveFromGram<2, 2>(&gram_t, options.rank_tolerance);
     }
     if (!solved) {
       TriangularFactor atb(4);

@@ -70,9 +70,10 @@ struct StationPoseOptions {
   // Re-solve once with rows weighted by 1 / depth.
   bool depth_weighting = true;
   // Rows well enough conditioned (smallest singular value ratio 1e-2 or
-  // more) are solved through their Gram matrix A^T A, the same answer to
-  // about 1e-13 at a fifth of the QR's time; the QR decides the others
-  // (rank deficiency, near-degenerate geometry). false: always the QR.
+  // more) are solved through their Gram matrix A^T A: the QR's answer to
+  // 1e-12 or better (eps x cond^2), at a fifth of its time; the QR decides
+  // the others (rank deficiency, near-degenerate geometry). false: always
+  // the QR.
   bool gram_when_well_conditioned = true;
   Status Validate() const;
 };

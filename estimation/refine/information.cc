@@ -345,7 +345,7 @@ StatusOr<InformationResult> ComputeInformation(BundleProblem* bp) {
     // condition is lost): 3x faster than the SVD of J itself on a 28-view,
     // 408-corner board (22,848 rows). R is accumulated block by block of
     // J's rows (geometry/triangular_factor.h), J never stored dense.
-    TriangularFactor factor(n);
+    TriangularFactor factor(n, j.num_rows);
     for (int r = 0; r < j.num_rows; ++r) {
       auto row = factor.NextRow();
       for (int a = j.rows[r]; a < j.rows[r + 1]; ++a) row[j.cols[a]] = j.values[a] * d[j.cols[a]];

@@ -18,11 +18,11 @@ namespace activecal::apptest {
 namespace {
 
 const std::string kCorridor = ACTIVECAL_SOURCE_DIR "/datasets/scenarios/corridor.yaml";
-// 6 stations x 6 postures: activecal_calibrate takes 1.5-4 s (Release, one
-// core; most of it the OpenCV seed, whose cost grows fast with the views),
-// so a signal kSignalDelay after its handler is installed normally finds it
+// 6 stations x 48 postures: activecal_calibrate takes about 1 s (Release,
+// 2 cores; 6 x 6 now calibrates in 0.2 s and sometimes ended as the signal
+// came), so a signal kSignalDelay after its handler is installed finds it
 // working.
-constexpr int kPostures = 6;
+constexpr int kPostures = 48;
 constexpr auto kSignalDelay = std::chrono::milliseconds(200);
 constexpr auto kStartTimeout = std::chrono::milliseconds(60000);  // start-up under ASan is slow
 const std::string kPrevious = "format: activecal-result/1\nprevious: true\n";

@@ -55,13 +55,13 @@ class SigtermLatency : public ::testing::TestWithParam<LatencyCase> {
   static void SetUpTestSuite() {
     tmp_ = new TempDir("activecal_latency");
     // A feature dataset of 6 stations x 6 postures (the planner), one of 6 x
-    // 24 (the calibration: the 6 x 6 one now calibrates in 0.2 s, before
-    // the signal), an image dataset (the detector), a chessboard folder
-    // (the importer).
+    // 48 (the calibration: about 1 s; the 6 x 6 one calibrates in 0.2 s,
+    // before the signal, and 6 x 24 in 0.6 s, close to it), an image
+    // dataset (the detector), a chessboard folder (the importer).
     Result a = RunProgram("activecal_simulate", "--scenario=" + Quote(kCorridor) + " --postures=6 --seed=5 --out=" +
                                                     Quote(tmp_->Sub("features")));
     ASSERT_EQ(a.exit_code, 0) << a.err;
-    Result l = RunProgram("activecal_simulate", "--scenario=" + Quote(kCorridor) + " --postures=24 --seed=5 --out=" +
+    Result l = RunProgram("activecal_simulate", "--scenario=" + Quote(kCorridor) + " --postures=48 --seed=5 --out=" +
                                                     Quote(tmp_->Sub("features_long")));
     ASSERT_EQ(l.exit_code, 0) << l.err;
     Result b = RunProgram("activecal_simulate", "--scenario=" + Quote(kCorridor) +
@@ -121,7 +121,9 @@ std::vector<LatencyCase> Cases() {
        [](const std::string& f, const std::string& out) {
          return "--source=visp_chessboard --input=" + Quote(f + "/chessboard") + " --out=" + Quote(out + "/imp");
        },
-       milliseconds(1000)},
+       // The 300 images' import took about 1 s under ctest -j2 and once
+       // ended before a signal at 1 s.
+       milliseconds(300)},
       {"CheckReading", "activecal_check",
        [](const std::string& f, const std::string&) { return "--dataset=" + Quote(f + "/images"); },
        milliseconds(0), false},

@@ -62,6 +62,23 @@ TEST(TriangularFactor, FewerRowsThanColumnsGiveATrapezoid) {
   EXPECT_LT((r.transpose() * r - ata).norm(), kTolerance * ata.norm());
 }
 
+// A row-count hint below the rows given (a short wide A held in its own
+// size) still takes every row; above it, nothing changes.
+TEST(TriangularFactor, RowHintsBoundTheBufferNotTheRows) {
+  for (const auto& [rows, hint] : {std::pair{3, 3}, {3, 2}, {600, 5}, {600, 100000}}) {
+    const Eigen::MatrixXd a = RandomMatrix(rows, 6, 21u + static_cast<unsigned>(hint));
+    TriangularFactor f(6, hint);
+    for (int r = 0; r < rows; ++r) {
+      auto row = f.NextRow();
+      ASSERT_TRUE(row.isZero());
+      row = a.row(r);
+    }
+    const Eigen::MatrixXd r = f.R();
+    const Eigen::MatrixXd ata = a.transpose() * a;
+    EXPECT_LT((r.transpose() * r - ata).norm(), kTolerance * ata.norm()) << rows << " rows, hint " << hint;
+  }
+}
+
 // A least-squares solve from the factor of [A b] (b as the last column):
 // R's back-substitution of Q^T b is the solution, the residual norm is the
 // last diagonal entry.
