@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <optional>
-#include <type_traits>
 #include <utility>
 
 #include <Eigen/Dense>
@@ -130,10 +129,11 @@ std::optional<Eigen::VectorXd> NullVectorFromGram(GramAccumulator* a, double ran
   return Eigen::VectorXd((d.asDiagonal() * eig.eigenvectors().col(0)).normalized());
 }
 
-// SolveFullRank's answer from the Gram matrix of [A B]: X, or nullopt
-// where A's conditioning (or A = 0) leaves the answer to the QR.
-template <int N, int K = 1>
-std::optional<Eigen::Matrix<double, N, K>> SolveFromGram(GramAccumulator* ab, double rank_tolerance) {
+// SolveFullRank's answer from the Gram matrix of [A B] (B: k columns): X,
+// or nullopt where A's conditioning (or A = 0) leaves the answer to the QR.
+template <int N>
+std::optional<Eigen::Matrix<double, N, Eigen::Dynamic>> SolveFromGram(GramAccumulator* ab, int k,
+                                                                     double rank_tolerance) {
   if (ab->rows() < N) return std::nullopt;
   const Eigen::MatrixXd g = ab->Gram();
   const Eigen::Matrix<double, N, N> ata = g.template topLeftCorner<N, N>();
@@ -144,25 +144,25 @@ std::optional<Eigen::Matrix<double, N, K>> SolveFromGram(GramAccumulator* ab, do
   if (!(l[N - 1] > 0.0) || !(l[0] >= ratio * ratio * l[N - 1])) return std::nullopt;
   const Eigen::LLT<Eigen::Matrix<double, N, N>> llt(ata);
   if (llt.info() != Eigen::Success) return std::nullopt;
-  const Eigen::Matrix<double, N, K> x = llt.solve(g.template block<N, K>(0, N));
+  const Eigen::Matrix<double, N, Eigen::Dynamic> x = llt.solve(g.block(0, N, N, k));
   if (!x.allFinite()) return std::nullopt;
   return x;
 }
 
 // Least squares A X = B of full column rank from the factor of [A B]
-// (N + K columns: the right-hand sides share A's factor, as Q^T B is R's
-// last K columns): X, or nullopt where A's smallest singular value is below
+// (N + k columns: the right-hand sides share A's factor, as Q^T B is R's
+// last k columns): X, or nullopt where A's smallest singular value is below
 // rank_tolerance x its largest.
-template <int N, int K = 1>
-std::optional<Eigen::Matrix<double, N, K>> SolveFullRank(TriangularFactor* ab, double rank_tolerance) {
+template <int N>
+std::optional<Eigen::Matrix<double, N, Eigen::Dynamic>> SolveFullRank(TriangularFactor* ab, int k,
+                                                                     double rank_tolerance) {
   if (ab->rows() < N) return std::nullopt;
   const Eigen::MatrixXd rab = ab->R();
   const Eigen::Matrix<double, N, N> r = rab.template topLeftCorner<N, N>().template triangularView<Eigen::Upper>();
-  const Eigen::JacobiSVD<Eigen::Matrix<double, N, N>> svd(r);
-  const auto& s = svd.singularValues();
+  const Eigen::Matrix<double, N, 1> s = Eigen::JacobiSVD<Eigen::Matrix<double, N, N>>(r).singularValues();
   if (!(s[N - 1] > rank_tolerance * s[0])) return std::nullopt;
-  const Eigen::Matrix<double, N, K> qtb = rab.template block<N, K>(0, N);
-  return Eigen::Matrix<double, N, K>(r.template triangularView<Eigen::Upper>().solve(qtb));
+  const Eigen::Matrix<double, N, Eigen::Dynamic> qtb = rab.block(0, N, N, k);
+  return Eigen::Matrix<double, N, Eigen::Dynamic>(r.template triangularView<Eigen::Upper>().solve(qtb));
 }
 
 // Homogeneous least squares: the unit null vector of A given as its factor
@@ -183,6 +183,40 @@ std::optional<Eigen::VectorXd> NullVector(TriangularFactor* a, double rank_toler
   if (s.size() < n - 1 || !(s[n - 2] > rank_tolerance * s[0])) return std::nullopt;
   Eigen::VectorXd v = d.asDiagonal() * svd.matrixV().col(n - 1);
   return v.normalized();
+}
+
+// The homogeneous least squares of the n-column rows `fill` writes (into a
+// GramAccumulator or a TriangularFactor): through the Gram matrix where
+// options allow and the rows are well conditioned, else the QR; *by_gram
+// says which.
+template <class Fill>
+std::optional<Eigen::VectorXd> SolveHomogeneous(int n, const Fill& fill, const StationPoseOptions& options,
+                                                bool* by_gram) {
+  *by_gram = false;
+  if (options.gram_when_well_conditioned) {
+    GramAccumulator gram(n);
+    fill(&gram);
+    auto v = NullVectorFromGram(&gram, options.rank_tolerance, by_gram);
+    if (*by_gram) return v;
+  }
+  TriangularFactor a(n);
+  fill(&a);
+  return NullVector(&a, options.rank_tolerance);
+}
+
+// Least squares A X = B (N unknowns, k right-hand sides) of the rows
+// [A B] `fill` writes, the same way.
+template <int N, class Fill>
+std::optional<Eigen::Matrix<double, N, Eigen::Dynamic>> SolveLeastSquares(int k, const Fill& fill,
+                                                                         const StationPoseOptions& options) {
+  if (options.gram_when_well_conditioned) {
+    GramAccumulator gram(N + k);
+    fill(&gram);
+    if (auto x = SolveFromGram<N>(&gram, k, options.rank_tolerance)) return x;
+  }
+  TriangularFactor ab(N + k);
+  fill(&ab);
+  return SolveFullRank<N>(&ab, k, options.rank_tolerance);
 }
 
 // Depth of a row's point in its camera, the point given in the frame that
@@ -254,25 +288,12 @@ StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, 
       for (size_t i = 0; i < rs.size(); ++i) {
         const Row& r = rs[i];
         auto row = a->NextRow();
-        row.setZero();
         for (int c = 0; c < rot_cols; ++c) row.template segment<3>(3 * c) = r.weight * p[i][c] * r.a.transpose();
         if (!r.is_normal) row.template segment<3>(3 * rot_cols) = r.weight * r.a.transpose();
         row[n - 1] = r.weight * r.beta;
       }
     };
-    bool decided = false;
-    std::optional<Eigen::VectorXd> v;
-    if (options.gram_when_well_conditioned) {
-      GramAccumulator gram(n);
-      fill(&gram);
-      v = NullVectorFromGram(&gram, options.rank_tolerance, &decided);
-    }
-    *by_gram = decided;
-    if (!decided) {
-      TriangularFactor a(n);
-      fill(&a);
-      v = NullVector(&a, options.rank_tolerance);
-    }
+    const auto v = SolveHomogeneous(n, fill, options, by_gram);
     if (!v) return Status::Error("the features do not determine the base rotation");
     // The null vector's two signs: a planar landmark's rotation either way
     // (its third column is the cross product), a spatial one's only where M
@@ -307,33 +328,15 @@ StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, 
         for (int j = 0; j < signs; ++j) row[3 + j] = -r.weight * (r.beta + r.a.dot(r_bf[j] * p[i]));
       }
     };
-    const auto solve_t = [&](auto tag) -> std::optional<Eigen::Matrix<double, 3, decltype(tag)::value>> {
-      constexpr int kSigns = decltype(tag)::value;
-      if (options.gram_when_well_conditioned) {
-        GramAccumulator gram(3 + kSigns);
-        fill_t(&gram);
-        if (auto x = SolveFromGram<3, kSigns>(&gram, options.rank_tolerance)) return x;
-      }
-      TriangularFactor atb(3 + kSigns);
-      fill_t(&atb);
-      return SolveFullRank<3, kSigns>(&atb, options.rank_tolerance);
-    };
-    std::vector<Eigen::Vector3d> t_bf;
-    if (signs == 2) {
-      const auto solved = solve_t(std::integral_constant<int, 2>());
-      if (!solved) return Status::Error("the features do not determine the base translation");
-      t_bf = {solved->col(0), solved->col(1)};
-    } else {
-      const auto solved = solve_t(std::integral_constant<int, 1>());
-      if (!solved) return Status::Error("the features do not determine the base translation");
-      t_bf = {*solved};
-    }
+    const auto t_bf = SolveLeastSquares<3>(signs, fill_t, options);
+    if (!t_bf) return Status::Error("the features do not determine the base translation");
     Rigid3d best;
     double best_score = std::numeric_limits<double>::infinity();
     for (int j = 0; j < signs; ++j) {
       // base_from_landmark = base_from_feature * feature_from_landmark.
+      const Eigen::Vector3d t = t_bf->col(j);
       const Eigen::Matrix3d r_bl = r_bf[j] * frame;
-      const Rigid3d base_from_landmark(r_bl, t_bf[j] - r_bl * centroid);
+      const Rigid3d base_from_landmark(r_bl, t - r_bl * centroid);
       const RowDepths depth(f, base_from_landmark);
       int behind = 0;
       double residual = 0.0;
@@ -341,7 +344,7 @@ StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, 
         const Row& r = rs[i];
         if (r.is_normal) continue;
         if (!(depth(r) > 0.0)) ++behind;
-        residual += std::pow(r.weight * (r.a.dot(r_bf[j] * p[i] + t_bf[j]) + r.beta), 2);
+        residual += std::pow(r.weight * (r.a.dot(r_bf[j] * p[i] + t) + r.beta), 2);
       }
       const double score = behind * 1e30 + residual;
       if (score < best_score) {
@@ -390,19 +393,7 @@ StatusOr<Rigid3d> SolvePlanar(const StationFeatures& f, std::vector<Row> rows, c
         row *= r.weight;
       }
     };
-    bool decided = false;
-    std::optional<Eigen::VectorXd> v;
-    if (options.gram_when_well_conditioned) {
-      GramAccumulator gram(5);
-      fill(&gram);
-      v = NullVectorFromGram(&gram, options.rank_tolerance, &decided);
-    }
-    *by_gram = decided;
-    if (!decided) {
-      TriangularFactor a(5);
-      fill(&a);
-      v = NullVector(&a, options.rank_tolerance);
-    }
+    const auto v = SolveHomogeneous(5, fill, options, by_gram);
     if (!v) return Status::Error("the features do not determine the base pose");
     const double norm = std::hypot((*v)[0], (*v)[1]);
     if (!(norm > 0.0)) return Status::Error("no heading solution");
@@ -423,17 +414,7 @@ StatusOr<Rigid3d> SolvePlanar(const StationFeatures& f, std::vector<Row> rows, c
         }
       }
     };
-    std::optional<Eigen::Matrix2d> solved;
-    if (options.gram_when_well_conditioned) {
-      GramAccumulator gram_t(4);
-      fill_t(&gram_t);
-      solved = SolveFromGram<2, 2>(&gram_t, options.rank_tolerance);
-    }
-    if (!solved) {
-      TriangularFactor atb(4);
-      fill_t(&atb);
-      solved = SolveFullRank<2, 2>(&atb, options.rank_tolerance);
-    }
+    const auto solved = SolveLeastSquares<2>(2, fill_t, options);
     if (!solved) return Status::Error("the features do not determine the base position");
     Rigid3d best;
     double best_score = std::numeric_limits<double>::infinity();
