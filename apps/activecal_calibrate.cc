@@ -12,6 +12,7 @@
 // never over an input of the run; on any error nothing is written, one line
 // goes to stderr and the exit status is 1.
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <filesystem>
 #include <functional>
@@ -74,6 +75,13 @@ DEFINE_bool(allow_poor_fit, false,
 DEFINE_double(max_rms_px, 10.0, "a refined reprojection RMS above this (px) makes the result unusable");
 DEFINE_double(max_outlier_fraction, 0.5,
               "more features than this fraction off by over 4 --sigma_px makes the result unusable");
+DEFINE_double(robot_sigma_mm, -1.0,
+              "the robot's flange position error per view and axis (mm, e.g. a datasheet's repeatability); "
+              "not given: estimated from the data beside the pixel noise (estimation/refine/robot_noise.h)");
+DEFINE_double(robot_sigma_deg, -1.0,
+              "the robot's flange orientation error per view and axis (deg); not given: estimated");
+DEFINE_bool(robot_noise, true, "model the robot's pose error in the sigmas (false: pixel noise only)");
+DEFINE_bool(jackknife, true, "check the sigmas by leaving one view out at a time (linearised refits)");
 DEFINE_bool(check_conventions, true,
             "before solving, when the robot's poses fit the images badly, try the usual mistakes (inverted, "
             "transposed, mm/m, the other setup) and refuse (exit 4) naming the one that fits");
@@ -91,6 +99,7 @@ struct Settings {
   ResultFormat format = ResultFormat::kYaml;
   bool sigma_given = false;  // --sigma_px on the command line
   PoorFitOptions poor_fit;
+  RobotNoiseOptions robot;
 };
 
 // Whether the user named distortion or one of its coefficients in --free.
@@ -122,6 +131,24 @@ StatusOr<Settings> ParseOptions() {
   settings.refine = ProgramDefaultOptions();
   settings.refine.observability.fix_undetermined_distortion = !NamesDistortion(FLAGS_free);
   settings.sigma_given = !gflags::GetCommandLineFlagInfoOrDie("sigma_px").is_default;
+  settings.robot.model = FLAGS_robot_noise;
+  settings.robot.jackknife = FLAGS_jackknife;
+  const bool robot_mm_given = !gflags::GetCommandLineFlagInfoOrDie("robot_sigma_mm").is_default;
+  const bool robot_deg_given = !gflags::GetCommandLineFlagInfoOrDie("robot_sigma_deg").is_default;
+  if (robot_mm_given) {
+    if (!(FLAGS_robot_sigma_mm >= 0.0) || !std::isfinite(FLAGS_robot_sigma_mm))
+      return Status::Error("--robot_sigma_mm: must be a finite number >= 0 (mm), got " +
+                           std::to_string(FLAGS_robot_sigma_mm));
+    settings.robot.given_sigma_translation_m = 1e-3 * FLAGS_robot_sigma_mm;
+  }
+  if (robot_deg_given) {
+    if (!(FLAGS_robot_sigma_deg >= 0.0) || !std::isfinite(FLAGS_robot_sigma_deg))
+      return Status::Error("--robot_sigma_deg: must be a finite number >= 0 (deg), got " +
+                           std::to_string(FLAGS_robot_sigma_deg));
+    settings.robot.given_sigma_rotation_rad = FLAGS_robot_sigma_deg * M_PI / 180.0;
+  }
+  if ((robot_mm_given || robot_deg_given) && !FLAGS_robot_noise)
+    return Status::Error("--robot_sigma_mm / --robot_sigma_deg: given with --robot_noise=false");
   settings.poor_fit.max_rms_px = FLAGS_max_rms_px;
   settings.poor_fit.max_outlier_fraction = FLAGS_max_outlier_fraction;
   if (Status s = settings.poor_fit.Validate(); !s.ok()) return s;
@@ -219,8 +246,10 @@ StatusOr<std::string> WriteReport(const Dataset& dataset, const CalibrationRun& 
                                   const CalibrationResult& result, const RefineOptions& options,
                                   const std::optional<GroundTruth>& truth,
                                   const std::optional<ImageDetectionSummary>& detections,
-                                  const std::string& extra_markdown, app::OutputTransaction* outputs) {
+                                  const std::string& extra_markdown, const UncertaintySummary* uncertainty,
+                                  app::OutputTransaction* outputs) {
   app::ReportInput in;
+  in.uncertainty = uncertainty;
   in.dataset = &dataset;
   in.dataset_dir = FLAGS_dataset;
   in.closed_method = result.closed_method;
@@ -296,7 +325,28 @@ std::string NoiseLine(const UncertaintySummary& u) {
   out << "pixel noise: " << u.noise.sigma_px << " px ("
       << (u.noise.a_posteriori ? "measured from the residuals; --sigma_px gives it instead"
                                : "as given by --sigma_px")
-      << "); every sigma below holds at it\n";
+      << ")";
+  if (u.noise.robot_modelled) {
+    out << "; robot noise: " << 1e3 * u.noise.robot_sigma_translation_m << " mm, "
+        << u.noise.robot_sigma_rotation_rad * 180.0 / M_PI << " deg per view ("
+        << (u.noise.robot_estimated ? "estimated beside the pixel noise; --robot_sigma_mm, --robot_sigma_deg give it"
+                                    : "as given")
+        << ")";
+  } else if (!u.noise.robot_message.empty()) {
+    out << "; robot noise not modelled: " << u.noise.robot_message;
+  }
+  out << "; every sigma below holds at " << (u.noise.robot_modelled ? "them" : "it") << "\n";
+  if (u.has_resampled) {
+    out << "sigmas checked by leaving one of " << u.resampled_views << " views out at a time (jackknife)";
+    const PoseSigma& h = u.hand_eye;
+    if (h.has_sigma && h.has_resampled) {
+      out << ": hand-eye translation sigma (mm) model " << 1e3 * h.translation_sigma_m.x() << ", "
+          << 1e3 * h.translation_sigma_m.y() << ", " << 1e3 * h.translation_sigma_m.z() << ", jackknife "
+          << 1e3 * h.resampled_translation_sigma_m.x() << ", " << 1e3 * h.resampled_translation_sigma_m.y() << ", "
+          << 1e3 * h.resampled_translation_sigma_m.z();
+    }
+    out << "\n";
+  }
   return out.str();
 }
 
@@ -365,6 +415,7 @@ int Run() {
   // The sigmas at the measured noise (or the given one), in mm and degrees.
   UncertaintyOptions uncertainty_options;
   if (settings->sigma_given) uncertainty_options.given_sigma_px = FLAGS_sigma_px;
+  uncertainty_options.robot = settings->robot;
   auto uncertainty = AnalyzeUncertainty(*dataset, run->refine, settings->refine, uncertainty_options);
   if (!uncertainty.ok()) {
     std::cerr << app::ProgramName() << ": warning: no uncertainty: " << uncertainty.message() << "\n";
@@ -416,7 +467,8 @@ int Run() {
         uncertainty.ok() ? UncertaintyMarkdown(*uncertainty, *dataset) + "\n## Exports\n\n```\n" +
                                ExportsSummaryText(exports) + "```\n"
                          : std::string();
-    const auto report = WriteReport(*dataset, *run, *result, settings->refine, *truth, *detections, extra, &outputs);
+    const auto report = WriteReport(*dataset, *run, *result, settings->refine, *truth, *detections, extra,
+                                    uncertainty.ok() ? &*uncertainty : nullptr, &outputs);
     if (!report.ok()) return fail(report.message());
     summary += *report;
   }

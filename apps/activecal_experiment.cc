@@ -50,6 +50,15 @@ DEFINE_string(out, "out/experiment", "output folder");
 DEFINE_bool(quiet, false, "no progress bar");
 DEFINE_string(loss, "huber", "robust loss of the refinement at sweep points with outliers");
 DEFINE_double(loss_scale_px, 2.0, "robust loss scale (px)");
+DEFINE_bool(coverage, false,
+            "refined: also run the uncertainty analysis and report how often the truth lies within 3 sigma on "
+            "each hand-eye and station axis, with the estimated robot and pixel noise");
+DEFINE_double(robot_pose_sigma_mm, -1.0,
+              "simulate the robot's flange position error per observation and axis (mm; not given: the "
+              "scenario's simulation.robot_pose_sigma_m)");
+DEFINE_double(robot_pose_sigma_deg, -1.0,
+              "simulate the robot's flange orientation error per observation and axis (deg; not given: the "
+              "scenario's simulation.robot_pose_sigma_rad)");
 DEFINE_bool(crlb, true, "compute the Cramer-Rao bound of every trial");
 DEFINE_bool(convergence, false,
             "refined: also refine from the truth and count the trials whose seeded run reached that global "
@@ -486,6 +495,7 @@ StatusOr<ExperimentOptions> ParseOptions() {
   o.outlier_loss = *loss;
   o.compute_crlb = FLAGS_crlb;
   o.check_convergence = FLAGS_convergence;
+  o.check_coverage = FLAGS_coverage;
   app::ApplyPriorFlags({FLAGS_odometry_sigma_xy_m, FLAGS_odometry_sigma_theta_rad}, &o.priors);
   o.methods = SplitNames(FLAGS_methods);
   const auto seeds = SeedSelection::FromNames(SplitNames(FLAGS_refine_seeds));
@@ -575,6 +585,16 @@ int main(int argc, char** argv) {
   if (!options.ok()) return app::Fail(options.message());
   auto scenario = ReadScenario(FLAGS_scenario);
   if (!scenario.ok()) return app::Fail(scenario.message());
+  for (const char* flag : {"robot_pose_sigma_mm", "robot_pose_sigma_deg"}) {
+    if (gflags::GetCommandLineFlagInfoOrDie(flag).is_default) continue;
+    const double v = std::string(flag) == "robot_pose_sigma_mm" ? FLAGS_robot_pose_sigma_mm : FLAGS_robot_pose_sigma_deg;
+    if (!(v >= 0.0) || !std::isfinite(v)) return app::Fail(std::string("--") + flag + ": must be finite and >= 0");
+    if (std::string(flag) == "robot_pose_sigma_mm") {
+      scenario->robot_pose_sigma_m = 1e-3 * v;
+    } else {
+      scenario->robot_pose_sigma_rad = v * M_PI / 180.0;
+    }
+  }
   Outputs outputs;
   if (Status s = DeclareOutputs(&outputs); !s.ok()) return app::Fail("--out: " + s.message());
   if (!FLAGS_postures_policy.empty()) return RunPosturesMode(*scenario, *options, outputs);

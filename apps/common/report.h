@@ -38,6 +38,7 @@
 
 #include "estimation/refine/refine.h"
 #include "estimation/refine/problem.h"
+#include "estimation/refine/uncertainty.h"
 #include "estimation/dataset/dataset.h"
 #include "geometry/status.h"
 
@@ -75,6 +76,10 @@ struct ReportInput {
   const RefineResult* refined = nullptr;
   const RefineOptions* options = nullptr;  // the refinement's (sigmas)
   const GroundTruth* truth = nullptr;      // optional
+  // The result file's uncertainty block (refined.uncertainty): when given,
+  // every sigma on the page, report.md and the figures is read from it,
+  // never recomputed, so that the page and the file agree to the digit.
+  const UncertaintySummary* uncertainty = nullptr;
   int images_total = 0, images_left_out = 0;  // image datasets
   std::vector<std::string> left_out;          // one line per image left out, with why
   std::string gnuplot;                     // FindGnuplot(); empty: no figures

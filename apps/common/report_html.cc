@@ -77,6 +77,18 @@ void Header(const HtmlPage& p, std::ostringstream& h) {
     h << " &middot; images: " << in.images_total << ", target found in " << in.images_total - in.images_left_out
       << ", " << in.images_left_out << " left out";
   h << " &middot; sigma_px " << Num(m.sigma_px, 3) << " px";
+  if (m.has_noise) {
+    h << " &middot; pixel noise " << Num(m.noise_sigma_px, 3) << " px (" << (m.noise_measured ? "measured" : "given")
+      << ")";
+    if (m.robot_modelled) {
+      h << " &middot; robot noise " << Num(m.robot_sigma_mm, 3) << " mm, " << Num(m.robot_sigma_deg, 3)
+        << " deg per view (" << (m.robot_estimated ? "estimated" : "given") << ")";
+    } else if (!m.robot_message.empty()) {
+      h << " &middot; robot noise not modelled: " << E(m.robot_message);
+    }
+    h << " &middot; every &sigma; holds at " << (m.robot_modelled ? "these" : "this");
+    if (m.jackknife_views > 0) h << "; checked by leaving out one of " << m.jackknife_views << " views at a time";
+  }
   if (in.truth) h << " &middot; ground truth present";
   h << "</p>\n</header>\n";
 }
@@ -110,8 +122,8 @@ void HandEye(const HtmlPage& p, std::ostringstream& h) {
   const PoseReadout &r = m.hand_eye, &c = m.hand_eye_closed;
   const bool truth = m.hand_eye_truth.has_value();
   const bool cov = m.hand_eye_free;
-  h << "<div class=\"card\" id=\"hand-eye\">\n<h3>Hand-eye: <code>hand_from_camera</code></h3>\n"
-    << "<p class=\"note\">The camera's pose in the hand (flange) frame: p_hand = R p_camera + t. "
+  h << "<div class=\"card\" id=\"hand-eye\">\n<h3>Hand-eye: <code>" << E(m.hand_eye_name) << "</code></h3>\n"
+    << "<p class=\"note\">" << E(m.hand_eye_meaning) << " "
     << (m.hand_eye_free ? "Estimated by the refinement." : "<b>Held fixed</b> in the refinement (not estimated).")
     << "</p>\n<div class=\"split\">\n<div>\n";
   h << "<table>\n<tr><th class=\"l\">quantity</th><th class=\"refined\">refined</th><th>&sigma;</th>"
@@ -130,8 +142,15 @@ void HandEye(const HtmlPage& p, std::ostringstream& h) {
       << (truth ? "<td>" + Num(m.hand_eye_truth->rpy_deg[k], 4) + "</td>" : "") << "</tr>\n";
   }
   const char* axes[3] = {"x", "y", "z"};
+  const char* parent = m.eye_to_hand ? "base" : "hand";
   for (int k = 0; k < 3; ++k) {
-    h << "<tr><td class=\"l\">small rotation about hand " << axes[k] << " (deg)</td><td></td><td>"
+    if (!std::isfinite(r.jackknife_translation_mm[k])) continue;
+    h << "<tr><td class=\"l\">translation " << xyz[k] << " &sigma;, jackknife (mm)</td><td></td><td>"
+      << SigmaCell(r.jackknife_translation_mm[k], SigmaDigits(r.jackknife_translation_mm[k]), cov)
+      << "</td><td></td>" << (truth ? "<td></td>" : "") << "</tr>\n";
+  }
+  for (int k = 0; k < 3; ++k) {
+    h << "<tr><td class=\"l\">small rotation about " << parent << " " << axes[k] << " (deg)</td><td></td><td>"
       << SigmaCell(r.sigma_rotation_deg[k], SigmaDigits(r.sigma_rotation_deg[k]), cov) << "</td><td></td>"
       << (truth ? "<td></td>" : "") << "</tr>\n";
   }
@@ -143,7 +162,7 @@ void HandEye(const HtmlPage& p, std::ostringstream& h) {
     << "<p class=\"note\">4&times;4, refined (translation column in m):</p>\n";
   Matrix4(r.matrix, h);
   h << "<p class=\"note\">Roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll). The rotation's &sigma; is that of a small "
-       "rotation about the hand frame's axes (the refinement's tangent space), not of the three angles.</p>\n"
+       "rotation about the parent frame's axes (the refinement's tangent space), not of the three angles.</p>\n"
     << "<p class=\"note\">Closed form to refined: " << Num(m.hand_eye_closed_to_refined_deg, 3) << " deg, "
     << Num(m.hand_eye_closed_to_refined_mm, 2) << " mm.";
   if (truth)
@@ -191,7 +210,7 @@ void Stations(const HtmlPage& p, std::ostringstream& h) {
   const ReportModel& m = *p.model;
   const bool truth = p.input->truth != nullptr;
   const bool cov = m.stations.empty() || m.stations.front().free;
-  h << "<h3 id=\"stations\">Stations: <code>world_from_base</code></h3>\n<div class=\"wide\">\n<table>\n<tr>"
+  h << "<h3 id=\"stations\">Stations: <code>" << E(m.station_name) << "</code></h3>\n<div class=\"wide\">\n<table>\n<tr>"
     << "<th>station</th><th>images</th>";
   if (m.planar) {
     h << "<th class=\"refined\">x (m)</th><th class=\"refined\">y (m)</th><th class=\"refined\">&theta; (deg)</th>"

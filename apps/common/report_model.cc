@@ -524,6 +524,78 @@ Eigen::Vector2d NearestOnPolyline(const std::vector<Eigen::Vector2d>& poly, cons
   return best;
 }
 
+// Every sigma from the result's uncertainty block (one source of truth:
+// the page and the file print the same numbers).
+static void ApplyUncertainty(const UncertaintySummary& u, ReportModel* m) {
+  m->has_noise = true;
+  m->noise_sigma_px = u.noise.sigma_px;
+  m->noise_measured = u.noise.a_posteriori;
+  m->robot_modelled = u.noise.robot_modelled;
+  m->robot_estimated = u.noise.robot_estimated;
+  m->robot_sigma_mm = 1e3 * u.noise.robot_sigma_translation_m;
+  m->robot_sigma_deg = u.noise.robot_sigma_rotation_rad * kDeg;
+  m->robot_message = u.noise.robot_message;
+  m->jackknife_views = u.has_resampled ? u.resampled_views : 0;
+  const auto pose = [](const PoseSigma& p, PoseReadout* r) {
+    r->sigma_rotation_deg = Eigen::Vector3d::Constant(kNaN);
+    r->sigma_translation_mm = Eigen::Vector3d::Constant(kNaN);
+    if (p.has_sigma && !p.planar) {
+      r->sigma_rotation_deg = p.rotation_sigma_rad * kDeg;
+      r->sigma_translation_mm = 1e3 * p.translation_sigma_m;
+    }
+    if (p.has_resampled && !p.planar) {
+      r->jackknife_rotation_deg = p.resampled_rotation_sigma_rad * kDeg;
+      r->jackknife_translation_mm = 1e3 * p.resampled_translation_sigma_m;
+    }
+  };
+  pose(u.hand_eye, &m->hand_eye);
+  for (size_t k = 0; k < m->stations.size() && k < u.stations.size(); ++k) {
+    StationReadout& st = m->stations[k];
+    const PoseSigma& p = u.stations[k];
+    st.sigma_position_mm = Eigen::Vector3d::Constant(kNaN);
+    st.sigma_rotation_deg = Eigen::Vector3d::Constant(kNaN);
+    st.has_covariance = false;
+    st.position_sigma_m = kNaN;
+    if (!p.has_sigma) continue;
+    if (p.planar) {
+      st.sigma_position_mm = Eigen::Vector3d(1e3 * p.planar_sigma.x(), 1e3 * p.planar_sigma.y(), kNaN);
+      st.sigma_rotation_deg = Eigen::Vector3d(kNaN, kNaN, p.planar_sigma.z() * kDeg);
+      st.position_sigma_m = std::hypot(p.planar_sigma.x(), p.planar_sigma.y());
+      if (p.has_resampled)
+        st.jackknife_position_mm =
+            Eigen::Vector3d(1e3 * p.resampled_planar_sigma.x(), 1e3 * p.resampled_planar_sigma.y(), kNaN);
+    } else {
+      st.sigma_position_mm = 1e3 * p.translation_sigma_m;
+      st.sigma_rotation_deg = p.rotation_sigma_rad * kDeg;
+      st.position_sigma_m = p.translation_sigma_m.norm();
+      if (p.has_resampled) st.jackknife_position_mm = 1e3 * p.resampled_translation_sigma_m;
+    }
+    st.horizontal_covariance = p.horizontal_covariance;
+    st.has_covariance = st.horizontal_covariance.allFinite();
+  }
+  std::map<std::string, double> by_name;
+  for (const ParameterSigma& p : u.intrinsics)
+    if (p.free) by_name[p.name] = p.sigma;
+  const auto sigma = [&](const std::string& name) {
+    const auto it = by_name.find(name);
+    return it == by_name.end() ? kNaN : it->second;
+  };
+  for (Quantity& q : m->intrinsics) {
+    if (q.name == "f / dy") q.sigma = sigma("focal_length") / m->pixel_pitch_y;
+    if (q.name == "S") q.sigma = sigma("scale_x");
+    if (q.name == "cx") q.sigma = sigma("principal_point.cx");
+    if (q.name == "cy") q.sigma = sigma("principal_point.cy");
+    for (const char* k : {"k1", "k2", "p1", "p2", "k3"})
+      if (q.name == k) q.sigma = sigma(std::string("distortion.") + k);
+  }
+  m->sigmas.clear();
+  for (const auto& [name, value] : u.column_sigmas) {
+    // column_sigmas are physical (rotation angles, not the tangent): the
+    // display conversion is the same for both.
+    m->sigmas.push_back({name, ToDisplayUnits(name, value, m->pixel_pitch_y)});
+  }
+}
+
 StatusOr<ReportModel> BuildReportModel(const ReportInput& in) {
   CHECK(in.dataset && in.closed && in.refined && in.options) << "report input incomplete";
   if (Status s = in.report.Validate(); !s.ok()) return s;
@@ -556,6 +628,15 @@ StatusOr<ReportModel> BuildReportModel(const ReportInput& in) {
        ++i)
     m.sigmas.push_back({s.column_names[i], ToDisplayUnits(s.column_names[i], s.column_sigmas[static_cast<int>(i)],
                                                           m.pixel_pitch_y)});
+  if (d.robot.setup == HandEyeSetup::kEyeToHand) {
+    m.eye_to_hand = true;
+    m.hand_eye_name = "base_from_camera";
+    m.hand_eye_meaning =
+        "Eye-to-hand: the fixed camera's pose in the robot base frame, p_base = R p_camera + t (the chain's "
+        "hand_from_camera slot, read backwards).";
+    m.station_name = "landmark_from_hand";
+  }
+  if (in.uncertainty) ApplyUncertainty(*in.uncertainty, &m);
   m.images.resize(d.observations.size());
   for (size_t i = 0; i < d.observations.size(); ++i) {
     m.images[i].observation = static_cast<int>(i);

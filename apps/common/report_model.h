@@ -47,6 +47,9 @@ struct PoseReadout {
   // About a's x, y, z axes (deg), and of t's x, y, z (mm); NaN: none.
   Eigen::Vector3d sigma_rotation_deg = Eigen::Vector3d::Constant(kNaN);
   Eigen::Vector3d sigma_translation_mm = Eigen::Vector3d::Constant(kNaN);
+  // The leave-one-view-out jackknife's sigmas, the same axes; NaN: none.
+  Eigen::Vector3d jackknife_rotation_deg = Eigen::Vector3d::Constant(kNaN);
+  Eigen::Vector3d jackknife_translation_mm = Eigen::Vector3d::Constant(kNaN);
 };
 // `prefix` names the pose's columns (e.g. "hand_from_camera"); with a null
 // summary the sigmas stay NaN.
@@ -97,6 +100,7 @@ struct StationReadout {
   // y, z axes (deg). NaN where none.
   Eigen::Vector3d sigma_position_mm = Eigen::Vector3d::Constant(kNaN);
   Eigen::Vector3d sigma_rotation_deg = Eigen::Vector3d::Constant(kNaN);
+  Eigen::Vector3d jackknife_position_mm = Eigen::Vector3d::Constant(kNaN);  // the jackknife's, same axes
   // The horizontal (x, y) position covariance, m^2, for the ellipses.
   bool has_covariance = false;
   Eigen::Matrix2d horizontal_covariance = Eigen::Matrix2d::Zero();
@@ -151,7 +155,22 @@ struct Verdict {
 
 struct ReportModel {
   std::string name;      // the dataset's name, or its folder
-  double sigma_px = 1.0;
+  double sigma_px = 1.0;  // the refinement's assumed sigma_px (whitening; the verdict's ratios)
+  // The noise the sigmas hold at (the result's refined.uncertainty.noise):
+  // the measured or given pixel noise and the robot's pose error.
+  bool has_noise = false;
+  double noise_sigma_px = kNaN;
+  bool noise_measured = true;
+  bool robot_modelled = false, robot_estimated = false;
+  double robot_sigma_mm = kNaN, robot_sigma_deg = kNaN;
+  std::string robot_message;
+  int jackknife_views = 0;  // 0: no jackknife
+  // The hand-eye's and the stations' names for this setup (eye-to-hand:
+  // base_from_camera and landmark_from_hand).
+  bool eye_to_hand = false;
+  std::string hand_eye_name = "hand_from_camera";
+  std::string hand_eye_meaning = "The camera's pose in the hand (flange) frame: p_hand = R p_camera + t.";
+  std::string station_name = "world_from_base";
   double conic_sigma_px = 1.0;  // of conic edge points
   bool planar = true;
   double pixel_pitch_y = 1.0;

@@ -14,6 +14,7 @@
 #include "estimation/refine/opencv_baseline.h"
 #include "estimation/refine/refine.h"
 #include "estimation/refine/seeds.h"
+#include "estimation/refine/uncertainty.h"
 
 namespace activecal {
 namespace {
@@ -220,6 +221,55 @@ StatusOr<Scenario> ScenarioAt(const Scenario& scenario, const SweepPoint& point)
   return s;
 }
 
+// Whether the truth lies within `k` of the uncertainty analysis' sigmas on
+// each axis: rotations as the left perturbation the sigmas are about
+// (R_est = Exp(e) R_true, e about the parent's axes), translations along the
+// parent's axes, planar stations x, y and heading.
+void CheckCoverage(const Simulation& sim, const CalibrationRun& run, const RefineOptions& refine, double k,
+                   TrialRecord* r) {
+  auto u = AnalyzeUncertainty(sim.dataset, run.refine, refine, UncertaintyOptions());
+  if (!u.ok() || !u->has_covariance) return;
+  r->robot_sigma_m = u->noise.robot_sigma_translation_m;
+  r->robot_sigma_rad = u->noise.robot_sigma_rotation_rad;
+  r->noise_sigma_px = u->noise.sigma_px;
+  const auto within = [k](double error, double sigma) { return std::abs(error) <= k * sigma; };
+  const auto pose = [&](const PoseSigma& p, const Rigid3d& truth, int* axes, int* in) {
+    const Eigen::AngleAxisd aa(p.pose.RotationMatrix() * truth.RotationMatrix().transpose());
+    const Eigen::Vector3d rot = aa.angle() * aa.axis();
+    const Eigen::Vector3d t = p.pose.translation - truth.translation;
+    for (int i = 0; i < 3; ++i) {
+      if (p.translation_sigma_m[i] > 0.0) {
+        ++*axes;
+        *in += within(t[i], p.translation_sigma_m[i]);
+      }
+      if (p.rotation_sigma_rad[i] > 0.0) {
+        ++*axes;
+        *in += within(rot[i], p.rotation_sigma_rad[i]);
+      }
+    }
+  };
+  r->hand_eye_axes = 0;
+  if (u->hand_eye.has_sigma) pose(u->hand_eye, sim.truth.hand_from_camera, &r->hand_eye_axes, &r->hand_eye_within);
+  r->station_axes = 0;
+  for (size_t s = 0; s < u->stations.size() && s < static_cast<size_t>(sim.truth.num_stations()); ++s) {
+    const PoseSigma& p = u->stations[s];
+    if (!p.has_sigma) continue;
+    const Rigid3d truth = sim.truth.WorldFromBase(static_cast<int>(s));
+    if (p.planar) {
+      const Pose2d e = Rigid3ToPlanar(p.pose), t = Rigid3ToPlanar(truth);
+      const double dtheta = std::remainder(e.theta - t.theta, 2.0 * M_PI);
+      const double err[3] = {e.x - t.x, e.y - t.y, dtheta};
+      for (int i = 0; i < 3; ++i) {
+        if (!(p.planar_sigma[i] > 0.0)) continue;
+        ++r->station_axes;
+        r->station_within += within(err[i], p.planar_sigma[i]);
+      }
+    } else {
+      pose(p, truth, &r->station_axes, &r->station_within);
+    }
+  }
+}
+
 TrialRecord RunMethod(const std::string& method, const Simulation& sim,
                       const ExperimentOptions& options, const SweepPoint& point) {
   TrialRecord r;
@@ -247,6 +297,7 @@ TrialRecord RunMethod(const std::string& method, const Simulation& sim,
       const CalibrationEstimate& e = result->refine.summary.estimate;
       ScoreEstimate(sim, e, &r);
       r.final_cost = result->refine.summary.final_cost;
+      if (options.check_coverage) CheckCoverage(sim, *result, co.refine, options.coverage_sigmas, &r);
       if (options.check_convergence) {
         // The minimum nearest the truth: seeded with the truth itself.
         RefineOptions ro = co.refine;
@@ -349,9 +400,19 @@ std::vector<SummaryRow> Summarize(const std::vector<SweepPoint>& sweep,
       SummaryRow row;
       row.point = sweep[s];
       row.method = method;
-      std::vector<double> pos, head, focal, scale, secs, crlb_pos, crlb_head;
+      std::vector<double> pos, head, focal, scale, secs, crlb_pos, crlb_head, robot_m, robot_rad, noise_px;
+      int he_axes = 0, he_in = 0, st_axes = 0, st_in = 0;
       for (const TrialRecord& t : trials) {
         if (t.sweep != static_cast<int>(s) || t.method != method) continue;
+        if (t.ok && t.hand_eye_axes >= 0) {
+          he_axes += t.hand_eye_axes;
+          he_in += t.hand_eye_within;
+          st_axes += t.station_axes;
+          st_in += t.station_within;
+          robot_m.push_back(t.robot_sigma_m);
+          robot_rad.push_back(t.robot_sigma_rad);
+          noise_px.push_back(t.noise_sigma_px);
+        }
         if (t.crlb_position_m > 0.0) crlb_pos.push_back(t.crlb_position_m);
         if (t.crlb_heading_rad > 0.0) crlb_head.push_back(t.crlb_heading_rad);
         if (t.reached_global >= 0) {
@@ -379,6 +440,13 @@ std::vector<SummaryRow> Summarize(const std::vector<SweepPoint>& sweep,
                        : row.sqrt_crlb_position_m > 0.0 ? row.position_rmse_m / row.sqrt_crlb_position_m
                                                         : 0.0;
       row.seconds_median = secs.empty() ? std::numeric_limits<double>::quiet_NaN() : Quantile(secs, 0.5);
+      if (he_axes > 0) row.hand_eye_coverage = static_cast<double>(he_in) / he_axes;
+      if (st_axes > 0) row.station_coverage = static_cast<double>(st_in) / st_axes;
+      if (!robot_m.empty()) {
+        row.robot_sigma_median_m = Quantile(robot_m, 0.5);
+        row.robot_sigma_median_rad = Quantile(robot_rad, 0.5);
+        row.noise_sigma_median_px = Quantile(noise_px, 0.5);
+      }
       rows.push_back(row);
     }
   }
@@ -390,7 +458,8 @@ std::string TrialsCsv(const ExperimentResult& result) {
   out << "sweep,noise_px,postures,outlier_rate,distance_m,trial,seed,method,ok,position_error_m,"
          "heading_error_rad,focal_rel_error,scale_error,seconds,iterations,crlb_position_m,"
          "crlb_heading_rad,message,final_cost,truth_seeded_cost,truth_seeded_position_error_m,"
-         "reached_global_minimum\n";
+         "reached_global_minimum,hand_eye_axes,hand_eye_within,station_axes,station_within,robot_sigma_m,"
+         "robot_sigma_rad,noise_sigma_px\n";
   for (const TrialRecord& t : result.trials) {
     const SweepPoint& p = result.sweep[t.sweep];
     out << t.sweep << ',' << CsvNumber(p.noise_px) << ',' << p.postures << ',' << CsvNumber(p.outlier_rate) << ','
@@ -399,7 +468,9 @@ std::string TrialsCsv(const ExperimentResult& result) {
         << CsvNumber(t.focal_rel_error) << ',' << CsvNumber(t.scale_error) << ',' << CsvNumber(t.seconds) << ','
         << t.iterations << ',' << CsvNumber(t.crlb_position_m) << ',' << CsvNumber(t.crlb_heading_rad) << ','
         << CsvField(t.message) << ',' << CsvNumber(t.final_cost) << ',' << CsvNumber(t.truth_seeded_cost) << ','
-        << CsvNumber(t.truth_seeded_position_error_m) << ',' << t.reached_global << '\n';
+        << CsvNumber(t.truth_seeded_position_error_m) << ',' << t.reached_global << ',' << t.hand_eye_axes << ','
+        << t.hand_eye_within << ',' << t.station_axes << ',' << t.station_within << ',' << CsvNumber(t.robot_sigma_m)
+        << ',' << CsvNumber(t.robot_sigma_rad) << ',' << CsvNumber(t.noise_sigma_px) << '\n';
   }
   return out.str();
 }
@@ -410,7 +481,8 @@ std::string SummaryCsv(const ExperimentResult& result) {
          "position_median_m,position_p90_m,position_rmse_m,heading_median_rad,heading_p90_rad,"
          "heading_rmse_rad,focal_median,focal_p90,focal_rmse,scale_median,scale_p90,scale_rmse,"
          "sqrt_crlb_position_m,sqrt_crlb_heading_rad,efficiency,seconds_median,convergence_checked,"
-         "convergence_reached\n";
+         "convergence_reached,hand_eye_coverage,station_coverage,robot_sigma_median_m,robot_sigma_median_rad,"
+         "noise_sigma_median_px\n";
   for (const SummaryRow& r : result.summary) {
     out << CsvNumber(r.point.noise_px) << ',' << r.point.postures << ',' << CsvNumber(r.point.outlier_rate) << ','
         << CsvNumber(r.point.distance_m) << ',' << r.method << ',' << r.trials_ok << ',' << r.trials_failed
@@ -420,7 +492,10 @@ std::string SummaryCsv(const ExperimentResult& result) {
         << ',' << CsvNumber(r.focal_p90) << ',' << CsvNumber(r.focal_rmse) << ',' << CsvNumber(r.scale_median) << ','
         << CsvNumber(r.scale_p90) << ',' << CsvNumber(r.scale_rmse) << ',' << CsvNumber(r.sqrt_crlb_position_m) << ','
         << CsvNumber(r.sqrt_crlb_heading_rad) << ',' << CsvNumber(r.efficiency) << ','
-        << CsvNumber(r.seconds_median) << ',' << r.convergence_checked << ',' << r.convergence_reached << '\n';
+        << CsvNumber(r.seconds_median) << ',' << r.convergence_checked << ',' << r.convergence_reached << ','
+        << CsvNumber(r.hand_eye_coverage) << ',' << CsvNumber(r.station_coverage) << ','
+        << CsvNumber(r.robot_sigma_median_m) << ',' << CsvNumber(r.robot_sigma_median_rad) << ','
+        << CsvNumber(r.noise_sigma_median_px) << '\n';
   }
   return out.str();
 }
@@ -439,6 +514,15 @@ std::string SummaryTable(const ExperimentResult& result) {
                   r.method.c_str(), r.trials_ok, r.trials_ok + r.trials_failed, r.position_median_m,
                   r.position_p90_m, r.position_rmse_m, r.heading_median_rad, r.heading_rmse_rad,
                   r.focal_median, r.scale_median, r.sqrt_crlb_position_m, r.efficiency);
+    out << line;
+  }
+  for (const SummaryRow& r : result.summary) {
+    if (std::isnan(r.hand_eye_coverage) && std::isnan(r.station_coverage)) continue;
+    std::snprintf(line, sizeof(line),
+                  "coverage at noise %.3g px, %d postures, %s: hand-eye axes within the sigmas %.4f, station axes "
+                  "%.4f; estimated robot noise (median) %.3g mm, %.3g deg, pixel noise %.3g px\n",
+                  r.point.noise_px, r.point.postures, r.method.c_str(), r.hand_eye_coverage, r.station_coverage,
+                  1e3 * r.robot_sigma_median_m, r.robot_sigma_median_rad * 180.0 / M_PI, r.noise_sigma_median_px);
     out << line;
   }
   for (const SummaryRow& r : result.summary) {

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,12 @@ struct ExperimentOptions {
   // truth-seeded one's (to kConvergenceCostTolerance relative). Doubles the
   // refinement's time; off by default.
   bool check_convergence = false;
+  // "refined" also runs the uncertainty analysis (measured pixel noise, the
+  // robot's pose error estimated: estimation/refine/robot_noise.h) and
+  // records whether the truth lies within coverage_sigmas of the estimate
+  // on each hand-eye and station axis. Off by default.
+  bool check_coverage = false;
+  double coverage_sigmas = 3.0;
   // Seeds of "refined" (CalibrateDataset's multi-start): any of nominal,
   // pnp, closed_form (both variants, each with its robust station pick)
   // and opencv. With check_convergence, the closed form alone measures the
@@ -114,6 +121,13 @@ struct TrialRecord {
   double truth_seeded_cost = 0.0;
   double truth_seeded_position_error_m = 0.0;
   int reached_global = -1;
+  // check_coverage (refined only): axes checked and within coverage_sigmas
+  // of the truth, for the hand-eye (3 translation, 3 rotation) and the
+  // stations (x, y, heading each); the robot noise the analysis estimated
+  // (m, rad per axis) and its pixel noise (px). -1: not checked.
+  int hand_eye_axes = -1, hand_eye_within = 0;
+  int station_axes = -1, station_within = 0;
+  double robot_sigma_m = 0.0, robot_sigma_rad = 0.0, noise_sigma_px = 0.0;
 };
 
 struct SummaryRow {
@@ -130,6 +144,11 @@ struct SummaryRow {
   double efficiency = 0.0;            // position RMSE / sqrt(CRLB); 0 if no bound
   int convergence_checked = 0;        // trials with reached_global >= 0
   int convergence_reached = 0;        // of which reached_global == 1
+  // check_coverage: the fraction of axes within the sigmas (NaN: none) and
+  // the median estimated robot noise (m, rad) and pixel noise (px).
+  double hand_eye_coverage = std::numeric_limits<double>::quiet_NaN();
+  double station_coverage = std::numeric_limits<double>::quiet_NaN();
+  double robot_sigma_median_m = 0.0, robot_sigma_median_rad = 0.0, noise_sigma_median_px = 0.0;
   double seconds_median = 0.0;
 };
 

@@ -16,6 +16,7 @@ add_library(activecal_refine
   problem.cc
   refine.cc
   result.cc
+  robot_noise.cc
   seeds.cc
   uncertainty.cc)
 add_library(activecal::refine ALIAS activecal_refine)

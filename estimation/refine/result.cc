@@ -145,6 +145,11 @@ YAML::Node PoseSigmaNode(const PoseSigma& p, const std::string& meaning) {
       n["y_sigma_mm"] = 1e3 * p.planar_sigma.y();
       n["theta_sigma_deg"] = kDegPerRad * p.planar_sigma.z();
     }
+    if (p.has_resampled) {
+      n["x_sigma_jackknife_mm"] = 1e3 * p.resampled_planar_sigma.x();
+      n["y_sigma_jackknife_mm"] = 1e3 * p.resampled_planar_sigma.y();
+      n["theta_sigma_jackknife_deg"] = kDegPerRad * p.resampled_planar_sigma.z();
+    }
     return n;
   }
   n["translation_mm"] = Mm(p.pose.translation);
@@ -152,6 +157,10 @@ YAML::Node PoseSigmaNode(const PoseSigma& p, const std::string& meaning) {
   if (p.has_sigma) {
     n["translation_sigma_mm"] = Mm(p.translation_sigma_m);
     n["rotation_sigma_deg"] = Deg(p.rotation_sigma_rad);
+  }
+  if (p.has_resampled) {
+    n["translation_sigma_jackknife_mm"] = Mm(p.resampled_translation_sigma_m);
+    n["rotation_sigma_jackknife_deg"] = Deg(p.resampled_rotation_sigma_rad);
   }
   return n;
 }
@@ -166,7 +175,23 @@ YAML::Node UncertaintyNode(const Dataset& dataset, const UncertaintySummary& u) 
   noise["variance_factor"] = u.noise.variance_factor;
   noise["residuals"] = u.noise.residuals;
   noise["parameters"] = u.noise.parameters;
+  noise["residual_sigma_px"] = u.noise.residual_sigma_px;
+  YAML::Node robot;
+  robot["modelled"] = u.noise.robot_modelled;
+  if (u.noise.robot_modelled) {
+    robot["source"] = u.noise.robot_estimated ? "estimated" : "given";
+    robot["sigma_translation_mm"] = 1e3 * u.noise.robot_sigma_translation_m;
+    robot["sigma_rotation_deg"] = kDegPerRad * u.noise.robot_sigma_rotation_rad;
+  }
+  if (!u.noise.robot_message.empty()) robot["message"] = u.noise.robot_message;
+  noise["robot"] = robot;
   n["noise"] = noise;
+  YAML::Node resampling;
+  resampling["method"] = "jackknife_leave_one_view_out_linearised";
+  resampling["computed"] = u.has_resampled;
+  if (u.has_resampled) resampling["views"] = u.resampled_views;
+  if (!u.resampling_message.empty()) resampling["message"] = u.resampling_message;
+  n["resampling"] = resampling;
   if (!u.has_covariance) n["covariance_message"] = u.covariance_message;
   YAML::Node camera;
   for (const ParameterSigma& p : u.intrinsics) {
@@ -174,6 +199,7 @@ YAML::Node UncertaintyNode(const Dataset& dataset, const UncertaintySummary& u) 
     c["value"] = p.value;
     if (p.free) {
       c["sigma"] = p.sigma;
+      if (std::isfinite(p.resampled_sigma)) c["sigma_jackknife"] = p.resampled_sigma;
     } else {
       c["held"] = true;
     }

@@ -39,6 +39,55 @@ std::string Format(const char* fmt, double v) {
   return buf;
 }
 
+// Jackknife against model: a ratio outside [1 / limit, limit] on a hand-eye
+// or station axis is named, with its likely cause.
+void AddResamplingWarnings(const UncertaintyOptions& u, UncertaintySummary* out) {
+  if (!out->has_resampled || out->resampled_views < u.resampling_min_views) return;
+  const auto check = [&](const std::string& what, const char* const axes[3], const Eigen::Vector3d& model,
+                         const Eigen::Vector3d& resampled, double unit, const char* unit_name) {
+    double worst = 1.0;
+    int axis = -1;
+    for (int i = 0; i < 3; ++i) {
+      if (!(model[i] > 0.0) || !std::isfinite(resampled[i])) continue;
+      const double r = resampled[i] / model[i];
+      if (std::abs(std::log(r)) > std::abs(std::log(worst))) {
+        worst = r;
+        axis = i;
+      }
+    }
+    if (axis < 0 || (worst <= u.resampling_ratio_limit && worst >= 1.0 / u.resampling_ratio_limit)) return;
+    char buf[512];
+    std::snprintf(buf, sizeof(buf), "%s %s: the model's sigma is %.3g %s, leaving one view out at a time moves it "
+                  "%.3g %s (%.2gx, %d views): ", what.c_str(), axes[axis], model[axis] * unit, unit_name,
+                  resampled[axis] * unit, unit_name, worst, out->resampled_views);
+    std::string cause = worst > 1.0
+        ? "the views disagree more than the noise model allows (robot poses wrong by more than "
+          "--robot_sigma_mm / --robot_sigma_deg, poses paired with the wrong images, a moving target or "
+          "time offset, or an unmodelled lens): trust the larger sigma"
+        : "the noise model is pessimistic here (a --sigma_px or --robot_sigma_* given too large)";
+    out->warnings.push_back(buf + cause);
+  };
+  static const char* const kT[3] = {"translation x", "translation y", "translation z"};
+  static const char* const kR[3] = {"rotation about x", "rotation about y", "rotation about z"};
+  static const char* const kP[3] = {"x", "y", "heading"};
+  const PoseSigma& h = out->hand_eye;
+  if (h.has_sigma && h.has_resampled) {
+    check(h.name, kT, h.translation_sigma_m, h.resampled_translation_sigma_m, 1e3, "mm");
+    check(h.name, kR, h.rotation_sigma_rad, h.resampled_rotation_sigma_rad, kDegPerRad, "deg");
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const PoseSigma& s : std::vector<PoseSigma>(out->stations)) {
+    if (!s.has_sigma || !s.has_resampled) continue;
+    if (s.planar) {
+      const Eigen::Vector3d m = s.planar_sigma, r = s.resampled_planar_sigma;
+      check(s.name, kP, Eigen::Vector3d(m.x(), m.y(), nan), Eigen::Vector3d(r.x(), r.y(), nan), 1e3, "mm");
+      check(s.name, kP, Eigen::Vector3d(nan, nan, m.z()), Eigen::Vector3d(nan, nan, r.z()), kDegPerRad, "deg");
+    } else {
+      check(s.name, kT, s.translation_sigma_m, s.resampled_translation_sigma_m, 1e3, "mm");
+    }
+  }
+}
+
 }  // namespace
 
 Status UncertaintyOptions::Validate() const {
@@ -46,7 +95,9 @@ Status UncertaintyOptions::Validate() const {
   if (!(outlier_sigmas > 0.0) || !(flag_image_sigmas > 0.0)) return Status::Error("sigma multiples must be positive");
   if (!(flag_floor_px >= 0.0) || !std::isfinite(flag_floor_px))
     return Status::Error("flag_floor_px must be finite and >= 0");
-  return Status::Ok();
+  if (!(resampling_ratio_limit > 1.0) || resampling_min_views < 2)
+    return Status::Error("resampling_ratio_limit must exceed 1 and resampling_min_views be at least 2");
+  return robot.Validate();
 }
 
 StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const RefineResult& result,
@@ -111,7 +162,7 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
     out.warnings.push_back("as many parameters as residuals: the noise cannot be measured, sigmas are at sigma_px " +
                            Format("%.3g", assumed));
   }
-  const double scale = std::sqrt(noise.variance_factor);  // multiplies every sigma
+  noise.residual_sigma_px = noise.sigma_px;
 
   for (const auto& [i, pi] : per_image) {
     ImageResidual r;
@@ -211,6 +262,63 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
       station_cov[k] = Eigen::MatrixXd(c) * noise.variance_factor;
     }
   }
+  // The robot's pose error and the jackknife (robot_noise.h): the sandwich
+  // covariance replaces the pixel-only one where robot noise is modelled.
+  std::optional<RobotNoiseAnalysis> robot;
+  if (out.has_covariance) {
+    RobotNoiseOptions ro = u.robot;
+    if (u.given_sigma_px) ro.given_pixel_variance_factor = noise.variance_factor;
+    auto analysis = AnalyzeRobotNoise(&bp, dataset, ro, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
+    if (!analysis.ok()) {
+      out.warnings.push_back("robot noise: " + analysis.message());
+    } else {
+      robot = std::move(*analysis);
+      noise.robot_message = robot->message;
+      noise.robot_modelled = robot->modelled;
+      noise.robot_estimated = robot->modelled && robot->estimated;
+      noise.robot_sigma_rotation_rad = robot->sigma_rotation_rad;
+      noise.robot_sigma_translation_m = robot->sigma_translation_m;
+      if (robot->modelled && (robot->sigma_rotation_rad > 0.0 || robot->sigma_translation_m > 0.0)) {
+        noise.variance_factor = robot->pixel_variance_factor;
+        noise.sigma_px = assumed * std::sqrt(robot->pixel_variance_factor);
+        for (size_t i = 0; i < global_columns.size(); ++i)
+          for (size_t k = 0; k < global_columns.size(); ++k)
+            global_cov(i, k) = robot->covariance(global_columns[i], global_columns[k]);
+        for (size_t b = 0; b < blocks.size(); ++b) {
+          const int k = bp.free_block_station()[b];
+          if (k < 0) continue;
+          station_cov[k] = robot->covariance.block(block_offset[b], block_offset[b], block_size[b], block_size[b]);
+        }
+      }
+      out.has_resampled = robot->has_jackknife;
+      out.resampled_views = robot->jackknife_views;
+      out.resampling_message = robot->jackknife_message;
+    }
+  }
+  if (out.has_covariance) {
+    const auto physical = [&](int column, double variance) {
+      const std::string& name = columns[column].name;
+      const double factor = name.find(".rotation[") != std::string::npos ? 2.0 : 1.0;
+      out.column_sigmas.emplace_back(name, factor * std::sqrt(std::max(0.0, variance)));
+    };
+    for (size_t b = 0; b < blocks.size(); ++b) {
+      const int k = bp.free_block_station()[b];
+      for (int c = 0; c < block_size[b]; ++c) {
+        const int column = block_offset[b] + c;
+        if (k >= 0) {
+          physical(column, station_cov[k](c, c));
+        } else {
+          const auto g = std::find(global_columns.begin(), global_columns.end(), column) - global_columns.begin();
+          physical(column, global_cov(g, g));
+        }
+      }
+    }
+  }
+  const auto resampled_of = [&](int column) {
+    if (!robot || !robot->has_jackknife || column < 0) return std::numeric_limits<double>::quiet_NaN();
+    const double v = robot->jackknife_covariance(column, column);
+    return std::isfinite(v) ? std::sqrt(std::max(0.0, v)) : std::numeric_limits<double>::quiet_NaN();
+  };
   // Position of a named column in global_cov, or -1.
   const auto global_index = [&](const std::string& name) {
     for (size_t g = 0; g < global_columns.size(); ++g) {
@@ -229,6 +337,8 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
   const std::string f_unit = dataset.camera.has_pixel_pitch ? "m" : "px";
   const auto add = [&](const std::string& name, const std::string& unit, double value) {
     ParameterSigma p{name, unit, value, sigma_of(name), global_index(name) >= 0};
+    const int g = global_index(name);
+    p.resampled_sigma = g >= 0 ? resampled_of(global_columns[g]) : std::numeric_limits<double>::quiet_NaN();
     out.intrinsics.push_back(p);
   };
   add("focal_length", f_unit, cam.focal_length);
@@ -264,8 +374,27 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
   };
   out.hand_eye.name = "hand_from_camera";
   out.hand_eye.pose = e.hand_from_camera;
+  // The jackknife's sigmas of a pose whose tangent starts at column c0.
+  const auto resampled_pose = [&](int c0, PoseSigma* p) {
+    if (c0 < 0 || !robot || !robot->has_jackknife) return;
+    bool all = true;
+    for (int i = 0; i < (p->planar ? 3 : 6); ++i) all = all && std::isfinite(resampled_of(c0 + i));
+    if (!all) return;
+    p->has_resampled = true;
+    for (int i = 0; i < 3; ++i) {
+      if (p->planar) {
+        p->resampled_planar_sigma[i] = resampled_of(c0 + i);
+      } else {
+        p->resampled_rotation_sigma_rad[i] = 2.0 * resampled_of(c0 + i);
+        p->resampled_translation_sigma_m[i] = resampled_of(c0 + 3 + i);
+      }
+    }
+  };
   const int h0 = global_index("hand_from_camera.rotation[0]");
-  if (out.has_covariance && h0 >= 0) pose_sigma(global_cov.block(h0, h0, 6, 6), &out.hand_eye);
+  if (out.has_covariance && h0 >= 0) {
+    pose_sigma(global_cov.block(h0, h0, 6, 6), &out.hand_eye);
+    resampled_pose(global_columns[h0], &out.hand_eye);
+  }
   for (size_t k = 0; k < e.world_from_base.size(); ++k) {
     PoseSigma s;
     s.name = "stations[" + std::to_string(k) + "]";
@@ -276,8 +405,13 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
       if (s.planar) {
         for (int i = 0; i < 3; ++i) s.planar_sigma[i] = std::sqrt(std::max(0.0, it->second(i, i)));
         s.has_sigma = true;
+        s.horizontal_covariance = it->second.topLeftCorner(2, 2);
       } else {
         pose_sigma(it->second, &s);
+        s.horizontal_covariance = it->second.block(3, 3, 2, 2);
+      }
+      for (size_t b = 0; b < blocks.size(); ++b) {
+        if (bp.free_block_station()[b] == static_cast<int>(k)) resampled_pose(block_offset[b], &s);
       }
     }
     out.stations.push_back(s);
@@ -325,7 +459,7 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
   } else {
     out.warnings.push_back(out.covariance_message);
   }
-  (void)scale;
+  AddResamplingWarnings(u, &out);
   return out;
 }
 
@@ -339,6 +473,18 @@ std::string UncertaintyMarkdown(const UncertaintySummary& s, const Dataset& data
      << (n.a_posteriori ? "measured from the residuals (a-posteriori variance factor " : "as given (variance factor ")
      << n.variance_factor << ", " << n.residuals << " residuals, " << n.parameters
      << " free parameters); every sigma below holds at this noise.\n\n";
+  if (n.robot_modelled) {
+    md << "Robot noise " << 1e3 * n.robot_sigma_translation_m << " mm and " << n.robot_sigma_rotation_rad * kDegPerRad
+       << " deg per view and axis of the flange pose, "
+       << (n.robot_estimated ? "estimated beside the pixel noise (variance components)" : "as given")
+       << "; the sigmas below hold at both.\n\n";
+  } else if (!n.robot_message.empty()) {
+    md << "Robot noise not modelled: " << n.robot_message << ".\n\n";
+  }
+  if (s.has_resampled) {
+    md << "Sigmas checked by leaving one of " << s.resampled_views
+       << " views out at a time (jackknife, one Gauss-Newton step from the solution).\n\n";
+  }
   if (!s.has_covariance) md << "No covariance: " << s.covariance_message << "\n\n";
   md << "| intrinsic | value | sigma | unit |\n| --- | --- | --- | --- |\n";
   md.precision(6);

@@ -19,6 +19,7 @@
 #ifndef ACTIVECAL_ESTIMATION_REFINE_UNCERTAINTY_H_
 #define ACTIVECAL_ESTIMATION_REFINE_UNCERTAINTY_H_
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@
 #include "estimation/dataset/dataset.h"
 #include "estimation/refine/options.h"
 #include "estimation/refine/refine.h"
+#include "estimation/refine/robot_noise.h"
 #include "geometry/status.h"
 
 namespace activecal {
@@ -48,6 +50,15 @@ struct UncertaintyOptions {
   // leaves 0.02 px of noise and a few corners at 0.13-0.15 px, which the
   // relative tests alone flagged in half the images.
   double flag_floor_px = 0.25;
+  // The robot's pose error in the model and the jackknife beside it
+  // (estimation/refine/robot_noise.h). given_pixel_variance_factor is set
+  // from given_sigma_px.
+  RobotNoiseOptions robot;
+  // A jackknife sigma more than this many times the model's, or less than
+  // its inverse, is a warning (with at least resampling_min_views views
+  // left out: below, the jackknife's own spread is too wide to judge).
+  double resampling_ratio_limit = 2.0;
+  int resampling_min_views = 10;
 
   Status Validate() const;
 };
@@ -59,6 +70,17 @@ struct NoiseEstimate {
   double variance_factor = 1.0;   // s^2 (1 when given)
   int residuals = 0;
   int parameters = 0;             // free columns
+  // The robot's pose error (robot_noise.h): per view, about the flange's
+  // axes (rad) and along them (m). With robot noise in the model sigma_px
+  // is the pixel component alone and the sigmas hold at both.
+  bool robot_modelled = false;
+  bool robot_estimated = false;  // from the data (else given, or not modelled)
+  double robot_sigma_rotation_rad = 0.0;
+  double robot_sigma_translation_m = 0.0;
+  std::string robot_message;  // why not modelled or not estimated, when so
+  // The residuals' own noise (the classic a-posteriori sigma, robot noise
+  // included in it): what the per-image flags are judged against.
+  double residual_sigma_px = 1.0;
 };
 
 struct ParameterSigma {
@@ -67,6 +89,7 @@ struct ParameterSigma {
   double value = 0.0;
   double sigma = 0.0;  // 0 when held
   bool free = false;
+  double resampled_sigma = std::numeric_limits<double>::quiet_NaN();  // jackknife; NaN: none
 };
 
 // A pose a_from_b with its sigmas.
@@ -79,6 +102,13 @@ struct PoseSigma {
   // Planar stations: x, y (m) and theta (rad) instead.
   bool planar = false;
   Eigen::Vector3d planar_sigma = Eigen::Vector3d::Zero();
+  // The horizontal (x, y) position covariance in m^2 (the page's ellipses).
+  Eigen::Matrix2d horizontal_covariance = Eigen::Matrix2d::Zero();
+  // The leave-one-view-out jackknife's sigmas, the same axes (robot_noise.h).
+  bool has_resampled = false;
+  Eigen::Vector3d resampled_translation_sigma_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d resampled_rotation_sigma_rad = Eigen::Vector3d::Zero();
+  Eigen::Vector3d resampled_planar_sigma = Eigen::Vector3d::Zero();
 };
 
 struct ImageResidual {
@@ -112,6 +142,15 @@ struct UncertaintySummary {
   // depth / focal length trade-off of a target seen face on), then the
   // strongest other pairs among the global parameters.
   std::vector<Correlation> correlations;
+  // Every free column's sigma (BundleProblem::columns() names) at the
+  // noise above, in physical units: m, px, rad of rotation angle (twice the
+  // quaternion tangent) or unitless. The report's table of every sigma.
+  std::vector<std::pair<std::string, double>> column_sigmas;
+  // The jackknife beside the model: how many views were left out one at a
+  // time, or why none.
+  bool has_resampled = false;
+  int resampled_views = 0;
+  std::string resampling_message;
   std::vector<std::string> warnings;
 };
 

@@ -179,6 +179,8 @@ void ReadSimulation(const Node& m, Scenario* s) {
     }
   }
   ReadNonNegative(m, "joint_noise_rad", &s->joint_noise_rad);
+  ReadNonNegative(m, "robot_pose_sigma_m", &s->robot_pose_sigma_m);
+  ReadNonNegative(m, "robot_pose_sigma_rad", &s->robot_pose_sigma_rad);
   if (m.Has("give_base_from_hand")) s->give_base_from_hand = m.Required("give_base_from_hand").Bool();
   ReadNonNegative(m, "aim_jitter_rad", &s->aim_jitter_rad);
   ReadNonNegative(m, "border_px", &s->border_px);
@@ -241,21 +243,41 @@ Eigen::Vector2d Displacement(Rng& rng, double magnitude) {
 
 // The features of one observation from the posture `view` (truth), with the
 // scenario's noise and outliers, drawing from `rng` in a fixed order: joint
-// noise, points, segments, conics.
+// noise, points, segments, conics. The robot's pose error is drawn from
+// `robot_rng` (`rng` when null) only when it is on, so that a scenario
+// without it draws as before and one with it samples the same postures.
+// `actual` receives the camera's true world pose (the error included).
 Observation MakeObservation(const Scenario& s, int station, const Eigen::VectorXd& q,
-                            const PostureView& view, Rng& rng, int obs_index,
-                            std::vector<Simulation::Outlier>* outliers) {
+                            const PostureView& nominal, Rng& rng, int obs_index,
+                            std::vector<Simulation::Outlier>* outliers, Rigid3d* actual = nullptr,
+                            Rng* robot_rng = nullptr) {
   const Camera& cam = s.camera.camera;
   const int n = s.robot.arm.num_joints();
   Observation obs;
   obs.station = station;
   if (s.give_base_from_hand) {
-    obs.base_from_hand = view.base_from_hand;
+    obs.base_from_hand = nominal.base_from_hand;
   } else {
     Eigen::VectorXd reported = q;
     for (int j = 0; j < n; ++j) reported[j] += s.joint_noise_rad * rng.Normal();
     obs.joints = reported;
   }
+  PostureView view = nominal;
+  if (s.robot_pose_sigma_m > 0.0 || s.robot_pose_sigma_rad > 0.0) {
+    Rng& r_rng = robot_rng != nullptr ? *robot_rng : rng;
+    Eigen::Vector3d omega, tau;
+    for (int i = 0; i < 3; ++i) omega[i] = s.robot_pose_sigma_rad * r_rng.Normal();
+    for (int i = 0; i < 3; ++i) tau[i] = s.robot_pose_sigma_m * r_rng.Normal();
+    const double angle = omega.norm();
+    const Eigen::Quaterniond r = angle > 0.0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, omega / angle))
+                                             : Eigen::Quaterniond::Identity();
+    const Rigid3d flange_error(r, tau);  // hand_reported_from_hand_true
+    // world_from_camera = world_from_base base_from_hand Exp(delta) hand_from_camera.
+    const Rigid3d& hc = s.robot.hand_from_camera;
+    view.world_from_camera = nominal.world_from_camera * hc.Inverse() * flange_error * hc;
+    view.camera_from_landmark = view.world_from_camera.Inverse() * s.landmark.world_from_landmark;
+  }
+  if (actual != nullptr) *actual = view.world_from_camera;
   auto project = [&](const Eigen::Vector3d& p_landmark) {
     Eigen::Vector2d uv = Eigen::Vector2d::Zero();
     cam.Project(view.camera_from_landmark * p_landmark, &uv);
@@ -340,6 +362,7 @@ StatusOr<Scenario> ReadScenario(const std::string& path) {
 
 StatusOr<Simulation> Simulate(const Scenario& s, uint64_t seed) {
   Rng rng(seed);
+  Rng robot_rng(seed * 0x9E3779B97F4A7C15ull + 0x5851F42D4C957F2Dull);  // the robot's pose error alone
   const Camera& cam = s.camera.camera;
   const bool planar = s.robot.base == BaseType::kPlanar;
   const size_t num_stations = planar ? s.stations.size() : s.spatial_stations.size();
@@ -397,9 +420,10 @@ StatusOr<Simulation> Simulate(const Scenario& s, uint64_t seed) {
       if (view.check != PostureCheck::kAccepted) continue;
       ++found;
       const int obs_index = static_cast<int>(d.observations.size());
+      Rigid3d actual;
       d.observations.push_back(
-          MakeObservation(s, static_cast<int>(k), q, view, rng, obs_index, &sim.outliers));
-      sim.world_from_camera.push_back(view.world_from_camera);
+          MakeObservation(s, static_cast<int>(k), q, view, rng, obs_index, &sim.outliers, &actual, &robot_rng));
+      sim.world_from_camera.push_back(actual);
     }
     if (found < s.postures_per_station) {
       return Status::Error("scenario '" + s.name + "': station " + std::to_string(k) + " found only " +

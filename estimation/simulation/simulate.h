@@ -52,6 +52,12 @@ struct Scenario {
   bool conics = false;
   int conic_edge_points = 40;  // edge points per imaged circle or sphere
   double joint_noise_rad = 0.0;  // noise on reported joint angles
+  // The robot's pose error: each observation's features are made from the
+  // flange at base_from_hand * Exp(omega, tau) (omega, tau in the flange
+  // frame, each axis N(0, sigma^2)) while the dataset reports the nominal
+  // joints or base_from_hand (estimation/refine/robot_noise.h's model).
+  double robot_pose_sigma_m = 0.0;
+  double robot_pose_sigma_rad = 0.0;
 
   // Nominal values written to the dataset (starting guesses).
   double nominal_focal_error = 0.02;     // relative error of the nominal f

@@ -125,7 +125,10 @@ TEST(ExperimentApp, TinyRunWritesTheCsvColumnsAndNumbers) {
       "sweep", "noise_px", "postures", "outlier_rate", "distance_m", "trial", "seed", "method", "ok",
       "position_error_m", "heading_error_rad", "focal_rel_error", "scale_error", "seconds",
       "iterations", "crlb_position_m", "crlb_heading_rad", "message", "final_cost", "truth_seeded_cost",
-      "truth_seeded_position_error_m", "reached_global_minimum"};
+      "truth_seeded_position_error_m", "reached_global_minimum",
+      // The coverage columns (--coverage), appended: -1 and 0 when not checked.
+      "hand_eye_axes", "hand_eye_within", "station_axes", "station_within", "robot_sigma_m", "robot_sigma_rad",
+      "noise_sigma_px"};
   EXPECT_EQ(trials[0], header);
   for (size_t i = 1; i < trials.size(); ++i) {
     if (trials[i][7] != "refined") continue;

@@ -29,6 +29,11 @@ struct HandEyeSpec {
   double distance = 0.55;   // camera to board centre, m
   double tilt_rad = 0.5;    // how far off face-on the views go
   uint32_t seed = 1;
+  // The robot's pose error: the images are made from the flange at
+  // base_from_hand * Exp(omega, tau) (flange frame, each axis N(0, sigma^2),
+  // drawn from a generator of their own), the dataset reports base_from_hand.
+  double robot_sigma_m = 0.0;
+  double robot_sigma_rad = 0.0;
 };
 
 struct HandEyeScene {
@@ -101,6 +106,14 @@ inline HandEyeScene MakeHandEyeScene(const HandEyeSpec& spec) {
   // The camera on the flange (eye-in-hand) or the board on it (eye-to-hand).
   const Rigid3d mount = Rigid3d::FromAngleAxis(Eigen::Vector3d(0.05, -0.03, 1.5), Eigen::Vector3d(0.06, -0.03, 0.05));
   std::vector<Rigid3d> camera_from_board;
+  std::mt19937 robot_rng(spec.seed + 7919);
+  const auto flange_error = [&]() {
+    if (!(spec.robot_sigma_m > 0.0 || spec.robot_sigma_rad > 0.0)) return Rigid3d();
+    Eigen::Vector3d w, t;
+    for (int i = 0; i < 3; ++i) w[i] = spec.robot_sigma_rad * g(robot_rng);
+    for (int i = 0; i < 3; ++i) t[i] = spec.robot_sigma_m * g(robot_rng);
+    return Rigid3d::FromAngleAxis(w, t);
+  };
   if (!spec.eye_to_hand) {
     // The board flat on a table 0.6 m in front of the base.
     scene.base_from_board = Rigid3d(Eigen::Matrix3d(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())),
@@ -113,7 +126,8 @@ inline HandEyeScene MakeHandEyeScene(const HandEyeSpec& spec) {
                                                                            std::sin(el) * std::sin(az), std::cos(el));
       const Rigid3d base_from_camera = LookAt(eye, centre + 0.03 * Eigen::Vector3d(u(rng), u(rng), 0), 0.5 * u(rng));
       scene.base_from_hand.push_back(base_from_camera * mount.Inverse());
-      camera_from_board.push_back(base_from_camera.Inverse() * scene.base_from_board);
+      const Rigid3d actual = scene.base_from_hand.back() * flange_error() * mount;
+      camera_from_board.push_back(actual.Inverse() * scene.base_from_board);
     }
     t.hand_from_camera = mount;
     t.spatial_stations = {scene.base_from_board.Inverse()};  // world = board
@@ -136,7 +150,7 @@ inline HandEyeScene MakeHandEyeScene(const HandEyeSpec& spec) {
           Rigid3d(Eigen::Matrix3d::Identity(), -board_centre);
       const Rigid3d base_from_hand = base_from_board * mount.Inverse();
       scene.base_from_hand.push_back(base_from_hand);
-      camera_from_board.push_back(base_from_camera.Inverse() * base_from_board);
+      camera_from_board.push_back(base_from_camera.Inverse() * base_from_hand * flange_error() * mount);
     }
     t.hand_from_camera = base_from_camera;             // ours: base_from_camera
     t.spatial_stations = {mount.Inverse()};            // ours: board_from_hand

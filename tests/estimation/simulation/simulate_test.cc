@@ -268,3 +268,40 @@ TEST(SimulateRoundTrip, SameSeedSameBytes) {
 
 }  // namespace
 }  // namespace activecal
+
+namespace activecal {
+namespace {
+
+// The robot's pose error (Scenario::robot_pose_sigma_m, _rad): the reported
+// joints stay those of the error-free run, the features move, and the
+// recorded true camera poses are the moved ones (they reproject exactly).
+TEST(Simulate, RobotPoseErrorMovesTheFeaturesNotTheReportedJoints) {
+  Scenario s = LoadOrDie("near");
+  s.noise_px = 0.0;
+  auto clean = Simulate(s, 3);
+  ASSERT_TRUE(clean.ok()) << clean.message();
+  s.robot_pose_sigma_m = 2e-3;
+  s.robot_pose_sigma_rad = 0.002;
+  auto moved = Simulate(s, 3);
+  ASSERT_TRUE(moved.ok()) << moved.message();
+  ASSERT_EQ(clean->dataset.observations.size(), moved->dataset.observations.size());
+  double shift = 0.0;
+  for (size_t i = 0; i < clean->dataset.observations.size(); ++i) {
+    const Observation &a = clean->dataset.observations[i], &b = moved->dataset.observations[i];
+    ASSERT_TRUE(a.joints && b.joints);
+    EXPECT_EQ(*a.joints, *b.joints);
+    for (size_t p = 0; p < a.points.size(); ++p) shift = std::max(shift, (a.points[p].uv - b.points[p].uv).norm());
+    EXPECT_GT((clean->world_from_camera[i].translation - moved->world_from_camera[i].translation).norm(), 0.0);
+    // The features are the projections of the recorded (moved) camera pose.
+    const Rigid3d camera_from_landmark = moved->world_from_camera[i].Inverse() * s.landmark.world_from_landmark;
+    for (const PointObservation& po : b.points) {
+      Eigen::Vector2d uv;
+      ASSERT_TRUE(s.camera.camera.Project(camera_from_landmark * s.landmark.points[po.id], &uv));
+      EXPECT_LT((uv - po.uv).norm(), kExactPx);
+    }
+  }
+  EXPECT_GT(shift, 0.1);  // px: millimetres at 1-2.5 m move the image
+}
+
+}  // namespace
+}  // namespace activecal
