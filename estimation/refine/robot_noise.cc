@@ -424,6 +424,14 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
                             std::to_string(options.min_jackknife_views) + ")";
     return out;
   }
+  // One p x p factorisation per view: kept to about a second of work.
+  const double flops = static_cast<double>(parts.size()) * p * p * p / 3.0;
+  if (flops > options.max_jackknife_flops) {
+    out.jackknife_message = "skipped: " + std::to_string(parts.size()) + " views of " + std::to_string(p) +
+                            " free parameters each (" + std::to_string(static_cast<long long>(flops / 1e9)) +
+                            " Gflop, more than the limit)";
+    return out;
+  }
   std::map<int, int> views_per_station;
   for (const ViewPart& part : parts) ++views_per_station[part.station];
   std::vector<Eigen::VectorXd> moves;

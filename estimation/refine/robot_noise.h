@@ -84,6 +84,9 @@ struct RobotNoiseOptions {
   // Leave-one-view-out jackknife (linearised) beside the model.
   bool jackknife = true;
   int min_jackknife_views = 6;
+  // The jackknife is skipped (said in its message) beyond this much work:
+  // views x p^3 / 3 floating-point operations, about a second here.
+  double max_jackknife_flops = 2e9;
 
   Status Validate() const;
 };
