@@ -456,6 +456,7 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
     for (int c = 0; c < p; ++c)
       if (keep[c]) idx.push_back(c);
     const int r = static_cast<int>(idx.size());
+    if (r == 0) continue;  // nothing left to refit
     Eigen::MatrixXd a(r, r);
     Eigen::VectorXd g(r);
     for (int x = 0; x < r; ++x) {
