@@ -41,7 +41,13 @@ std::string Format(const char* fmt, double v) {
 
 // Jackknife against model: a ratio outside [1 / limit, limit] on a hand-eye
 // or station axis is named, with its likely cause.
-void AddResamplingWarnings(const UncertaintyOptions& u, UncertaintySummary* out) {
+// A station is judged only on at least resampling_min_views views of its
+// own: its jackknife spread comes mostly from them, and fewer give too wide
+// a spread to judge (six views: a factor 2 either way is common).
+void AddResamplingWarnings(const UncertaintyOptions& u, const Dataset& dataset, UncertaintySummary* out) {
+  std::vector<int> station_views(dataset.stations.size(), 0);
+  for (const Observation& o : dataset.observations)
+    if (o.station >= 0 && o.station < static_cast<int>(station_views.size())) ++station_views[o.station];
   if (!out->has_resampled || out->resampled_views < u.resampling_min_views) return;
   const auto check = [&](const std::string& what, const char* const axes[3], const Eigen::Vector3d& model,
                          const Eigen::Vector3d& resampled, double unit, const char* unit_name) {
@@ -76,8 +82,10 @@ void AddResamplingWarnings(const UncertaintyOptions& u, UncertaintySummary* out)
     check(h.name, kR, h.rotation_sigma_rad, h.resampled_rotation_sigma_rad, kDegPerRad, "deg");
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (const PoseSigma& s : std::vector<PoseSigma>(out->stations)) {
+  for (size_t k = 0; k < out->stations.size(); ++k) {
+    const PoseSigma s = out->stations[k];
     if (!s.has_sigma || !s.has_resampled) continue;
+    if (k >= station_views.size() || station_views[k] < u.resampling_min_views) continue;
     if (s.planar) {
       const Eigen::Vector3d m = s.planar_sigma, r = s.resampled_planar_sigma;
       check(s.name, kP, Eigen::Vector3d(m.x(), m.y(), nan), Eigen::Vector3d(r.x(), r.y(), nan), 1e3, "mm");
@@ -459,7 +467,7 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
   } else {
     out.warnings.push_back(out.covariance_message);
   }
-  AddResamplingWarnings(u, &out);
+  AddResamplingWarnings(u, dataset, &out);
   return out;
 }
 
