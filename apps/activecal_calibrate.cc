@@ -133,20 +133,24 @@ StatusOr<Settings> ParseOptions() {
   settings.sigma_given = !gflags::GetCommandLineFlagInfoOrDie("sigma_px").is_default;
   settings.robot.model = FLAGS_robot_noise;
   settings.robot.jackknife = FLAGS_jackknife;
-  const bool robot_mm_given = !gflags::GetCommandLineFlagInfoOrDie("robot_sigma_mm").is_default;
-  const bool robot_deg_given = !gflags::GetCommandLineFlagInfoOrDie("robot_sigma_deg").is_default;
-  if (robot_mm_given) {
-    if (!(FLAGS_robot_sigma_mm >= 0.0) || !std::isfinite(FLAGS_robot_sigma_mm))
-      return Status::Error("--robot_sigma_mm: must be a finite number >= 0 (mm), got " +
-                           std::to_string(FLAGS_robot_sigma_mm));
-    settings.robot.given_sigma_translation_m = 1e-3 * FLAGS_robot_sigma_mm;
-  }
-  if (robot_deg_given) {
-    if (!(FLAGS_robot_sigma_deg >= 0.0) || !std::isfinite(FLAGS_robot_sigma_deg))
-      return Status::Error("--robot_sigma_deg: must be a finite number >= 0 (deg), got " +
-                           std::to_string(FLAGS_robot_sigma_deg));
-    settings.robot.given_sigma_rotation_rad = FLAGS_robot_sigma_deg * M_PI / 180.0;
-  }
+  // A robot sigma given on the command line, in SI units (scale: per flag unit).
+  const auto given_sigma = [](const char* flag, double value, double scale,
+                              std::optional<double>* out) -> Status {
+    if (gflags::GetCommandLineFlagInfoOrDie(flag).is_default) return Status::Ok();
+    if (!(value >= 0.0) || !std::isfinite(value))
+      return Status::Error(std::string("--") + flag + ": must be a finite number >= 0, got " + std::to_string(value));
+    *out = scale * value;
+    return Status::Ok();
+  };
+  if (Status s = given_sigma("robot_sigma_mm", FLAGS_robot_sigma_mm, 1e-3, &settings.robot.given_sigma_translation_m);
+      !s.ok())
+    return s;
+  if (Status s = given_sigma("robot_sigma_deg", FLAGS_robot_sigma_deg, M_PI / 180.0,
+                             &settings.robot.given_sigma_rotation_rad);
+      !s.ok())
+    return s;
+  const bool robot_mm_given = settings.robot.given_sigma_translation_m.has_value();
+  const bool robot_deg_given = settings.robot.given_sigma_rotation_rad.has_value();
   if ((robot_mm_given || robot_deg_given) && !FLAGS_robot_noise)
     return Status::Error("--robot_sigma_mm / --robot_sigma_deg: given with --robot_noise=false");
   settings.poor_fit.max_rms_px = FLAGS_max_rms_px;

@@ -585,16 +585,17 @@ int main(int argc, char** argv) {
   if (!options.ok()) return app::Fail(options.message());
   auto scenario = ReadScenario(FLAGS_scenario);
   if (!scenario.ok()) return app::Fail(scenario.message());
-  for (const char* flag : {"robot_pose_sigma_mm", "robot_pose_sigma_deg"}) {
-    if (gflags::GetCommandLineFlagInfoOrDie(flag).is_default) continue;
-    const double v = std::string(flag) == "robot_pose_sigma_mm" ? FLAGS_robot_pose_sigma_mm : FLAGS_robot_pose_sigma_deg;
-    if (!(v >= 0.0) || !std::isfinite(v)) return app::Fail(std::string("--") + flag + ": must be finite and >= 0");
-    if (std::string(flag) == "robot_pose_sigma_mm") {
-      scenario->robot_pose_sigma_m = 1e-3 * v;
-    } else {
-      scenario->robot_pose_sigma_rad = v * M_PI / 180.0;
-    }
-  }
+  // The simulated robot pose error, when given, replaces the scenario's (SI units: scale per flag unit).
+  const auto robot_sigma = [](const char* flag, double value, double scale, double* out) {
+    if (gflags::GetCommandLineFlagInfoOrDie(flag).is_default) return true;
+    if (!(value >= 0.0) || !std::isfinite(value)) return false;
+    *out = scale * value;
+    return true;
+  };
+  if (!robot_sigma("robot_pose_sigma_mm", FLAGS_robot_pose_sigma_mm, 1e-3, &scenario->robot_pose_sigma_m))
+    return app::Fail("--robot_pose_sigma_mm: must be finite and >= 0");
+  if (!robot_sigma("robot_pose_sigma_deg", FLAGS_robot_pose_sigma_deg, M_PI / 180.0, &scenario->robot_pose_sigma_rad))
+    return app::Fail("--robot_pose_sigma_deg: must be finite and >= 0");
   Outputs outputs;
   if (Status s = DeclareOutputs(&outputs); !s.ok()) return app::Fail("--out: " + s.message());
   if (!FLAGS_postures_policy.empty()) return RunPosturesMode(*scenario, *options, outputs);

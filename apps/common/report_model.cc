@@ -100,8 +100,19 @@ StationReadout ReadStation(const ReportInput& in, size_t k) {
   return st;
 }
 
+// The sigma of a free column by name: the result's uncertainty block when
+// the report has it (every sigma the file's), else the refinement's
+// covariance.
+double SigmaOfColumn(const ReportInput& in, const std::string& name) {
+  if (in.uncertainty == nullptr) return ColumnSigma(in.refined->summary, name);
+  for (const auto& [column, sigma] : in.uncertainty->column_sigmas)
+    if (column == name) return sigma;
+  return kNaN;
+}
+
 std::vector<Quantity> ReadIntrinsics(const ReportInput& in, double pitch) {
   const RefineSummary& s = in.refined->summary;
+  const auto sigma = [&in](const std::string& name) { return SigmaOfColumn(in, name); };
   const Camera &c = in.closed->camera, &r = s.estimate.camera;
   const Camera t = in.truth ? in.truth->camera : Camera();
   const bool truth = in.truth != nullptr;
@@ -114,23 +125,23 @@ std::vector<Quantity> ReadIntrinsics(const ReportInput& in, double pitch) {
     q.push_back(x);
   };
   add("f / dy", "px", c.focal_length / pitch, r.focal_length / pitch, t.focal_length / pitch,
-      ColumnSigma(s, "focal_length") / pitch, 2, "the focal length in pixels (eq. 5's f / dy)",
+      sigma("focal_length") / pitch, 2, "the focal length in pixels (eq. 5's f / dy)",
       RefineParameter::kFocalLength);
-  add("S", "", c.scale_x, r.scale_x, t.scale_x, ColumnSigma(s, "scale_x"), 6, "horizontal scale factor (eqs. 1-5)",
+  add("S", "", c.scale_x, r.scale_x, t.scale_x, sigma("scale_x"), 6, "horizontal scale factor (eqs. 1-5)",
       RefineParameter::kScaleX);
   const double dx = in.dataset->camera.camera.pixel_pitch_x;
   add("fx = S f / dx", "px", c.scale_x * c.focal_length / dx, r.scale_x * r.focal_length / dx,
       t.scale_x * t.focal_length / dx, kNaN, 2, "derived from f and S (no sigma of its own)",
       RefineParameter::kFocalLength);
-  add("cx", "px", c.cx, r.cx, t.cx, ColumnSigma(s, "principal_point.cx"), 2, "principal point",
+  add("cx", "px", c.cx, r.cx, t.cx, sigma("principal_point.cx"), 2, "principal point",
       RefineParameter::kPrincipalPoint);
-  add("cy", "px", c.cy, r.cy, t.cy, ColumnSigma(s, "principal_point.cy"), 2, "principal point",
+  add("cy", "px", c.cy, r.cy, t.cy, sigma("principal_point.cy"), 2, "principal point",
       RefineParameter::kPrincipalPoint);
   const char* names[5] = {"k1", "k2", "p1", "p2", "k3"};
   const int n = std::max(in.refined->summary.estimate.num_distortion, 2) == 5 ? 5 : 2;
   for (int k = 0; k < n; ++k) {
     add(names[k], "", c.distortion[k], r.distortion[k], t.distortion[k],
-        ColumnSigma(s, std::string("distortion.") + names[k]), 5, "distortion (OpenCV's model)",
+        sigma(std::string("distortion.") + names[k]), 5, "distortion (OpenCV's model)",
         RefineParameter::kDistortion);
   }
   return q;
@@ -572,21 +583,6 @@ static void ApplyUncertainty(const UncertaintySummary& u, ReportModel* m) {
     }
     st.horizontal_covariance = p.horizontal_covariance;
     st.has_covariance = st.horizontal_covariance.allFinite();
-  }
-  std::map<std::string, double> by_name;
-  for (const ParameterSigma& p : u.intrinsics)
-    if (p.free) by_name[p.name] = p.sigma;
-  const auto sigma = [&](const std::string& name) {
-    const auto it = by_name.find(name);
-    return it == by_name.end() ? kNaN : it->second;
-  };
-  for (Quantity& q : m->intrinsics) {
-    if (q.name == "f / dy") q.sigma = sigma("focal_length") / m->pixel_pitch_y;
-    if (q.name == "S") q.sigma = sigma("scale_x");
-    if (q.name == "cx") q.sigma = sigma("principal_point.cx");
-    if (q.name == "cy") q.sigma = sigma("principal_point.cy");
-    for (const char* k : {"k1", "k2", "p1", "p2", "k3"})
-      if (q.name == k) q.sigma = sigma(std::string("distortion.") + k);
   }
   m->sigmas.clear();
   for (const auto& [name, value] : u.column_sigmas) {

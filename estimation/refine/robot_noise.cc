@@ -249,7 +249,7 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
   std::vector<int> column_station(p, -1);
   for (int c = 0; c < p; ++c) column_station[c] = bp->columns()[c].station;
 
-  Eigen::MatrixXd n = Eigen::MatrixXd::Zero(p, p), k0 = n, kp = n, k1 = n, k2 = n, l11 = n, l12 = n, l22 = n;
+  Eigen::MatrixXd n = Eigen::MatrixXd::Zero(p, p), kp = n, k1 = n, k2 = n, l11 = n, l12 = n, l22 = n;
   Eigen::Matrix3d tvv = Eigen::Matrix3d::Zero();  // tr(V_k V_j)
   Eigen::Vector3d q = Eigen::Vector3d::Zero();    // e^T V_k e
   std::vector<ViewPart> parts;
@@ -327,7 +327,7 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
     }
     parts.push_back(std::move(part));
   }
-  k0 = n;
+  const Eigen::MatrixXd k0 = n;  // the features' information, before the priors
   // The priors' rows (unit variance, known).
   for (int r = feature_rows; r < j.num_rows; ++r) {
     for (int x = j.rows[r]; x < j.rows[r + 1]; ++x)
@@ -352,8 +352,11 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
   if (can_model && out.views < options.min_views) {
     held[1] = held[2] = true;  // too few views to separate: held at the given values (0 unless given)
   }
-  const std::array<const Eigen::MatrixXd*, 3> kk = {&k0, &k1, &k2};
-  const auto tr = [&](const Eigen::MatrixXd& a) { return (ninv * a).trace(); };
+  // tr(A B) as the sum of A o B^T: p^2 work, not the product's p^3.
+  const auto tr2 = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+    return a.cwiseProduct(b.transpose()).sum();
+  };
+  const auto tr = [&](const Eigen::MatrixXd& a) { return tr2(ninv, a); };
   const Eigen::MatrixXd nk0 = ninv * k0, nk1 = ninv * k1, nk2 = ninv * k2, nkp = ninv * kp;
   const std::array<const Eigen::MatrixXd*, 3> nk = {&nk0, &nk1, &nk2};
   Eigen::Matrix3d t = Eigen::Matrix3d::Zero();
@@ -368,16 +371,15 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
     hv(1, 2) = hv(2, 1) = tr(l12);
     hv(2, 2) = tr(l22);
     for (int a = 0; a < 3; ++a) {
-      for (int c = 0; c < 3; ++c) t(a, c) = ttr(a, c) - 2.0 * hv(a, c) + (*nk[a] * *nk[c]).trace();
-      b[a] -= (*nk[a] * nkp).trace();
+      for (int c = 0; c < 3; ++c) t(a, c) = ttr(a, c) - 2.0 * hv(a, c) + tr2(*nk[a], *nk[c]);
+      b[a] -= tr2(*nk[a], nkp);
     }
   } else {
-    t(0, 0) = tvv(0, 0) - 2.0 * tr(k0) + (nk0 * nk0).trace();
-    b[0] -= (nk0 * nkp).trace();
+    t(0, 0) = tvv(0, 0) - 2.0 * tr(k0) + tr2(nk0, nk0);
+    b[0] -= tr2(nk0, nkp);
     t(1, 1) = t(2, 2) = 1.0;  // unused rows: held at 0
     b[1] = b[2] = 0.0;
   }
-  (void)kk;
   bool conservative = false;
   bool solved = SolveComponents(t, b, held, &s);
   if (!solved && held[1] && held[2] && !held[0] && (s[1] > 0.0 || s[2] > 0.0)) {
@@ -484,7 +486,7 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
     return out;
   }
   // Per pair of columns, over the refits that define both.
-  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(p, p), sum2 = sum, count = sum;
+  Eigen::MatrixXd sum2 = Eigen::MatrixXd::Zero(p, p), count = sum2;
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(p), mean_count = Eigen::VectorXd::Zero(p);
   for (size_t v = 0; v < moves.size(); ++v)
     for (int c = 0; c < p; ++c)
@@ -512,7 +514,6 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
         out.jackknife_covariance(a, c) = (m - 1.0) / m * sum2(a, c);
       }
   out.has_jackknife = true;
-  (void)sum;
   return out;
 }
 

@@ -45,10 +45,10 @@ std::string Format(const char* fmt, double v) {
 // own: its jackknife spread comes mostly from them, and fewer give too wide
 // a spread to judge (six views: a factor 2 either way is common).
 void AddResamplingWarnings(const UncertaintyOptions& u, const Dataset& dataset, UncertaintySummary* out) {
+  if (!out->has_resampled || out->resampled_views < u.resampling_min_views) return;
   std::vector<int> station_views(dataset.stations.size(), 0);
   for (const Observation& o : dataset.observations)
     if (o.station >= 0 && o.station < static_cast<int>(station_views.size())) ++station_views[o.station];
-  if (!out->has_resampled || out->resampled_views < u.resampling_min_views) return;
   const auto check = [&](const std::string& what, const char* const axes[3], const Eigen::Vector3d& model,
                          const Eigen::Vector3d& resampled, double unit, const char* unit_name) {
     double worst = 1.0;
@@ -83,7 +83,7 @@ void AddResamplingWarnings(const UncertaintyOptions& u, const Dataset& dataset, 
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (size_t k = 0; k < out->stations.size(); ++k) {
-    const PoseSigma s = out->stations[k];
+    const PoseSigma& s = out->stations[k];
     if (!s.has_sigma || !s.has_resampled) continue;
     if (k >= station_views.size() || station_views[k] < u.resampling_min_views) continue;
     if (s.planar) {
