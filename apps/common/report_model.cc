@@ -308,6 +308,9 @@ void JudgeRun(const ReportInput& in, ReportModel* m) {
     for (RefineParameter p : r.fixed_by_observability) names += (names.empty() ? "" : ", ") + std::string(RefineParameterName(p));
     check.push_back("the data cannot determine " + names + ": held at the seed's values");
   }
+  // The jackknife disagreeing with the model's sigmas (uncertainty.h).
+  if (in.uncertainty)
+    for (const std::string& w : in.uncertainty->resampling_warnings) check.push_back("sigmas: " + w);
   if (in.images_left_out > 0)
     check.push_back(std::to_string(in.images_left_out) + " of " + std::to_string(in.images_total) +
                     " images left out (the target was not found in them)");

@@ -45,12 +45,15 @@ std::string Format(const char* fmt, double v) {
 // own: its jackknife spread comes mostly from them, and fewer give too wide
 // a spread to judge (six views: a factor 2 either way is common).
 void AddResamplingWarnings(const UncertaintyOptions& u, const Dataset& dataset, UncertaintySummary* out) {
-  if (!out->has_resampled || out->resampled_views < u.resampling_min_views) return;
+  const int views = out->resampled_views;
+  if (!out->has_resampled || views < std::min(u.resampling_min_views, u.resampling_min_views_optimistic)) return;
   std::vector<int> station_views(dataset.stations.size(), 0);
   for (const Observation& o : dataset.observations)
     if (o.station >= 0 && o.station < static_cast<int>(station_views.size())) ++station_views[o.station];
+  // min_optimistic: the views needed to name a model sigma that is too small
+  // (too large always needs resampling_min_views).
   const auto check = [&](const std::string& what, const char* const axes[3], const Eigen::Vector3d& model,
-                         const Eigen::Vector3d& resampled, double unit, const char* unit_name) {
+                         const Eigen::Vector3d& resampled, double unit, const char* unit_name, int min_optimistic) {
     double worst = 1.0;
     int axis = -1;
     for (int i = 0; i < 3; ++i) {
@@ -62,6 +65,7 @@ void AddResamplingWarnings(const UncertaintyOptions& u, const Dataset& dataset, 
       }
     }
     if (axis < 0 || (worst <= u.resampling_ratio_limit && worst >= 1.0 / u.resampling_ratio_limit)) return;
+    if (worst > 1.0 ? views < min_optimistic : views < u.resampling_min_views) return;
     char buf[512];
     std::snprintf(buf, sizeof(buf), "%s %s: the model's sigma is %.3g %s, leaving one view out at a time moves it "
                   "%.3g %s (%.2gx, %d views): ", what.c_str(), axes[axis], model[axis] * unit, unit_name,
@@ -71,15 +75,18 @@ void AddResamplingWarnings(const UncertaintyOptions& u, const Dataset& dataset, 
           "--robot_sigma_mm / --robot_sigma_deg, poses paired with the wrong images, a moving target or "
           "time offset, or an unmodelled lens): trust the larger sigma"
         : "the noise model is pessimistic here (a --sigma_px or --robot_sigma_* given too large)";
-    out->warnings.push_back(buf + cause);
+    if (views < u.resampling_min_views) cause += " (few views: the jackknife is itself uncertain)";
+    out->resampling_warnings.push_back(buf + cause);
+    out->warnings.push_back(out->resampling_warnings.back());
   };
   static const char* const kT[3] = {"translation x", "translation y", "translation z"};
   static const char* const kR[3] = {"rotation about x", "rotation about y", "rotation about z"};
   static const char* const kP[3] = {"x", "y", "heading"};
   const PoseSigma& h = out->hand_eye;
   if (h.has_sigma && h.has_resampled) {
-    check(h.name, kT, h.translation_sigma_m, h.resampled_translation_sigma_m, 1e3, "mm");
-    check(h.name, kR, h.rotation_sigma_rad, h.resampled_rotation_sigma_rad, kDegPerRad, "deg");
+    const int o = u.resampling_min_views_optimistic;
+    check(h.name, kT, h.translation_sigma_m, h.resampled_translation_sigma_m, 1e3, "mm", o);
+    check(h.name, kR, h.rotation_sigma_rad, h.resampled_rotation_sigma_rad, kDegPerRad, "deg", o);
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (size_t k = 0; k < out->stations.size(); ++k) {
@@ -88,10 +95,12 @@ void AddResamplingWarnings(const UncertaintyOptions& u, const Dataset& dataset, 
     if (k >= station_views.size() || station_views[k] < u.resampling_min_views) continue;
     if (s.planar) {
       const Eigen::Vector3d m = s.planar_sigma, r = s.resampled_planar_sigma;
-      check(s.name, kP, Eigen::Vector3d(m.x(), m.y(), nan), Eigen::Vector3d(r.x(), r.y(), nan), 1e3, "mm");
-      check(s.name, kP, Eigen::Vector3d(nan, nan, m.z()), Eigen::Vector3d(nan, nan, r.z()), kDegPerRad, "deg");
+      check(s.name, kP, Eigen::Vector3d(m.x(), m.y(), nan), Eigen::Vector3d(r.x(), r.y(), nan), 1e3, "mm",
+            u.resampling_min_views);
+      check(s.name, kP, Eigen::Vector3d(nan, nan, m.z()), Eigen::Vector3d(nan, nan, r.z()), kDegPerRad, "deg",
+            u.resampling_min_views);
     } else {
-      check(s.name, kT, s.translation_sigma_m, s.resampled_translation_sigma_m, 1e3, "mm");
+      check(s.name, kT, s.translation_sigma_m, s.resampled_translation_sigma_m, 1e3, "mm", u.resampling_min_views);
     }
   }
 }
@@ -103,8 +112,8 @@ Status UncertaintyOptions::Validate() const {
   if (!(outlier_sigmas > 0.0) || !(flag_image_sigmas > 0.0)) return Status::Error("sigma multiples must be positive");
   if (!(flag_floor_px >= 0.0) || !std::isfinite(flag_floor_px))
     return Status::Error("flag_floor_px must be finite and >= 0");
-  if (!(resampling_ratio_limit > 1.0) || resampling_min_views < 2)
-    return Status::Error("resampling_ratio_limit must exceed 1 and resampling_min_views be at least 2");
+  if (!(resampling_ratio_limit > 1.0) || resampling_min_views < 2 || resampling_min_views_optimistic < 2)
+    return Status::Error("resampling_ratio_limit must exceed 1 and the resampling view counts be at least 2");
   return robot.Validate();
 }
 

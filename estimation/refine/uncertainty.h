@@ -59,6 +59,11 @@ struct UncertaintyOptions {
   // left out: below, the jackknife's own spread is too wide to judge).
   double resampling_ratio_limit = 2.0;
   int resampling_min_views = 10;
+  // A hand-eye sigma the jackknife finds too small (the model claiming
+  // more certainty than the views give) is named from this many views: an
+  // over-confident sigma is the costlier mistake, so fewer views are
+  // enough to say so (the message says how few).
+  int resampling_min_views_optimistic = 6;
 
   Status Validate() const;
 };
@@ -151,6 +156,9 @@ struct UncertaintySummary {
   bool has_resampled = false;
   int resampled_views = 0;
   std::string resampling_message;
+  // The jackknife's disagreements with the model, one line each (also
+  // among `warnings`): the report's verdict is "Check" while any is there.
+  std::vector<std::string> resampling_warnings;
   std::vector<std::string> warnings;
 };
 

@@ -25,6 +25,7 @@
 #include "apps/common/report_scene.h"
 #include "estimation/refine/calibration.h"
 #include "estimation/refine/result.h"
+#include "estimation/refine/uncertainty.h"
 #include "estimation/simulation/simulate.h"
 #include "tests/apps/app_runner.h"
 
@@ -227,6 +228,22 @@ TEST(ReportModel, GoodOnTheSimulatedCorridor) {
   EXPECT_EQ(m.verdict.level, VerdictLevel::kGood) << m.verdict.headline;
   EXPECT_TRUE(m.verdict.flagged_images.empty());
   EXPECT_EQ(m.verdict.headline.rfind("Good", 0), 0u) << m.verdict.headline;
+}
+
+// The jackknife disagreeing with the model makes the verdict "Check",
+// with its line among the reasons.
+TEST(ReportModel, ASigmaTheJackknifeDisputesIsCheck) {
+  const Scene& s = Corridor();
+  auto u = AnalyzeUncertainty(s.sim.dataset, s.run.refine, s.options, UncertaintyOptions());
+  ASSERT_TRUE(u.ok()) << u.message();
+  ReportInput in = Input(s);
+  in.uncertainty = &*u;
+  EXPECT_EQ(Model(in).verdict.level, VerdictLevel::kGood) << Model(in).verdict.headline;
+  const std::string line = "hand_from_camera translation y: the model's sigma is 1 mm, leaving one view out moves it 3";
+  u->resampling_warnings.push_back(line);
+  const ReportModel m = Model(in);
+  EXPECT_EQ(m.verdict.level, VerdictLevel::kCheck) << m.verdict.headline;
+  EXPECT_NE(std::find(m.verdict.reasons.begin(), m.verdict.reasons.end(), "sigmas: " + line), m.verdict.reasons.end());
 }
 
 TEST(ReportModel, ADisplacedImageIsNamed) {

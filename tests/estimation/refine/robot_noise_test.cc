@@ -163,11 +163,29 @@ TEST(RobotNoise, APixelOnlyModelIsCaughtByTheJackknife) {
   bool warned = false;
   for (const std::string& w : u.warnings) warned = warned || w.find("leaving one view out") != std::string::npos;
   EXPECT_TRUE(warned);
+  EXPECT_FALSE(u.resampling_warnings.empty());
   // The truth is outside the pixel-only sigmas but inside the model's.
   const UncertaintySummary m = Analyze(r);
   const Eigen::Vector3d error =
       r.run.refine.summary.estimate.hand_from_camera.translation - r.scene.truth.hand_from_camera.translation;
   for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(error[i]), 3.0 * m.hand_eye.translation_sigma_m[i]) << i;
+}
+
+// An over-confident model is named from 6 views (the costlier mistake),
+// saying that the jackknife has few views; a pessimistic one needs 10.
+TEST(RobotNoise, AnOverConfidentSigmaIsNamedFromFewViews) {
+  HandEyeSpec spec;
+  spec.views = 8;
+  spec.robot_sigma_m = 3e-3;
+  spec.robot_sigma_rad = 0.3 * M_PI / 180;
+  const Calibrated r = Calibrate(spec);
+  UncertaintyOptions pixel_only;
+  pixel_only.robot.model = false;
+  const UncertaintySummary u = Analyze(r, pixel_only);
+  ASSERT_TRUE(u.has_resampled) << u.resampling_message;
+  ASSERT_FALSE(u.resampling_warnings.empty());
+  EXPECT_NE(u.resampling_warnings[0].find("few views"), std::string::npos) << u.resampling_warnings[0];
+  EXPECT_NE(u.resampling_warnings[0].find("trust the larger sigma"), std::string::npos) << u.resampling_warnings[0];
 }
 
 TEST(RobotNoise, GivenSigmasAreHeld) {
