@@ -336,6 +336,7 @@ std::string NoiseLine(const UncertaintySummary& u) {
         << (u.noise.robot_estimated ? "estimated beside the pixel noise; --robot_sigma_mm, --robot_sigma_deg give it"
                                     : "as given")
         << ")";
+    if (!u.noise.robot_message.empty()) out << " (" << u.noise.robot_message << ")";
   } else if (!u.noise.robot_message.empty()) {
     out << "; robot noise not modelled: " << u.noise.robot_message;
   }
