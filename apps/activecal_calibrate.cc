@@ -219,7 +219,7 @@ StatusOr<std::optional<GroundTruth>> ReadTruth(const Dataset& dataset) {
 }
 
 // What stdout says about the run, before the report's and the files' lines.
-std::string RunSummary(const std::optional<ImageDetectionSummary>& detections, const CalibrationRun& run,
+std::string RunSummary(const Dataset& dataset, const std::optional<ImageDetectionSummary>& detections, const CalibrationRun& run,
                        const CalibrationResult& result) {
   const RefineSummary& summary = run.refine.summary;
   std::ostringstream out;
@@ -228,6 +228,8 @@ std::string RunSummary(const std::optional<ImageDetectionSummary>& detections, c
         << " with the target found (" << detections->reused << " detections reused, "
         << detections->images_left_out << " left out)\n";
   }
+  if (!dataset.left_out.empty())
+    out << "images left out at import: " << dataset.left_out.size() << " (the dataset's left_out; the report lists them)\n";
   out << result.closed_method << ": reprojection RMS " << result.closed_rms_px << " px\n"
       << "refinement started from seed '" << run.refine.seed << "'\n"
       << "refined: reprojection RMS " << summary.reprojection_rms_px << " px, " << summary.iterations
@@ -265,6 +267,14 @@ StatusOr<std::string> WriteReport(const Dataset& dataset, const CalibrationRun& 
   in.images_total = detections ? detections->images_total : 0;
   in.images_left_out = detections ? detections->images_left_out : 0;
   if (detections) in.left_out = detections->warnings;
+  // The images an importer left out (dataset.yaml left_out) count too.
+  if (!dataset.left_out.empty()) {
+    if (!detections)
+      for (const Observation& o : dataset.observations) in.images_total += !o.image.empty();
+    in.images_total += static_cast<int>(dataset.left_out.size());
+    in.images_left_out += static_cast<int>(dataset.left_out.size());
+    for (const LeftOutImage& l : dataset.left_out) in.left_out.push_back(l.image + ": " + l.reason + " (left out at import)");
+  }
   in.gnuplot = app::FindGnuplot();
   in.extra_markdown = extra_markdown;
   const auto staged = outputs->StageFolder(FLAGS_report);
@@ -456,7 +466,7 @@ int Run() {
   }
   const std::vector<ExportedTransform> exports =
       ExportedTransforms(*dataset, run->refine.summary.estimate, uncertainty.ok() ? &*uncertainty : nullptr);
-  std::string summary = RunSummary(*detections, *run, *result);
+  std::string summary = RunSummary(*dataset, *detections, *run, *result);
   if (uncertainty.ok()) summary += NoiseLine(*uncertainty);
   summary += ExportsSummaryText(exports);
 

@@ -261,6 +261,21 @@ void Stations(const HtmlPage& p, std::ostringstream& h) {
                    "about the world axes.")
     << " Distances between two poses: " << (m.planar ? "horizontal" : "3-D")
     << "; angles: " << (m.planar ? "heading difference" : "the rotation angle between them") << ".</p>\n";
+  // Eye-to-hand: the station is the hand in the target's frame; what a user
+  // mounts and compares is its inverse, the target on the hand.
+  if (m.eye_to_hand && !m.planar) {
+    h << "<p>Eye-to-hand: the target on the hand, <code>hand_from_target</code> (the inverse of "
+         "<code>landmark_from_hand</code> above):</p>\n<ul>\n";
+    for (const StationReadout& st : m.stations) {
+      const Rigid3d hand_from_target = st.refined.Inverse();
+      const Eigen::Vector3d t = 1e3 * hand_from_target.translation;
+      const Eigen::Vector3d rpy = RollPitchYawDeg(hand_from_target.RotationMatrix());
+      h << "<li>station " << st.index << ": translation " << Num(t.x(), 4) << ", " << Num(t.y(), 4) << ", "
+        << Num(t.z(), 4) << " mm; roll, pitch, yaw " << Num(rpy.x(), 4) << ", " << Num(rpy.y(), 4) << ", "
+        << Num(rpy.z(), 4) << " deg</li>\n";
+    }
+    h << "</ul>\n";
+  }
 }
 
 void Figures(const HtmlPage& p, std::ostringstream& h) {
@@ -304,8 +319,8 @@ void Images(const HtmlPage& p, std::ostringstream& h) {
   }
   if (!p.input->left_out.empty()) {
     h << "<p>" << p.input->left_out.size() << " image" << (p.input->left_out.size() == 1 ? "" : "s")
-      << " left out before the calibration (the target was not found; the observation numbers below count only "
-         "the images used):</p>\n<ul>\n";
+      << " left out before the calibration, each with why (the observation numbers below count only the images "
+         "used):</p>\n<ul>\n";
     for (const std::string& l : p.input->left_out) h << "<li>" << E(l) << "</li>\n";
     h << "</ul>\n";
   }

@@ -311,9 +311,12 @@ void JudgeRun(const ReportInput& in, ReportModel* m) {
   // The jackknife disagreeing with the model's sigmas (uncertainty.h).
   if (in.uncertainty)
     for (const std::string& w : in.uncertainty->resampling_warnings) check.push_back("sigmas: " + w);
+  // Motion too weak for the hand-eye translation (motion_strength.h).
+  if (in.uncertainty)
+    for (const std::string& w : in.uncertainty->motion_warnings) check.push_back(w);
   if (in.images_left_out > 0)
     check.push_back(std::to_string(in.images_left_out) + " of " + std::to_string(in.images_total) +
-                    " images left out (the target was not found in them)");
+                    " images left out (the Images section lists each with why)");
   for (const StationReadout& st : m->stations) {
     if (!std::isfinite(st.refined_error_m) || !(st.position_sigma_m > 0.0)) continue;
     const double n = st.refined_error_m / st.position_sigma_m;

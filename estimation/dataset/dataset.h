@@ -129,6 +129,14 @@ struct Observation {
   std::vector<ConicObservation> conics;
 };
 
+// An image an importer could not use, with why (dataset.yaml `left_out`,
+// datasets/FORMAT.md): it travels with the dataset so that a calibration's
+// report lists it beside the images used. Never read by estimators.
+struct LeftOutImage {
+  std::string image;   // as an observation's image: relative to the dataset folder
+  std::string reason;  // "target not found", "size 640x480 differs from 1280x720"
+};
+
 struct Dataset {
   std::string name;
   CameraSection camera;
@@ -136,6 +144,7 @@ struct Dataset {
   RobotSection robot;
   std::vector<Station> stations;
   std::vector<Observation> observations;
+  std::vector<LeftOutImage> left_out;  // optional; empty for most datasets
 };
 
 // ground_truth.yaml|json: never read by estimators.

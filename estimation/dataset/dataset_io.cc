@@ -445,6 +445,16 @@ Dataset ParseDatasetRoot(const Node& root, ReadContext& ctx) {
   for (size_t i = 0; i < observations.size(); ++i) {
     d.observations.push_back(ParseObservation(observations[i], d, ctx));
   }
+  const Node left_out = root.OptionalList("left_out");
+  if (left_out.ListSize() > limits::kMaxObservations) {
+    Fail(left_out.path(), Plural(left_out.ListSize(), "image") + ", more than the limit of " +
+                              std::to_string(limits::kMaxObservations) + " (datasets/FORMAT.md, Limits)");
+  }
+  for (size_t i = 0; i < left_out.ListSize(); ++i) {
+    const Node item = left_out[i];
+    item.RequireMap();
+    d.left_out.push_back({item.Required("image").String(), item.Required("reason").String()});
+  }
   return d;
 }
 
@@ -525,8 +535,11 @@ void CollectUnknownPose(const YAML::Node& parent, const std::string& parent_key,
 
 std::vector<std::string> UnknownKeysOf(const YAML::Node& root) {
   std::vector<std::string> out;
-  CollectUnknown(root, "", {"format", "name", "camera", "landmark", "robot", "stations", "observations"},
-                 &out);
+  CollectUnknown(root, "",
+                 {"format", "name", "camera", "landmark", "robot", "stations", "observations", "left_out"}, &out);
+  ForEachItem(root, "", "left_out", [&](const YAML::Node& n, const std::string& k) {
+    CollectUnknown(n, k, {"image", "reason"}, &out);
+  });
   if (!root.IsMap()) return out;
   CollectUnknown(root["camera"], "camera",
                  {"image_size", "pixel_pitch", "focal_length", "scale_x", "principal_point", "distortion"},
@@ -783,6 +796,14 @@ std::string EmitDataset(const Dataset& d) {
   BeginList(out, "observations", d.observations.empty());
   for (const Observation& o : d.observations) EmitObservation(out, o);
   out << YAML::EndSeq;
+  if (!d.left_out.empty()) {
+    out << YAML::Key << "left_out" << YAML::Value << YAML::BeginSeq;
+    for (const LeftOutImage& l : d.left_out) {
+      out << YAML::BeginMap << YAML::Key << "image" << YAML::Value << YAML::DoubleQuoted << l.image << YAML::Key
+          << "reason" << YAML::Value << YAML::DoubleQuoted << l.reason << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
   out << YAML::EndMap;
   return EmittedText(out);
 }
@@ -906,6 +927,13 @@ Status WriteGroundTruth(const GroundTruth& truth, const std::string& dir) {
     return Status::Error("refusing to write invalid ground truth: " + check.message());
   }
   return WriteFileAtomically(path, *text);
+}
+
+std::string DatasetImagePath(const std::string& file, const std::string& dataset_dir, bool absolute) {
+  const std::filesystem::path path = std::filesystem::absolute(file);
+  if (absolute) return path.string();
+  const std::string relative = std::filesystem::relative(path, std::filesystem::absolute(dataset_dir)).generic_string();
+  return relative.empty() ? path.string() : relative;
 }
 
 Status WriteFileAtomically(const std::string& path, const std::string& contents) {

@@ -44,6 +44,11 @@ StatusOr<GroundTruth> ReadGroundTruth(const std::string& dir, const Dataset& dat
 Status WriteDataset(const Dataset& dataset, const std::string& dir);
 Status WriteGroundTruth(const GroundTruth& truth, const std::string& dir);
 
+// How a dataset in `dataset_dir` names the image `file`: relative to the
+// folder (generic separators), or absolute when asked or when no relative
+// path leads there.
+std::string DatasetImagePath(const std::string& file, const std::string& dataset_dir, bool absolute);
+
 // Writes `contents` to `path` through a temporary file in the same folder and
 // a rename, so a reader sees the old file or the new one, never half of one.
 Status WriteFileAtomically(const std::string& path, const std::string& contents);

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "estimation/dataset/dataset_io.h"
 #include "estimation/dataset/input_guard.h"
 #include "estimation/dataset/target_layout.h"
 #include "estimation/dataset/yaml_reader.h"
@@ -138,6 +139,8 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
   std::vector<TargetDetection> detections;
   std::vector<PosedImage> used;
   cv::Size size;
+  // The images left out with why: they travel in the dataset (left_out).
+  std::vector<std::pair<std::string, std::string>> left_out;
   for (const PosedImage& p : pairs) {
     const std::string name = fs::path(p.image).filename().string();
     // Through the input guard (a size limit before a byte is read) and the
@@ -146,20 +149,23 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
     StatusOr<cv::Mat> decoded = bytes.ok() ? DecodeGreyImage(*bytes) : StatusOr<cv::Mat>(bytes.status());
     if (!decoded.ok()) {
       result.warnings.push_back(name + ": " + decoded.message() + ", left out");
+      left_out.emplace_back(p.image, decoded.message());
       continue;
     }
     const cv::Mat& image = *decoded;
     if (size.area() == 0) size = image.size();
     if (image.size() != size) {
-      std::ostringstream s;
-      s << name << ": size " << image.cols << "x" << image.rows << " differs from the first image's " << size.width
-        << "x" << size.height << ", left out";
-      result.warnings.push_back(s.str());
+      std::ostringstream why;
+      why << "size " << image.cols << "x" << image.rows << " differs from the first image's " << size.width << "x"
+          << size.height;
+      result.warnings.push_back(name + ": " + why.str() + ", left out");
+      left_out.emplace_back(p.image, why.str());
       continue;
     }
     auto det = DetectTarget(image, target, options.detect);
     if (!det.ok()) {
       result.warnings.push_back(name + ": " + det.message() + ", left out");
+      left_out.emplace_back(p.image, det.message());
       continue;
     }
     detections.push_back(*det);
@@ -213,14 +219,14 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
     Observation o;
     o.station = 0;
     o.base_from_hand = ObservedBaseFromHand(used[i].written_pose, direction, setup);
-    const fs::path file = fs::absolute(used[i].image);
-    o.image = options.absolute_image_paths ? file.string() : fs::relative(file, out_dir).generic_string();
-    if (o.image.empty()) o.image = file.string();
+    o.image = DatasetImagePath(used[i].image, out_dir.string(), options.absolute_image_paths);
     o.points = detections[i].points;
     o.segments = detections[i].segments;
     o.conics = detections[i].conics;
     d.observations.push_back(std::move(o));
   }
+  for (const auto& [image, why] : left_out)
+    d.left_out.push_back({DatasetImagePath(image, out_dir.string(), options.absolute_image_paths), why});
   return result;
 }
 

@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "estimation/dataset/dataset_io.h"
 #include "estimation/dataset/input_guard.h"
 #include "estimation/dataset/strict_number.h"
 #include "estimation/dataset/yaml_reader.h"
@@ -341,11 +342,14 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
   std::vector<TargetDetection> detections;
   std::vector<RawView> used;
   cv::Size size;
+  // The images left out with why: they travel in the dataset (left_out).
+  std::vector<std::pair<std::string, std::string>> left_out;
   for (const RawView& v : raw) {
     if (options.should_stop && options.should_stop()) return Status::Error("interrupted");
     const std::string name = PrintableValue(fs::path(v.file).filename().string(), 255);
     if (!fs::exists(v.file)) {
       result.warnings.push_back(name + ": missing, left out");
+      left_out.emplace_back(v.file, "missing");
       continue;
     }
     // Through the input guard and the header check (image_file.h): a folder,
@@ -354,20 +358,22 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
     const StatusOr<cv::Mat> read = ReadGreyImageFile(v.file);
     if (!read.ok()) {
       result.warnings.push_back(name + ": " + read.message() + ", left out");
+      left_out.emplace_back(v.file, read.message());
       continue;
     }
     const cv::Mat& img = *read;
     if (size.area() == 0) size = img.size();
     if (img.size() != size) {
-      std::ostringstream s;
-      s << name << ": size " << img.cols << "x" << img.rows << " differs from " << size.width << "x" << size.height
-        << ", left out";
-      result.warnings.push_back(s.str());
+      std::ostringstream why;
+      why << "size " << img.cols << "x" << img.rows << " differs from " << size.width << "x" << size.height;
+      result.warnings.push_back(name + ": " + why.str() + ", left out");
+      left_out.emplace_back(v.file, why.str());
       continue;
     }
     auto det = DetectTarget(img, result.target, options.detect);
     if (!det.ok()) {
       result.warnings.push_back(name + ": " + det.message() + ", left out");
+      left_out.emplace_back(v.file, det.message());
       continue;
     }
     detections.push_back(*det);
@@ -415,15 +421,15 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
     Observation o;
     o.station = per_view_stations ? static_cast<int>(i) : 0;
     o.base_from_hand = used[i].base_from_hand ? *used[i].base_from_hand : Rigid3d::Identity();
-    o.image = options.absolute_image_paths ? used[i].file
-                                           : fs::relative(used[i].file, out_dir).generic_string();
-    if (o.image.empty()) o.image = used[i].file;
+    o.image = DatasetImagePath(used[i].file, out_dir.string(), options.absolute_image_paths);
     o.points = detections[i].points;
     o.segments = detections[i].segments;
     o.conics = detections[i].conics;
     d.observations.push_back(std::move(o));
     result.image_files.push_back(used[i].file);
   }
+  for (const auto& [file, why] : left_out)
+    d.left_out.push_back({DatasetImagePath(file, out_dir.string(), options.absolute_image_paths), why});
   return result;
 }
 

@@ -8,6 +8,7 @@ add_library(activecal_refine
   convention_check.cc
   covariance.cc
   exports.cc
+  motion_strength.cc
   cramer_rao.cc
   information.cc
   observability.cc

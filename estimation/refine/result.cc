@@ -192,6 +192,27 @@ YAML::Node UncertaintyNode(const Dataset& dataset, const UncertaintySummary& u) 
   if (u.has_resampled) resampling["views"] = u.resampled_views;
   if (!u.resampling_message.empty()) resampling["message"] = u.resampling_message;
   n["resampling"] = resampling;
+  if (u.motion.computed) {
+    // How well the motion determines the hand-eye translation (motion_strength.h).
+    YAML::Node motion;
+    motion["pairs"] = u.motion.pairs;
+    motion["max_relative_rotation_deg"] = kDegPerRad * u.motion.max_relative_rad;
+    motion["median_relative_rotation_deg"] = kDegPerRad * u.motion.median_relative_rad;
+    YAML::Node effective(YAML::NodeType::Sequence), directions(YAML::NodeType::Sequence);
+    for (int k = 0; k < 3; ++k) {
+      effective.push_back(kDegPerRad * u.motion.effective_rad[k]);
+      YAML::Node d(YAML::NodeType::Sequence);
+      for (int i = 0; i < 3; ++i) d.push_back(u.motion.directions(i, k));
+      d.SetStyle(YAML::EmitterStyle::Flow);
+      directions.push_back(d);
+    }
+    effective.SetStyle(YAML::EmitterStyle::Flow);
+    motion["effective_rotation_deg"] = effective;
+    motion["directions"] = directions;
+    motion["weak"] = !u.motion_warnings.empty();
+    if (!u.motion_warnings.empty()) motion["message"] = u.motion_warnings.front();
+    n["motion"] = motion;
+  }
   if (!u.has_covariance) n["covariance_message"] = u.covariance_message;
   YAML::Node camera;
   for (const ParameterSigma& p : u.intrinsics) {
@@ -381,6 +402,16 @@ StatusOr<CalibrationResult> BuildCalibrationResult(const ResultInput& input) {
   doc["format"] = StringNode("activecal-result/1");
   doc["dataset"] = StringNode(input.dataset_path);
   if (input.images) doc["images"] = ImagesNode(*input.images);
+  if (!input.dataset->left_out.empty()) {
+    YAML::Node list(YAML::NodeType::Sequence);
+    for (const LeftOutImage& l : input.dataset->left_out) {
+      YAML::Node item;
+      item["image"] = StringNode(l.image);
+      item["reason"] = StringNode(l.reason);
+      list.push_back(item);
+    }
+    doc["left_out_at_import"] = list;
+  }
   doc["closed_form"] = ClosedFormNode(dataset, result);
   if (input.run->closed_form_ok) {
     // Where each part of the closed form came from, and what the data could

@@ -105,6 +105,60 @@ void AddResamplingWarnings(const UncertaintyOptions& u, const Dataset& dataset, 
   }
 }
 
+
+// The motion's strength for the hand-eye translation (motion_strength.h)
+// and, when some direction's effective rotation is under the limit, the
+// warning naming the component, the direction and the motion that fixes
+// it, with the model's sigma along that direction (`ctt`: the translation's
+// covariance, m^2; zero when there is none).
+void WeakMotion(const Dataset& dataset, const CalibrationEstimate& e, const Eigen::Matrix3d& ctt,
+                const UncertaintyOptions& u, UncertaintySummary* out) {
+  std::vector<std::vector<Eigen::Matrix3d>> rotations(dataset.stations.size());
+  const Eigen::VectorXd* offsets = e.joint_offsets.size() > 0 ? &e.joint_offsets : nullptr;
+  for (const Observation& o : dataset.observations) {
+    if (o.station < 0 || o.station >= static_cast<int>(rotations.size())) continue;
+    rotations[o.station].push_back(ObservationBaseFromHand(dataset.robot.model, o, offsets).RotationMatrix());
+  }
+  out->motion = AnalyzeMotionStrength(rotations, dataset.robot.model.base == BaseType::kPlanar);
+  const MotionStrength& m = out->motion;
+  const double limit = u.weak_rotation_deg / kDegPerRad;
+  if (!m.computed || !(m.effective_rad[0] < limit)) return;
+  const bool eye_to_hand = dataset.robot.setup == HandEyeSetup::kEyeToHand;
+  const char* name = eye_to_hand ? "base_from_camera" : "hand_from_camera";
+  const char* frame = eye_to_hand ? "base's" : "hand's";
+  Eigen::Vector3d axis = m.directions.col(0);
+  // The largest component positive, for a stable print.
+  int big = 0;
+  axis.cwiseAbs().maxCoeff(&big);
+  if (axis[big] < 0) axis = -axis;
+  char dir[96];
+  std::snprintf(dir, sizeof(dir), "(%.2f, %.2f, %.2f)", axis.x(), axis.y(), axis.z());
+  char sigma[96] = "";
+  const double var = axis.dot(ctt * axis);
+  if (var > 0.0) std::snprintf(sigma, sizeof(sigma), " (sigma %.3g mm along it)", 1e3 * std::sqrt(var));
+  char buf[1024];
+  if (m.effective_rad[1] < limit) {
+    std::snprintf(buf, sizeof(buf),
+                  "weak motion: the hand's rotations between views are small (largest %.1f deg, median %.1f deg; "
+                  "effective %.1f deg, under %.0f deg): the hand-eye translation (%s.translation) is weakly "
+                  "determined in every direction, worst along the %s %s%s, and rests on the images' depth and the "
+                  "intrinsics alone; rotate the hand between views by 30 deg or more about at least two different "
+                  "axes",
+                  m.max_relative_rad * kDegPerRad, m.median_relative_rad * kDegPerRad, m.effective_rad[0] * kDegPerRad,
+                  u.weak_rotation_deg, name, frame, dir, sigma);
+  } else {
+    std::snprintf(buf, sizeof(buf),
+                  "weak motion: the hand's rotations between views are nearly all about one axis, the %s %s "
+                  "(effective rotation %.1f deg for a translation along it, %.1f deg across; largest relative "
+                  "rotation %.1f deg): the hand-eye translation (%s.translation) along that axis is weakly "
+                  "determined%s; rotate about an axis other than %s",
+                  frame, dir, m.effective_rad[0] * kDegPerRad, m.effective_rad[1] * kDegPerRad,
+                  m.max_relative_rad * kDegPerRad, name, sigma, dir);
+  }
+  out->motion_warnings.push_back(buf);
+  out->warnings.push_back(buf);
+}
+
 }  // namespace
 
 Status UncertaintyOptions::Validate() const {
@@ -114,6 +168,8 @@ Status UncertaintyOptions::Validate() const {
     return Status::Error("flag_floor_px must be finite and >= 0");
   if (!(resampling_ratio_limit > 1.0) || resampling_min_views < 2 || resampling_min_views_optimistic < 2)
     return Status::Error("resampling_ratio_limit must exceed 1 and the resampling view counts be at least 2");
+  if (!(weak_rotation_deg >= 0.0) || !(weak_rotation_deg < 180.0))
+    return Status::Error("weak_rotation_deg must be in [0, 180)");
   return robot.Validate();
 }
 
@@ -389,7 +445,8 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
     }
     p->has_sigma = true;
   };
-  out.hand_eye.name = "hand_from_camera";
+  // Eye-to-hand: the chain's hand_from_camera slot holds base_from_camera.
+  out.hand_eye.name = dataset.robot.setup == HandEyeSetup::kEyeToHand ? "base_from_camera" : "hand_from_camera";
   out.hand_eye.pose = e.hand_from_camera;
   // The jackknife's sigmas of a pose whose tangent starts at column c0.
   const auto resampled_pose = [&](int c0, PoseSigma* p) {
@@ -411,6 +468,12 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
   if (out.has_covariance && h0 >= 0) {
     pose_sigma(global_cov.block(h0, h0, 6, 6), &out.hand_eye);
     resampled_pose(global_columns[h0], &out.hand_eye);
+  }
+  const int ht = global_index("hand_from_camera.translation.x");
+  if (ht >= 0) {
+    const Eigen::Matrix3d ctt = out.has_covariance ? Eigen::Matrix3d(global_cov.block(ht, ht, 3, 3))
+                                                   : Eigen::Matrix3d::Zero();
+    WeakMotion(dataset, e, ctt, u, &out);
   }
   for (size_t k = 0; k < e.world_from_base.size(); ++k) {
     PoseSigma s;

@@ -27,6 +27,7 @@
 #include <Eigen/Core>
 
 #include "estimation/dataset/dataset.h"
+#include "estimation/refine/motion_strength.h"
 #include "estimation/refine/options.h"
 #include "estimation/refine/refine.h"
 #include "estimation/refine/robot_noise.h"
@@ -64,6 +65,14 @@ struct UncertaintyOptions {
   // over-confident sigma is the costlier mistake, so fewer views are
   // enough to say so (the message says how few).
   int resampling_min_views_optimistic = 6;
+  // The robot's motion too weak for the hand-eye translation
+  // (motion_strength.h): an effective rotation under this many degrees
+  // along some direction is a warning naming the component and the motion
+  // that would fix it, and the report's verdict is "Check". Hand-eye
+  // calibration wants relative rotations of 30 deg or more about two
+  // different axes; under 10 deg the translation rests on the images'
+  // depth and the intrinsics alone.
+  double weak_rotation_deg = 10.0;
 
   Status Validate() const;
 };
@@ -159,6 +168,11 @@ struct UncertaintySummary {
   // The jackknife's disagreements with the model, one line each (also
   // among `warnings`): the report's verdict is "Check" while any is there.
   std::vector<std::string> resampling_warnings;
+  // How well the motion determines the hand-eye translation (computed when
+  // it is free), and the warning when it does not (also among `warnings`;
+  // the verdict is "Check" while it is there).
+  MotionStrength motion;
+  std::vector<std::string> motion_warnings;
   std::vector<std::string> warnings;
 };
 

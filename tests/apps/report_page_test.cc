@@ -226,6 +226,22 @@ TEST(ReportPage, FixedArmRealSet) {
   EXPECT_EQ(ListTree(kScreens + "/visp_eye_in_hand/report/overlays").size(), 8u);
 }
 
+// Eye-to-hand named as such: the camera's pose is base_from_camera, the
+// board's on the hand hand_from_target, never the eye-in-hand names.
+TEST(ReportPage, EyeToHandRealSet) {
+  const std::string input = kReal + "/visp_hand_eye/eye_to_hand";
+  if (!fs::is_directory(input)) GTEST_SKIP() << "no " << input;
+  TempDir tmp("activecal_report_e2h");
+  const Result imported = RunProgram("activecal_import", "--source=visp_eye_to_hand --input=" + Quote(input) +
+                                                            " --out=" + Quote(tmp.Sub("visp")));
+  ASSERT_EQ(imported.exit_code, 0) << imported.err;
+  ReportAndCheck("visp_eye_to_hand", tmp.Sub("visp"), "");
+  const std::string html = ReadAll(kScreens + "/visp_eye_to_hand/report/report.html");
+  EXPECT_NE(html.find("base_from_camera"), std::string::npos);
+  EXPECT_NE(html.find("hand_from_target"), std::string::npos);
+  EXPECT_EQ(html.find("the camera's pose in the hand (flange) frame"), std::string::npos);
+}
+
 TEST(ReportPage, TabbChessboardSet) {
   const std::string input = kReal + "/tabb_rwhec_dataset1";
   if (std::getenv("ACTIVECAL_REPORT_TABB") == nullptr) GTEST_SKIP() << "set ACTIVECAL_REPORT_TABB=1 to run";

@@ -238,6 +238,11 @@ TEST(ReportModel, ASigmaTheJackknifeDisputesIsCheck) {
   ASSERT_TRUE(u.ok()) << u.message();
   ReportInput in = Input(s);
   in.uncertainty = &*u;
+  // This corridor's postures turn the hand mostly about its z: the weak
+  // motion line is there (tests/estimation/refine/motion_strength_test.cc);
+  // without it the verdict is "Good", with the jackknife's line "Check".
+  EXPECT_FALSE(u->motion_warnings.empty());
+  u->motion_warnings.clear();
   EXPECT_EQ(Model(in).verdict.level, VerdictLevel::kGood) << Model(in).verdict.headline;
   const std::string line = "hand_from_camera translation y: the model's sigma is 1 mm, leaving one view out moves it 3";
   u->resampling_warnings.push_back(line);

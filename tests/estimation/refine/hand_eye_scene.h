@@ -28,6 +28,12 @@ struct HandEyeSpec {
   double square = 0.03;
   double distance = 0.55;   // camera to board centre, m
   double tilt_rad = 0.5;    // how far off face-on the views go
+  double roll_rad = 0.5;    // eye-in-hand: the camera's roll about its axis, up to +-this
+  double azimuth_span_rad = 2 * M_PI;  // eye-in-hand: the views' spread around the board
+  // Eye-in-hand: the camera's x axis kept across the base's y (else across
+  // the vertical: a camera circling the board turns with its azimuth, and
+  // one looking straight down has no stable x).
+  bool x_across_base_y = false;
   uint32_t seed = 1;
   // The robot's pose error: the images are made from the flange at
   // base_from_hand * Exp(omega, tau) (flange frame, each axis N(0, sigma^2),
@@ -55,10 +61,12 @@ inline Camera HandEyeCamera(double k1) {
   return c;
 }
 
-// The camera at `eye` looking at `target` with a roll about its axis.
-inline Rigid3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, double roll) {
+// The camera at `eye` looking at `target` with a roll about its axis, its
+// x axis across `up`.
+inline Rigid3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, double roll,
+                      const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ()) {
   const Eigen::Vector3d z = (target - eye).normalized();
-  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
+  Eigen::Vector3d x = z.cross(up);
   if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
   x.normalize();
   const Eigen::Vector3d y = z.cross(x);
@@ -120,11 +128,12 @@ inline HandEyeScene MakeHandEyeScene(const HandEyeSpec& spec) {
                                     Eigen::Vector3d(0.6, -0.1, 0.02));
     const Eigen::Vector3d centre = scene.base_from_board * board_centre;
     for (int i = 0; i < spec.views; ++i) {
-      const double az = 2 * M_PI * i / spec.views + 0.2 * u(rng);
+      const double az = spec.azimuth_span_rad * i / spec.views + 0.2 * (spec.azimuth_span_rad / (2 * M_PI)) * u(rng);
       const double el = spec.tilt_rad * (0.3 + 0.7 * std::abs(u(rng)));
       const Eigen::Vector3d eye = centre + spec.distance * Eigen::Vector3d(std::sin(el) * std::cos(az),
                                                                            std::sin(el) * std::sin(az), std::cos(el));
-      const Rigid3d base_from_camera = LookAt(eye, centre + 0.03 * Eigen::Vector3d(u(rng), u(rng), 0), 0.5 * u(rng));
+      const Rigid3d base_from_camera = LookAt(eye, centre + 0.03 * Eigen::Vector3d(u(rng), u(rng), 0), spec.roll_rad * u(rng),
+                 spec.x_across_base_y ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ());
       scene.base_from_hand.push_back(base_from_camera * mount.Inverse());
       const Rigid3d actual = scene.base_from_hand.back() * flange_error() * mount;
       camera_from_board.push_back(actual.Inverse() * scene.base_from_board);
