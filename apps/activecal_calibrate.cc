@@ -82,6 +82,10 @@ DEFINE_double(robot_sigma_deg, -1.0,
               "the robot's flange orientation error per view and axis (deg); not given: estimated");
 DEFINE_bool(robot_noise, true, "model the robot's pose error in the sigmas (false: pixel noise only)");
 DEFINE_bool(jackknife, true, "check the sigmas by leaving one view out at a time (linearised refits)");
+DEFINE_bool(distortion_trial, true,
+            "after the refinement, free the lens's p1, p2, k3 in one more refinement and keep them when the data "
+            "call for them (likelihood-ratio test at 99.9 %); off, or when --free or --fix names distortion or a "
+            "coefficient, the model is k1, k2");
 DEFINE_bool(check_conventions, true,
             "before solving, when the robot's poses fit the images badly, try the usual mistakes (inverted, "
             "transposed, mm/m, the other setup) and refuse (exit 4) naming the one that fits");
@@ -198,6 +202,9 @@ StatusOr<CalibrationRun> Calibrate(const Dataset& dataset, const RefineOptions& 
                                    const std::function<bool()>& refused) {
   CalibrationOptions calibration;
   calibration.refine = options;
+  // The lens model by the data (calibration.h), unless the user chose it.
+  if (FLAGS_distortion_trial && !NamesDistortion(FLAGS_free) && !NamesDistortion(FLAGS_fix))
+    calibration.distortion_trial = {false, false, true, true, true};
   calibration.closed_form.per_view.ransac.should_stop = [stop = app::StopRequested(), refused] {
     return refused() || stop();
   };
@@ -231,7 +238,9 @@ std::string RunSummary(const Dataset& dataset, const std::optional<ImageDetectio
   if (!dataset.left_out.empty())
     out << "images left out at import: " << dataset.left_out.size() << " (the dataset's left_out; the report lists them)\n";
   out << result.closed_method << ": reprojection RMS " << result.closed_rms_px << " px\n"
-      << "refinement started from seed '" << run.refine.seed << "'\n"
+      << "refinement started from seed '" << run.refine.seed << "'\n";
+  if (!run.distortion_trial.empty()) out << "lens distortion: " << run.distortion_trial << "\n";
+  out
       << "refined: reprojection RMS " << summary.reprojection_rms_px << " px, " << summary.iterations
       << " iterations, " << summary.solve_seconds << " s, " << summary.termination << ", "
       << summary.outliers.size() << " outliers\n";
@@ -374,7 +383,7 @@ std::string DetectionsPath() {
 // detection cache, the report, the camera file, the exports, the result (apps/common/
 // output_transaction.h); a result on disk means the whole run finished.
 int Run() {
-  const auto settings = ParseOptions();
+  auto settings = ParseOptions();
   if (!settings.ok()) return app::Fail(settings.message());
   const std::string camera_path = CameraPath(), detections_path = DetectionsPath();
   const std::string exports_yaml = ExportsYamlPath(), exports_urdf = ExportsUrdfPath();
@@ -431,6 +440,9 @@ int Run() {
   UncertaintyOptions uncertainty_options;
   if (settings->sigma_given) uncertainty_options.given_sigma_px = FLAGS_sigma_px;
   uncertainty_options.robot = settings->robot;
+  // The lens model's own uncertainty, when the data call for a richer one.
+  uncertainty_options.model_alternative = run->lens_alternative;
+  uncertainty_options.model_alternative_name = run->lens_alternative_name;
   auto uncertainty = AnalyzeUncertainty(*dataset, run->refine, settings->refine, uncertainty_options);
   if (!uncertainty.ok()) {
     std::cerr << app::ProgramName() << ": warning: no uncertainty: " << uncertainty.message() << "\n";

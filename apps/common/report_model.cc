@@ -314,6 +314,8 @@ void JudgeRun(const ReportInput& in, ReportModel* m) {
   // Motion too weak for the hand-eye translation (motion_strength.h).
   if (in.uncertainty)
     for (const std::string& w : in.uncertainty->motion_warnings) check.push_back(w);
+  // The answer depends on the lens model by more than chance (calibration.h).
+  if (in.uncertainty && in.uncertainty->model_shift_included) check.push_back(in.uncertainty->model_shift_message);
   if (in.images_left_out > 0)
     check.push_back(std::to_string(in.images_left_out) + " of " + std::to_string(in.images_total) +
                     " images left out (the Images section lists each with why)");

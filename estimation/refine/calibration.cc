@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <sstream>
 
 namespace activecal {
@@ -14,6 +16,8 @@ Status CalibrationOptions::Validate() const {
   for (const Status& s : {refine.Validate(), closed_form.Validate(), seeds.Validate()}) {
     if (!s.ok()) return s;
   }
+  if (!(distortion_trial_confidence > 0.5) || !(distortion_trial_confidence < 1.0))
+    return Status::Error("distortion_trial_confidence must be in (0.5, 1)");
   return Status::Ok();
 }
 
@@ -103,7 +107,124 @@ bool CredibleResult(const Dataset& dataset, const RefineResult& result, double s
   return w.str().empty();
 }
 
-StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const CalibrationOptions& options) {
+namespace {
+
+// The chi-square distribution's upper quantile with `dof` degrees of
+// freedom at `confidence`, by the Wilson-Hilferty cube-root normal
+// approximation (within 1 % from 1 degree of freedom at 99.9 %: 10.9
+// against 10.83); the normal quantile by bisection on erfc.
+double ChiSquareQuantile(int dof, double confidence) {
+  double lo = -10.0, hi = 10.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(-mid / std::sqrt(2.0)) < confidence ? lo : hi) = mid;
+  }
+  const double z = 0.5 * (lo + hi), k = dof, a = 2.0 / (9.0 * k);
+  const double c = 1.0 - a + z * std::sqrt(a);
+  return k * c * c * c;
+}
+
+// CalibrationOptions::distortion_trial on a finished run.
+void TryRicherDistortion(const Dataset& dataset, const CalibrationOptions& options, CalibrationRun* run) {
+  RefineOptions richer = options.refine;
+  for (RefineParameter p : run->refine.fixed_by_observability) richer.parameters.Set(p, false);
+  if (!richer.parameters.IsFree(RefineParameter::kDistortion)) return;
+  std::vector<int> tried;
+  for (int k = 0; k < kNumDistortionCoefficients; ++k) {
+    if (!options.distortion_trial[k] || !richer.parameters.distortion_held[k]) continue;
+    bool by_observability = false;
+    for (const std::string& name : run->refine.fixed_distortion_by_observability)
+      by_observability |= name == DistortionCoefficientName(k);
+    if (by_observability) continue;  // the data cannot determine it anyway
+    richer.parameters.distortion_held[k] = false;
+    tried.push_back(k);
+  }
+  if (tried.empty()) return;
+  std::string names;
+  for (int k : tried) names += (names.empty() ? "" : ", ") + std::string(DistortionCoefficientName(k));
+  // A robust loss makes the cost no sum of squares: no test.
+  for (const LossSpec* l : {&richer.measurement.point_loss, &richer.measurement.segment_loss,
+                            &richer.measurement.conic_loss}) {
+    if (l->type != LossType::kNone) {
+      run->distortion_trial = names + " not tried (a robust loss: the likelihood-ratio test needs squares)";
+      return;
+    }
+  }
+  if (!run->refine.summary.converged) {
+    run->distortion_trial = names + " not tried (the refinement did not converge)";
+    return;
+  }
+  richer.observability.fix_undetermined_distortion = true;
+  // The five-coefficient model (OpenCV's) whatever the answer's.
+  CalibrationEstimate seed = run->refine.summary.estimate;
+  seed.num_distortion = 5;
+  auto trial = Refine(dataset, {NamedSeed{run->refine.seed.empty() ? "distortion_trial" : run->refine.seed, seed}},
+                      richer);
+  if (!trial.ok()) {
+    run->distortion_trial = names + " tried, refinement failed (" + trial.message() + "): held";
+    return;
+  }
+  ++run->solves;
+  // What the data cannot determine the trial held by name: the test counts
+  // only the coefficients it freed.
+  std::string undetermined;
+  for (const std::string& held : trial->fixed_distortion_by_observability) {
+    for (size_t i = 0; i < tried.size(); ++i) {
+      if (held != DistortionCoefficientName(tried[i])) continue;
+      undetermined += (undetermined.empty() ? "" : ", ") + held;
+      richer.parameters.distortion_held[tried[i]] = true;
+      tried.erase(tried.begin() + static_cast<long>(i));
+      break;
+    }
+  }
+  if (!undetermined.empty()) {
+    if (tried.empty()) {
+      run->distortion_trial = names + " tried: the data cannot determine " + undetermined + ": held";
+      return;
+    }
+    names.clear();
+    for (int k : tried) names += (names.empty() ? "" : ", ") + std::string(DistortionCoefficientName(k));
+    names += " (" + undetermined + " undetermined, held)";
+  }
+  if (!trial->summary.converged) {
+    run->distortion_trial = names + " tried: the refinement did not converge: held";
+    return;
+  }
+  auto problem = BuildProblem(dataset, trial->summary.estimate, richer);
+  if (!problem.ok()) {
+    run->distortion_trial = names + " tried: " + problem.message() + ": held";
+    return;
+  }
+  const int residuals = (*problem)->problem().NumResiduals();
+  const int columns = static_cast<int>((*problem)->columns().size());
+  const double a = 2.0 * run->refine.summary.final_cost, b = 2.0 * trial->summary.final_cost;
+  if (residuals <= columns || !(b > 0.0)) return;
+  const double variance_factor = b / (residuals - columns);
+  const double statistic = (a - b) / variance_factor;
+  const double threshold = ChiSquareQuantile(static_cast<int>(tried.size()), options.distortion_trial_confidence);
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), "likelihood ratio %.4g against %.3g (chi-square, %d dof, %.4g %%)", statistic,
+                threshold, static_cast<int>(tried.size()), 100.0 * options.distortion_trial_confidence);
+  if (!(statistic > threshold)) {
+    run->distortion_trial = names + " tried, not called for: " + buf + ": held";
+    return;
+  }
+  std::string list;
+  for (int k : tried) list += (list.empty() ? "" : ",") + std::string(DistortionCoefficientName(k));
+  // The answer keeps the model asked for; the richer fit is the
+  // alternative whose difference the sigmas take in (uncertainty.h).
+  run->distortion_trial = names + " tried: the data call for them, " + std::string(buf) +
+                          "; the answer keeps the lens model asked for and its sigmas include the difference "
+                          "(--free=" + list + " solves with them)";
+  run->lens_alternative = trial->summary.estimate;
+  run->lens_alternative_name = names;
+}
+
+}  // namespace
+
+namespace {
+
+StatusOr<CalibrationRun> CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options) {
   const Status valid = options.Validate();
   if (!valid.ok()) return valid;
   CalibrationRun run;
@@ -195,6 +316,15 @@ StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const Calibrat
   run.seed_policy = (from_closed_form ? "the closed form's refinement is not credible (" + why_not + ")"
                                       : why_not) +
                     ": " + std::to_string(more.size()) + " other seed(s) refined, '" + run.refine.seed + "' won";
+  return run;
+}
+
+}  // namespace
+
+StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const CalibrationOptions& options) {
+  auto run = CalibrateOnce(dataset, options);
+  if (!run.ok()) return run;
+  TryRicherDistortion(dataset, options, &*run);
   return run;
 }
 

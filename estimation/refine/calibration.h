@@ -8,6 +8,8 @@
 #ifndef ACTIVECAL_ESTIMATION_REFINE_CALIBRATION_H_
 #define ACTIVECAL_ESTIMATION_REFINE_CALIBRATION_H_
 
+#include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +35,31 @@ struct CalibrationOptions {
   // Refine the other seeds only when the closed form's refinement is not
   // credible (true), or always, as a multi-start over every seed (false).
   bool other_seeds_only_when_needed = true;
+  // The lens model's own uncertainty: after the refinement, the
+  // distortion coefficients named here (k1, k2, p1, p2, k3) that it held
+  // are freed in one more refinement started from its solution (those the
+  // observability check cannot determine stay held). When the cost falls
+  // by more than chance allows (a likelihood-ratio test: the fall in the
+  // sum of squared whitened residuals over the richer fit's variance
+  // factor, against chi-square with one degree of freedom per coefficient
+  // at distortion_trial_confidence) the data call for the richer model,
+  // and the simpler answer may be biased by the difference: the run keeps
+  // the richer fit as lens_alternative and the sigmas include the
+  // difference (uncertainty.h). The answer itself is not replaced: on real
+  // sets the test passes on the robot's pose error too (residuals shared
+  // by a view are not independent), and a free p1, p2 then trades with the
+  // principal point (Tabb's set: p1, p2 = 0.017, 0.014 and the centre 100
+  // px off, the hand-eye 5.5 deg from the authors'); where the tangential
+  // terms are real (the ros-industrial ChArUco set) the k1, k2 answer is
+  // 0.5 deg off the joint BA's camera rotation with sigma 0.09 deg, the
+  // five-term one 0.17 deg. Either way the widened sigma holds. (Which
+  // model is right the data do not say: held-out views, refitted in 8
+  // folds, favour the five terms on Tabb's set, by 4 standard errors, and
+  // the two on the ChArUco set, the opposite of the published answers.)
+  // Default none (the library keeps the caller's model);
+  // activecal_calibrate tries p1, p2, k3 unless the user names distortion.
+  std::array<bool, 5> distortion_trial = {false, false, false, false, false};
+  double distortion_trial_confidence = 0.999;
 
   Status Validate() const;
 };
@@ -73,6 +100,13 @@ struct CalibrationRun {
   // How many solves ran, and why the other seeds were (not) tried.
   int solves = 0;
   std::string seed_policy;
+  // The trial's outcome in words (CalibrationOptions::distortion_trial),
+  // empty when none ran, and when the data call for the richer lens model
+  // its fit: the answer stays `refine`, the uncertainty takes the
+  // difference into its sigmas (UncertaintyOptions::model_alternative).
+  std::optional<CalibrationEstimate> lens_alternative;
+  std::string lens_alternative_name;  // "p1, p2, k3"
+  std::string distortion_trial;
 };
 
 // The closed form alone (its variants compared by the whole chain's

@@ -192,6 +192,23 @@ YAML::Node UncertaintyNode(const Dataset& dataset, const UncertaintySummary& u) 
   if (u.has_resampled) resampling["views"] = u.resampled_views;
   if (!u.resampling_message.empty()) resampling["message"] = u.resampling_message;
   n["resampling"] = resampling;
+  if (u.model_shift_included) {
+    // The lens model's own uncertainty (uncertainty.h, model_alternative).
+    YAML::Node lens;
+    lens["alternative"] = u.model_alternative_name;
+    YAML::Node t(YAML::NodeType::Sequence), r(YAML::NodeType::Sequence);
+    for (int i = 0; i < 3; ++i) {
+      t.push_back(1e3 * u.hand_eye_shift_translation_m[i]);
+      r.push_back(kDegPerRad * u.hand_eye_shift_rotation_rad[i]);
+    }
+    t.SetStyle(YAML::EmitterStyle::Flow);
+    r.SetStyle(YAML::EmitterStyle::Flow);
+    lens["hand_eye_shift_mm"] = t;
+    lens["hand_eye_shift_deg"] = r;
+    lens["sigmas_include_it"] = true;
+    lens["message"] = u.model_shift_message;
+    n["lens_model"] = lens;
+  }
   if (u.motion.computed) {
     // How well the motion determines the hand-eye translation (motion_strength.h).
     YAML::Node motion;
@@ -430,6 +447,7 @@ StatusOr<CalibrationResult> BuildCalibrationResult(const ResultInput& input) {
   doc["refined"]["seed"] = refined.seed;
   doc["refined"]["solves"] = input.run->solves;
   if (!input.run->seed_policy.empty()) doc["refined"]["seed_policy"] = input.run->seed_policy;
+  if (!input.run->distortion_trial.empty()) doc["refined"]["distortion_trial"] = input.run->distortion_trial;
   if (!refined.fixed_distortion_by_observability.empty()) {
     YAML::Node held(YAML::NodeType::Sequence);
     for (const std::string& k : refined.fixed_distortion_by_observability) held.push_back(k);

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include <Eigen/Geometry>
 #include <ceres/covariance.h>
 
 #include "estimation/refine/covariance.h"
@@ -156,6 +157,118 @@ void WeakMotion(const Dataset& dataset, const CalibrationEstimate& e, const Eige
                   m.max_relative_rad * kDegPerRad, name, sigma, dir);
   }
   out->motion_warnings.push_back(buf);
+  out->warnings.push_back(buf);
+}
+
+
+// The difference between two estimates in a column's physical unit
+// (column_sigmas' units: rotation columns the rotation vector of
+// log(R_alt R^T) about the parent's axes), 0 for a column it cannot name.
+double ColumnShift(const std::string& name, const CalibrationEstimate& e, const CalibrationEstimate& alt,
+                   bool planar) {
+  const auto pose_shift = [&](const Rigid3d& a, const Rigid3d& b, const std::string& rest) {
+    if (rest.rfind(".rotation[", 0) == 0 && rest.size() > 10) {
+      const Eigen::AngleAxisd d(Eigen::Matrix3d(b.RotationMatrix() * a.RotationMatrix().transpose()));
+      const Eigen::Vector3d v = d.angle() * d.axis();
+      return v[rest[10] - '0'];
+    }
+    static const char* kXyz[3] = {".translation.x", ".translation.y", ".translation.z"};
+    for (int i = 0; i < 3; ++i)
+      if (rest == kXyz[i]) return b.translation[i] - a.translation[i];
+    return 0.0;
+  };
+  if (name.rfind("hand_from_camera", 0) == 0)
+    return pose_shift(e.hand_from_camera, alt.hand_from_camera, name.substr(16));
+  if (name.rfind("landmark", 0) == 0) return pose_shift(e.world_from_landmark, alt.world_from_landmark, name.substr(8));
+  if (name.rfind("stations[", 0) == 0) {
+    const size_t close = name.find(']');
+    if (close == std::string::npos) return 0.0;
+    const size_t k = std::stoul(name.substr(9, close - 9));
+    if (k >= e.world_from_base.size() || k >= alt.world_from_base.size()) return 0.0;
+    const std::string rest = name.substr(close + 1);
+    if (planar) {
+      const std::vector<Pose2d> a = e.PlanarStations(), b = alt.PlanarStations();
+      if (rest == ".x") return b[k].x - a[k].x;
+      if (rest == ".y") return b[k].y - a[k].y;
+      if (rest == ".theta") return std::remainder(b[k].theta - a[k].theta, 2 * M_PI);
+      return 0.0;
+    }
+    return pose_shift(e.world_from_base[k], alt.world_from_base[k], rest);
+  }
+  if (name == "focal_length") return alt.camera.focal_length - e.camera.focal_length;
+  if (name == "scale_x") return alt.camera.scale_x - e.camera.scale_x;
+  if (name == "principal_point.cx") return alt.camera.cx - e.camera.cx;
+  if (name == "principal_point.cy") return alt.camera.cy - e.camera.cy;
+  for (int k = 0; k < kNumDistortionCoefficients; ++k)
+    if (name == std::string("distortion.") + DistortionCoefficientName(k))
+      return alt.camera.distortion[k] - e.camera.distortion[k];
+  if (name.rfind("joint_offsets[", 0) == 0) {
+    const size_t j = std::stoul(name.substr(14));
+    const double a = j < static_cast<size_t>(e.joint_offsets.size()) ? e.joint_offsets[j] : 0.0;
+    const double b = j < static_cast<size_t>(alt.joint_offsets.size()) ? alt.joint_offsets[j] : 0.0;
+    return b - a;
+  }
+  return 0.0;
+}
+
+// UncertaintyOptions::model_alternative: every sigma widened by the
+// difference, in quadrature.
+void IncludeModelShift(const Dataset& dataset, const CalibrationEstimate& e, const UncertaintyOptions& u,
+                       UncertaintySummary* out) {
+  if (!u.model_alternative || !out->has_covariance) return;
+  const CalibrationEstimate& alt = *u.model_alternative;
+  if (alt.world_from_base.size() != e.world_from_base.size()) return;
+  const bool planar = dataset.robot.model.base == BaseType::kPlanar;
+  const auto widen = [](double sigma, double shift) { return std::sqrt(sigma * sigma + shift * shift); };
+  for (auto& [name, sigma] : out->column_sigmas) sigma = widen(sigma, ColumnShift(name, e, alt, planar));
+  for (ParameterSigma& p : out->intrinsics) {
+    if (!p.free) continue;
+    double shift = 0.0;
+    if (p.name == "fx") {
+      shift = alt.camera.fx() - e.camera.fx();
+    } else if (p.name == "fy") {
+      shift = alt.camera.fy() - e.camera.fy();
+    } else {
+      shift = ColumnShift(p.name, e, alt, planar);
+    }
+    p.sigma = widen(p.sigma, shift);
+  }
+  const auto widen_pose = [&](const std::string& prefix, PoseSigma* p) {
+    if (!p->has_sigma) return;
+    static const char* kXyz[3] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i) {
+      if (p->planar) {
+        static const char* kPlanar[3] = {".x", ".y", ".theta"};
+        p->planar_sigma[i] = widen(p->planar_sigma[i], ColumnShift(prefix + kPlanar[i], e, alt, planar));
+      } else {
+        p->translation_sigma_m[i] =
+            widen(p->translation_sigma_m[i], ColumnShift(prefix + ".translation." + kXyz[i], e, alt, planar));
+        p->rotation_sigma_rad[i] = widen(p->rotation_sigma_rad[i],
+                                         ColumnShift(prefix + ".rotation[" + std::to_string(i) + "]", e, alt, planar));
+      }
+    }
+    const Eigen::Vector2d d(ColumnShift(prefix + (p->planar ? ".x" : ".translation.x"), e, alt, planar),
+                            ColumnShift(prefix + (p->planar ? ".y" : ".translation.y"), e, alt, planar));
+    p->horizontal_covariance += d * d.transpose();
+  };
+  widen_pose("hand_from_camera", &out->hand_eye);
+  for (size_t k = 0; k < out->stations.size(); ++k) widen_pose("stations[" + std::to_string(k) + "]", &out->stations[k]);
+  out->model_shift_included = true;
+  out->model_alternative_name = u.model_alternative_name;
+  for (int i = 0; i < 3; ++i) {
+    out->hand_eye_shift_translation_m[i] =
+        ColumnShift("hand_from_camera.translation." + std::string(1, "xyz"[i]), e, alt, planar);
+    out->hand_eye_shift_rotation_rad[i] =
+        ColumnShift("hand_from_camera.rotation[" + std::to_string(i) + "]", e, alt, planar);
+  }
+  char buf[512];
+  const Eigen::Vector3d t = 1e3 * out->hand_eye_shift_translation_m;
+  std::snprintf(buf, sizeof(buf),
+                "lens model: the data call for %s too; with them the %s moves %.3g, %.3g, %.3g mm and %.3g deg, and "
+                "every sigma includes the difference (the answer keeps the model asked for)",
+                u.model_alternative_name.c_str(), out->hand_eye.name.c_str(), t.x(), t.y(), t.z(),
+                out->hand_eye_shift_rotation_rad.norm() * kDegPerRad);
+  out->model_shift_message = buf;
   out->warnings.push_back(buf);
 }
 
@@ -540,6 +653,7 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
     out.warnings.push_back(out.covariance_message);
   }
   AddResamplingWarnings(u, dataset, &out);
+  IncludeModelShift(dataset, e, u, &out);
   return out;
 }
 

@@ -73,6 +73,14 @@ struct UncertaintyOptions {
   // different axes; under 10 deg the translation rests on the images'
   // depth and the intrinsics alone.
   double weak_rotation_deg = 10.0;
+  // The lens model's own uncertainty (CalibrationRun::lens_alternative):
+  // another fit the data call for, e.g. with p1, p2, k3 free. Every sigma
+  // then includes the difference d between it and the answer, in
+  // quadrature (sigma' = sqrt(sigma^2 + d^2), the usual treatment of a
+  // systematic error of known size but unknown sign); the jackknife's
+  // checks compare against the model's sigma before this.
+  std::optional<CalibrationEstimate> model_alternative;
+  std::string model_alternative_name;  // "p1, p2, k3"
 
   Status Validate() const;
 };
@@ -173,6 +181,13 @@ struct UncertaintySummary {
   // the verdict is "Check" while it is there).
   MotionStrength motion;
   std::vector<std::string> motion_warnings;
+  // UncertaintyOptions::model_alternative taken into the sigmas: the
+  // hand-eye's shift (along and about the parent's axes) and one line.
+  bool model_shift_included = false;
+  std::string model_alternative_name;
+  Eigen::Vector3d hand_eye_shift_translation_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d hand_eye_shift_rotation_rad = Eigen::Vector3d::Zero();
+  std::string model_shift_message;
   std::vector<std::string> warnings;
 };
 

@@ -23,6 +23,7 @@ struct HandEyeSpec {
   int views = 15;
   double noise_px = 0.3;
   double k1 = 0.0;          // the true lens's radial distortion
+  double p1 = 0.0, p2 = 0.0;  // and its tangential terms
   int num_distortion = 2;
   int rows = 6, cols = 9;   // chessboard inner corners
   double square = 0.03;
@@ -84,7 +85,9 @@ inline HandEyeScene MakeHandEyeScene(const HandEyeSpec& spec) {
   HandEyeScene scene;
   Dataset& d = scene.dataset;
   d.name = spec.eye_to_hand ? "eye_to_hand_scene" : "eye_in_hand_scene";
-  const Camera camera = HandEyeCamera(spec.k1);
+  Camera camera = HandEyeCamera(spec.k1);
+  camera.distortion[2] = spec.p1;
+  camera.distortion[3] = spec.p2;
   d.camera.width = camera.width;
   d.camera.height = camera.height;
   d.camera.has_pixel_pitch = false;
