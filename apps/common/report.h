@@ -57,6 +57,10 @@ struct ReportOptions {
   double unusable_rms_over_sigma = 10.0;
   // ...or more than this fraction of the features outliers.
   double unusable_outlier_fraction = 0.5;
+  // ...or a station whose position sigma exceeds this fraction of its
+  // distance to the landmark (a degenerate solution: every feature on one
+  // pixel gives sigmas of metres; CredibleResult already doubts from 3 %).
+  double unusable_station_sigma_fraction = 0.5;
   // A refined station farther than this many of its own sigmas from the
   // ground truth (when there is one) is named.
   double truth_error_over_sigma = 5.0;

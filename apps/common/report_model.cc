@@ -295,6 +295,20 @@ void JudgeRun(const ReportInput& in, ReportModel* m) {
   if (s.has_covariance && (!finite_or_fixed(m->hand_eye.sigma_rotation_deg) ||
                            !finite_or_fixed(m->hand_eye.sigma_translation_mm)))
     unusable.push_back("the hand-eye transform's sigma is infinite: the data do not determine it");
+  // A degenerate solution is never "Good": sigmas of the scene's own size
+  // (eye-in-hand: the station is the base in the landmark's world; an
+  // eye-to-hand station is the hand a few cm from the target it carries).
+  if (in.dataset->robot.setup == HandEyeSetup::kEyeInHand) {
+    const Eigen::Vector3d landmark = s.estimate.world_from_landmark.translation;
+    for (const StationReadout& st : m->stations) {
+      if (!(st.position_sigma_m > 0.0)) continue;
+      const double distance = (st.refined.translation - landmark).norm();
+      if (distance > 1e-6 && st.position_sigma_m > o.unusable_station_sigma_fraction * distance)
+        unusable.push_back("station " + std::to_string(st.index) + "'s position sigma " + Num(st.position_sigma_m, 3) +
+                           " m is " + Num(100.0 * st.position_sigma_m / distance, 3) + " % of its distance " +
+                           Num(distance, 3) + " m to the landmark: the data do not locate it");
+    }
+  }
   if (r.observability.information.num_columns > 0 && !std::isfinite(r.observability.information.condition))
     unusable.push_back("the Jacobian is rank deficient (condition number infinite)");
 

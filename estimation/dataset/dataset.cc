@@ -4,6 +4,15 @@
 
 namespace activecal {
 
+bool ValidFrameName(const std::string& name) {
+  if (name.empty() || name.size() > 255) return false;
+  const auto letter = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); };
+  if (!letter(name[0]) && name[0] != '_' && name[0] != '/') return false;
+  for (char c : name)
+    if (!letter(c) && !(c >= '0' && c <= '9') && c != '_' && c != '/') return false;
+  return true;
+}
+
 const char* HandEyeSetupName(HandEyeSetup setup) {
   return setup == HandEyeSetup::kEyeToHand ? "eye_to_hand" : "eye_in_hand";
 }

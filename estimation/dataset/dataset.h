@@ -79,6 +79,12 @@ struct FrameNames {
   std::string landmark = "calibration_target";
 };
 
+// Whether `name` is a ROS name usable as a tf frame id: 1 to 255
+// characters, a letter, '_' or '/' first, then letters, digits, '_' and
+// '/' (ROS wiki, Names). Frame names go into exported shell command lines,
+// URDF and YAML: nothing else may reach them (the reader refuses it).
+bool ValidFrameName(const std::string& name);
+
 struct RobotSection {
   RobotModel model;  // base type, base_from_arm, arm_dh, hand_from_camera (nominal)
   HandEyeSetup setup = HandEyeSetup::kEyeInHand;  // robot.setup

@@ -190,11 +190,26 @@ void ParseSetupAndFrames(const Node& node, RobotSection* robot) {
       if (!frames.Optional(key)) return;
       *out = frames.Required(key).String();
       if (out->empty()) Fail(Join(frames.path(), key), "empty frame name");
+      // The names go into exported shell lines and URDF (dataset.h).
+      if (!ValidFrameName(*out))
+        Fail(Join(frames.path(), key), "'" + Printable(*out) +
+                                           "' is not a ROS frame name (a letter, _ or / first, then letters, "
+                                           "digits, _ and /, at most 255)");
     };
     name("base", &robot->frames.base);
     name("hand", &robot->frames.hand);
     name("camera", &robot->frames.camera);
     name("landmark", &robot->frames.landmark);
+    // One tree in the URDF: four different frames.
+    const std::pair<const char*, const std::string*> all[4] = {{"base", &robot->frames.base},
+                                                               {"hand", &robot->frames.hand},
+                                                               {"camera", &robot->frames.camera},
+                                                               {"landmark", &robot->frames.landmark}};
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j)
+        if (*all[i].second == *all[j].second)
+          Fail(frames.path(), "'" + *all[i].second + "' names two frames (" + all[i].first + " and " + all[j].first +
+                                  "): the exports' URDF needs four different frames");
   }
 }
 

@@ -89,19 +89,30 @@ std::string UrdfJointElement(const ExportedTransform& t) {
          "/></joint>";
 }
 
+// A word for a POSIX shell, in single quotes (a ' inside closed, escaped
+// and reopened). Frame names are ROS names already (dataset.h
+// ValidFrameName); quoted anyway, so that no name can ever be read as
+// anything but one argument.
+std::string ShellWord(const std::string& word) {
+  std::string out = "'";
+  for (char c : word) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
 std::string Ros2StaticTransformLine(const ExportedTransform& t) {
   const Eigen::Vector3d& p = t.parent_from_child.translation;
   const Eigen::Quaterniond q = Canonical(t.parent_from_child.rotation);
   return "ros2 run tf2_ros static_transform_publisher --x " + G17(p.x()) + " --y " + G17(p.y()) + " --z " +
          G17(p.z()) + " --qx " + G17(q.x()) + " --qy " + G17(q.y()) + " --qz " + G17(q.z()) + " --qw " +
-         G17(q.w()) + " --frame-id " + t.parent + " --child-frame-id " + t.child;
+         G17(q.w()) + " --frame-id " + ShellWord(t.parent) + " --child-frame-id " + ShellWord(t.child);
 }
 
 std::string Ros1StaticTransformLine(const ExportedTransform& t) {
   const Eigen::Vector3d& p = t.parent_from_child.translation;
   const Eigen::Quaterniond q = Canonical(t.parent_from_child.rotation);
   return "rosrun tf2_ros static_transform_publisher " + G17(p.x()) + " " + G17(p.y()) + " " + G17(p.z()) + " " +
-         G17(q.x()) + " " + G17(q.y()) + " " + G17(q.z()) + " " + G17(q.w()) + " " + t.parent + " " + t.child;
+         G17(q.x()) + " " + G17(q.y()) + " " + G17(q.z()) + " " + G17(q.w()) + " " + ShellWord(t.parent) + " " +
+         ShellWord(t.child);
 }
 
 YAML::Node ExportsDocument(const std::vector<ExportedTransform>& transforms) {

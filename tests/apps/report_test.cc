@@ -251,6 +251,23 @@ TEST(ReportModel, ASigmaTheJackknifeDisputesIsCheck) {
   EXPECT_NE(std::find(m.verdict.reasons.begin(), m.verdict.reasons.end(), "sigmas: " + line), m.verdict.reasons.end());
 }
 
+// A degenerate solution (sigmas the size of the scene: every feature on one
+// pixel gave 5-88 m) is "Unusable", never "Good".
+TEST(ReportModel, AStationTheDataDoNotLocateIsUnusable) {
+  const Scene& s = Corridor();
+  auto u = AnalyzeUncertainty(s.sim.dataset, s.run.refine, s.options, UncertaintyOptions());
+  ASSERT_TRUE(u.ok()) << u.message();
+  ReportInput in = Input(s);
+  in.uncertainty = &*u;
+  ASSERT_NE(Model(in).verdict.level, VerdictLevel::kUnusable) << Model(in).verdict.headline;
+  ASSERT_TRUE(u->stations[2].planar);
+  u->stations[2].planar_sigma = Eigen::Vector3d(5.0, 4.0, 0.3);
+  const ReportModel m = Model(in);
+  EXPECT_EQ(m.verdict.level, VerdictLevel::kUnusable) << m.verdict.headline;
+  EXPECT_NE(m.verdict.headline.find("station 2's position sigma 6.4"), std::string::npos) << m.verdict.headline;
+  EXPECT_NE(m.verdict.headline.find("the data do not locate it"), std::string::npos) << m.verdict.headline;
+}
+
 TEST(ReportModel, ADisplacedImageIsNamed) {
   const Scene& s = Corridor();
   constexpr int kSpoiled = 4;

@@ -120,6 +120,31 @@ TEST(RobotContract, RoundedRotationsAreRepairedWithOneWarning) {
   EXPECT_LT(RotationAngleBetween(got.rotation, pose.rotation), 1e-4);
 }
 
+// Frame names reach exported shell lines and URDF: only ROS names pass, and
+// four different ones.
+TEST(RobotContract, FrameNamesAreRosNamesAndDifferent) {
+  for (const char* bad : {"\"a; touch /tmp/x\"", "\"$(id)\"", "\"two words\"", "\"line\\nbreak\"", "\"9lives\"",
+                          "\"camera-link\"", "\"caf\\u00e9\""}) {
+    TempDir tmp;
+    tmp.Write("dataset.yaml", DatasetText(std::string("  frames: {base: ") + bad + "}\n" + kNoArm,
+                                          "    base_from_hand: {quaternion_wxyz: [1, 0, 0, 0], translation: [0, 0, 1]}\n"));
+    auto d = ReadDataset(tmp.path());
+    ASSERT_FALSE(d.ok()) << bad;
+    EXPECT_NE(d.message().find("robot.frames.base"), std::string::npos) << d.message();
+    EXPECT_NE(d.message().find("not a ROS frame name"), std::string::npos) << d.message();
+  }
+  TempDir tmp;
+  tmp.Write("dataset.yaml", DatasetText("  frames: {base: /world, hand: tool0, camera: tool0}\n" + kNoArm,
+                                        "    base_from_hand: {quaternion_wxyz: [1, 0, 0, 0], translation: [0, 0, 1]}\n"));
+  auto d = ReadDataset(tmp.path());
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.message().find("'tool0' names two frames (hand and camera)"), std::string::npos) << d.message();
+  EXPECT_TRUE(ValidFrameName("/robot_1/base_link"));
+  EXPECT_TRUE(ValidFrameName("_private"));
+  EXPECT_FALSE(ValidFrameName(""));
+  EXPECT_FALSE(ValidFrameName(std::string(256, 'a')));
+}
+
 TEST(RobotContract, SetupAndFramesRoundTrip) {
   TempDir tmp;
   tmp.Write("dataset.yaml",

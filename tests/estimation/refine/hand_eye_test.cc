@@ -223,8 +223,9 @@ TEST(Exports, EveryFormReadsBack) {
           ros2 >> v[k++];
         }
       }
-      EXPECT_EQ(parent, exports[i].parent);
-      EXPECT_EQ(child, exports[i].child);
+      // The names are quoted for the shell.
+      EXPECT_EQ(parent, "'" + exports[i].parent + "'");
+      EXPECT_EQ(child, "'" + exports[i].child + "'");
       ExpectSame(Rigid3d(Eigen::Quaterniond(v[6], v[3], v[4], v[5]), Eigen::Vector3d(v[0], v[1], v[2])), want,
                  "ros2 static_transform_publisher");
       std::istringstream ros1(n["ros1_static_transform_publisher"].as<std::string>());
