@@ -18,6 +18,7 @@
 #include "apps/common/report_overlay.h"
 #include "apps/common/report_scene.h"
 #include "estimation/dataset/dataset_io.h"
+#include "estimation/dataset/strict_number.h"
 #include "estimation/detection/image_file.h"
 
 namespace activecal::app {
@@ -36,18 +37,18 @@ std::string Fixed(double v, int digits) { return FormatFixed(v, digits); }
 void MarkdownSummary(const ReportInput& in, const ReportModel& m, std::ostringstream& md) {
   const Dataset& d = *in.dataset;
   const RefineSummary& s = in.refined->summary;
-  md << "# Calibration report: " << m.name << "\n\n"
-     << "**Verdict: " << m.verdict.headline << "**\n\n";
-  for (const std::string& r : m.verdict.reasons) md << "- " << r << "\n";
+  md << "# Calibration report: " << MarkdownText(m.name) << "\n\n"
+     << "**Verdict: " << MarkdownText(m.verdict.headline) << "**\n\n";
+  for (const std::string& r : m.verdict.reasons) md << "- " << MarkdownText(r) << "\n";
   if (!m.verdict.reasons.empty()) md << "\n";
   md << "The same report as one page: [report.html](report.html).\n\n"
-     << "- dataset: `" << in.dataset_dir << "`\n"
+     << "- dataset: `" << MarkdownCode(in.dataset_dir) << "`\n"
      << "- " << d.stations.size() << " stations, " << d.observations.size() << " observations, base "
      << (m.planar ? "planar" : "spatial") << "\n";
   if (in.images_total > 0)
     md << "- images: " << in.images_total << ", target found in " << in.images_total - in.images_left_out << ", "
        << in.images_left_out << " left out\n";
-  for (const std::string& l : in.left_out) md << "  - " << l << "\n";
+  for (const std::string& l : in.left_out) md << "  - " << MarkdownText(l) << "\n";
   md << "- closed form: " << in.closed_method << "; reprojection RMS " << Fixed(in.closed_rms_px, 3) << " px\n"
      << "- refined (from seed `" << in.refined->seed << "`): reprojection RMS " << Fixed(s.reprojection_rms_px, 3)
      << " px (sigma_px " << Fixed(m.sigma_px, 3) << "), " << s.iterations << " iterations, "
@@ -55,7 +56,7 @@ void MarkdownSummary(const ReportInput& in, const ReportModel& m, std::ostringst
      << "- Jacobian rank " << in.refined->observability.information.rank << " of "
      << in.refined->observability.information.num_columns << ", condition "
      << Fixed(in.refined->observability.information.condition, 1) << "\n";
-  if (!s.covariance_message.empty()) md << "- covariance: " << s.covariance_message << "\n";
+  if (!s.covariance_message.empty()) md << "- covariance: " << MarkdownText(s.covariance_message) << "\n";
 }
 
 void MarkdownStations(const ReportModel& m, bool truth, std::ostringstream& md) {
@@ -153,8 +154,8 @@ std::string Markdown(const ReportInput& in, const ReportModel& m, const std::vec
   md << "3-D scene for any viewer: [cameras.ply](cameras.ply)\n";
   if (!warnings.empty() || !m.warnings.empty()) {
     md << "\n## Warnings\n\n";
-    for (const std::string& w : m.warnings) md << "- " << w << "\n";
-    for (const std::string& w : warnings) md << "- " << w << "\n";
+    for (const std::string& w : m.warnings) md << "- " << MarkdownText(w) << "\n";
+    for (const std::string& w : warnings) md << "- " << MarkdownText(w) << "\n";
   }
   return md.str();
 }

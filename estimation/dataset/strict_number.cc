@@ -1,5 +1,7 @@
 #include "estimation/dataset/strict_number.h"
 
+#include <string_view>
+
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -140,6 +142,54 @@ std::string PrintableValue(const std::string& value, size_t max_shown) {
   }
   if (i < value.size()) out += "...";
   return out;
+}
+
+namespace {
+
+// Valid UTF-8 with control characters, line breaks and bad bytes replaced;
+// `escape` writes an ASCII character.
+template <typename Escape>
+std::string InertText(const std::string& value, Escape escape) {
+  std::string out;
+  for (size_t i = 0; i < value.size();) {
+    const unsigned char c = static_cast<unsigned char>(value[i]);
+    if (c == '\n' || c == '\r' || c == '\t') {
+      out += ' ';
+      ++i;
+    } else if (c < 0x20 || c == 0x7f) {
+      out += '?';
+      ++i;
+    } else if (c < 0x80) {
+      escape(static_cast<char>(c), &out);
+      ++i;
+    } else if (const size_t n = Utf8Length(value, i); n > 0) {
+      out += value.substr(i, n);
+      i += n;
+    } else {
+      out += '?';
+      ++i;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string MarkdownText(const std::string& value) {
+  return InertText(value, [](char c, std::string* out) {
+    if (c == '&') {
+      *out += "&amp;";
+    } else if (std::string_view("\\`*_[]<>|#").find(c) != std::string_view::npos) {
+      *out += '\\';
+      *out += c;
+    } else {
+      *out += c;
+    }
+  });
+}
+
+std::string MarkdownCode(const std::string& value) {
+  return InertText(value, [](char c, std::string* out) { *out += c == '`' ? '?' : c; });
 }
 
 std::string NumberSyntaxMessage(NumberSyntax syntax, const std::string& text, const char* what) {

@@ -37,6 +37,16 @@ NumberSyntax ParseDecimalInteger(const std::string& text, int64_t* value);
 // not break a program's one-line messages).
 std::string PrintableValue(const std::string& value, size_t max_shown = 40);
 
+// `value` as inert Markdown text (report.md): valid UTF-8 kept, other bytes
+// and control characters as '?', line breaks as spaces, and the characters
+// Markdown or HTML would read as markup (\ ` * _ [ ] < > | # and &)
+// escaped, so that a dataset's names and messages render as written and
+// never as links, tables, HTML or code.
+std::string MarkdownText(const std::string& value);
+// The same for inside a code span (`...`): no escapes there, so a backtick
+// becomes '?'.
+std::string MarkdownCode(const std::string& value);
+
 // Why `text` was refused, for messages: "not a number: '0x1A'", "a leading
 // zero is ambiguous (octal in YAML 1.1): '0640'", ... `what` is "number" or
 // "integer".

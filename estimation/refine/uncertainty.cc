@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 #include <ceres/covariance.h>
 
+#include "estimation/dataset/strict_number.h"
 #include "estimation/refine/covariance.h"
 #include "estimation/refine/problem.h"
 #include "kinematics/urdf_chain.h"
@@ -673,13 +674,13 @@ std::string UncertaintyMarkdown(const UncertaintySummary& s, const Dataset& data
        << (n.robot_estimated ? "estimated beside the pixel noise (variance components)" : "as given")
        << "; the sigmas below hold at both.\n\n";
   } else if (!n.robot_message.empty()) {
-    md << "Robot noise not modelled: " << n.robot_message << ".\n\n";
+    md << "Robot noise not modelled: " << MarkdownText(n.robot_message) << ".\n\n";
   }
   if (s.has_resampled) {
     md << "Sigmas checked by leaving one of " << s.resampled_views
        << " views out at a time (jackknife, one Gauss-Newton step from the solution).\n\n";
   }
-  if (!s.has_covariance) md << "No covariance: " << s.covariance_message << "\n\n";
+  if (!s.has_covariance) md << "No covariance: " << MarkdownText(s.covariance_message) << "\n\n";
   md << "| intrinsic | value | sigma | unit |\n| --- | --- | --- | --- |\n";
   md.precision(6);
   for (const ParameterSigma& p : s.intrinsics) {
@@ -730,9 +731,9 @@ std::string UncertaintyMarkdown(const UncertaintySummary& s, const Dataset& data
         "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
   md.precision(3);
   for (const ImageResidual& r : s.images) {
-    md << "| " << r.observation << " | " << (r.image.empty() ? "-" : r.image) << " | " << r.features << " | "
+    md << "| " << r.observation << " | " << (r.image.empty() ? "-" : MarkdownText(r.image)) << " | " << r.features << " | "
        << r.rms_px << " | " << r.worst_px << " | " << r.worst_feature << " | " << r.outliers << " | "
-       << (r.flagged ? r.why : "") << " |\n";
+       << (r.flagged ? MarkdownText(r.why) : "") << " |\n";
   }
   return md.str();
 }

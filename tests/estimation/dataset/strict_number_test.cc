@@ -72,5 +72,17 @@ TEST(StrictNumber, MessagesAreOneLineWhateverTheBytes) {
   EXPECT_EQ(PrintableValue("a\xc3"), "a?");                // a cut sequence does not
 }
 
+// report.md: a dataset's names render as written, never as markup, and
+// the file stays valid UTF-8.
+TEST(StrictNumber, MarkdownTextIsInert) {
+  EXPECT_EQ(MarkdownText("images/000.png"), "images/000.png");
+  EXPECT_EQ(MarkdownText("<script>x</script>"), "\\<script\\>x\\</script\\>");
+  EXPECT_EQ(MarkdownText("[a](http://x)"), "\\[a\\](http://x)");
+  EXPECT_EQ(MarkdownText("a|b`c*d_e#f&g"), "a\\|b\\`c\\*d\\_e\\#f&amp;g");
+  EXPECT_EQ(MarkdownText("two\nlines\r\x01"), "two lines ?");
+  EXPECT_EQ(MarkdownText("caf\xc3\xa9 \xff\x85"), "caf\xc3\xa9 ??");  // UTF-8 kept, stray bytes not
+  EXPECT_EQ(MarkdownCode("a`b\nc"), "a?b c");
+}
+
 }  // namespace
 }  // namespace activecal
