@@ -276,8 +276,10 @@ StatusOr<std::string> OutputTransaction::StageFolder(const std::string& path_in)
 Status OutputTransaction::Commit() {
   if (done_) return Status::Error("the outputs are already committed");
   if (Interrupted()) return Status::Error("interrupted");
-  // Every file to rename, in order: (staged, final).
+  // Every file to rename, in order: (staged, final), and the output folder
+  // each lies under (empty for a file staged on its own).
   std::vector<std::pair<std::string, std::string>> files;
+  std::vector<std::string> under;
   std::set<std::string> own;  // staged paths of the files staged on their own
   for (const Entry& e : entries_) {
     if (!e.folder) own.insert(e.staged);
@@ -285,6 +287,7 @@ Status OutputTransaction::Commit() {
   for (const Entry& e : entries_) {
     if (!e.folder) {
       files.emplace_back(e.staged, e.final_path);
+      under.emplace_back();
       continue;
     }
     std::vector<std::string> found;
@@ -305,13 +308,25 @@ Status OutputTransaction::Commit() {
       if (other) continue;
       const std::string relative = fs::path(f).lexically_relative(e.staged).string();
       files.emplace_back(f, (fs::path(e.final_path) / relative).string());
+      under.push_back(e.final_path);
     }
   }
   // Checks before the first rename.
   std::set<std::string> finals;
-  for (const auto& [staged, final_path] : files) {
+  for (size_t k = 0; k < files.size(); ++k) {
+    const auto& [staged, final_path] = files[k];
     if (Interrupted()) return Status::Error("interrupted");
     struct stat st;
+    // No folder under an output folder may be a symbolic link: a rename
+    // through one writes wherever it points (a link planted at
+    // report/overlays).
+    if (!under[k].empty()) {
+      for (fs::path folder = fs::path(final_path).parent_path(); folder.string().size() > under[k].size();
+           folder = folder.parent_path()) {
+        if (::lstat(folder.c_str(), &st) == 0 && S_ISLNK(st.st_mode))
+          return Status::Error(folder.string() + ": is a symbolic link; refusing to write through it (remove it)");
+      }
+    }
     if (::lstat(staged.c_str(), &st) != 0) return Status::Error(final_path + ": was not written");
     if (!S_ISREG(st.st_mode)) return Status::Error(final_path + ": was not written as a regular file");
     if (!finals.insert(final_path).second) return Status::Error(final_path + ": written twice by this run");
