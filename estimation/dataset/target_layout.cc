@@ -38,9 +38,11 @@ StatusOr<TargetDescription> ParseTarget(const YAML::Node& node, const std::strin
 
 Status ValidateTarget(const TargetDescription& t) {
   if (t.type == TargetType::kIrl2001) return Status::Ok();
-  const int min_count = t.type == TargetType::kChessboard || t.type == TargetType::kCircleGrid ? 2
-                        : t.type == TargetType::kCharuco                                      ? 3
-                                                                                              : 1;
+  // A chessboard of fewer than 3 inner corners a side is refused by
+  // OpenCV's detectors (an uncaught cv::Exception), so here first.
+  const int min_count = t.type == TargetType::kChessboard || t.type == TargetType::kCharuco ? 3
+                        : t.type == TargetType::kCircleGrid                                ? 2
+                                                                                           : 1;
   if (t.rows < min_count || t.cols < min_count) {
     std::ostringstream s;
     s << "rows and cols must be at least " << min_count << " for a " << TargetTypeName(t.type);

@@ -1,11 +1,13 @@
 #include "estimation/detection/folder_import.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <regex>
 #include <sstream>
 
@@ -195,6 +197,15 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
   Camera camera;
   if (options.intrinsics) {
     camera = *options.intrinsics;
+    // A camera file made for another resolution (camera_info's
+    // image_width / image_height, FileStorage's) does not describe these
+    // images: refused rather than used.
+    if (camera.width > 0 && camera.height > 0 && (camera.width != size.width || camera.height != size.height)) {
+      std::ostringstream s;
+      s << "the intrinsics are for " << camera.width << "x" << camera.height << " images, these are " << size.width
+        << "x" << size.height << " (a camera file for another resolution or binning)";
+      return Status::Error(s.str());
+    }
   } else {
     camera.focal_length = size.width;
     camera.cx = 0.5 * (size.width - 1);
@@ -424,61 +435,79 @@ StatusOr<FolderImportResult> ImportIndustrialCalibration(const std::string& cal_
 }
 
 StatusOr<Camera> ReadIntrinsicsFile(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) return Status::Error(path + ": intrinsics file not found");
+  // Through the input guard like every file a program reads: a regular
+  // file within the camera file limit (no FIFO, device or /proc file).
+  const StatusOr<std::string> bytes = ReadInputFile(path, InputKind::kCameraFile);
+  if (!bytes.ok()) return Status::Error(path + ": " + bytes.message());
   cv::Mat k, dist;
   int width = 0, height = 0;
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (fs.isOpened()) {
-      fs["camera_matrix"] >> k;
-      fs["distortion_coefficients"] >> dist;
-      if (!fs["image_width"].empty()) fs["image_width"] >> width;
-      if (!fs["image_height"].empty()) fs["image_height"] >> height;
-    }
-  } catch (const cv::Exception&) {
-    k.release();  // not FileStorage: ROS camera_info below
-  }
-  if (k.empty()) {
-    // ViSP's camera XML (vpXmlParserCamera): px, py, u0, v0 and kud (its
-    // distorted model's k1).
-    std::ifstream in(path);
-    std::stringstream text;
-    text << in.rdbuf();
-    const std::string xml = text.str();
-    const auto tag = [&xml](const std::string& name) -> std::optional<double> {
-      const std::regex re("<" + name + R"(>\s*([-+0-9.eE]+)\s*</)" + name + ">");
-      std::smatch m;
-      if (!std::regex_search(xml, m, re)) return std::nullopt;
-      double v = 0.0;
-      std::istringstream number(m[1].str());
-      if (!(number >> v) || !std::isfinite(v)) return std::nullopt;
-      return v;
-    };
-    const auto px = tag("px"), py = tag("py"), u0 = tag("u0"), v0 = tag("v0"), kud = tag("kud");
-    if (px && py && u0 && v0) {
-      k = (cv::Mat_<double>(3, 3) << *px, 0, *u0, 0, *py, *v0, 0, 0, 1);
-      dist = (cv::Mat_<double>(1, 5) << kud.value_or(0.0), 0, 0, 0, 0);
+  const bool xml = bytes->find("<?xml") != std::string::npos || bytes->find("<px>") != std::string::npos;
+  if (xml && bytes->find("opencv_storage") == std::string::npos) {
+    auto visp = VispCameraXml(path, *bytes);
+    if (!visp.ok()) return visp.status();
+    if (*visp) {
+      const std::array<double, 5>& v = **visp;
+      k = (cv::Mat_<double>(3, 3) << v[0], 0, v[2], 0, v[1], v[3], 0, 0, 1);
+      dist = (cv::Mat_<double>(1, 5) << v[4], 0, 0, 0, 0);
     }
   }
-  if (k.empty()) {
-    // ROS camera_info YAML: camera_matrix: {rows: 3, cols: 3, data: [...]}.
+  if (k.empty() && bytes->find("distortion_model") == std::string::npos) {
+    // OpenCV FileStorage (cv::calibrateCamera's, our *_camera.yml), from
+    // memory: the bytes already read.
     try {
-      const YAML::Node root = YAML::LoadFile(path);
-      if (!root.IsMap()) return Status::Error(path + ": not a camera file (OpenCV FileStorage, ROS camera_info YAML or ViSP XML)");
-      const YAML::Node km = root["camera_matrix"]["data"];
-      if (km && km.IsSequence() && km.size() == 9) {
-        k = cv::Mat(3, 3, CV_64F);
-        for (int i = 0; i < 9; ++i) k.at<double>(i / 3, i % 3) = km[i].as<double>();
-        const YAML::Node dm = root["distortion_coefficients"]["data"];
-        if (dm && dm.IsSequence()) {
-          dist = cv::Mat(1, static_cast<int>(dm.size()), CV_64F);
-          for (size_t i = 0; i < dm.size(); ++i) dist.at<double>(0, static_cast<int>(i)) = dm[i].as<double>();
-        }
+      cv::FileStorage fs(*bytes, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+      if (fs.isOpened()) {
+        fs["camera_matrix"] >> k;
+        fs["distortion_coefficients"] >> dist;
+        if (!fs["image_width"].empty()) fs["image_width"] >> width;
+        if (!fs["image_height"].empty()) fs["image_height"] >> height;
       }
-    } catch (const YAML::Exception& e) {
-      return Status::Error(path + ": neither OpenCV FileStorage nor ROS camera_info YAML (" + e.msg + ")");
+    } catch (const cv::Exception&) {
+      k.release();  // not FileStorage: ROS camera_info below
     }
+  }
+  if (k.empty()) {
+    // ROS camera_info YAML: camera_matrix: {rows: 3, cols: 3, data: [...]},
+    // through the project's YAML reader (duplicate keys, aliases, strict
+    // numbers; every exception turned into one message).
+    struct Info {
+      std::vector<double> k, d;
+      int width = 0, height = 0;
+    };
+    const auto info = yaml::Guarded<Info>(path, [&]() -> Info {
+      const yaml::Node r = yaml::ParseDocument(*bytes, path);
+      if (!r.IsMap()) yaml::Fail("", "not a camera file (OpenCV FileStorage, ROS camera_info YAML or ViSP XML)");
+      Info out;
+      if (const yaml::Node model = r.Optional("distortion_model")) {
+        const std::string name = model.String();
+        // Only the pinhole models whose coefficients are OpenCV's k1, k2,
+        // p1, p2, k3 (rational_polynomial's k4-k6 must then be 0 below).
+        if (name != "plumb_bob" && name != "rational_polynomial")
+          yaml::Fail("distortion_model", "'" + PrintableValue(name) +
+                                             "' is not supported (plumb_bob or rational_polynomial; an equidistant "
+                                             "or fisheye lens's k1-k4 are not k1, k2, p1, p2)");
+      }
+      if (const yaml::Node w = r.Optional("image_width")) out.width = w.Integer();
+      if (const yaml::Node h = r.Optional("image_height")) out.height = h.Integer();
+      const yaml::Node km = r.Required("camera_matrix");
+      km.RequireMap();
+      const Eigen::VectorXd data = km.Required("data").Numbers(9, "a 3 x 3 matrix");
+      out.k.assign(data.data(), data.data() + 9);
+      if (const yaml::Node dm = r.Optional("distortion_coefficients")) {
+        dm.RequireMap();
+        out.d = dm.Required("data").NumberList();
+      }
+      return out;
+    });
+    if (!info.ok()) return info.status();
+    k = cv::Mat(3, 3, CV_64F);
+    for (int i = 0; i < 9; ++i) k.at<double>(i / 3, i % 3) = info->k[i];
+    if (!info->d.empty()) {
+      dist = cv::Mat(1, static_cast<int>(info->d.size()), CV_64F);
+      for (size_t i = 0; i < info->d.size(); ++i) dist.at<double>(0, static_cast<int>(i)) = info->d[i];
+    }
+    width = info->width;
+    height = info->height;
   }
   if (k.empty() || k.rows != 3 || k.cols != 3) {
     return Status::Error(path + ": no 3x3 camera_matrix (OpenCV FileStorage, ROS camera_info YAML or ViSP XML)");

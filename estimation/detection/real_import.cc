@@ -66,6 +66,47 @@ TargetDescription RealSourceTarget(RealSource source) {
   return t;
 }
 
+// ViSP's camera XML (vpXmlParserCamera) read as XML, not by pattern: the
+// comments dropped, exactly one <camera> element, and in it each of px, py,
+// u0, v0 (and kud, its distorted model's k1) at most once with a strict
+// decimal number. std::regex is not used on input (its recursion overflows
+// the stack on a long number).
+StatusOr<std::optional<std::array<double, 5>>> VispCameraXml(const std::string& path, std::string xml) {
+  for (size_t open = xml.find("<!--"); open != std::string::npos; open = xml.find("<!--", open)) {
+    const size_t close = xml.find("-->", open + 4);
+    if (close == std::string::npos) return Status::Error(path + ": an XML comment is not closed");
+    xml.erase(open, close + 3 - open);
+  }
+  const auto count = [&xml](const std::string& what) {
+    size_t n = 0;
+    for (size_t at = xml.find(what); at != std::string::npos; at = xml.find(what, at + 1)) ++n;
+    return n;
+  };
+  if (count("<px>") == 0) return std::optional<std::array<double, 5>>();
+  if (count("<camera>") > 1)
+    return Status::Error(path + ": " + std::to_string(count("<camera>")) +
+                         " camera models in one file; keep the one for these images");
+  std::array<double, 5> v = {0, 0, 0, 0, 0};
+  const char* names[5] = {"px", "py", "u0", "v0", "kud"};
+  for (int i = 0; i < 5; ++i) {
+    const std::string open = std::string("<") + names[i] + ">", close = std::string("</") + names[i] + ">";
+    const size_t n = count(open);
+    if (n == 0 && i == 4) break;  // no distortion given
+    if (n != 1) return Status::Error(path + ": <" + names[i] + "> " + (n ? "given " + std::to_string(n) + " times" : "missing"));
+    const size_t start = xml.find(open) + open.size(), end = xml.find(close, start);
+    if (end == std::string::npos) return Status::Error(path + ": <" + names[i] + "> is not closed");
+    std::string text = xml.substr(start, end - start);
+    const size_t first = text.find_first_not_of(" \t\r\n"), last = text.find_last_not_of(" \t\r\n");
+    text = first == std::string::npos ? "" : text.substr(first, last - first + 1);
+    double value = 0.0;
+    if (const NumberSyntax syntax = ParseDecimalNumber(text, &value); syntax != NumberSyntax::kOk)
+      return Status::Error(path + ": <" + names[i] + ">: " + NumberSyntaxMessage(syntax, text, "number"));
+    v[i] = value;
+  }
+  return std::optional<std::array<double, 5>>(v);
+}
+
+
 namespace {
 
 // One image and its robot pose (if any), before detection.
@@ -186,38 +227,26 @@ StatusOr<std::vector<RawView>> ReadVispEyeInHand(const fs::path& dir, std::vecto
   return views;
 }
 
-// px, py, u0, v0, kud from ViSP's franka_camera.xml; nullopt when the file
-// is absent or lacks one of px, py, u0, v0. A value that is not a finite
-// decimal number (<px>e</px>, <px>1e999</px>), or a focal length that is not
-// positive, is an error naming the file and the tag.
+// px, py, u0, v0, kud from ViSP's franka_camera.xml (VispCameraXml);
+// nullopt when the file is absent or has no <px>. A focal length that is not
+// positive is an error naming the file and the tag.
 StatusOr<std::optional<Camera>> ReadVispCamera(const fs::path& file) {
   std::error_code ec;
   if (!fs::exists(file, ec)) return std::optional<Camera>();
   Status status;
   const std::string text = ReadText(file, InputKind::kCameraFile, &status);
   if (!status.ok()) return status;
-  Status bad;
-  const auto tag = [&](const std::string& name) -> std::optional<double> {
-    const std::regex re("<" + name + R"(>\s*([^<]*?)\s*</)" + name + ">");
-    std::smatch m;
-    if (!std::regex_search(text, m, re)) return std::nullopt;
-    double v = 0.0;
-    const NumberSyntax syntax = ParseDecimalNumber(m[1].str(), &v);
-    if (syntax != NumberSyntax::kOk && bad.ok()) {
-      bad = Status::Error(file.string() + ": <" + name + ">: " + NumberSyntaxMessage(syntax, m[1].str(), "number"));
-    }
-    return v;
-  };
-  const auto px = tag("px"), py = tag("py"), u0 = tag("u0"), v0 = tag("v0"), kud = tag("kud");
-  if (!bad.ok()) return bad;
-  if (!px || !py || !u0 || !v0) return std::optional<Camera>();
-  if (!(*px > 0.0) || !(*py > 0.0)) return Status::Error(file.string() + ": <px>, <py>: must be positive");
+  auto values = VispCameraXml(file.string(), text);
+  if (!values.ok()) return values.status();
+  if (!*values) return std::optional<Camera>();
+  const auto [px, py, u0, v0, kud] = **values;
+  if (!(px > 0.0) || !(py > 0.0)) return Status::Error(file.string() + ": <px>, <py>: must be positive");
   Camera c;
-  c.focal_length = *py;  // pitch 1: f in pixels, S = px / py
-  c.scale_x = *px / *py;
-  c.cx = *u0;
-  c.cy = *v0;
-  c.distortion = {kud.value_or(0.0), 0.0, 0.0, 0.0, 0.0};
+  c.focal_length = py;  // pitch 1: f in pixels, S = px / py
+  c.scale_x = px / py;
+  c.cx = u0;
+  c.cy = v0;
+  c.distortion = {kud, 0.0, 0.0, 0.0, 0.0};
   return std::optional<Camera>(c);
 }
 

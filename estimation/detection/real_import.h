@@ -45,7 +45,9 @@
 #ifndef ACTIVECAL_ESTIMATION_DETECTION_REAL_IMPORT_H_
 #define ACTIVECAL_ESTIMATION_DETECTION_REAL_IMPORT_H_
 
+#include <array>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -99,6 +101,13 @@ struct RealImportResult {
   std::vector<std::string> warnings;  // one per image left out, and others
   std::vector<std::string> image_files;  // absolute paths, in observation order
 };
+
+// ViSP's camera XML (vpXmlParserCamera) read as XML, not by pattern: the
+// comments dropped, at most one <camera> element, px, py, u0, v0 (and kud,
+// its distorted model's k1, else 0) each once with a strict decimal number.
+// nullopt when the text has no <px>; an error naming `path` and the tag
+// otherwise.
+StatusOr<std::optional<std::array<double, 5>>> VispCameraXml(const std::string& path, std::string xml);
 
 // RealImportOptions::disambiguate_symmetric_boards for any import: reverses
 // the corner order of the views whose rotation relative to the first view
