@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "estimation/dataset/strict_number.h"
+
 namespace activecal::app {
 namespace {
 
@@ -389,7 +391,9 @@ void Details(const HtmlPage& p, std::ostringstream& h) {
 
 }  // namespace
 
-std::string HtmlEscape(const std::string& s) {
+std::string HtmlEscape(const std::string& raw) {
+  // The page is UTF-8 (its meta charset): bytes that are not, '?'.
+  const std::string s = ValidUtf8(raw);
   std::string out;
   out.reserve(s.size());
   for (char c : s) {

@@ -192,6 +192,25 @@ std::string MarkdownCode(const std::string& value) {
   return InertText(value, [](char c, std::string* out) { *out += c == '`' ? '?' : c; });
 }
 
+std::string ValidUtf8(const std::string& value) {
+  std::string out;
+  out.reserve(value.size());
+  for (size_t i = 0; i < value.size();) {
+    const unsigned char c = static_cast<unsigned char>(value[i]);
+    if (c < 0x80) {
+      out += static_cast<char>(c);
+      ++i;
+    } else if (const size_t n = Utf8Length(value, i); n > 0) {
+      out += value.substr(i, n);
+      i += n;
+    } else {
+      out += '?';
+      ++i;
+    }
+  }
+  return out;
+}
+
 std::string NumberSyntaxMessage(NumberSyntax syntax, const std::string& text, const char* what) {
   const std::string quoted = "'" + PrintableValue(text) + "'";
   switch (syntax) {

@@ -46,6 +46,10 @@ std::string MarkdownText(const std::string& value);
 // The same for inside a code span (`...`): no escapes there, so a backtick
 // becomes '?'.
 std::string MarkdownCode(const std::string& value);
+// `value` with every byte that is not part of a valid UTF-8 character
+// replaced by '?' (YAML's \N and \_ escapes decode to lone bytes 0x85 and
+// 0xA0; a Latin-1 name): what a page or file in UTF-8 may contain.
+std::string ValidUtf8(const std::string& value);
 
 // Why `text` was refused, for messages: "not a number: '0x1A'", "a leading
 // zero is ambiguous (octal in YAML 1.1): '0640'", ... `what` is "number" or
