@@ -226,8 +226,8 @@ StatusOr<std::optional<GroundTruth>> ReadTruth(const Dataset& dataset) {
 }
 
 // What stdout says about the run, before the report's and the files' lines.
-std::string RunSummary(const Dataset& dataset, const std::optional<ImageDetectionSummary>& detections, const CalibrationRun& run,
-                       const CalibrationResult& result) {
+std::string RunSummary(const Dataset& dataset, const std::optional<ImageDetectionSummary>& detections,
+                       const CalibrationRun& run, const CalibrationResult& result) {
   const RefineSummary& summary = run.refine.summary;
   std::ostringstream out;
   if (detections) {
@@ -236,12 +236,12 @@ std::string RunSummary(const Dataset& dataset, const std::optional<ImageDetectio
         << detections->images_left_out << " left out)\n";
   }
   if (!dataset.left_out.empty())
-    out << "images left out at import: " << dataset.left_out.size() << " (the dataset's left_out; the report lists them)\n";
+    out << "images left out at import: " << dataset.left_out.size()
+        << " (the dataset's left_out; the report lists them)\n";
   out << result.closed_method << ": reprojection RMS " << result.closed_rms_px << " px\n"
       << "refinement started from seed '" << run.refine.seed << "'\n";
   if (!run.distortion_trial.empty()) out << "lens distortion: " << run.distortion_trial << "\n";
-  out
-      << "refined: reprojection RMS " << summary.reprojection_rms_px << " px, " << summary.iterations
+  out << "refined: reprojection RMS " << summary.reprojection_rms_px << " px, " << summary.iterations
       << " iterations, " << summary.solve_seconds << " s, " << summary.termination << ", "
       << summary.outliers.size() << " outliers\n";
   if (result.closed_errors && result.refined_errors) {
@@ -282,7 +282,8 @@ StatusOr<std::string> WriteReport(const Dataset& dataset, const CalibrationRun& 
       for (const Observation& o : dataset.observations) in.images_total += !o.image.empty();
     in.images_total += static_cast<int>(dataset.left_out.size());
     in.images_left_out += static_cast<int>(dataset.left_out.size());
-    for (const LeftOutImage& l : dataset.left_out) in.left_out.push_back(l.image + ": " + l.reason + " (left out at import)");
+    for (const LeftOutImage& l : dataset.left_out)
+      in.left_out.push_back(l.image + ": " + l.reason + " (left out at import)");
   }
   in.gnuplot = app::FindGnuplot();
   in.extra_markdown = extra_markdown;

@@ -322,14 +322,14 @@ void JudgeRun(const ReportInput& in, ReportModel* m) {
     for (RefineParameter p : r.fixed_by_observability) names += (names.empty() ? "" : ", ") + std::string(RefineParameterName(p));
     check.push_back("the data cannot determine " + names + ": held at the seed's values");
   }
-  // The jackknife disagreeing with the model's sigmas (uncertainty.h).
-  if (in.uncertainty)
-    for (const std::string& w : in.uncertainty->resampling_warnings) check.push_back("sigmas: " + w);
-  // Motion too weak for the hand-eye translation (motion_strength.h).
-  if (in.uncertainty)
-    for (const std::string& w : in.uncertainty->motion_warnings) check.push_back(w);
-  // The answer depends on the lens model by more than chance (calibration.h).
-  if (in.uncertainty && in.uncertainty->model_shift_included) check.push_back(in.uncertainty->model_shift_message);
+  if (const UncertaintySummary* u = in.uncertainty) {
+    // The jackknife disagreeing with the model's sigmas (uncertainty.h).
+    for (const std::string& w : u->resampling_warnings) check.push_back("sigmas: " + w);
+    // Motion too weak for the hand-eye translation (motion_strength.h).
+    for (const std::string& w : u->motion_warnings) check.push_back(w);
+    // The answer depends on the lens model by more than chance (calibration.h).
+    if (u->model_shift_included) check.push_back(u->model_shift_message);
+  }
   if (in.images_left_out > 0)
     check.push_back(std::to_string(in.images_left_out) + " of " + std::to_string(in.images_total) +
                     " images left out (the Images section lists each with why)");

@@ -144,23 +144,13 @@ std::string PrintableValue(const std::string& value, size_t max_shown) {
   return out;
 }
 
-namespace {
-
-// Valid UTF-8 with control characters, line breaks and bad bytes replaced;
-// `escape` writes an ASCII character.
-template <typename Escape>
-std::string InertText(const std::string& value, Escape escape) {
+std::string ValidUtf8(const std::string& value) {
   std::string out;
+  out.reserve(value.size());
   for (size_t i = 0; i < value.size();) {
     const unsigned char c = static_cast<unsigned char>(value[i]);
-    if (c == '\n' || c == '\r' || c == '\t') {
-      out += ' ';
-      ++i;
-    } else if (c < 0x20 || c == 0x7f) {
-      out += '?';
-      ++i;
-    } else if (c < 0x80) {
-      escape(static_cast<char>(c), &out);
+    if (c < 0x80) {
+      out += static_cast<char>(c);
       ++i;
     } else if (const size_t n = Utf8Length(value, i); n > 0) {
       out += value.substr(i, n);
@@ -168,6 +158,28 @@ std::string InertText(const std::string& value, Escape escape) {
     } else {
       out += '?';
       ++i;
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// ValidUtf8 with control characters as '?', line breaks and tabs as
+// spaces; `escape` writes every other ASCII character.
+template <typename Escape>
+std::string InertText(const std::string& value, Escape escape) {
+  std::string out;
+  for (const char ch : ValidUtf8(value)) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (c >= 0x80) {
+      out += ch;  // part of a valid UTF-8 character
+    } else if (c == '\n' || c == '\r' || c == '\t') {
+      out += ' ';
+    } else if (c < 0x20 || c == 0x7f) {
+      out += '?';
+    } else {
+      escape(ch, &out);
     }
   }
   return out;
@@ -190,25 +202,6 @@ std::string MarkdownText(const std::string& value) {
 
 std::string MarkdownCode(const std::string& value) {
   return InertText(value, [](char c, std::string* out) { *out += c == '`' ? '?' : c; });
-}
-
-std::string ValidUtf8(const std::string& value) {
-  std::string out;
-  out.reserve(value.size());
-  for (size_t i = 0; i < value.size();) {
-    const unsigned char c = static_cast<unsigned char>(value[i]);
-    if (c < 0x80) {
-      out += static_cast<char>(c);
-      ++i;
-    } else if (const size_t n = Utf8Length(value, i); n > 0) {
-      out += value.substr(i, n);
-      i += n;
-    } else {
-      out += '?';
-      ++i;
-    }
-  }
-  return out;
 }
 
 std::string NumberSyntaxMessage(NumberSyntax syntax, const std::string& text, const char* what) {

@@ -5,14 +5,11 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <optional>
-#include <regex>
 #include <sstream>
 
 #include <opencv2/core.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "estimation/dataset/dataset_io.h"
 #include "estimation/dataset/input_guard.h"
@@ -141,8 +138,13 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
   std::vector<TargetDetection> detections;
   std::vector<PosedImage> used;
   cv::Size size;
-  // The images left out with why: they travel in the dataset (left_out).
+  // The images left out with why: a warning each, and they travel in the
+  // dataset (left_out).
   std::vector<std::pair<std::string, std::string>> left_out;
+  const auto leave_out = [&](const std::string& file, const std::string& name, const std::string& why) {
+    result.warnings.push_back(name + ": " + why + ", left out");
+    left_out.emplace_back(file, why);
+  };
   for (const PosedImage& p : pairs) {
     const std::string name = fs::path(p.image).filename().string();
     // Through the input guard (a size limit before a byte is read) and the
@@ -150,8 +152,7 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
     StatusOr<std::string> bytes = ReadInputFile(p.image, InputKind::kImage);
     StatusOr<cv::Mat> decoded = bytes.ok() ? DecodeGreyImage(*bytes) : StatusOr<cv::Mat>(bytes.status());
     if (!decoded.ok()) {
-      result.warnings.push_back(name + ": " + decoded.message() + ", left out");
-      left_out.emplace_back(p.image, decoded.message());
+      leave_out(p.image, name, decoded.message());
       continue;
     }
     const cv::Mat& image = *decoded;
@@ -160,14 +161,12 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
       std::ostringstream why;
       why << "size " << image.cols << "x" << image.rows << " differs from the first image's " << size.width << "x"
           << size.height;
-      result.warnings.push_back(name + ": " + why.str() + ", left out");
-      left_out.emplace_back(p.image, why.str());
+      leave_out(p.image, name, why.str());
       continue;
     }
     auto det = DetectTarget(image, target, options.detect);
     if (!det.ok()) {
-      result.warnings.push_back(name + ": " + det.message() + ", left out");
-      left_out.emplace_back(p.image, det.message());
+      leave_out(p.image, name, det.message());
       continue;
     }
     detections.push_back(*det);

@@ -92,7 +92,8 @@ StatusOr<std::optional<std::array<double, 5>>> VispCameraXml(const std::string& 
     const std::string open = std::string("<") + names[i] + ">", close = std::string("</") + names[i] + ">";
     const size_t n = count(open);
     if (n == 0 && i == 4) break;  // no distortion given
-    if (n != 1) return Status::Error(path + ": <" + names[i] + "> " + (n ? "given " + std::to_string(n) + " times" : "missing"));
+    if (n != 1)
+      return Status::Error(path + ": <" + names[i] + "> " + (n ? "given " + std::to_string(n) + " times" : "missing"));
     const size_t start = xml.find(open) + open.size(), end = xml.find(close, start);
     if (end == std::string::npos) return Status::Error(path + ": <" + names[i] + "> is not closed");
     std::string text = xml.substr(start, end - start);
@@ -105,7 +106,6 @@ StatusOr<std::optional<std::array<double, 5>>> VispCameraXml(const std::string& 
   }
   return std::optional<std::array<double, 5>>(v);
 }
-
 
 namespace {
 
@@ -371,14 +371,18 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
   std::vector<TargetDetection> detections;
   std::vector<RawView> used;
   cv::Size size;
-  // The images left out with why: they travel in the dataset (left_out).
+  // The images left out with why: a warning each, and they travel in the
+  // dataset (left_out).
   std::vector<std::pair<std::string, std::string>> left_out;
+  const auto leave_out = [&](const std::string& file, const std::string& name, const std::string& why) {
+    result.warnings.push_back(name + ": " + why + ", left out");
+    left_out.emplace_back(file, why);
+  };
   for (const RawView& v : raw) {
     if (options.should_stop && options.should_stop()) return Status::Error("interrupted");
     const std::string name = PrintableValue(fs::path(v.file).filename().string(), 255);
     if (!fs::exists(v.file)) {
-      result.warnings.push_back(name + ": missing, left out");
-      left_out.emplace_back(v.file, "missing");
+      leave_out(v.file, name, "missing");
       continue;
     }
     // Through the input guard and the header check (image_file.h): a folder,
@@ -386,8 +390,7 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
     // it is decoded.
     const StatusOr<cv::Mat> read = ReadGreyImageFile(v.file);
     if (!read.ok()) {
-      result.warnings.push_back(name + ": " + read.message() + ", left out");
-      left_out.emplace_back(v.file, read.message());
+      leave_out(v.file, name, read.message());
       continue;
     }
     const cv::Mat& img = *read;
@@ -395,14 +398,12 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
     if (img.size() != size) {
       std::ostringstream why;
       why << "size " << img.cols << "x" << img.rows << " differs from " << size.width << "x" << size.height;
-      result.warnings.push_back(name + ": " + why.str() + ", left out");
-      left_out.emplace_back(v.file, why.str());
+      leave_out(v.file, name, why.str());
       continue;
     }
     auto det = DetectTarget(img, result.target, options.detect);
     if (!det.ok()) {
-      result.warnings.push_back(name + ": " + det.message() + ", left out");
-      left_out.emplace_back(v.file, det.message());
+      leave_out(v.file, name, det.message());
       continue;
     }
     detections.push_back(*det);

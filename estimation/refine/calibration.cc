@@ -124,6 +124,13 @@ double ChiSquareQuantile(int dof, double confidence) {
   return k * c * c * c;
 }
 
+// "p1, p2, k3" (or "p1,p2,k3" for a flag) of coefficient indices.
+std::string CoefficientNames(const std::vector<int>& coefficients, const char* separator = ", ") {
+  std::string out;
+  for (int k : coefficients) out += (out.empty() ? "" : separator) + std::string(DistortionCoefficientName(k));
+  return out;
+}
+
 // CalibrationOptions::distortion_trial on a finished run.
 void TryRicherDistortion(const Dataset& dataset, const CalibrationOptions& options, CalibrationRun* run) {
   RefineOptions richer = options.refine;
@@ -140,8 +147,7 @@ void TryRicherDistortion(const Dataset& dataset, const CalibrationOptions& optio
     tried.push_back(k);
   }
   if (tried.empty()) return;
-  std::string names;
-  for (int k : tried) names += (names.empty() ? "" : ", ") + std::string(DistortionCoefficientName(k));
+  std::string names = CoefficientNames(tried);
   // A robust loss makes the cost no sum of squares: no test.
   for (const LossSpec* l : {&richer.measurement.point_loss, &richer.measurement.segment_loss,
                             &richer.measurement.conic_loss}) {
@@ -182,9 +188,7 @@ void TryRicherDistortion(const Dataset& dataset, const CalibrationOptions& optio
       run->distortion_trial = names + " tried: the data cannot determine " + undetermined + ": held";
       return;
     }
-    names.clear();
-    for (int k : tried) names += (names.empty() ? "" : ", ") + std::string(DistortionCoefficientName(k));
-    names += " (" + undetermined + " undetermined, held)";
+    names = CoefficientNames(tried) + " (" + undetermined + " undetermined, held)";
   }
   if (!trial->summary.converged) {
     run->distortion_trial = names + " tried: the refinement did not converge: held";
@@ -209,20 +213,14 @@ void TryRicherDistortion(const Dataset& dataset, const CalibrationOptions& optio
     run->distortion_trial = names + " tried, not called for: " + buf + ": held";
     return;
   }
-  std::string list;
-  for (int k : tried) list += (list.empty() ? "" : ",") + std::string(DistortionCoefficientName(k));
   // The answer keeps the model asked for; the richer fit is the
   // alternative whose difference the sigmas take in (uncertainty.h).
   run->distortion_trial = names + " tried: the data call for them, " + std::string(buf) +
                           "; the answer keeps the lens model asked for and its sigmas include the difference "
-                          "(--free=" + list + " solves with them)";
+                          "(--free=" + CoefficientNames(tried, ",") + " solves with them)";
   run->lens_alternative = trial->summary.estimate;
   run->lens_alternative_name = names;
 }
-
-}  // namespace
-
-namespace {
 
 StatusOr<CalibrationRun> CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options) {
   const Status valid = options.Validate();

@@ -196,15 +196,8 @@ YAML::Node UncertaintyNode(const Dataset& dataset, const UncertaintySummary& u) 
     // The lens model's own uncertainty (uncertainty.h, model_alternative).
     YAML::Node lens;
     lens["alternative"] = u.model_alternative_name;
-    YAML::Node t(YAML::NodeType::Sequence), r(YAML::NodeType::Sequence);
-    for (int i = 0; i < 3; ++i) {
-      t.push_back(1e3 * u.hand_eye_shift_translation_m[i]);
-      r.push_back(kDegPerRad * u.hand_eye_shift_rotation_rad[i]);
-    }
-    t.SetStyle(YAML::EmitterStyle::Flow);
-    r.SetStyle(YAML::EmitterStyle::Flow);
-    lens["hand_eye_shift_mm"] = t;
-    lens["hand_eye_shift_deg"] = r;
+    lens["hand_eye_shift_mm"] = Mm(u.hand_eye_shift_translation_m);
+    lens["hand_eye_shift_deg"] = Deg(u.hand_eye_shift_rotation_rad);
     lens["sigmas_include_it"] = true;
     lens["message"] = u.model_shift_message;
     n["lens_model"] = lens;
@@ -215,16 +208,12 @@ YAML::Node UncertaintyNode(const Dataset& dataset, const UncertaintySummary& u) 
     motion["pairs"] = u.motion.pairs;
     motion["max_relative_rotation_deg"] = kDegPerRad * u.motion.max_relative_rad;
     motion["median_relative_rotation_deg"] = kDegPerRad * u.motion.median_relative_rad;
-    YAML::Node effective(YAML::NodeType::Sequence), directions(YAML::NodeType::Sequence);
+    motion["effective_rotation_deg"] = Deg(u.motion.effective_rad);
+    YAML::Node directions(YAML::NodeType::Sequence);
     for (int k = 0; k < 3; ++k) {
-      effective.push_back(kDegPerRad * u.motion.effective_rad[k]);
-      YAML::Node d(YAML::NodeType::Sequence);
-      for (int i = 0; i < 3; ++i) d.push_back(u.motion.directions(i, k));
-      d.SetStyle(YAML::EmitterStyle::Flow);
-      directions.push_back(d);
+      const Eigen::Vector3d d = u.motion.directions.col(k);
+      directions.push_back(VectorNode({d.x(), d.y(), d.z()}));
     }
-    effective.SetStyle(YAML::EmitterStyle::Flow);
-    motion["effective_rotation_deg"] = effective;
     motion["directions"] = directions;
     motion["weak"] = !u.motion_warnings.empty();
     if (!u.motion_warnings.empty()) motion["message"] = u.motion_warnings.front();

@@ -107,7 +107,6 @@ void AddResamplingWarnings(const UncertaintyOptions& u, const Dataset& dataset, 
   }
 }
 
-
 // The motion's strength for the hand-eye translation (motion_strength.h)
 // and, when some direction's effective rotation is under the limit, the
 // warning naming the component, the direction and the motion that fixes
@@ -161,45 +160,62 @@ void WeakMotion(const Dataset& dataset, const CalibrationEstimate& e, const Eige
   out->warnings.push_back(buf);
 }
 
+// The rotation from a to b as a rotation vector about the parent's axes,
+// log(R_b R_a^T): the unit of the rotation columns' sigmas.
+Eigen::Vector3d RotationShift(const Rigid3d& a, const Rigid3d& b) {
+  const Eigen::AngleAxisd d(Eigen::Matrix3d(b.RotationMatrix() * a.RotationMatrix().transpose()));
+  return d.angle() * d.axis();
+}
+
+// A pose's shift from a to b in its sigmas' axes: planar (x, y, theta), or
+// rotation vector and translation.
+struct PoseShift {
+  Eigen::Vector3d planar = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rotation = Eigen::Vector3d::Zero();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+};
+PoseShift ShiftOf(const Rigid3d& a, const Rigid3d& b, bool planar) {
+  PoseShift s;
+  if (planar) {
+    const Pose2d pa = Rigid3ToPlanar(a), pb = Rigid3ToPlanar(b);
+    s.planar = Eigen::Vector3d(pb.x - pa.x, pb.y - pa.y, std::remainder(pb.theta - pa.theta, 2 * M_PI));
+  } else {
+    s.rotation = RotationShift(a, b);
+    s.translation = b.translation - a.translation;
+  }
+  return s;
+}
 
 // The difference between two estimates in a column's physical unit
-// (column_sigmas' units: rotation columns the rotation vector of
-// log(R_alt R^T) about the parent's axes), 0 for a column it cannot name.
+// (column_sigmas' units), 0 for a column it cannot name.
 double ColumnShift(const std::string& name, const CalibrationEstimate& e, const CalibrationEstimate& alt,
                    bool planar) {
-  const auto pose_shift = [&](const Rigid3d& a, const Rigid3d& b, const std::string& rest) {
-    if (rest.rfind(".rotation[", 0) == 0 && rest.size() > 10) {
-      const Eigen::AngleAxisd d(Eigen::Matrix3d(b.RotationMatrix() * a.RotationMatrix().transpose()));
-      const Eigen::Vector3d v = d.angle() * d.axis();
-      return v[rest[10] - '0'];
+  const auto pose_column = [](const PoseShift& s, const std::string& rest) {
+    if (rest.rfind(".rotation[", 0) == 0 && rest.size() > 10) return s.rotation[rest[10] - '0'];
+    static const char* kAxes[6] = {".translation.x", ".translation.y", ".translation.z", ".x", ".y", ".theta"};
+    for (int i = 0; i < 3; ++i) {
+      if (rest == kAxes[i]) return s.translation[i];
+      if (rest == kAxes[3 + i]) return s.planar[i];
     }
-    static const char* kXyz[3] = {".translation.x", ".translation.y", ".translation.z"};
-    for (int i = 0; i < 3; ++i)
-      if (rest == kXyz[i]) return b.translation[i] - a.translation[i];
     return 0.0;
   };
   if (name.rfind("hand_from_camera", 0) == 0)
-    return pose_shift(e.hand_from_camera, alt.hand_from_camera, name.substr(16));
-  if (name.rfind("landmark", 0) == 0) return pose_shift(e.world_from_landmark, alt.world_from_landmark, name.substr(8));
+    return pose_column(ShiftOf(e.hand_from_camera, alt.hand_from_camera, false), name.substr(16));
+  if (name.rfind("landmark", 0) == 0)
+    return pose_column(ShiftOf(e.world_from_landmark, alt.world_from_landmark, false), name.substr(8));
   if (name.rfind("stations[", 0) == 0) {
     const size_t close = name.find(']');
     if (close == std::string::npos) return 0.0;
     const size_t k = std::stoul(name.substr(9, close - 9));
     if (k >= e.world_from_base.size() || k >= alt.world_from_base.size()) return 0.0;
-    const std::string rest = name.substr(close + 1);
-    if (planar) {
-      const std::vector<Pose2d> a = e.PlanarStations(), b = alt.PlanarStations();
-      if (rest == ".x") return b[k].x - a[k].x;
-      if (rest == ".y") return b[k].y - a[k].y;
-      if (rest == ".theta") return std::remainder(b[k].theta - a[k].theta, 2 * M_PI);
-      return 0.0;
-    }
-    return pose_shift(e.world_from_base[k], alt.world_from_base[k], rest);
+    return pose_column(ShiftOf(e.world_from_base[k], alt.world_from_base[k], planar), name.substr(close + 1));
   }
   if (name == "focal_length") return alt.camera.focal_length - e.camera.focal_length;
   if (name == "scale_x") return alt.camera.scale_x - e.camera.scale_x;
   if (name == "principal_point.cx") return alt.camera.cx - e.camera.cx;
   if (name == "principal_point.cy") return alt.camera.cy - e.camera.cy;
+  if (name == "fx") return alt.camera.fx() - e.camera.fx();
+  if (name == "fy") return alt.camera.fy() - e.camera.fy();
   for (int k = 0; k < kNumDistortionCoefficients; ++k)
     if (name == std::string("distortion.") + DistortionCoefficientName(k))
       return alt.camera.distortion[k] - e.camera.distortion[k];
@@ -222,53 +238,36 @@ void IncludeModelShift(const Dataset& dataset, const CalibrationEstimate& e, con
   const bool planar = dataset.robot.model.base == BaseType::kPlanar;
   const auto widen = [](double sigma, double shift) { return std::sqrt(sigma * sigma + shift * shift); };
   for (auto& [name, sigma] : out->column_sigmas) sigma = widen(sigma, ColumnShift(name, e, alt, planar));
-  for (ParameterSigma& p : out->intrinsics) {
-    if (!p.free) continue;
-    double shift = 0.0;
-    if (p.name == "fx") {
-      shift = alt.camera.fx() - e.camera.fx();
-    } else if (p.name == "fy") {
-      shift = alt.camera.fy() - e.camera.fy();
-    } else {
-      shift = ColumnShift(p.name, e, alt, planar);
-    }
-    p.sigma = widen(p.sigma, shift);
-  }
-  const auto widen_pose = [&](const std::string& prefix, PoseSigma* p) {
+  for (ParameterSigma& p : out->intrinsics)
+    if (p.free) p.sigma = widen(p.sigma, ColumnShift(p.name, e, alt, planar));
+  const auto widen_pose = [&](const PoseShift& d, PoseSigma* p) {
     if (!p->has_sigma) return;
-    static const char* kXyz[3] = {"x", "y", "z"};
     for (int i = 0; i < 3; ++i) {
       if (p->planar) {
-        static const char* kPlanar[3] = {".x", ".y", ".theta"};
-        p->planar_sigma[i] = widen(p->planar_sigma[i], ColumnShift(prefix + kPlanar[i], e, alt, planar));
+        p->planar_sigma[i] = widen(p->planar_sigma[i], d.planar[i]);
       } else {
-        p->translation_sigma_m[i] =
-            widen(p->translation_sigma_m[i], ColumnShift(prefix + ".translation." + kXyz[i], e, alt, planar));
-        p->rotation_sigma_rad[i] = widen(p->rotation_sigma_rad[i],
-                                         ColumnShift(prefix + ".rotation[" + std::to_string(i) + "]", e, alt, planar));
+        p->translation_sigma_m[i] = widen(p->translation_sigma_m[i], d.translation[i]);
+        p->rotation_sigma_rad[i] = widen(p->rotation_sigma_rad[i], d.rotation[i]);
       }
     }
-    const Eigen::Vector2d d(ColumnShift(prefix + (p->planar ? ".x" : ".translation.x"), e, alt, planar),
-                            ColumnShift(prefix + (p->planar ? ".y" : ".translation.y"), e, alt, planar));
-    p->horizontal_covariance += d * d.transpose();
+    const Eigen::Vector2d xy = p->planar ? Eigen::Vector2d(d.planar.head<2>()) : Eigen::Vector2d(d.translation.head<2>());
+    p->horizontal_covariance += xy * xy.transpose();
   };
-  widen_pose("hand_from_camera", &out->hand_eye);
-  for (size_t k = 0; k < out->stations.size(); ++k) widen_pose("stations[" + std::to_string(k) + "]", &out->stations[k]);
+  const PoseShift hand_eye = ShiftOf(e.hand_from_camera, alt.hand_from_camera, false);
+  widen_pose(hand_eye, &out->hand_eye);
+  for (size_t k = 0; k < out->stations.size(); ++k)
+    widen_pose(ShiftOf(e.world_from_base[k], alt.world_from_base[k], planar), &out->stations[k]);
   out->model_shift_included = true;
   out->model_alternative_name = u.model_alternative_name;
-  for (int i = 0; i < 3; ++i) {
-    out->hand_eye_shift_translation_m[i] =
-        ColumnShift("hand_from_camera.translation." + std::string(1, "xyz"[i]), e, alt, planar);
-    out->hand_eye_shift_rotation_rad[i] =
-        ColumnShift("hand_from_camera.rotation[" + std::to_string(i) + "]", e, alt, planar);
-  }
+  out->hand_eye_shift_translation_m = hand_eye.translation;
+  out->hand_eye_shift_rotation_rad = hand_eye.rotation;
   char buf[512];
-  const Eigen::Vector3d t = 1e3 * out->hand_eye_shift_translation_m;
+  const Eigen::Vector3d t = 1e3 * hand_eye.translation;
   std::snprintf(buf, sizeof(buf),
                 "lens model: the data call for %s too; with them the %s moves %.3g, %.3g, %.3g mm and %.3g deg, and "
                 "every sigma includes the difference (the answer keeps the model asked for)",
                 u.model_alternative_name.c_str(), out->hand_eye.name.c_str(), t.x(), t.y(), t.z(),
-                out->hand_eye_shift_rotation_rad.norm() * kDegPerRad);
+                hand_eye.rotation.norm() * kDegPerRad);
   out->model_shift_message = buf;
   out->warnings.push_back(buf);
 }

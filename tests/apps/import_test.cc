@@ -39,6 +39,17 @@ Result RunProgram(const std::string& program, const std::string& args) {
   return r;
 }
 
+std::string ReadText(const std::string& path) {
+  std::string text;
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  if (f == nullptr) return text;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  std::fclose(f);
+  return text;
+}
+
 std::string TempDir() {
   std::string templ = (fs::temp_directory_path() / "activecal_import_XXXXXX").string();
   EXPECT_NE(::mkdtemp(templ.data()), nullptr);
@@ -88,31 +99,17 @@ TEST(Import, BadImagesAreLeftOutWithWarnings) {
   EXPECT_EQ(RunProgram("activecal_check", "--dataset=" + dir + "/out").exit_code, 0);
   // The images left out travel with the dataset, each with why, and the
   // calibration's report and result list them.
-  std::string yaml;
-  {
-    std::FILE* f = std::fopen((dir + "/out/dataset.yaml").c_str(), "r");
-    ASSERT_NE(f, nullptr);
-    char buf[4096];
-    size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) yaml.append(buf, n);
-    std::fclose(f);
-  }
+  const std::string yaml = ReadText(dir + "/out/dataset.yaml");
   const size_t section = yaml.find("\nleft_out:");
   ASSERT_NE(section, std::string::npos) << yaml.substr(0, 2000);
   for (const char* name : {"franka_image-4.png", "franka_image-5.png", "franka_image-6.png", "franka_image-7.png",
                            "chessboard not found", "empty file", "size 320x240"})
     EXPECT_NE(yaml.find(name, section), std::string::npos) << name;
-  const Result cal = RunProgram("activecal_calibrate", "--dataset=" + dir + "/out --out=" + dir + "/result.yaml --report=" +
-                                                           dir + "/report");
+  const Result cal = RunProgram("activecal_calibrate",
+                                "--dataset=" + dir + "/out --out=" + dir + "/result.yaml --report=" + dir + "/report");
   EXPECT_NE(cal.output.find("images left out at import: 4"), std::string::npos) << cal.output;
   if (cal.exit_code == 0) {
-    std::string html;
-    std::FILE* f = std::fopen((dir + "/report/report.html").c_str(), "r");
-    ASSERT_NE(f, nullptr);
-    char buf[4096];
-    size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) html.append(buf, n);
-    std::fclose(f);
+    const std::string html = ReadText(dir + "/report/report.html");
     EXPECT_NE(html.find("franka_image-7.png: chessboard not found"), std::string::npos);
     EXPECT_NE(html.find("4 of 7 images left out"), std::string::npos);
     EXPECT_EQ(html.find("Verdict: Good"), std::string::npos);

@@ -214,14 +214,19 @@ TEST(ReportPage, ConicsDataset) {
   EXPECT_NE(html.find("did not converge"), std::string::npos);
 }
 
+// A shared real set imported with `source`, then ReportAndCheck as `name`.
+void ImportReportAndCheck(const std::string& name, const std::string& source, const std::string& input) {
+  TempDir tmp("activecal_report_real");
+  const Result imported =
+      RunProgram("activecal_import", "--source=" + source + " --input=" + Quote(input) + " --out=" + Quote(tmp.Sub("set")));
+  ASSERT_EQ(imported.exit_code, 0) << imported.err;
+  ReportAndCheck(name, tmp.Sub("set"), "");
+}
+
 TEST(ReportPage, FixedArmRealSet) {
   const std::string input = kReal + "/visp_hand_eye/eye_in_hand";
   if (!fs::is_directory(input)) GTEST_SKIP() << "no " << input;
-  TempDir tmp("activecal_report_real");
-  const Result imported = RunProgram("activecal_import", "--source=visp_eye_in_hand --input=" + Quote(input) +
-                                                            " --out=" + Quote(tmp.Sub("visp")));
-  ASSERT_EQ(imported.exit_code, 0) << imported.err;
-  ReportAndCheck("visp_eye_in_hand", tmp.Sub("visp"), "");
+  ImportReportAndCheck("visp_eye_in_hand", "visp_eye_in_hand", input);
   // Real images: an overlay for each.
   EXPECT_EQ(ListTree(kScreens + "/visp_eye_in_hand/report/overlays").size(), 8u);
 }
@@ -231,11 +236,7 @@ TEST(ReportPage, FixedArmRealSet) {
 TEST(ReportPage, EyeToHandRealSet) {
   const std::string input = kReal + "/visp_hand_eye/eye_to_hand";
   if (!fs::is_directory(input)) GTEST_SKIP() << "no " << input;
-  TempDir tmp("activecal_report_e2h");
-  const Result imported = RunProgram("activecal_import", "--source=visp_eye_to_hand --input=" + Quote(input) +
-                                                            " --out=" + Quote(tmp.Sub("visp")));
-  ASSERT_EQ(imported.exit_code, 0) << imported.err;
-  ReportAndCheck("visp_eye_to_hand", tmp.Sub("visp"), "");
+  ImportReportAndCheck("visp_eye_to_hand", "visp_eye_to_hand", input);
   const std::string html = ReadAll(kScreens + "/visp_eye_to_hand/report/report.html");
   EXPECT_NE(html.find("base_from_camera"), std::string::npos);
   EXPECT_NE(html.find("hand_from_target"), std::string::npos);
@@ -246,11 +247,7 @@ TEST(ReportPage, TabbChessboardSet) {
   const std::string input = kReal + "/tabb_rwhec_dataset1";
   if (std::getenv("ACTIVECAL_REPORT_TABB") == nullptr) GTEST_SKIP() << "set ACTIVECAL_REPORT_TABB=1 to run";
   if (!fs::is_directory(input)) GTEST_SKIP() << "no " << input;
-  TempDir tmp("activecal_report_tabb");
-  const Result imported =
-      RunProgram("activecal_import", "--source=tabb --input=" + Quote(input) + " --out=" + Quote(tmp.Sub("tabb")));
-  ASSERT_EQ(imported.exit_code, 0) << imported.err;
-  ReportAndCheck("tabb", tmp.Sub("tabb"), "");
+  ImportReportAndCheck("tabb", "tabb", input);
 }
 
 }  // namespace

@@ -230,22 +230,28 @@ TEST(ReportModel, GoodOnTheSimulatedCorridor) {
   EXPECT_EQ(m.verdict.headline.rfind("Good", 0), 0u) << m.verdict.headline;
 }
 
+// The simulated corridor's uncertainty summary, to edit in a test.
+UncertaintySummary CorridorUncertainty() {
+  const Scene& s = Corridor();
+  auto u = AnalyzeUncertainty(s.sim.dataset, s.run.refine, s.options, UncertaintyOptions());
+  EXPECT_TRUE(u.ok()) << u.message();
+  return u.ok() ? *u : UncertaintySummary();
+}
+
 // The jackknife disagreeing with the model makes the verdict "Check",
 // with its line among the reasons.
 TEST(ReportModel, ASigmaTheJackknifeDisputesIsCheck) {
-  const Scene& s = Corridor();
-  auto u = AnalyzeUncertainty(s.sim.dataset, s.run.refine, s.options, UncertaintyOptions());
-  ASSERT_TRUE(u.ok()) << u.message();
-  ReportInput in = Input(s);
-  in.uncertainty = &*u;
+  UncertaintySummary u = CorridorUncertainty();
+  ReportInput in = Input(Corridor());
+  in.uncertainty = &u;
   // This corridor's postures turn the hand mostly about its z: the weak
   // motion line is there (tests/estimation/refine/motion_strength_test.cc);
   // without it the verdict is "Good", with the jackknife's line "Check".
-  EXPECT_FALSE(u->motion_warnings.empty());
-  u->motion_warnings.clear();
+  EXPECT_FALSE(u.motion_warnings.empty());
+  u.motion_warnings.clear();
   EXPECT_EQ(Model(in).verdict.level, VerdictLevel::kGood) << Model(in).verdict.headline;
   const std::string line = "hand_from_camera translation y: the model's sigma is 1 mm, leaving one view out moves it 3";
-  u->resampling_warnings.push_back(line);
+  u.resampling_warnings.push_back(line);
   const ReportModel m = Model(in);
   EXPECT_EQ(m.verdict.level, VerdictLevel::kCheck) << m.verdict.headline;
   EXPECT_NE(std::find(m.verdict.reasons.begin(), m.verdict.reasons.end(), "sigmas: " + line), m.verdict.reasons.end());
@@ -254,14 +260,12 @@ TEST(ReportModel, ASigmaTheJackknifeDisputesIsCheck) {
 // A degenerate solution (sigmas the size of the scene: every feature on one
 // pixel gave 5-88 m) is "Unusable", never "Good".
 TEST(ReportModel, AStationTheDataDoNotLocateIsUnusable) {
-  const Scene& s = Corridor();
-  auto u = AnalyzeUncertainty(s.sim.dataset, s.run.refine, s.options, UncertaintyOptions());
-  ASSERT_TRUE(u.ok()) << u.message();
-  ReportInput in = Input(s);
-  in.uncertainty = &*u;
+  UncertaintySummary u = CorridorUncertainty();
+  ReportInput in = Input(Corridor());
+  in.uncertainty = &u;
   ASSERT_NE(Model(in).verdict.level, VerdictLevel::kUnusable) << Model(in).verdict.headline;
-  ASSERT_TRUE(u->stations[2].planar);
-  u->stations[2].planar_sigma = Eigen::Vector3d(5.0, 4.0, 0.3);
+  ASSERT_TRUE(u.stations[2].planar);
+  u.stations[2].planar_sigma = Eigen::Vector3d(5.0, 4.0, 0.3);
   const ReportModel m = Model(in);
   EXPECT_EQ(m.verdict.level, VerdictLevel::kUnusable) << m.verdict.headline;
   EXPECT_NE(m.verdict.headline.find("station 2's position sigma 6.4"), std::string::npos) << m.verdict.headline;
