@@ -23,17 +23,26 @@ targets=$(for f in tests/fuzz/*_fuzzer.cc; do basename "$f" .cc; done)
 # shellcheck disable=SC2086
 cmake --build build-fuzz -j"${ACTIVECAL_JOBS:-2}" --target $targets
 mkdir -p build-fuzz/crashes
-status=0
-for fuzzer in build-fuzz/fuzz/*_fuzzer; do
+# The targets are single-threaded: run as many at once as there are jobs, so
+# each still gets its full time while the step takes 1/jobs of the wall clock.
+fuzz_one() {  # fuzzer binary; exit status 1 when it found a crash
+  local fuzzer="$1" name corpus
   name="$(basename "$fuzzer" _fuzzer)"
   corpus="build-fuzz/corpus/$name"
   mkdir -p "$corpus"
   cp -r "tests/fuzz/corpus/$name/." "$corpus/" 2>/dev/null || true
-  echo "== fuzzing $name for ${seconds}s"
   if ! "$fuzzer" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 \
         -artifact_prefix=build-fuzz/crashes/"$name"- "$corpus" 2>build-fuzz/"$name".log; then
-    echo "fuzz: $name found a crash (see build-fuzz/$name.log and build-fuzz/crashes/)"; status=1
+    echo "fuzz: $name found a crash (see build-fuzz/$name.log and build-fuzz/crashes/)"; return 1
   fi
-  grep -E "^#[0-9]+.*DONE|^Done [0-9]+ runs" build-fuzz/"$name".log | tail -1 || true
+  echo "== fuzzed $name for ${seconds}s: $(grep -E "^#[0-9]+.*DONE|^Done [0-9]+ runs" build-fuzz/"$name".log | tail -1 || true)"
+}
+status=0
+pids=()
+for fuzzer in build-fuzz/fuzz/*_fuzzer; do
+  while [ "$(jobs -rp | wc -l)" -ge "${ACTIVECAL_JOBS:-2}" ]; do wait -n || status=1; done
+  fuzz_one "$fuzzer" &
+  pids+=($!)
 done
+for pid in "${pids[@]}"; do wait "$pid" || status=1; done
 exit $status
