@@ -81,6 +81,10 @@ DEFINE_double(robot_sigma_mm, -1.0,
 DEFINE_double(robot_sigma_deg, -1.0,
               "the robot's flange orientation error per view and axis (deg); not given: estimated");
 DEFINE_bool(robot_noise, true, "model the robot's pose error in the sigmas (false: pixel noise only)");
+DEFINE_bool(robot_weights, false,
+            "put the estimated robot noise into the weights too: the answer becomes the weighted one, each view's "
+            "features correlated through its flange error (closer to pose-based methods' answers; its sigmas "
+            "are too small on few views, docs/uncertainty.md)");
 DEFINE_bool(jackknife, true, "check the sigmas by leaving one view out at a time (linearised refits)");
 DEFINE_bool(distortion_trial, true,
             "after the refinement, free the lens's p1, p2, k3 in one more refinement and keep them when the data "
@@ -137,6 +141,7 @@ StatusOr<Settings> ParseOptions() {
   settings.sigma_given = !gflags::GetCommandLineFlagInfoOrDie("sigma_px").is_default;
   settings.robot.model = FLAGS_robot_noise;
   settings.robot.jackknife = FLAGS_jackknife;
+  settings.robot.reweight = FLAGS_robot_weights;
   // A robot sigma given on the command line, in SI units (scale: per flag unit).
   const auto given_sigma = [](const char* flag, double value, double scale,
                               std::optional<double>* out) -> Status {
@@ -157,6 +162,8 @@ StatusOr<Settings> ParseOptions() {
   const bool robot_deg_given = settings.robot.given_sigma_rotation_rad.has_value();
   if ((robot_mm_given || robot_deg_given) && !FLAGS_robot_noise)
     return Status::Error("--robot_sigma_mm / --robot_sigma_deg: given with --robot_noise=false");
+  if (FLAGS_robot_weights && !FLAGS_robot_noise)
+    return Status::Error("--robot_weights: given with --robot_noise=false");
   settings.poor_fit.max_rms_px = FLAGS_max_rms_px;
   settings.poor_fit.max_outlier_fraction = FLAGS_max_outlier_fraction;
   if (Status s = settings.poor_fit.Validate(); !s.ok()) return s;
@@ -357,6 +364,7 @@ std::string NoiseLine(const UncertaintySummary& u) {
                                     : "as given")
         << ")";
     if (!u.noise.robot_message.empty()) out << " (" << u.noise.robot_message << ")";
+    if (u.reweighted_estimate) out << "; the answer is weighted by both (--robot_weights)";
   } else if (!u.noise.robot_message.empty()) {
     out << "; robot noise not modelled: " << u.noise.robot_message;
   }
@@ -428,7 +436,7 @@ int Run() {
   if (FLAGS_check_conventions) conventions = StartConventionCheck(*dataset, &refused);
   RefineOptions refine = settings->refine;
   refine.driver.should_stop = [stop = refine.driver.should_stop, &refused] { return refused || (stop && stop()); };
-  const auto run = Calibrate(*dataset, refine, [&refused] { return refused.load(); });
+  const auto calibrated = Calibrate(*dataset, refine, [&refused] { return refused.load(); });
   if (conventions) {
     // Joined before any return: the check reads the dataset.
     const StatusOr<ConventionCheckSummary> check = conventions->get();
@@ -436,18 +444,26 @@ int Run() {
     if (const int code = ConventionsOrRefuse(*dataset, check); code != 0) return code;
   }
   if (app::Interrupted()) return app::FailInterrupted(what);
-  if (!run.ok()) return app::Fail(run.message());
+  if (!calibrated.ok()) return app::Fail(calibrated.message());
   // The sigmas at the measured noise (or the given one), in mm and degrees.
   UncertaintyOptions uncertainty_options;
   if (settings->sigma_given) uncertainty_options.given_sigma_px = FLAGS_sigma_px;
   uncertainty_options.robot = settings->robot;
   // The lens model's own uncertainty, when the data call for a richer one.
-  uncertainty_options.model_alternative = run->lens_alternative;
-  uncertainty_options.model_alternative_name = run->lens_alternative_name;
-  auto uncertainty = AnalyzeUncertainty(*dataset, run->refine, settings->refine, uncertainty_options);
+  uncertainty_options.model_alternative = calibrated->lens_alternative;
+  uncertainty_options.model_alternative_name = calibrated->lens_alternative_name;
+  auto uncertainty = AnalyzeUncertainty(*dataset, calibrated->refine, settings->refine, uncertainty_options);
   if (!uncertainty.ok()) {
     std::cerr << app::ProgramName() << ": warning: no uncertainty: " << uncertainty.message() << "\n";
   }
+  // The robot noise in the weights: the weighted answer is the answer
+  // (estimation/refine/robot_noise.h), everything below writes it.
+  std::optional<CalibrationRun> weighted;
+  if (uncertainty.ok() && uncertainty->reweighted_estimate) {
+    weighted = *calibrated;
+    weighted->refine.summary.estimate = *uncertainty->reweighted_estimate;
+  }
+  const CalibrationRun* run = weighted ? &*weighted : &*calibrated;
   // An unusable result exits 3 and writes nothing, unless asked for.
   const std::vector<std::string> poor_fit =
       PoorFitReasons(*dataset, run->refine, settings->refine, settings->poor_fit);
@@ -462,7 +478,7 @@ int Run() {
   ResultInput input;
   input.dataset = &*dataset;
   input.dataset_path = FLAGS_dataset;
-  input.run = &*run;
+  input.run = run;
   input.options = &settings->refine;
   input.truth = *truth ? &**truth : nullptr;
   input.uncertainty = uncertainty.ok() ? &*uncertainty : nullptr;

@@ -53,6 +53,9 @@ DEFINE_double(loss_scale_px, 2.0, "robust loss scale (px)");
 DEFINE_bool(coverage, false,
             "refined: also run the uncertainty analysis and report how often the truth lies within 3 sigma on "
             "each hand-eye and station axis, with the estimated robot and pixel noise");
+DEFINE_bool(robot_weights, false,
+            "--coverage: score the answer with the estimated robot noise in the weights (activecal_calibrate "
+            "--robot_weights) instead of the pixel-weighted one");
 DEFINE_double(robot_pose_sigma_mm, -1.0,
               "simulate the robot's flange position error per observation and axis (mm; not given: the "
               "scenario's simulation.robot_pose_sigma_m)");
@@ -496,6 +499,7 @@ StatusOr<ExperimentOptions> ParseOptions() {
   o.compute_crlb = FLAGS_crlb;
   o.check_convergence = FLAGS_convergence;
   o.check_coverage = FLAGS_coverage;
+  o.robot_weights = FLAGS_robot_weights;
   app::ApplyPriorFlags({FLAGS_odometry_sigma_xy_m, FLAGS_odometry_sigma_theta_rad}, &o.priors);
   o.methods = SplitNames(FLAGS_methods);
   const auto seeds = SeedSelection::FromNames(SplitNames(FLAGS_refine_seeds));

@@ -226,8 +226,10 @@ StatusOr<Scenario> ScenarioAt(const Scenario& scenario, const SweepPoint& point)
 // (R_est = Exp(e) R_true, e about the parent's axes), translations along the
 // parent's axes, planar stations x, y and heading.
 void CheckCoverage(const Simulation& sim, const CalibrationRun& run, const RefineOptions& refine, double k,
-                   TrialRecord* r) {
-  auto u = AnalyzeUncertainty(sim.dataset, run.refine, refine, UncertaintyOptions());
+                   bool robot_weights, TrialRecord* r) {
+  UncertaintyOptions uo;
+  uo.robot.reweight = robot_weights;
+  auto u = AnalyzeUncertainty(sim.dataset, run.refine, refine, uo);
   if (!u.ok() || !u->has_covariance) return;
   r->robot_sigma_m = u->noise.robot_sigma_translation_m;
   r->robot_sigma_rad = u->noise.robot_sigma_rotation_rad;
@@ -297,7 +299,9 @@ TrialRecord RunMethod(const std::string& method, const Simulation& sim,
       const CalibrationEstimate& e = result->refine.summary.estimate;
       ScoreEstimate(sim, e, &r);
       r.final_cost = result->refine.summary.final_cost;
-      if (options.check_coverage) CheckCoverage(sim, *result, co.refine, options.coverage_sigmas, &r);
+      if (options.check_coverage) {
+        CheckCoverage(sim, *result, co.refine, options.coverage_sigmas, options.robot_weights, &r);
+      }
       if (options.check_convergence) {
         // The minimum nearest the truth: seeded with the truth itself.
         RefineOptions ro = co.refine;
@@ -336,9 +340,6 @@ StatusOr<ExperimentResult> RunExperiment(const Scenario& scenario, const Experim
                                          const std::function<void(int, int)>& progress) {
   const Status valid = options.Validate();
   if (!valid.ok()) return valid;
-  if (scenario.robot.base != BaseType::kPlanar) {
-    return Status::Error("experiments score planar bases; scenario '" + scenario.name + "' is spatial");
-  }
   ExperimentResult result;
   result.sweep = BuildSweep(scenario, options);
   std::vector<Scenario> scenarios;

@@ -65,6 +65,9 @@ struct ExperimentOptions {
   // on each hand-eye and station axis. Off by default.
   bool check_coverage = false;
   double coverage_sigmas = 3.0;
+  // The robot noise in the weights of the scored answer
+  // (RobotNoiseOptions::reweight; only with check_coverage).
+  bool robot_weights = false;
   // Seeds of "refined" (CalibrateDataset's multi-start): any of nominal,
   // pnp, closed_form (both variants, each with its robust station pick)
   // and opencv. With check_convergence, the closed form alone measures the

@@ -182,6 +182,9 @@ YAML::Node UncertaintyNode(const Dataset& dataset, const UncertaintySummary& u) 
     robot["source"] = u.noise.robot_estimated ? "estimated" : "given";
     robot["sigma_translation_mm"] = 1e3 * u.noise.robot_sigma_translation_m;
     robot["sigma_rotation_deg"] = kDegPerRad * u.noise.robot_sigma_rotation_rad;
+    // Extension (datasets/FORMAT.md): whether the answer is the weighted one
+    // (--robot_weights) or the pixel-weighted refinement's.
+    robot["in_weights"] = u.reweighted_estimate.has_value();
   }
   if (!u.noise.robot_message.empty()) robot["message"] = u.noise.robot_message;
   noise["robot"] = robot;

@@ -92,6 +92,11 @@ struct ViewPart {
   Eigen::MatrixXd information;  // J_v^T J_v on those columns
   Eigen::VectorXd score;        // J_v^T e_v on those columns
   int station = -1;
+  // Kept for the reweighting (robot noise in the weights): the view's
+  // whitened Jacobian on its columns, its residuals and G_v.
+  RowMatrix jacobian;
+  Eigen::VectorXd residuals;
+  RowMatrix flange;  // m x 6, empty when the robot noise is not modelled
 };
 
 // s >= 0 solving the moment equations t s = b in least squares, the
@@ -304,6 +309,7 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
         g.middleRows(row, nr) = d * pert;
         row += nr;
       }
+      part.flange = g;
       const auto gr = g.leftCols<3>(), gt = g.rightCols<3>();
       const Eigen::Matrix<double, 6, 6> c = g.transpose() * g;
       const Eigen::Matrix<double, 6, 1> ge = g.transpose() * ev;
@@ -325,6 +331,8 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
       l12.noalias() += b1 * c.topRightCorner<3, 3>() * b2.transpose();
       l22.noalias() += b2 * c.bottomRightCorner<3, 3>() * b2.transpose();
     }
+    part.jacobian = std::move(jv);
+    part.residuals = ev;
     parts.push_back(std::move(part));
   }
   const Eigen::MatrixXd k0 = n;  // the features' information, before the priors
@@ -415,6 +423,55 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
   if (can_model) middle += s[1] * k1 + s[2] * k2;
   out.covariance = ninv * middle * ninv;
   out.covariance = 0.5 * (out.covariance + out.covariance.transpose()).eval();
+
+  // The robot noise in the weights (the corrections delta_v solved with
+  // their priors, Schur-eliminated view by view; see the header): one
+  // Gauss-Newton step of the weighted problem from the refinement's
+  // solution, its covariance N_W^-1, and the jackknife of the weighted
+  // estimate.
+  if (can_model && options.reweight && (s[1] > 0.0 || s[2] > 0.0)) {
+    const double sr = std::sqrt(std::max(0.0, s[1])), st = std::sqrt(std::max(0.0, s[2]));
+    Eigen::MatrixXd nw = kp;
+    Eigen::VectorXd gw = Eigen::VectorXd::Zero(p);
+    for (int r = feature_rows; r < j.num_rows; ++r)
+      for (int x = j.rows[r]; x < j.rows[r + 1]; ++x) gw[j.cols[x]] += j.values[x] * e[r];
+    std::vector<Eigen::MatrixXd> view_info(parts.size());
+    std::vector<Eigen::VectorXd> view_score(parts.size());
+    for (size_t v = 0; v < parts.size(); ++v) {
+      const ViewPart& part = parts[v];
+      RowMatrix gs = part.flange;
+      gs.leftCols<3>() *= sr;
+      gs.rightCols<3>() *= st;
+      const Eigen::MatrixXd a = part.jacobian.transpose() * gs;  // kc x 6
+      Eigen::Matrix<double, 6, 6> m6 = gs.transpose() * gs;
+      m6.diagonal().array() += s[0];
+      const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> mf(m6);
+      const Eigen::Matrix<double, 6, 1> ge = gs.transpose() * part.residuals;
+      view_info[v] = (part.information - a * mf.solve(a.transpose())) / s[0];
+      view_score[v] = (part.score - a * mf.solve(ge)) / s[0];
+      for (size_t x = 0; x < part.columns.size(); ++x) {
+        gw[part.columns[x]] += view_score[v][x];
+        for (size_t y = 0; y < part.columns.size(); ++y) nw(part.columns[x], part.columns[y]) += view_info[v](x, y);
+      }
+    }
+    int wrank = 0;
+    const Eigen::MatrixXd nwinv = ScaledPseudoInverse(nw, &wrank);
+    if (wrank == p) {
+      out.reweight_step = -nwinv * gw;
+      out.reweighted = true;
+      out.covariance = 0.5 * (nwinv + nwinv.transpose());
+      // At the weighted estimate each view's score is its share of the
+      // zero gradient there: J_v^T W_v (e_v + J_v step).
+      n = nw;
+      for (size_t v = 0; v < parts.size(); ++v) {
+        ViewPart& part = parts[v];
+        Eigen::VectorXd step(part.columns.size());
+        for (size_t x = 0; x < part.columns.size(); ++x) step[x] = out.reweight_step[part.columns[x]];
+        part.information = view_info[v];
+        part.score = view_score[v] + view_info[v] * step;
+      }
+    }
+  }
 
   // The jackknife.
   if (!options.jackknife) {

@@ -34,8 +34,8 @@
 // gives is held. This is MINQUE with unit prior weights: unbiased for the
 // unweighted estimate the refinement computes.
 //
-// Covariance. The estimate stays the refinement's (pixel-weighted), so its
-// covariance is the sandwich
+// Covariance. The estimate stays the refinement's (pixel-weighted) unless
+// `reweight` is asked for, so its covariance is the sandwich
 //   Cov = N^+ (s0 K_0 + sigma_rot^2 K_rot + sigma_trans^2 K_t + K_p) N^+,
 // K_k = J^T V_k J: with no robot noise it is s0 N^+, the classic one.
 //
@@ -45,7 +45,16 @@
 // (N - N_v)^-1 J_v^T e_v):
 //   Cov_jack = (n - 1) / n sum_v (d_v - mean d)(d_v - mean d)^T.
 // It needs no noise model at all, so it checks the model's sigmas: a ratio
-// outside [0.5, 2] is named. The cost is one dense p x p factorisation per
+// outside [0.5, 2] is named.
+//
+// Weighted (`reweight`). With the components s, each view's residuals get
+// the weight W_v = Cov(r_v)^-1, by Woodbury without an m x m matrix:
+//   J_v^T W_v J_v = (J_v^T J_v - A_v M_v^-1 A_v^T) / s0,
+//   A_v = J_v^T G~_v, M_v = s0 I6 + G~_v^T G~_v, G~_v = G_v diag(sigma_rot I3, sigma_trans I3):
+// exactly the flange corrections delta_v as parameters with their priors,
+// Schur-eliminated (they never share a view). The step from the pixel-
+// weighted solution is -N_W^-1 g_W, the covariance N_W^-1, and the
+// jackknife's per-view scores are J_v^T W_v (e_v + J_v step). The cost is one dense p x p factorisation per
 // view (p free columns).
 #ifndef ACTIVECAL_ESTIMATION_REFINE_ROBOT_NOISE_H_
 #define ACTIVECAL_ESTIMATION_REFINE_ROBOT_NOISE_H_
@@ -81,6 +90,19 @@ struct RobotNoiseOptions {
   // The estimated components need views to tell a shared error from the
   // pixel noise; below this many views the robot noise is not estimated.
   int min_views = 4;
+  // The robot noise in the weights (off by default): the answer becomes
+  // the weighted (generalised least-squares) one, a view's features
+  // correlated through its flange correction, one Gauss-Newton step of the
+  // weighted problem from the refinement's solution, with covariance
+  // N_W^-1 and the jackknife of the weighted answer (off: the
+  // pixel-weighted answer and the sandwich covariance). Measured in
+  // docs/uncertainty.md, "The robot noise in the weights": it brings the
+  // ViSP sets' answers within 1-3 mm and 0.3-0.5 deg of the published ones
+  // (pixel weighting: up to 23 mm, 3.6 deg), but with the components
+  // estimated from 6-16 views its sigmas are too small (simulated 3-sigma
+  // coverage 95.6 %, the jackknife up to 6.6x the model on 8 real views),
+  // so it is not the default.
+  bool reweight = false;
   // Leave-one-view-out jackknife (linearised) beside the model.
   bool jackknife = true;
   int min_jackknife_views = 6;
@@ -102,6 +124,11 @@ struct RobotNoiseAnalysis {
   // Every free column (BundleProblem::columns() order, tangent space) at
   // the components above.
   Eigen::MatrixXd covariance;
+  // The robot noise in the weights (RobotNoiseOptions::reweight): the
+  // step from the problem's values to the weighted answer, every free
+  // column in tangent space.
+  bool reweighted = false;
+  Eigen::VectorXd reweight_step;
   // The leave-one-view-out jackknife, the same columns; a column the
   // resampling cannot move (e.g. a station of one view) has NaN.
   bool has_jackknife = false;

@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 #include <ceres/covariance.h>
+#include <ceres/manifold.h>
 
 #include "estimation/dataset/strict_number.h"
 #include "estimation/refine/covariance.h"
@@ -18,6 +19,30 @@
 
 namespace activecal {
 namespace {
+
+// The robot noise in the weights (robot_noise.h): at most this many
+// relinearised weighted steps; a step under this many sigmas on every
+// column ends them.
+constexpr int kMaxWeightedSteps = 8;
+constexpr double kWeightedStepSigmas = 0.01;
+
+// x <- x [+] step on every free block of `bp` (its manifold's Plus),
+// `step` in BundleProblem::columns() order.
+void ApplyTangentStep(BundleProblem* bp, const Eigen::VectorXd& step) {
+  int offset = 0;
+  for (double* block : bp->free_blocks()) {
+    const int size = bp->problem().ParameterBlockSize(block);
+    const int tangent = bp->problem().ParameterBlockTangentSize(block);
+    const std::vector<double> x(block, block + size);
+    const ceres::Manifold* manifold = bp->problem().GetManifold(block);
+    if (manifold) {
+      manifold->Plus(x.data(), step.data() + offset, block);
+    } else {
+      for (int c = 0; c < size; ++c) block[c] = x[c] + step[offset + c];
+    }
+    offset += tangent;
+  }
+}
 
 constexpr double kDegPerRad = 180.0 / M_PI;
 
@@ -459,6 +484,60 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
       out.warnings.push_back("robot noise: " + analysis.message());
     } else {
       robot = std::move(*analysis);
+      // The robot noise in the weights: weighted Gauss-Newton steps at the
+      // components found at the pixel-weighted answer (held from then on),
+      // each relinearised, until a step is under kWeightedStepSigmas of
+      // every sigma; the last analysis' covariance and jackknife are the
+      // weighted answer's.
+      if (robot->reweighted) {
+        const bool estimated = robot->estimated;
+        std::vector<double> start;
+        for (double* block : blocks) {
+          const int size = bp.problem().ParameterBlockSize(block);
+          start.insert(start.end(), block, block + size);
+        }
+        bool taken = true;
+        for (int step = 0; step < kMaxWeightedSteps && robot->reweighted; ++step) {
+          double largest = 0.0;  // the step in sigmas
+          for (int c = 0; c < static_cast<int>(robot->reweight_step.size()); ++c) {
+            const double sd = std::sqrt(std::max(0.0, robot->covariance(c, c)));
+            if (sd > 0.0) largest = std::max(largest, std::abs(robot->reweight_step[c]) / sd);
+          }
+          ApplyTangentStep(&bp, robot->reweight_step);
+          if (!bp.AllFeaturesEvaluate()) {
+            taken = false;
+            break;
+          }
+          if (largest < kWeightedStepSigmas) break;
+          RobotNoiseOptions held = ro;
+          held.given_pixel_variance_factor = robot->pixel_variance_factor;
+          held.given_sigma_rotation_rad = robot->sigma_rotation_rad;
+          held.given_sigma_translation_m = robot->sigma_translation_m;
+          auto next = AnalyzeRobotNoise(&bp, dataset, held, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
+          if (!next.ok() || !next->reweighted) {
+            taken = false;
+            break;
+          }
+          robot = std::move(*next);
+          robot->estimated = estimated;
+        }
+        if (taken) {
+          out.reweighted_estimate = bp.Estimate();
+        } else {  // back to the pixel-weighted answer and its sandwich
+          for (size_t b = 0, at = 0; b < blocks.size(); ++b) {
+            const int size = bp.problem().ParameterBlockSize(blocks[b]);
+            std::copy(start.begin() + at, start.begin() + at + size, blocks[b]);
+            at += size;
+          }
+          RobotNoiseOptions plain = ro;
+          plain.reweight = false;
+          auto again = AnalyzeRobotNoise(&bp, dataset, plain, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
+          if (again.ok()) robot = std::move(*again);
+          out.warnings.push_back("robot noise in the weights: the weighted answer does not evaluate (a feature "
+                                 "behind the camera) or its normal equations are singular; kept the pixel-weighted "
+                                 "one");
+        }
+      }
       noise.robot_message = robot->message;
       noise.robot_modelled = robot->modelled;
       noise.robot_estimated = robot->modelled && robot->estimated;
@@ -518,7 +597,7 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
   };
 
   // Intrinsics.
-  const CalibrationEstimate& e = result.summary.estimate;
+  const CalibrationEstimate& e = out.reweighted_estimate ? *out.reweighted_estimate : result.summary.estimate;
   const Camera& cam = e.camera;
   const std::string f_unit = dataset.camera.has_pixel_pitch ? "m" : "px";
   const auto add = [&](const std::string& name, const std::string& unit, double value) {

@@ -189,6 +189,10 @@ struct UncertaintySummary {
   Eigen::Vector3d hand_eye_shift_rotation_rad = Eigen::Vector3d::Zero();
   std::string model_shift_message;
   std::vector<std::string> warnings;
+  // With the robot noise in the weights (RobotNoiseOptions::reweight and a
+  // robot noise above 0): the weighted answer, which the sigmas above are
+  // of and which replaces the refinement's.
+  std::optional<CalibrationEstimate> reweighted_estimate;
 };
 
 // At the refined estimate of `result` over `dataset` (as calibrated), with

@@ -6,6 +6,7 @@
 // and the jackknife agreeing with a right model and catching a wrong one.
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -38,6 +39,9 @@ constexpr double kPixelTolerance = 0.25;
 // The model's sigmas against the pixel-only ones when there is no robot
 // noise: relative.
 constexpr double kClassicTolerance = 0.25;
+// A second weighted Gauss-Newton step against the first (the chain's
+// curvature over a step of millimetres).
+constexpr double kSecondStepFraction = 0.05;
 
 struct Calibrated {
   HandEyeScene scene;
@@ -206,6 +210,56 @@ TEST(RobotNoise, GivenSigmasAreHeld) {
   pixel_only.robot.model = false;
   const UncertaintySummary c = Analyze(r, pixel_only);
   for (int i = 0; i < 3; ++i) EXPECT_GT(u.hand_eye.translation_sigma_m[i], c.hand_eye.translation_sigma_m[i]);
+}
+
+// The robot noise in the weights (RobotNoiseOptions::reweight): with the
+// components held at the same values, the weighted answer is the
+// generalised least-squares one, so (i) its covariance is at most the
+// pixel-weighted answer's sandwich on every axis (Gauss-Markov: GLS is the
+// best linear unbiased estimate under that covariance), (ii) a second
+// weighted step from it barely moves (one Gauss-Newton step already solved
+// the weighted normal equations up to the chain's curvature), and (iii) the
+// truth lies within its 3 sigma.
+TEST(RobotNoise, WeightedAnswerIsTheGeneralisedLeastSquaresOne) {
+  for (bool eye_to_hand : {false, true}) {
+    SCOPED_TRACE(eye_to_hand ? "eye_to_hand" : "eye_in_hand");
+    HandEyeSpec spec;
+    spec.eye_to_hand = eye_to_hand;
+    spec.views = 30;
+    spec.robot_sigma_m = 2e-3;
+    spec.robot_sigma_rad = 0.2 * M_PI / 180;
+    const Calibrated r = Calibrate(spec);
+    UncertaintyOptions sandwich;
+    sandwich.robot.given_sigma_translation_m = spec.robot_sigma_m;
+    sandwich.robot.given_sigma_rotation_rad = spec.robot_sigma_rad;
+    sandwich.given_sigma_px = spec.noise_px;
+    UncertaintyOptions weighted = sandwich;
+    weighted.robot.reweight = true;
+    const UncertaintySummary s = Analyze(r, sandwich);
+    const UncertaintySummary w = Analyze(r, weighted);
+    EXPECT_FALSE(s.reweighted_estimate.has_value());
+    ASSERT_TRUE(w.reweighted_estimate.has_value());
+    ASSERT_TRUE(s.hand_eye.has_sigma && w.hand_eye.has_sigma);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_LE(w.hand_eye.translation_sigma_m[i], s.hand_eye.translation_sigma_m[i] * (1.0 + 1e-9)) << i;
+      EXPECT_LE(w.hand_eye.rotation_sigma_rad[i], s.hand_eye.rotation_sigma_rad[i] * (1.0 + 1e-9)) << i;
+    }
+    const Rigid3d& first = r.run.refine.summary.estimate.hand_from_camera;
+    const Rigid3d& moved = w.reweighted_estimate->hand_from_camera;
+    const double step = (moved.translation - first.translation).norm();
+    EXPECT_GT(step, 0.0);
+    RefineResult again = r.run.refine;
+    again.summary.estimate = *w.reweighted_estimate;
+    auto second = AnalyzeUncertainty(r.scene.dataset, again, r.options.refine, weighted);
+    ASSERT_TRUE(second.ok()) << second.message();
+    ASSERT_TRUE(second->reweighted_estimate.has_value());
+    EXPECT_LT((second->reweighted_estimate->hand_from_camera.translation - moved.translation).norm(),
+              kSecondStepFraction * step);
+    const Eigen::Vector3d error = moved.translation - r.scene.truth.hand_from_camera.translation;
+    for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(error[i]), 3.0 * w.hand_eye.translation_sigma_m[i]) << i;
+    // Pixel weighting stays the default.
+    EXPECT_FALSE(Analyze(r).reweighted_estimate.has_value());
+  }
 }
 
 TEST(RobotNoise, RefusesNegativeGivenSigmas) {
