@@ -462,6 +462,54 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
       out.covariance = 0.5 * (nwinv + nwinv.transpose());
       // At the weighted estimate each view's score is its share of the
       // zero gradient there: J_v^T W_v (e_v + J_v step).
+      // The variance components again at the weighted solution (Foerstner's
+      // iteration; at its fixed point REML): sigma_k^2' = sigma_k^2 Omega_k / r_k,
+      // Omega_k the group's weighted squared residuals (the corrections'
+      // estimates delta~_v for the robot, the features' residuals after
+      // them for the pixels), r_k its redundancy n_k - tr(N_full^-1 N_k).
+      // In the corrections scaled to unit prior (delta~ = delta / sigma):
+      //   delta~_v = -M^-1 G~^T e^_v,  e^_v = e_v + J_v step,  M = s0 I6 + G~^T G~,
+      //   Cov(delta~_v) = s0 M^-1 + M^-1 A^T N_W^-1 A M^-1   (A = J_v^T G~ on its columns).
+      {
+        double omega_rot = 0.0, omega_t = 0.0, pixel_ss = 0.0, share_rot = 0.0, share_t = 0.0;
+        for (size_t v = 0; v < parts.size(); ++v) {
+          const ViewPart& part = parts[v];
+          const int kc = static_cast<int>(part.columns.size());
+          Eigen::VectorXd step(kc);
+          Eigen::MatrixXd cov_cols(kc, kc);
+          for (int x = 0; x < kc; ++x) {
+            step[x] = out.reweight_step[part.columns[x]];
+            for (int y = 0; y < kc; ++y) cov_cols(x, y) = nwinv(part.columns[x], part.columns[y]);
+          }
+          RowMatrix gs = part.flange;
+          gs.leftCols<3>() *= sr;
+          gs.rightCols<3>() *= st;
+          Eigen::Matrix<double, 6, 6> m6 = gs.transpose() * gs;
+          m6.diagonal().array() += s[0];
+          const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> mf(m6);
+          const Eigen::VectorXd ehat = part.residuals + part.jacobian * step;
+          const Eigen::Matrix<double, 6, 1> delta = -mf.solve(gs.transpose() * ehat);
+          pixel_ss += (ehat + gs * delta).squaredNorm();
+          omega_rot += delta.head<3>().squaredNorm();
+          omega_t += delta.tail<3>().squaredNorm();
+          const Eigen::MatrixXd ma = mf.solve(Eigen::MatrixXd(part.jacobian.transpose() * gs).transpose());  // 6 x kc
+          Eigen::Matrix<double, 6, 6> cov = s[0] * mf.solve(Eigen::Matrix<double, 6, 6>::Identity());
+          cov += ma * cov_cols * ma.transpose();
+          share_rot += cov.topLeftCorner<3, 3>().trace();
+          share_t += cov.bottomRightCorner<3, 3>().trace();
+        }
+        const double dims = p + 6.0 * parts.size();
+        const double share_p = tr2(nwinv, kp);
+        const double share_0 = dims - share_rot - share_t - share_p;
+        const double r0 = feature_rows - share_0, rrot = 3.0 * parts.size() - share_rot,
+                     rt = 3.0 * parts.size() - share_t;
+        Eigen::Vector3d next = s;
+        // Every component (the caller keeps those the user gave).
+        if (r0 > 0.0) next[0] = pixel_ss / r0;
+        if (rrot > 0.0 && s[1] > 0.0) next[1] = s[1] * omega_rot / rrot;
+        if (rt > 0.0 && s[2] > 0.0) next[2] = s[2] * omega_t / rt;
+        if (next.allFinite() && next[0] > 0.0) out.updated_components = next;
+      }
       n = nw;
       for (size_t v = 0; v < parts.size(); ++v) {
         ViewPart& part = parts[v];

@@ -32,7 +32,10 @@
 // for s = (s0, sigma_rot^2, sigma_trans^2) >= 0 (a component the data leave
 // negative is set to 0 and the others solved again); a component the user
 // gives is held. This is MINQUE with unit prior weights: unbiased for the
-// unweighted estimate the refinement computes.
+// unweighted estimate the refinement computes, but widely spread where the
+// robot noise is large beside the pixel noise; it starts the REML iteration
+// (`reml`, estimation/refine/uncertainty.cc), whose update this analysis
+// also computes at the weighted solution (`updated_components`).
 //
 // Covariance. The estimate stays the refinement's (pixel-weighted) unless
 // `reweight` is asked for, so its covariance is the sandwich
@@ -103,6 +106,14 @@ struct RobotNoiseOptions {
   // coverage 95.6 %, the jackknife up to 6.6x the model on 8 real views),
   // so it is not the default.
   bool reweight = false;
+  // The components by REML (Foerstner's iteration of the weighted
+  // problem from the MINQUE start; uncertainty.cc) rather than MINQUE
+  // alone: MINQUE with unit prior weights is unbiased but, where the robot
+  // noise is large beside the pixel noise and its rotation and translation
+  // nearly confounded (a board seen face on), so spread that it puts the
+  // robot's share into the pixel noise in one draw out of six (simulated
+  // fixed arm, 2 mm / 0.2 deg).
+  bool reml = true;
   // Leave-one-view-out jackknife (linearised) beside the model.
   bool jackknife = true;
   int min_jackknife_views = 6;
@@ -129,6 +140,11 @@ struct RobotNoiseAnalysis {
   // column in tangent space.
   bool reweighted = false;
   Eigen::VectorXd reweight_step;
+  // The components (s0, sigma_rot^2, sigma_trans^2) one Foerstner
+  // iteration finds at the weighted solution (REML at its fixed point;
+  // every component, given ones too: the caller keeps what the user gave);
+  // empty unless reweighted.
+  std::optional<Eigen::Vector3d> updated_components;
   // The leave-one-view-out jackknife, the same columns; a column the
   // resampling cannot move (e.g. a station of one view) has NaN.
   bool has_jackknife = false;

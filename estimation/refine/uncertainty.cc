@@ -1,12 +1,14 @@
 #include "estimation/refine/uncertainty.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <optional>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include <Eigen/Geometry>
 #include <ceres/covariance.h>
@@ -22,9 +24,15 @@ namespace {
 
 // The robot noise in the weights (robot_noise.h): at most this many
 // relinearised weighted steps; a step under this many sigmas on every
-// column ends them.
-constexpr int kMaxWeightedSteps = 8;
+// column ends them (with the components settled).
+constexpr int kMaxWeightedSteps = 100;
 constexpr double kWeightedStepSigmas = 0.01;
+// The components' iteration: done when none changes by more than this
+// (relative, in variance: half of it in sigma); a robot component the pixel-weighted estimate
+// left at 0 starts from this (rad, m): 0.0006 deg, 0.01 mm.
+constexpr double kComponentTolerance = 1e-2;
+constexpr double kNegligibleComponent = 1e-2;
+constexpr std::pair<double, double> kComponentFloor = {1e-5, 1e-5};
 
 // x <- x [+] step on every free block of `bp` (its manifold's Plus),
 // `step` in BundleProblem::columns() order.
@@ -484,20 +492,45 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
       out.warnings.push_back("robot noise: " + analysis.message());
     } else {
       robot = std::move(*analysis);
-      // The robot noise in the weights: weighted Gauss-Newton steps at the
-      // components found at the pixel-weighted answer (held from then on),
-      // each relinearised, until a step is under kWeightedStepSigmas of
-      // every sigma; the last analysis' covariance and jackknife are the
-      // weighted answer's.
-      if (robot->reweighted) {
-        const bool estimated = robot->estimated;
+      // The robot noise in the weights: weighted Gauss-Newton steps, each
+      // relinearised, and after each the variance components again at the
+      // weighted solution (Foerstner's iteration, REML at its fixed point;
+      // the pixel-weighted MINQUE components start it, a robot component
+      // it left at 0 from kComponentFloor), until a step is under
+      // kWeightedStepSigmas of every sigma and the components change by
+      // under kComponentTolerance; the last analysis' covariance and
+      // jackknife are the weighted answer's.
+      const bool estimated = robot->modelled && robot->estimated;
+      const std::array<bool, 3> update = {!ro.given_pixel_variance_factor.has_value(),
+                                          estimated && !ro.given_sigma_rotation_rad.has_value(),
+                                          estimated && !ro.given_sigma_translation_m.has_value()};
+      if ((ro.reweight || ro.reml) && robot->modelled &&
+          (robot->sigma_rotation_rad > 0.0 || robot->sigma_translation_m > 0.0 || update[1] || update[2])) {
+        Eigen::Vector3d comp(robot->pixel_variance_factor, std::pow(robot->sigma_rotation_rad, 2),
+                             std::pow(robot->sigma_translation_m, 2));
+        if (update[1]) comp[1] = std::max(comp[1], std::pow(kComponentFloor.first, 2));
+        if (update[2]) comp[2] = std::max(comp[2], std::pow(kComponentFloor.second, 2));
         std::vector<double> start;
         for (double* block : blocks) {
           const int size = bp.problem().ParameterBlockSize(block);
           start.insert(start.end(), block, block + size);
         }
         bool taken = true;
-        for (int step = 0; step < kMaxWeightedSteps && robot->reweighted; ++step) {
+        Eigen::Vector3d largest_comp = comp;
+        for (int iteration = 0; iteration < kMaxWeightedSteps; ++iteration) {
+          RobotNoiseOptions held = ro;
+          held.reweight = true;
+          held.jackknife = false;  // once, at the end
+          held.given_pixel_variance_factor = comp[0];
+          held.given_sigma_rotation_rad = std::sqrt(comp[1]);
+          held.given_sigma_translation_m = std::sqrt(comp[2]);
+          auto next = AnalyzeRobotNoise(&bp, dataset, held, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
+          if (!next.ok() || !next->reweighted) {
+            taken = false;
+            break;
+          }
+          robot = std::move(*next);
+          robot->estimated = estimated;
           double largest = 0.0;  // the step in sigmas
           for (int c = 0; c < static_cast<int>(robot->reweight_step.size()); ++c) {
             const double sd = std::sqrt(std::max(0.0, robot->covariance(c, c)));
@@ -508,22 +541,39 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
             taken = false;
             break;
           }
-          if (largest < kWeightedStepSigmas) break;
-          RobotNoiseOptions held = ro;
-          held.given_pixel_variance_factor = robot->pixel_variance_factor;
-          held.given_sigma_rotation_rad = robot->sigma_rotation_rad;
-          held.given_sigma_translation_m = robot->sigma_translation_m;
-          auto next = AnalyzeRobotNoise(&bp, dataset, held, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
-          if (!next.ok() || !next->reweighted) {
-            taken = false;
-            break;
+          double change = 0.0;
+          if (robot->updated_components) {
+            for (int k = 0; k < 3; ++k) {
+              if (!update[k] || !(comp[k] > 0.0)) continue;
+              const double c = (*robot->updated_components)[k];
+              largest_comp[k] = std::max(largest_comp[k], c);
+              // A component falling towards 0 (REML on the boundary: each
+              // step shrinks it by a constant factor) stops counting once
+              // it is kNegligibleComponent of its largest value.
+              if (c > kNegligibleComponent * largest_comp[k]) {
+                change = std::max(change, std::abs(c - comp[k]) / comp[k]);
+              }
+              comp[k] = c;
+            }
           }
-          robot = std::move(*next);
-          robot->estimated = estimated;
+          if (largest < kWeightedStepSigmas && change < kComponentTolerance) break;
         }
-        if (taken) {
+        if (taken && ro.reweight && ro.jackknife) {  // the jackknife (and covariance) of the weighted answer
+          RobotNoiseOptions held = ro;
+          held.given_pixel_variance_factor = comp[0];
+          held.given_sigma_rotation_rad = std::sqrt(comp[1]);
+          held.given_sigma_translation_m = std::sqrt(comp[2]);
+          auto last = AnalyzeRobotNoise(&bp, dataset, held, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
+          if (last.ok() && last->reweighted) {
+            robot = std::move(*last);
+            robot->estimated = estimated;
+          }
+        }
+        if (taken && ro.reweight) {
           out.reweighted_estimate = bp.Estimate();
-        } else {  // back to the pixel-weighted answer and its sandwich
+        } else {
+          // The pixel-weighted answer and its sandwich, at the REML
+          // components (or, where the weighted problem failed, MINQUE's).
           for (size_t b = 0, at = 0; b < blocks.size(); ++b) {
             const int size = bp.problem().ParameterBlockSize(blocks[b]);
             std::copy(start.begin() + at, start.begin() + at + size, blocks[b]);
@@ -531,11 +581,23 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
           }
           RobotNoiseOptions plain = ro;
           plain.reweight = false;
+          if (taken) {
+            plain.given_pixel_variance_factor = comp[0];
+            plain.given_sigma_rotation_rad = std::sqrt(comp[1]);
+            plain.given_sigma_translation_m = std::sqrt(comp[2]);
+          }
           auto again = AnalyzeRobotNoise(&bp, dataset, plain, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
-          if (again.ok()) robot = std::move(*again);
-          out.warnings.push_back("robot noise in the weights: the weighted answer does not evaluate (a feature "
-                                 "behind the camera) or its normal equations are singular; kept the pixel-weighted "
-                                 "one");
+          if (again.ok()) {
+            const std::string message = robot->message;
+            robot = std::move(*again);
+            robot->estimated = estimated;
+            robot->message = message;
+          }
+          if (!taken) {
+            out.warnings.push_back(std::string("robot noise: the weighted problem does not evaluate (a feature behind "
+                                               "the camera) or its normal equations are singular; ") +
+                                   (ro.reweight ? "kept the pixel-weighted answer" : "the components are MINQUE's"));
+          }
         }
       }
       noise.robot_message = robot->message;
