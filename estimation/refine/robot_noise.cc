@@ -417,6 +417,7 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
   }
   out.estimated = can_model && !(rotation_given && translation_given) && out.views >= options.min_views;
   out.pixel_variance_factor = s[0];
+  if (can_model) out.variance_traces = Eigen::Vector3d(tvv(0, 0), tvv(0, 1), tvv(0, 2));
   out.sigma_rotation_rad = std::sqrt(std::max(0.0, s[1]));
   out.sigma_translation_m = std::sqrt(std::max(0.0, s[2]));
   Eigen::MatrixXd middle = s[0] * k0 + kp;

@@ -145,6 +145,11 @@ struct RobotNoiseAnalysis {
   // every component, given ones too: the caller keeps what the user gave);
   // empty unless reweighted.
   std::optional<Eigen::Vector3d> updated_components;
+  // How much of the features' variance each component makes at unit value:
+  // the feature rows, sum_v tr(G_v,rot G_v,rot^T), sum_v tr(G_v,t G_v,t^T)
+  // (s_k times it is component k's share of the residuals' expected sum of
+  // squares). Zero when the robot noise is not modelled.
+  Eigen::Vector3d variance_traces = Eigen::Vector3d::Zero();
   // The leave-one-view-out jackknife, the same columns; a column the
   // resampling cannot move (e.g. a station of one view) has NaN.
   bool has_jackknife = false;

@@ -26,12 +26,14 @@ namespace {
 // relinearised weighted steps; a step under this many sigmas on every
 // column ends them (with the components settled).
 constexpr int kMaxWeightedSteps = 100;
+constexpr int kMinWeightedSteps = 10;
+constexpr double kWeightedStepsFlops = 4e9;  // p^3 times the iterations: a few seconds at most
 constexpr double kWeightedStepSigmas = 0.01;
 // The components' iteration: done when none changes by more than this
 // (relative, in variance: half of it in sigma); a robot component the pixel-weighted estimate
 // left at 0 starts from this (rad, m): 0.0006 deg, 0.01 mm.
 constexpr double kComponentTolerance = 1e-2;
-constexpr double kNegligibleComponent = 1e-2;
+constexpr double kNegligibleComponent = 1e-3;
 constexpr std::pair<double, double> kComponentFloor = {1e-5, 1e-5};
 
 // x <- x [+] step on every free block of `bp` (its manifold's Plus),
@@ -516,8 +518,12 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
           start.insert(start.end(), block, block + size);
         }
         bool taken = true;
-        Eigen::Vector3d largest_comp = comp;
-        for (int iteration = 0; iteration < kMaxWeightedSteps; ++iteration) {
+        // Each iteration is one dense analysis (p^3 work): fewer of them
+        // on large problems, at least kMinWeightedSteps.
+        const double p3 = std::pow(static_cast<double>(std::max<size_t>(1, columns.size())), 3);
+        const int max_iterations =
+            std::clamp(static_cast<int>(kWeightedStepsFlops / p3), kMinWeightedSteps, kMaxWeightedSteps);
+        for (int iteration = 0; iteration < max_iterations; ++iteration) {
           RobotNoiseOptions held = ro;
           held.reweight = true;
           held.jackknife = false;  // once, at the end
@@ -546,13 +552,14 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
             for (int k = 0; k < 3; ++k) {
               if (!update[k] || !(comp[k] > 0.0)) continue;
               const double c = (*robot->updated_components)[k];
-              largest_comp[k] = std::max(largest_comp[k], c);
-              // A component falling towards 0 (REML on the boundary: each
-              // step shrinks it by a constant factor) stops counting once
-              // it is kNegligibleComponent of its largest value.
-              if (c > kNegligibleComponent * largest_comp[k]) {
-                change = std::max(change, std::abs(c - comp[k]) / comp[k]);
-              }
+              // A robot component falling towards 0 (REML on the boundary:
+              // each step shrinks it by a constant factor) stops counting
+              // once its share of the residuals' variance is under
+              // kNegligibleComponent of the pixels'.
+              const Eigen::Vector3d& traces = robot->variance_traces;
+              const bool negligible = k > 0 && c <= comp[k] &&
+                                      c * traces[k] < kNegligibleComponent * comp[0] * traces[0];
+              if (!negligible) change = std::max(change, std::abs(c - comp[k]) / comp[k]);
               comp[k] = c;
             }
           }

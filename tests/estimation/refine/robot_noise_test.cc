@@ -42,6 +42,10 @@ constexpr double kClassicTolerance = 0.25;
 // A second weighted Gauss-Newton step against the first (the chain's
 // curvature over a step of millimetres).
 constexpr double kSecondStepFraction = 0.05;
+// REML's pixel noise against the simulated one (relative), over this many
+// draws.
+constexpr double kRemlPixelTolerance = 0.15;
+constexpr uint32_t kRemlSeeds = 6;
 
 struct Calibrated {
   HandEyeScene scene;
@@ -259,6 +263,30 @@ TEST(RobotNoise, WeightedAnswerIsTheGeneralisedLeastSquaresOne) {
     for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(error[i]), 3.0 * w.hand_eye.translation_sigma_m[i]) << i;
     // Pixel weighting stays the default.
     EXPECT_FALSE(Analyze(r).reweighted_estimate.has_value());
+  }
+}
+
+// REML against MINQUE where the robot noise dominates (2 mm / 0.2 deg
+// against 0.3 px on a board 0.55 m away): MINQUE's components alone
+// (reml = false) are off by more than 15 % in the pixel noise in 5 of these
+// 6 draws, putting the robot's share into it; REML's pixel noise stays at the simulated 0.3 px in every draw and the
+// truth within its 3 sigma. The coverage over 500 draws is a Monte Carlo
+// figure (docs/uncertainty.md, fixed arm).
+TEST(RobotNoise, RemlKeepsThePixelNoiseWhereTheRobotDominates) {
+  for (uint32_t seed = 1; seed <= kRemlSeeds; ++seed) {
+    HandEyeSpec spec;
+    spec.views = 24;
+    spec.seed = seed;
+    spec.robot_sigma_m = 2e-3;
+    spec.robot_sigma_rad = 0.2 * M_PI / 180;
+    const Calibrated r = Calibrate(spec);
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const UncertaintySummary reml = Analyze(r);
+    ASSERT_TRUE(reml.noise.robot_modelled);
+    EXPECT_NEAR(reml.noise.sigma_px / spec.noise_px, 1.0, kRemlPixelTolerance);
+    const Eigen::Vector3d error =
+        r.run.refine.summary.estimate.hand_from_camera.translation - r.scene.truth.hand_from_camera.translation;
+    for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(error[i]), 3.0 * reml.hand_eye.translation_sigma_m[i]) << i;
   }
 }
 
