@@ -146,7 +146,89 @@ StatusOr<std::string> ReadInputFile(const std::string& path, InputKind kind) {
     }
   }
   ::close(fd);
+  if (kind != InputKind::kImage) NormalizeInputText(&bytes);
   return bytes;
+}
+
+namespace {
+
+int HexDigit(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+// The value of the 4 hex digits at text[at], or -1.
+int Hex4(const std::string& text, size_t at) {
+  if (at + 4 > text.size()) return -1;
+  int v = 0;
+  for (size_t i = 0; i < 4; ++i) {
+    const int d = HexDigit(text[at + i]);
+    if (d < 0) return -1;
+    v = v * 16 + d;
+  }
+  return v;
+}
+
+}  // namespace
+
+void NormalizeInputText(std::string* text) {
+  std::string& t = *text;
+  // A UTF-8 byte-order mark: YAML 1.2 and RFC 8259 let a reader ignore it;
+  // left in, it is part of the first key or number.
+  if (t.size() >= 3 && t.compare(0, 3, "\xEF\xBB\xBF") == 0) t.erase(0, 3);
+  // Line breaks: CR LF and a lone CR (old Mac editors, some exporters) are
+  // line breaks in YAML, JSON and plain text alike; as LF every reader
+  // counts the same lines.
+  if (t.find('\r') != std::string::npos) {
+    std::string out;
+    out.reserve(t.size());
+    for (size_t i = 0; i < t.size(); ++i) {
+      if (t[i] != '\r') {
+        out.push_back(t[i]);
+      } else if (i + 1 >= t.size() || t[i + 1] != '\n') {
+        out.push_back('\n');
+      }
+    }
+    t.swap(out);
+  }
+  // JSON's UTF-16 surrogate pairs (\ud83d\ude00: what Python's json.dumps
+  // writes for a character beyond the BMP) as the one 8-digit escape YAML
+  // has for it (\U0001f600); yaml-cpp refuses each half on its own. Only in
+  // a JSON document (its first character { or [), where a backslash is an
+  // escape wherever it appears; an unpaired half stays, and is refused.
+  const size_t first = t.find_first_not_of(" \t\n");
+  if (first == std::string::npos || (t[first] != '{' && t[first] != '[') || t.find("\\u") == std::string::npos) {
+    return;
+  }
+  std::string out;
+  out.reserve(t.size());
+  for (size_t i = 0; i < t.size(); ++i) {
+    if (t[i] != '\\') {
+      out.push_back(t[i]);
+      continue;
+    }
+    if (i + 1 < t.size() && t[i + 1] == 'u') {
+      const int high = Hex4(t, i + 2);
+      if (high >= 0xD800 && high <= 0xDBFF && i + 7 < t.size() && t[i + 6] == '\\' && t[i + 7] == 'u') {
+        const int low = Hex4(t, i + 8);
+        if (low >= 0xDC00 && low <= 0xDFFF) {
+          const unsigned code = 0x10000u + ((static_cast<unsigned>(high) - 0xD800u) << 10) +
+                                (static_cast<unsigned>(low) - 0xDC00u);
+          char buf[16];
+          std::snprintf(buf, sizeof(buf), "\\U%08x", code);
+          out += buf;
+          i += 11;
+          continue;
+        }
+      }
+    }
+    // Any other escape: the backslash and the character it escapes.
+    out.push_back(t[i]);
+    if (i + 1 < t.size()) out.push_back(t[++i]);
+  }
+  t.swap(out);
 }
 
 bool SameFile(const std::string& a, const std::string& b) {

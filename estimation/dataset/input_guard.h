@@ -65,6 +65,14 @@ StatusOr<uint64_t> CheckInputFile(const std::string& path, InputKind kind);
 // read. The message is the reason alone, as above.
 StatusOr<std::string> ReadInputFile(const std::string& path, InputKind kind);
 
+// Text as every reader expects it, applied by ReadInputFile to every kind
+// but images: a leading UTF-8 byte-order mark dropped, CR LF and lone CR
+// line breaks written as LF, and in a JSON document (first character { or
+// [) each UTF-16 surrogate pair escape (\uD83D\uDE00) written as the one
+// \U escape of its character. Meaning is unchanged: YAML and JSON treat all
+// three alike.
+void NormalizeInputText(std::string* text);
+
 // Whether `a` and `b` are the same file (same device and inode, symlinks
 // followed); false when either does not exist.
 bool SameFile(const std::string& a, const std::string& b);

@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
+
+#include "estimation/dataset/input_guard.h"
 
 namespace activecal {
 namespace {
@@ -61,16 +61,14 @@ bool IsComment(const std::string& line) {
   return line[i] == '#' || line[i] == '%' || line.compare(i, 2, "//") == 0;
 }
 
+// Through the input guard (input_guard.h): a regular file within the pose
+// file limit, its text normalised (byte-order mark, CR line breaks).
 StatusOr<std::string> ReadWholeFile(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) return Status::Error(path + ": is a folder, not a pose file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot be read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad()) return Status::Error(path + ": read error");
-  const std::string text = s.str();
-  if (text.find_first_not_of(" \t\r\n") == std::string::npos) return Status::Error(path + ": file is empty");
+  StatusOr<std::string> text = ReadInputFile(path, InputKind::kPoseFile);
+  if (!text.ok()) return Status::Error(path + ": " + text.message());
+  if (text->find_first_not_of(" \t\r\n") == std::string::npos) return Status::Error(path + ": file is empty");
   return text;
 }
 

@@ -15,7 +15,10 @@
 #include <map>
 #include <random>
 #include <sstream>
+#include <iterator>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -1228,6 +1231,42 @@ TEST(DatasetIo, ExternalJsonSpellings) {
     EXPECT_EQ(d->observations.size(), 2u);
     EXPECT_EQ(d->observations[1].points[7].uv.x(), 128.639);
   }
+}
+
+// The same dataset as other tools write it reads the same: with a UTF-8
+// byte-order mark, with CR LF or lone CR line breaks, and with a name
+// Python's json.dumps writes as a UTF-16 surrogate pair (an emoji); an
+// unpaired surrogate is refused naming the file.
+TEST(DatasetIo, ExternalJsonAsOtherToolsWriteIt) {
+  const std::string dir = ACTIVECAL_SOURCE_DIR "/tests/data/external_json";
+  std::ifstream in(dir + "/dataset.json", std::ios::binary);
+  const std::string original((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto replace_all = [](std::string s, const std::string& from, const std::string& to) {
+    for (size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size())) s.replace(at, from.size(), to);
+    return s;
+  };
+  const std::string emoji = replace_all(original, "external-tool-example", "external \\ud83d\\ude00 tool");
+  const std::vector<std::pair<std::string, std::string>> variants = {
+      {"bom", "\xEF\xBB\xBF" + original},
+      {"crlf", replace_all(original, "\n", "\r\n")},
+      {"cr", replace_all(original, "\n", "\r")},
+      {"surrogate pair", emoji},
+  };
+  for (const auto& [what, text] : variants) {
+    SCOPED_TRACE(what);
+    TempDir tmp;
+    WriteText(tmp.Sub("dataset.json"), text);
+    const StatusOr<Dataset> d = ReadDataset(tmp.path());
+    ASSERT_TRUE(d.ok()) << d.message();
+    EXPECT_EQ(d->observations.size(), 2u);
+    EXPECT_EQ(d->landmark.points.size(), 8u);
+    EXPECT_EQ(d->name, what == "surrogate pair" ? "external \xF0\x9F\x98\x80 tool" : "external-tool-example");
+  }
+  TempDir tmp;
+  WriteText(tmp.Sub("dataset.json"), replace_all(original, "external-tool-example", "half \\ud83d only"));
+  const StatusOr<Dataset> d = ReadDataset(tmp.path());
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.message().find("dataset.json"), std::string::npos) << d.message();
 }
 
 }  // namespace
