@@ -489,7 +489,12 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
   if (out.has_covariance) {
     RobotNoiseOptions ro = u.robot;
     if (u.given_sigma_px) ro.given_pixel_variance_factor = noise.variance_factor;
-    auto analysis = AnalyzeRobotNoise(&bp, dataset, ro, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
+    // The MINQUE start without the jackknife when REML or the weights may
+    // follow: the jackknife is computed once, at the end.
+    RobotNoiseOptions start_options = ro;
+    if (ro.reml || ro.reweight) start_options.jackknife = false;
+    auto analysis =
+        AnalyzeRobotNoise(&bp, dataset, start_options, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
     if (!analysis.ok()) {
       out.warnings.push_back("robot noise: " + analysis.message());
     } else {
@@ -506,8 +511,13 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
       const std::array<bool, 3> update = {!ro.given_pixel_variance_factor.has_value(),
                                           estimated && !ro.given_sigma_rotation_rad.has_value(),
                                           estimated && !ro.given_sigma_translation_m.has_value()};
-      if ((ro.reweight || ro.reml) && robot->modelled &&
-          (robot->sigma_rotation_rad > 0.0 || robot->sigma_translation_m > 0.0 || update[1] || update[2])) {
+      const bool iterate = (ro.reweight || ro.reml) && robot->modelled &&
+                           (robot->sigma_rotation_rad > 0.0 || robot->sigma_translation_m > 0.0 || update[1] || update[2]);
+      if (!iterate && start_options.jackknife != ro.jackknife) {
+        auto full = AnalyzeRobotNoise(&bp, dataset, ro, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
+        if (full.ok()) robot = std::move(*full);
+      }
+      if (iterate) {
         Eigen::Vector3d comp(robot->pixel_variance_factor, std::pow(robot->sigma_rotation_rad, 2),
                              std::pow(robot->sigma_translation_m, 2));
         if (update[1]) comp[1] = std::max(comp[1], std::pow(kComponentFloor.first, 2));
@@ -563,7 +573,12 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
               comp[k] = c;
             }
           }
-          if (largest < kWeightedStepSigmas && change < kComponentTolerance) break;
+          // REML alone (the answer stays the pixel-weighted one): the
+          // components settled are enough, the weighted answer itself is
+          // not kept.
+          if (change < kComponentTolerance && (largest < kWeightedStepSigmas || (!ro.reweight && iteration > 0))) {
+            break;
+          }
         }
         if (taken && ro.reweight && ro.jackknife) {  // the jackknife (and covariance) of the weighted answer
           RobotNoiseOptions held = ro;
