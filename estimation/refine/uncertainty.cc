@@ -36,6 +36,15 @@ constexpr double kComponentTolerance = 1e-2;
 constexpr double kNegligibleComponent = 1e-3;
 constexpr std::pair<double, double> kComponentFloor = {1e-5, 1e-5};
 
+// `options` with the components (s0, sigma_rot^2, sigma_trans^2) held.
+RobotNoiseOptions HeldAt(const RobotNoiseOptions& options, const Eigen::Vector3d& components) {
+  RobotNoiseOptions held = options;
+  held.given_pixel_variance_factor = components[0];
+  held.given_sigma_rotation_rad = std::sqrt(components[1]);
+  held.given_sigma_translation_m = std::sqrt(components[2]);
+  return held;
+}
+
 // x <- x [+] step on every free block of `bp` (its manifold's Plus),
 // `step` in BundleProblem::columns() order.
 void ApplyTangentStep(BundleProblem* bp, const Eigen::VectorXd& step) {
@@ -491,10 +500,12 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
     if (u.given_sigma_px) ro.given_pixel_variance_factor = noise.variance_factor;
     // The MINQUE start without the jackknife when REML or the weights may
     // follow: the jackknife is computed once, at the end.
+    const std::set<std::pair<int, std::string>> excluded =
+        robust ? outlier_set : std::set<std::pair<int, std::string>>{};
     RobotNoiseOptions start_options = ro;
     if (ro.reml || ro.reweight) start_options.jackknife = false;
     auto analysis =
-        AnalyzeRobotNoise(&bp, dataset, start_options, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
+        AnalyzeRobotNoise(&bp, dataset, start_options, excluded);
     if (!analysis.ok()) {
       out.warnings.push_back("robot noise: " + analysis.message());
     } else {
@@ -514,7 +525,7 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
       const bool iterate = (ro.reweight || ro.reml) && robot->modelled &&
                            (robot->sigma_rotation_rad > 0.0 || robot->sigma_translation_m > 0.0 || update[1] || update[2]);
       if (!iterate && start_options.jackknife != ro.jackknife) {
-        auto full = AnalyzeRobotNoise(&bp, dataset, ro, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
+        auto full = AnalyzeRobotNoise(&bp, dataset, ro, excluded);
         if (full.ok()) robot = std::move(*full);
       }
       if (iterate) {
@@ -534,13 +545,10 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
         const int max_iterations =
             std::clamp(static_cast<int>(kWeightedStepsFlops / p3), kMinWeightedSteps, kMaxWeightedSteps);
         for (int iteration = 0; iteration < max_iterations; ++iteration) {
-          RobotNoiseOptions held = ro;
+          RobotNoiseOptions held = HeldAt(ro, comp);
           held.reweight = true;
           held.jackknife = false;  // once, at the end
-          held.given_pixel_variance_factor = comp[0];
-          held.given_sigma_rotation_rad = std::sqrt(comp[1]);
-          held.given_sigma_translation_m = std::sqrt(comp[2]);
-          auto next = AnalyzeRobotNoise(&bp, dataset, held, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
+          auto next = AnalyzeRobotNoise(&bp, dataset, held, excluded);
           if (!next.ok() || !next->reweighted) {
             taken = false;
             break;
@@ -581,11 +589,7 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
           }
         }
         if (taken && ro.reweight && ro.jackknife) {  // the jackknife (and covariance) of the weighted answer
-          RobotNoiseOptions held = ro;
-          held.given_pixel_variance_factor = comp[0];
-          held.given_sigma_rotation_rad = std::sqrt(comp[1]);
-          held.given_sigma_translation_m = std::sqrt(comp[2]);
-          auto last = AnalyzeRobotNoise(&bp, dataset, held, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
+          auto last = AnalyzeRobotNoise(&bp, dataset, HeldAt(ro, comp), excluded);
           if (last.ok() && last->reweighted) {
             robot = std::move(*last);
             robot->estimated = estimated;
@@ -601,14 +605,9 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
             std::copy(start.begin() + at, start.begin() + at + size, blocks[b]);
             at += size;
           }
-          RobotNoiseOptions plain = ro;
+          RobotNoiseOptions plain = taken ? HeldAt(ro, comp) : ro;
           plain.reweight = false;
-          if (taken) {
-            plain.given_pixel_variance_factor = comp[0];
-            plain.given_sigma_rotation_rad = std::sqrt(comp[1]);
-            plain.given_sigma_translation_m = std::sqrt(comp[2]);
-          }
-          auto again = AnalyzeRobotNoise(&bp, dataset, plain, robust ? outlier_set : std::set<std::pair<int, std::string>>{});
+          auto again = AnalyzeRobotNoise(&bp, dataset, plain, excluded);
           if (again.ok()) {
             const std::string message = robot->message;
             robot = std::move(*again);
