@@ -436,23 +436,32 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
     Eigen::VectorXd gw = Eigen::VectorXd::Zero(p);
     for (int r = feature_rows; r < j.num_rows; ++r)
       for (int x = j.rows[r]; x < j.rows[r + 1]; ++x) gw[j.cols[x]] += j.values[x] * e[r];
-    std::vector<Eigen::MatrixXd> view_info(parts.size());
-    std::vector<Eigen::VectorXd> view_score(parts.size());
+    // Per view, kept for the components' update below: G~, A = J^T G~ and
+    // the factorised M = s0 I6 + G~^T G~.
+    struct Weighted {
+      RowMatrix gs;
+      Eigen::MatrixXd a;  // kc x 6
+      Eigen::LDLT<Eigen::Matrix<double, 6, 6>> mf;
+      Eigen::MatrixXd info;   // J^T W J
+      Eigen::VectorXd score;  // J^T W e
+    };
+    std::vector<Weighted> weighted(parts.size());
     for (size_t v = 0; v < parts.size(); ++v) {
       const ViewPart& part = parts[v];
-      RowMatrix gs = part.flange;
-      gs.leftCols<3>() *= sr;
-      gs.rightCols<3>() *= st;
-      const Eigen::MatrixXd a = part.jacobian.transpose() * gs;  // kc x 6
-      Eigen::Matrix<double, 6, 6> m6 = gs.transpose() * gs;
+      Weighted& w = weighted[v];
+      w.gs = part.flange;
+      w.gs.leftCols<3>() *= sr;
+      w.gs.rightCols<3>() *= st;
+      w.a = part.jacobian.transpose() * w.gs;
+      Eigen::Matrix<double, 6, 6> m6 = w.gs.transpose() * w.gs;
       m6.diagonal().array() += s[0];
-      const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> mf(m6);
-      const Eigen::Matrix<double, 6, 1> ge = gs.transpose() * part.residuals;
-      view_info[v] = (part.information - a * mf.solve(a.transpose())) / s[0];
-      view_score[v] = (part.score - a * mf.solve(ge)) / s[0];
+      w.mf.compute(m6);
+      const Eigen::Matrix<double, 6, 1> ge = w.gs.transpose() * part.residuals;
+      w.info = (part.information - w.a * w.mf.solve(w.a.transpose())) / s[0];
+      w.score = (part.score - w.a * w.mf.solve(ge)) / s[0];
       for (size_t x = 0; x < part.columns.size(); ++x) {
-        gw[part.columns[x]] += view_score[v][x];
-        for (size_t y = 0; y < part.columns.size(); ++y) nw(part.columns[x], part.columns[y]) += view_info[v](x, y);
+        gw[part.columns[x]] += w.score[x];
+        for (size_t y = 0; y < part.columns.size(); ++y) nw(part.columns[x], part.columns[y]) += w.info(x, y);
       }
     }
     int wrank = 0;
@@ -461,8 +470,6 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
       out.reweight_step = -nwinv * gw;
       out.reweighted = true;
       out.covariance = 0.5 * (nwinv + nwinv.transpose());
-      // At the weighted estimate each view's score is its share of the
-      // zero gradient there: J_v^T W_v (e_v + J_v step).
       // The variance components again at the weighted solution (Foerstner's
       // iteration; at its fixed point REML): sigma_k^2' = sigma_k^2 Omega_k / r_k,
       // Omega_k the group's weighted squared residuals (the corrections'
@@ -471,10 +478,12 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
       // In the corrections scaled to unit prior (delta~ = delta / sigma):
       //   delta~_v = -M^-1 G~^T e^_v,  e^_v = e_v + J_v step,  M = s0 I6 + G~^T G~,
       //   Cov(delta~_v) = s0 M^-1 + M^-1 A^T N_W^-1 A M^-1   (A = J_v^T G~ on its columns).
+      std::vector<Eigen::VectorXd> steps(parts.size());  // the step on each view's columns
       {
         double omega_rot = 0.0, omega_t = 0.0, pixel_ss = 0.0, share_rot = 0.0, share_t = 0.0;
         for (size_t v = 0; v < parts.size(); ++v) {
           const ViewPart& part = parts[v];
+          const Weighted& w = weighted[v];
           const int kc = static_cast<int>(part.columns.size());
           Eigen::VectorXd step(kc);
           Eigen::MatrixXd cov_cols(kc, kc);
@@ -482,19 +491,14 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
             step[x] = out.reweight_step[part.columns[x]];
             for (int y = 0; y < kc; ++y) cov_cols(x, y) = nwinv(part.columns[x], part.columns[y]);
           }
-          RowMatrix gs = part.flange;
-          gs.leftCols<3>() *= sr;
-          gs.rightCols<3>() *= st;
-          Eigen::Matrix<double, 6, 6> m6 = gs.transpose() * gs;
-          m6.diagonal().array() += s[0];
-          const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> mf(m6);
+          steps[v] = step;
           const Eigen::VectorXd ehat = part.residuals + part.jacobian * step;
-          const Eigen::Matrix<double, 6, 1> delta = -mf.solve(gs.transpose() * ehat);
-          pixel_ss += (ehat + gs * delta).squaredNorm();
+          const Eigen::Matrix<double, 6, 1> delta = -w.mf.solve(w.gs.transpose() * ehat);
+          pixel_ss += (ehat + w.gs * delta).squaredNorm();
           omega_rot += delta.head<3>().squaredNorm();
           omega_t += delta.tail<3>().squaredNorm();
-          const Eigen::MatrixXd ma = mf.solve(Eigen::MatrixXd(part.jacobian.transpose() * gs).transpose());  // 6 x kc
-          Eigen::Matrix<double, 6, 6> cov = s[0] * mf.solve(Eigen::Matrix<double, 6, 6>::Identity());
+          const Eigen::MatrixXd ma = w.mf.solve(w.a.transpose());  // 6 x kc
+          Eigen::Matrix<double, 6, 6> cov = s[0] * w.mf.solve(Eigen::Matrix<double, 6, 6>::Identity());
           cov += ma * cov_cols * ma.transpose();
           share_rot += cov.topLeftCorner<3, 3>().trace();
           share_t += cov.bottomRightCorner<3, 3>().trace();
@@ -511,13 +515,12 @@ StatusOr<RobotNoiseAnalysis> AnalyzeRobotNoise(BundleProblem* bp, const Dataset&
         if (rt > 0.0 && s[2] > 0.0) next[2] = s[2] * omega_t / rt;
         if (next.allFinite() && next[0] > 0.0) out.updated_components = next;
       }
+      // At the weighted estimate each view's score is its share of the
+      // zero gradient there: J_v^T W_v (e_v + J_v step).
       n = nw;
       for (size_t v = 0; v < parts.size(); ++v) {
-        ViewPart& part = parts[v];
-        Eigen::VectorXd step(part.columns.size());
-        for (size_t x = 0; x < part.columns.size(); ++x) step[x] = out.reweight_step[part.columns[x]];
-        part.information = view_info[v];
-        part.score = view_score[v] + view_info[v] * step;
+        parts[v].information = weighted[v].info;
+        parts[v].score = weighted[v].score + weighted[v].info * steps[v];
       }
     }
   }
