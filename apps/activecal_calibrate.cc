@@ -86,6 +86,10 @@ DEFINE_bool(robot_weights, false,
             "features correlated through its flange error (closer to pose-based methods' answers; its sigmas "
             "are too small on few views, docs/uncertainty.md)");
 DEFINE_bool(jackknife, true, "check the sigmas by leaving one view out at a time (linearised refits)");
+DEFINE_bool(search, true,
+            "after the refinement, search for other minima along the stations' weakest axes: a lower one "
+            "replaces the answer, one as likely is reported as an ambiguity and widens the sigmas "
+            "(estimation/refine/global_search.h)");
 DEFINE_bool(distortion_trial, true,
             "after the refinement, free the lens's p1, p2, k3 in one more refinement and keep them when the data "
             "call for them (likelihood-ratio test at 99.9 %); off, or when --free or --fix names distortion or a "
@@ -209,6 +213,7 @@ StatusOr<CalibrationRun> Calibrate(const Dataset& dataset, const RefineOptions& 
                                    const std::function<bool()>& refused) {
   CalibrationOptions calibration;
   calibration.refine = options;
+  calibration.search.enabled = FLAGS_search;
   // The lens model by the data (calibration.h), unless the user chose it.
   if (FLAGS_distortion_trial && !NamesDistortion(FLAGS_free) && !NamesDistortion(FLAGS_fix))
     calibration.distortion_trial = {false, false, true, true, true};
@@ -248,6 +253,7 @@ std::string RunSummary(const Dataset& dataset, const std::optional<ImageDetectio
   out << result.closed_method << ": reprojection RMS " << result.closed_rms_px << " px\n"
       << "refinement started from seed '" << run.refine.seed << "'\n";
   if (!run.distortion_trial.empty()) out << "lens distortion: " << run.distortion_trial << "\n";
+  out << "other minima: " << run.search.Describe() << "\n";
   out << "refined: reprojection RMS " << summary.reprojection_rms_px << " px, " << summary.iterations
       << " iterations, " << summary.solve_seconds << " s, " << summary.termination << ", "
       << summary.outliers.size() << " outliers\n";
@@ -452,6 +458,9 @@ int Run() {
   // The lens model's own uncertainty, when the data call for a richer one.
   uncertainty_options.model_alternative = calibrated->lens_alternative;
   uncertainty_options.model_alternative_name = calibrated->lens_alternative_name;
+  // Other minima the data cannot tell from the answer widen its sigmas.
+  for (const AlternativeMinimum& a : calibrated->search.ambiguities)
+    uncertainty_options.ambiguous_alternatives.push_back({a.estimate, a.message});
   auto uncertainty = AnalyzeUncertainty(*dataset, calibrated->refine, settings->refine, uncertainty_options);
   if (!uncertainty.ok()) {
     std::cerr << app::ProgramName() << ": warning: no uncertainty: " << uncertainty.message() << "\n";

@@ -63,6 +63,12 @@ DEFINE_double(robot_pose_sigma_deg, -1.0,
               "simulate the robot's flange orientation error per observation and axis (deg; not given: the "
               "scenario's simulation.robot_pose_sigma_rad)");
 DEFINE_bool(crlb, true, "compute the Cramer-Rao bound of every trial");
+DEFINE_bool(random_scenes, false,
+            "every trial draws its own scene (estimation/experiments/random_scene.h: camera, landmark, arm, "
+            "stations, postures, range) instead of --scenario's; the table adds a row per range bucket");
+DEFINE_string(random_range_m, "0.8,10", "--random_scenes: the range of the stations' distance to the landmark, m");
+DEFINE_bool(search, true,
+            "refined: search for other minima along the stations' weakest axes (estimation/refine/global_search.h)");
 DEFINE_bool(convergence, false,
             "refined: also refine from the truth and count the trials whose seeded run reached that global "
             "minimum (doubles the refinement's time)");
@@ -498,6 +504,15 @@ StatusOr<ExperimentOptions> ParseOptions() {
   o.outlier_loss = *loss;
   o.compute_crlb = FLAGS_crlb;
   o.check_convergence = FLAGS_convergence;
+  o.search.enabled = FLAGS_search;
+  o.random_scenes = FLAGS_random_scenes;
+  {
+    auto range = ParseList<double>("random_range_m", FLAGS_random_range_m);
+    if (!range.ok()) return range.status();
+    if (range->size() != 2) return Status::Error("--random_range_m: expected MIN,MAX in metres");
+    o.random.min_range_m = (*range)[0];
+    o.random.max_range_m = (*range)[1];
+  }
   o.check_coverage = FLAGS_coverage;
   o.robot_weights = FLAGS_robot_weights;
   app::ApplyPriorFlags({FLAGS_odometry_sigma_xy_m, FLAGS_odometry_sigma_theta_rad}, &o.priors);
@@ -569,6 +584,7 @@ int RunSweepMode(const Scenario& scenario, const ExperimentOptions& o, Outputs& 
   }
   if (FLAGS_table == "stations") std::cout << StationsTable(*result, o) << "\nover all trials:\n";
   std::cout << SummaryTable(*result);
+  std::cout << RandomSceneTable(*result);
   std::cout << "wrote " << FLAGS_out << "/trials.csv, summary.csv, run.yaml and plots\n";
   return 0;
 }

@@ -12,6 +12,7 @@
 // output transaction (apps/common/output_transaction.h), never over an input
 // of the run; on any error nothing is written, one line goes to stderr, exit
 // status 1.
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -24,6 +25,7 @@
 #include "apps/common/interrupt.h"
 #include "apps/common/options_flags.h"
 #include "apps/common/output_transaction.h"
+#include "estimation/refine/global_search.h"
 #include "estimation/refine/refine.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/dataset/dataset_io.h"
@@ -44,6 +46,10 @@ DEFINE_double(sigma_px, 1.0, "pixel noise sigma of the features (scales every si
 DEFINE_double(aim_jitter_rad, 0.15, "aim the optical axis within this of the landmark's centre");
 DEFINE_double(border_px, 10.0, "every landmark point at least this far inside the image");
 DEFINE_double(min_extent_px, 8.0, "the landmark at least this many pixels across");
+DEFINE_bool(separate, true,
+            "when the current state has another minimum at --station that the data cannot tell from it "
+            "(estimation/refine/global_search.h), rank the postures by how far apart the images the two "
+            "predict are (the separation, in noise sigmas squared) instead of by --criterion");
 DEFINE_int32(search_rounds, 0,
              "local search rounds after the first ranking: each draws --candidates more postures "
              "around the best 5 so far (0: the plain best of --candidates)");
@@ -71,12 +77,33 @@ void Append(YAML::Node* to, const YAML::Node& from) {
 // The plan as a node tree, written as YAML or JSON with every string quoted
 // (estimation/dataset/json_emit.h: a dataset folder named 1e5 stays a
 // string).
-std::string Emit(const PosturePlanSummary& plan, const RefineResult& refined, bool json, int top) {
+// The ambiguity the plan is aimed at, when there is one at the station, and
+// each ranked candidate's separation (SeparationOf), in the ranking's order.
+struct Separation {
+  const AlternativeMinimum* ambiguity = nullptr;
+  std::vector<double> value;
+};
+
+std::string Emit(const PosturePlanSummary& plan, const RefineResult& refined, const Separation& separation,
+                 bool json, int top) {
   YAML::Node doc;
   doc["format"] = StringNode("activecal-plan/1");
   doc["dataset"] = StringNode(FLAGS_dataset);
   doc["station"] = plan.station;
   doc["criterion"] = StringNode(PostureCriterionName(plan.criterion));
+  // Extension: what the ranking is by, and the ambiguity it resolves.
+  doc["ranked_by"] = StringNode(separation.ambiguity ? "separation" : PostureCriterionName(plan.criterion));
+  if (const AlternativeMinimum* a = separation.ambiguity) {
+    YAML::Node n;
+    const Pose2d q = Rigid3ToPlanar(a->estimate.world_from_base[a->station]);
+    n["x"] = q.x;
+    n["y"] = q.y;
+    n["theta"] = q.theta;
+    n["likelihood_ratio"] = a->likelihood_ratio;
+    n["threshold"] = a->threshold;
+    n["message"] = StringNode(a->message);
+    doc["ambiguity"] = n;
+  }
   doc["seed"] = static_cast<unsigned long long>(FLAGS_seed);
   doc["sigma_px"] = FLAGS_sigma_px;
   YAML::Node refinement;
@@ -95,11 +122,13 @@ std::string Emit(const PosturePlanSummary& plan, const RefineResult& refined, bo
   doc["sampling"] = sampling;
   YAML::Node ranked(YAML::NodeType::Sequence);
   int rank = 0;
-  for (const PostureCandidate& c : plan.ranked) {
+  for (size_t i = 0; i < plan.ranked.size(); ++i) {
+    const PostureCandidate& c = plan.ranked[i];
     if (top > 0 && rank >= top) break;
     if (!c.predicted.observable) continue;  // never with a determined current state
     YAML::Node n;
     n["rank"] = ++rank;
+    if (i < separation.value.size()) n["separation"] = separation.value[i];
     n["draw"] = c.draw;
     n["joints"] = yaml::VectorNode(std::vector<double>(c.joints.data(), c.joints.data() + c.joints.size()));
     n["criterion_value"] = c.criterion_value;
@@ -188,14 +217,46 @@ int Run() {
                      ")");
   }
 
-  const auto refined = EstimateCurrentState(*dataset, options->refine);
+  auto refined = EstimateCurrentState(*dataset, options->refine);
   if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
   if (!refined.ok()) return app::Fail(refined.message());
+  // Other minima: a lower one becomes the current state; one as likely at
+  // the station is what the next posture should resolve.
+  GlobalSearchSummary search;
+  if (FLAGS_separate) {
+    RefineOptions held = options->refine;
+    for (RefineParameter p : refined->fixed_by_observability) held.parameters.Set(p, false);
+    auto searched = SearchOtherMinima(*dataset, held, GlobalSearchOptions(), &*refined);
+    if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
+    if (!searched.ok()) return app::Fail(FLAGS_dataset + ": " + searched.message());
+    search = std::move(searched).value();
+  }
   auto plan = PlanNextPosture(*dataset, refined->summary.estimate, FLAGS_station, *options);
   if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
   if (!plan.ok()) return app::Fail(FLAGS_dataset + ": " + plan.message());
+  Separation separation;
+  for (const AlternativeMinimum& a : search.ambiguities) {
+    if (a.station != FLAGS_station) continue;
+    if (!separation.ambiguity || a.likelihood_ratio < separation.ambiguity->likelihood_ratio) separation.ambiguity = &a;
+  }
+  if (separation.ambiguity) {
+    std::vector<Eigen::VectorXd> joints;
+    for (const PostureCandidate& c : plan->ranked) joints.push_back(c.joints);
+    const std::vector<double> value = SeparationOf(*dataset, refined->summary.estimate,
+                                                   separation.ambiguity->estimate, FLAGS_station, joints,
+                                                   FLAGS_sigma_px);
+    std::vector<size_t> order(value.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return value[x] > value[y]; });
+    std::vector<PostureCandidate> ranked;
+    for (size_t i : order) {
+      ranked.push_back(plan->ranked[i]);
+      separation.value.push_back(value[i]);
+    }
+    plan->ranked = std::move(ranked);
+  }
 
-  if (Status s = outputs.WriteFile(FLAGS_out, Emit(*plan, *refined, json, FLAGS_top)); !s.ok()) {
+  if (Status s = outputs.WriteFile(FLAGS_out, Emit(*plan, *refined, separation, json, FLAGS_top)); !s.ok()) {
     if (app::Interrupted()) return app::FailInterrupted(FLAGS_out);
     return app::Fail(s.message());
   }
@@ -209,8 +270,13 @@ int Run() {
             << plan->current.sigma_position << " m, sigma_theta " << plan->current.sigma_theta
             << " rad now; best of " << plan->ranked.size() << " postures ("
             << PostureCriterionName(options->criterion) << "): " << best.predicted.sigma_position
-            << " m, " << best.predicted.sigma_theta << " rad\n"
-            << "wrote " << FLAGS_out << "\n";
+            << " m, " << best.predicted.sigma_theta << " rad\n";
+  if (separation.ambiguity) {
+    std::cout << "ranked by separation from the other minimum (" << separation.ambiguity->message
+              << "): the best posture's images differ by " << separation.value.front()
+              << " noise sigmas squared\n";
+  }
+  std::cout << "wrote " << FLAGS_out << "\n";
   return 0;
 }
 

@@ -327,6 +327,8 @@ void JudgeRun(const ReportInput& in, ReportModel* m) {
     for (const std::string& w : u->resampling_warnings) check.push_back("sigmas: " + w);
     // Motion too weak for the hand-eye translation (motion_strength.h).
     for (const std::string& w : u->motion_warnings) check.push_back(w);
+    // Other minima as low as the answer's (estimation/refine/global_search.h).
+    for (const std::string& w : u->ambiguity_warnings) check.push_back(w);
     // The answer depends on the lens model by more than chance (calibration.h).
     if (u->model_shift_included) check.push_back(u->model_shift_message);
   }

@@ -2,6 +2,7 @@
 # active-calibration experiment.
 add_library(activecal_experiments
   experiment.cc
+  random_scene.cc
   parallel_trials.cc
   posture_experiment.cc)
 add_library(activecal::experiments ALIAS activecal_experiments)

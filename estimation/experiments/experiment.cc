@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <cstdio>
+#include <map>
 #include <sstream>
 
 #include "estimation/closed_form/closed_form_seed.h"
@@ -179,6 +180,13 @@ Status ExperimentOptions::Validate() const {
     return Status::Error("--odometry_sigma_xy_m and --odometry_sigma_theta_rad: give both or neither");
   }
   if (const Status s = priors.Validate(); !s.ok()) return s;
+  if (random_scenes) {
+    if (!postures.empty() || !distance_m.empty())
+      return Status::Error("--random_scenes: each scene draws its own postures and distances (no --postures or "
+                           "--distance_m)");
+    if (const Status s = random.Validate(); !s.ok()) return s;
+  }
+  if (const Status s = search.Validate(); !s.ok()) return s;
   return Status::Ok();
 }
 
@@ -229,6 +237,7 @@ void CheckCoverage(const Simulation& sim, const CalibrationRun& run, const Refin
                    bool robot_weights, TrialRecord* r) {
   UncertaintyOptions uo;
   uo.robot.reweight = robot_weights;
+  for (const AlternativeMinimum& a : run.search.ambiguities) uo.ambiguous_alternatives.push_back({a.estimate, a.message});
   auto u = AnalyzeUncertainty(sim.dataset, run.refine, refine, uo);
   if (!u.ok() || !u->has_covariance) return;
   r->robot_sigma_m = u->noise.robot_sigma_translation_m;
@@ -290,6 +299,7 @@ TrialRecord RunMethod(const std::string& method, const Simulation& sim,
     CalibrationOptions co;
     co.refine = RefineOptionsFor(options, point);
     co.seeds.kinds = options.refine_seeds;
+    co.search = options.search;
     auto result = CalibrateDataset(d, co);
     if (!result.ok()) {
       r.message = result.message();
@@ -299,6 +309,8 @@ TrialRecord RunMethod(const std::string& method, const Simulation& sim,
       const CalibrationEstimate& e = result->refine.summary.estimate;
       ScoreEstimate(sim, e, &r);
       r.final_cost = result->refine.summary.final_cost;
+      r.ambiguities = static_cast<int>(result->search.ambiguities.size());
+      r.search_improved = result->search.improved ? 1 : 0;
       if (options.check_coverage) {
         CheckCoverage(sim, *result, co.refine, options.coverage_sigmas, options.robot_weights, &r);
       }
@@ -357,8 +369,24 @@ StatusOr<ExperimentResult> RunExperiment(const Scenario& scenario, const Experim
       [&](int job) {
         const int sweep = job / options.trials, trial = job % options.trials;
         const uint64_t seed = TrialSeed(options.seed, sweep, trial);
-        auto sim = Simulate(scenarios[sweep], seed);
+        StatusOr<Simulation> sim = Status::Error("no scene");
+        std::string scene;
+        if (options.random_scenes) {
+          RandomSceneOptions ro = options.random;
+          ro.noise_px = result.sweep[sweep].noise_px;
+          ro.outlier_rate = result.sweep[sweep].outlier_rate;
+          auto drawn = DrawRandomScene(ro, seed);
+          if (drawn.ok()) {
+            scene = drawn->name;
+            sim = Simulate(*drawn, seed);
+          } else {
+            sim = drawn.status();
+          }
+        } else {
+          sim = Simulate(scenarios[sweep], seed);
+        }
         double crlb_pos = 0.0, crlb_head = 0.0;
+        std::vector<double> station_sigma;
         if (sim.ok() && options.compute_crlb) {
           SweepPoint clean = result.sweep[sweep];
           clean.outlier_rate = 0.0;
@@ -366,6 +394,7 @@ StatusOr<ExperimentResult> RunExperiment(const Scenario& scenario, const Experim
           if (bound.ok()) {
             crlb_pos = Rms(bound->station_position_sigma_m);
             crlb_head = Rms(bound->station_heading_sigma_rad);
+            station_sigma = bound->station_position_sigma_m;
           }
         }
         for (int m = 0; m < num_methods; ++m) {
@@ -379,8 +408,20 @@ StatusOr<ExperimentResult> RunExperiment(const Scenario& scenario, const Experim
           r.sweep = sweep;
           r.trial = trial;
           r.seed = seed;
+          r.scene = scene;
           r.crlb_position_m = crlb_pos;
           r.crlb_heading_rad = crlb_head;
+          if (!r.true_distance_m.empty()) {
+            std::vector<double> d = r.true_distance_m;
+            std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+            r.range_m = d[d.size() / 2];
+          }
+          if (r.ok && station_sigma.size() == r.station_error_m.size() && !station_sigma.empty()) {
+            double worst = 0.0;
+            for (size_t k = 0; k < station_sigma.size(); ++k)
+              if (station_sigma[k] > 0.0) worst = std::max(worst, r.station_error_m[k] / station_sigma[k]);
+            r.worst_station_sigmas = worst;
+          }
           result.trials[static_cast<size_t>(job) * num_methods + m] = std::move(r);
         }
       },
@@ -460,7 +501,7 @@ std::string TrialsCsv(const ExperimentResult& result) {
          "heading_error_rad,focal_rel_error,scale_error,seconds,iterations,crlb_position_m,"
          "crlb_heading_rad,message,final_cost,truth_seeded_cost,truth_seeded_position_error_m,"
          "reached_global_minimum,hand_eye_axes,hand_eye_within,station_axes,station_within,robot_sigma_m,"
-         "robot_sigma_rad,noise_sigma_px\n";
+         "robot_sigma_rad,noise_sigma_px,ambiguities,search_improved,worst_station_sigmas,range_m,scene\n";
   for (const TrialRecord& t : result.trials) {
     const SweepPoint& p = result.sweep[t.sweep];
     out << t.sweep << ',' << CsvNumber(p.noise_px) << ',' << p.postures << ',' << CsvNumber(p.outlier_rate) << ','
@@ -471,7 +512,9 @@ std::string TrialsCsv(const ExperimentResult& result) {
         << CsvField(t.message) << ',' << CsvNumber(t.final_cost) << ',' << CsvNumber(t.truth_seeded_cost) << ','
         << CsvNumber(t.truth_seeded_position_error_m) << ',' << t.reached_global << ',' << t.hand_eye_axes << ','
         << t.hand_eye_within << ',' << t.station_axes << ',' << t.station_within << ',' << CsvNumber(t.robot_sigma_m)
-        << ',' << CsvNumber(t.robot_sigma_rad) << ',' << CsvNumber(t.noise_sigma_px) << '\n';
+        << ',' << CsvNumber(t.robot_sigma_rad) << ',' << CsvNumber(t.noise_sigma_px) << ',' << t.ambiguities << ','
+        << t.search_improved << ',' << CsvNumber(t.worst_station_sigmas) << ',' << CsvNumber(t.range_m) << ','
+        << CsvField(t.scene) << '\n';
   }
   return out.str();
 }
@@ -536,6 +579,60 @@ std::string SummaryTable(const ExperimentResult& result) {
     out << line;
   }
   return out.str();
+}
+
+std::string RandomSceneTable(const ExperimentResult& result) {
+  static const char* kBuckets[3] = {"under 2.5 m", "2.5-5 m", "over 5 m"};
+  const auto bucket = [](double range) { return range < 2.5 ? 0 : range <= 5.0 ? 1 : 2; };
+  std::ostringstream out;
+  bool any = false;
+  for (size_t p = 0; p < result.sweep.size(); ++p) {
+    for (int b = 0; b < 3; ++b) {
+      struct Tally {
+        int trials = 0, checked = 0, reached = 0, far = 0, far_flagged = 0, flagged = 0, improved = 0;
+        std::vector<double> error, crlb;
+      };
+      std::map<std::string, Tally> by_method;
+      for (const TrialRecord& t : result.trials) {
+        if (t.sweep != static_cast<int>(p) || !t.ok || !(t.range_m > 0.0) || bucket(t.range_m) != b) continue;
+        Tally& y = by_method[t.method];
+        ++y.trials;
+        if (t.reached_global >= 0) {
+          ++y.checked;
+          y.reached += t.reached_global;
+        }
+        const bool flagged = t.ambiguities > 0;
+        y.flagged += flagged;
+        y.improved += t.search_improved > 0;
+        if (t.worst_station_sigmas > kFarSigmas) {
+          ++y.far;
+          y.far_flagged += flagged;
+        }
+        if (t.crlb_position_m > 0.0) {
+          y.error.push_back(t.position_error_m);
+          y.crlb.push_back(t.crlb_position_m);
+        }
+      }
+      for (const auto& [method, y] : by_method) {
+        if (y.trials == 0) continue;
+        any = true;
+        char line[512];
+        const double ratio = y.crlb.empty() ? std::numeric_limits<double>::quiet_NaN() : Rms(y.error) / Rms(y.crlb);
+        std::snprintf(line, sizeof(line), "%8.3g  %-12s %-12s %6d | %7s | %4d %8s | %4d %5d | %8.3g\n",
+                      result.sweep[p].noise_px, kBuckets[b], method.c_str(), y.trials,
+                      y.checked ? (std::to_string(y.reached) + "/" + std::to_string(y.checked)).c_str() : "-", y.far,
+                      method == "refined" ? (std::to_string(y.far_flagged) + "/" + std::to_string(y.far)).c_str()
+                                          : "-",
+                      y.flagged, y.improved, ratio);
+        out << line;
+      }
+    }
+  }
+  if (!any) return "";
+  return "random scenes by range (far: worst station > " + std::to_string(static_cast<int>(kFarSigmas)) +
+         " Cramer-Rao sigmas from the truth; flagged: ambiguity reported; lower: the search found a lower minimum)\n"
+         "noise_px  range        method       trials | reached |  far  flagged | flag lower | rmse/sqrtCRLB\n" +
+         out.str();
 }
 
 }  // namespace activecal

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "estimation/experiments/random_scene.h"
+#include "estimation/refine/global_search.h"
 #include "estimation/refine/options.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/simulation/simulate.h"
@@ -80,6 +82,15 @@ struct ExperimentOptions {
   // (van Trees) one, inverse of Fisher plus prior information, and the
   // efficiency compares the refinement's RMSE with that.
   PriorOptions priors;
+  // Random scenes (random_scene.h) instead of the scenario: every trial of
+  // every sweep point draws its own scene from its seed, with the point's
+  // noise and outlier rate (the scenario gives their defaults only; no
+  // postures or distance sweep). The summary then adds a table per range
+  // bucket of the stations' distance to the landmark (RandomSceneTable).
+  bool random_scenes = false;
+  RandomSceneOptions random;
+  // The search for other minima of "refined" (global_search.h).
+  GlobalSearchOptions search;
 
   Status Validate() const;
 };
@@ -131,6 +142,17 @@ struct TrialRecord {
   int hand_eye_axes = -1, hand_eye_within = 0;
   int station_axes = -1, station_within = 0;
   double robot_sigma_m = 0.0, robot_sigma_rad = 0.0, noise_sigma_px = 0.0;
+  // The search for other minima (refined only; estimation/refine/
+  // global_search.h): how many ambiguities it reported and whether it moved
+  // the answer to a lower minimum. -1: not refined.
+  int ambiguities = -1;
+  int search_improved = -1;
+  // The worst station's horizontal position error over its Cramer-Rao
+  // sqrt(var x + var y) (NaN without the bound), and the median distance
+  // from the stations' first cameras to the landmark (m).
+  double worst_station_sigmas = std::numeric_limits<double>::quiet_NaN();
+  double range_m = 0.0;
+  std::string scene;  // random scenes: what was drawn
 };
 
 struct SummaryRow {
@@ -197,6 +219,14 @@ std::string TrialsCsv(const ExperimentResult& result);
 std::string SummaryCsv(const ExperimentResult& result);
 // The printed table.
 std::string SummaryTable(const ExperimentResult& result);
+// Random scenes (ExperimentOptions::random_scenes), per noise and range
+// bucket (under 2.5 m, 2.5-5 m, over 5 m): trials, how many reached the
+// truth-seeded minimum or a lower one (with check_convergence), how many
+// ended more than kFarSigmas Cramer-Rao sigmas from the truth and of those
+// how many were flagged ambiguous, and each method's position RMSE over
+// sqrt(CRLB). Empty when no trial has a range.
+inline constexpr double kFarSigmas = 4.0;
+std::string RandomSceneTable(const ExperimentResult& result);
 
 }  // namespace activecal
 

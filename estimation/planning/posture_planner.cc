@@ -501,4 +501,39 @@ StatusOr<PosturePlanSummary> PlanNextPosture(const Dataset& dataset,
   return summary;
 }
 
+std::vector<double> SeparationOf(const Dataset& dataset, const CalibrationEstimate& answer,
+                                 const CalibrationEstimate& alternative, int station,
+                                 const std::vector<Eigen::VectorXd>& joints, double sigma_px) {
+  std::vector<double> out;
+  out.reserve(joints.size());
+  const double w = 1.0 / (sigma_px * sigma_px);
+  for (const Eigen::VectorXd& q : joints) {
+    const Observation a = PredictObservation(dataset, answer, station, q);
+    const Observation b = PredictObservation(dataset, alternative, station, q);
+    double sum = 0.0;
+    bool lost = a.points.size() != b.points.size() || a.segments.size() != b.segments.size() ||
+                a.conics.size() != b.conics.size();
+    for (size_t i = 0; !lost && i < a.points.size(); ++i) sum += (a.points[i].uv - b.points[i].uv).squaredNorm();
+    for (size_t i = 0; !lost && i < a.segments.size(); ++i) {
+      const Eigen::Vector2d d = a.segments[i].uv2 - a.segments[i].uv1;
+      if (!(d.norm() > 0.0)) continue;
+      const Eigen::Vector2d n(-d.y() / d.norm(), d.x() / d.norm());
+      for (const Eigen::Vector2d& p : {b.segments[i].uv1, b.segments[i].uv2}) {
+        const double e = n.dot(p - a.segments[i].uv1);
+        sum += e * e;
+      }
+    }
+    for (size_t i = 0; !lost && i < a.conics.size(); ++i) {
+      if (a.conics[i].edge.size() != b.conics[i].edge.size()) {
+        lost = true;
+        break;
+      }
+      for (size_t j = 0; j < a.conics[i].edge.size(); ++j)
+        sum += (a.conics[i].edge[j] - b.conics[i].edge[j]).squaredNorm();
+    }
+    out.push_back(lost || !std::isfinite(sum) ? std::numeric_limits<double>::infinity() : w * sum);
+  }
+  return out;
+}
+
 }  // namespace activecal

@@ -164,6 +164,21 @@ StatusOr<StationSigmas> StationSigmasFromInformation(const Dataset& dataset,
                                                      const CalibrationEstimate& estimate,
                                                      int station, const RefineOptions& options);
 
+// The active calibration aimed at an ambiguity (estimation/refine/
+// global_search.h: another minimum the data cannot tell from the answer):
+// for each posture in `joints` at `station`, how far apart the images the
+// two predict are, in noise sigmas squared -- the sum over the landmark's
+// features of the squared difference, whitened by sigma_px (points by
+// their position; segments by the distance of the alternative's two points
+// from the answer's line; conic edge points pairwise). It is the
+// noncentrality of the likelihood ratio between the two that one more
+// image at that posture adds: the posture with the largest separates them
+// best. Postures where either prediction leaves a feature behind the
+// camera get +inf (the image alone tells them apart).
+std::vector<double> SeparationOf(const Dataset& dataset, const CalibrationEstimate& answer,
+                                 const CalibrationEstimate& alternative, int station,
+                                 const std::vector<Eigen::VectorXd>& joints, double sigma_px);
+
 }  // namespace activecal
 
 #endif  // ACTIVECAL_ESTIMATION_PLANNING_POSTURE_PLANNER_H_

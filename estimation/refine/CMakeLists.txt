@@ -5,9 +5,11 @@
 # closed form then the refinement, and its result file (activecal-result/1).
 add_library(activecal_refine
   calibration.cc
+  chi_square.cc
   convention_check.cc
   covariance.cc
   exports.cc
+  global_search.cc
   motion_strength.cc
   cramer_rao.cc
   information.cc

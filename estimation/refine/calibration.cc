@@ -1,5 +1,7 @@
 #include "estimation/refine/calibration.h"
 
+#include "estimation/refine/chi_square.h"
+
 #include <utility>
 
 #include <Eigen/Eigenvalues>
@@ -13,7 +15,7 @@
 namespace activecal {
 
 Status CalibrationOptions::Validate() const {
-  for (const Status& s : {refine.Validate(), closed_form.Validate(), seeds.Validate()}) {
+  for (const Status& s : {refine.Validate(), closed_form.Validate(), seeds.Validate(), search.Validate()}) {
     if (!s.ok()) return s;
   }
   if (!(distortion_trial_confidence > 0.5) || !(distortion_trial_confidence < 1.0))
@@ -108,21 +110,6 @@ bool CredibleResult(const Dataset& dataset, const RefineResult& result, double s
 }
 
 namespace {
-
-// The chi-square distribution's upper quantile with `dof` degrees of
-// freedom at `confidence`, by the Wilson-Hilferty cube-root normal
-// approximation (within 1 % from 1 degree of freedom at 99.9 %: 10.9
-// against 10.83); the normal quantile by bisection on erfc.
-double ChiSquareQuantile(int dof, double confidence) {
-  double lo = -10.0, hi = 10.0;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (0.5 * std::erfc(-mid / std::sqrt(2.0)) < confidence ? lo : hi) = mid;
-  }
-  const double z = 0.5 * (lo + hi), k = dof, a = 2.0 / (9.0 * k);
-  const double c = 1.0 - a + z * std::sqrt(a);
-  return k * c * c * c;
-}
 
 // "p1, p2, k3" (or "p1,p2,k3" for a flag) of coefficient indices.
 std::string CoefficientNames(const std::vector<int>& coefficients, const char* separator = ", ") {
@@ -322,6 +309,16 @@ StatusOr<CalibrationRun> CalibrateOnce(const Dataset& dataset, const Calibration
 StatusOr<CalibrationRun> CalibrateDataset(const Dataset& dataset, const CalibrationOptions& options) {
   auto run = CalibrateOnce(dataset, options);
   if (!run.ok()) return run;
+  // The search solves with what the refinement held held.
+  RefineOptions held = options.refine;
+  for (RefineParameter p : run->refine.fixed_by_observability) held.parameters.Set(p, false);
+  for (const std::string& name : run->refine.fixed_distortion_by_observability)
+    for (int k = 0; k < kNumDistortionCoefficients; ++k)
+      if (name == DistortionCoefficientName(k)) held.parameters.distortion_held[k] = true;
+  auto searched = SearchOtherMinima(dataset, held, options.search, &run->refine);
+  if (!searched.ok()) return searched.status();
+  run->search = std::move(searched).value();
+  run->solves += run->search.full_solves;
   TryRicherDistortion(dataset, options, &*run);
   return run;
 }

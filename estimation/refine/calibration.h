@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "estimation/refine/global_search.h"
 #include "estimation/refine/refine.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/closed_form/chain_closed_form.h"
@@ -60,6 +61,10 @@ struct CalibrationOptions {
   // activecal_calibrate tries p1, p2, k3 unless the user names distortion.
   std::array<bool, 5> distortion_trial = {false, false, false, false, false};
   double distortion_trial_confidence = 0.999;
+  // After the refinement, the search for other minima along the stations'
+  // weakest axes (global_search.h): a lower one replaces the answer, one
+  // the data cannot tell from it is reported and widens the sigmas.
+  GlobalSearchOptions search;
 
   Status Validate() const;
 };
@@ -107,6 +112,9 @@ struct CalibrationRun {
   std::optional<CalibrationEstimate> lens_alternative;
   std::string lens_alternative_name;  // "p1, p2, k3"
   std::string distortion_trial;
+  // The search for other minima (CalibrationOptions::search): whether the
+  // answer moved to a lower one, and the ambiguities it found.
+  GlobalSearchSummary search;
 };
 
 // The closed form alone (its variants compared by the whole chain's

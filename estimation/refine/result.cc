@@ -89,6 +89,40 @@ YAML::Node ClosedFormNode(const Dataset& dataset, const CalibrationResult& resul
   return n;
 }
 
+// The search for other minima (global_search.h): what ran, whether the
+// answer moved to a lower minimum, and each ambiguity with the station as
+// the other minimum has it.
+YAML::Node SearchNode(const Dataset& dataset, const GlobalSearchSummary& search) {
+  YAML::Node n;
+  n["ran"] = search.ran;
+  n["summary"] = StringNode(search.Describe());
+  n["starts"] = search.starts;
+  n["full_solves"] = search.full_solves;
+  n["seconds"] = search.seconds;
+  n["lower_minimum_found"] = search.improved;
+  if (search.improved) n["lower_minimum"] = StringNode(search.improvement);
+  YAML::Node list(YAML::NodeType::Sequence);
+  for (const AlternativeMinimum& a : search.ambiguities) {
+    YAML::Node m;
+    m["station"] = a.station;
+    const Rigid3d& p = a.estimate.world_from_base[a.station];
+    const Pose2d q = Rigid3ToPlanar(p);
+    m["x"] = q.x;
+    m["y"] = q.y;
+    m["theta"] = q.theta;
+    if (dataset.robot.model.base == BaseType::kSpatial) m["world_from_base"] = PoseNode(p);
+    m["hand_from_camera"] = PoseNode(a.estimate.hand_from_camera);
+    m["cost_difference"] = a.cost_difference;
+    m["likelihood_ratio"] = a.likelihood_ratio;
+    m["threshold"] = a.threshold;
+    m["distance_sigmas"] = a.distance_sigmas;
+    m["message"] = StringNode(a.message);
+    list.push_back(m);
+  }
+  n["ambiguities"] = list;
+  return n;
+}
+
 YAML::Node RefinedNode(const Dataset& dataset, const RefineResult& result) {
   const RefineSummary& summary = result.summary;
   YAML::Node n;
@@ -401,6 +435,8 @@ StatusOr<CalibrationResult> BuildCalibrationResult(const ResultInput& input) {
                                 " images hold an outlier or fit worse than 3 noise sigmas (refined.per_image, flagged)");
     }
     for (const std::string& w : input.uncertainty->warnings) result.warnings.push_back(w);
+  } else {
+    for (const AlternativeMinimum& a : input.run->search.ambiguities) result.warnings.push_back(a.message);
   }
   if (input.truth) {
     result.closed_errors = CompareWithTruth(*result.closed, *input.truth);
@@ -440,6 +476,7 @@ StatusOr<CalibrationResult> BuildCalibrationResult(const ResultInput& input) {
   doc["refined"]["solves"] = input.run->solves;
   if (!input.run->seed_policy.empty()) doc["refined"]["seed_policy"] = input.run->seed_policy;
   if (!input.run->distortion_trial.empty()) doc["refined"]["distortion_trial"] = input.run->distortion_trial;
+  doc["refined"]["search"] = SearchNode(dataset, input.run->search);
   if (!refined.fixed_distortion_by_observability.empty()) {
     YAML::Node held(YAML::NodeType::Sequence);
     for (const std::string& k : refined.fixed_distortion_by_observability) held.push_back(k);

@@ -272,13 +272,10 @@ double ColumnShift(const std::string& name, const CalibrationEstimate& e, const 
   return 0.0;
 }
 
-// UncertaintyOptions::model_alternative: every sigma widened by the
-// difference, in quadrature.
-void IncludeModelShift(const Dataset& dataset, const CalibrationEstimate& e, const UncertaintyOptions& u,
-                       UncertaintySummary* out) {
-  if (!u.model_alternative || !out->has_covariance) return;
-  const CalibrationEstimate& alt = *u.model_alternative;
-  if (alt.world_from_base.size() != e.world_from_base.size()) return;
+// Every sigma widened by the difference between the answer and another
+// estimate, in quadrature; the hand-eye's shift returned.
+PoseShift WidenBy(const Dataset& dataset, const CalibrationEstimate& e, const CalibrationEstimate& alt,
+                  UncertaintySummary* out) {
   const bool planar = dataset.robot.model.base == BaseType::kPlanar;
   const auto widen = [](double sigma, double shift) { return std::sqrt(sigma * sigma + shift * shift); };
   for (auto& [name, sigma] : out->column_sigmas) sigma = widen(sigma, ColumnShift(name, e, alt, planar));
@@ -301,6 +298,31 @@ void IncludeModelShift(const Dataset& dataset, const CalibrationEstimate& e, con
   widen_pose(hand_eye, &out->hand_eye);
   for (size_t k = 0; k < out->stations.size(); ++k)
     widen_pose(ShiftOf(e.world_from_base[k], alt.world_from_base[k], planar), &out->stations[k]);
+  return hand_eye;
+}
+
+// UncertaintyOptions::ambiguous_alternatives: the other minima the data
+// cannot tell from the answer (global_search.h), each difference taken in.
+void IncludeAmbiguities(const Dataset& dataset, const CalibrationEstimate& e, const UncertaintyOptions& u,
+                        UncertaintySummary* out) {
+  if (!out->has_covariance) return;
+  for (const UncertaintyOptions::Alternative& alt : u.ambiguous_alternatives) {
+    if (alt.estimate.world_from_base.size() != e.world_from_base.size()) continue;
+    WidenBy(dataset, e, alt.estimate, out);
+    ++out->ambiguities_included;
+    out->ambiguity_warnings.push_back(alt.message);
+    out->warnings.push_back(alt.message);
+  }
+}
+
+// UncertaintyOptions::model_alternative: every sigma widened by the
+// difference, in quadrature.
+void IncludeModelShift(const Dataset& dataset, const CalibrationEstimate& e, const UncertaintyOptions& u,
+                       UncertaintySummary* out) {
+  if (!u.model_alternative || !out->has_covariance) return;
+  const CalibrationEstimate& alt = *u.model_alternative;
+  if (alt.world_from_base.size() != e.world_from_base.size()) return;
+  const PoseShift hand_eye = WidenBy(dataset, e, alt, out);
   out->model_shift_included = true;
   out->model_alternative_name = u.model_alternative_name;
   out->hand_eye_shift_translation_m = hand_eye.translation;
@@ -816,6 +838,7 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
   }
   AddResamplingWarnings(u, dataset, &out);
   IncludeModelShift(dataset, e, u, &out);
+  IncludeAmbiguities(dataset, e, u, &out);
   return out;
 }
 

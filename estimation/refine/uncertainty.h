@@ -81,6 +81,15 @@ struct UncertaintyOptions {
   // checks compare against the model's sigma before this.
   std::optional<CalibrationEstimate> model_alternative;
   std::string model_alternative_name;  // "p1, p2, k3"
+  // Other minima the data cannot tell from the answer (global_search.h,
+  // CalibrationRun::search): every sigma includes each one's difference
+  // from the answer in quadrature, as for the lens model. A sigma of one
+  // minimum only would claim a certainty the data do not give.
+  struct Alternative {
+    CalibrationEstimate estimate;
+    std::string message;  // AlternativeMinimum::message
+  };
+  std::vector<Alternative> ambiguous_alternatives;
 
   Status Validate() const;
 };
@@ -188,6 +197,10 @@ struct UncertaintySummary {
   Eigen::Vector3d hand_eye_shift_translation_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d hand_eye_shift_rotation_rad = Eigen::Vector3d::Zero();
   std::string model_shift_message;
+  // UncertaintyOptions::ambiguous_alternatives the sigmas took in, one
+  // line each (also among `warnings`: the report's verdict is "Check").
+  int ambiguities_included = 0;
+  std::vector<std::string> ambiguity_warnings;
   std::vector<std::string> warnings;
   // With the robot noise in the weights (RobotNoiseOptions::reweight and a
   // robot noise above 0): the weighted answer, which the sigmas above are

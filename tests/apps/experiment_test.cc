@@ -128,7 +128,10 @@ TEST(ExperimentApp, TinyRunWritesTheCsvColumnsAndNumbers) {
       "truth_seeded_position_error_m", "reached_global_minimum",
       // The coverage columns (--coverage), appended: -1 and 0 when not checked.
       "hand_eye_axes", "hand_eye_within", "station_axes", "station_within", "robot_sigma_m", "robot_sigma_rad",
-      "noise_sigma_px"};
+      "noise_sigma_px",
+      // The search's columns (estimation/refine/global_search.h) and the
+      // random scenes' (--random_scenes), appended.
+      "ambiguities", "search_improved", "worst_station_sigmas", "range_m", "scene"};
   EXPECT_EQ(trials[0], header);
   for (size_t i = 1; i < trials.size(); ++i) {
     if (trials[i][7] != "refined") continue;

@@ -63,7 +63,9 @@ class OutlierStress : public ::testing::Test {
 
   // Runs activecal_calibrate with `flags`; on success returns the refined
   // station position RMS error against the truth, on a refusal -1.
-  static double Calibrate(const std::string& flags) {
+  // `ambiguous`, when given: whether the result reports another minimum the
+  // data cannot tell from the answer (refined.search.ambiguities).
+  static double Calibrate(const std::string& flags, bool* ambiguous = nullptr) {
     TempDir out("activecal_outliers_out");
     const std::string file = out.Sub("result.yaml");
     const Result r = RunProgram("activecal_calibrate",
@@ -77,6 +79,7 @@ class OutlierStress : public ::testing::Test {
     EXPECT_FALSE(HasNonFinite(text)) << text;
     const YAML::Node doc = YAML::Load(text);
     const double rms = doc["errors"]["refined"]["station_position_rms_m"].as<double>();
+    if (ambiguous) *ambiguous = doc["refined"]["search"]["ambiguities"].size() > 0;
     std::printf("%s: station position RMS %.3f m (odometry seed %.3f m)\n", flags.c_str(), rms, OdometryRmsM());
     // Half the features are outliers: the program must say so.
     EXPECT_NE(r.err.find("are outliers"), std::string::npos) << r.err;
@@ -94,10 +97,16 @@ TEST_F(OutlierStress, CauchyWithOdometryPriorConverges) {
   EXPECT_LT(rms, OdometryRmsM());
 }
 
+// Without the prior, 3 postures a station at 5-8 m with half the features
+// outliers leave a station's mirror image (about the landmark's normal
+// plane) as likely as the station: the answer may be either, and then the
+// result must say so.
 TEST_F(OutlierStress, CauchyAloneConvergesLoosely) {
-  const double rms = Calibrate("--loss=cauchy");
+  bool ambiguous = false;
+  const double rms = Calibrate("--loss=cauchy", &ambiguous);
   if (rms < 0.0) return;
-  EXPECT_LT(rms, kOutlierStationRmsLooseM);
+  if (!ambiguous) EXPECT_LT(rms, kOutlierStationRmsLooseM);
+  EXPECT_LT(rms, kOutlierStationRmsLooseM * 2.0);
 }
 
 }  // namespace

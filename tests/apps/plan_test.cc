@@ -1,5 +1,6 @@
 // End to end: activecal_plan on a simulated corridor dataset written to a
 // temporary folder, and its clean refusals of bad flags.
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -79,6 +80,45 @@ TEST_F(PlanApp, WritesRankedPosturesAsYamlAndJson) {
   const std::string json = ReadAll(out.Sub("plan.json"));
   EXPECT_EQ(json.front(), '{');
   EXPECT_NE(json.find("\"ranked\""), std::string::npos) << json;
+}
+
+// The corridor at 1 px (seed 5): station 2 and its mirror image about the
+// landmark's normal plane are as likely (estimation/refine/global_search.h).
+// The plan ranks by how far apart the images the two predict are, largest
+// first; --separate=false keeps the criterion's ranking.
+TEST(PlanAmbiguity, RanksByTheSeparationOfTheTwoMinima) {
+  TempDir dir;
+  auto scenario = ReadScenario(std::string(ACTIVECAL_SOURCE_DIR) + "/datasets/scenarios/corridor.yaml");
+  ASSERT_TRUE(scenario.ok()) << scenario.message();
+  scenario->noise_px = 1.0;
+  auto sim = Simulate(*scenario, 5);
+  ASSERT_TRUE(sim.ok()) << sim.message();
+  ASSERT_TRUE(WriteDataset(sim->dataset, dir.Sub("corridor")).ok());
+  for (const bool separate : {true, false}) {
+    const std::string file = dir.Sub(separate ? "a.yaml" : "b.yaml");
+    const Result r = RunPlan("--dataset=" + Quote(dir.Sub("corridor")) + " --station=2 --candidates=12 --sigma_px=1 " +
+                             (separate ? "" : "--separate=false ") + "--out=" + Quote(file));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const YAML::Node doc = YAML::LoadFile(file);
+    const YAML::Node ranked = doc["ranked"];
+    ASSERT_GT(ranked.size(), 1u);
+    if (!separate) {
+      EXPECT_EQ(doc["ranked_by"].as<std::string>(), "trace_xy");
+      EXPECT_FALSE(doc["ambiguity"]);
+      continue;
+    }
+    EXPECT_EQ(doc["ranked_by"].as<std::string>(), "separation");
+    ASSERT_TRUE(doc["ambiguity"]);
+    EXPECT_LE(doc["ambiguity"]["likelihood_ratio"].as<double>(), doc["ambiguity"]["threshold"].as<double>());
+    EXPECT_NE(r.out.find("ranked by separation"), std::string::npos) << r.out;
+    double previous = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < ranked.size(); ++i) {
+      const double value = ranked[i]["separation"].as<double>();
+      EXPECT_GT(value, 0.0);
+      EXPECT_LE(value, previous);
+      previous = value;
+    }
+  }
 }
 
 TEST_F(PlanApp, SameSeedSameBytes) {
