@@ -4,7 +4,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 #include <opencv2/calib3d.hpp>
@@ -188,20 +187,23 @@ StatusOr<Rigid3d> ReadVispPose(const fs::path& file) {
   });
 }
 
-// Files in dir matching prefix<N>suffix, sorted by N. A name whose number
-// does not fit an int (chessboard-99999999999.jpg) is left out with a
-// warning rather than guessed at.
-std::vector<std::pair<int, fs::path>> NumberedFiles(const fs::path& dir, const std::string& pattern,
-                                                    std::vector<std::string>* warnings) {
+// Files in dir named prefix<N>suffix (N one or more decimal digits),
+// sorted by N. A name whose number does not fit an int
+// (chessboard-99999999999.jpg) is left out with a warning rather than
+// guessed at. Matched by hand, not std::regex: no regex runs on input (its
+// recursion overflows the stack on long names).
+std::vector<std::pair<int, fs::path>> NumberedFiles(const fs::path& dir, const std::string& prefix,
+                                                    const std::string& suffix, std::vector<std::string>* warnings) {
   std::vector<std::pair<int, fs::path>> out;
-  const std::regex re(pattern);
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    std::smatch m;
     const std::string name = entry.path().filename().string();
-    if (!std::regex_match(name, m, re)) continue;
+    if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+      continue;
+    const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+    if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
     // Zero padding (image007) is decimal padding, not octal.
-    const std::string digits = m[1].str();
     const size_t first = digits.find_first_not_of('0');
     const std::string significant = first == std::string::npos ? "0" : digits.substr(first);
     int64_t n = 0;
@@ -217,7 +219,7 @@ std::vector<std::pair<int, fs::path>> NumberedFiles(const fs::path& dir, const s
 
 StatusOr<std::vector<RawView>> ReadVispEyeInHand(const fs::path& dir, std::vector<std::string>* warnings) {
   std::vector<RawView> views;
-  for (const auto& [n, image] : NumberedFiles(dir, R"(franka_image-(\d+)\.png)", warnings)) {
+  for (const auto& [n, image] : NumberedFiles(dir, "franka_image-", ".png", warnings)) {
     const fs::path pose = dir / ("franka_pose_rPe_" + std::to_string(n) + ".yaml");
     if (!fs::exists(pose)) return Status::Error(pose.string() + ": missing (the pose of " + image.string() + ")");
     auto p = ReadVispPose(pose);
@@ -358,10 +360,10 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
       break;
     }
     case RealSource::kVispChessboard:
-      for (const auto& [n, image] : NumberedFiles(dir, R"(chessboard-(\d+)\.jpg)", &result.warnings)) raw.push_back({image.string(), {}});
+      for (const auto& [n, image] : NumberedFiles(dir, "chessboard-", ".jpg", &result.warnings)) raw.push_back({image.string(), {}});
       break;
     case RealSource::kVispCircles:
-      for (const auto& [n, image] : NumberedFiles(dir, R"(circles-(\d+)\.jpg)", &result.warnings)) raw.push_back({image.string(), {}});
+      for (const auto& [n, image] : NumberedFiles(dir, "circles-", ".jpg", &result.warnings)) raw.push_back({image.string(), {}});
       break;
   }
   if (raw.empty()) return Status::Error(input_dir + ": no images of this source's naming found");

@@ -46,6 +46,7 @@ std::string GlobalSearchSummary::Describe() const {
 namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
+constexpr double kMinVarianceFactor = 1e-6;
 
 // The station's shift from a to b in its covariance's axes: planar
 // (x, y, theta), spatial (rotation vector log(R_b R_a^T), translation), as
@@ -196,7 +197,10 @@ StatusOr<GlobalSearchSummary> SearchOtherMinima(const Dataset& dataset, const Re
     return out;
   }
   out.ran = true;
-  const auto variance_factor = [&](double cost) { return std::max(2.0 * cost / redundancy, 1e-300); };
+  // Floored at (1e-3)^2: on exact data (residuals at 1e-12 px) the measured
+  // factor is rounding noise, and minima a rounding error apart would count
+  // as distinct, or as lower.
+  const auto variance_factor = [&](double cost) { return std::max(2.0 * cost / redundancy, kMinVarianceFactor); };
 
   // 1. One-station starts along each station's weakest axis.
   RefineOptions one = options;
@@ -293,9 +297,10 @@ StatusOr<GlobalSearchSummary> SearchOtherMinima(const Dataset& dataset, const Re
   for (size_t j = 0; j < minima.size(); ++j) {
     const double reference = lowest < 0 ? best.final_cost : minima[lowest].cost;
     if (robust && minima[j].outliers > best.outliers.size()) continue;
-    // Lower by more than the solver's tolerance: the same minimum reached
-    // again costs the same to ~1e-10.
-    if (minima[j].cost < reference * (1.0 - 1e-8)) lowest = static_cast<int>(j);
+    // Lower by more than the solver's tolerance (the same minimum reached
+    // again costs the same to ~1e-10) and than rounding on exact data.
+    if (minima[j].cost < reference * (1.0 - 1e-8) - 1e-9 * kMinVarianceFactor * redundancy)
+      lowest = static_cast<int>(j);
   }
   if (lowest >= 0) {
     auto at = SolveFrom(dataset, minima[lowest].estimate, options, true);
