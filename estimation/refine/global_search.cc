@@ -6,11 +6,13 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <utility>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "estimation/closed_form/point_thinning.h"
 #include "estimation/dataset/threads.h"
 #include "estimation/refine/chi_square.h"
 #include "estimation/refine/covariance.h"
@@ -47,6 +49,11 @@ namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
 constexpr double kMinVarianceFactor = 1e-6;
+// The one-station starts see at most this many points a view (SpreadPoints:
+// a view's pose has 6 degrees of freedom, two dozen spread points fix it
+// nearly as well as a board's 400), their cost differences scaled back by
+// the residual counts; the full solves see every point.
+constexpr size_t kStartPointsPerView = 24;
 
 // The station's shift from a to b in its covariance's axes: planar
 // (x, y, theta), spatial (rotation vector log(R_b R_a^T), translation), as
@@ -166,9 +173,15 @@ StatusOr<GlobalSearchSummary> SearchOtherMinima(const Dataset& dataset, const Re
   // The stations' covariance at the answer, computed here when the caller
   // did not ask for it (the experiments' solves).
   std::vector<Eigen::MatrixXd> covariance = best.station_covariance;
+  // The problem's size, for the variance factor: from the stations' own
+  // problems below, or from the whole one where it is built here anyway.
+  int residuals = -1;
+  int columns = static_cast<int>(best.column_names.size());
   if (!best.has_covariance) {
     auto problem = BuildProblem(dataset, best.estimate, options);
     if (problem.ok()) {
+      residuals = (*problem)->problem().NumResiduals();
+      columns = static_cast<int>((*problem)->columns().size());
       RefineSummary with = best;
       ComputeCovariance(problem->get(), &with);
       if (with.has_covariance) covariance = with.station_covariance;
@@ -182,16 +195,58 @@ StatusOr<GlobalSearchSummary> SearchOtherMinima(const Dataset& dataset, const Re
   const int dof = planar ? 3 : 6;
   const double threshold = ChiSquareQuantile(dof, search.ambiguity_confidence);
 
+  // 1. One-station starts along each station's weakest axis. They only
+  // need to tell which basin a start falls in (the full solve refines it):
+  // looser tolerances than the refinement's.
+  RefineOptions one = options;
+  for (int p = 0; p < kNumRefineParameters; ++p) one.parameters.free[p] = false;
+  one.parameters.Set(RefineParameter::kStations, true);
+  one.driver.compute_covariance = false;
+  one.observability.check = false;
+  one.solver.threads = 1;
+  one.solver.function_tolerance = std::max(one.solver.function_tolerance, 1e-7);
+  one.solver.parameter_tolerance = std::max(one.solver.parameter_tolerance, 1e-8);
+  one.solver.max_iterations = std::min(one.solver.max_iterations, 50);
+  // Per station: its views alone, its cost at the answer and its weakest axis.
+  struct StationSetup {
+    bool usable = false;
+    Dataset views;         // the starts': points thinned
+    int residuals = 0;     // of its problem with every point
+    double scale = 1.0;    // residuals over the thinned problem's
+    double cost_at_answer = 0.0;  // the thinned problem's
+    Eigen::MatrixXd covariance;
+    Eigen::VectorXd axis;
+  };
+  std::vector<StationSetup> setup(num_stations);
+  const int threads = std::max(1, options.solver.threads);
+  ForEachOnThreads(num_stations, threads, [&](size_t k) {
+    StationSetup& st = setup[k];
+    st.views = OneStation(dataset, static_cast<int>(k));
+    if (st.views.observations.empty()) return;
+    CalibrationEstimate seed = best.estimate;
+    seed.world_from_base = {best.estimate.world_from_base[k]};
+    // The answer is a minimum of the whole problem, so of this one: its
+    // cost there is evaluated, not solved for.
+    auto every = BuildProblem(st.views, seed, one);
+    if (!every.ok()) return;
+    st.residuals = (*every)->problem().NumResiduals();
+    if (std::optional<Dataset> thinned = ThinnedPoints(st.views, kStartPointsPerView)) st.views = std::move(*thinned);
+    auto at_answer = BuildProblem(st.views, seed, one);
+    if (!at_answer.ok() || (*at_answer)->problem().NumResiduals() <= 0) return;
+    st.scale = static_cast<double>(st.residuals) / (*at_answer)->problem().NumResiduals();
+    double cost = 0.0;
+    if (!(*at_answer)->problem().Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr))
+      return;
+    st.cost_at_answer = cost;
+    st.usable = true;
+  });
+  if (options.driver.StopRequested()) return Status::Error("interrupted");
   // The variance factor: the cost's scale at the measured noise.
-  int redundancy = 0;
-  {
-    auto problem = BuildProblem(dataset, best.estimate, options);
-    if (!problem.ok()) {
-      out.skipped = problem.message();
-      return out;
-    }
-    redundancy = (*problem)->problem().NumResiduals() - static_cast<int>((*problem)->columns().size());
+  if (residuals < 0) {
+    residuals = 0;
+    for (const StationSetup& st : setup) residuals += st.residuals;
   }
+  const int redundancy = residuals - columns;
   if (redundancy <= 0 || !(best.final_cost > 0.0)) {
     out.skipped = redundancy <= 0 ? "no redundancy" : "an exact fit";
     return out;
@@ -201,68 +256,67 @@ StatusOr<GlobalSearchSummary> SearchOtherMinima(const Dataset& dataset, const Re
   // factor is rounding noise, and minima a rounding error apart would count
   // as distinct, or as lower.
   const auto variance_factor = [&](double cost) { return std::max(2.0 * cost / redundancy, kMinVarianceFactor); };
-
-  // 1. One-station starts along each station's weakest axis.
-  RefineOptions one = options;
-  for (int p = 0; p < kNumRefineParameters; ++p) one.parameters.free[p] = false;
-  one.parameters.Set(RefineParameter::kStations, true);
-  one.driver.compute_covariance = false;
-  one.observability.check = false;
-  one.solver.threads = 1;
   const double s0 = variance_factor(best.final_cost);
-  std::vector<std::vector<Minimum>> promising(num_stations);
-  std::vector<int> starts(num_stations, 0);
-  std::vector<std::string> errors(num_stations);
-  ForEachOnThreads(num_stations, std::max(1, options.solver.threads), [&](size_t k) {
-    const Eigen::MatrixXd c = s0 * covariance[k];
-    if (c.rows() != dof || !c.allFinite()) return;
-    const Dataset station = OneStation(dataset, static_cast<int>(k));
-    if (station.observations.empty()) return;
-    CalibrationEstimate seed = best.estimate;
-    seed.world_from_base = {best.estimate.world_from_base[k]};
-    auto at_answer = SolveFrom(station, seed, one, false);
-    if (!at_answer.ok()) {
-      errors[k] = at_answer.message();
-      return;
-    }
-    const double c0 = at_answer->final_cost;
+  for (size_t k = 0; k < num_stations; ++k) {
+    StationSetup& st = setup[k];
+    if (!st.usable) continue;
+    st.usable = false;
+    st.covariance = s0 * covariance[k];
+    if (st.covariance.rows() != dof || !st.covariance.allFinite()) continue;
     // The weakest axis in the station's own sigmas: the correlation
     // matrix's principal axis, mapped back (metres and radians do not
     // compare, correlations do).
-    const Eigen::VectorXd sd = c.diagonal().cwiseMax(0.0).cwiseSqrt();
-    if (!(sd.minCoeff() > 0.0)) return;
-    const Eigen::MatrixXd corr = sd.cwiseInverse().asDiagonal() * c * sd.cwiseInverse().asDiagonal();
+    const Eigen::VectorXd sd = st.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+    if (!(sd.minCoeff() > 0.0)) continue;
+    const Eigen::MatrixXd corr = sd.cwiseInverse().asDiagonal() * st.covariance * sd.cwiseInverse().asDiagonal();
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(corr);
-    const Eigen::VectorXd axis = sd.asDiagonal() * eig.eigenvectors().col(dof - 1) *
-                                 std::sqrt(std::max(eig.eigenvalues()[dof - 1], 0.0));
-    std::vector<Minimum> found;
-    for (double step : search.steps_sigma) {
-      for (double sign : {1.0, -1.0}) {
-        if (options.driver.StopRequested()) return;
-        seed.world_from_base = {StepStation(best.estimate.world_from_base[k], sign * step * axis, planar)};
-        auto m = SolveFrom(station, seed, one, false);
-        ++starts[k];
-        if (!m.ok() || !m->converged) continue;
-        const Rigid3d& p = m->estimate.world_from_base[0];
-        // Back at the answer, or far above it: not worth a full solve.
-        if (Mahalanobis(c, StationShift(best.estimate.world_from_base[k], p, planar)) <= search.distinct_sigmas)
-          continue;
-        if (2.0 * (m->final_cost - c0) / s0 > threshold) continue;
-        bool seen = false;
-        for (const Minimum& f : found)
-          seen |= Mahalanobis(c, StationShift(f.estimate.world_from_base[0], p, planar)) <= search.distinct_sigmas;
-        if (seen) continue;
-        Minimum f;
-        f.station = static_cast<int>(k);
-        f.estimate = m->estimate;
-        f.cost = m->final_cost;
-        found.push_back(std::move(f));
-      }
-    }
-    promising[k] = std::move(found);
+    st.axis = sd.asDiagonal() * eig.eigenvectors().col(dof - 1) * std::sqrt(std::max(eig.eigenvalues()[dof - 1], 0.0));
+    st.usable = true;
+  }
+  // Every start of every station, side by side.
+  struct Start {
+    size_t station = 0;
+    double step = 0.0;
+    std::optional<Minimum> end;  // set when it converged
+  };
+  std::vector<Start> all;
+  for (size_t k = 0; k < num_stations; ++k) {
+    if (!setup[k].usable) continue;
+    for (double step : search.steps_sigma)
+      for (double sign : {1.0, -1.0}) all.push_back(Start{k, sign * step, std::nullopt});
+  }
+  ForEachOnThreads(all.size(), threads, [&](size_t i) {
+    if (options.driver.StopRequested()) return;
+    Start& start = all[i];
+    const StationSetup& st = setup[start.station];
+    CalibrationEstimate seed = best.estimate;
+    seed.world_from_base = {StepStation(best.estimate.world_from_base[start.station], start.step * st.axis, planar)};
+    auto m = SolveFrom(st.views, seed, one, false);
+    if (!m.ok() || !m->converged) return;
+    Minimum f;
+    f.station = static_cast<int>(start.station);
+    f.estimate = std::move(m->estimate);
+    f.cost = m->final_cost;
+    start.end = std::move(f);
   });
   if (options.driver.StopRequested()) return Status::Error("interrupted");
-  for (size_t k = 0; k < num_stations; ++k) out.starts += starts[k];
+  out.starts = static_cast<int>(all.size());
+  std::vector<std::vector<Minimum>> promising(num_stations);
+  for (Start& start : all) {
+    if (!start.end) continue;
+    const StationSetup& st = setup[start.station];
+    const Eigen::MatrixXd& c = st.covariance;
+    const Rigid3d& p = start.end->estimate.world_from_base[0];
+    // Back at the answer, or far above it: not worth a full solve.
+    if (Mahalanobis(c, StationShift(best.estimate.world_from_base[start.station], p, planar)) <=
+        search.distinct_sigmas)
+      continue;
+    if (2.0 * st.scale * (start.end->cost - st.cost_at_answer) / s0 > threshold) continue;
+    bool seen = false;
+    for (const Minimum& f : promising[start.station])
+      seen |= Mahalanobis(c, StationShift(f.estimate.world_from_base[0], p, planar)) <= search.distinct_sigmas;
+    if (!seen) promising[start.station].push_back(std::move(*start.end));
+  }
 
   // 2. The promising starts refined in full.
   RefineOptions full = options;

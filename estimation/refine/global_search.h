@@ -6,7 +6,7 @@
 // can tell. SearchOtherMinima explores them cheaply:
 //  1. for every station, starts along its covariance's weakest axis (in its
 //     own sigmas: the principal axis of its correlation matrix) at
-//     +-steps_sigma sigmas, each refined with only that station free (the
+//     +-steps_sigma sigmas (3, 7, 15, 30), each refined with only that station free (the
 //     intrinsics, hand-eye and other stations held: a problem of one
 //     station's views and 3 or 6 unknowns);
 //  2. the starts that end at a distinct minimum (more than distinct_sigmas
