@@ -105,7 +105,9 @@ TEST_F(OutlierStress, CauchyAloneConvergesLoosely) {
   bool ambiguous = false;
   const double rms = Calibrate("--loss=cauchy", &ambiguous);
   if (rms < 0.0) return;
-  if (!ambiguous) EXPECT_LT(rms, kOutlierStationRmsLooseM);
+  if (!ambiguous) {
+    EXPECT_LT(rms, kOutlierStationRmsLooseM);
+  }
   EXPECT_LT(rms, kOutlierStationRmsLooseM * 2.0);
 }
 
