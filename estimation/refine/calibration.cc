@@ -136,12 +136,9 @@ void TryRicherDistortion(const Dataset& dataset, const CalibrationOptions& optio
   if (tried.empty()) return;
   std::string names = CoefficientNames(tried);
   // A robust loss makes the cost no sum of squares: no test.
-  for (const LossSpec* l : {&richer.measurement.point_loss, &richer.measurement.segment_loss,
-                            &richer.measurement.conic_loss}) {
-    if (l->type != LossType::kNone) {
-      run->distortion_trial = names + " not tried (a robust loss: the likelihood-ratio test needs squares)";
-      return;
-    }
+  if (richer.measurement.AnyRobustLoss()) {
+    run->distortion_trial = names + " not tried (a robust loss: the likelihood-ratio test needs squares)";
+    return;
   }
   if (!run->refine.summary.converged) {
     run->distortion_trial = names + " not tried (the refinement did not converge)";

@@ -344,9 +344,7 @@ StatusOr<GlobalSearchSummary> SearchOtherMinima(const Dataset& dataset, const Re
   // Under a robust loss a lower cost can come from calling more features
   // outliers (the loss caps what each costs): such a minimum explains less
   // of the data and does not replace the answer.
-  const MeasurementModel& m = options.measurement;
-  const bool robust = m.point_loss.type != LossType::kNone || m.segment_loss.type != LossType::kNone ||
-                      m.conic_loss.type != LossType::kNone;
+  const bool robust = options.measurement.AnyRobustLoss();
   int lowest = -1;
   for (size_t j = 0; j < minima.size(); ++j) {
     const double reference = lowest < 0 ? best.final_cost : minima[lowest].cost;
@@ -387,7 +385,6 @@ StatusOr<GlobalSearchSummary> SearchOtherMinima(const Dataset& dataset, const Re
 
   // Every other distinct minimum within the likelihood-ratio threshold.
   const double s0_final = variance_factor(best.final_cost);
-  std::vector<Minimum> kept;
   std::sort(minima.begin(), minima.end(), [](const Minimum& a, const Minimum& b) { return a.cost < b.cost; });
   for (Minimum& m : minima) {
     if (m.station >= static_cast<int>(covariance.size()) || covariance[m.station].rows() != dof) continue;
@@ -399,7 +396,7 @@ StatusOr<GlobalSearchSummary> SearchOtherMinima(const Dataset& dataset, const Re
     const double ratio = 2.0 * (m.cost - best.final_cost) / s0_final;
     if (ratio > threshold) continue;
     bool seen = false;
-    for (const Minimum& k : kept) {
+    for (const AlternativeMinimum& k : out.ambiguities) {
       seen |= k.station == m.station &&
               Mahalanobis(c, StationShift(k.estimate.world_from_base[m.station], other, planar)) <=
                   search.distinct_sigmas;
@@ -422,7 +419,6 @@ StatusOr<GlobalSearchSummary> SearchOtherMinima(const Dataset& dataset, const Re
                   100.0 * search.ambiguity_confidence);
     a.message = buf;
     out.ambiguities.push_back(std::move(a));
-    kept.push_back(m);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   return out;

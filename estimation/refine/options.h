@@ -85,6 +85,14 @@ struct MeasurementModel {
   // are reported as outliers.
   double outlier_threshold_sigmas = 4.0;
 
+  // Whether any feature kind has a robust loss: the cost is then no sum of
+  // squares (no likelihood-ratio test, a reprojection RMS that holds the
+  // outliers the loss discounted).
+  bool AnyRobustLoss() const {
+    return point_loss.type != LossType::kNone || segment_loss.type != LossType::kNone ||
+           conic_loss.type != LossType::kNone;
+  }
+
   Status Validate() const;
 };
 

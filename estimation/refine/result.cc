@@ -348,9 +348,7 @@ std::vector<std::string> PoorFitReasons(const Dataset& dataset, const RefineResu
   const RefineSummary& summary = result.summary;
   // Under a robust loss the RMS holds the outliers the loss discounts: the
   // outlier fraction alone judges the fit then.
-  const MeasurementModel& m = options.measurement;
-  const bool robust = m.point_loss.type != LossType::kNone || m.segment_loss.type != LossType::kNone ||
-                      m.conic_loss.type != LossType::kNone;
+  const bool robust = options.measurement.AnyRobustLoss();
   if (!robust && !(summary.reprojection_rms_px <= poor_fit.max_rms_px)) {
     std::ostringstream w;
     w << "the reprojection RMS is " << summary.reprojection_rms_px << " px, above " << poor_fit.max_rms_px
@@ -424,8 +422,7 @@ StatusOr<CalibrationResult> BuildCalibrationResult(const ResultInput& input) {
   // Under a robust loss the user expects outliers and the loss's sigma_px
   // judges them, given or not; otherwise a default sigma_px says nothing.
   const MeasurementModel& m = input.options->measurement;
-  const bool robust = m.point_loss.type != LossType::kNone || m.segment_loss.type != LossType::kNone ||
-                      m.conic_loss.type != LossType::kNone;
+  const bool robust = m.AnyRobustLoss();
   result.warnings = CalibrationWarnings(dataset, refined, m.sigma_px, input.sigma_given || robust);
   if (input.uncertainty) {
     int flagged = 0;

@@ -364,9 +364,7 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
   // Residuals: the variance factor and the per-image table.
   std::set<std::pair<int, std::string>> outlier_set;
   for (const OutlierReport& o : result.summary.outliers) outlier_set.insert({o.observation, o.feature});
-  const bool robust = options.measurement.point_loss.type != LossType::kNone ||
-                      options.measurement.segment_loss.type != LossType::kNone ||
-                      options.measurement.conic_loss.type != LossType::kNone;
+  const bool robust = options.measurement.AnyRobustLoss();
   double whitened_ss = 0.0;
   int residuals = 0;
   struct PerImage {

@@ -9,20 +9,13 @@
 #include <gtest/gtest.h>
 
 #include "estimation/simulation/simulate.h"
+#include "tests/estimation/refine/corridor_scene.h"
 
 namespace activecal {
 namespace {
 
-Scenario Corridor(double noise_px) {
-  auto s = ReadScenario(std::string(ACTIVECAL_SOURCE_DIR) + "/datasets/scenarios/corridor.yaml");
-  EXPECT_TRUE(s.ok()) << s.message();
-  Scenario out = s.value();
-  out.noise_px = noise_px;
-  return out;
-}
-
 CalibrationRun CalibrateCorridor(double noise_px, uint64_t seed) {
-  auto sim = Simulate(Corridor(noise_px), seed);
+  auto sim = Simulate(CorridorScenario(noise_px), seed);
   EXPECT_TRUE(sim.ok()) << sim.message();
   CalibrationOptions options;
   options.refine.measurement.sigma_px = noise_px;

@@ -14,17 +14,10 @@
 #include "estimation/refine/calibration.h"
 #include "estimation/refine/uncertainty.h"
 #include "estimation/simulation/simulate.h"
+#include "tests/estimation/refine/corridor_scene.h"
 
 namespace activecal {
 namespace {
-
-Scenario Corridor(double noise_px) {
-  auto s = ReadScenario(std::string(ACTIVECAL_SOURCE_DIR) + "/datasets/scenarios/corridor.yaml");
-  EXPECT_TRUE(s.ok()) << s.message();
-  Scenario out = s.value();
-  out.noise_px = noise_px;
-  return out;
-}
 
 struct Calibrated {
   Simulation sim;
@@ -34,7 +27,7 @@ struct Calibrated {
 
 Calibrated CalibrateCorridor(double noise_px, uint64_t seed) {
   Calibrated c;
-  auto sim = Simulate(Corridor(noise_px), seed);
+  auto sim = Simulate(CorridorScenario(noise_px), seed);
   EXPECT_TRUE(sim.ok()) << sim.message();
   c.sim = *sim;
   c.options.refine.measurement.sigma_px = noise_px;
@@ -131,7 +124,7 @@ TEST(GlobalSearch, DisabledOrInvalid) {
   o = GlobalSearchOptions();
   o.enabled = false;
   RefineResult r;
-  auto s = SearchOtherMinima(Simulate(Corridor(0.1), 1)->dataset, RefineOptions(), o, &r);
+  auto s = SearchOtherMinima(Simulate(CorridorScenario(0.1), 1)->dataset, RefineOptions(), o, &r);
   ASSERT_TRUE(s.ok());
   EXPECT_FALSE(s->ran);
   EXPECT_NE(s->Describe().find("not run"), std::string::npos);
