@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <tuple>
 #include <utility>
 
 #include <Eigen/Dense>
@@ -284,6 +285,78 @@ StationFeatures Features(const Dataset& dataset, const Camera& camera, const Vie
   return f;
 }
 
+// An unposed view's choices of its circles (ResolveRoundAmbiguity) on a
+// planar base: every combination of each circle's candidate and normal sign
+// (4^3 at most), each giving the station alone from base_from_camera: the
+// heading that turns the first circle's normal, seen from the base, onto
+// its horizontal direction in the world, then the position that puts its
+// centre on the world's. `misfit_m`: the RMS misfit of every chosen
+// circle's centre and (0.1 m per radian) normal, and the view's located
+// spheres, at that station. A spatial base gets none (one circle leaves its
+// rotation about the normal free), nor does a circle whose normal is near
+// the vertical (the heading is free).
+template <typename Option>
+std::vector<Option> UnposedCircleOptions(const Dataset& dataset, int k, const Rigid3d& base_from_camera,
+                                         const RoundObjectsInView& round) {
+  constexpr size_t kMaxCircles = 3;
+  constexpr double kNormalWeightM = 0.1;
+  constexpr double kMinHorizontal = 0.1;  // sin of the normal's angle from the vertical
+  std::vector<Option> out;
+  if (dataset.robot.model.base != BaseType::kPlanar) return out;
+  std::vector<int> circles;
+  for (size_t i = 0; i < round.objects.size() && circles.size() < kMaxCircles; ++i) {
+    const LocatedRoundObject& obj = round.objects[i];
+    if (obj.kind == ConicObservation::Kind::kCircle && !obj.candidates.empty()) circles.push_back(static_cast<int>(i));
+  }
+  if (circles.empty()) return out;
+  const LandmarkSection& l = dataset.landmark;
+  const Rigid3d& world_from_landmark = l.world_from_landmark;
+  long combos = 1;
+  for (int i : circles) combos *= 2 * static_cast<long>(round.objects[i].candidates.size());
+  for (long code = 0; code < combos; ++code) {
+    Option option;
+    option.view = k;
+    long rest = code;
+    for (int i : circles) {
+      const LocatedRoundObject& obj = round.objects[i];
+      const int n = 2 * static_cast<int>(obj.candidates.size());
+      const int pick = static_cast<int>(rest % n);
+      rest /= n;
+      const CircleCandidate& cand = obj.candidates[pick / 2];
+      option.back += pick % 2;  // the candidate's normal points towards the camera
+      option.circles.emplace_back(i, cand.center, (pick % 2 ? -1.0 : 1.0) * cand.normal);
+    }
+    // The first circle fixes the station.
+    const auto& [first, center, normal] = option.circles.front();
+    const Circle3d& c0 = l.circles[round.objects[first].id];
+    const Eigen::Vector3d n_world = world_from_landmark.rotation * c0.normal.normalized();
+    const Eigen::Vector3d n_base = base_from_camera.rotation * normal;
+    if (n_world.head<2>().norm() < kMinHorizontal || n_base.head<2>().norm() < kMinHorizontal) continue;
+    const double theta = std::atan2(n_world.y(), n_world.x()) - std::atan2(n_base.y(), n_base.x());
+    const Eigen::Matrix3d rz = Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    Eigen::Vector3d t = world_from_landmark * c0.center - rz * (base_from_camera * center);
+    t.z() = 0.0;
+    option.station = Rigid3d(rz, t);
+    const Rigid3d camera_from_landmark = (option.station * base_from_camera).Inverse() * world_from_landmark;
+    double sum = 0.0;
+    int terms = 0;
+    for (const auto& [index, c, nc] : option.circles) {
+      const Circle3d& lc = l.circles[round.objects[index].id];
+      sum += (camera_from_landmark * lc.center - c).squaredNorm() +
+             kNormalWeightM * kNormalWeightM * (camera_from_landmark.rotation * lc.normal.normalized() - nc).squaredNorm();
+      ++terms;
+    }
+    for (const LocatedRoundObject& obj : round.objects) {
+      if (obj.kind != ConicObservation::Kind::kSphere || !obj.chosen) continue;
+      sum += (camera_from_landmark * l.spheres[obj.id].center - obj.center).squaredNorm();
+      ++terms;
+    }
+    option.misfit_m = std::sqrt(sum / terms);
+    out.push_back(option);
+  }
+  return out;
+}
+
 // The paper's two-view disambiguation (eq. 30) over a whole station: where
 // a view's round objects leave more than one pose (RoundPoseAlternative),
 // the arm's known motion between the views decides. With the hand-eye x,
@@ -296,13 +369,25 @@ StationFeatures Features(const Dataset& dataset, const Camera& camera, const Vie
 // station ambiguous, since every view flips alike; a planar base's floor
 // decides then (the flipped station is off the floor), a spatial base
 // keeps the views' best fits.
+// A view whose round objects do not fix its pose (one circle: its rotation
+// about the normal is free) still locates each circle, twice over (the
+// cone's two sections, and the normal's sign): every such choice with the
+// hand-eye x and the arm's pose gives the station on its own (the circle's
+// centre and normal, station_pose.h), or none where the choice cannot be
+// (a spatial base, a normal along the floor's axis); the same vote then
+// picks one choice per view, and the chosen circles enter the stations'
+// generalized-camera solve (Features), the view itself staying unposed.
 void ResolveRoundAmbiguity(const Dataset& dataset, const std::vector<std::vector<int>>& station_views,
                            const Rigid3d& x, ViewPoses* views) {
   const Rigid3d& world_from_landmark = dataset.landmark.world_from_landmark;
   for (const std::vector<int>& ks : station_views) {
     struct Option {
-      int view = 0, alternative = -1;  // -1: the view's fixed pose
+      int view = 0, alternative = -1;  // -1: the view's fixed pose, or its circles' choice below
       Rigid3d station;
+      // An unposed view's circles as chosen: (object index, centre, normal).
+      std::vector<std::tuple<int, Eigen::Vector3d, Eigen::Vector3d>> circles;
+      double misfit_m = 0.0;  // of that choice at its own station
+      int back = 0;  // circles whose landmark normal points away from the camera, as chosen
     };
     std::vector<std::vector<Option>> per_view;
     bool ambiguous = false;
@@ -316,10 +401,13 @@ void ResolveRoundAmbiguity(const Dataset& dataset, const std::vector<std::vector
         ambiguous = true;
         for (size_t a = 0; a < round.alternatives.size(); ++a) {
           const Rigid3d wc = world_from_landmark * round.alternatives[a].camera_from_landmark.Inverse();
-          options.push_back({k, static_cast<int>(a), WorldFromBase(wc, base_from_hand, x)});
+          options.push_back({k, static_cast<int>(a), WorldFromBase(wc, base_from_hand, x), {}, 0.0});
         }
       } else if (views->world_from_camera[k]) {
-        options.push_back({k, -1, WorldFromBase(*views->world_from_camera[k], base_from_hand, x)});
+        options.push_back({k, -1, WorldFromBase(*views->world_from_camera[k], base_from_hand, x), {}, 0.0});
+      } else {
+        options = UnposedCircleOptions<Option>(dataset, k, base_from_hand * x, round);
+        ambiguous = ambiguous || !options.empty();
       }
       if (!options.empty()) per_view.push_back(options);
     }
@@ -331,6 +419,7 @@ void ResolveRoundAmbiguity(const Dataset& dataset, const std::vector<std::vector
       return (a.translation - b.translation).norm() + lever * RotationAngleBetween(a.rotation, b.rotation);
     };
     double best_total = std::numeric_limits<double>::infinity();
+    int best_back = std::numeric_limits<int>::max();
     std::vector<int> best_pick;
     for (const std::vector<Option>& anchor_view : per_view) {
       for (const Option& anchor : anchor_view) {
@@ -344,26 +433,42 @@ void ResolveRoundAmbiguity(const Dataset& dataset, const std::vector<std::vector
           total += static_cast<double>(per_view.size()) * (std::abs(a.translation.z()) + lever * tilt);
         }
         std::vector<int> pick;
+        int back = 0;
         for (const std::vector<Option>& options : per_view) {
+          const auto cost = [&](const Option& o) { return distance(o.station, anchor.station) + o.misfit_m; };
           size_t nearest = 0;
           for (size_t a = 1; a < options.size(); ++a) {
-            if (distance(options[a].station, anchor.station) < distance(options[nearest].station, anchor.station)) {
-              nearest = a;
-            }
+            if (cost(options[a]) < cost(options[nearest])) nearest = a;
           }
-          total += distance(options[nearest].station, anchor.station);
-          pick.push_back(options[nearest].alternative);
+          total += cost(options[nearest]);
+          back += options[nearest].back;
+          pick.push_back(static_cast<int>(nearest));
         }
-        if (total < best_total) {
+        // A tie (to rounding) is the landmark's own symmetry: one circle
+        // seen in every view, its normal along the floor, is the same
+        // circle to a station half-turned about the vertical through its
+        // centre. The data cannot choose; the side the landmark's normal
+        // points to is taken (FORMAT.md), and the refinement's search for
+        // other minima (global_search.h) states the other.
+        const double tie = 1e-9 + 1e-6 * std::min(total, best_total);
+        if (total < best_total - tie || (total <= best_total + tie && back < best_back)) {
           best_total = total;
+          best_back = back;
           best_pick = pick;
         }
       }
     }
     for (size_t v = 0; v < per_view.size(); ++v) {
-      if (best_pick[v] < 0) continue;
-      const int k = per_view[v].front().view;
-      ApplyRoundAlternative(best_pick[v], &views->round[k]);
+      const Option& chosen = per_view[v][static_cast<size_t>(best_pick[v])];
+      const int k = chosen.view;
+      for (const auto& [index, center, normal] : chosen.circles) {
+        LocatedRoundObject& obj = views->round[k].objects[static_cast<size_t>(index)];
+        obj.chosen = true;
+        obj.center = center;
+        obj.normal = normal;
+      }
+      if (chosen.alternative < 0) continue;
+      ApplyRoundAlternative(chosen.alternative, &views->round[k]);
       views->world_from_camera[k] = world_from_landmark * views->round[k].camera_from_landmark->Inverse();
     }
   }

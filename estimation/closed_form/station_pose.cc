@@ -342,7 +342,12 @@ StatusOr<Rigid3d> SolveSpatial(const StationFeatures& f, std::vector<Row> rows, 
       double residual = 0.0;
       for (size_t i = 0; i < rs.size(); ++i) {
         const Row& r = rs[i];
-        if (r.is_normal) continue;
+        // A circle's normal rows count too: they tell the signs apart where
+        // the points cannot (one circle, its centre alone).
+        if (r.is_normal) {
+          residual += std::pow(r.weight * (r.a.dot(r_bf[j] * p[i]) + r.beta), 2);
+          continue;
+        }
         if (!(depth(r) > 0.0)) ++behind;
         residual += std::pow(r.weight * (r.a.dot(r_bf[j] * p[i] + t) + r.beta), 2);
       }
@@ -432,7 +437,11 @@ StatusOr<Rigid3d> SolvePlanar(const StationFeatures& f, std::vector<Row> rows, c
       int behind = 0;
       double residual = 0.0;
       for (const Row& r : rs) {
-        if (r.is_normal) continue;
+        // Normal rows count too (the spatial case's comment).
+        if (r.is_normal) {
+          residual += std::pow(r.weight * (r.a.dot(r_bw * r.landmark) + r.beta), 2);
+          continue;
+        }
         if (!(depth(r) > 0.0)) ++behind;
         residual += std::pow(r.weight * (r.a.dot(r_bw * r.landmark + base_from_world.translation) + r.beta), 2);
       }

@@ -187,7 +187,7 @@ void TryRicherDistortion(const Dataset& dataset, const CalibrationOptions& optio
   const int columns = static_cast<int>((*problem)->columns().size());
   const double a = 2.0 * run->refine.summary.final_cost, b = 2.0 * trial->summary.final_cost;
   if (residuals <= columns || !(b > 0.0)) return;
-  const double variance_factor = b / (residuals - columns);
+  const double variance_factor = std::max(b / (residuals - columns), kMinVarianceFactor);
   const double statistic = (a - b) / variance_factor;
   const double threshold = ChiSquareQuantile(static_cast<int>(tried.size()), options.distortion_trial_confidence);
   char buf[256];

@@ -32,8 +32,8 @@ Status GlobalSearchOptions::Validate() const {
 std::string GlobalSearchSummary::Describe() const {
   if (!ran) return "not run (" + skipped + ")";
   char buf[256];
-  std::snprintf(buf, sizeof(buf), "%d one-station starts along the stations' weakest axes, %d full refinements, %.3g s",
-                starts, full_solves, seconds);
+  std::snprintf(buf, sizeof(buf), "%d one-station starts along the stations' weakest axes%s, %d full refinements, %.3g s",
+                starts, half_turns > 0 ? " and half-turned about the landmark" : "", full_solves, seconds);
   std::string out = buf;
   if (improved) out += "; " + improvement;
   if (ambiguities.empty()) {
@@ -48,7 +48,6 @@ std::string GlobalSearchSummary::Describe() const {
 namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
-constexpr double kMinVarianceFactor = 1e-6;
 // The one-station starts see at most this many points a view (SpreadPoints:
 // a view's pose has 6 degrees of freedom, two dozen spread points fix it
 // nearly as well as a board's 400), their cost differences scaled back by
@@ -68,6 +67,25 @@ Eigen::VectorXd StationShift(const Rigid3d& a, const Rigid3d& b, bool planar) {
   d.head<3>() = r.angle() * r.axis();
   d.tail<3>() = b.translation - a.translation;
   return d;
+}
+
+// The centroid of the landmark's points and round objects' centres in the
+// world; nullopt for a landmark of none.
+std::optional<Eigen::Vector3d> LandmarkCenterInWorld(const LandmarkSection& l) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (const Eigen::Vector3d& p : l.points) sum += p, ++n;
+  for (const Circle3d& c : l.circles) sum += c.center, ++n;
+  for (const Sphere3d& s : l.spheres) sum += s.center, ++n;
+  if (n == 0) return std::nullopt;
+  return l.world_from_landmark * (sum / n);
+}
+
+// world_from_base turned by pi about the vertical through `pivot`.
+Rigid3d HalfTurnAbout(const Rigid3d& world_from_base, const Eigen::Vector3d& pivot) {
+  const Rigid3d turn(Eigen::Matrix3d(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ())),
+                     pivot - Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()) * pivot);
+  return turn * world_from_base;
 }
 
 Rigid3d StepStation(const Rigid3d& a, const Eigen::VectorXd& delta, bool planar) {
@@ -277,20 +295,33 @@ StatusOr<GlobalSearchSummary> SearchOtherMinima(const Dataset& dataset, const Re
   struct Start {
     size_t station = 0;
     double step = 0.0;
+    bool half_turn = false;      // instead of the step
     std::optional<Minimum> end;  // set when it converged
   };
   std::vector<Start> all;
+  // A planar base's station also starts half-turned about the vertical
+  // through the landmark's centre: a landmark symmetric under that turn (one
+  // circle whose normal lies along the floor, a ring of like points) images
+  // alike from both, however far apart; on any other it costs one start.
+  const std::optional<Eigen::Vector3d> pivot =
+      planar ? LandmarkCenterInWorld(dataset.landmark) : std::optional<Eigen::Vector3d>();
   for (size_t k = 0; k < num_stations; ++k) {
     if (!setup[k].usable) continue;
     for (double step : search.steps_sigma)
-      for (double sign : {1.0, -1.0}) all.push_back(Start{k, sign * step, std::nullopt});
+      for (double sign : {1.0, -1.0}) all.push_back(Start{k, sign * step, false, std::nullopt});
+    if (pivot) {
+      all.push_back(Start{k, 0.0, true, std::nullopt});
+      ++out.half_turns;
+    }
   }
   ForEachOnThreads(all.size(), threads, [&](size_t i) {
     if (options.driver.StopRequested()) return;
     Start& start = all[i];
     const StationSetup& st = setup[start.station];
     CalibrationEstimate seed = best.estimate;
-    seed.world_from_base = {StepStation(best.estimate.world_from_base[start.station], start.step * st.axis, planar)};
+    const Rigid3d& answer = best.estimate.world_from_base[start.station];
+    seed.world_from_base = {start.half_turn ? HalfTurnAbout(answer, *pivot)
+                                            : StepStation(answer, start.step * st.axis, planar)};
     auto m = SolveFrom(st.views, seed, one, false);
     if (!m.ok() || !m->converged) return;
     Minimum f;

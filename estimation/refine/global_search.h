@@ -6,7 +6,10 @@
 // can tell. SearchOtherMinima explores them cheaply:
 //  1. for every station, starts along its covariance's weakest axis (in its
 //     own sigmas: the principal axis of its correlation matrix) at
-//     +-steps_sigma sigmas (3, 7, 15, 30), each refined with only that station free (the
+//     +-steps_sigma sigmas (3, 7, 15, 30), and a planar base's station
+//     half-turned about the vertical through the landmark's centre (the
+//     symmetry of one circle seen edge-on to the floor, however far
+//     apart), each refined with only that station free (the
 //     intrinsics, hand-eye and other stations held: a problem of one
 //     station's views and 3 or 6 unknowns);
 //  2. the starts that end at a distinct minimum (more than distinct_sigmas
@@ -68,6 +71,7 @@ struct GlobalSearchSummary {
   bool ran = false;
   std::string skipped;    // why it did not run, when it did not
   int starts = 0;         // one-station refinements
+  int half_turns = 0;     // of them, stations half-turned about the landmark (planar bases)
   int full_solves = 0;    // whole-problem refinements of promising starts
   double seconds = 0.0;
   // The answer was not the lowest minimum: the search found a lower one

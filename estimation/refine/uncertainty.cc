@@ -15,6 +15,7 @@
 #include <ceres/manifold.h>
 
 #include "estimation/dataset/strict_number.h"
+#include "estimation/refine/chi_square.h"
 #include "estimation/refine/covariance.h"
 #include "estimation/refine/problem.h"
 #include "kinematics/urdf_chain.h"
@@ -90,9 +91,13 @@ std::string Format(const char* fmt, double v) {
 // A station is judged only on at least resampling_min_views views of its
 // own: its jackknife spread comes mostly from them, and fewer give too wide
 // a spread to judge (six views: a factor 2 either way is common).
+// Not on an exact fit (the measured variance factor under
+// kMinVarianceFactor): both sigmas are rounding noise there, their ratio
+// says nothing.
 void AddResamplingWarnings(const UncertaintyOptions& u, const Dataset& dataset, UncertaintySummary* out) {
   const int views = out->resampled_views;
   if (!out->has_resampled || views < std::min(u.resampling_min_views, u.resampling_min_views_optimistic)) return;
+  if (out->noise.a_posteriori && out->noise.variance_factor < kMinVarianceFactor) return;
   std::vector<int> station_views(dataset.stations.size(), 0);
   for (const Observation& o : dataset.observations)
     if (o.station >= 0 && o.station < static_cast<int>(station_views.size())) ++station_views[o.station];
@@ -542,7 +547,11 @@ StatusOr<UncertaintySummary> AnalyzeUncertainty(const Dataset& dataset, const Re
       const std::array<bool, 3> update = {!ro.given_pixel_variance_factor.has_value(),
                                           estimated && !ro.given_sigma_rotation_rad.has_value(),
                                           estimated && !ro.given_sigma_translation_m.has_value()};
-      const bool iterate = (ro.reweight || ro.reml) && robot->modelled &&
+      // An exact fit (residuals at rounding, the measured factor under
+      // kMinVarianceFactor) has no noise to split between the pixels and the
+      // robot: the components stay MINQUE's (all near 0).
+      const bool exact_fit = noise.a_posteriori && noise.variance_factor < kMinVarianceFactor;
+      const bool iterate = !exact_fit && (ro.reweight || ro.reml) && robot->modelled &&
                            (robot->sigma_rotation_rad > 0.0 || robot->sigma_translation_m > 0.0 || update[1] || update[2]);
       if (!iterate && start_options.jackknife != ro.jackknife) {
         auto full = AnalyzeRobotNoise(&bp, dataset, ro, excluded);
