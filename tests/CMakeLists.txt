@@ -41,6 +41,15 @@ activecal_test_suite(apps apps activecal::simulation activecal_app_common opencv
 add_test(NAME Layout.NoUpwardIncludes
   COMMAND ${CMAKE_COMMAND} -DACTIVECAL_ROOT=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_includes.cmake)
+# The input guard is the one way in (tests/layout/check_opens.cmake), and
+# the check itself on a planted raw ifstream.
+add_test(NAME Layout.OnlyTheGuardOpensFiles
+  COMMAND ${CMAKE_COMMAND} -DACTIVECAL_ROOT=${PROJECT_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_opens.cmake)
+add_test(NAME Layout.OpensCheckRefusesAPlantedIfstream
+  COMMAND ${CMAKE_COMMAND} -DACTIVECAL_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/layout/planted_open_test.cmake)
 add_test(NAME Layout.CheckRefusesAPlantedUpwardInclude
   COMMAND ${CMAKE_COMMAND} -DACTIVECAL_SOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}

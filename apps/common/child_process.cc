@@ -49,6 +49,7 @@ ChildResult RunChild(const std::vector<std::string>& argv, const std::string& st
 
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
+  // guard-exempt: the child's stdin is /dev/null, nothing is read from it
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 2, stderr_path.empty() ? "/dev/null" : stderr_path.c_str(),

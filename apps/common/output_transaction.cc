@@ -55,6 +55,7 @@ StatusOr<std::string> NearestExisting(const std::string& dir, const std::string&
 }
 
 Status Flush(const std::string& path, const std::string& final_path) {
+  // guard-exempt: fsync of a file this program staged
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return Status::Error(final_path + ": cannot be read back: " + std::strerror(errno));
   if (::fsync(fd) != 0) {
@@ -74,6 +75,7 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 Status CheckPng(const std::string& path, const std::string& final_path) {
   static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   static const unsigned char kEnd[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
+  // guard-exempt: the completeness check of a PNG this program staged
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return Status::Error(final_path + ": cannot be read back: " + std::strerror(errno));
   unsigned char head[8] = {}, tail[12] = {};
@@ -347,6 +349,7 @@ Status OutputTransaction::Commit() {
   const HoldSignals hold;
   std::vector<int> locks;
   for (const Root& r : roots_) {
+    // guard-exempt: fsync of an output folder
     const int fd = ::open(r.existing.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (fd >= 0) {
       ::flock(fd, LOCK_EX);
@@ -378,6 +381,7 @@ Status OutputTransaction::Commit() {
   }
   // The renames themselves on disk.
   for (const std::string& folder : folders) {
+    // guard-exempt: fsync of an output folder
     const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (fd >= 0) {
       ::fsync(fd);

@@ -14,6 +14,7 @@
 #include "apps/common/child_process.h"
 #include "apps/common/interrupt.h"
 #include "estimation/dataset/dataset_io.h"
+#include "estimation/dataset/input_guard.h"
 
 namespace activecal::app {
 
@@ -79,11 +80,11 @@ std::string FindGnuplot() {
 
 namespace {
 
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+// Our own scratch files read back through the input guard, as every file
+// a program reads (a file gnuplot did not write reads as empty).
+std::string ReadBytes(const std::string& path, InputKind kind) {
+  auto bytes = ReadInputFile(path, kind);
+  return bytes.ok() ? *bytes : std::string();
 }
 
 // gnuplot on `script`, without a shell (a path may hold any character) and
@@ -97,7 +98,7 @@ bool RunGnuplotScript(const std::string& gnuplot, const std::string& script, con
 
 // The first line of gnuplot's complaint, for a one-line warning.
 std::string FirstError(const std::string& log) {
-  std::istringstream in(ReadBytes(log));
+  std::istringstream in(ReadBytes(log, InputKind::kScratch));
   std::string line, last;
   while (std::getline(in, line)) {
     if (line.find_first_not_of(" \t^") == std::string::npos) continue;
@@ -144,7 +145,7 @@ std::vector<std::string> DrawFigures(const std::vector<FigureSpec>& figures, con
   std::vector<bool> done(figures.size(), false);
   const auto collect = [&](size_t i) {
     if (done[i]) return true;
-    const std::string bytes = ReadBytes(png(i));
+    const std::string bytes = ReadBytes(png(i), InputKind::kImage);
     int w = 0, h = 0;
     const Status ok = CheckPng(bytes, &w, &h);
     if (!ok.ok()) {

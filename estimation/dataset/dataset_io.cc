@@ -1019,20 +1019,11 @@ std::string HashBytes(const std::string& bytes) {
 }
 
 std::string HashFile(const std::string& path) {
-  // Regular files only: a FIFO would block the open, /dev/zero never end.
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return "missing";
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return "missing";
-  uint64_t h = kFnvOffset;
-  char buf[65536];
-  while (in.read(buf, sizeof(buf)) || in.gcount() > 0) {
-    for (std::streamsize i = 0; i < in.gcount(); ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
-      h *= kFnvPrime;
-    }
-  }
-  return HexDigest(h);
+  // Through the input guard, its bytes as they are (the image kind: no text
+  // normalisation, the largest limit); "missing" for what it refuses (a
+  // folder, a FIFO, /dev/zero, a file over the limit).
+  const StatusOr<std::string> bytes = ReadInputFile(path, InputKind::kImage);
+  return bytes.ok() ? HashBytes(*bytes) : "missing";
 }
 
 }  // namespace activecal

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -59,6 +60,8 @@ const char* InputKindName(InputKind kind) {
       return "camera file";
     case InputKind::kImage:
       return "image";
+    case InputKind::kScratch:
+      return "scratch file";
   }
   return "file";
 }
@@ -73,6 +76,7 @@ uint64_t MaxInputBytes(InputKind kind) {
       return 16 * kMiB;
     case InputKind::kFlagFile:
     case InputKind::kCameraFile:
+    case InputKind::kScratch:
       return 1 * kMiB;
     case InputKind::kImage:
       return 512 * kMiB;
@@ -235,6 +239,64 @@ bool SameFile(const std::string& a, const std::string& b) {
   struct stat sa, sb;
   if (::stat(a.c_str(), &sa) != 0 || ::stat(b.c_str(), &sb) != 0) return false;
   return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+Status CheckNesting(const std::string& text, int max_depth) {
+  int brackets = 0, elements = 0, deepest = 0;
+  char quote = 0;
+  size_t line_start = 0;
+  bool at_line_start = true;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      at_line_start = true;
+      line_start = i + 1;
+      if (quote != 0 && quote != '"') quote = 0;  // a YAML plain scalar's quote ends with its line
+      continue;
+    }
+    if (at_line_start && c != ' ') {
+      at_line_start = false;
+      deepest = std::max(deepest, static_cast<int>((i - line_start) / 2));
+    }
+    if (quote != 0) {
+      if (c == '\\' && quote == '"') {
+        ++i;
+      } else if (c == quote) {
+        quote = 0;
+      }
+      continue;
+    }
+    switch (c) {
+      case '"':
+      case '\'':
+        quote = c;
+        break;
+      case '[':
+      case '{':
+        ++brackets;
+        break;
+      case ']':
+      case '}':
+        brackets = std::max(0, brackets - 1);
+        break;
+      case '<':
+        if (i + 1 < text.size() && text[i + 1] == '/') {
+          elements = std::max(0, elements - 1);
+        } else if (i + 1 < text.size() && text[i + 1] != '?' && text[i + 1] != '!') {
+          const size_t end = text.find('>', i);
+          if (end != std::string::npos && text[end - 1] != '/') ++elements;
+        }
+        break;
+      default:
+        break;
+    }
+    deepest = std::max({deepest, brackets, elements});
+    if (deepest > max_depth) break;
+  }
+  if (deepest > max_depth) {
+    return Status::Error("nested deeper than " + std::to_string(max_depth) + " levels");
+  }
+  return Status::Ok();
 }
 
 }  // namespace activecal

@@ -29,6 +29,7 @@ enum class InputKind {
   kPoseFile,    // the importers' robot pose files (robot_cali.txt, franka_pose_rPe_N.yaml)
   kCameraFile,  // the importers' camera files (franka_camera.xml)
   kImage,       // images of image datasets and of the importers
+  kScratch,     // the programs' own scratch files read back (gnuplot's log)
 };
 
 // "dataset file", "scenario file", ..., "image".
@@ -72,6 +73,13 @@ StatusOr<std::string> ReadInputFile(const std::string& path, InputKind kind);
 // \U escape of its character. Meaning is unchanged: YAML and JSON treat all
 // three alike.
 void NormalizeInputText(std::string* text);
+
+// Refuses text nested deeper than `max_depth` levels, counting brackets
+// ([ and {, outside quotes), XML elements (<a> without </a> or />) and
+// block indentation (every two leading spaces a level): parsers that
+// recurse per level (OpenCV's FileStorage) run out of stack on a small file
+// nested 100,000 deep. The message is the reason alone.
+Status CheckNesting(const std::string& text, int max_depth = 256);
 
 // Whether `a` and `b` are the same file (same device and inode, symlinks
 // followed); false when either does not exist.

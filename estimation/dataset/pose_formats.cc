@@ -332,8 +332,14 @@ StatusOr<PoseList> PosesFromText(const std::string& text, const std::string& pat
 // and the items of top-level lists).
 StatusOr<std::vector<std::pair<std::string, cv::Mat>>> FileStorageMatrices(const std::string& path) {
   std::vector<std::pair<std::string, cv::Mat>> out;
+  // The bytes through the input guard, their nesting bounded, then parsed
+  // from memory (FileStorage itself would open any path, and recurses per
+  // level).
+  StatusOr<std::string> text = ReadWholeFile(path);
+  if (!text.ok()) return text.status();
+  if (Status nesting = CheckNesting(*text); !nesting.ok()) return Status::Error(path + ": " + nesting.message());
   try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
+    cv::FileStorage fs(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
     if (!fs.isOpened()) return Status::Error(path + ": cannot be read as an OpenCV FileStorage file");
     const cv::FileNode root = fs.root();
     const auto take = [&](const cv::FileNode& node, const std::string& name) {

@@ -453,6 +453,7 @@ StatusOr<Camera> ReadIntrinsicsFile(const std::string& path) {
   if (k.empty() && bytes->find("distortion_model") == std::string::npos) {
     // OpenCV FileStorage (cv::calibrateCamera's, our *_camera.yml), from
     // memory: the bytes already read.
+    if (Status nesting = CheckNesting(*bytes); !nesting.ok()) return Status::Error(path + ": " + nesting.message());
     try {
       cv::FileStorage fs(*bytes, cv::FileStorage::READ | cv::FileStorage::MEMORY);
       if (fs.isOpened()) {

@@ -120,5 +120,20 @@ TEST(InputGuard, SameFileFollowsLinks) {
   EXPECT_FALSE(SameFile(dir.Sub("a"), dir.Sub("missing")));
 }
 
+// Nesting is counted in brackets, XML elements and indentation, never in
+// quoted text; at the bound a file passes, one level beyond it does not.
+TEST(InputGuard, CheckNestingBoundsBracketsElementsAndIndentation) {
+  EXPECT_TRUE(CheckNesting("a: [1, {b: [2, 3]}]\nc: \"[[[[[[\"\n", 3).ok());
+  EXPECT_TRUE(CheckNesting(std::string(4, '[') + std::string(4, ']'), 4).ok());
+  EXPECT_FALSE(CheckNesting(std::string(5, '[') + std::string(5, ']'), 4).ok());
+  EXPECT_TRUE(CheckNesting("<?xml version=\"1.0\"?><a><b/><c>1</c></a>", 2).ok());
+  EXPECT_FALSE(CheckNesting("<a><b><c>1</c></b></a>", 2).ok());
+  EXPECT_FALSE(CheckNesting("a:\n  b:\n    c:\n      d: 1\n", 2).ok());
+  EXPECT_TRUE(CheckNesting("a:\n  b:\n    c: 1\n", 2).ok());
+  const Status deep = CheckNesting(std::string(100000, '{'));
+  ASSERT_FALSE(deep.ok());
+  EXPECT_EQ(deep.message(), "nested deeper than 256 levels");
+}
+
 }  // namespace
 }  // namespace activecal

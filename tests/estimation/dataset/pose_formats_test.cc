@@ -250,6 +250,25 @@ TEST(PoseFormats, OpenCvFileStorageList) {
   ExpectSamePoses(poses, list->poses, kRoundTrip);
 }
 
+// A FileStorage file nested 100,000 deep (1.3 MB of "[") is refused before
+// OpenCV's recursive parser sees it (it ran out of stack), naming the file;
+// so is the XML form.
+TEST(PoseFormats, FileStorageNestedTooDeepIsRefused) {
+  TempDir tmp;
+  for (const bool xml : {false, true}) {
+    const std::string path = (fs::path(tmp.path()) / (xml ? "deep.xml" : "deep.yml")).string();
+    std::string text = xml ? "<?xml version=\"1.0\"?>\n<opencv_storage>\n" : "%YAML:1.0\npose: ";
+    for (int i = 0; i < 100000; ++i) text += xml ? "<a>" : "[";
+    {
+      std::ofstream out(path);
+      out << text << "\n";
+    }
+    auto list = ReadPoseList(path, PoseConvention());
+    ASSERT_FALSE(list.ok());
+    EXPECT_NE(list.message().find(path + ": nested deeper than 256 levels"), std::string::npos) << list.message();
+  }
+}
+
 // easy_handeye2's samples: the robot transforms, their direction and the
 // setup from the calibration type, the frames' names.
 TEST(PoseFormats, EasyHandeyeSamples) {
