@@ -63,12 +63,17 @@ void InstallInterruptHandler() {
   struct sigaction action = {};
   action.sa_handler = OnSignal;
   sigemptyset(&action.sa_mask);
-  // Both signals held off while the handler runs. SA_RESETHAND: a second
-  // signal kills as usual. No SA_RESTART: the only blocking calls that a
-  // signal cuts short (waiting for gnuplot) check the flag and retry.
+  // Both signals held off while the handler runs. The handler stays (no
+  // SA_RESETHAND): while the outputs are written every further signal only
+  // sets the flag again, so a second Ctrl-C cannot kill the program between
+  // staging and cleanup (it left the staging folder and no message); the
+  // writing phase polls the flag and ends with its one line. SIGKILL
+  // remains for a program that must die at once. No SA_RESTART: the only
+  // blocking calls that a signal cuts short (waiting for gnuplot) check the
+  // flag and retry.
   sigaddset(&action.sa_mask, SIGINT);
   sigaddset(&action.sa_mask, SIGTERM);
-  action.sa_flags = SA_RESETHAND;
+  action.sa_flags = 0;
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
 }

@@ -91,6 +91,40 @@ TEST_F(Interrupt, SigintKeepsThePreviousResult) { CalibrateAndSignal(SIGINT, tru
 TEST_F(Interrupt, SigtermKeepsThePreviousResult) { CalibrateAndSignal(SIGTERM, true); }
 TEST_F(Interrupt, SigintWithoutPreviousResultLeavesNone) { CalibrateAndSignal(SIGINT, false); }
 
+// Two signals once the outputs are being staged (a user pressing Ctrl-C
+// twice): the program is not killed, it prints its one line (or, past the
+// commit, has written the whole result), and no staging folder is left.
+TEST_F(Interrupt, SecondSigintWhileWritingLeavesNoDebris) {
+  TempDir out("activecal_interrupt_twice");
+  const std::string result = out.Sub("result.yaml");
+  Background run("activecal_calibrate", "--dataset=" + Quote(Dataset()) + " --report=" + Quote(out.Sub("report")) +
+                                            " --out=" + Quote(result));
+  ASSERT_TRUE(run.WaitUntilCatching(SIGINT, kStartTimeout)) << "the program never installed its handler";
+  // The output phase begins with the staging folder (.activecal-XXXXXX).
+  bool staging = false;
+  const auto deadline = std::chrono::steady_clock::now() + kStartTimeout;
+  while (!staging && run.Running() && std::chrono::steady_clock::now() < deadline) {
+    for (const std::string& f : ListTree(out.path())) staging = staging || f.rfind(".activecal-", 0) == 0;
+    if (!staging) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  if (staging) {
+    run.Signal(SIGINT);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    run.Signal(SIGINT);
+  }
+  const Result r = run.Wait();
+  EXPECT_FALSE(r.signaled) << "killed by signal " << r.signal;
+  for (const std::string& f : ListTree(out.path())) EXPECT_NE(f.rfind(".activecal-", 0), 0u) << "left " << f;
+  if (!staging || r.exit_code == 0) {
+    std::printf("note: the run %s\n", staging ? "committed before the signals" : "staged nothing we saw");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return;
+  }
+  EXPECT_EQ(r.exit_code, 128 + SIGINT) << r.err;
+  EXPECT_NE(r.err.find("activecal_calibrate: interrupted"), std::string::npos) << r.err;
+  EXPECT_TRUE(ListTree(out.path()).empty()) << ListTree(out.path()).front();
+}
+
 // The Monte Carlo program: no CSV, no run.yaml, no temporary file.
 TEST_F(Interrupt, ExperimentWritesNothing) {
   TempDir out("activecal_interrupt_exp");
