@@ -5,11 +5,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 
 #include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "estimation/dataset/input_guard.h"
+#include "estimation/dataset/yaml_reader.h"
 
 namespace activecal {
 namespace {
@@ -70,6 +72,19 @@ StatusOr<std::string> ReadWholeFile(const std::string& path) {
   if (!text.ok()) return Status::Error(path + ": " + text.message());
   if (text->find_first_not_of(" \t\r\n") == std::string::npos) return Status::Error(path + ": file is empty");
   return text;
+}
+
+// A pose file's YAML (or JSON) tree through the project's reader (the event
+// pass: a duplicate key refused, never its first value kept; aliases and
+// nodes bounded before anything is expanded; one document); nullopt where
+// the text is no YAML at all (plain numbers, read below as such).
+StatusOr<std::optional<YAML::Node>> StructuredYaml(const std::string& text, const std::string& path) {
+  try {
+    return std::optional<YAML::Node>(yaml::ParseText(text, path));
+  } catch (const yaml::ParseError& e) {
+    if (e.key.empty() && e.reason.rfind("malformed", 0) == 0) return std::optional<YAML::Node>();
+    return Status::Error(path + ": " + (e.key.empty() ? "" : e.key + ": ") + e.reason);
+  }
 }
 
 bool LooksLikeFileStorage(const std::string& text) {
@@ -700,13 +715,13 @@ StatusOr<PoseList> ReadPoseListAsWritten(const std::string& path, const PoseConv
     if (repairs.count > 0) list.warnings.push_back(repairs.Line(path));
     return list;
   }
+  auto parsed = StructuredYaml(*text, path);
+  if (!parsed.ok()) return parsed.status();
   YAML::Node root;
   bool structured = false;
-  try {
-    root = YAML::Load(*text);
-    structured = root.IsMap() || root.IsSequence();
-  } catch (const YAML::Exception&) {
-    structured = false;  // not YAML: lines of numbers
+  if (*parsed) {
+    root = **parsed;
+    structured = root.IsMap() || root.IsSequence();  // else: lines of numbers
   }
   if (structured && root.IsMap() && root["samples"]) return EasyHandeyeSamples(root, path, convention);
   if (structured) {
@@ -763,16 +778,14 @@ StatusOr<WrittenPose> ReadPoseFileAsWritten(const std::string& path, const PoseC
     }
     return PoseFromMatrix(matrices->front().second, path, convention, warning);
   }
-  try {
-    const YAML::Node root = YAML::Load(*text);
-    if (root.IsMap() || root.IsSequence()) {
-      auto pose = PoseFromYaml(root, convention, path, warning);
-      if (!pose.ok()) return pose.status();
-      return WrittenPose{*pose, path};
-    }
-  } catch (const YAML::Exception&) {
-    // Not YAML: plain numbers below.
+  auto parsed = StructuredYaml(*text, path);
+  if (!parsed.ok()) return parsed.status();
+  if (*parsed && ((*parsed)->IsMap() || (*parsed)->IsSequence())) {
+    auto pose = PoseFromYaml(**parsed, convention, path, warning);
+    if (!pose.ok()) return pose.status();
+    return WrittenPose{*pose, path};
   }
+  // Not YAML: plain numbers below.
   auto list = PosesFromText(*text, path, convention);
   if (!list.ok()) return list.status();
   if (list->poses.size() != 1) {

@@ -965,6 +965,123 @@ void AddProgramCases(std::vector<Case>* cases) {
                       return "--source=visp_chessboard --input=" + Quote(d.input) + " --out=" + Quote(d.Sub("file/imp"));
                     },
                     Expect::kRefused, {"is a file, not a folder"}, false, {}});
+  // --source=folder: the user's pose file and camera file, each spoiled as
+  // the outside attack did (FileStorage nested deep, non-files, sizes,
+  // aliases, duplicate keys, numbers); the same command on valid files
+  // imports (import_FolderValidFiles), so each refusal is the spoil's.
+  const auto poses_yml = [](int views) {
+    std::string t = "%YAML:1.0\nposes:\n";
+    for (int i = 0; i < views; ++i) {
+      t += "  - !!opencv-matrix\n    rows: 4\n    cols: 4\n    dt: d\n    data: [1., 0., 0., " +
+           std::to_string(0.3 + 0.01 * i) + ", 0., 1., 0., 0., 0., 0., 1., " + std::to_string(0.5 + 0.02 * i) +
+           ", 0., 0., 0., 1.]\n";
+    }
+    return t;
+  };
+  const std::string camera_yml =
+      "%YAML:1.0\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n"
+      "  dt: d\n  data: [600., 0., 320., 0., 600., 240., 0., 0., 1.]\ndistortion_coefficients: !!opencv-matrix\n"
+      "  rows: 1\n  cols: 5\n  dt: d\n  data: [0., 0., 0., 0., 0.]\n";
+  const auto folder = [poses_yml, camera_yml](std::function<void(const std::string& poses, const std::string& camera)> spoil) {
+    return [poses_yml, camera_yml, spoil](CaseDir& d) {
+      const std::string poses = d.Sub("poses.yml"), camera = d.Sub("camera.yml");
+      WriteText(poses, poses_yml(3));
+      WriteText(camera, camera_yml);
+      spoil(poses, camera);
+      return "--source=folder --images=" + Quote(d.input) + " --poses=" + Quote(poses) + " --intrinsics=" +
+             Quote(camera) + " --target=chessboard --target_rows=6 --target_cols=9 --target_square_m=0.04" +
+             " --setup=eye_in_hand --out=" + Quote(d.out + "/imp");
+    };
+  };
+  const auto deep = [](bool xml) {
+    std::string t = xml ? "<?xml version=\"1.0\"?>\n<opencv_storage>\n<poses>" : "%YAML:1.0\nposes: ";
+    for (int i = 0; i < 100000; ++i) t += xml ? "<_>" : "[";
+    return t + "\n";
+  };
+  const std::string k_files = "inputs that are not regular files, or too large";
+  const std::string k_yaml = "YAML: aliases, duplicate keys, documents, numbers";
+  const std::string k_nested = "nesting that recursive parsers cannot survive";
+  cases->push_back({"import_FolderValidFiles", "the importers' files", "activecal_import", "chessboard",
+                    folder([](const std::string&, const std::string&) {}), Expect::kSucceeds, {}, true,
+                    [](const CaseDir& d, const Result& r) { EXPECT_TRUE(fs::exists(d.out + "/imp/dataset.yaml")) << r.err; }});
+  struct FolderCase {
+    std::string name, klass;
+    std::function<void(const std::string&, const std::string&)> spoil;
+    std::vector<std::string> expected;
+  };
+  for (const FolderCase& c : std::vector<FolderCase>{
+           {"PosesFileStorageNestedDeep", k_nested,
+            [deep](const std::string& p, const std::string&) { WriteText(p, deep(false)); },
+            {"poses.yml", "nested deeper than 256 levels"}},
+           {"PosesFileStorageXmlNestedDeep", k_nested,
+            [deep](const std::string& p, const std::string&) { WriteText(p, deep(true)); },
+            {"poses.yml", "nested deeper than 256 levels"}},
+           {"IntrinsicsFileStorageNestedDeep", k_nested,
+            [deep](const std::string&, const std::string& c) { WriteText(c, deep(false)); },
+            {"camera.yml", "nested deeper than 256 levels"}},
+           {"PosesFifo", k_files,
+            [](const std::string& p, const std::string&) {
+              fs::remove(p);
+              ::mkfifo(p.c_str(), 0600);
+            },
+            {"poses.yml", "FIFO"}},
+           {"PosesDevZero", k_files,
+            [](const std::string& p, const std::string&) {
+              fs::remove(p);
+              fs::create_symlink("/dev/zero", p);
+            },
+            {"poses.yml", "character device"}},
+           {"PosesSparse100MB", k_files, [](const std::string& p, const std::string&) { MakeSparse(p, 100 << 20); },
+            {"poses.yml", "above the 16 MiB limit"}},
+           {"PosesProcFile", k_files,
+            [](const std::string& p, const std::string&) {
+              fs::remove(p);
+              fs::create_symlink("/proc/self/pagemap", p);
+            },
+            {"poses.yml"}},
+           {"IntrinsicsFifo", k_files,
+            [](const std::string&, const std::string& c) {
+              fs::remove(c);
+              ::mkfifo(c.c_str(), 0600);
+            },
+            {"camera.yml", "FIFO"}},
+           {"IntrinsicsDevZero", k_files,
+            [](const std::string&, const std::string& c) {
+              fs::remove(c);
+              fs::create_symlink("/dev/zero", c);
+            },
+            {"camera.yml", "character device"}},
+           {"IntrinsicsSparse100MB", k_files, [](const std::string&, const std::string& c) { MakeSparse(c, 100 << 20); },
+            {"camera.yml", "above the 1 MiB limit"}},
+           {"IntrinsicsIsFolder", k_files,
+            [](const std::string&, const std::string& c) {
+              fs::remove(c);
+              fs::create_directories(c);
+            },
+            {"camera.yml", "is a folder"}},
+           {"PosesAliasBomb", k_yaml, [](const std::string& p, const std::string&) { WriteText(p, AliasBomb(1 << 20)); },
+            {"poses.yml", "aliases expand to more than 100000 nodes"}},
+           // The nested aliases under poses: (10^10 nodes expanded).
+           {"PosesAliasBombUnderPoses", k_yaml,
+            [](const std::string& p, const std::string&) {
+              std::string t = AliasBomb(0);
+              t = t.substr(t.find("a0:")) + "poses: [*a9, *a9, *a9, *a9]\n";
+              WriteText(p, t);
+            },
+            {"poses.yml", "aliases expand to more than 100000 nodes"}},
+           {"PosesDuplicateKey", k_yaml,
+            [](const std::string& p, const std::string&) {
+              WriteText(p, "poses:\n  - [0.3, 0, 0.5, 0, 0, 0]\nposes:\n  - [0.3, 0, 0.5, 0, 0, 0]\n");
+            },
+            {"poses.yml", "duplicate key"}},
+           {"PosesTooFew", "lost or mixed data",
+            [poses_yml](const std::string& p, const std::string&) { WriteText(p, poses_yml(2)); }, {"poses.yml", "2"}},
+           {"PosesEmpty", "lost or mixed data", [](const std::string& p, const std::string&) { WriteText(p, "\n"); },
+            {"poses.yml", "empty"}},
+       }) {
+    cases->push_back({"import_Folder" + c.name, c.klass, "activecal_import", "chessboard", folder(c.spoil),
+                      Expect::kRefused, c.expected, true, {}});
+  }
   // check
   cases->push_back({"check_DatasetFolderIsAFifo", "inputs that are not regular files, or too large", "activecal_check",
                     "",
