@@ -393,7 +393,7 @@ constexpr size_t kParallelParseBytes = 64 * 1024;
 // its key path and, for a mapping, the keys seen so far.
 class StructureCheck : public YAML::EventHandler {
  public:
-  explicit StructureCheck(bool json) : json_(json) {}
+  StructureCheck(bool json, const std::string& text) : json_(json), text_(text) {}
 
   void OnDocumentStart(const YAML::Mark& mark) override {
     if (++documents_ > 1) {
@@ -418,6 +418,7 @@ class StructureCheck : public YAML::EventHandler {
   }
   void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
                 const std::string& value) override {
+    CheckClosed(mark);
     Leaf(mark, anchor, value);
   }
   void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
@@ -505,6 +506,32 @@ class StructureCheck : public YAML::EventHandler {
   }
 
   bool json_;
+  const std::string& text_;
+
+  // yaml-cpp ends a quoted scalar whose closing quote is missing at the end
+  // of the stream, taking the rest of the file into one string (a file with
+  // `name: "corridor` then read as having no camera key). A scalar that
+  // starts with a quote must close it.
+  void CheckClosed(const YAML::Mark& mark) const {
+    if (mark.pos < 0 || static_cast<size_t>(mark.pos) >= text_.size()) return;
+    const char q = text_[static_cast<size_t>(mark.pos)];
+    if (q != '"' && q != '\'') return;
+    for (size_t i = static_cast<size_t>(mark.pos) + 1; i < text_.size(); ++i) {
+      const char c = text_[i];
+      if (q == '"' && c == '\\') {
+        ++i;
+      } else if (c == q) {
+        if (q == '\'' && i + 1 < text_.size() && text_[i + 1] == '\'') {
+          ++i;
+          continue;
+        }
+        return;
+      }
+    }
+    Fail("", "malformed " + std::string(json_ ? "JSON" : "YAML") + " at line " + std::to_string(mark.line + 1) +
+                 ", column " + std::to_string(mark.column + 1) + ": a quoted string is never closed (its closing " +
+                 (q == '"' ? "\"" : "'") + " is missing)");
+  }
   int documents_ = 0;
   size_t nodes_ = 0, alias_nodes_ = 0;
   std::vector<Frame> frames_;
@@ -682,7 +709,7 @@ YAML::Node Checked(const std::string& text, SplitTree tree, const StructureCheck
 YAML::Node ParseText(const std::string& text, const std::string& path) {
   const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
   const std::string kind = json ? "JSON" : "YAML";
-  StructureCheck check(json);
+  StructureCheck check(json, text);
   const auto check_structure = [&text, &check] {
     std::istringstream in(text);
     YAML::Parser parser(in);

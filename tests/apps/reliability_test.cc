@@ -19,6 +19,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <map>
 #include <set>
@@ -404,6 +405,33 @@ void SaveDataset(const CaseDir& d, const YAML::Node& root) {
   e << root;
   WriteText(d.input + "/dataset.yaml", std::string(e.c_str()) + "\n");
 }
+// A YAML tree as JSON text, as another tool would write it: numbers and
+// true/false/null bare, every other scalar a quoted string (the fixture's
+// strings need no escapes), one member a line.
+std::string JsonText(const YAML::Node& n) {
+  if (n.IsMap()) {
+    std::string out = "{";
+    bool first = true;
+    for (const auto& kv : n) {
+      out += std::string(first ? "\n" : ",\n") + "\"" + kv.first.Scalar() + "\": " + JsonText(kv.second);
+      first = false;
+    }
+    return out + "\n}";
+  }
+  if (n.IsSequence()) {
+    std::string out = "[";
+    for (size_t i = 0; i < n.size(); ++i) out += (i ? ", " : "") + JsonText(n[i]);
+    return out + "]";
+  }
+  if (n.IsNull()) return "null";
+  const std::string v = n.Scalar();
+  char* end = nullptr;
+  std::strtod(v.c_str(), &end);
+  const bool number = !v.empty() && end == v.c_str() + v.size() && v.find_first_of("xXnN") == std::string::npos;
+  if (number || v == "true" || v == "false") return v;
+  return "\"" + v + "\"";
+}
+
 // dataset.yaml with `from` replaced by `to` (the first occurrence).
 void EditText(const std::string& file, const std::string& from, const std::string& to) {
   std::string text = ReadAll(file);
@@ -521,6 +549,42 @@ void AddDatasetCases(const Program& p, std::vector<Case>* cases) {
         fs::create_directories(d.input + "/folder.png");
       },
       {"observations[2].image", "is a folder"});
+  const std::string k_nested = "nesting that recursive parsers cannot survive";
+  const std::string k_text = "text as other tools write it";
+  add("DatasetNestedDeep", k_nested,
+      [ds](CaseDir& d) { WriteText(d.input + "/" + ds, "format: activecal-dataset/1\nname: " + std::string(100000, '{') + "\n"); },
+      {ds, "nested too deeply"});
+  add("DatasetUnterminatedQuote", k_text,
+      [](CaseDir& d) { EditText(d.input + "/dataset.yaml", "name: \"corridor\"", "name: \"corridor"); },
+      {"dataset.yaml", "a quoted string is never closed"});
+  add("DatasetTabIndentation", k_text,
+      [](CaseDir& d) { EditText(d.input + "/dataset.yaml", "\n  image_size:", "\n\timage_size:"); },
+      {"dataset.yaml", "malformed YAML"});
+  add("DatasetEmpty", k_files, [ds](CaseDir& d) { WriteText(d.input + "/" + ds, ""); }, {ds, "empty"});
+  add("DatasetInfiniteFocalLength", "numbers: octal, hex, NaN, out of range",
+      [](CaseDir& d) { EditText(d.input + "/dataset.yaml", "  scale_x: 1\n", "  scale_x: .inf\n"); },
+      {"camera.scale_x"});
+  // Valid text as other tools write it: read as it means.
+  const auto accepted = [&](const std::string& name, std::function<std::string(const std::string&)> rewrite) {
+    const auto base = p.base;
+    cases->push_back({short_name + "_" + name, k_text, p.name, p.fixture,
+                      [base, rewrite](CaseDir& d) {
+                        WriteText(d.input + "/dataset.yaml", rewrite(ReadAll(d.input + "/dataset.yaml")));
+                        return base(d);
+                      },
+                      Expect::kSucceeds, {}, true, {}});
+  };
+  accepted("DatasetWithByteOrderMark", [](const std::string& t) { return "\xEF\xBB\xBF" + t; });
+  accepted("DatasetWithCrOnlyLineBreaks", [](const std::string& t) {
+    std::string out = t;
+    for (char& c : out) c = c == '\n' ? '\r' : c;
+    return out;
+  });
+  accepted("DatasetWithCrLfLineBreaks", [](const std::string& t) {
+    std::string out;
+    for (char c : t) out += c == '\n' ? std::string("\r\n") : std::string(1, c);
+    return out;
+  });
   if (p.name != "activecal_plan") {  // the planner does not read the ground truth
     add("GroundTruthIsDevZero", k_files,
         [](CaseDir& d) {
@@ -628,6 +692,65 @@ void AddScenarioCases(const std::string& program, std::vector<Case>* cases) {
   add("HexPostures", k_numbers, edited("postures_per_station: 6", "postures_per_station: 0x6"),
       {"postures_per_station", "0x6"});
   add("NaNFocalLength", k_numbers, edited("focal_length: 0.016", "focal_length: .nan"), {"focal_length"});
+  add("InfinityNoise", k_numbers, edited("noise_px: 0.3", "noise_px: .inf"), {"noise_px"});
+  add("NegativeNoise", k_numbers, edited("noise_px: 0.3", "noise_px: -0.3"), {"noise_px"});
+  add("NoiseOutOfRange", k_numbers, edited("noise_px: 0.3", "noise_px: 1e999"), {"noise_px", "out of range"});
+  const std::string k_counts = "counts beyond their limits";
+  const std::string k_nested = "nesting that recursive parsers cannot survive";
+  const std::string k_text = "text as other tools write it";
+  add("TooManyStations", k_counts,
+      [](const std::string& f) {
+        std::string t = ReadAll(kScenarios + "/corridor.yaml");
+        std::string many = "stations:\n";
+        for (int i = 0; i < 10001; ++i) many += "  - [" + std::to_string(i % 7) + ", 6.0, -1.5]\n";
+        const size_t a = t.find("stations:"), b = t.find("postures_per_station:");
+        WriteText(f, t.substr(0, a) + many + t.substr(b));
+      },
+      {"stations", "more than the limit of 10000"});
+  add("ConicEdgePointsHuge", k_counts, edited("  outlier_rate: 0.0", "  outlier_rate: 0.0\n  conic_edge_points: 100000000"),
+      {"conic_edge_points", "must be at most 10000"});
+  add("PosturesHuge", k_counts, edited("postures_per_station: 6", "postures_per_station: 2000000000"),
+      {"postures_per_station"});
+  add("NestedDeep", k_nested,
+      [](const std::string& f) { WriteText(f, "format: activecal-scenario/1\nname: " + std::string(100000, '[') + "\n"); },
+      {"s.yaml", "nested too deeply"});
+  add("UnterminatedQuote", k_text, edited("name: corridor", "name: \"corridor"), {"s.yaml", "malformed YAML"});
+  add("Empty", k_files, [](const std::string& f) { WriteText(f, ""); }, {"s.yaml", "empty"});
+  add("StationsNotAList", k_yaml,
+      [](const std::string& f) {
+        std::string t = ReadAll(kScenarios + "/corridor.yaml");
+        const size_t a = t.find("stations:"), b = t.find("postures_per_station:");
+        WriteText(f, t.substr(0, a) + "stations: 5\n" + t.substr(b));
+      },
+      {"stations"});
+  add("UnknownFeature", k_yaml, edited("features: [points, segments]", "features: [points, bananas]"),
+      {"features", "bananas"});
+  add("HexNoise", k_numbers, edited("noise_px: 0.3", "noise_px: 0x1"), {"noise_px", "0x1"});
+  add("RawControlBytesInAKey", k_text,
+      [](const std::string& f) {
+        WriteText(f, ReadAll(kScenarios + "/corridor.yaml") + std::string("\x1b[31mred\x07: 1\n"));
+      },
+      {"s.yaml"});
+  // Valid text as other tools write it: a byte-order mark, CR-only line breaks.
+  const auto accepted = [&](const std::string& name, std::function<std::string(const std::string&)> rewrite) {
+    cases->push_back({short_name + "_Scenario" + name, k_text, program, "",
+                      [rewrite, tail](CaseDir& d) {
+                        WriteText(d.Sub("s.yaml"), rewrite(ReadAll(kScenarios + "/corridor.yaml")));
+                        return "--scenario=" + Quote(d.Sub("s.yaml")) + tail + " --out=" + Quote(d.out + "/o");
+                      },
+                      Expect::kSucceeds, {}, false, {}});
+  };
+  accepted("WithByteOrderMark", [](const std::string& t) { return "\xEF\xBB\xBF" + t; });
+  accepted("WithCrOnlyLineBreaks", [](const std::string& t) {
+    std::string out = t;
+    for (char& c : out) c = c == '\n' ? '\r' : c;
+    return out;
+  });
+  accepted("WithCrLfLineBreaks", [](const std::string& t) {
+    std::string out;
+    for (char c : t) out += c == '\n' ? std::string("\r\n") : std::string(1, c);
+    return out;
+  });
 }
 
 // A PNG whole on disk: it ends with its IEND chunk.
@@ -1074,14 +1197,77 @@ void AddProgramCases(std::vector<Case>* cases) {
               WriteText(p, "poses:\n  - [0.3, 0, 0.5, 0, 0, 0]\nposes:\n  - [0.3, 0, 0.5, 0, 0, 0]\n");
             },
             {"poses.yml", "duplicate key"}},
+           {"PosesWithByteOrderMarkAndCrLf", "text as other tools write it", nullptr, {}},
            {"PosesTooFew", "lost or mixed data",
             [poses_yml](const std::string& p, const std::string&) { WriteText(p, poses_yml(2)); }, {"poses.yml", "2"}},
            {"PosesEmpty", "lost or mixed data", [](const std::string& p, const std::string&) { WriteText(p, "\n"); },
             {"poses.yml", "empty"}},
        }) {
+    if (!c.spoil) {  // valid: read as it means
+      cases->push_back({"import_Folder" + c.name, c.klass, "activecal_import", "chessboard",
+                        folder([poses_yml](const std::string& p, const std::string&) {
+                          std::string t = "\xEF\xBB\xBF";
+                          for (char ch : poses_yml(3)) t += ch == '\n' ? std::string("\r\n") : std::string(1, ch);
+                          WriteText(p, t);
+                        }),
+                        Expect::kSucceeds, {}, true, {}});
+      continue;
+    }
     cases->push_back({"import_Folder" + c.name, c.klass, "activecal_import", "chessboard", folder(c.spoil),
                       Expect::kRefused, c.expected, true, {}});
   }
+  // check: the dataset as JSON (dataset.json), as other tools write it and
+  // spoiled; the name line is `"name": "corridor"`.
+  const auto json = [](std::function<void(std::string*)> edit) {
+    return [edit](CaseDir& d) {
+      std::string text = JsonText(LoadDataset(d)) + "\n";
+      edit(&text);
+      fs::remove(d.input + "/dataset.yaml");
+      WriteText(d.input + "/dataset.json", text);
+      return "--dataset=" + Quote(d.input);
+    };
+  };
+  const auto replace = [](const std::string& from, const std::string& to) {
+    return [from, to](std::string* t) {
+      const size_t at = t->find(from);
+      if (at != std::string::npos) t->replace(at, from.size(), to);
+    };
+  };
+  const std::string k_json = "JSON as other tools write it, or spoiled";
+  cases->push_back({"check_JsonDataset", k_json, "activecal_check", "features", json([](std::string*) {}),
+                    Expect::kSucceeds, {}, true, {}});
+  cases->push_back({"check_JsonSurrogatePairInName", k_json, "activecal_check", "features",
+                    json(replace("\"name\": \"corridor\"", "\"name\": \"corridor \\ud83d\\ude00\"")),
+                    Expect::kSucceeds, {}, true, {}});
+  cases->push_back({"check_JsonUnpairedSurrogate", k_json, "activecal_check", "features",
+                    json(replace("\"name\": \"corridor\"", "\"name\": \"corridor \\ud83d\"")), Expect::kRefused,
+                    {"dataset.json"}, false, {}});
+  cases->push_back({"check_JsonDuplicateKey", k_json, "activecal_check", "features",
+                    json(replace("\"name\": \"corridor\"", "\"name\": \"corridor\", \"name\": \"other\"")),
+                    Expect::kRefused, {"dataset.json", "name: duplicate key"}, false, {}});
+  cases->push_back({"check_JsonUnterminatedString", k_json, "activecal_check", "features",
+                    json([](std::string* t) { *t = t->substr(0, t->find("\"corridor\"") + 9) + "\n"; }),
+                    Expect::kRefused, {"dataset.json", "malformed JSON"}, false, {}});
+  cases->push_back({"check_JsonNestedDeep", k_json, "activecal_check", "features",
+                    json([](std::string* t) { *t = "{\"format\": \"activecal-dataset/1\", \"x\": " + std::string(100000, '[') + "\n"; }),
+                    Expect::kRefused, {"dataset.json", "nested too deeply"}, false, {}});
+  cases->push_back({"check_JsonWithByteOrderMark", k_json, "activecal_check", "features",
+                    json([](std::string* t) { *t = "\xEF\xBB\xBF" + *t; }), Expect::kSucceeds, {}, true, {}});
+  cases->push_back({"check_JsonWithCrLfAndSurrogatePair", k_json, "activecal_check", "features",
+                    json([](std::string* t) {
+                      const size_t at = t->find("\"corridor\"");
+                      t->replace(at, 10, "\"corridor \\ud83d\\ude00\"");
+                      std::string out;
+                      for (char c : *t) out += c == '\n' ? std::string("\r\n") : std::string(1, c);
+                      *t = out;
+                    }),
+                    Expect::kSucceeds, {}, true, {}});
+  cases->push_back({"check_JsonComment", k_json, "activecal_check", "features",
+                    json([](std::string* t) { *t = "// written by hand\n" + *t; }), Expect::kRefused,
+                    {"dataset.json"}, false, {}});
+  cases->push_back({"check_JsonNaN", k_json, "activecal_check", "features",
+                    json(replace("\"scale_x\": 1", "\"scale_x\": NaN")), Expect::kRefused, {"dataset.json", "scale_x"},
+                    false, {}});
   // check
   cases->push_back({"check_DatasetFolderIsAFifo", "inputs that are not regular files, or too large", "activecal_check",
                     "",
