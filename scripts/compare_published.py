@@ -50,3 +50,18 @@ cmp('ViSP eMc',DIR + '/vispih.yaml',rodr([0.001783530191,0.009173747947,1.581782
 cmp('ViSP rMc',DIR + '/visp2h.yaml',rodr([-1.104108108,-1.112745553,1.289540899]),np.array([0.9540358034,-0.05123574465,0.4762201018])*1e3)
 # ChArUco q=(qx,qy,qz,qw)? given q=(-0.04535, -0.55788, 0.82826, -0.02665)
 cmp('ChArUco T_base_camera (BA)',DIR + '/charuco.yaml',quat(-0.04535,-0.55788,0.82826,-0.02665),np.array([-0.01969,1.26198,0.28912])*1e3)
+
+# The closed form's hand-eye against the refined one (issue #28's real-set
+# check), beside the refined hand-eye's own sigma: the closed form cannot be
+# expected closer to the refined answer than the data determine that answer.
+print()
+for name, f in [('Tabb', 'tabb'), ('ViSP eye-in-hand', 'vispih'), ('ViSP eye-to-hand', 'visp2h'),
+                ('ChArUco eye-to-hand', 'charuco')]:
+    r = yaml.safe_load(open(DIR + '/' + f + '.yaml'))
+    c, g = r['closed_form']['hand_from_camera'], r['refined']['hand_from_camera']
+    dt = (np.array(c['translation']) - np.array(g['translation'])) * 1e3
+    ang = np.degrees(np.linalg.norm(log(np.array(c['rotation']) @ np.array(g['rotation']).T)))
+    u = r['refined']['uncertainty']['hand_from_camera']
+    print(f"{name}: closed form - refined hand-eye {np.round(dt, 1)} mm (|d| {np.linalg.norm(dt):.1f} mm), "
+          f"{ang:.2f} deg; refined sigma {np.round(u['translation_sigma_mm'], 1)} mm, "
+          f"{np.round(u['rotation_sigma_deg'], 2)} deg")

@@ -206,6 +206,29 @@ bool Node::Has(const char* key) const {
   return child && !child.IsNull();
 }
 
+std::vector<std::string> Node::Keys() const {
+  std::vector<std::string> out;
+  if (!*this || !IsMap()) return out;
+  if (!tree_) {
+    for (const auto& kv : node_) out.push_back(kv.first.IsScalar() ? kv.first.Scalar() : std::string("?"));
+    return out;
+  }
+  const PlainNode& n = tree_->at(index_);
+  for (uint32_t k = 0; k + 1 < n.size; k += 2) out.emplace_back(tree_->Scalar(tree_->Child(index_, k)));
+  return out;
+}
+
+void Node::RefuseUnknownKeys(std::initializer_list<const char*> known) const {
+  for (const std::string& key : Keys()) {
+    bool found = false;
+    for (const char* k : known) found = found || key == k;
+    if (found) continue;
+    std::string names;
+    for (const char* k : known) names += (names.empty() ? "" : ", ") + std::string(k);
+    Fail(Join(path_, Printable(key)), "unknown key (known: " + names + ")");
+  }
+}
+
 Node Node::OptionalList(const char* key) const {
   const Node list = Optional(key);
   if (list && !list.IsNull()) list.RequireSequence();

@@ -114,6 +114,12 @@ class Node {
   // Whether this is a mapping whose key has a value other than null (for
   // files where a null value means "use the default").
   bool Has(const char* key) const;
+  // A mapping's keys in file order (empty for anything else).
+  std::vector<std::string> Keys() const;
+  // Refuses a key of this mapping outside `known`: "KEY: unknown key (known:
+  // a, b, c)", the key printable; files whose every key the program reads
+  // (scenarios) use it, so that a misspelt key is never silently ignored.
+  void RefuseUnknownKeys(std::initializer_list<const char*> known) const;
   // An optional list: absent or null is empty, anything else must be a list.
   // ListSize() is its length, 0 when absent.
   Node OptionalList(const char* key) const;

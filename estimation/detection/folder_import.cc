@@ -145,38 +145,79 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
     result.warnings.push_back(name + ": " + why + ", left out");
     left_out.emplace_back(file, why);
   };
-  for (const PosedImage& p : pairs) {
-    const std::string name = fs::path(p.image).filename().string();
+  // Every image decoded and searched whatever its size; the set's size is
+  // then the one most images have (a tie: the intrinsics' size, else the
+  // first image's), so one odd image -- a 1 x 1 thumbnail sorting first --
+  // is left out by name instead of every other image.
+  struct Seen {
+    std::string name;
+    cv::Size size;
+    StatusOr<TargetDetection> detection = Status::Error("not decoded");
+    bool decoded = false;
+  };
+  std::vector<Seen> seen(pairs.size());
+  std::map<std::pair<int, int>, int> sizes;
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const PosedImage& p = pairs[i];
+    Seen& v = seen[i];
+    v.name = fs::path(p.image).filename().string();
     // Through the input guard (a size limit before a byte is read) and the
     // quiet decoder, as every image a program reads.
     StatusOr<std::string> bytes = ReadInputFile(p.image, InputKind::kImage);
     StatusOr<cv::Mat> decoded = bytes.ok() ? DecodeGreyImage(*bytes) : StatusOr<cv::Mat>(bytes.status());
     if (!decoded.ok()) {
-      leave_out(p.image, name, decoded.message());
+      v.detection = decoded.status();
       continue;
     }
-    const cv::Mat& image = *decoded;
-    if (size.area() == 0) size = image.size();
-    if (image.size() != size) {
+    v.decoded = true;
+    v.size = decoded->size();
+    ++sizes[{v.size.width, v.size.height}];
+    v.detection = DetectTarget(*decoded, target, options.detect);
+  }
+  int most = 0;
+  for (const Seen& v : seen) {
+    if (!v.decoded) continue;
+    const int n = sizes[{v.size.width, v.size.height}];
+    const bool intrinsics_size = options.intrinsics && options.intrinsics->width == v.size.width &&
+                                 options.intrinsics->height == v.size.height;
+    const bool size_is_intrinsics = options.intrinsics && options.intrinsics->width == size.width &&
+                                    options.intrinsics->height == size.height;
+    if (n > most || (n == most && intrinsics_size && !size_is_intrinsics)) {
+      most = n;
+      size = v.size;
+    }
+  }
+  int decoded_count = 0;
+  for (const Seen& v : seen) decoded_count += v.decoded ? 1 : 0;
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const Seen& v = seen[i];
+    if (!v.decoded) {
+      leave_out(pairs[i].image, v.name, v.detection.message());
+      continue;
+    }
+    if (v.size != size) {
       std::ostringstream why;
-      why << "size " << image.cols << "x" << image.rows << " differs from the first image's " << size.width << "x"
-          << size.height;
-      leave_out(p.image, name, why.str());
+      why << "size " << v.size.width << "x" << v.size.height << " differs from the set's " << size.width << "x"
+          << size.height << " (" << most << " of " << decoded_count << " images)";
+      leave_out(pairs[i].image, v.name, why.str());
       continue;
     }
-    auto det = DetectTarget(image, target, options.detect);
-    if (!det.ok()) {
-      leave_out(p.image, name, det.message());
+    if (!v.detection.ok()) {
+      leave_out(pairs[i].image, v.name, v.detection.message());
       continue;
     }
-    detections.push_back(*det);
-    used.push_back(p);
+    detections.push_back(*v.detection);
+    used.push_back(pairs[i]);
   }
   if (used.empty()) {
     std::ostringstream s;
     s << "the target (" << TargetTypeName(target.type) << " " << target.rows << " x " << target.cols
       << ") was found in none of the " << pairs.size() << " images; check --target_rows and --target_cols "
       << "(a chessboard counts inner corners, a ChArUco board squares)";
+    if (!left_out.empty()) {
+      s << "; " << fs::path(left_out.front().first).filename().string() << ": " << left_out.front().second;
+      if (left_out.size() > 1) s << " (and " << left_out.size() - 1 << " more left out)";
+    }
     return Status::Error(s.str());
   }
   result.images_used = static_cast<int>(used.size());

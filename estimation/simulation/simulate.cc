@@ -201,6 +201,10 @@ void ReadNominal(const Node& m, Scenario* s) {
 Scenario ParseScenario(const Node& root) {
   root.RequireMap();
   yaml::CheckFormat(root, kScenarioFormat);
+  // Every top-level key is read: a misspelt one (noise under `simulaton:`)
+  // is refused, never silently left at its default.
+  root.RefuseUnknownKeys({"format", "name", "camera", "landmark", "robot", "stations", "postures_per_station",
+                          "simulation", "nominal"});
   Scenario s;
   if (root.Has("name")) s.name = root.Required("name").String();
   s.camera = ReadCamera(root.Required("camera"));

@@ -730,7 +730,8 @@ void AddScenarioCases(const std::string& program, std::vector<Case>* cases) {
       [](const std::string& f) {
         WriteText(f, ReadAll(kScenarios + "/corridor.yaml") + std::string("\x1b[31mred\x07: 1\n"));
       },
-      {"s.yaml"});
+      {"s.yaml", "unknown key", "?[31mred?"});
+  add("MisspeltSection", k_yaml, edited("simulation:", "simulaton:"), {"s.yaml", "simulaton: unknown key"});
   // Valid text as other tools write it: a byte-order mark, CR-only line breaks.
   const auto accepted = [&](const std::string& name, std::function<std::string(const std::string&)> rewrite) {
     cases->push_back({short_name + "_Scenario" + name, k_text, program, "",
@@ -1127,6 +1128,28 @@ void AddProgramCases(std::vector<Case>* cases) {
   cases->push_back({"import_FolderValidFiles", "the importers' files", "activecal_import", "chessboard",
                     folder([](const std::string&, const std::string&) {}), Expect::kSucceeds, {}, true,
                     [](const CaseDir& d, const Result& r) { EXPECT_TRUE(fs::exists(d.out + "/imp/dataset.yaml")) << r.err; }});
+  // A chessboard of 2 rows of inner corners (it passed validation and
+  // aborted on an uncaught cv::Exception), and a 1 x 1 image sorting first
+  // (its size was taken as the set's: every other image left out, the
+  // failure blamed on --target_rows; now it alone is left out, by name).
+  cases->push_back({"import_FolderChessboardTwoRows", "crashes on small images", "activecal_import", "chessboard",
+                    [folder](CaseDir& d) {
+                      std::string args = folder([](const std::string&, const std::string&) {})(d);
+                      const size_t at = args.find("--target_rows=6");
+                      args.replace(at, 15, "--target_rows=2");
+                      return args;
+                    },
+                    Expect::kRefused, {"rows and cols must be at least 3 for a chessboard"}, true, {}});
+  cases->push_back({"import_FolderOnePixelImageFirst", "unclear messages", "activecal_import", "chessboard",
+                    [folder, poses_yml](CaseDir& d) {
+                      cv::imwrite(d.input + "/chessboard-0.jpg", cv::Mat(1, 1, CV_8UC1, cv::Scalar(128)));
+                      return folder([poses_yml](const std::string& p, const std::string&) { WriteText(p, poses_yml(4)); })(d);
+                    },
+                    Expect::kSucceeds, {}, true, [](const CaseDir& d, const Result& r) {
+                      EXPECT_NE(r.err.find("chessboard-0.jpg: size 1x1 differs from the set's 640x480"), std::string::npos)
+                          << r.err;
+                      EXPECT_TRUE(fs::exists(d.out + "/imp/dataset.yaml")) << r.err;
+                    }});
   struct FolderCase {
     std::string name, klass;
     std::function<void(const std::string&, const std::string&)> spoil;
