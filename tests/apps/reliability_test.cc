@@ -405,6 +405,18 @@ void SaveDataset(const CaseDir& d, const YAML::Node& root) {
   e << root;
   WriteText(d.input + "/dataset.yaml", std::string(e.c_str()) + "\n");
 }
+// Text with its line breaks written as other tools write them.
+std::string CrOnly(const std::string& t) {
+  std::string out = t;
+  for (char& c : out) c = c == '\n' ? '\r' : c;
+  return out;
+}
+std::string CrLf(const std::string& t) {
+  std::string out;
+  for (char c : t) out += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  return out;
+}
+
 // A YAML tree as JSON text, as another tool would write it: numbers and
 // true/false/null bare, every other scalar a quoted string (the fixture's
 // strings need no escapes), one member a line.
@@ -575,16 +587,8 @@ void AddDatasetCases(const Program& p, std::vector<Case>* cases) {
                       Expect::kSucceeds, {}, true, {}});
   };
   accepted("DatasetWithByteOrderMark", [](const std::string& t) { return "\xEF\xBB\xBF" + t; });
-  accepted("DatasetWithCrOnlyLineBreaks", [](const std::string& t) {
-    std::string out = t;
-    for (char& c : out) c = c == '\n' ? '\r' : c;
-    return out;
-  });
-  accepted("DatasetWithCrLfLineBreaks", [](const std::string& t) {
-    std::string out;
-    for (char c : t) out += c == '\n' ? std::string("\r\n") : std::string(1, c);
-    return out;
-  });
+  accepted("DatasetWithCrOnlyLineBreaks", CrOnly);
+  accepted("DatasetWithCrLfLineBreaks", CrLf);
   if (p.name != "activecal_plan") {  // the planner does not read the ground truth
     add("GroundTruthIsDevZero", k_files,
         [](CaseDir& d) {
@@ -742,16 +746,8 @@ void AddScenarioCases(const std::string& program, std::vector<Case>* cases) {
                       Expect::kSucceeds, {}, false, {}});
   };
   accepted("WithByteOrderMark", [](const std::string& t) { return "\xEF\xBB\xBF" + t; });
-  accepted("WithCrOnlyLineBreaks", [](const std::string& t) {
-    std::string out = t;
-    for (char& c : out) c = c == '\n' ? '\r' : c;
-    return out;
-  });
-  accepted("WithCrLfLineBreaks", [](const std::string& t) {
-    std::string out;
-    for (char c : t) out += c == '\n' ? std::string("\r\n") : std::string(1, c);
-    return out;
-  });
+  accepted("WithCrOnlyLineBreaks", CrOnly);
+  accepted("WithCrLfLineBreaks", CrLf);
 }
 
 // A PNG whole on disk: it ends with its IEND chunk.
@@ -1229,9 +1225,7 @@ void AddProgramCases(std::vector<Case>* cases) {
     if (!c.spoil) {  // valid: read as it means
       cases->push_back({"import_Folder" + c.name, c.klass, "activecal_import", "chessboard",
                         folder([poses_yml](const std::string& p, const std::string&) {
-                          std::string t = "\xEF\xBB\xBF";
-                          for (char ch : poses_yml(3)) t += ch == '\n' ? std::string("\r\n") : std::string(1, ch);
-                          WriteText(p, t);
+                          WriteText(p, "\xEF\xBB\xBF" + CrLf(poses_yml(3)));
                         }),
                         Expect::kSucceeds, {}, true, {}});
       continue;
@@ -1280,9 +1274,7 @@ void AddProgramCases(std::vector<Case>* cases) {
                     json([](std::string* t) {
                       const size_t at = t->find("\"corridor\"");
                       t->replace(at, 10, "\"corridor \\ud83d\\ude00\"");
-                      std::string out;
-                      for (char c : *t) out += c == '\n' ? std::string("\r\n") : std::string(1, c);
-                      *t = out;
+                      *t = CrLf(*t);
                     }),
                     Expect::kSucceeds, {}, true, {}});
   cases->push_back({"check_JsonComment", k_json, "activecal_check", "features",
