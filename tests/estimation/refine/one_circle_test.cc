@@ -123,5 +123,22 @@ TEST(OneCirclePerView, NoisyClosedFormOnTheRightSide) {
   }
 }
 
+// A horizontal ring instead (round.yaml's circle 1, its normal vertical):
+// each station's heading turns the ring into itself, so neither the closed
+// form nor the refinement may answer. The calibration is refused, naming
+// the stations' free direction; nothing is made up.
+TEST(OneCirclePerView, HorizontalRingLeavesTheHeadingFreeAndIsRefused) {
+  auto s = ReadScenario(std::string(ACTIVECAL_SOURCE_DIR) + "/datasets/scenarios/round.yaml");
+  ASSERT_TRUE(s.ok()) << s.message();
+  Scenario scenario = OneCircleScenario(0.0);
+  scenario.landmark.circles = {s->landmark.circles[1]};
+  auto sim = Simulate(scenario, 1);
+  ASSERT_TRUE(sim.ok()) << sim.message();
+  EXPECT_FALSE(SolveChainClosedForm(sim->dataset).ok());
+  auto run = CalibrateDataset(sim->dataset, CalibrationOptions());
+  ASSERT_FALSE(run.ok());
+  EXPECT_NE(run.message().find("cannot determine stations"), std::string::npos) << run.message();
+}
+
 }  // namespace
 }  // namespace activecal
