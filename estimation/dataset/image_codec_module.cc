@@ -23,6 +23,9 @@ bool Decode(const unsigned char* data, std::size_t size, int grey, cv::Mat* out,
   } catch (const std::bad_alloc&) {
     *error = "out of memory";
     return false;
+  } catch (const std::exception& e) {
+    *error = e.what();
+    return false;
   }
   if (out->empty()) {
     *error = "not an image, or truncated";
@@ -39,6 +42,8 @@ bool Encode(const char* extension, const cv::Mat* image, std::vector<unsigned ch
     *error = e.err;
   } catch (const std::bad_alloc&) {
     *error = "out of memory";
+  } catch (const std::exception& e) {
+    *error = e.what();
   }
   return false;
 }

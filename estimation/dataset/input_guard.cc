@@ -299,4 +299,10 @@ Status CheckNesting(const std::string& text, int max_depth) {
   return Status::Ok();
 }
 
+Status CheckNoNulBytes(const std::string& text) {
+  const size_t at = text.find('\0');
+  if (at == std::string::npos) return Status::Ok();
+  return Status::Error("holds a NUL byte at offset " + std::to_string(at) + ": not a text file");
+}
+
 }  // namespace activecal

@@ -81,6 +81,12 @@ void NormalizeInputText(std::string* text);
 // nested 100,000 deep. The message is the reason alone.
 Status CheckNesting(const std::string& text, int max_depth = 256);
 
+// Refuses a NUL byte in what must be text: OpenCV's FileStorage XML parser
+// dereferences null on one (pose_file_fuzzer), and no text format holds one.
+// The message is the reason alone ("holds a NUL byte at offset 17: not a
+// text file").
+Status CheckNoNulBytes(const std::string& text);
+
 // Whether `a` and `b` are the same file (same device and inode, symlinks
 // followed); false when either does not exist.
 bool SameFile(const std::string& a, const std::string& b);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <optional>
 
@@ -353,12 +354,14 @@ StatusOr<std::vector<std::pair<std::string, cv::Mat>>> FileStorageMatrices(const
   StatusOr<std::string> text = ReadWholeFile(path);
   if (!text.ok()) return text.status();
   if (Status nesting = CheckNesting(*text); !nesting.ok()) return Status::Error(path + ": " + nesting.message());
+  if (Status nul = CheckNoNulBytes(*text); !nul.ok()) return Status::Error(path + ": " + nul.message());
   try {
     cv::FileStorage fs(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
     if (!fs.isOpened()) return Status::Error(path + ": cannot be read as an OpenCV FileStorage file");
     const cv::FileNode root = fs.root();
     const auto take = [&](const cv::FileNode& node, const std::string& name) {
-      if (!node.isMap() || node["data"].empty()) return;
+      // Poses are 4 x 4 (or 3 x 4) at most: 64 elements bounds any matrix read.
+      if (!node.isMap() || node["data"].empty() || !SmallFileStorageMatrix(node, 64)) return;
       cv::Mat m;
       node >> m;
       if (!m.empty()) {
@@ -381,6 +384,10 @@ StatusOr<std::vector<std::pair<std::string, cv::Mat>>> FileStorageMatrices(const
     }
   } catch (const cv::Exception& e) {
     return Status::Error(path + ": not a readable OpenCV FileStorage file: " + e.msg);
+  } catch (const std::exception& e) {
+    // OpenCV's parser also throws the standard library's own (a
+    // std::length_error on a malformed matrix, found by pose_file_fuzzer).
+    return Status::Error(path + ": not a readable OpenCV FileStorage file (" + std::string(e.what()) + ")");
   }
   return out;
 }
@@ -682,6 +689,15 @@ StatusOr<Rigid3d> PoseFromNumbers(const std::vector<double>& v, const PoseConven
     }
   }
   return Status::Error("unknown pose format");
+}
+
+bool SmallFileStorageMatrix(const cv::FileNode& node, int max_elements) {
+  if (!node.isMap()) return false;
+  const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+  if (!rows.isInt() || !cols.isInt() || !data.isSeq()) return false;
+  const int r = static_cast<int>(rows), c = static_cast<int>(cols);
+  if (r < 1 || c < 1 || r > max_elements || c > max_elements || r * c > max_elements) return false;
+  return data.size() == static_cast<size_t>(r) * static_cast<size_t>(c);
 }
 
 StatusOr<PoseList> ReadPoseList(const std::string& path, const PoseConvention& convention) {

@@ -41,6 +41,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/core/persistence.hpp>
 
 #include "estimation/dataset/dataset.h"
 #include "geometry/rigid3.h"
@@ -135,6 +136,12 @@ struct PoseList {
 // A file of poses (see the header comment), in file order. Errors name the
 // file and line (or entry) and say what was expected.
 StatusOr<PoseList> ReadPoseList(const std::string& path, const PoseConvention& convention);
+
+// Whether an OpenCV FileStorage matrix node declares integer rows and cols
+// of at most `max_elements` elements together, with as many data values:
+// checked before `node >> mat`, which allocates what rows x cols says (a
+// 200-byte file asked for 64 GiB: pose_file_fuzzer).
+bool SmallFileStorageMatrix(const cv::FileNode& node, int max_elements);
 
 // A file holding one pose. `warning` (may be null) receives a
 // re-orthonormalisation notice.

@@ -4,6 +4,7 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -495,15 +496,20 @@ StatusOr<Camera> ReadIntrinsicsFile(const std::string& path) {
     // OpenCV FileStorage (cv::calibrateCamera's, our *_camera.yml), from
     // memory: the bytes already read.
     if (Status nesting = CheckNesting(*bytes); !nesting.ok()) return Status::Error(path + ": " + nesting.message());
+    if (Status nul = CheckNoNulBytes(*bytes); !nul.ok()) return Status::Error(path + ": " + nul.message());
     try {
       cv::FileStorage fs(*bytes, cv::FileStorage::READ | cv::FileStorage::MEMORY);
       if (fs.isOpened()) {
-        fs["camera_matrix"] >> k;
-        fs["distortion_coefficients"] >> dist;
+        // At most 3 x 3 and 1 x 14 (OpenCV's longest distortion): a matrix
+        // node declaring more is not read (>> allocates what it declares).
+        if (SmallFileStorageMatrix(fs["camera_matrix"], 9)) fs["camera_matrix"] >> k;
+        if (SmallFileStorageMatrix(fs["distortion_coefficients"], 14)) fs["distortion_coefficients"] >> dist;
         if (!fs["image_width"].empty()) fs["image_width"] >> width;
         if (!fs["image_height"].empty()) fs["image_height"] >> height;
       }
-    } catch (const cv::Exception&) {
+    } catch (const std::exception&) {
+      // cv::Exception, or the standard library's own that OpenCV's parser
+      // lets through (std::length_error: pose_file_fuzzer).
       k.release();  // not FileStorage: ROS camera_info below
     }
   }
@@ -532,6 +538,12 @@ StatusOr<Camera> ReadIntrinsicsFile(const std::string& path) {
       if (const yaml::Node h = r.Optional("image_height")) out.height = h.Integer();
       const yaml::Node km = r.Required("camera_matrix");
       km.RequireMap();
+      // rows and cols, where given, say what the data are: 3 x 3 here.
+      for (const char* key : {"rows", "cols"}) {
+        if (!km.Has(key)) continue;
+        const yaml::Node n = km.Required(key);
+        if (n.Integer() != 3) yaml::Fail(n.path(), "must be 3 (a 3 x 3 camera matrix), got " + std::to_string(n.Integer()));
+      }
       const Eigen::VectorXd data = km.Required("data").Numbers(9, "a 3 x 3 matrix");
       out.k.assign(data.data(), data.data() + 9);
       if (const yaml::Node dm = r.Optional("distortion_coefficients")) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -93,6 +94,8 @@ ImageDetectionRecord DetectOne(const std::string& bytes, const std::string& name
     found = DetectTarget(image, target, detect);
   } catch (const cv::Exception& e) {
     found = Status::Error(std::string("detector failed (") + e.err + ")");
+  } catch (const std::exception& e) {
+    found = Status::Error(std::string("detector failed (") + e.what() + ")");
   }
   if (!found.ok()) {
     r.reason = found.message();

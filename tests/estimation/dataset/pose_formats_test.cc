@@ -269,6 +269,31 @@ TEST(PoseFormats, FileStorageNestedTooDeepIsRefused) {
   }
 }
 
+// What pose_file_fuzzer found in OpenCV's FileStorage, refused as a Status:
+// a matrix declaring 4 x 10^8 (>> allocated it), a malformed one its parser
+// answered with std::length_error (uncaught: abort), and a NUL byte in XML
+// (a null dereference in OpenCV's XML parser).
+TEST(PoseFormats, FileStorageTrapsAreStatuses) {
+  TempDir tmp;
+  const auto read = [&](const std::string& name, const std::string& text) {
+    const std::string path = (fs::path(tmp.path()) / name).string();
+    {
+      std::ofstream out(path, std::ios::binary);
+      out << text;
+    }
+    return ReadPoseList(path, PoseConvention());
+  };
+  auto huge = read("huge.yml", "%YAML:1.0\nposes:\n  - !!opencv-matrix\n    rows: 4\n    cols: 100000000\n"
+                               "    dt: d\n    data: [1., 0., 0., 0.3]\n");
+  EXPECT_FALSE(huge.ok());
+  auto malformed = read("bad.yml", "%YAML:1.0\nposes:\n  - !!opencv-matrix\n    rows: 4\n    cols: 4\n    dt: d\n"
+                                   "    :tada [1., 0., 0., 0.3, 0., 1,. 0., 0., 0., 0., 1., 0.5, 0.,0. ,.,0  1.]\n");
+  EXPECT_FALSE(malformed.ok());
+  auto nul = read("nul.xml", std::string("<?xml version=\"1.0\"?>\n<opencv_storage>\0</opencv_storage>\n", 57));
+  ASSERT_FALSE(nul.ok());
+  EXPECT_NE(nul.message().find("NUL byte"), std::string::npos) << nul.message();
+}
+
 // easy_handeye2's samples: the robot transforms, their direction and the
 // setup from the calibration type, the frames' names.
 TEST(PoseFormats, EasyHandeyeSamples) {

@@ -11,6 +11,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include "estimation/detection/folder_import.h"
 #include "estimation/detection/real_import.h"
@@ -47,6 +48,32 @@ std::string WithModel(const std::string& model) {
   std::string s = kCameraInfo;
   s.replace(s.find("MODEL"), 5, model);
   return s;
+}
+
+// OpenCV's own camera file, as calibrateCamera's users write it, in each of
+// FileStorage's three syntaxes; and one whose matrix declares 10^5 x 10^5
+// (`>>` would allocate it: pose_file_fuzzer) is not read as a matrix.
+TEST_F(IntrinsicsFile, OpenCvFileStorageInEverySyntax) {
+  for (const char* ext : {".yml", ".xml", ".json"}) {
+    SCOPED_TRACE(ext);
+    const std::string path = dir_ + "/camera" + ext;
+    {
+      cv::FileStorage fs(path, cv::FileStorage::WRITE);
+      fs << "image_width" << 640 << "image_height" << 480;
+      fs << "camera_matrix" << (cv::Mat_<double>(3, 3) << 600, 0, 320, 0, 602, 240, 0, 0, 1);
+      fs << "distortion_coefficients" << (cv::Mat_<double>(1, 5) << -0.1, 0.01, 0.001, -0.002, 0);
+    }
+    auto c = ReadIntrinsicsFile(path);
+    ASSERT_TRUE(c.ok()) << c.message();
+    EXPECT_DOUBLE_EQ(c->fx(), 600.0);
+    EXPECT_DOUBLE_EQ(c->fy(), 602.0);
+    EXPECT_DOUBLE_EQ(c->cx, 320.0);
+    EXPECT_DOUBLE_EQ(c->distortion[0], -0.1);
+  }
+  const std::string huge = Write("huge.yml",
+                                 "%YAML:1.0\ncamera_matrix: !!opencv-matrix\n  rows: 100000\n  cols: 100000\n  dt: d\n"
+                                 "  data: [600., 0., 320., 0., 600., 240., 0., 0., 1.]\n");
+  EXPECT_FALSE(ReadIntrinsicsFile(huge).ok());
 }
 
 TEST_F(IntrinsicsFile, CameraInfoPlumbBobIsReadWithItsResolution) {
