@@ -353,8 +353,7 @@ StatusOr<std::vector<std::pair<std::string, cv::Mat>>> FileStorageMatrices(const
   // level).
   StatusOr<std::string> text = ReadWholeFile(path);
   if (!text.ok()) return text.status();
-  if (Status nesting = CheckNesting(*text); !nesting.ok()) return Status::Error(path + ": " + nesting.message());
-  if (Status nul = CheckNoNulBytes(*text); !nul.ok()) return Status::Error(path + ": " + nul.message());
+  if (Status ok = CheckFileStorageText(*text); !ok.ok()) return Status::Error(path + ": " + ok.message());
   try {
     cv::FileStorage fs(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
     if (!fs.isOpened()) return Status::Error(path + ": cannot be read as an OpenCV FileStorage file");
@@ -689,6 +688,44 @@ StatusOr<Rigid3d> PoseFromNumbers(const std::vector<double>& v, const PoseConven
     }
   }
   return Status::Error("unknown pose format");
+}
+
+Status CheckFileStorageText(const std::string& text) {
+  if (Status nesting = CheckNesting(text); !nesting.ok()) return nesting;
+  if (Status nul = CheckNoNulBytes(text); !nul.ok()) return nul;
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos) return Status::Ok();
+  if (text[first] != '<') {
+    // YAML (or JSON): only what a strict YAML reader accepts, OpenCV's
+    // "%YAML:1.0" directive line set aside (its parser loops forever on some
+    // malformed YAML: pose_file_fuzzer).
+    std::string rest = text.substr(first);
+    if (rest.rfind("%YAML", 0) == 0) {
+      const size_t eol = rest.find('\n');
+      rest = eol == std::string::npos ? std::string() : rest.substr(eol + 1);
+    }
+    try {
+      (void)yaml::ParseText(rest, text[first] == '{' ? "filestorage.json" : "filestorage.yml");
+    } catch (const yaml::ParseError& e) {
+      return Status::Error((e.key.empty() ? "" : e.key + ": ") + e.reason);
+    }
+    return Status::Ok();
+  }
+  size_t body = first;
+  if (text.compare(first, 5, "<?xml") == 0) {
+    const size_t end = text.find("?>", first);
+    const std::string declaration = end == std::string::npos ? "" : text.substr(first, end - first);
+    if (end == std::string::npos ||
+        (declaration.find("version=\"") == std::string::npos && declaration.find("version='") == std::string::npos)) {
+      return Status::Error("an XML declaration that is not complete (<?xml version=\"1.0\"?>)");
+    }
+    body = text.find_first_not_of(" \t\r\n", end + 2);
+  }
+  if (body == std::string::npos || text.compare(body, 16, "<opencv_storage>") != 0 ||
+      text.find("</opencv_storage>", body) == std::string::npos) {
+    return Status::Error("XML that is not an OpenCV FileStorage document (<opencv_storage> ... </opencv_storage>)");
+  }
+  return Status::Ok();
 }
 
 bool SmallFileStorageMatrix(const cv::FileNode& node, int max_elements) {

@@ -143,6 +143,14 @@ StatusOr<PoseList> ReadPoseList(const std::string& path, const PoseConvention& c
 // 200-byte file asked for 64 GiB: pose_file_fuzzer).
 bool SmallFileStorageMatrix(const cv::FileNode& node, int max_elements);
 
+// What OpenCV's FileStorage parser may be given: nesting within 256
+// levels, no NUL byte, and XML only as a whole OpenCV document (a complete
+// `<?xml version=...?>` declaration where there is one, then
+// <opencv_storage> ... </opencv_storage>): its XML parser dereferences null
+// on a truncated declaration (`<?xml vern=`) or a NUL byte (pose_file_fuzzer).
+// The message is the reason alone.
+Status CheckFileStorageText(const std::string& text);
+
 // A file holding one pose. `warning` (may be null) receives a
 // re-orthonormalisation notice.
 StatusOr<WrittenPose> ReadPoseFile(const std::string& path, const PoseConvention& convention,

@@ -497,7 +497,10 @@ StatusOr<Camera> ReadIntrinsicsFile(const std::string& path) {
     // memory: the bytes already read.
     if (Status nesting = CheckNesting(*bytes); !nesting.ok()) return Status::Error(path + ": " + nesting.message());
     if (Status nul = CheckNoNulBytes(*bytes); !nul.ok()) return Status::Error(path + ": " + nul.message());
-    try {
+    // XML that is no whole FileStorage document (a ViSP file not recognised
+    // above, a truncated one) is not parsed as one (CheckFileStorageText):
+    // the readers below name what it is not.
+    if (CheckFileStorageText(*bytes).ok()) try {
       cv::FileStorage fs(*bytes, cv::FileStorage::READ | cv::FileStorage::MEMORY);
       if (fs.isOpened()) {
         // At most 3 x 3 and 1 x 14 (OpenCV's longest distortion): a matrix

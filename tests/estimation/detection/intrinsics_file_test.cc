@@ -74,6 +74,9 @@ TEST_F(IntrinsicsFile, OpenCvFileStorageInEverySyntax) {
                                  "%YAML:1.0\ncamera_matrix: !!opencv-matrix\n  rows: 100000\n  cols: 100000\n  dt: d\n"
                                  "  data: [600., 0., 320., 0., 600., 240., 0., 0., 1.]\n");
   EXPECT_FALSE(ReadIntrinsicsFile(huge).ok());
+  // A truncated XML declaration: OpenCV's XML parser dereferenced null on it.
+  EXPECT_FALSE(ReadIntrinsicsFile(Write("truncated.xml", "<?xml vern=")).ok());
+  EXPECT_FALSE(ReadIntrinsicsFile(Write("other.xml", "<?xml version=\"1.0\"?>\n<camera><fx>600</fx></camera>\n")).ok());
 }
 
 TEST_F(IntrinsicsFile, CameraInfoPlumbBobIsReadWithItsResolution) {
