@@ -51,8 +51,7 @@ cmp('ViSP rMc',DIR + '/visp2h.yaml',rodr([-1.104108108,-1.112745553,1.289540899]
 # ChArUco q=(qx,qy,qz,qw)? given q=(-0.04535, -0.55788, 0.82826, -0.02665)
 cmp('ChArUco T_base_camera (BA)',DIR + '/charuco.yaml',quat(-0.04535,-0.55788,0.82826,-0.02665),np.array([-0.01969,1.26198,0.28912])*1e3)
 
-# The closed form's hand-eye against the refined one (issue #28's real-set
-# check), beside the refined hand-eye's own sigma: the closed form cannot be
+# The closed form's hand-eye against the refined one (docs/minima.md, the real sets), beside the refined hand-eye's own sigma: the closed form cannot be
 # expected closer to the refined answer than the data determine that answer.
 print()
 for name, f in [('Tabb', 'tabb'), ('ViSP eye-in-hand', 'vispih'), ('ViSP eye-to-hand', 'visp2h'),

@@ -1,4 +1,4 @@
-// Random scenes: the project's own held-out generator (issue #28). Each
+// Random scenes: the project's own held-out generator (docs/minima.md). Each
 // scene is drawn whole from its seed, across what users meet, rather than
 // perturbed from one bundled scenario, so that no figure is tuned to one
 // named scene:

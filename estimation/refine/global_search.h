@@ -21,7 +21,7 @@
 //     chi-square quantile at ambiguity_confidence, with one degree of
 //     freedom per station parameter, is an ambiguity: listed, and its
 //     difference taken into the sigmas (uncertainty.h, model_alternatives).
-// Issue #28; the paper's active calibration (Jin, Park and Lee, sec. 5) is
+// Measured in docs/minima.md; the paper's active calibration (Jin, Park and Lee, sec. 5) is
 // what resolves an ambiguity: activecal_plan's next posture.
 #ifndef ACTIVECAL_ESTIMATION_REFINE_GLOBAL_SEARCH_H_
 #define ACTIVECAL_ESTIMATION_REFINE_GLOBAL_SEARCH_H_

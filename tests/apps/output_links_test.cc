@@ -1,7 +1,7 @@
 // No output is written through a symbolic link under an output folder: a
 // link planted at report/overlays (pointing anywhere) makes the run refuse
 // with one message naming it, and nothing lands where it points
-// (apps/common/output_transaction.cc, #32).
+// (apps/common/output_transaction.cc).
 #include <filesystem>
 #include <string>
 

@@ -1,5 +1,5 @@
-// Fuzzes the readers of a user's own robot and camera files (issue #32's
-// new surfaces): a pose list (lines of numbers in any of the five formats,
+// Fuzzes the readers of a user's own robot and camera files (the
+// importers' own inputs, datasets/FORMAT.md): a pose list (lines of numbers in any of the five formats,
 // a YAML/JSON list, easy_handeye2 samples, an OpenCV FileStorage list), a
 // one-pose file, and a camera file (FileStorage, ROS camera_info, ViSP
 // XML). The first byte picks the reader, the file's extension and the

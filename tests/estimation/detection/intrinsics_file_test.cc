@@ -1,6 +1,6 @@
 // The importers' camera files (estimation/detection/folder_import.h
 // ReadIntrinsicsFile, real_import.h VispCameraXml): what each format says
-// read as it says it, and what they could not read named (#32): a
+// read as it says it, and what they could not read named (datasets/FORMAT.md): a
 // fisheye camera_info refused by its model, a duplicate key refused, XML
 // comments ignored, two camera models and malformed numbers refused, a FIFO
 // never opened.

@@ -1,4 +1,4 @@
-// One circle per view (issue #28): a disc on the wall, its normal along the
+// One circle per view (the paper's eqs. 27-30): a disc on the wall, its normal along the
 // floor, seen by 4 stations x 6 postures, no points. A view alone cannot
 // pose the camera (the rotation about the normal is free) and locates the
 // circle twice over; the closed form chooses with the arm's known motion
@@ -73,8 +73,8 @@ TEST(OneCirclePerView, ClosedFormExact) {
   ExpectStations(cf->estimate.world_from_base, sim.truth, kExactM, kExactRad, "closed form");
 }
 
-// Default options, then the intrinsics and hand-eye held as the issue's
-// scene has them: no failure, the refined stations exact, and every
+// Default options, then the intrinsics and hand-eye held (as
+// a user who knows them would): no failure, the refined stations exact, and every
 // station's half-turned twin stated as ambiguous (the verdict "Check").
 TEST(OneCirclePerView, RefinedExactAndTheSymmetryStated) {
   const Simulation sim = Simulated(0.0, 1);
