@@ -299,7 +299,7 @@ template <typename Option>
 std::vector<Option> UnposedCircleOptions(const Dataset& dataset, int k, const Rigid3d& base_from_camera,
                                          const RoundObjectsInView& round) {
   constexpr size_t kMaxCircles = 3;
-  constexpr double kNormalWeightM = 0.1;
+  constexpr double kNormalWeightM = kCircleNormalWeightM;
   constexpr double kMinHorizontal = 0.1;  // sin of the normal's angle from the vertical
   std::vector<Option> out;
   if (dataset.robot.model.base != BaseType::kPlanar) return out;

@@ -13,8 +13,7 @@
 namespace activecal {
 namespace {
 
-// A normal's misfit weighs like this many metres of centre offset per radian.
-constexpr double kNormalWeightM = 0.1;
+constexpr double kNormalWeightM = kCircleNormalWeightM;
 // Alternatives kept: those within this factor of the best misfit plus the
 // floor (metres), at most this many.
 constexpr double kAlternativeFactor = 3.0;

@@ -17,6 +17,11 @@
 
 namespace activecal {
 
+// A circle normal's misfit weighs like this many metres of centre offset
+// per radian (the pose fits here and the station choice of
+// chain_closed_form.cc alike).
+inline constexpr double kCircleNormalWeightM = 0.1;
+
 struct LocatedRoundObject {
   ConicObservation::Kind kind = ConicObservation::Kind::kCircle;
   int id = 0;

@@ -12,15 +12,9 @@ file(WRITE "${root}/estimation/dataset/legal.h" "#include \"geometry/rigid3.h\"\
 file(WRITE "${root}/estimation/refine/legal.cc" "#include \"estimation/closed_form/line_solver.h\"\n")
 file(WRITE "${root}/tests/estimation/detection/legal_test.cc" "#include \"estimation/simulation/render.h\"\n")
 
-function(run_check out_rc out_text)
-  execute_process(COMMAND "${CMAKE_COMMAND}" "-DACTIVECAL_ROOT=${root}"
-                          -P "${ACTIVECAL_SOURCE_DIR}/tests/layout/check_includes.cmake"
-                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  set(${out_rc} "${rc}" PARENT_SCOPE)
-  set(${out_text} "${out}${err}" PARENT_SCOPE)
-endfunction()
+include("${ACTIVECAL_SOURCE_DIR}/tests/layout/run_layout_check.cmake")
 
-run_check(rc text)
+run_layout_check("${ACTIVECAL_SOURCE_DIR}/tests/layout/check_includes.cmake" "${root}" rc text)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the check refused a tree with only legal includes:\n${text}")
 endif()
@@ -28,7 +22,7 @@ endif()
 file(WRITE "${root}/estimation/dataset/planted.h" "#include \"estimation/refine/problem.h\"\n")
 file(WRITE "${root}/tests/estimation/closed_form/planted_test.cc" "#include \"estimation/simulation/simulate.h\"\n")
 file(WRITE "${root}/apps/planted.cc" "#include \"tests/apps/app_runner.h\"\n")
-run_check(rc text)
+run_layout_check("${ACTIVECAL_SOURCE_DIR}/tests/layout/check_includes.cmake" "${root}" rc text)
 if(rc EQUAL 0)
   message(FATAL_ERROR "the check passed a tree with planted upward includes:\n${text}")
 endif()

@@ -10,21 +10,15 @@ file(WRITE "${root}/estimation/refine/legal.cc"
 file(WRITE "${root}/apps/common/legal.cc"
      "// guard-exempt: fsync of a file this program wrote\nconst int fd = ::open(p, O_RDONLY);\n")
 
-function(run_check out_rc out_text)
-  execute_process(COMMAND "${CMAKE_COMMAND}" "-DACTIVECAL_ROOT=${root}"
-                          -P "${ACTIVECAL_SOURCE_DIR}/tests/layout/check_opens.cmake"
-                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  set(${out_rc} "${rc}" PARENT_SCOPE)
-  set(${out_text} "${out}${err}" PARENT_SCOPE)
-endfunction()
+include("${ACTIVECAL_SOURCE_DIR}/tests/layout/run_layout_check.cmake")
 
-run_check(rc text)
+run_layout_check("${ACTIVECAL_SOURCE_DIR}/tests/layout/check_opens.cmake" "${root}" rc text)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the check refused a tree that reads only through the guard:\n${text}")
 endif()
 file(WRITE "${root}/estimation/closed_form/planted.cc" "void F() {\n  std::ifstream in(path);\n}\n")
 file(WRITE "${root}/apps/planted.cc" "cv::FileStorage fs(path, cv::FileStorage::READ);\n")
-run_check(rc text)
+run_layout_check("${ACTIVECAL_SOURCE_DIR}/tests/layout/check_opens.cmake" "${root}" rc text)
 if(rc EQUAL 0)
   message(FATAL_ERROR "the check passed a tree with a planted raw ifstream:\n${text}")
 endif()
