@@ -34,6 +34,8 @@
 #include "apps/common/plot.h"
 #include "apps/common/report.h"
 #include "estimation/dataset/dataset_io.h"
+#include "estimation/dataset/pose_formats.h"
+#include "estimation/dataset/strict_number.h"
 #include "estimation/detection/image_detection.h"
 #include "estimation/refine/calibration.h"
 #include "estimation/refine/convention_check.h"
@@ -97,6 +99,11 @@ DEFINE_bool(distortion_trial, true,
 DEFINE_bool(check_conventions, true,
             "before solving, when the robot's poses fit the images badly, try the usual mistakes (inverted, "
             "transposed, mm/m, the other setup) and refuse (exit 4) naming the one that fits");
+DEFINE_string(camera_link, "", "exports: also the hand-eye to this parent of the optical frame (camera_link, as a "
+                               "camera driver's URDF publishes it), with --camera_link_from_optical");
+DEFINE_string(camera_link_from_optical, "rep103",
+              "the driver's link_from_optical: rep103 (x forward, y left, z up to x right, y down, z forward; no "
+              "offset) or 'x y z qx qy qz qw' in m, as `tf2_echo LINK OPTICAL` prints it");
 
 namespace activecal {
 namespace {
@@ -112,7 +119,33 @@ struct Settings {
   bool sigma_given = false;  // --sigma_px on the command line
   PoorFitOptions poor_fit;
   RobotNoiseOptions robot;
+  CameraLinkExport camera_link;
 };
+
+// --camera_link_from_optical: rep103, or 7 numbers x y z qx qy qz qw.
+StatusOr<Rigid3d> LinkFromOptical(const std::string& text) {
+  if (text == "rep103") return CameraLinkExport::Rep103LinkFromOptical();
+  std::vector<double> v;
+  std::string token;
+  std::istringstream in(text);
+  while (in >> token) {
+    for (std::string part; !token.empty();) {
+      const size_t comma = token.find(',');
+      part = token.substr(0, comma);
+      token = comma == std::string::npos ? "" : token.substr(comma + 1);
+      if (part.empty()) continue;
+      double x = 0.0;
+      if (ParseDecimalNumber(part, &x) != NumberSyntax::kOk) return Status::Error("'" + part + "' is not a number");
+      v.push_back(x);
+    }
+  }
+  PoseConvention c;
+  c.format = PoseFormat::kXyzQuatXyzw;
+  std::string warning;
+  auto pose = PoseFromNumbers(v, c, &warning);
+  if (!pose.ok()) return Status::Error("expected rep103 or x y z qx qy qz qw: " + pose.message());
+  return *pose;
+}
 
 // Whether the user named distortion or one of its coefficients in --free.
 bool NamesDistortion(const std::string& list) {
@@ -184,6 +217,14 @@ StatusOr<Settings> ParseOptions() {
   flags.fix_unobservable = FLAGS_fix_unobservable;
   if (Status s = app::ApplyRefineFlags(flags, &settings.refine); !s.ok()) return s;
   settings.refine.driver.should_stop = app::StopRequested();
+  if (!FLAGS_camera_link.empty()) {
+    if (!ValidFrameName(FLAGS_camera_link))
+      return Status::Error("--camera_link: '" + FLAGS_camera_link + "' is not a ROS frame name");
+    auto link = LinkFromOptical(FLAGS_camera_link_from_optical);
+    if (!link.ok()) return Status::Error("--camera_link_from_optical: " + link.message());
+    settings.camera_link.name = FLAGS_camera_link;
+    settings.camera_link.link_from_optical = *link;
+  }
   return settings;
 }
 
@@ -319,6 +360,8 @@ std::string Stem() { return FLAGS_out.substr(0, FLAGS_out.find_last_of('.')); }
 std::string CameraPath() { return Stem() + "_camera.yml"; }
 std::string ExportsYamlPath() { return Stem() + "_exports.yaml"; }
 std::string ExportsUrdfPath() { return Stem() + "_exports.urdf"; }
+std::string CameraInfoPath() { return Stem() + "_caminfo.yaml"; }
+std::string EasyHandeyePath() { return Stem() + "_handeye.yaml"; }
 
 // The convention check (estimation/refine/convention_check.h), computed
 // beside the calibration: they only read the dataset, and the check is a
@@ -418,6 +461,10 @@ int Run() {
   if (Status s = outputs.Declare(camera_path, "the camera file"); !s.ok()) return app::Fail("--out: " + s.message());
   if (Status s = outputs.Declare(exports_yaml, "the exports"); !s.ok()) return app::Fail("--out: " + s.message());
   if (Status s = outputs.Declare(exports_urdf, "the exports' URDF"); !s.ok()) return app::Fail("--out: " + s.message());
+  if (Status s = outputs.Declare(CameraInfoPath(), "the camera_info file"); !s.ok())
+    return app::Fail("--out: " + s.message());
+  if (Status s = outputs.Declare(EasyHandeyePath(), "the easy_handeye file"); !s.ok())
+    return app::Fail("--out: " + s.message());
   if (detects) {
     if (Status s = outputs.Declare(detections_path, "the detection cache"); !s.ok()) {
       return app::Fail("--out: " + s.message());
@@ -503,7 +550,8 @@ int Run() {
     result->document["warnings"].push_back(result->warnings.back());
   }
   const std::vector<ExportedTransform> exports =
-      ExportedTransforms(*dataset, run->refine.summary.estimate, uncertainty.ok() ? &*uncertainty : nullptr);
+      ExportedTransforms(*dataset, run->refine.summary.estimate, uncertainty.ok() ? &*uncertainty : nullptr,
+                         settings->camera_link);
   std::string summary = RunSummary(*dataset, *detections, *run, *result);
   if (uncertainty.ok()) summary += NoiseLine(*uncertainty);
   summary += ExportsSummaryText(exports);
@@ -533,13 +581,23 @@ int Run() {
     return fail(s.message());
   }
   if (Status s = outputs.WriteFile(exports_urdf, ExportsUrdf(exports)); !s.ok()) return fail(s.message());
+  if (Status s = outputs.WriteFile(CameraInfoPath(), CameraInfoYaml(run->refine.summary.estimate.camera,
+                                                                    dataset->robot.frames.camera));
+      !s.ok()) {
+    return fail(s.message());
+  }
+  if (Status s = outputs.WriteFile(EasyHandeyePath(),
+                                   ResultText(EasyHandeyeDocument(*dataset, exports), ResultFormat::kYaml));
+      !s.ok()) {
+    return fail(s.message());
+  }
   if (Status s = outputs.WriteFile(FLAGS_out, ResultText(result->document, settings->format)); !s.ok()) {
     return fail(s.message());
   }
   if (Status s = outputs.Commit(); !s.ok()) return fail(s.message());
   for (const std::string& w : result->warnings) std::cerr << app::ProgramName() << ": warning: " << w << "\n";
   std::cout << summary << "wrote " << FLAGS_out << ", " << camera_path << ", " << exports_yaml << ", " << exports_urdf
-            << "\n";
+            << ", " << CameraInfoPath() << ", " << EasyHandeyePath() << "\n";
   return 0;
 }
 

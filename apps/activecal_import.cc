@@ -62,6 +62,10 @@ DEFINE_string(rpy_order, "rpy", "xyz_rpy's angles: rpy (roll pitch yaw, R = Rz(y
                                 "URDF, Fanuc W P R), ypr (the same R, yaw first: KUKA A B C) or xyz_intrinsic "
                                 "(R = Rx(a) Ry(b) Rz(c): Staubli)");
 DEFINE_bool(pose_rotations_transposed, false, "the poses' rotations are written column by column: use R^T");
+DEFINE_string(matrix_order, "row_major", "matrix4x4's 16 numbers: row_major (row by row) or column_major (column by "
+                                         "column: libfranka's O_T_EE, Eigen's storage)");
+DEFINE_string(pose_key, "", "one pose file per image: the key holding the pose (T_ee2base, O_T_EE; a.b for a nested "
+                            "one); default: the named layouts, else the only key holding a 4x4 matrix");
 DEFINE_string(poses_are, "", "base_from_hand (the hand's pose in the base frame, what most controllers report; the "
                              "default) or hand_from_base");
 DEFINE_string(setup, "", "eye_in_hand (the camera on the hand, the target fixed) or eye_to_hand (the camera fixed, "
@@ -72,14 +76,19 @@ DEFINE_int32(target_cols, 0, "chessboard: inner corners across; charuco: squares
                              "columns");
 DEFINE_double(target_square_m, 0.0, "square side (chessboard, charuco) or centre spacing (apriltag, circle_grid), m");
 DEFINE_double(target_marker_m, 0.0, "charuco marker side, apriltag tag side, m");
-DEFINE_int32(target_dictionary, 0, "charuco: OpenCV aruco dictionary id (0 DICT_4X4_50, 10 DICT_6X6_250, ...)");
+DEFINE_string(target_dictionary, "0", "charuco: OpenCV's aruco dictionary, by name (DICT_5X5_100) or id (0 "
+                                      "DICT_4X4_50, 10 DICT_6X6_250, ...)");
 DEFINE_double(target_radius_m, 0.0, "circle_grid: circle radius, m");
 DEFINE_int32(target_first_id, 0, "apriltag: the first tag's id");
 DEFINE_string(target_file, "", "a target YAML instead of the --target flags: {type, rows, cols, square, marker, "
                                "radius, dictionary, first_id} (the dataset's landmark.target), top level or under "
                                "target:");
-DEFINE_string(intrinsics, "", "nominal intrinsics (a starting guess): an OpenCV camera file (camera_matrix, "
-                              "distortion_coefficients) or ROS camera_info YAML; default: f = image width, centre");
+DEFINE_string(intrinsics, "", "nominal intrinsics (a starting guess), from the camera files tools write: OpenCV "
+                              "FileStorage (camera_matrix, K, cameraMatrix, Intrinsic, ...), ROS camera_info, Kalibr "
+                              "camchain, RealSense JSON, fx/fy/cx/cy YAML or JSON, ViSP XML (datasets/FORMAT.md, "
+                              "\"Camera files\"); default: f = image width, centre");
+DEFINE_string(intrinsics_key, "", "the camera to read of an --intrinsics file with several (cam1, color); default: "
+                                  "the only one, or the one of the images' resolution");
 DEFINE_string(base_frame, "", "frame names for the exports (default base_link, or the poses file's)");
 DEFINE_string(hand_frame, "", "(default tool0)");
 DEFINE_string(camera_frame, "", "(default camera_optical_frame: x right, y down, z forward)");
@@ -120,7 +129,9 @@ StatusOr<TargetDescription> TargetFromFlags() {
   t.square = FLAGS_target_square_m;
   t.marker = FLAGS_target_marker_m;
   t.radius = FLAGS_target_radius_m;
-  t.dictionary = FLAGS_target_dictionary;
+  const StatusOr<int> dictionary = ParseArucoDictionary(FLAGS_target_dictionary);
+  if (!dictionary.ok()) return Status::Error("--target_dictionary: " + dictionary.message());
+  t.dictionary = *dictionary;
   t.first_id = FLAGS_target_first_id;
   if (Status s = ValidateTarget(t); !s.ok()) return Status::Error("--target: " + s.message());
   return t;
@@ -150,6 +161,16 @@ StatusOr<FolderImportOptions> FolderOptions() {
   if (!order.ok()) return Status::Error("--rpy_order: " + order.message());
   o.convention.rpy_order = *order;
   o.convention.transpose_rotations = FLAGS_pose_rotations_transposed;
+  if (FLAGS_matrix_order == "column_major") {
+    o.convention.column_major = true;
+  } else if (FLAGS_matrix_order != "row_major") {
+    return Status::Error("--matrix_order: expected row_major or column_major, got '" + FLAGS_matrix_order + "'");
+  }
+  o.convention.key = FLAGS_pose_key;
+  // A file that states its own units (a FileStorage list's distance_unit)
+  // is read by them unless the user stated others.
+  o.convention.units_stated = !gflags::GetCommandLineFlagInfoOrDie("pose_units").is_default;
+  o.convention.angles_stated = !gflags::GetCommandLineFlagInfoOrDie("pose_angle_units").is_default;
   if (!FLAGS_poses_are.empty()) {
     auto d = ParsePoseDirection(FLAGS_poses_are);
     if (!d.ok()) return Status::Error("--poses_are: " + d.message());
@@ -160,11 +181,9 @@ StatusOr<FolderImportOptions> FolderOptions() {
     if (!s.ok()) return Status::Error("--setup: " + s.message());
     o.setup = *s;
   }
-  if (!FLAGS_intrinsics.empty()) {
-    auto c = ReadIntrinsicsFile(FLAGS_intrinsics);
-    if (!c.ok()) return Status::Error("--intrinsics: " + c.message());
-    o.intrinsics = *c;
-  }
+  // Read once the images' size is known (it picks one camera of several).
+  o.intrinsics_file = FLAGS_intrinsics;
+  o.intrinsics_key = FLAGS_intrinsics_key;
   if (!FLAGS_base_frame.empty() || !FLAGS_hand_frame.empty() || !FLAGS_camera_frame.empty() ||
       !FLAGS_target_frame.empty()) {
     FrameNames f;
@@ -205,7 +224,9 @@ StatusOr<Dataset> StageDataset(const Dataset& dataset, const std::string& datase
 // none named is a warning.
 int CheckConventionsOrRefuse(const FolderImportResult& r, const FolderImportOptions& o) {
   if (!FLAGS_check_conventions) return 0;
-  auto check = CheckConventions(r.dataset);
+  // The usual mistakes, and the numbers read the other ways the convention
+  // allows (angle order and unit, rotation kind, quaternion order).
+  auto check = CheckConventions(r.dataset, ConventionCheckOptions(), RereadPoses(o, r));
   if (!check.ok()) {
     std::cerr << "warning: convention check not run: " << check.message() << std::endl;
     return 0;
@@ -281,6 +302,8 @@ int RunFolder() {
               t.cols, t.square);
   std::printf("setup:        %s, poses read as %s (%s)\n", HandEyeSetupName(result->setup),
               PoseDirectionName(result->poses_are), result->pose_layout.c_str());
+  if (!result->intrinsics_layout.empty())
+    std::printf("intrinsics:   %s, from %s (a starting guess)\n", result->intrinsics_layout.c_str(), FLAGS_intrinsics.c_str());
   if (!result->pairs.empty()) {
     const PosedImage& first = result->pairs.front();
     const PosedImage& last = result->pairs.back();

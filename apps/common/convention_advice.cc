@@ -30,6 +30,8 @@ std::string ImportAdvice(const ConventionCheckSummary& check, const ImportReadin
              Other(r.poses_are) + " --pose_units=mm";
     case ConventionFix::kJointsInDegrees:
       return "the joint angles look like degrees: give them in radians";
+    case ConventionFix::kReread:
+      return "the poses' numbers look read the wrong way: pass " + check.reread_flags;
   }
   return "";
 }
@@ -58,6 +60,8 @@ std::string DatasetAdvice(const ConventionCheckSummary& check, const Dataset& da
              "--pose_units=mm";
     case ConventionFix::kJointsInDegrees:
       return "the observations' joint angles look like degrees: the contract is in radians (multiply by pi/180)";
+    case ConventionFix::kReread:
+      return "the observations' poses look read the wrong way: re-import with " + check.reread_flags;
   }
   return "";
 }

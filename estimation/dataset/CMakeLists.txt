@@ -4,6 +4,7 @@
 # input guard every file a program reads goes through, strict numbers, and the
 # image codecs (image_codec.h).
 add_library(activecal_dataset
+  camera_formats.cc
   dataset.cc
   dataset_io.cc
   estimate.cc

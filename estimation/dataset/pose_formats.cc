@@ -1,11 +1,14 @@
 #include "estimation/dataset/pose_formats.h"
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
 #include <exception>
 #include <filesystem>
+#include <map>
 #include <optional>
 
 #include <opencv2/core.hpp>
@@ -162,7 +165,117 @@ StatusOr<Rigid3d> NamedQuaternionPose(const YAML::Node& xyz, const YAML::Node& q
 // A pose from a YAML/JSON node (named fields, ViSP's data list, the
 // contract's pose, or a list of numbers in the convention's format).
 StatusOr<Rigid3d> PoseFromYaml(const YAML::Node& n, const PoseConvention& c, const std::string& where,
-                               std::string* warning, int depth = 0) {
+                               std::string* warning, int depth = 0);
+
+// The keys of a mapping, for messages ("a, b, c").
+std::string KeyList(const YAML::Node& n) {
+  std::string out;
+  for (auto it = n.begin(); it != n.end(); ++it) {
+    if (!it->first.IsScalar()) continue;
+    out += (out.empty() ? "" : ", ") + PrintableValue(it->first.Scalar());
+  }
+  return out;
+}
+
+// Whether every number of a (nested) list is one, and how many.
+size_t CountNumbers(const YAML::Node& n) {
+  if (n.IsSequence()) {
+    size_t total = 0;
+    for (size_t i = 0; i < n.size(); ++i) {
+      const size_t k = CountNumbers(n[i]);
+      if (k == 0) return 0;
+      total += k;
+    }
+    return total;
+  }
+  double v = 0.0;
+  return n.IsScalar() && n.Tag() != "!" && ParseNumber(n.Scalar(), &v) ? 1 : 0;
+}
+
+// The pose under the convention's key (a dotted path), or an error naming
+// the keys there are.
+StatusOr<Rigid3d> PoseUnderKey(const YAML::Node& n, const PoseConvention& c, const std::string& where,
+                               std::string* warning) {
+  YAML::Node at = n;
+  std::string path;
+  size_t start = 0;
+  while (start <= c.key.size()) {
+    const size_t dot = c.key.find('.', start);
+    const std::string part = c.key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!at.IsMap() || !at[part]) {
+      return Status::Error(where + ": no key '" + PrintableValue(path.empty() ? part : path + "." + part) +
+                           "' (--pose_key; " + (at.IsMap() ? "keys here: " + KeyList(at) : "not a mapping") + ")");
+    }
+    at = at[part];
+    path += (path.empty() ? "" : ".") + part;
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  PoseConvention inner = c;
+  inner.key.clear();
+  return PoseFromYaml(at, inner, where + ": " + c.key, warning, 2);
+}
+
+// A mapping of a tool's own keys: the one key holding a 4 x 4 matrix (16
+// numbers, flat or 4 rows), or lists of a position and an orientation
+// beside each other (ee_position, ee_orientation) when the format says the
+// orientation's kind and order. nullopt when there is neither.
+std::optional<StatusOr<Rigid3d>> PoseAmongKeys(const YAML::Node& n, const PoseConvention& c, const std::string& where,
+                                               std::string* warning) {
+  if (!n.IsMap()) return std::nullopt;
+  std::vector<std::string> matrices;
+  std::string position, orientation;
+  const auto has = [](std::string k, const char* word) {
+    for (char& ch : k) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return k.find(word) != std::string::npos;
+  };
+  for (auto it = n.begin(); it != n.end(); ++it) {
+    if (!it->first.IsScalar()) continue;
+    const std::string key = it->first.Scalar();
+    const size_t count = CountNumbers(it->second);
+    if (!it->second.IsSequence() || count == 0) continue;
+    if (count == 16) matrices.push_back(key);
+    if (count == 3 && (has(key, "position") || has(key, "translation"))) position = key;
+    if ((count == 3 || count == 4) && (has(key, "orientation") || has(key, "quaternion") || has(key, "rotation")))
+      orientation = key;
+  }
+  if (matrices.size() > 1) {
+    std::string names;
+    for (const std::string& m : matrices) names += (names.empty() ? "" : ", ") + PrintableValue(m);
+    return StatusOr<Rigid3d>(Status::Error(where + ": " + std::to_string(matrices.size()) +
+                                           " keys hold a 4 x 4 matrix (" + names +
+                                           "): name the robot's pose with --pose_key"));
+  }
+  if (matrices.size() == 1) {
+    PoseConvention keyed = c;
+    keyed.key = matrices.front();
+    return PoseUnderKey(n, keyed, where, warning);
+  }
+  if (!position.empty() && !orientation.empty()) {
+    const size_t k = CountNumbers(n[orientation]);
+    const bool quaternion = k == 4;
+    if (!c.format || PoseFormatSize(*c.format) != static_cast<int>(3 + k) ||
+        (quaternion != (*c.format == PoseFormat::kXyzQuatXyzw || *c.format == PoseFormat::kXyzQuatWxyz))) {
+      return StatusOr<Rigid3d>(Status::Error(
+          where + ": '" + PrintableValue(position) + "' and '" + PrintableValue(orientation) + "' (" +
+          std::to_string(k) + " numbers) found: say what the orientation is with --pose_format (" +
+          (quaternion ? "xyz_quat_xyzw or xyz_quat_wxyz" : "xyz_rotvec or xyz_rpy") + ")"));
+    }
+    std::vector<double> numbers;
+    if (Status s = FlattenNumbers(n[position], where + ": " + position, &numbers); !s.ok()) return StatusOr<Rigid3d>(s);
+    if (Status s = FlattenNumbers(n[orientation], where + ": " + orientation, &numbers); !s.ok())
+      return StatusOr<Rigid3d>(s);
+    auto pose = PoseFromNumbers(numbers, c, warning);
+    if (!pose.ok()) return StatusOr<Rigid3d>(Status::Error(where + ": " + position + ", " + orientation + ": " +
+                                                           pose.message()));
+    return pose;
+  }
+  return std::nullopt;
+}
+
+StatusOr<Rigid3d> PoseFromYaml(const YAML::Node& n, const PoseConvention& c, const std::string& where,
+                               std::string* warning, int depth) {
+  if (!c.key.empty() && depth == 0) return PoseUnderKey(n, c, where, warning);
   if (HasKeys(n, {"x", "y", "z", "qx", "qy", "qz", "qw"})) {
     return NamedQuaternionPose(n, n, true, c, where, warning);
   }
@@ -201,8 +314,21 @@ StatusOr<Rigid3d> PoseFromYaml(const YAML::Node& n, const PoseConvention& c, con
   } else if (n.IsSequence()) {
     if (Status s = FlattenNumbers(n, where, &numbers); !s.ok()) return s;
   } else {
+    if (depth < 2) {
+      if (auto among = PoseAmongKeys(n, c, where, warning)) return *among;
+    }
     return Status::Error(where + ": no pose found (expected x, y, z with qx, qy, qz, qw; position and "
-                                 "orientation; translation and rotation; data: [...]; or a list of numbers)");
+                                 "orientation; translation and rotation; data: [...]; a list of numbers; or one key "
+                                 "holding a 4 x 4 matrix, or --pose_key" +
+                         (n.IsMap() ? "; its keys: " + KeyList(n) : std::string()) + ")");
+  }
+  if (!c.format && (numbers.size() == 16 || numbers.size() == 12)) {
+    // 16 (or 12) numbers are a 4 x 4 (3 x 4) matrix in no other format.
+    PoseConvention matrix = c;
+    matrix.format = PoseFormat::kMatrix4x4;
+    auto pose = PoseFromNumbers(numbers, matrix, warning);
+    if (!pose.ok()) return Status::Error(where + ": " + pose.message());
+    return pose;
   }
   if (!c.format) {
     return Status::Error(where + ": the pose is " + std::to_string(numbers.size()) +
@@ -639,6 +765,16 @@ StatusOr<Rigid3d> PoseFromNumbers(const std::vector<double>& v, const PoseConven
   const PoseFormat format = *c.format;
   const int n = PoseFormatSize(format);
   const bool three_by_four = format == PoseFormat::kMatrix4x4 && v.size() == 12;
+  if (format == PoseFormat::kMatrix4x4 && c.column_major && (v.size() == 16 || three_by_four)) {
+    // Column by column: element (i, j) is number rows * j + i.
+    const size_t rows = v.size() / 4;
+    std::vector<double> by_row(v.size());
+    for (size_t i = 0; i < rows; ++i)
+      for (size_t j = 0; j < 4; ++j) by_row[4 * i + j] = v[rows * j + i];
+    PoseConvention row_major = c;
+    row_major.column_major = false;
+    return PoseFromNumbers(by_row, row_major, warning);
+  }
   if (static_cast<int>(v.size()) != n && !three_by_four) {
     return Status::Error("expected " + std::to_string(n) + " numbers (" + PoseFormatFields(format) +
                          ", --pose_format=" + PoseFormatName(format) + "), got " + std::to_string(v.size()));
@@ -659,8 +795,8 @@ StatusOr<Rigid3d> PoseFromNumbers(const std::vector<double>& v, const PoseConven
         if (bottom > 1e-6) {
           const bool transposed = std::abs(v[3]) + std::abs(v[7]) + std::abs(v[11]) + std::abs(v[15] - 1.0) <= 1e-6;
           return Status::Error(std::string("the last row of the 4x4 matrix is not 0 0 0 1") +
-                               (transposed ? " but the last column is: the matrix is written column by column; "
-                                             "write it row by row (or transpose it)"
+                               (transposed ? " but the last column is: the matrix is written column by column "
+                                             "(--matrix_order=column_major reads it)"
                                            : ""));
         }
       }
@@ -747,10 +883,186 @@ StatusOr<PoseList> ReadPoseList(const std::string& path, const PoseConvention& c
 
 namespace {
 
+std::string Lower(std::string s) {
+  for (char& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return s;
+}
+
+// What a file's own rot_type says: the pose format (and the angles' order).
+StatusOr<PoseFormat> StatedRotation(const std::string& stated, RpyOrder* order) {
+  const std::string s = Lower(stated);
+  const auto has = [&s](const char* w) { return s.find(w) != std::string::npos; };
+  if (has("matrix") || has("homogeneous")) return PoseFormat::kMatrix4x4;
+  if (has("vector") || has("rotvec") || has("axis")) return PoseFormat::kXyzRotvec;
+  if (has("quat")) {
+    if (has("wxyz")) return PoseFormat::kXyzQuatWxyz;
+    if (has("xyzw")) return PoseFormat::kXyzQuatXyzw;
+    return Status::Error("'" + PrintableValue(stated) + "' does not say the quaternion's order (--pose_format="
+                         "xyz_quat_xyzw or xyz_quat_wxyz)");
+  }
+  if (has("rpy") || has("roll")) {
+    *order = RpyOrder::kRollPitchYaw;
+    return PoseFormat::kXyzRpy;
+  }
+  if (has("ypr") || has("zyx") || has("yaw")) {
+    *order = RpyOrder::kYawPitchRoll;
+    return PoseFormat::kXyzRpy;
+  }
+  if (has("xyz") && has("intrinsic")) {
+    *order = RpyOrder::kXyzIntrinsic;
+    return PoseFormat::kXyzRpy;
+  }
+  if (has("xyz") && has("extrinsic")) {
+    *order = RpyOrder::kRollPitchYaw;
+    return PoseFormat::kXyzRpy;
+  }
+  return Status::Error("'" + PrintableValue(stated) +
+                       "' is not a rotation kind read here (rotation vector, quaternion wxyz / xyzw, rpy, ypr, xyz "
+                       "intrinsic, matrix)");
+}
+
+// A list that states its own conventions: pose1 ... poseN (any one prefix
+// and a number; lists of numbers or matrices) beside num_of_poses, rot_type,
+// distance_unit and angle_unit, as an OpenCV FileStorage or plain YAML file
+// (a robot vendor's hand-eye sample format). The file's statements are
+// used; one that contradicts what the user stated is an error. nullopt when
+// the file is not laid out so.
+std::optional<StatusOr<PoseList>> SelfDescribedPoses(const std::string& text, const std::string& path,
+                                                     const PoseConvention& given) {
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos || text[first] == '<') return std::nullopt;
+  std::string body = text.substr(first);
+  if (body.rfind("%YAML", 0) == 0) {
+    const size_t eol = body.find('\n');
+    body = eol == std::string::npos ? std::string() : body.substr(eol + 1);
+  }
+  YAML::Node root;
+  try {
+    root = yaml::ParseText(body, path);
+  } catch (const yaml::ParseError&) {
+    return std::nullopt;  // the other readers name what is wrong
+  }
+  if (!root.IsMap()) return std::nullopt;
+  struct Numbered {
+    long number;
+    std::string key;
+  };
+  std::map<std::string, std::vector<Numbered>> groups;  // by lower-case prefix
+  // yaml-cpp's default node is a defined null: absence is kept apart.
+  std::optional<YAML::Node> rot, distance, angle, count;
+  bool plain_lists = false;
+  for (auto it = root.begin(); it != root.end(); ++it) {
+    if (!it->first.IsScalar()) continue;
+    const std::string key = it->first.Scalar(), lower = Lower(key);
+    if (lower == "rot_type" || lower == "rotation_type" || lower == "rotation") rot = it->second;
+    if (lower == "distance_unit" || lower == "translation_unit" || lower == "length_unit" || lower == "unit")
+      distance = it->second;
+    if (lower == "angle_unit") angle = it->second;
+    if (lower == "num_of_poses" || lower == "num_poses" || lower == "pose_count" || lower == "count") count = it->second;
+    size_t digits = key.size();
+    while (digits > 0 && std::isdigit(static_cast<unsigned char>(key[digits - 1]))) --digits;
+    if (digits == 0 || digits == key.size() || key.size() - digits > 9) continue;
+    const YAML::Node v = it->second;
+    if (!v.IsSequence() && !(v.IsMap() && v["data"])) continue;
+    if (v.IsSequence()) plain_lists = true;
+    groups[Lower(key.substr(0, digits))].push_back(Numbered{std::stol(key.substr(digits)), key});
+  }
+  const bool states = rot.has_value() || distance.has_value() || angle.has_value();
+  if (groups.empty() || (!states && !plain_lists)) return std::nullopt;
+  if (groups.size() > 1) {
+    std::string names;
+    for (const auto& [prefix, items] : groups) names += (names.empty() ? "" : ", ") + prefix + "N";
+    return StatusOr<PoseList>(Status::Error(path + ": numbered keys of " + std::to_string(groups.size()) +
+                                            " kinds (" + names + "): keep the poses' only"));
+  }
+  std::vector<Numbered> items = groups.begin()->second;
+  std::sort(items.begin(), items.end(), [](const Numbered& a, const Numbered& b) { return a.number < b.number; });
+  PoseConvention c = given;
+  std::string stated;
+  const auto scalar = [&path](const YAML::Node& n, const char* what) -> StatusOr<std::string> {
+    if (!n.IsScalar()) return Status::Error(path + ": " + what + ": expected a word, got " + yaml::Describe(n));
+    return n.Scalar();
+  };
+  if (rot) {
+    auto word = scalar(*rot, "rot_type");
+    if (!word.ok()) return StatusOr<PoseList>(word.status());
+    RpyOrder order = c.rpy_order;
+    auto format = StatedRotation(*word, &order);
+    if (!format.ok()) return StatusOr<PoseList>(Status::Error(path + ": rot_type: " + format.message()));
+    if (given.format && *given.format != *format)
+      return StatusOr<PoseList>(Status::Error(path + ": rot_type: the file says '" + PrintableValue(*word) +
+                                              "', --pose_format says " + PoseFormatName(*given.format)));
+    c.format = *format;
+    c.rpy_order = order;
+    stated += "rot_type: " + *word;
+  }
+  if (distance) {
+    auto word = scalar(*distance, "distance_unit");
+    if (!word.ok()) return StatusOr<PoseList>(word.status());
+    const std::string u = Lower(*word);
+    double metres = 0.0;
+    if (u == "m" || u == "meter" || u == "meters" || u == "metre" || u == "metres") metres = 1.0;
+    if (u == "mm" || u == "millimeter" || u == "millimeters" || u == "millimetre" || u == "millimetres") metres = 1e-3;
+    if (u == "cm" || u == "centimeter" || u == "centimeters" || u == "centimetre" || u == "centimetres") metres = 1e-2;
+    if (metres == 0.0)
+      return StatusOr<PoseList>(Status::Error(path + ": distance_unit: '" + PrintableValue(*word) +
+                                              "' is not a unit read here (m, cm, mm)"));
+    if (given.units_stated && given.metres_per_unit != metres)
+      return StatusOr<PoseList>(Status::Error(path + ": distance_unit: the file says '" + PrintableValue(*word) +
+                                              "', --pose_units says otherwise"));
+    c.metres_per_unit = metres;
+    stated += std::string(stated.empty() ? "" : ", ") + "distance_unit: " + *word;
+  }
+  if (angle) {
+    auto word = scalar(*angle, "angle_unit");
+    if (!word.ok()) return StatusOr<PoseList>(word.status());
+    const std::string u = Lower(*word);
+    const bool rad = u == "rad" || u == "radian" || u == "radians", deg = u == "deg" || u == "degree" || u == "degrees";
+    if (!rad && !deg)
+      return StatusOr<PoseList>(Status::Error(path + ": angle_unit: '" + PrintableValue(*word) +
+                                              "' is not a unit read here (radian, degree)"));
+    if (given.angles_stated && given.degrees != deg)
+      return StatusOr<PoseList>(Status::Error(path + ": angle_unit: the file says '" + PrintableValue(*word) +
+                                              "', --pose_angle_units says otherwise"));
+    c.degrees = deg;
+    stated += std::string(stated.empty() ? "" : ", ") + "angle_unit: " + *word;
+  }
+  if (count) {
+    double n = 0.0;
+    if (!count->IsScalar() || !ParseNumber(count->Scalar(), &n) || n != static_cast<double>(items.size()))
+      return StatusOr<PoseList>(Status::Error(path + ": num_of_poses says " + (count->IsScalar() ? count->Scalar() : "?") +
+                                              ", the file has " + std::to_string(items.size()) + " numbered poses"));
+  }
+  PoseList list;
+  list.layout = items.front().key + " ... " + items.back().key +
+                (stated.empty() ? std::string() : ", as the file states (" + stated + ")");
+  Repairs repairs;
+  for (const Numbered& item : items) {
+    const std::string where = path + ": " + item.key;
+    const YAML::Node v = root[item.key];
+    std::vector<double> numbers;
+    if (Status st = FlattenNumbers(v.IsMap() ? v["data"] : v, where, &numbers); !st.ok()) return StatusOr<PoseList>(st);
+    PoseConvention one = c;
+    if (numbers.size() == 16 || numbers.size() == 12) one.format = PoseFormat::kMatrix4x4;
+    if (!one.format)
+      return StatusOr<PoseList>(Status::Error(where + ": " + std::to_string(numbers.size()) +
+                                              " plain numbers and no rot_type: give --pose_format (" +
+                                              kPoseFormatNames + ")"));
+    std::string warning;
+    auto pose = PoseFromNumbers(numbers, one, &warning);
+    if (!pose.ok()) return StatusOr<PoseList>(Status::Error(where + ": " + pose.message()));
+    repairs.Note(warning, where);
+    list.poses.push_back(WrittenPose{*pose, where});
+  }
+  if (repairs.count > 0) list.warnings.push_back(repairs.Line(path));
+  return StatusOr<PoseList>(std::move(list));
+}
+
 StatusOr<PoseList> ReadPoseListAsWritten(const std::string& path, const PoseConvention& convention) {
   if (Status s = convention.Validate(); !s.ok()) return s;
   auto text = ReadWholeFile(path);
   if (!text.ok()) return text.status();
+  if (auto stated = SelfDescribedPoses(*text, path, convention)) return std::move(*stated);
   if (LooksLikeFileStorage(*text)) {
     auto matrices = FileStorageMatrices(path);
     if (!matrices.ok()) return matrices.status();

@@ -82,6 +82,18 @@ struct PoseConvention {
   // The rotations are written transposed (column by column): R^T is used,
   // the translation as written. Applied by the file readers.
   bool transpose_rotations = false;
+  // matrix4x4's numbers written column by column (libfranka's O_T_EE,
+  // Eigen's and OpenGL's storage order): the whole matrix transposed, its
+  // translation the last four numbers' first three.
+  bool column_major = false;
+  // One pose per file: the key holding the pose ("T_ee2base", "O_T_EE"; a
+  // dotted path for a nested one). Empty: the named layouts below, else the
+  // only key holding a 4 x 4 matrix.
+  std::string key;
+  // The units and angle units were given by the user, not defaults: a file
+  // that states others (a FileStorage list's distance_unit) contradicts them.
+  bool units_stated = false;
+  bool angles_stated = false;
   PoseDirection direction = PoseDirection::kBaseFromHand;
 
   Status Validate() const;
@@ -109,6 +121,18 @@ Eigen::Matrix3d RotationFromAngles(const Eigen::Vector3d& angles, RpyOrder order
 inline Rigid3d ToBaseFromHand(const Rigid3d& written, PoseDirection direction) {
   return direction == PoseDirection::kBaseFromHand ? written : written.Inverse();
 }
+
+// The poses read another way, as a reading mistake would have them (the
+// angles in another order or unit, a rotation vector for angles, the
+// quaternion's other order): what the reading is, the flags that select it,
+// and every observation's base_from_hand so read. The importer makes them
+// (estimation/detection/folder_import.h RereadPoses); the convention check
+// tries them (estimation/refine/convention_check.h).
+struct PoseReread {
+  std::string what;   // "with the angles in degrees"
+  std::string flags;  // "--pose_angle_units=deg"
+  std::vector<Rigid3d> base_from_hand;
+};
 
 // One pose read from a file (as written, in metres) and where it came from
 // ("poses.txt:12", "poses/3.yaml").

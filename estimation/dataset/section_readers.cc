@@ -170,7 +170,14 @@ TargetDescription ParseTargetDescription(const Node& node) {
   number("square", true, &t.square);
   number("marker", t.type == TargetType::kCharuco || t.type == TargetType::kAprilTag, &t.marker);
   number("radius", t.type == TargetType::kCircleGrid, &t.radius);
-  integer("dictionary", false, &t.dictionary);
+  // The dictionary by id (what the dataset writer writes) or by OpenCV's
+  // name ("DICT_5X5_100": what a user's board generator says).
+  if (const Node d = node.Optional("dictionary"); d && !d.IsNull()) {
+    if (d.IsMap() || d.IsSequence()) Fail(d.path(), "expected a dictionary's name or id, got " + d.Describe());
+    const StatusOr<int> id = ParseArucoDictionary(d.String());
+    if (!id.ok()) Fail(d.path(), id.message());
+    t.dictionary = *id;
+  }
   integer("first_id", false, &t.first_id);
   const Status valid = ValidateTarget(t);
   if (!valid.ok()) Fail(node.path(), valid.message());

@@ -1,11 +1,13 @@
 #include "estimation/dataset/target_layout.h"
 
+#include <cctype>
 #include <sstream>
 
 #include <glog/logging.h>
 #include <yaml-cpp/yaml.h>
 
 #include "estimation/dataset/section_readers.h"
+#include "estimation/dataset/strict_number.h"
 #include "estimation/dataset/yaml_reader.h"
 
 namespace activecal {
@@ -24,6 +26,44 @@ const char* TargetTypeName(TargetType type) {
       return "irl2001";
   }
   return "?";
+}
+
+namespace {
+
+constexpr const char* kArucoDictionaryNames[kMaxArucoDictionaryId + 1] = {
+    "DICT_4X4_50",  "DICT_4X4_100",  "DICT_4X4_250",  "DICT_4X4_1000",      "DICT_5X5_50",
+    "DICT_5X5_100", "DICT_5X5_250",  "DICT_5X5_1000", "DICT_6X6_50",        "DICT_6X6_100",
+    "DICT_6X6_250", "DICT_6X6_1000", "DICT_7X7_50",   "DICT_7X7_100",       "DICT_7X7_250",
+    "DICT_7X7_1000", "DICT_ARUCO_ORIGINAL", "DICT_APRILTAG_16h5", "DICT_APRILTAG_25h9", "DICT_APRILTAG_36h10",
+    "DICT_APRILTAG_36h11"};
+
+std::string Upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+}  // namespace
+
+const char* ArucoDictionaryName(int id) {
+  return id >= 0 && id <= kMaxArucoDictionaryId ? kArucoDictionaryNames[id] : "?";
+}
+
+StatusOr<int> ParseArucoDictionary(const std::string& text) {
+  int64_t id = 0;
+  if (ParseDecimalInteger(text, &id) == NumberSyntax::kOk) {
+    if (id < 0 || id > kMaxArucoDictionaryId)
+      return Status::Error("dictionary id " + text + " is not an OpenCV aruco predefined dictionary (0 to " +
+                           std::to_string(kMaxArucoDictionaryId) + ")");
+    return static_cast<int>(id);
+  }
+  std::string name = Upper(text);
+  if (name.rfind("DICT_", 0) != 0) name = "DICT_" + name;
+  for (int i = 0; i <= kMaxArucoDictionaryId; ++i) {
+    if (Upper(kArucoDictionaryNames[i]) == name) return i;
+  }
+  return Status::Error("'" + PrintableValue(text) +
+                       "' is not an OpenCV aruco predefined dictionary (DICT_4X4_50 ... DICT_7X7_1000, "
+                       "DICT_ARUCO_ORIGINAL, DICT_APRILTAG_16h5 ... DICT_APRILTAG_36h11, or its id 0 to 20)");
 }
 
 StatusOr<TargetDescription> ParseTarget(const YAML::Node& node, const std::string& key_path) {
@@ -140,11 +180,20 @@ LandmarkSection Irl2001Landmark() {
   return l;
 }
 
-PlanarPattern ChessboardPattern(int rows, int cols, double square, double margin) {
+PlanarPattern ChessboardPattern(int rows, int cols, double square, double margin, double frame) {
   CHECK_GT(rows, 0);
   CHECK_GT(cols, 0);
   CHECK_GT(square, 0.0);
+  CHECK_GE(frame, 0.0);
   PlanarPattern p;
+  if (frame > 0.0) {
+    // Four bands around [-square, cols * square] x [-square, rows * square].
+    const double x0 = -square, y0 = -square, x1 = cols * square, y1 = rows * square, w = frame * square;
+    p.black_polygons.push_back({{x0 - w, y0 - w}, {x1 + w, y0 - w}, {x1 + w, y0}, {x0 - w, y0}});
+    p.black_polygons.push_back({{x0 - w, y1}, {x1 + w, y1}, {x1 + w, y1 + w}, {x0 - w, y1 + w}});
+    p.black_polygons.push_back({{x0 - w, y0}, {x0, y0}, {x0, y1}, {x0 - w, y1}});
+    p.black_polygons.push_back({{x1, y0}, {x1 + w, y0}, {x1 + w, y1}, {x1, y1}});
+  }
   for (int i = -1; i < rows; ++i) {
     for (int j = -1; j < cols; ++j) {
       if (((i + j) % 2 + 2) % 2 != 0) continue;
@@ -152,8 +201,8 @@ PlanarPattern ChessboardPattern(int rows, int cols, double square, double margin
       p.black_polygons.push_back({{x, y}, {x + square, y}, {x + square, y + square}, {x, y + square}});
     }
   }
-  p.board_min = Eigen::Vector2d(-square * (1.0 + margin), -square * (1.0 + margin));
-  p.board_max = Eigen::Vector2d(square * (cols + margin), square * (rows + margin));
+  p.board_min = Eigen::Vector2d(-square * (1.0 + frame + margin), -square * (1.0 + frame + margin));
+  p.board_max = Eigen::Vector2d(square * (cols + frame + margin), square * (rows + frame + margin));
   return p;
 }
 

@@ -59,6 +59,13 @@ namespace activecal {
 // (DICT_APRILTAG_36h11 in OpenCV 4.6; checked where the detectors use it).
 inline constexpr int kMaxArucoDictionaryId = 20;
 
+// OpenCV's name of a predefined dictionary id ("DICT_5X5_100"), and the id of
+// a name (any case, "DICT_" optional) or of a decimal id: what users have
+// from their board's generator. The names are checked against OpenCV's enum
+// where the detectors use it (estimation/detection/targets.cc).
+const char* ArucoDictionaryName(int id);
+StatusOr<int> ParseArucoDictionary(const std::string& text);
+
 // The dataset's `target: {type: chessboard|charuco|apriltag|circle_grid|irl2001,
 // rows:, cols:, square:, marker:, radius:, dictionary:, first_id:}`.
 // Errors name key_path (e.g. "landmark.target.rows") and the reason: the
@@ -111,8 +118,10 @@ LandmarkSection Irl2001Landmark();
 // A chessboard of (rows x cols) inner corners and the given square side, with
 // a white margin of `margin` squares around the outer squares. Inner corner
 // (r, c) is at (c * square, r * square); the square whose top-left corner
-// is inner corner (-1, -1) is black.
-PlanarPattern ChessboardPattern(int rows, int cols, double square, double margin = 1.0);
+// is inner corner (-1, -1) is black. `frame` > 0 draws a black frame of
+// that many squares' width around the outer squares (touching them), the
+// margin outside it: boards printed so defeat OpenCV's classic detector.
+PlanarPattern ChessboardPattern(int rows, int cols, double square, double margin = 1.0, double frame = 0.0);
 
 
 }  // namespace activecal

@@ -58,6 +58,63 @@ StatusOr<std::vector<fs::path>> ListFiles(const std::string& dir, const char* wh
 
 bool AnyFile(const fs::path&) { return true; }
 
+// The images below `dir` when it holds none itself (one folder per pose:
+// pose_00/image.png, ...): visible regular files at most kMaxImageDepth
+// folders down, hidden folders and links to folders not entered, in natural
+// order of their paths below `dir` (pose_2/ before pose_10/).
+constexpr int kMaxImageDepth = 3;
+StatusOr<std::vector<fs::path>> ListImagesBelow(const std::string& dir) {
+  std::error_code ec;
+  std::vector<fs::path> files;
+  fs::recursive_directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    const fs::path& p = it->path();
+    const std::string name = p.filename().string();
+    std::error_code e2;
+    if (name.empty() || name[0] == '.' || it.depth() >= kMaxImageDepth) {
+      if (it->is_directory(e2)) it.disable_recursion_pending();
+      continue;
+    }
+    if (fs::is_regular_file(p, e2) && IsImageFile(p) && it.depth() > 0) files.push_back(p);
+  }
+  if (ec) return Status::Error(dir + ": cannot list: " + ec.message());
+  std::sort(files.begin(), files.end(), [&dir](const fs::path& a, const fs::path& b) {
+    return NaturalLess(a.lexically_relative(dir).string(), b.lexically_relative(dir).string());
+  });
+  return files;
+}
+
+// Pose files are these (an image's folder may hold other files).
+bool IsPoseFileName(const fs::path& p) {
+  static const char* kExtensions[] = {".json", ".yaml", ".yml", ".txt", ".csv", ".xml", ".dat"};
+  const std::string ext = Lower(p.extension().string());
+  for (const char* e : kExtensions)
+    if (ext == e) return true;
+  return false;
+}
+
+// The pose file of an image in its own folder (pose_07/image.png with
+// pose_07/pose.json, or with the file of its stem among several): the
+// folder's path below the images' root, under the poses folder.
+StatusOr<fs::path> PoseFileByFolder(const fs::path& image, const std::string& images_root, const std::string& dir) {
+  const fs::path folder = fs::path(dir) / image.parent_path().lexically_relative(images_root);
+  auto files = ListFiles(folder.string(), "pose", AnyFile);
+  if (!files.ok()) return files.status();
+  std::vector<fs::path> candidates;
+  for (const fs::path& p : *files) {
+    if (IsPoseFileName(p)) candidates.push_back(p);
+  }
+  for (const fs::path& p : candidates) {
+    if (p.stem() == image.stem()) return p;
+  }
+  if (candidates.size() == 1) return candidates.front();
+  if (candidates.empty()) return fs::path();
+  std::string names;
+  for (const fs::path& p : candidates) names += (names.empty() ? "" : ", ") + p.filename().string();
+  return Status::Error(folder.string() + ": " + std::to_string(candidates.size()) + " pose files (" + names +
+                       ") beside " + image.filename().string() + " and none of its stem: keep one");
+}
+
 // The last run of digits in a file stem, or -1 ("image_07" -> 7).
 long LastNumber(const std::string& stem) {
   size_t end = stem.size();
@@ -71,15 +128,16 @@ long LastNumber(const std::string& stem) {
 // One pose file per image: by the same stem, else by the same last number
 // in the stem (ViSP's franka_image-3.png with franka_pose_rPe_3.yaml).
 StatusOr<std::vector<PosedImage>> PairWithPoseFiles(const std::vector<fs::path>& images, const std::string& dir,
+                                                    const std::string& images_root, bool by_folder,
                                                     const PoseConvention& convention,
                                                     std::vector<std::string>* warnings) {
-  auto files = ListFiles(dir, "pose", AnyFile);
+  auto files = by_folder ? StatusOr<std::vector<fs::path>>(std::vector<fs::path>()) : ListFiles(dir, "pose", AnyFile);
   if (!files.ok()) return files.status();
   // Images in the same folder as the poses are not pose files.
   std::vector<fs::path> poses;
   for (const fs::path& p : *files)
     if (!IsImageFile(p)) poses.push_back(p);
-  if (poses.empty()) return Status::Error(dir + ": no pose files in the folder");
+  if (poses.empty() && !by_folder) return Status::Error(dir + ": no pose files in the folder");
   std::map<std::string, fs::path> by_stem;
   std::map<long, std::vector<fs::path>> by_number;
   for (const fs::path& p : poses) {
@@ -92,7 +150,11 @@ StatusOr<std::vector<PosedImage>> PairWithPoseFiles(const std::vector<fs::path>&
   for (const fs::path& image : images) {
     const std::string stem = image.stem().string();
     fs::path pose;
-    if (by_stem.count(stem)) {
+    if (by_folder) {
+      auto found = PoseFileByFolder(image, images_root, dir);
+      if (!found.ok()) return found.status();
+      pose = *found;
+    } else if (by_stem.count(stem)) {
       pose = by_stem[stem];
     } else {
       const long n = LastNumber(stem);
@@ -100,8 +162,9 @@ StatusOr<std::vector<PosedImage>> PairWithPoseFiles(const std::vector<fs::path>&
       if (n >= 0 && it != by_number.end() && it->second.size() == 1) pose = it->second.front();
     }
     if (pose.empty()) {
-      warnings->push_back(image.filename().string() + ": no pose file with its stem or number in " + dir +
-                          ", left out");
+      warnings->push_back((by_folder ? image.lexically_relative(images_root).string() : image.filename().string()) +
+                          (by_folder ? ": no pose file in its folder, left out"
+                                     : ": no pose file with its stem or number in " + dir + ", left out"));
       continue;
     }
     std::string warning;
@@ -157,6 +220,7 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
     bool decoded = false;
   };
   std::vector<Seen> seen(pairs.size());
+  TargetDetectOptions detect = options.detect;
   std::map<std::pair<int, int>, int> sizes;
   for (size_t i = 0; i < pairs.size(); ++i) {
     const PosedImage& p = pairs[i];
@@ -173,7 +237,11 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
     v.decoded = true;
     v.size = decoded->size();
     ++sizes[{v.size.width, v.size.height}];
-    v.detection = DetectTarget(*decoded, target, options.detect);
+    v.detection = DetectTarget(*decoded, target, detect);
+    // A set whose boards need the inverse image (framed, inverted): the
+    // later images try it first (TargetDetectOptions).
+    if (v.detection.ok() && v.detection->detector.find("(inverted image)") != std::string::npos)
+      detect.chessboard_inverted_first = true;
   }
   int most = 0;
   for (const Seen& v : seen) {
@@ -209,6 +277,7 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
     }
     detections.push_back(*v.detection);
     used.push_back(pairs[i]);
+    result.observation_pairs.push_back(i);
   }
   if (used.empty()) {
     std::ostringstream s;
@@ -236,8 +305,20 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
   d.camera.has_pixel_pitch = false;
   d.camera.num_distortion = 5;
   Camera camera;
-  if (options.intrinsics) {
-    camera = *options.intrinsics;
+  std::optional<Camera> nominal = options.intrinsics;
+  if (!nominal && !options.intrinsics_file.empty()) {
+    CameraFileOptions read;
+    read.image_width = size.width;
+    read.image_height = size.height;
+    read.key = options.intrinsics_key;
+    auto file = ReadCameraFile(options.intrinsics_file, read);
+    if (!file.ok()) return Status::Error("--intrinsics: " + file.message());
+    nominal = file->camera;
+    result.intrinsics_layout = file->format;
+    for (const std::string& note : file->notes) result.warnings.push_back(options.intrinsics_file + ": " + note);
+  }
+  if (nominal) {
+    camera = *nominal;
     // A camera file made for another resolution (camera_info's
     // image_width / image_height, FileStorage's) does not describe these
     // images: refused rather than used.
@@ -315,6 +396,86 @@ StatusOr<Rigid3d> GuessPose(const yaml::Node& node) {
 
 }  // namespace
 
+std::vector<PoseReread> RereadPoses(const FolderImportOptions& options, const FolderImportResult& result) {
+  const PoseConvention& c = options.convention;
+  std::vector<PoseReread> out;
+  if (!c.format || result.pairs.empty()) return out;
+  struct Way {
+    std::string what, flags;
+    PoseConvention convention;
+  };
+  std::vector<Way> ways;
+  const auto other_unit = [&c](PoseConvention* x, std::string* what, std::string* flags) {
+    x->degrees = !c.degrees;
+    *what += std::string(what->empty() ? "with " : " and ") + "the angles in " + (x->degrees ? "degrees" : "radians");
+    *flags += std::string(flags->empty() ? "" : " ") + "--pose_angle_units=" + (x->degrees ? "deg" : "rad");
+  };
+  const RpyOrder orders[] = {RpyOrder::kRollPitchYaw, RpyOrder::kYawPitchRoll, RpyOrder::kXyzIntrinsic};
+  switch (*c.format) {
+    case PoseFormat::kXyzRpy:
+    case PoseFormat::kXyzRotvec: {
+      const bool rpy = *c.format == PoseFormat::kXyzRpy;
+      for (int unit = 0; unit < 2; ++unit) {
+        // The other unit alone; angles in another order (or kind), in either unit.
+        if (unit == 1) {
+          Way w{"", "", c};
+          other_unit(&w.convention, &w.what, &w.flags);
+          ways.push_back(w);
+        }
+        for (const RpyOrder o : orders) {
+          if (rpy && o == c.rpy_order) continue;
+          Way w{std::string("with the angles read as ") + RpyOrderName(o) + " angles",
+                std::string(rpy ? "" : "--pose_format=xyz_rpy ") + "--rpy_order=" + RpyOrderName(o), c};
+          w.convention.format = PoseFormat::kXyzRpy;
+          w.convention.rpy_order = o;
+          if (unit == 1) other_unit(&w.convention, &w.what, &w.flags);
+          ways.push_back(w);
+        }
+        if (rpy) {
+          Way w{"with the angles read as a rotation vector", "--pose_format=xyz_rotvec", c};
+          w.convention.format = PoseFormat::kXyzRotvec;
+          if (unit == 1) other_unit(&w.convention, &w.what, &w.flags);
+          ways.push_back(w);
+        }
+      }
+      break;
+    }
+    case PoseFormat::kXyzQuatXyzw:
+    case PoseFormat::kXyzQuatWxyz: {
+      const bool xyzw = *c.format == PoseFormat::kXyzQuatXyzw;
+      Way w{std::string("with the quaternion read as ") + (xyzw ? "qw qx qy qz" : "qx qy qz qw"),
+            std::string("--pose_format=") + (xyzw ? "xyz_quat_wxyz" : "xyz_quat_xyzw"), c};
+      w.convention.format = xyzw ? PoseFormat::kXyzQuatWxyz : PoseFormat::kXyzQuatXyzw;
+      ways.push_back(w);
+      break;
+    }
+    case PoseFormat::kMatrix4x4:
+      return out;
+  }
+  for (const Way& w : ways) {
+    std::vector<Rigid3d> written(result.pairs.size());
+    bool read = true;
+    if (result.poses_from_list) {
+      auto list = ReadPoseList(options.poses, w.convention);
+      read = list.ok() && list->poses.size() == result.pairs.size();
+      for (size_t i = 0; read && i < written.size(); ++i) written[i] = list->poses[i].pose;
+    } else {
+      for (size_t i = 0; read && i < written.size(); ++i) {
+        std::string warning;
+        auto pose = ReadPoseFile(result.pairs[i].pose_where, w.convention, &warning);
+        read = pose.ok();
+        if (read) written[i] = pose->pose;
+      }
+    }
+    if (!read) continue;
+    PoseReread r{w.what, w.flags, {}};
+    for (const size_t i : result.observation_pairs)
+      r.base_from_hand.push_back(ObservedBaseFromHand(written[i], result.poses_are, result.setup));
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
 bool NaturalLess(const std::string& a, const std::string& b) {
   size_t i = 0, j = 0;
   while (i < a.size() && j < b.size()) {
@@ -353,18 +514,24 @@ StatusOr<FolderImportResult> ImportFolder(const FolderImportOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return Status::Error("--target: " + s.message());
   auto images = ListFiles(options.images, "image", IsImageFile);
   if (!images.ok()) return images.status();
+  // None in the folder itself: one folder per pose below it.
+  const bool nested = images->empty();
+  if (nested) images = ListImagesBelow(options.images);
+  if (!images.ok()) return images.status();
   if (images->empty()) {
-    return Status::Error(options.images + ": no images (png, jpg, jpeg, bmp, tif, tiff, pgm, ppm) in the folder");
+    return Status::Error(options.images + ": no images (png, jpg, jpeg, bmp, tif, tiff, pgm, ppm) in the folder or " +
+                         std::to_string(kMaxImageDepth - 1) + " folders below it");
   }
   FolderImportResult result;
   PoseFileFacts facts;
   std::vector<PosedImage> pairs;
   std::error_code ec;
   if (fs::is_directory(options.poses, ec)) {
-    auto paired = PairWithPoseFiles(*images, options.poses, options.convention, &result.warnings);
+    auto paired = PairWithPoseFiles(*images, options.poses, options.images, nested, options.convention,
+                                    &result.warnings);
     if (!paired.ok()) return paired.status();
     pairs = std::move(paired).value();
-    result.pose_layout = "one pose file per image, matched by stem";
+    result.pose_layout = nested ? "one folder per image, its pose file beside it" : "one pose file per image, matched by stem";
   } else {
     if (!fs::exists(options.poses, ec)) return Status::Error(options.poses + ": poses file not found");
     auto list = ReadPoseList(options.poses, options.convention);
@@ -383,6 +550,7 @@ StatusOr<FolderImportResult> ImportFolder(const FolderImportOptions& options) {
     for (size_t i = 0; i < images->size(); ++i) {
       pairs.push_back(PosedImage{(*images)[i].string(), list->poses[i].where, list->poses[i].pose});
     }
+    result.poses_from_list = true;
   }
   PoseDirection direction = PoseDirection::kBaseFromHand;
   HandEyeSetup setup = HandEyeSetup::kEyeInHand;
@@ -464,7 +632,7 @@ StatusOr<FolderImportResult> ImportIndustrialCalibration(const std::string& cal_
   if (repaired > 0) result.warnings.push_back(std::to_string(repaired) + " pose files re-orthonormalised");
   result.pose_layout = "cal_data.yaml pairs, poses as x, y, z, qx, qy, qz, qw (the tool mount in the base frame)";
   FolderImportOptions o = options;
-  if (parsed->intrinsics && !o.intrinsics) o.intrinsics = parsed->intrinsics;
+  if (parsed->intrinsics && !o.intrinsics && o.intrinsics_file.empty()) o.intrinsics = parsed->intrinsics;
   if (o.name == "folder") o.name = fs::absolute(dir).filename().string();
   const HandEyeSetup setup = parsed->static_camera ? HandEyeSetup::kEyeToHand : HandEyeSetup::kEyeInHand;
   if (options.setup && *options.setup != setup) {
@@ -473,119 +641,6 @@ StatusOr<FolderImportResult> ImportIndustrialCalibration(const std::string& cal_
   }
   return BuildDataset(std::move(pairs), o, parsed->target, setup, PoseDirection::kBaseFromHand,
                       parsed->camera_guess, std::move(result));
-}
-
-StatusOr<Camera> ReadIntrinsicsFile(const std::string& path) {
-  // Through the input guard like every file a program reads: a regular
-  // file within the camera file limit (no FIFO, device or /proc file).
-  const StatusOr<std::string> bytes = ReadInputFile(path, InputKind::kCameraFile);
-  if (!bytes.ok()) return Status::Error(path + ": " + bytes.message());
-  cv::Mat k, dist;
-  int width = 0, height = 0;
-  const bool xml = bytes->find("<?xml") != std::string::npos || bytes->find("<px>") != std::string::npos;
-  if (xml && bytes->find("opencv_storage") == std::string::npos) {
-    auto visp = VispCameraXml(path, *bytes);
-    if (!visp.ok()) return visp.status();
-    if (*visp) {
-      const std::array<double, 5>& v = **visp;
-      k = (cv::Mat_<double>(3, 3) << v[0], 0, v[2], 0, v[1], v[3], 0, 0, 1);
-      dist = (cv::Mat_<double>(1, 5) << v[4], 0, 0, 0, 0);
-    }
-  }
-  if (k.empty() && bytes->find("distortion_model") == std::string::npos) {
-    // OpenCV FileStorage (cv::calibrateCamera's, our *_camera.yml), from
-    // memory: the bytes already read.
-    if (Status nesting = CheckNesting(*bytes); !nesting.ok()) return Status::Error(path + ": " + nesting.message());
-    if (Status nul = CheckNoNulBytes(*bytes); !nul.ok()) return Status::Error(path + ": " + nul.message());
-    // XML that is no whole FileStorage document (a ViSP file not recognised
-    // above, a truncated one) is not parsed as one (CheckFileStorageText):
-    // the readers below name what it is not.
-    if (CheckFileStorageText(*bytes).ok()) try {
-      cv::FileStorage fs(*bytes, cv::FileStorage::READ | cv::FileStorage::MEMORY);
-      if (fs.isOpened()) {
-        // At most 3 x 3 and 1 x 14 (OpenCV's longest distortion): a matrix
-        // node declaring more is not read (>> allocates what it declares).
-        if (SmallFileStorageMatrix(fs["camera_matrix"], 9)) fs["camera_matrix"] >> k;
-        if (SmallFileStorageMatrix(fs["distortion_coefficients"], 14)) fs["distortion_coefficients"] >> dist;
-        if (!fs["image_width"].empty()) fs["image_width"] >> width;
-        if (!fs["image_height"].empty()) fs["image_height"] >> height;
-      }
-    } catch (const std::exception&) {
-      // cv::Exception, or the standard library's own that OpenCV's parser
-      // lets through (std::length_error: pose_file_fuzzer).
-      k.release();  // not FileStorage: ROS camera_info below
-    }
-  }
-  if (k.empty()) {
-    // ROS camera_info YAML: camera_matrix: {rows: 3, cols: 3, data: [...]},
-    // through the project's YAML reader (duplicate keys, aliases, strict
-    // numbers; every exception turned into one message).
-    struct Info {
-      std::vector<double> k, d;
-      int width = 0, height = 0;
-    };
-    const auto info = yaml::Guarded<Info>(path, [&]() -> Info {
-      const yaml::Node r = yaml::ParseDocument(*bytes, path);
-      if (!r.IsMap()) yaml::Fail("", "not a camera file (OpenCV FileStorage, ROS camera_info YAML or ViSP XML)");
-      Info out;
-      if (const yaml::Node model = r.Optional("distortion_model")) {
-        const std::string name = model.String();
-        // Only the pinhole models whose coefficients are OpenCV's k1, k2,
-        // p1, p2, k3 (rational_polynomial's k4-k6 must then be 0 below).
-        if (name != "plumb_bob" && name != "rational_polynomial")
-          yaml::Fail("distortion_model", "'" + PrintableValue(name) +
-                                             "' is not supported (plumb_bob or rational_polynomial; an equidistant "
-                                             "or fisheye lens's k1-k4 are not k1, k2, p1, p2)");
-      }
-      if (const yaml::Node w = r.Optional("image_width")) out.width = w.Integer();
-      if (const yaml::Node h = r.Optional("image_height")) out.height = h.Integer();
-      const yaml::Node km = r.Required("camera_matrix");
-      km.RequireMap();
-      // rows and cols, where given, say what the data are: 3 x 3 here.
-      for (const char* key : {"rows", "cols"}) {
-        if (!km.Has(key)) continue;
-        const yaml::Node n = km.Required(key);
-        if (n.Integer() != 3) yaml::Fail(n.path(), "must be 3 (a 3 x 3 camera matrix), got " + std::to_string(n.Integer()));
-      }
-      const Eigen::VectorXd data = km.Required("data").Numbers(9, "a 3 x 3 matrix");
-      out.k.assign(data.data(), data.data() + 9);
-      if (const yaml::Node dm = r.Optional("distortion_coefficients")) {
-        dm.RequireMap();
-        out.d = dm.Required("data").NumberList();
-      }
-      return out;
-    });
-    if (!info.ok()) return info.status();
-    k = cv::Mat(3, 3, CV_64F);
-    for (int i = 0; i < 9; ++i) k.at<double>(i / 3, i % 3) = info->k[i];
-    if (!info->d.empty()) {
-      dist = cv::Mat(1, static_cast<int>(info->d.size()), CV_64F);
-      for (size_t i = 0; i < info->d.size(); ++i) dist.at<double>(0, static_cast<int>(i)) = info->d[i];
-    }
-    width = info->width;
-    height = info->height;
-  }
-  if (k.empty() || k.rows != 3 || k.cols != 3) {
-    return Status::Error(path + ": no 3x3 camera_matrix (OpenCV FileStorage, ROS camera_info YAML or ViSP XML)");
-  }
-  cv::Mat k64;
-  k.convertTo(k64, CV_64F);
-  std::vector<double> d;
-  if (!dist.empty()) {
-    cv::Mat d64;
-    dist.convertTo(d64, CV_64F);
-    d.assign(d64.begin<double>(), d64.end<double>());
-  }
-  if (d.size() > 5) {
-    for (size_t i = 5; i < d.size(); ++i) {
-      if (d[i] != 0.0) return Status::Error(path + ": distortion_coefficients beyond k1, k2, p1, p2, k3 are not supported");
-    }
-    d.resize(5);
-  }
-  d.resize(5, 0.0);
-  const auto camera = FromOpenCv(cv::Matx33d(k64), d, 1.0, 1.0, width, height);
-  if (!camera) return Status::Error(path + ": camera_matrix is not a camera (fx, fy must be positive, skew 0)");
-  return *camera;
 }
 
 }  // namespace activecal

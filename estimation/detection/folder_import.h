@@ -38,6 +38,7 @@
 #include <string>
 #include <vector>
 
+#include "estimation/dataset/camera_formats.h"
 #include "estimation/dataset/dataset.h"
 #include "estimation/dataset/pose_formats.h"
 #include "estimation/detection/targets.h"
@@ -60,6 +61,11 @@ struct FolderImportOptions {
   // Nominal intrinsics (a starting guess); absent: f = image width in
   // pixels, principal point at the image centre, no distortion.
   std::optional<Camera> intrinsics;
+  // Or a camera file to read them from (estimation/dataset/camera_formats.h)
+  // once the images' size is known, which picks one camera of a file with
+  // several unless `intrinsics_key` names it.
+  std::string intrinsics_file;
+  std::string intrinsics_key;
   std::optional<FrameNames> frames;  // names for exports (else the poses file's, else defaults)
   std::string name = "folder";       // the dataset's name
   // Image paths in the dataset: relative to dataset_dir, or absolute.
@@ -86,7 +92,10 @@ struct FolderImportResult {
   HandEyeSetup setup = HandEyeSetup::kEyeInHand;
   PoseDirection poses_are = PoseDirection::kBaseFromHand;
   std::string pose_layout;             // how the poses were read
+  std::string intrinsics_layout;       // how the camera file was read ("" none)
   std::vector<PosedImage> pairs;       // every image with its pose, in order
+  std::vector<size_t> observation_pairs;  // dataset.observations[i] is pairs[observation_pairs[i]]
+  bool poses_from_list = false;        // one poses file (else a file per image)
   int images_total = 0;
   int images_used = 0;
   int boards_flipped = 0;
@@ -102,12 +111,14 @@ StatusOr<FolderImportResult> ImportFolder(const FolderImportOptions& options);
 StatusOr<FolderImportResult> ImportIndustrialCalibration(const std::string& cal_data,
                                                          const FolderImportOptions& options);
 
-// Nominal intrinsics from a camera file: OpenCV FileStorage camera_matrix
-// and distortion_coefficients (cv::calibrateCamera's, our *_camera.yml),
-// ROS camera_info YAML (camera_matrix: {data}, distortion_coefficients:
-// {data}) or ViSP's camera XML (px, py, u0, v0, kud as k1). f = fy in
-// pixels, S = fx / fy.
-StatusOr<Camera> ReadIntrinsicsFile(const std::string& path);
+// The poses of an ImportFolder result read as the usual reading mistakes
+// would read them, where the convention makes such a mistake possible:
+// xyz_rpy in another angle order, in the other angle unit, as a rotation
+// vector; xyz_rotvec in the other unit or as angles in each order; a
+// quaternion in the other component order. Empty for named fields and
+// matrices (their readings are the convention check's own). A file that no
+// longer reads another way is skipped.
+std::vector<PoseReread> RereadPoses(const FolderImportOptions& options, const FolderImportResult& result);
 
 // Natural order: digit runs compare as numbers ("img2" < "img10").
 bool NaturalLess(const std::string& a, const std::string& b);

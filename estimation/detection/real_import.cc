@@ -70,42 +70,6 @@ TargetDescription RealSourceTarget(RealSource source) {
 // u0, v0 (and kud, its distorted model's k1) at most once with a strict
 // decimal number. std::regex is not used on input (its recursion overflows
 // the stack on a long number).
-StatusOr<std::optional<std::array<double, 5>>> VispCameraXml(const std::string& path, std::string xml) {
-  for (size_t open = xml.find("<!--"); open != std::string::npos; open = xml.find("<!--", open)) {
-    const size_t close = xml.find("-->", open + 4);
-    if (close == std::string::npos) return Status::Error(path + ": an XML comment is not closed");
-    xml.erase(open, close + 3 - open);
-  }
-  const auto count = [&xml](const std::string& what) {
-    size_t n = 0;
-    for (size_t at = xml.find(what); at != std::string::npos; at = xml.find(what, at + 1)) ++n;
-    return n;
-  };
-  if (count("<px>") == 0) return std::optional<std::array<double, 5>>();
-  if (count("<camera>") > 1)
-    return Status::Error(path + ": " + std::to_string(count("<camera>")) +
-                         " camera models in one file; keep the one for these images");
-  std::array<double, 5> v = {0, 0, 0, 0, 0};
-  const char* names[5] = {"px", "py", "u0", "v0", "kud"};
-  for (int i = 0; i < 5; ++i) {
-    const std::string open = std::string("<") + names[i] + ">", close = std::string("</") + names[i] + ">";
-    const size_t n = count(open);
-    if (n == 0 && i == 4) break;  // no distortion given
-    if (n != 1)
-      return Status::Error(path + ": <" + names[i] + "> " + (n ? "given " + std::to_string(n) + " times" : "missing"));
-    const size_t start = xml.find(open) + open.size(), end = xml.find(close, start);
-    if (end == std::string::npos) return Status::Error(path + ": <" + names[i] + "> is not closed");
-    std::string text = xml.substr(start, end - start);
-    const size_t first = text.find_first_not_of(" \t\r\n"), last = text.find_last_not_of(" \t\r\n");
-    text = first == std::string::npos ? "" : text.substr(first, last - first + 1);
-    double value = 0.0;
-    if (const NumberSyntax syntax = ParseDecimalNumber(text, &value); syntax != NumberSyntax::kOk)
-      return Status::Error(path + ": <" + names[i] + ">: " + NumberSyntaxMessage(syntax, text, "number"));
-    v[i] = value;
-  }
-  return std::optional<std::array<double, 5>>(v);
-}
-
 namespace {
 
 // One image and its robot pose (if any), before detection.
@@ -301,6 +265,16 @@ int Disambiguate(const TargetDescription& target, const std::vector<Rigid3d>& ba
       (*detections)[i] = ReverseChessboardOrder(target, (*detections)[i]);
       ++flipped;
     }
+  }
+  // The views now agree with view 0; which of the two board frames they
+  // agree on should not depend on which image sorts first (two imports of
+  // the same images in another order gave target frames half a turn apart):
+  // the frame most views were detected in is kept, every view turned when
+  // more were reversed than kept (a tie keeps view 0's).
+  const int n = static_cast<int>(detections->size());
+  if (flipped > n - flipped) {
+    for (auto& d : *detections) d = ReverseChessboardOrder(target, d);
+    flipped = n - flipped;
   }
   return flipped;
 }

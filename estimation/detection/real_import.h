@@ -51,6 +51,7 @@
 #include <string>
 #include <vector>
 
+#include "estimation/dataset/camera_formats.h"
 #include "estimation/dataset/dataset.h"
 #include "estimation/detection/targets.h"
 #include "geometry/status.h"
@@ -102,17 +103,13 @@ struct RealImportResult {
   std::vector<std::string> image_files;  // absolute paths, in observation order
 };
 
-// ViSP's camera XML (vpXmlParserCamera) read as XML, not by pattern: the
-// comments dropped, at most one <camera> element, px, py, u0, v0 (and kud,
-// its distorted model's k1, else 0) each once with a strict decimal number.
-// nullopt when the text has no <px>; an error naming `path` and the tag
-// otherwise.
-StatusOr<std::optional<std::array<double, 5>>> VispCameraXml(const std::string& path, std::string xml);
 
 // RealImportOptions::disambiguate_symmetric_boards for any import: reverses
 // the corner order of the views whose rotation relative to the first view
 // disagrees with the robot's (base_from_hand or hand_from_base: the
-// relative rotation angles are the same). Returns the views flipped.
+// relative rotation angles are the same), then keeps the board frame most
+// views were detected in, so that the images' order does not choose it.
+// Returns the views flipped.
 int DisambiguateSymmetricBoards(const TargetDescription& target, const std::vector<Rigid3d>& base_from_hand,
                                 const cv::Size& image_size, std::vector<TargetDetection>* detections);
 

@@ -19,6 +19,9 @@ namespace activecal {
 
 static_assert(kMaxArucoDictionaryId == cv::aruco::DICT_APRILTAG_36h11,
               "dataset/target_layout.h names the last OpenCV aruco dictionary id");
+static_assert(cv::aruco::DICT_5X5_100 == 5 && cv::aruco::DICT_6X6_250 == 10 && cv::aruco::DICT_ARUCO_ORIGINAL == 16 &&
+                  cv::aruco::DICT_APRILTAG_16h5 == 17,
+              "dataset/target_layout.cc's ArucoDictionaryName follows OpenCV's enum order");
 
 namespace {
 
@@ -49,17 +52,19 @@ void GridSegmentObservations(int rows, int cols, const std::vector<PointObservat
 }
 
 // One detector's corners, in OpenCV's order; false when it finds no board.
-bool FindChessboard(ChessboardDetector detector, const cv::Mat& grey, const cv::Size& size,
+// The classic detector `quick`: one global threshold (of the normalised
+// image) instead of the adaptive ones. On a rendered 5 x 7 board at 960 x 600
+// it fails on a board it cannot assemble (a black frame around it) in 7 ms
+// where the adaptive search takes 5.7 s.
+bool FindChessboard(ChessboardDetector detector, const cv::Mat& grey, const cv::Size& size, bool quick,
                     std::vector<cv::Point2f>* corners) {
   if (detector == ChessboardDetector::kSectorBased) {
     return cv::findChessboardCornersSB(grey, size, *corners, cv::CALIB_CB_ACCURACY | cv::CALIB_CB_NORMALIZE_IMAGE);
   }
   // CALIB_CB_FAST_CHECK: an image without the board is rejected in
   // milliseconds instead of minutes (the full search's worst case).
-  if (!cv::findChessboardCorners(grey, size, *corners,
-                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK)) {
-    return false;
-  }
+  const int flags = cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK | (quick ? 0 : cv::CALIB_CB_ADAPTIVE_THRESH);
+  if (!cv::findChessboardCorners(grey, size, *corners, flags)) return false;
   // As OpenCV's samples/cpp/calibration.cpp: winSize 11 (a 23 x 23 window).
   // On renders winSize 5 is less accurate (0.05 against 0.035 px mean on
   // the 24 x 17 board, tests/benchmarks/chessboard_detector_benchmark.cc).
@@ -81,9 +86,31 @@ StatusOr<TargetDetection> DetectChessboard(const cv::Mat& grey, const TargetDesc
   const ChessboardDetector first = options.chessboard_detector;
   const ChessboardDetector other =
       first == ChessboardDetector::kClassic ? ChessboardDetector::kSectorBased : ChessboardDetector::kClassic;
-  if (FindChessboard(first, grey, size, &corners)) {
+  // A board printed with a black frame around it (the outer black squares
+  // merge with the frame), or shown in inverted contrast, is missed by the
+  // classic detector, which needs a light quiet zone around the board: the
+  // inverted image has one. OpenCV orders a board that is not symmetric
+  // under a half turn from its black outer corner square, and inverting
+  // swaps the colours: the order found starts at the other end, turned back
+  // here so that it starts at the black square the image shows (measured on
+  // rendered 6 x 9 and 5 x 6 boards at four rotations; a symmetric board's
+  // order is the robot's to decide, DisambiguateSymmetricBoards). The quick
+  // pass (one global threshold) is enough on the inverse, and fails in
+  // milliseconds where the adaptive search on the image takes seconds.
+  const bool inverted_pass = first == ChessboardDetector::kClassic && options.chessboard_fallback;
+  bool inverted_tried = false;
+  const auto inverted = [&]() {
+    inverted_tried = true;
+    if (!FindChessboard(ChessboardDetector::kClassic, cv::Mat(255 - grey), size, true, &corners)) return false;
+    if (!IsHalfTurnSymmetric(t)) std::reverse(corners.begin(), corners.end());
+    det.detector = "findChessboardCorners+cornerSubPix (inverted image)";
+    return true;
+  };
+  if (inverted_pass && options.chessboard_inverted_first && inverted()) {
+  } else if (FindChessboard(first, grey, size, false, &corners)) {
     det.detector = ChessboardDetectorFunction(first);
-  } else if (options.chessboard_fallback && FindChessboard(other, grey, size, &corners)) {
+  } else if (inverted_pass && !inverted_tried && inverted()) {
+  } else if (options.chessboard_fallback && FindChessboard(other, grey, size, false, &corners)) {
     det.detector = ChessboardDetectorFunction(other);
   } else {
     return Status::Error("chessboard not found");

@@ -53,6 +53,11 @@ struct TargetDetectOptions {
   // board the other finds.
   ChessboardDetector chessboard_detector = ChessboardDetector::kClassic;
   bool chessboard_fallback = true;   // try the other detector when the chosen one finds no board
+  // Chessboards: try the inverse image's classic pass first (a set whose
+  // boards were found only so: a black frame around the board, or inverted
+  // contrast). The importers set it once an image of the set needed it,
+  // which spares each later image the classic search's slow failure.
+  bool chessboard_inverted_first = false;
   int min_charuco_corners = 4;       // fewer is "not found"
   int conic_edge_points = 48;        // circle_grid: edge points per circle
   bool segments = true;              // emit line observations (chessboard, charuco, apriltag)

@@ -243,6 +243,8 @@ const char* PoseReadingName(PoseReading reading) {
       return "inverted_millimetres";
     case PoseReading::kJointsInDegrees:
       return "joints_in_degrees";
+    case PoseReading::kReread:
+      return "reread";
   }
   return "?";
 }
@@ -259,6 +261,7 @@ Dataset WithPoseReading(const Dataset& dataset, PoseReading reading) {
     switch (reading) {
       case PoseReading::kAsGiven:
       case PoseReading::kJointsInDegrees:
+      case PoseReading::kReread:
         break;
       case PoseReading::kInverted:
         b = b.Inverse();
@@ -294,7 +297,8 @@ Status ConventionCheckOptions::Validate() const {
   return Status::Ok();
 }
 
-StatusOr<ConventionCheckSummary> CheckConventions(const Dataset& given, const ConventionCheckOptions& options) {
+StatusOr<ConventionCheckSummary> CheckConventions(const Dataset& given, const ConventionCheckOptions& options,
+                                                  const std::vector<PoseReread>& rereads) {
   if (Status s = options.Validate(); !s.ok()) return s;
   const std::optional<Dataset> thinned = ThinnedPoints(given, kCheckPointsPerView);
   const Dataset& dataset = thinned ? *thinned : given;
@@ -330,6 +334,17 @@ StatusOr<ConventionCheckSummary> CheckConventions(const Dataset& given, const Co
   if (!options.always_try && as_given <= options.bad_fit_px) return summary;
   summary.tried = true;
   for (PoseReading r : readings) summary.trials.push_back(Try(dataset, views, r, fit_hand_eye));
+  if (fit_hand_eye) {
+    for (size_t k = 0; k < rereads.size(); ++k) {
+      if (rereads[k].base_from_hand.size() != dataset.observations.size()) continue;
+      Dataset d = dataset;
+      for (size_t i = 0; i < d.observations.size(); ++i) d.observations[i].base_from_hand = rereads[k].base_from_hand[i];
+      ConventionTrial trial = Try(d, views, PoseReading::kAsGiven, fit_hand_eye);
+      trial.reading = PoseReading::kReread;
+      trial.reread = static_cast<int>(k);
+      summary.trials.push_back(std::move(trial));
+    }
+  }
   const ConventionTrial* best = nullptr;
   for (size_t i = 1; i < summary.trials.size(); ++i) {
     if (summary.trials[i].ok && (!best || summary.trials[i].rms_px < best->rms_px)) best = &summary.trials[i];
@@ -337,7 +352,8 @@ StatusOr<ConventionCheckSummary> CheckConventions(const Dataset& given, const Co
   if (!best || !(best->rms_px < options.good_fit_px) || !(best->rms_px * options.improvement < as_given)) {
     if (as_given > options.bad_fit_px) {
       summary.finding = "the poses fit badly as given (closed-form RMS " + Px(as_given) +
-                        ") and no usual mistake (inverted, transposed, mm/m) fits better" +
+                        ") and no usual mistake (inverted, transposed, mm/m" +
+                        (rereads.empty() ? "" : ", angle order, angle unit, rotation kind") + ") fits better" +
                         (best ? " (best: " + std::string(PoseReadingName(best->reading)) + ", " + Px(best->rms_px) + ")"
                               : std::string());
     }
@@ -385,6 +401,11 @@ StatusOr<ConventionCheckSummary> CheckConventions(const Dataset& given, const Co
     case PoseReading::kJointsInDegrees:
       summary.fix = ConventionFix::kJointsInDegrees;
       summary.finding = "the joint angles fit when read in degrees " + fits;
+      break;
+    case PoseReading::kReread:
+      summary.fix = ConventionFix::kReread;
+      summary.reread_flags = rereads[best->reread].flags;
+      summary.finding = "the poses fit " + rereads[best->reread].what + " " + fits;
       break;
     case PoseReading::kAsGiven:
       break;

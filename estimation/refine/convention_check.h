@@ -15,6 +15,9 @@
 //   inverted_millimetres B^-1 in mm
 //   joints_in_degrees   joint angles q * pi / 180 (datasets with joints whose
 //                       angles exceed 2 pi)
+//   reread              the importer's numbers read another way: angles in
+//                       another order or unit, a rotation vector for angles,
+//                       the quaternion's other order (PoseReread)
 //
 // Each reading is judged by the closed form's whole-chain reprojection RMS
 // (BestClosedForm, estimation/refine/calibration.h) with a fair hand-eye
@@ -40,6 +43,7 @@
 #include <vector>
 
 #include "estimation/dataset/dataset.h"
+#include "estimation/dataset/pose_formats.h"
 #include "geometry/status.h"
 
 namespace activecal {
@@ -53,6 +57,7 @@ enum class PoseReading {
   kMetres,
   kInvertedMillimetres,
   kJointsInDegrees,
+  kReread,  // the importer's numbers read another way (PoseReread, pose_formats.h)
 };
 const char* PoseReadingName(PoseReading reading);  // "as_given", "inverted", ...
 
@@ -70,6 +75,7 @@ enum class ConventionFix {
   kMetres,            // the translations are in m, not mm
   kDirectionAndMillimetres,
   kJointsInDegrees,
+  kReread,            // the numbers read another way (ConventionCheckSummary::reread_flags)
 };
 
 struct ConventionCheckOptions {
@@ -93,6 +99,7 @@ struct ConventionTrial {
   bool ok = false;  // the closed form ran
   double rms_px = std::numeric_limits<double>::infinity();
   std::string message;  // why it did not run
+  int reread = -1;      // kReread: the index of the PoseReread tried
   // The reading's hand-eye (our hand_from_camera) and first station, as
   // the robot-world hand-eye gave them.
   Rigid3d hand_from_camera;
@@ -112,13 +119,20 @@ struct ConventionCheckSummary {
   // (closed-form RMS 0.9 px, as given 455 px); the camera is then 0.08 m
   // from the hand and the target 0.6 m from the base: ...".
   std::string finding;
+  // kReread: the flags that read the numbers the way that fits.
+  std::string reread_flags;
 
   double as_given_rms_px() const { return trials.empty() ? 0.0 : trials.front().rms_px; }
   bool mistake_found() const { return fix != ConventionFix::kNone; }
 };
 
+// `rereads` are further readings of the importer's numbers (another angle
+// order or unit, rotation kind, quaternion order), tried beside the usual
+// mistakes when the poses fit badly as given; each holds one base_from_hand
+// per observation.
 StatusOr<ConventionCheckSummary> CheckConventions(const Dataset& dataset,
-                                                  const ConventionCheckOptions& options = {});
+                                                  const ConventionCheckOptions& options = {},
+                                                  const std::vector<PoseReread>& rereads = {});
 
 }  // namespace activecal
 

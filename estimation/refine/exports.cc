@@ -1,5 +1,6 @@
 #include "estimation/refine/exports.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -51,8 +52,16 @@ std::string XmlEscaped(const std::string& s) {
 
 }  // namespace
 
+Rigid3d CameraLinkExport::Rep103LinkFromOptical() {
+  // Columns: the optical axes in the link frame (x right = -y, y down = -z,
+  // z forward = x).
+  Eigen::Matrix3d r;
+  r << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  return Rigid3d(r, Eigen::Vector3d::Zero());
+}
+
 std::vector<ExportedTransform> ExportedTransforms(const Dataset& dataset, const CalibrationEstimate& estimate,
-                                                  const UncertaintySummary* uncertainty) {
+                                                  const UncertaintySummary* uncertainty, const CameraLinkExport& link) {
   const FrameNames& f = dataset.robot.frames;
   const bool eye_to_hand = dataset.robot.setup == HandEyeSetup::kEyeToHand;
   std::vector<ExportedTransform> out;
@@ -67,6 +76,14 @@ std::vector<ExportedTransform> ExportedTransforms(const Dataset& dataset, const 
     hand_eye.rotation_sigma_rad = uncertainty->hand_eye.rotation_sigma_rad;
   }
   out.push_back(hand_eye);
+  if (!link.name.empty()) {
+    ExportedTransform to_link;
+    to_link.name = "hand_eye_link";
+    to_link.parent = hand_eye.parent;
+    to_link.child = link.name;
+    to_link.parent_from_child = estimate.hand_from_camera * link.link_from_optical.Inverse();
+    out.push_back(to_link);
+  }
   // A fixed arm: the target in the base (eye-in-hand) or hand (eye-to-hand)
   // frame. Its sigma is the station's (the landmark is held); the station
   // is world_from_base, so its rotation sigma carries over to the inverse
@@ -147,6 +164,56 @@ YAML::Node ExportsDocument(const std::vector<ExportedTransform>& transforms) {
     list.push_back(n);
   }
   doc["transforms"] = list;
+  return doc;
+}
+
+std::string CameraInfoYaml(const Camera& camera, const std::string& camera_name) {
+  const cv::Matx33d k = ToOpenCvCameraMatrix(camera);
+  const std::vector<double> d = ToOpenCvDistortion(camera);
+  const auto list = [](const std::vector<double>& v) {
+    std::string s = "[";
+    for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + G17(v[i]);
+    return s + "]";
+  };
+  std::string name;
+  for (const char c : camera_name) name += (std::isalnum(static_cast<unsigned char>(c)) || c == '_') ? c : '_';
+  std::ostringstream y;
+  y << "image_width: " << camera.width << "\nimage_height: " << camera.height << "\ncamera_name: " << name << "\n"
+    << "camera_matrix:\n  rows: 3\n  cols: 3\n  data: "
+    << list({k(0, 0), k(0, 1), k(0, 2), k(1, 0), k(1, 1), k(1, 2), k(2, 0), k(2, 1), k(2, 2)}) << "\n"
+    << "distortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: " << d.size() << "\n  data: " << list(d)
+    << "\nrectification_matrix:\n  rows: 3\n  cols: 3\n  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"
+    << "projection_matrix:\n  rows: 3\n  cols: 4\n  data: "
+    << list({k(0, 0), 0.0, k(0, 2), 0.0, 0.0, k(1, 1), k(1, 2), 0.0, 0.0, 0.0, 1.0, 0.0}) << "\n";
+  return y.str();
+}
+
+YAML::Node EasyHandeyeDocument(const Dataset& dataset, const std::vector<ExportedTransform>& transforms) {
+  const FrameNames& f = dataset.robot.frames;
+  const ExportedTransform* hand_eye = nullptr;
+  for (const ExportedTransform& t : transforms) {
+    if (t.name == "hand_eye_link" || (t.name == "hand_eye" && hand_eye == nullptr)) hand_eye = &t;
+  }
+  YAML::Node doc;
+  if (hand_eye == nullptr) return doc;
+  YAML::Node p;
+  p["eye_on_hand"] = dataset.robot.setup == HandEyeSetup::kEyeInHand;
+  p["robot_base_frame"] = f.base;
+  p["robot_effector_frame"] = f.hand;
+  p["tracking_base_frame"] = hand_eye->child;
+  p["tracking_marker_frame"] = f.landmark;
+  doc["parameters"] = p;
+  const Eigen::Quaterniond q = Canonical(hand_eye->parent_from_child.rotation);
+  const Eigen::Vector3d& t = hand_eye->parent_from_child.translation;
+  YAML::Node x;
+  x["x"] = t.x();
+  x["y"] = t.y();
+  x["z"] = t.z();
+  x["qx"] = q.x();
+  x["qy"] = q.y();
+  x["qz"] = q.z();
+  x["qw"] = q.w();
+  doc["transformation"] = x;
   return doc;
 }
 

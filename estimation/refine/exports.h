@@ -42,10 +42,39 @@ struct ExportedTransform {
   Eigen::Vector3d rotation_sigma_rad = Eigen::Vector3d::Zero();
 };
 
+// A camera driver whose optical frame already has a parent (camera_link,
+// published by the driver's own URDF): the hand-eye is then wanted to that
+// parent, hand_from_link = hand_from_optical * optical_from_link.
+struct CameraLinkExport {
+  std::string name;  // the link frame ("camera_link"); empty: no such export
+  // The driver's link_from_optical (what `tf2_echo LINK OPTICAL` prints);
+  // by default REP 103's: optical x right, y down, z forward in a link
+  // frame x forward, y left, z up, no offset.
+  Rigid3d link_from_optical = Rep103LinkFromOptical();
+
+  static Rigid3d Rep103LinkFromOptical();
+};
+
 // The transforms to export for this dataset and estimate (sigmas from
-// `uncertainty` when given, may be null).
+// `uncertainty` when given, may be null). With a camera link, a third one,
+// "hand_eye_link", from the hand (eye-to-hand: the base) to the link; it
+// carries no sigma (the hand-eye's are about the optical frame's axes).
 std::vector<ExportedTransform> ExportedTransforms(const Dataset& dataset, const CalibrationEstimate& estimate,
-                                                  const UncertaintySummary* uncertainty);
+                                                  const UncertaintySummary* uncertainty,
+                                                  const CameraLinkExport& link = {});
+
+// The refined intrinsics as ROS camera_info YAML (camera_calibration_parsers'
+// format, what a driver's camera_info_url loads): camera_matrix, plumb_bob
+// distortion_coefficients (k1, k2, p1, p2, k3), rectification identity,
+// projection [K | 0], 17 significant digits (read back to 1e-12 and better).
+std::string CameraInfoYaml(const Camera& camera, const std::string& camera_name);
+
+// The hand-eye as easy_handeye's saved calibration (its ROS 1 file:
+// parameters {eye_on_hand, robot_base_frame, robot_effector_frame,
+// tracking_base_frame, tracking_marker_frame} and transformation {x, y, z,
+// qx, qy, qz, qw}: effector_from_camera eye-in-hand, base_from_camera
+// eye-to-hand), with the link frame as tracking_base_frame when exported.
+YAML::Node EasyHandeyeDocument(const Dataset& dataset, const std::vector<ExportedTransform>& transforms);
 
 // The forms of one transform.
 std::string UrdfJointElement(const ExportedTransform& t);

@@ -1221,6 +1221,42 @@ void AddProgramCases(std::vector<Case>* cases) {
             [poses_yml](const std::string& p, const std::string&) { WriteText(p, poses_yml(2)); }, {"poses.yml", "2"}},
            {"PosesEmpty", "lost or mixed data", [](const std::string& p, const std::string&) { WriteText(p, "\n"); },
             {"poses.yml", "empty"}},
+           // The readers of what users' tools write (datasets/FORMAT.md,
+           // "Users' files"), each spoiled.
+           {"PosesStatedUnitUnknown", "unclear messages",
+            [](const std::string& p, const std::string&) {
+              WriteText(p, "rot_type: rotation vector\ndistance_unit: furlong\npose1: [0.3, 0, 0.5, 0, 0, 0]\n"
+                           "pose2: [0.31, 0, 0.52, 0, 0, 0]\npose3: [0.32, 0, 0.54, 0, 0, 0]\n");
+            },
+            {"poses.yml", "distance_unit: 'furlong' is not a unit read here"}},
+           {"PosesStatedCountWrong", "lost or mixed data",
+            [](const std::string& p, const std::string&) {
+              WriteText(p, "num_of_poses: 5\nrot_type: rotation vector\npose1: [0.3, 0, 0.5, 0, 0, 0]\n"
+                           "pose2: [0.31, 0, 0.52, 0, 0, 0]\npose3: [0.32, 0, 0.54, 0, 0, 0]\n");
+            },
+            {"poses.yml", "num_of_poses says 5, the file has 3"}},
+           {"IntrinsicsTransposed", "unclear messages",
+            [](const std::string&, const std::string& c) { WriteText(c, "K: [600, 0, 0, 0, 600, 0, 320, 240, 1]\n"); },
+            {"camera.yml", "column by column"}},
+           {"IntrinsicsNoCamera", "unclear messages",
+            [](const std::string&, const std::string& c) { WriteText(c, "focal: 600\nsensor: {w: 640}\n"); },
+            {"camera.yml", "no camera found", "its keys: focal, sensor"}},
+           {"IntrinsicsTwoCamerasNeitherTheImages", "unclear messages",
+            [](const std::string&, const std::string& c) {
+              WriteText(c, "cam0: {camera_model: pinhole, intrinsics: [600, 600, 320, 240], resolution: [752, 480]}\n"
+                           "cam1: {camera_model: pinhole, intrinsics: [610, 610, 330, 250], resolution: [752, 480]}\n");
+            },
+            {"camera.yml", "2 cameras in one file", "--intrinsics_key"}},
+           {"IntrinsicsOmnidirectional", "unclear messages",
+            [](const std::string&, const std::string& c) {
+              WriteText(c, "cam0: {camera_model: omni, intrinsics: [0.8, 600, 600, 320, 240], resolution: [640, 480]}\n");
+            },
+            {"camera.yml", "camera_model: 'omni' is not supported"}},
+           {"IntrinsicsHugeResolution", "lost or mixed data",
+            [](const std::string&, const std::string& c) {
+              WriteText(c, "{\"fx\": 600, \"fy\": 600, \"ppx\": 320, \"ppy\": 240, \"resolution\": [1e300, 480]}\n");
+            },
+            {"camera.yml", "width and height must be 1 to 10^6 pixels"}},
        }) {
     if (!c.spoil) {  // valid: read as it means
       cases->push_back({"import_Folder" + c.name, c.klass, "activecal_import", "chessboard",

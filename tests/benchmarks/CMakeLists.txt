@@ -19,3 +19,4 @@ activecal_benchmark(chessboard_detector_benchmark activecal::detection activecal
   opencv_imgcodecs opencv_imgproc)
 # The real sets are read from ../shared/datasets/real beside the checkout.
 target_compile_definitions(chessboard_detector_benchmark PRIVATE ACTIVECAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+activecal_benchmark(framed_board_benchmark activecal::detection activecal::simulation opencv_calib3d opencv_imgproc)

@@ -415,5 +415,127 @@ TEST(PoseFormats, NamesParseAndRefuse) {
   EXPECT_EQ(*ParseRpyOrder("ypr"), RpyOrder::kYawPitchRoll);
 }
 
+// Files as robots' own tools write them, read with no conversion script.
+// One JSON per image with the pose as a row-major 4 x 4 under its own key
+// beside a position and a quaternion: the one matrix key found, or named.
+TEST(PoseFormats, PerImageJsonWithThePoseUnderAKey) {
+  TempDir tmp;
+  std::string w;
+  const Rigid3d p = RandomPoses(1, 21).front();
+  const Eigen::Matrix4d m = p.Matrix();
+  std::string rows = "[";
+  for (int r = 0; r < 4; ++r) {
+    rows += std::string(r ? ", " : "") + "[";
+    for (int c = 0; c < 4; ++c) rows += (c ? ", " : "") + G(m(r, c));
+    rows += "]";
+  }
+  rows += "]";
+  const Eigen::Quaterniond q = p.rotation;
+  const std::string json = "{\"image\": \"img_003.png\", \"T_ee2base\": " + rows + ", \"ee_position\": [" +
+                           G(p.translation.x()) + ", " + G(p.translation.y()) + ", " + G(p.translation.z()) +
+                           "], \"ee_orientation\": [" + G(q.x()) + ", " + G(q.y()) + ", " + G(q.z()) + ", " +
+                           G(q.w()) + "]}";
+  const std::string path = tmp.Write("img_003.json", json);
+  auto found = ReadPoseFile(path, PoseConvention(), &w);
+  ASSERT_TRUE(found.ok()) << found.message();
+  ExpectSamePoses({p}, {*found}, kRoundTrip);
+  PoseConvention keyed;
+  keyed.key = "T_ee2base";
+  auto named = ReadPoseFile(path, keyed, &w);
+  ASSERT_TRUE(named.ok()) << named.message();
+  ExpectSamePoses({p}, {*named}, kRoundTrip);
+  // The position and quaternion lists, when the format names the order.
+  auto lists = ReadPoseFile(tmp.Write("lists.json", "{\"ee_position\": [" + G(p.translation.x()) + ", " +
+                                                        G(p.translation.y()) + ", " + G(p.translation.z()) +
+                                                        "], \"ee_orientation\": [" + G(q.x()) + ", " + G(q.y()) +
+                                                        ", " + G(q.z()) + ", " + G(q.w()) + "]}"),
+                            Convention(PoseFormat::kXyzQuatXyzw), &w);
+  ASSERT_TRUE(lists.ok()) << lists.message();
+  ExpectSamePoses({p}, {*lists}, kRoundTrip);
+  auto unordered = ReadPoseFile(tmp.path() + "/lists.json", PoseConvention(), &w);
+  ASSERT_FALSE(unordered.ok());
+  EXPECT_NE(unordered.message().find("xyz_quat_xyzw or xyz_quat_wxyz"), std::string::npos) << unordered.message();
+  keyed.key = "T_base2ee";
+  auto missing = ReadPoseFile(path, keyed, &w);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.message().find("no key 'T_base2ee' (--pose_key; keys here: image, T_ee2base, ee_position"),
+            std::string::npos)
+      << missing.message();
+  auto two = ReadPoseFile(tmp.Write("two.json", "{\"A\": " + rows + ", \"B\": " + rows + "}"), PoseConvention(),
+                          &w);
+  ASSERT_FALSE(two.ok());
+  EXPECT_NE(two.message().find("2 keys hold a 4 x 4 matrix (A, B): name the robot's pose with --pose_key"),
+            std::string::npos)
+      << two.message();
+}
+
+// libfranka's data.json: O_T_EE as 16 numbers column by column beside the
+// joints; refused with the flag that reads it, then read with it.
+TEST(PoseFormats, ColumnMajorMatrixWithItsFlag) {
+  TempDir tmp;
+  std::string w;
+  const Rigid3d p = RandomPoses(1, 22).front();
+  const Eigen::Matrix4d m = p.Matrix();
+  std::string by_column;
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) by_column += std::string(by_column.empty() ? "" : ", ") + G(m(r, c));
+  const std::string path = tmp.Write("data.json", "{\"O_T_EE\": [" + by_column +
+                                                      "], \"joint_pose\": [0.1, -0.7, 0.0, -2.3, 0.0, 1.6, 0.8]}");
+  auto refused = ReadPoseFile(path, PoseConvention(), &w);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("--matrix_order=column_major"), std::string::npos) << refused.message();
+  PoseConvention column;
+  column.column_major = true;
+  auto read = ReadPoseFile(path, column, &w);
+  ASSERT_TRUE(read.ok()) << read.message();
+  ExpectSamePoses({p}, {*read}, kRoundTrip);
+}
+
+// A FileStorage list that states its own rotation kind and units: read as
+// it says; a contradicting flag, a count that disagrees and an unknown unit
+// refused by key.
+TEST(PoseFormats, FileStorageListStatingItsConventions) {
+  TempDir tmp;
+  const std::vector<Rigid3d> poses = RandomPoses(3, 23);
+  std::string text = "%YAML:1.0\n---\nnum_of_poses: 3\nrot_type: \"rotation vector\"\ndistance_unit: mm\n"
+                     "angle_unit: radian\n";
+  for (int i = 0; i < 3; ++i) {
+    text += "pose" + std::to_string(i + 1) + ": [ " + Numbers(poses[i], PoseFormat::kXyzRotvec, 1000.0, false,
+                                                             RpyOrder::kRollPitchYaw, ", ") + " ]\n";
+  }
+  const std::string path = tmp.Write("robot_poses.yml", text);
+  auto list = ReadPoseList(path, PoseConvention());
+  ASSERT_TRUE(list.ok()) << list.message();
+  ExpectSamePoses(poses, list->poses, 1e-12);
+  EXPECT_NE(list->layout.find("as the file states (rot_type: rotation vector, distance_unit: mm"), std::string::npos)
+      << list->layout;
+  PoseConvention metres;
+  metres.units_stated = true;
+  auto contradicted = ReadPoseList(path, metres);
+  ASSERT_FALSE(contradicted.ok());
+  EXPECT_NE(contradicted.message().find("distance_unit: the file says 'mm', --pose_units says otherwise"),
+            std::string::npos)
+      << contradicted.message();
+  std::string miscounted = text;
+  miscounted.replace(miscounted.find("num_of_poses: 3"), 15, "num_of_poses: 4");
+  auto count = ReadPoseList(tmp.Write("count.yml", miscounted), PoseConvention());
+  ASSERT_FALSE(count.ok());
+  EXPECT_NE(count.message().find("num_of_poses says 4, the file has 3"), std::string::npos) << count.message();
+  std::string furlongs = text;
+  furlongs.replace(furlongs.find("distance_unit: mm"), 17, "distance_unit: in");
+  auto unit = ReadPoseList(tmp.Write("unit.yml", furlongs), PoseConvention());
+  ASSERT_FALSE(unit.ok());
+  EXPECT_NE(unit.message().find("distance_unit: 'in' is not a unit read here"), std::string::npos) << unit.message();
+  // The numbers in natural order of their key (pose10 after pose9).
+  std::string ten = "rot_type: quaternion wxyz\n";
+  const std::vector<Rigid3d> many = RandomPoses(11, 24);
+  for (int i = 10; i >= 0; --i)
+    ten += "pose" + std::to_string(i + 1) + ": [" + Numbers(many[i], PoseFormat::kXyzQuatWxyz, 1.0, false,
+                                                            RpyOrder::kRollPitchYaw, ", ") + "]\n";
+  auto ordered = ReadPoseList(tmp.Write("ten.yaml", ten), PoseConvention());
+  ASSERT_TRUE(ordered.ok()) << ordered.message();
+  ExpectSamePoses(many, ordered->poses, kRoundTrip);
+}
+
 }  // namespace
 }  // namespace activecal

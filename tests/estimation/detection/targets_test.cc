@@ -11,6 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "estimation/simulation/render.h"
+#include "estimation/dataset/target_layout.h"
 #include "estimation/detection/targets.h"
 
 namespace activecal {
@@ -334,6 +335,29 @@ TEST(Targets, ReportsNotFound) {
     EXPECT_NE(det.message().find("not found"), std::string::npos) << det.message();
   }
   EXPECT_FALSE(DetectTarget(cv::Mat(), t).ok());
+}
+
+
+// Dictionaries by OpenCV's name, as board generators print them, each the
+// id OpenCV's enum gives it; an id or a name that is none refused by name.
+TEST(ArucoDictionary, ByOpenCvNameOrId) {
+  const std::pair<const char*, int> names[] = {
+      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},       {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
+      {"dict_6x6_250", cv::aruco::DICT_6X6_250},     {"7X7_1000", cv::aruco::DICT_7X7_1000},
+      {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL},
+      {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11}, {"12", 12}};
+  for (const auto& [name, id] : names) {
+    SCOPED_TRACE(name);
+    const StatusOr<int> parsed = ParseArucoDictionary(name);
+    ASSERT_TRUE(parsed.ok()) << parsed.message();
+    EXPECT_EQ(*parsed, id);
+  }
+  for (int id = 0; id <= kMaxArucoDictionaryId; ++id) EXPECT_EQ(*ParseArucoDictionary(ArucoDictionaryName(id)), id);
+  const StatusOr<int> wrong = ParseArucoDictionary("DICT_5X5_99");
+  ASSERT_FALSE(wrong.ok());
+  EXPECT_NE(wrong.message().find("'DICT_5X5_99' is not an OpenCV aruco predefined dictionary"), std::string::npos)
+      << wrong.message();
+  EXPECT_FALSE(ParseArucoDictionary("21").ok());
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // against the truth with a distorted lens, and every export read back.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 #include <string>
@@ -14,6 +15,7 @@
 #include <urdf_parser/urdf_parser.h>
 #include <yaml-cpp/yaml.h>
 
+#include "estimation/dataset/camera_formats.h"
 #include "estimation/refine/calibration.h"
 #include "estimation/refine/convention_check.h"
 #include "estimation/refine/exports.h"
@@ -261,6 +263,72 @@ TEST(Exports, EveryFormReadsBack) {
       ExpectSame(Rigid3d(Eigen::Quaterniond(qw, qx, qy, qz), Eigen::Vector3d(q.position.x, q.position.y, q.position.z)),
                  t.parent_from_child, "URDF <joint> " + t.name);
     }
+  }
+}
+
+// What ROS users load: the intrinsics as camera_info YAML read back (by
+// the project's camera file reader, as any YAML reader) to 1e-12; the
+// hand-eye to a camera driver's link frame (REP 103 and a given offset),
+// exported beside the optical one and parsed by urdfdom; easy_handeye's
+// keys.
+TEST(Exports, RosCameraInfoCameraLinkAndEasyHandeye) {
+  const HandEyeScene scene = MakeHandEyeScene(HandEyeSpec());
+  CalibrationEstimate truth = EstimateFromTruth(scene.dataset, scene.truth);
+  truth.camera.distortion = {-0.11, 0.085, 0.0004, -0.0003, -0.02};
+  const std::string info = CameraInfoYaml(truth.camera, "camera_optical_frame");
+  const std::string path = ::testing::TempDir() + "/activecal_camera_info.yaml";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs(info.c_str(), f);
+    std::fclose(f);
+  }
+  const auto read = ReadCameraFile(path);
+  ASSERT_TRUE(read.ok()) << read.message();
+  EXPECT_EQ(read->format, "ROS camera_info");
+  EXPECT_NEAR(read->camera.fx(), truth.camera.fx(), 1e-12 * truth.camera.fx());
+  EXPECT_NEAR(read->camera.fy(), truth.camera.fy(), 1e-12 * truth.camera.fy());
+  EXPECT_NEAR(read->camera.cx, truth.camera.cx, 1e-12 * truth.camera.cx);
+  EXPECT_NEAR(read->camera.cy, truth.camera.cy, 1e-12 * truth.camera.cy);
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(read->camera.distortion[i], truth.camera.distortion[i], 1e-15) << i;
+  EXPECT_EQ(read->camera.width, truth.camera.width);
+  const YAML::Node y = YAML::Load(info);
+  EXPECT_EQ(y["projection_matrix"]["data"].size(), 12u);
+  EXPECT_EQ(y["distortion_model"].as<std::string>(), "plumb_bob");
+
+  for (const bool rep103 : {true, false}) {
+    CameraLinkExport link;
+    link.name = "camera_link";
+    if (!rep103) {
+      // A RealSense-like colour optical frame: 15 mm along the link's y and
+      // REP 103's rotation.
+      link.link_from_optical =
+          Rigid3d(CameraLinkExport::Rep103LinkFromOptical().rotation, Eigen::Vector3d(0.0, 0.015, 0.0003));
+    }
+    const std::vector<ExportedTransform> exports = ExportedTransforms(scene.dataset, truth, nullptr, link);
+    ASSERT_EQ(exports.size(), 3u);
+    EXPECT_EQ(exports[1].name, "hand_eye_link");
+    EXPECT_EQ(exports[1].child, "camera_link");
+    ExpectSame(exports[1].parent_from_child * link.link_from_optical, truth.hand_from_camera, "hand_eye_link");
+    if (rep103) {
+      // The link's x axis is the optical z (forward), its z the optical -y (up).
+      const Eigen::Matrix3d link_in_optical = truth.hand_from_camera.RotationMatrix().transpose() *
+                                              exports[1].parent_from_child.RotationMatrix();
+      EXPECT_LT((link_in_optical.col(0) - Eigen::Vector3d::UnitZ()).norm(), 1e-12);
+      EXPECT_LT((link_in_optical.col(2) + Eigen::Vector3d::UnitY()).norm(), 1e-12);
+    }
+    const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(ExportsUrdf(exports));
+    ASSERT_TRUE(model != nullptr);
+    EXPECT_EQ(model->joints_.count("hand_eye_link_joint"), 1u);
+    const YAML::Node e = YAML::Load(ResultText(EasyHandeyeDocument(scene.dataset, exports), ResultFormat::kYaml));
+    EXPECT_TRUE(e["parameters"]["eye_on_hand"].as<bool>());
+    EXPECT_EQ(e["parameters"]["tracking_base_frame"].as<std::string>(), "camera_link");
+    EXPECT_EQ(e["parameters"]["robot_effector_frame"].as<std::string>(), scene.dataset.robot.frames.hand);
+    const YAML::Node t = e["transformation"];
+    ExpectSame(Rigid3d(Eigen::Quaterniond(t["qw"].as<double>(), t["qx"].as<double>(), t["qy"].as<double>(),
+                                          t["qz"].as<double>()),
+                       Eigen::Vector3d(t["x"].as<double>(), t["y"].as<double>(), t["z"].as<double>())),
+               exports[1].parent_from_child, "easy_handeye transformation");
   }
 }
 
