@@ -195,6 +195,7 @@ StatusOr<FolderImportOptions> FolderOptions() {
   }
   o.dataset_dir = FLAGS_out;
   o.absolute_image_paths = FLAGS_absolute_image_paths;
+  o.check_target = FLAGS_check_conventions;
   // Both named: the library's default is not this flag's.
   o.detect.chessboard_detector =
       FLAGS_chessboard_detector == "sb" ? ChessboardDetector::kSectorBased : ChessboardDetector::kClassic;
@@ -281,6 +282,12 @@ int RunFolder() {
     result = ImportIndustrialCalibration(FLAGS_input, *options);
   }
   if (!result.ok()) return app::Fail(result.message());
+  if (!result->target_advice.empty()) {
+    std::cerr << app::ProgramName() << ": error: the target description looks wrong: pass "
+              << result->target_advice_flags << ": " << result->target_advice
+              << "; nothing written (--check_conventions=false imports as described)" << std::endl;
+    return app::kExitPoseConvention;
+  }
   for (const std::string& w : result->warnings) std::cerr << "warning: " << w << std::endl;
   if (const int code = CheckConventionsOrRefuse(*result, *options); code != 0) return code;
   // As for the public sets: dataset.yaml staged, read back, then renamed

@@ -34,7 +34,8 @@ activecal_test_suite(planning estimation/planning activecal::planning)
 activecal_test_suite(experiments estimation/experiments activecal::experiments)
 # tests/apps also replays the fuzzers' corpora (tests/fuzz counts as the
 # apps layer), so it links the programs' common library too.
-activecal_test_suite(apps apps activecal::simulation activecal_app_common opencv_imgcodecs)
+activecal_test_suite(apps apps activecal::simulation activecal_app_common opencv_imgcodecs opencv_imgproc
+  opencv_aruco)
 
 # The layer rule over the whole tree, and the check itself on a planted
 # upward include.

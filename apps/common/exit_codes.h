@@ -16,6 +16,9 @@ inline constexpr int kExitPoorFit = 3;
 // only when read another way (inverted, transposed, in mm, the other setup;
 // estimation/refine/convention_check.h); the message names the flag that
 // fixes it; nothing is written (--check_conventions=false skips the check).
+// activecal_import also when the target reads clearly better described
+// otherwise (rows and cols swapped, squares counted, another ChArUco
+// dictionary; estimation/detection/folder_import.h check_target).
 inline constexpr int kExitPoseConvention = 4;
 
 }  // namespace activecal::app

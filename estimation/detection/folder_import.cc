@@ -10,6 +10,7 @@
 #include <optional>
 #include <sstream>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
 #include "estimation/dataset/dataset_io.h"
@@ -184,6 +185,123 @@ StatusOr<std::vector<PosedImage>> PairWithPoseFiles(const std::vector<fs::path>&
   return pairs;
 }
 
+// The corners of a detection that one homography from the board's plane
+// explains (RANSAC, within 1 % of the image diagonal): a board described
+// with the wrong layout (a ChArUco board's rows and cols swapped) yields
+// corners, but not where one plane puts them.
+int ConsistentCorners(const StatusOr<TargetDetection>& d, const TargetDescription& t, const cv::Size& size) {
+  if (!d.ok() || d->points.size() < 4) return 0;
+  const LandmarkSection l = TargetLandmark(t);
+  std::vector<cv::Point2f> board, image;
+  for (const auto& p : d->points) {
+    if (p.id < 0 || static_cast<size_t>(p.id) >= l.points.size()) continue;
+    board.emplace_back(static_cast<float>(l.points[p.id].x()), static_cast<float>(l.points[p.id].y()));
+    image.emplace_back(static_cast<float>(p.uv.x()), static_cast<float>(p.uv.y()));
+  }
+  if (board.size() < 4) return 0;
+  std::vector<unsigned char> inliers;
+  const double threshold = 0.01 * std::hypot(size.width, size.height);
+  const cv::Mat h = cv::findHomography(board, image, cv::RANSAC, threshold, inliers);
+  if (h.empty()) return 0;
+  return static_cast<int>(std::count(inliers.begin(), inliers.end(), 1));
+}
+
+// The corners of `t` in `image` that one plane explains. Alternatives are
+// searched with the classic detector's quick pass only: a wrong chessboard
+// size would otherwise cost the full search's slow failure on every image.
+int ConsistentCornersFound(const cv::Mat& image, const TargetDescription& t, const TargetDetectOptions& o) {
+  if (!ValidateTarget(t).ok()) return 0;
+  return ConsistentCorners(DetectTarget(image, t, o), t, image.size());
+}
+
+// Whether the target reads poorly in the first images: in none, or with
+// under half its corners where one plane puts them.
+bool ReadsPoorly(const std::vector<cv::Mat>& images, const std::vector<StatusOr<TargetDetection>>& found,
+                 const TargetDescription& t) {
+  const int board = t.type == TargetType::kCharuco ? (t.rows - 1) * (t.cols - 1) : t.rows * t.cols;
+  int consistent = 0;
+  for (size_t i = 0; i < found.size(); ++i) consistent += ConsistentCorners(found[i], t, images[i].size());
+  return 2 * consistent < board * static_cast<int>(found.size());
+}
+
+// The usual description mistakes, tried on `images` (the first few of the
+// set): a description whose corners one plane explains clearly more often
+// than the one given's (half as many again and 6 more at least) is named
+// with its flags.
+void AdviseTarget(const std::vector<cv::Mat>& images, const std::vector<StatusOr<TargetDetection>>& found,
+                  const TargetDescription& given, const TargetDetectOptions& options, FolderImportResult* result) {
+  struct Alternative {
+    TargetDescription t;
+    std::string flags, what;
+  };
+  std::vector<Alternative> alternatives;
+  const auto rows_cols = [](const TargetDescription& t) {
+    return "--target_rows=" + std::to_string(t.rows) + " --target_cols=" + std::to_string(t.cols);
+  };
+  if (given.type == TargetType::kCharuco) {
+    TargetDescription swapped = given;
+    std::swap(swapped.rows, swapped.cols);
+    alternatives.push_back({swapped, rows_cols(swapped), "with rows and cols swapped"});
+    for (int id = 0; id <= kMaxArucoDictionaryId; ++id) {
+      if (id == given.dictionary) continue;
+      for (const bool swap : {false, true}) {
+        TargetDescription d = swap ? swapped : given;
+        d.dictionary = id;
+        alternatives.push_back({d,
+                                std::string("--target_dictionary=") + ArucoDictionaryName(id) +
+                                    (swap ? " " + rows_cols(d) : std::string()),
+                                std::string("as ") + ArucoDictionaryName(id) + (swap ? ", rows and cols swapped" : "")});
+      }
+    }
+  } else if (given.type == TargetType::kChessboard) {
+    // Squares counted instead of inner corners (a chessboard's rows and
+    // cols are its inner corners: one fewer than its squares), or the other
+    // way round.
+    TargetDescription inner = given;
+    inner.rows -= 1;
+    inner.cols -= 1;
+    alternatives.push_back({inner, rows_cols(inner), "counting inner corners (one fewer than the squares)"});
+    TargetDescription outer = given;
+    outer.rows += 1;
+    outer.cols += 1;
+    alternatives.push_back({outer, rows_cols(outer), "counting one more corner each way"});
+  } else {
+    return;
+  }
+  TargetDetectOptions quick = options;
+  quick.chessboard_detector = ChessboardDetector::kClassic;
+  quick.chessboard_fallback = false;
+  quick.chessboard_quick_only = true;
+  int as_given = 0;
+  for (size_t i = 0; i < found.size(); ++i) as_given += ConsistentCorners(found[i], given, images[i].size());
+  std::vector<int> counts(alternatives.size(), 0);
+  int best_count = 0;
+  for (size_t a = 0; a < alternatives.size(); ++a) {
+    for (const cv::Mat& image : images) counts[a] += ConsistentCornersFound(image, alternatives[a].t, quick);
+    best_count = std::max(best_count, counts[a]);
+  }
+  if (!(best_count >= as_given * 3 / 2 + 6)) return;
+  // Dictionaries that share their first markers (DICT_5X5_50 is the start
+  // of DICT_5X5_100) read a board alike: all are named.
+  std::vector<const Alternative*> best;
+  for (size_t a = 0; a < alternatives.size(); ++a) {
+    if (counts[a] != best_count) continue;
+    const Alternative& first = best.empty() ? alternatives[a] : *best.front();
+    const bool another_dictionary = first.t.dictionary != given.dictionary && alternatives[a].t.rows == first.t.rows &&
+                                    alternatives[a].t.cols == first.t.cols;
+    if (best.empty() || another_dictionary) best.push_back(&alternatives[a]);
+  }
+  std::ostringstream s;
+  s << "the board reads " << best.front()->what << " (" << best_count << " corners on one plane in the first "
+    << images.size() << " images, " << as_given << " as given)";
+  if (best.size() > 1) {
+    s << "; as well:";
+    for (size_t i = 1; i < best.size(); ++i) s << (i > 1 ? "," : "") << " " << best[i]->flags;
+  }
+  result->target_advice_flags = best.front()->flags;
+  result->target_advice = s.str();
+}
+
 // The base_from_hand an observation gives for `setup` (see the header).
 Rigid3d ObservedBaseFromHand(const Rigid3d& written, PoseDirection direction, HandEyeSetup setup) {
   const Rigid3d base_from_hand = ToBaseFromHand(written, direction);
@@ -221,6 +339,12 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
   };
   std::vector<Seen> seen(pairs.size());
   TargetDetectOptions detect = options.detect;
+  // The first images and their detections, for the target check
+  // (check_target).
+  constexpr size_t kTargetCheckImages = 3;
+  std::vector<cv::Mat> sample;
+  std::vector<StatusOr<TargetDetection>> sample_found;
+  bool target_checked = false;
   std::map<std::pair<int, int>, int> sizes;
   for (size_t i = 0; i < pairs.size(); ++i) {
     const PosedImage& p = pairs[i];
@@ -236,8 +360,20 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
     }
     v.decoded = true;
     v.size = decoded->size();
+    if (sample.size() < kTargetCheckImages) sample.push_back(*decoded);
     ++sizes[{v.size.width, v.size.height}];
     v.detection = DetectTarget(*decoded, target, detect);
+    if (sample_found.size() < sample.size()) sample_found.push_back(v.detection);
+    // The first images read poorly: the usual description mistakes tried
+    // now, before the rest of the set pays for the wrong description.
+    if (options.check_target && !target_checked &&
+        (sample_found.size() == kTargetCheckImages || i + 1 == pairs.size())) {
+      target_checked = true;
+      if (ReadsPoorly(sample, sample_found, target)) {
+        AdviseTarget(sample, sample_found, target, options.detect, &result);
+        if (!result.target_advice.empty()) return result;
+      }
+    }
     // A set whose boards need the inverse image (framed, inverted): the
     // later images try it first (TargetDetectOptions).
     if (v.detection.ok() && v.detection->detector.find("(inverted image)") != std::string::npos)

@@ -75,6 +75,13 @@ struct FolderImportOptions {
   // Chessboards symmetric under a half turn: each view's corner order made
   // to agree with the robot's rotation (DisambiguateSymmetricBoards).
   bool disambiguate_symmetric_boards = true;
+  // When the target is found poorly (in no image, or a ChArUco board with
+  // under half its corners), try the usual description mistakes on the
+  // first images (rows and cols swapped, squares counted for a
+  // chessboard's inner corners, another ChArUco dictionary) and, when one
+  // reads the board clearly better, stop with FolderImportResult::
+  // target_advice instead of building the dataset.
+  bool check_target = true;
 
   Status Validate() const;
 };
@@ -100,6 +107,11 @@ struct FolderImportResult {
   int images_used = 0;
   int boards_flipped = 0;
   std::vector<std::string> warnings;   // images left out, repairs, pairing notes
+  // Set when the target description looks wrong (check_target): the flags
+  // that read the board ("--target_dictionary=DICT_5X5_100") and what was
+  // found; the dataset is then not built.
+  std::string target_advice_flags;
+  std::string target_advice;
 };
 
 StatusOr<FolderImportResult> ImportFolder(const FolderImportOptions& options);

@@ -106,7 +106,13 @@ StatusOr<TargetDetection> DetectChessboard(const cv::Mat& grey, const TargetDesc
     det.detector = "findChessboardCorners+cornerSubPix (inverted image)";
     return true;
   };
-  if (inverted_pass && options.chessboard_inverted_first && inverted()) {
+  if (options.chessboard_quick_only) {
+    if (FindChessboard(ChessboardDetector::kClassic, grey, size, true, &corners)) {
+      det.detector = ChessboardDetectorFunction(ChessboardDetector::kClassic);
+    } else if (!inverted()) {
+      return Status::Error("chessboard not found");
+    }
+  } else if (inverted_pass && options.chessboard_inverted_first && inverted()) {
   } else if (FindChessboard(first, grey, size, false, &corners)) {
     det.detector = ChessboardDetectorFunction(first);
   } else if (inverted_pass && !inverted_tried && inverted()) {

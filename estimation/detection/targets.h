@@ -58,6 +58,10 @@ struct TargetDetectOptions {
   // contrast). The importers set it once an image of the set needed it,
   // which spares each later image the classic search's slow failure.
   bool chessboard_inverted_first = false;
+  // The classic detector's quick pass only (one global threshold, on the
+  // image and its inverse): fails in milliseconds where the adaptive search
+  // takes seconds; for trying many descriptions of one board.
+  bool chessboard_quick_only = false;
   int min_charuco_corners = 4;       // fewer is "not found"
   int conic_edge_points = 48;        // circle_grid: edge points per circle
   bool segments = true;              // emit line observations (chessboard, charuco, apriltag)

@@ -12,6 +12,7 @@
 //  - intrinsics as RealSense JSON, a FileStorage file under Intrinsic /
 //    Distortion, a camera_params YAML and a Kalibr camchain of two cameras
 //    (the one of the images' resolution taken), each read as written.
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <string>
@@ -19,6 +20,9 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "estimation/dataset/dataset_io.h"
@@ -303,6 +307,72 @@ TEST_F(UsersFiles, ReadingMistakesAreNamedWithTheirFlag) {
     EXPECT_FALSE(fs::exists(out.Sub("dataset")));
     const Result fixed = Import(tmp_->Sub("images"), poses, out.Sub("dataset"), std::string(m.given) + " " + m.fix);
     EXPECT_EQ(fixed.exit_code, 0) << fixed.err;
+  }
+}
+
+// A target described wrongly, refused with exit 4 and the flags that read
+// the board: a ChArUco board's dictionary (blamed on rows and cols before),
+// its rows and cols swapped, and a chessboard's squares counted instead of
+// its inner corners.
+TEST_F(UsersFiles, TargetDescriptionMistakesAreNamedWithTheirFlags) {
+  // ChArUco 5 x 7 squares of DICT_5X5_100, drawn and slightly warped.
+  const std::string charuco = tmp_->Sub("charuco");
+  fs::create_directories(charuco);
+  const auto board = cv::aruco::CharucoBoard::create(7, 5, 0.04f, 0.03f,
+                                                     cv::aruco::getPredefinedDictionary(cv::aruco::DICT_5X5_100));
+  cv::Mat flat;
+  board->draw(cv::Size(700, 500), flat, 30, 1);
+  std::string poses;
+  for (int k = 0; k < 4; ++k) {
+    const std::vector<cv::Point2f> from = {{0, 0}, {759, 0}, {759, 559}, {0, 559}};
+    const std::vector<cv::Point2f> to = {{40.0f + 10 * k, 30}, {900.0f - 5 * k, 50.0f + 8 * k},
+                                         {880, 570.0f - 6 * k}, {60, 550}};
+    cv::Mat image(600, 960, CV_8U, cv::Scalar(255));
+    cv::warpPerspective(flat, image, cv::getPerspectiveTransform(from, to), image.size(), cv::INTER_LINEAR,
+                        cv::BORDER_CONSTANT, cv::Scalar(255));
+    cv::GaussianBlur(image, image, cv::Size(5, 5), 0.8);
+    cv::imwrite(charuco + "/view_" + std::to_string(k) + ".png", image);
+    poses += "0.1 0.0 0.5 0 0 " + G(std::sin(0.05 * k)) + " " + G(std::cos(0.05 * k)) + "\n";
+  }
+  const std::string pose_file = tmp_->Sub("charuco_poses.txt");
+  WriteText(pose_file, poses);
+  struct Mistake {
+    const char* name;
+    std::string images, poses, target, fix;
+  };
+  const std::string charuco_target = "--target=charuco --target_square_m=0.04 --target_marker_m=0.03 ";
+  const std::vector<Mistake> mistakes = {
+      {"another dictionary", charuco, pose_file,
+       charuco_target + "--target_rows=5 --target_cols=7 --target_dictionary=DICT_4X4_50",
+       // DICT_5X5_50 is DICT_5X5_100's start: either reads the board, both named.
+       "--target_dictionary=DICT_5X5_"},
+      {"rows and cols swapped", charuco, pose_file,
+       charuco_target + "--target_rows=7 --target_cols=5 --target_dictionary=DICT_5X5_100",
+       "--target_rows=5 --target_cols=7"},
+      {"squares counted", tmp_->Sub("small"), tmp_->Sub("charuco_poses3.txt"),
+       "--target=chessboard --target_rows=7 --target_cols=10 --target_square_m=0.04", "--target_rows=6 --target_cols=9"},
+  };
+  // Three of the chessboard views at half size: the detector's search for a
+  // board of the wrong size fails slowly, in proportion to the pixels.
+  fs::create_directories(tmp_->Sub("small"));
+  for (size_t k = 0; k < 3; ++k) {
+    cv::Mat half;
+    cv::resize(cv::imread(ImagePath(k), cv::IMREAD_GRAYSCALE), half, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+    cv::imwrite(tmp_->Sub("small/view_" + std::to_string(k) + ".png"), half);
+  }
+  WriteText(tmp_->Sub("charuco_poses3.txt"), "0.1 0.0 0.5 0 0 0 1\n0.1 0.0 0.5 0 0 0 1\n0.1 0.0 0.5 0 0 0 1\n");
+  for (const Mistake& m : mistakes) {
+    SCOPED_TRACE(m.name);
+    TempDir out("activecal_users_out");
+    const Result r = RunProgram("activecal_import", "--source=folder --images=" + Quote(m.images) + " --poses=" +
+                                                        Quote(m.poses) + " --pose_format=xyz_quat_xyzw "
+                                                        "--setup=eye_in_hand " + m.target + " --out=" +
+                                                        Quote(out.Sub("dataset")));
+    std::printf("%s: %s", m.name, r.err.c_str());
+    EXPECT_EQ(r.exit_code, 4) << r.err;
+    EXPECT_NE(r.err.find("pass " + m.fix), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out.Sub("dataset")));
+    if (std::string(m.name) == "another dictionary") EXPECT_NE(r.err.find("DICT_5X5_100"), std::string::npos) << r.err;
   }
 }
 
