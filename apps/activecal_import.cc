@@ -15,6 +15,8 @@
 // tries the usual pose mistakes when the poses fit the images badly and,
 // when one fits, names the flag and exits 4 (apps/common/exit_codes.h)
 // without writing.
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -25,6 +27,8 @@
 #include "apps/common/app.h"
 #include "apps/common/interrupt.h"
 #include "apps/common/output_transaction.h"
+#include "apps/common/progress.h"
+#include "apps/common/user_stderr.h"
 #include "apps/common/convention_advice.h"
 #include "apps/common/exit_codes.h"
 #include "estimation/dataset/dataset_io.h"
@@ -275,7 +279,12 @@ int RunFolder() {
     options->target = *target;
     options->name = FLAGS_name.empty() ? std::filesystem::path(FLAGS_images).filename().string() : FLAGS_name;
     if (options->name.empty()) options->name = "folder";
+    // Images n / N and the time, on a terminal only.
+    app::Progress progress("activecal_import", isatty(app::UserStderrFd()) != 1, "images");
+    options->progress = [&progress](int done, int total) { progress.Update(done, total); };
     result = ImportFolder(*options);
+    options->progress = nullptr;
+    if (result.ok()) progress.Finish(result->images_total, result->images_total);
   } else {
     if (FLAGS_input.empty()) return app::Fail("--input is required: cal_data.yaml or the folder holding it");
     if (!FLAGS_name.empty()) options->name = FLAGS_name;
@@ -339,6 +348,8 @@ int Run() {
   options.dataset_dir = FLAGS_out;
   options.absolute_image_paths = FLAGS_absolute_image_paths;
   options.should_stop = app::StopRequested();
+  app::Progress progress("activecal_import", isatty(app::UserStderrFd()) != 1, "images");
+  options.progress = [&progress](int done, int total) { progress.Update(done, total); };
   const std::string dataset_path = FLAGS_out + "/dataset.yaml";
   app::SetInterruptedOutputs(dataset_path);
   // dataset.yaml is written at the end (apps/common/output_transaction.h),
@@ -348,6 +359,7 @@ int Run() {
   const auto result = ImportRealSet(*source, FLAGS_input, options);
   if (app::Interrupted()) return app::FailInterrupted(dataset_path);
   if (!result.ok()) return app::Fail(result.message());
+  progress.Finish(result->images_total, result->images_total);
   for (const std::string& w : result->warnings) std::cerr << "warning: " << w << std::endl;
   for (const std::string& f : result->image_files) outputs.AddInput(f);
   // Read back as every tool will: the written dataset must be valid, and

@@ -362,6 +362,7 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
     v.size = decoded->size();
     if (sample.size() < kTargetCheckImages) sample.push_back(*decoded);
     ++sizes[{v.size.width, v.size.height}];
+    if (options.progress) options.progress(static_cast<int>(i), static_cast<int>(pairs.size()));
     v.detection = DetectTarget(*decoded, target, detect);
     if (sample_found.size() < sample.size()) sample_found.push_back(v.detection);
     // The first images read poorly: the usual description mistakes tried

@@ -34,6 +34,7 @@
 #ifndef ACTIVECAL_ESTIMATION_DETECTION_FOLDER_IMPORT_H_
 #define ACTIVECAL_ESTIMATION_DETECTION_FOLDER_IMPORT_H_
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -82,6 +83,8 @@ struct FolderImportOptions {
   // reads the board clearly better, stop with FolderImportResult::
   // target_advice instead of building the dataset.
   bool check_target = true;
+  // Told (images done, images in all) as each image is detected.
+  std::function<void(int, int)> progress;
 
   Status Validate() const;
 };

@@ -354,8 +354,10 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
     result.warnings.push_back(name + ": " + why + ", left out");
     left_out.emplace_back(file, why);
   };
+  int done = 0;
   for (const RawView& v : raw) {
     if (options.should_stop && options.should_stop()) return Status::Error("interrupted");
+    if (options.progress) options.progress(done++, static_cast<int>(raw.size()));
     const std::string name = PrintableValue(fs::path(v.file).filename().string(), 255);
     if (!fs::exists(v.file)) {
       leave_out(v.file, name, "missing");

@@ -91,6 +91,8 @@ struct RealImportOptions {
   // Polled before each image; true stops the import with the error
   // "interrupted".
   std::function<bool()> should_stop;
+  // Told (images done, images in all) as each image is detected.
+  std::function<void(int, int)> progress;
 };
 
 struct RealImportResult {
