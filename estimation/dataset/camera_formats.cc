@@ -477,7 +477,14 @@ StatusOr<CameraFile> ReadCameraFile(const std::string& path, const CameraFileOpt
       if (f.format.rfind("camera matrix", 0) == 0 && !f.where.empty()) f.format += " at '" + f.where + "'";
       if (f.format == "Kalibr camchain" && !f.where.empty()) f.format += " (" + f.where + ")";
     }
+    // A camera before its distortion is converted (the fit divides by fx, fy).
+    if (!(f.fx > 0.0 && f.fy > 0.0 && f.fx < 1e9 && f.fy < 1e9 && std::abs(f.cx) < 1e9 && std::abs(f.cy) < 1e9))
+      yaml::Fail(f.where, "not a camera (fx, fy must be positive and below 10^9 px, got " + yaml::ShortNumber(f.fx) +
+                              ", " + yaml::ShortNumber(f.fy) + ")");
     const std::array<double, 5> d = Distortion(f, &out.notes);
+    for (const double c : d) {
+      if (!std::isfinite(c)) yaml::Fail(f.distortion_key, "the distortion could not be converted (not finite)");
+    }
     const auto camera = FromOpenCv(cv::Matx33d(f.fx, 0, f.cx, 0, f.fy, f.cy, 0, 0, 1),
                                    std::vector<double>(d.begin(), d.end()), 1.0, 1.0, f.width, f.height);
     if (!camera) yaml::Fail(f.where, "not a camera (fx, fy must be positive, got " + yaml::ShortNumber(f.fx) + ", " +

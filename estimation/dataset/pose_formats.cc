@@ -202,11 +202,12 @@ StatusOr<Rigid3d> PoseUnderKey(const YAML::Node& n, const PoseConvention& c, con
   while (start <= c.key.size()) {
     const size_t dot = c.key.find('.', start);
     const std::string part = c.key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (!at.IsMap() || !at[part]) {
+    const YAML::Node& here = at;  // const: a lookup never inserts
+    if (!here.IsMap() || !here[part]) {
       return Status::Error(where + ": no key '" + PrintableValue(path.empty() ? part : path + "." + part) +
                            "' (--pose_key; " + (at.IsMap() ? "keys here: " + KeyList(at) : "not a mapping") + ")");
     }
-    at = at[part];
+    at.reset(here[part]);  // rebinds (operator= would write into the tree)
     path += (path.empty() ? "" : ".") + part;
     if (dot == std::string::npos) break;
     start = dot + 1;
@@ -948,17 +949,18 @@ std::optional<StatusOr<PoseList>> SelfDescribedPoses(const std::string& text, co
     std::string key;
   };
   std::map<std::string, std::vector<Numbered>> groups;  // by lower-case prefix
-  // yaml-cpp's default node is a defined null: absence is kept apart.
+  // yaml-cpp's default node is a defined null: absence is kept apart
+  // (emplace: a Node's operator= would write into the tree).
   std::optional<YAML::Node> rot, distance, angle, count;
   bool plain_lists = false;
   for (auto it = root.begin(); it != root.end(); ++it) {
     if (!it->first.IsScalar()) continue;
     const std::string key = it->first.Scalar(), lower = Lower(key);
-    if (lower == "rot_type" || lower == "rotation_type" || lower == "rotation") rot = it->second;
+    if (lower == "rot_type" || lower == "rotation_type" || lower == "rotation") rot.emplace(it->second);
     if (lower == "distance_unit" || lower == "translation_unit" || lower == "length_unit" || lower == "unit")
-      distance = it->second;
-    if (lower == "angle_unit") angle = it->second;
-    if (lower == "num_of_poses" || lower == "num_poses" || lower == "pose_count" || lower == "count") count = it->second;
+      distance.emplace(it->second);
+    if (lower == "angle_unit") angle.emplace(it->second);
+    if (lower == "num_of_poses" || lower == "num_poses" || lower == "pose_count" || lower == "count") count.emplace(it->second);
     size_t digits = key.size();
     while (digits > 0 && std::isdigit(static_cast<unsigned char>(key[digits - 1]))) --digits;
     if (digits == 0 || digits == key.size() || key.size() - digits > 9) continue;
