@@ -472,7 +472,7 @@ StatusOr<PoseList> PosesFromText(const std::string& text, const std::string& pat
 }
 
 // Matrices of an OpenCV FileStorage file, in file order (top-level entries
-// and the items of top-level lists).
+// and the items of top-level lists). OpenCV's parser reads only the XML.
 StatusOr<std::vector<std::pair<std::string, cv::Mat>>> FileStorageMatrices(const std::string& path) {
   std::vector<std::pair<std::string, cv::Mat>> out;
   // The bytes through the input guard, their nesting bounded, then parsed
@@ -481,6 +481,57 @@ StatusOr<std::vector<std::pair<std::string, cv::Mat>>> FileStorageMatrices(const
   StatusOr<std::string> text = ReadWholeFile(path);
   if (!text.ok()) return text.status();
   if (Status ok = CheckFileStorageText(*text); !ok.ok()) return Status::Error(path + ": " + ok.message());
+  const size_t first = text->find_first_not_of(" \t\n");
+  if (first != std::string::npos && (*text)[first] != '<') {
+    // YAML and JSON FileStorage through the project's YAML reader, not
+    // OpenCV's parser (which loops forever on some text yaml-cpp reads:
+    // pose_file_fuzzer): a matrix is {rows, cols, data} (its !!opencv-matrix
+    // tag or JSON type_id aside), at the top level or in a top-level list.
+    std::string body = text->substr(first);
+    if (body.rfind("%YAML", 0) == 0) {
+      const size_t eol = body.find('\n');
+      body = eol == std::string::npos ? std::string() : body.substr(eol + 1);
+    }
+    YAML::Node root;
+    try {
+      root = yaml::ParseText(body, path);
+    } catch (const yaml::ParseError& e) {
+      return Status::Error(path + ": " + (e.key.empty() ? "" : e.key + ": ") + e.reason);
+    }
+    const auto take = [&](const YAML::Node& node, const std::string& name) -> Status {
+      if (!node.IsMap() || !node["rows"] || !node["cols"] || !node["data"]) return Status::Ok();
+      double r = 0.0, c = 0.0;
+      if (!node["rows"].IsScalar() || !node["cols"].IsScalar() || !ParseNumber(node["rows"].Scalar(), &r) ||
+          !ParseNumber(node["cols"].Scalar(), &c) || r != std::floor(r) || c != std::floor(c) || r < 1 || c < 1 ||
+          r * c > 64) {
+        return Status::Error(path + ": " + name + ": rows and cols must be whole numbers of a matrix of at most 64 "
+                                                  "elements (a pose is 4 x 4)");
+      }
+      std::vector<double> v;
+      if (Status st = FlattenNumbers(node["data"], path + ": " + name + ": data", &v); !st.ok()) return st;
+      if (v.size() != static_cast<size_t>(r * c))
+        return Status::Error(path + ": " + name + ": data holds " + std::to_string(v.size()) + " numbers, rows x cols " +
+                             std::to_string(static_cast<int>(r * c)));
+      cv::Mat m(static_cast<int>(r), static_cast<int>(c), CV_64F);
+      for (size_t i = 0; i < v.size(); ++i) m.at<double>(static_cast<int>(i / c), static_cast<int>(i) % static_cast<int>(c)) = v[i];
+      out.emplace_back(name, m);
+      return Status::Ok();
+    };
+    if (!root.IsMap()) return Status::Error(path + ": expected a mapping of matrices at the top level");
+    for (auto it = root.begin(); it != root.end(); ++it) {
+      if (!it->first.IsScalar()) continue;
+      const std::string name = it->first.Scalar();
+      const YAML::Node node = it->second;
+      if (node.IsSequence()) {
+        for (size_t i = 0; i < node.size(); ++i) {
+          if (Status st = take(node[i], name + "[" + std::to_string(i) + "]"); !st.ok()) return st;
+        }
+      } else if (Status st = take(node, name); !st.ok()) {
+        return st;
+      }
+    }
+    return out;
+  }
   try {
     cv::FileStorage fs(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
     if (!fs.isOpened()) return Status::Error(path + ": cannot be read as an OpenCV FileStorage file");
