@@ -462,12 +462,7 @@ StatusOr<CameraFile> ReadCameraFile(const std::string& path, const CameraFileOpt
     } else {
       // OpenCV's "%YAML:1.0" directive is not YAML's: the line is set aside,
       // the rest (with its !!opencv-matrix tags) is YAML.
-      std::string text = bytes->substr(first == std::string::npos ? 0 : first);
-      if (text.rfind("%YAML:", 0) == 0) {
-        const size_t eol = text.find('\n');
-        text = eol == std::string::npos ? std::string() : text.substr(eol + 1);
-      }
-      const yaml::Node root = yaml::ParseDocument(text, path);
+      const yaml::Node root = yaml::ParseDocument(FileStorageYamlBody(*bytes), path);
       if (!root.IsMap()) yaml::Fail("", std::string("not a camera file (") + kExpected + "; got " + root.Describe() + ")");
       std::vector<Found> found;
       Collect(root, 0, &found);

@@ -487,14 +487,9 @@ StatusOr<std::vector<std::pair<std::string, cv::Mat>>> FileStorageMatrices(const
     // OpenCV's parser (which loops forever on some text yaml-cpp reads:
     // pose_file_fuzzer): a matrix is {rows, cols, data} (its !!opencv-matrix
     // tag or JSON type_id aside), at the top level or in a top-level list.
-    std::string body = text->substr(first);
-    if (body.rfind("%YAML", 0) == 0) {
-      const size_t eol = body.find('\n');
-      body = eol == std::string::npos ? std::string() : body.substr(eol + 1);
-    }
     YAML::Node root;
     try {
-      root = yaml::ParseText(body, path);
+      root = yaml::ParseText(FileStorageYamlBody(*text), path);
     } catch (const yaml::ParseError& e) {
       return Status::Error(path + ": " + (e.key.empty() ? "" : e.key + ": ") + e.reason);
     }
@@ -878,6 +873,17 @@ StatusOr<Rigid3d> PoseFromNumbers(const std::vector<double>& v, const PoseConven
   return Status::Error("unknown pose format");
 }
 
+std::string FileStorageYamlBody(const std::string& text) {
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos) return std::string();
+  std::string body = text.substr(first);
+  if (body.rfind("%YAML", 0) == 0) {
+    const size_t eol = body.find('\n');
+    body = eol == std::string::npos ? std::string() : body.substr(eol + 1);
+  }
+  return body;
+}
+
 Status CheckFileStorageText(const std::string& text) {
   if (Status nesting = CheckNesting(text); !nesting.ok()) return nesting;
   if (Status nul = CheckNoNulBytes(text); !nul.ok()) return nul;
@@ -887,13 +893,8 @@ Status CheckFileStorageText(const std::string& text) {
     // YAML (or JSON): only what a strict YAML reader accepts, OpenCV's
     // "%YAML:1.0" directive line set aside (its parser loops forever on some
     // malformed YAML: pose_file_fuzzer).
-    std::string rest = text.substr(first);
-    if (rest.rfind("%YAML", 0) == 0) {
-      const size_t eol = rest.find('\n');
-      rest = eol == std::string::npos ? std::string() : rest.substr(eol + 1);
-    }
     try {
-      (void)yaml::ParseText(rest, text[first] == '{' ? "filestorage.json" : "filestorage.yml");
+      (void)yaml::ParseText(FileStorageYamlBody(text), text[first] == '{' ? "filestorage.json" : "filestorage.yml");
     } catch (const yaml::ParseError& e) {
       return Status::Error((e.key.empty() ? "" : e.key + ": ") + e.reason);
     }
@@ -983,14 +984,9 @@ std::optional<StatusOr<PoseList>> SelfDescribedPoses(const std::string& text, co
                                                      const PoseConvention& given) {
   const size_t first = text.find_first_not_of(" \t\r\n");
   if (first == std::string::npos || text[first] == '<') return std::nullopt;
-  std::string body = text.substr(first);
-  if (body.rfind("%YAML", 0) == 0) {
-    const size_t eol = body.find('\n');
-    body = eol == std::string::npos ? std::string() : body.substr(eol + 1);
-  }
   YAML::Node root;
   try {
-    root = yaml::ParseText(body, path);
+    root = yaml::ParseText(FileStorageYamlBody(text), path);
   } catch (const yaml::ParseError&) {
     return std::nullopt;  // the other readers name what is wrong
   }
@@ -1049,36 +1045,44 @@ std::optional<StatusOr<PoseList>> SelfDescribedPoses(const std::string& text, co
     c.rpy_order = order;
     stated += "rot_type: " + *word;
   }
-  if (distance) {
-    auto word = scalar(*distance, "distance_unit");
-    if (!word.ok()) return StatusOr<PoseList>(word.status());
+  // A unit the file states: its word's value, refused when unknown or when
+  // the user stated another.
+  struct UnitWord {
+    const char* word;
+    double value;
+  };
+  const auto unit = [&](const YAML::Node& n, const char* key, std::initializer_list<UnitWord> words, const char* known,
+                        bool user_stated, double user_value, const char* flag) -> StatusOr<double> {
+    auto word = scalar(n, key);
+    if (!word.ok()) return word.status();
     const std::string u = Lower(*word);
-    double metres = 0.0;
-    if (u == "m" || u == "meter" || u == "meters" || u == "metre" || u == "metres") metres = 1.0;
-    if (u == "mm" || u == "millimeter" || u == "millimeters" || u == "millimetre" || u == "millimetres") metres = 1e-3;
-    if (u == "cm" || u == "centimeter" || u == "centimeters" || u == "centimetre" || u == "centimetres") metres = 1e-2;
-    if (metres == 0.0)
-      return StatusOr<PoseList>(Status::Error(path + ": distance_unit: '" + PrintableValue(*word) +
-                                              "' is not a unit read here (m, cm, mm)"));
-    if (given.units_stated && given.metres_per_unit != metres)
-      return StatusOr<PoseList>(Status::Error(path + ": distance_unit: the file says '" + PrintableValue(*word) +
-                                              "', --pose_units says otherwise"));
-    c.metres_per_unit = metres;
-    stated += std::string(stated.empty() ? "" : ", ") + "distance_unit: " + *word;
+    for (const UnitWord& w : words) {
+      if (u != w.word) continue;
+      if (user_stated && user_value != w.value)
+        return Status::Error(path + ": " + key + ": the file says '" + PrintableValue(*word) + "', " + flag +
+                             " says otherwise");
+      stated += std::string(stated.empty() ? "" : ", ") + key + ": " + *word;
+      return w.value;
+    }
+    return Status::Error(path + ": " + key + ": '" + PrintableValue(*word) + "' is not a unit read here (" + known + ")");
+  };
+  if (distance) {
+    auto metres = unit(*distance, "distance_unit",
+                       {{"m", 1.0}, {"meter", 1.0}, {"meters", 1.0}, {"metre", 1.0}, {"metres", 1.0},
+                        {"cm", 1e-2}, {"centimeter", 1e-2}, {"centimeters", 1e-2}, {"centimetre", 1e-2},
+                        {"centimetres", 1e-2}, {"mm", 1e-3}, {"millimeter", 1e-3}, {"millimeters", 1e-3},
+                        {"millimetre", 1e-3}, {"millimetres", 1e-3}},
+                       "m, cm, mm", given.units_stated, given.metres_per_unit, "--pose_units");
+    if (!metres.ok()) return StatusOr<PoseList>(metres.status());
+    c.metres_per_unit = *metres;
   }
   if (angle) {
-    auto word = scalar(*angle, "angle_unit");
-    if (!word.ok()) return StatusOr<PoseList>(word.status());
-    const std::string u = Lower(*word);
-    const bool rad = u == "rad" || u == "radian" || u == "radians", deg = u == "deg" || u == "degree" || u == "degrees";
-    if (!rad && !deg)
-      return StatusOr<PoseList>(Status::Error(path + ": angle_unit: '" + PrintableValue(*word) +
-                                              "' is not a unit read here (radian, degree)"));
-    if (given.angles_stated && given.degrees != deg)
-      return StatusOr<PoseList>(Status::Error(path + ": angle_unit: the file says '" + PrintableValue(*word) +
-                                              "', --pose_angle_units says otherwise"));
-    c.degrees = deg;
-    stated += std::string(stated.empty() ? "" : ", ") + "angle_unit: " + *word;
+    auto degrees = unit(*angle, "angle_unit",
+                        {{"rad", 0.0}, {"radian", 0.0}, {"radians", 0.0}, {"deg", 1.0}, {"degree", 1.0},
+                         {"degrees", 1.0}},
+                        "radian, degree", given.angles_stated, given.degrees ? 1.0 : 0.0, "--pose_angle_units");
+    if (!degrees.ok()) return StatusOr<PoseList>(degrees.status());
+    c.degrees = *degrees == 1.0;
   }
   if (count) {
     double n = 0.0;

@@ -175,6 +175,12 @@ bool SmallFileStorageMatrix(const cv::FileNode& node, int max_elements);
 // The message is the reason alone.
 Status CheckFileStorageText(const std::string& text);
 
+// The YAML (or JSON) of a FileStorage text: from its first non-blank
+// character, OpenCV's "%YAML:1.0" directive line (not YAML's own) set
+// aside, so that the project's YAML reader takes the rest, !!opencv-matrix
+// tags and all.
+std::string FileStorageYamlBody(const std::string& text);
+
 // A file holding one pose. `warning` (may be null) receives a
 // re-orthonormalisation notice.
 StatusOr<WrittenPose> ReadPoseFile(const std::string& path, const PoseConvention& convention,

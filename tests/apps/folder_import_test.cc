@@ -13,9 +13,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "estimation/dataset/dataset_io.h"
-#include "estimation/simulation/render_dataset.h"
 #include "tests/apps/app_runner.h"
-#include "tests/estimation/refine/chessboard_scene.h"
+#include "tests/apps/rendered_chessboard_set.h"
 
 namespace activecal::apptest {
 namespace {
@@ -28,23 +27,7 @@ class FolderImport : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     tmp_ = new TempDir("activecal_folder_import");
-    testing::ChessboardSceneSpec spec;
-    spec.views = 12;
-    spec.rows = 6;
-    spec.cols = 9;
-    spec.square_m = 0.04;
-    spec.width = 960;
-    spec.height = 600;
-    spec.focal_px = 825.0;
-    spec.distortion = {0.0, 0.0, 0.0, 0.0, 0.0};
-    spec.noise_px = 0.0;  // the renderer's own noise and blur only
-    scene_ = new testing::ChessboardScene(testing::MakeChessboardScene(spec));
-    Simulation sim;
-    sim.dataset = scene_->dataset;
-    sim.truth = scene_->truth;
-    sim.world_from_camera = scene_->world_from_camera;
-    auto rendered = RenderDatasetImages(&sim, tmp_->path(), DatasetRenderOptions(), 3);
-    ASSERT_TRUE(rendered.ok()) << rendered.message();
+    scene_ = new testing::ChessboardScene(RenderChessboardSet(tmp_->path(), nullptr));
   }
   static void TearDownTestSuite() {
     delete scene_;

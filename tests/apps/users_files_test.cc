@@ -27,15 +27,14 @@
 
 #include "estimation/dataset/dataset_io.h"
 #include "estimation/dataset/pose_formats.h"
-#include "estimation/simulation/render_dataset.h"
 #include "tests/apps/app_runner.h"
-#include "tests/estimation/refine/chessboard_scene.h"
+#include "tests/apps/rendered_chessboard_set.h"
 
 namespace activecal::apptest {
 namespace {
 
-// The refined hand-eye against the truth, from rendered images of 12 views
-// (as tests/apps/folder_import_test.cc).
+// The refined hand-eye against the truth, from the 12 rendered views
+// (tests/apps/rendered_chessboard_set.h; as tests/apps/folder_import_test.cc).
 constexpr double kHandEyeTolM = 2e-3;
 constexpr double kHandEyeTolDeg = 0.2;
 // A camera file's numbers as the dataset keeps them (written with 17 digits).
@@ -51,24 +50,7 @@ class UsersFiles : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     tmp_ = new TempDir("activecal_users_files");
-    testing::ChessboardSceneSpec spec;
-    spec.views = 12;
-    spec.rows = 6;
-    spec.cols = 9;
-    spec.square_m = 0.04;
-    spec.width = 960;
-    spec.height = 600;
-    spec.focal_px = 825.0;
-    spec.distortion = {0.0, 0.0, 0.0, 0.0, 0.0};
-    spec.noise_px = 0.0;  // the renderer's own noise and blur only
-    scene_ = new testing::ChessboardScene(testing::MakeChessboardScene(spec));
-    Simulation sim;
-    sim.dataset = scene_->dataset;
-    sim.truth = scene_->truth;
-    sim.world_from_camera = scene_->world_from_camera;
-    auto rendered = RenderDatasetImages(&sim, tmp_->path(), DatasetRenderOptions(), 3);
-    ASSERT_TRUE(rendered.ok()) << rendered.message();
-    for (const Observation& o : sim.dataset.observations) images_.push_back(o.image);
+    scene_ = new testing::ChessboardScene(RenderChessboardSet(tmp_->path(), &images_));
     ASSERT_EQ(images_.size(), scene_->dataset.observations.size());
   }
   static void TearDownTestSuite() {

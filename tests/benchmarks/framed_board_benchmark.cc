@@ -77,41 +77,39 @@ BENCHMARK(BM_Activecal)->Arg(0)->Unit(benchmark::kMillisecond);
 // The first framed or inverted image pays the classic search's failure.
 BENCHMARK(BM_Activecal)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-void BM_OpenCvClassic(benchmark::State& state) {
+// Runs `find` on every view per iteration; the counter is the views found.
+template <typename Find>
+void TimeOpenCv(benchmark::State& state, Find find) {
   const std::vector<cv::Mat> views = Views(static_cast<int>(state.range(0)));
   int found = 0;
   for (auto _ : state) {
     found = 0;
     for (const cv::Mat& v : views) {
       std::vector<cv::Point2f> corners;
-      if (!cv::findChessboardCorners(v, cv::Size(7, 5), corners,
-                                     cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK))
-        continue;
-      cv::cornerSubPix(v, corners, cv::Size(11, 11), cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
-      ++found;
+      found += find(v, &corners) ? 1 : 0;
     }
   }
   state.counters["found"] = found;
+}
+
+void BM_OpenCvClassic(benchmark::State& state) {
+  TimeOpenCv(state, [](const cv::Mat& v, std::vector<cv::Point2f>* corners) {
+    if (!cv::findChessboardCorners(v, cv::Size(7, 5), *corners,
+                                   cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK))
+      return false;
+    cv::cornerSubPix(v, *corners, cv::Size(11, 11), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
+    return true;
+  });
 }
 // The framed and inverted sets take OpenCV's classic detector minutes: once.
 BENCHMARK(BM_OpenCvClassic)->Arg(0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OpenCvClassic)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_OpenCvSB(benchmark::State& state) {
-  const std::vector<cv::Mat> views = Views(static_cast<int>(state.range(0)));
-  int found = 0;
-  for (auto _ : state) {
-    found = 0;
-    for (const cv::Mat& v : views) {
-      std::vector<cv::Point2f> corners;
-      found += cv::findChessboardCornersSB(v, cv::Size(7, 5), corners,
-                                           cv::CALIB_CB_ACCURACY | cv::CALIB_CB_NORMALIZE_IMAGE)
-                   ? 1
-                   : 0;
-    }
-  }
-  state.counters["found"] = found;
+  TimeOpenCv(state, [](const cv::Mat& v, std::vector<cv::Point2f>* corners) {
+    return cv::findChessboardCornersSB(v, cv::Size(7, 5), *corners, cv::CALIB_CB_ACCURACY | cv::CALIB_CB_NORMALIZE_IMAGE);
+  });
 }
 BENCHMARK(BM_OpenCvSB)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1);
 

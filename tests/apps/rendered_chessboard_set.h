@@ -1,0 +1,46 @@
+// The rendered image set the import tests share: 12 views of a 6 x 9
+// chessboard (40 mm squares) at 960 x 600, f = 825 px, no lens distortion,
+// the renderer's own noise and blur only, written under `dir` (its images/
+// folder), with the scene they were rendered from.
+#ifndef ACTIVECAL_TESTS_APPS_RENDERED_CHESSBOARD_SET_H_
+#define ACTIVECAL_TESTS_APPS_RENDERED_CHESSBOARD_SET_H_
+
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "estimation/simulation/render_dataset.h"
+#include "tests/estimation/refine/chessboard_scene.h"
+
+namespace activecal::apptest {
+
+// The scene; `images` (may be null) receives the image paths in view order
+// (relative to `dir`, as the renderer writes them).
+inline testing::ChessboardScene RenderChessboardSet(const std::string& dir, std::vector<std::string>* images) {
+  testing::ChessboardSceneSpec spec;
+  spec.views = 12;
+  spec.rows = 6;
+  spec.cols = 9;
+  spec.square_m = 0.04;
+  spec.width = 960;
+  spec.height = 600;
+  spec.focal_px = 825.0;
+  spec.distortion = {0.0, 0.0, 0.0, 0.0, 0.0};
+  spec.noise_px = 0.0;  // the renderer's own noise and blur only
+  testing::ChessboardScene scene = testing::MakeChessboardScene(spec);
+  Simulation sim;
+  sim.dataset = scene.dataset;
+  sim.truth = scene.truth;
+  sim.world_from_camera = scene.world_from_camera;
+  auto rendered = RenderDatasetImages(&sim, dir, DatasetRenderOptions(), 3);
+  EXPECT_TRUE(rendered.ok()) << rendered.message();
+  if (images != nullptr) {
+    for (const Observation& o : sim.dataset.observations) images->push_back(o.image);
+  }
+  return scene;
+}
+
+}  // namespace activecal::apptest
+
+#endif  // ACTIVECAL_TESTS_APPS_RENDERED_CHESSBOARD_SET_H_
