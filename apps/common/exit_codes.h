@@ -1,6 +1,6 @@
 // The programs' exit codes beyond 0 (success) and 1 (an error: bad input,
 // one line on stderr, nothing written), documented in the README
-// ("Programs"), so that scripts can tell a result that ran but must not be
+// ("Reading the result"), so that scripts can tell a result that ran but must not be
 // used from a failure. 130 and 143 (interrupted) are apps/common/interrupt.h's.
 #ifndef ACTIVECAL_APPS_COMMON_EXIT_CODES_H_
 #define ACTIVECAL_APPS_COMMON_EXIT_CODES_H_

@@ -53,7 +53,7 @@ struct ResultInput {
 
 // When a refined result is unusable: the thresholds a result must meet to
 // be written without --allow_poor_fit (activecal_calibrate's exit code 3,
-// README "Programs").
+// README "Reading the result").
 struct PoorFitOptions {
   double max_rms_px = 10.0;            // reprojection RMS above this: unusable
   double max_outlier_fraction = 0.5;   // more features than this above 4 sigma_px: unusable

@@ -49,7 +49,7 @@ Result CalibrateDegenerate(const Dataset& dataset, const std::string& extra_flag
     const YAML::Node doc = YAML::Load(text);
     EXPECT_EQ(doc["format"].as<std::string>(), "activecal-result/1");
   } else {
-    // 3: the result ran but is unusable (README, Programs: exit codes).
+    // 3: the result ran but is unusable (README, exit codes).
     ExpectCleanFailure(r, "activecal_calibrate", {tmp.Sub("data")}, r.exit_code == 3 ? 3 : 1);
     EXPECT_TRUE(ListTree(tmp.Sub("out")).empty());
   }

@@ -75,7 +75,7 @@ TEST(ExperimentApp, ConvergenceIsCheckedAgainstTheTruthSeededMinimum) {
 // alone, and --convergence then measures the convergence from it: on
 // the near scene (1-2.5 m) it reaches the truth-seeded minimum. (On the
 // corridor, 5-8 m, the single-view closed form mostly cannot place the
-// stations: the README's convergence figures.)
+// stations: the convergence figures of docs/results.md.)
 TEST(ExperimentApp, ConvergenceFromTheClosedFormAlone) {
   const std::string near = ::testing::TempDir() + "/experiment_convergence_closed_form";
   const std::string args = "--trials=2 --postures=3 --methods=refined --seed=11 --convergence --crlb=false "

@@ -1,7 +1,7 @@
 // ExperimentOptions::check_coverage on the near scene with the robot's pose
 // error simulated: every refined trial records its axes, the coverage and
 // the estimated robot noise reach the summary and the CSVs. The coverage
-// figures themselves are Monte Carlo runs of activecal_experiment (README).
+// figures themselves are Monte Carlo runs of activecal_experiment (docs/results.md).
 #include <cmath>
 #include <string>
 

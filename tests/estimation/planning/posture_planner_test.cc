@@ -27,7 +27,7 @@ constexpr double kPredictionTolerance = 0.10;
 // The same information built two ways (dense Schur here, the refinement's
 // block elimination in ComputeInformation): equal to rounding.
 constexpr double kSameInformationRelative = 1e-6;
-// Few trials in ctest; DISABLED_PlannedVsRandomCorridor runs the README's 100.
+// Few trials in ctest; DISABLED_PlannedVsRandomCorridor runs the 100 of docs/results.md.
 constexpr int kPredictionTrials = 5;
 constexpr int kLoopTrials = 2;
 
@@ -146,7 +146,7 @@ TEST(PosturePlanner, ProposesOnlyPosturesWithinLimitsAndInView) {
   }
 }
 
-// Why planning gains less than 2x on the corridor (README, active calibration): the
+// Why planning gains less than 2x on the corridor (docs/results.md, active calibration): the
 // corridor arm pitches every joint but the shoulder yaw in one vertical
 // plane, so a camera steered at the landmark lies in the vertical plane
 // through the shoulder and the landmark (within the hand-eye offset and the

@@ -22,10 +22,10 @@ using testing::MakeScene;
 using testing::Scene;
 using testing::SceneSpec;
 
-// Loose efficiency bound asserted in tests (the README's efficiency figures are measured by
+// Loose efficiency bound asserted in tests (docs/results.md's efficiency figures are measured by
 // the larger Monte Carlo: ACTIVECAL_MC_TRIALS=200).
 constexpr double kEfficiencyBound = 1.35;
-// With 10% gross outliers and a robust loss (the README's 20%, with room for
+// With 10% gross outliers and a robust loss (docs/results.md's 20%, with room for
 // 8 trials' spread: 1.02 here; 200 trials of activecal_experiment
 // --outlier_rate=0.1 --loss=cauchy measure 1.08-1.09 on the near scene).
 constexpr double kOutlierEfficiencyBound = 1.25;

@@ -130,7 +130,7 @@ TEST(RobotNoise, FindsTheInjectedRobotNoiseAndTheJackknifeAgrees) {
     // rotation omega and a translation omega d (d the camera's distance to
     // it): one draw cannot split the two, so their joint effect at the
     // target is what is checked here; the split is a Monte Carlo figure
-    // (activecal_experiment --coverage, README).
+    // (activecal_experiment --coverage, docs/results.md).
     const auto at_target = [&](double sigma_m, double sigma_rad) {
       return std::hypot(sigma_m, sigma_rad * spec.distance);
     };
