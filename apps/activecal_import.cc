@@ -68,6 +68,13 @@ DEFINE_string(rpy_order, "rpy", "xyz_rpy's angles: rpy (roll pitch yaw, R = Rz(y
 DEFINE_bool(pose_rotations_transposed, false, "the poses' rotations are written column by column: use R^T");
 DEFINE_string(matrix_order, "row_major", "matrix4x4's 16 numbers: row_major (row by row) or column_major (column by "
                                          "column: libfranka's O_T_EE, Eigen's storage)");
+DEFINE_string(urdf, "", "--source=folder: the poses are joint angles of this URDF's chain from --base_link to "
+                        "--tip_link (one row per image, or a per-image file's joints / joint_pose / q / position; "
+                        "radians, --pose_angle_units=deg for degrees); the URDF goes beside the dataset");
+DEFINE_string(base_link, "", "--urdf: the arm's first link");
+DEFINE_string(tip_link, "", "--urdf: the link the camera (eye-in-hand) is mounted on");
+DEFINE_string(dh, "", "--source=folder: the poses are joint angles of this DH table, a YAML file {convention: "
+                      "standard|modified, arm_dh: [{a, alpha, d, theta_offset}, ...]} (m, rad; modified: Craig's)");
 DEFINE_string(pose_key, "", "one pose file per image: the key holding the pose (T_ee2base, O_T_EE; a.b for a nested "
                             "one); default: the named layouts, else the only key holding a 4x4 matrix");
 DEFINE_string(poses_are, "", "base_from_hand (the hand's pose in the base frame, what most controllers report; the "
@@ -171,6 +178,10 @@ StatusOr<FolderImportOptions> FolderOptions() {
     return Status::Error("--matrix_order: expected row_major or column_major, got '" + FLAGS_matrix_order + "'");
   }
   o.convention.key = FLAGS_pose_key;
+  o.urdf = FLAGS_urdf;
+  o.base_link = FLAGS_base_link;
+  o.tip_link = FLAGS_tip_link;
+  o.dh_table = FLAGS_dh;
   // A file that states its own units (a FileStorage list's distance_unit)
   // is read by them unless the user stated others.
   o.convention.units_stated = !gflags::GetCommandLineFlagInfoOrDie("pose_units").is_default;
@@ -215,6 +226,16 @@ StatusOr<Dataset> StageDataset(const Dataset& dataset, const std::string& datase
   const auto staged = outputs->StageFile(dataset_path);
   if (!staged.ok()) return staged.status();
   const std::string staged_dir = std::filesystem::path(*staged).parent_path().string();
+  // A URDF arm named relative to the dataset goes with it: an output too,
+  // staged beside the dataset, where WriteDataset writes its text.
+  if (dataset.robot.model.arm.is_urdf() && !std::filesystem::path(dataset.robot.urdf).is_absolute()) {
+    const std::string urdf = (std::filesystem::path(dataset_path).parent_path() / dataset.robot.urdf).string();
+    if (Status s = outputs->Declare(urdf, "the arm's URDF"); !s.ok()) return s;
+    const auto staged_urdf = outputs->StageFile(urdf);
+    if (!staged_urdf.ok()) return staged_urdf.status();
+    if (std::filesystem::path(*staged_urdf).parent_path() != std::filesystem::path(staged_dir))
+      return Status::Error(urdf + ": not staged beside the dataset");
+  }
   if (Status s = WriteDataset(dataset, staged_dir); !s.ok()) return Status::Error(outputs->Describe(s.message()));
   DatasetReadOptions no_images;
   no_images.check_images = false;

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <sstream>
 
 #include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
@@ -1177,6 +1178,119 @@ StatusOr<WrittenPose> ReadPoseFileAsWritten(const std::string& path, const PoseC
                                             std::string* warning);
 
 }  // namespace
+
+namespace {
+
+// Rows of numbers from lines (see ReadJointList), or an error naming the line.
+StatusOr<std::vector<WrittenJoints>> JointRowsFromText(const std::string& text, const std::string& path, int count,
+                                                       bool degrees) {
+  std::vector<WrittenJoints> rows;
+  std::istringstream in(text);
+  std::string raw;
+  int line_number = 0;
+  bool header_seen = false;
+  while (std::getline(in, raw)) {
+    ++line_number;
+    if (IsComment(raw)) continue;
+    const std::vector<std::string> tokens = Tokens(raw);
+    if (tokens.empty()) continue;
+    std::vector<double> v;
+    for (const std::string& t : tokens) {
+      double x = 0.0;
+      if (!ParseNumber(t, &x)) {
+        if (rows.empty() && !header_seen && v.empty()) break;  // a header line
+        return Status::Error(path + ":" + std::to_string(line_number) + ": '" + PrintableValue(t) +
+                             "' is not a finite number");
+      }
+      v.push_back(x);
+    }
+    if (v.empty()) {
+      header_seen = true;
+      continue;
+    }
+    WrittenJoints w;
+    w.where = path + ":" + std::to_string(line_number);
+    w.q = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+    rows.push_back(std::move(w));
+  }
+  if (rows.empty()) return Status::Error(path + ": no joint angles found");
+  // A leading column that only increases (an index, a time stamp) beside
+  // `count` joints is dropped.
+  bool index = true;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i].q.size() != count + 1 || (i > 0 && !(rows[i].q[0] > rows[i - 1].q[0]))) index = false;
+  }
+  for (WrittenJoints& r : rows) {
+    if (index) r.q = Eigen::VectorXd(r.q.tail(count));
+    if (r.q.size() != count)
+      return Status::Error(r.where + ": expected " + std::to_string(count) + " joint angles (the arm's joints), got " +
+                           std::to_string(r.q.size()));
+    if (degrees) r.q *= M_PI / 180.0;
+  }
+  return rows;
+}
+
+// A YAML/JSON list of numbers as one pose's joints.
+StatusOr<WrittenJoints> JointsFromYaml(const YAML::Node& n, const std::string& where, int count, bool degrees) {
+  std::vector<double> v;
+  if (Status s = FlattenNumbers(n, where, &v); !s.ok()) return s;
+  if (static_cast<int>(v.size()) != count)
+    return Status::Error(where + ": expected " + std::to_string(count) + " joint angles (the arm's joints), got " +
+                         std::to_string(v.size()));
+  WrittenJoints w;
+  w.where = where;
+  w.q = Eigen::Map<const Eigen::VectorXd>(v.data(), count);
+  if (degrees) w.q *= M_PI / 180.0;
+  return w;
+}
+
+}  // namespace
+
+StatusOr<std::vector<WrittenJoints>> ReadJointList(const std::string& path, int count, bool degrees) {
+  auto text = ReadWholeFile(path);
+  if (!text.ok()) return text.status();
+  auto parsed = StructuredYaml(*text, path);
+  if (!parsed.ok()) return parsed.status();
+  if (*parsed && ((*parsed)->IsMap() || (*parsed)->IsSequence())) {
+    const YAML::Node root = **parsed;
+    const YAML::Node items = root.IsMap() && root["joints"] ? root["joints"] : root;
+    if (!items.IsSequence() || items.size() == 0)
+      return Status::Error(path + ": expected a list of joint rows (at the top or under joints:)");
+    std::vector<WrittenJoints> rows;
+    for (size_t i = 0; i < items.size(); ++i) {
+      auto row = JointsFromYaml(items[i], path + ": [" + std::to_string(i) + "]", count, degrees);
+      if (!row.ok()) return row.status();
+      rows.push_back(std::move(*row));
+    }
+    return rows;
+  }
+  return JointRowsFromText(*text, path, count, degrees);
+}
+
+StatusOr<WrittenJoints> ReadJointFile(const std::string& path, int count, bool degrees, const std::string& key) {
+  auto text = ReadWholeFile(path);
+  if (!text.ok()) return text.status();
+  auto parsed = StructuredYaml(*text, path);
+  if (!parsed.ok()) return parsed.status();
+  if (*parsed && (*parsed)->IsMap()) {
+    const YAML::Node& root = **parsed;
+    if (!key.empty()) {
+      if (!root[key]) return Status::Error(path + ": no key '" + PrintableValue(key) + "' (keys: " + KeyList(root) + ")");
+      return JointsFromYaml(root[key], path + ": " + key, count, degrees);
+    }
+    for (const char* k : {"joints", "joint_pose", "joint_positions", "joint_angles", "q", "position"}) {
+      if (root[k]) return JointsFromYaml(root[k], path + ": " + k, count, degrees);
+    }
+    return Status::Error(path + ": no joint angles found (expected joints, joint_pose, joint_positions, "
+                                "joint_angles, q or position, or --pose_key; its keys: " +
+                         KeyList(root) + ")");
+  }
+  if (*parsed && (*parsed)->IsSequence()) return JointsFromYaml(**parsed, path, count, degrees);
+  auto rows = JointRowsFromText(*text, path, count, degrees);
+  if (!rows.ok()) return rows.status();
+  if (rows->size() != 1) return Status::Error(path + ": expected one row of joint angles, got " + std::to_string(rows->size()));
+  return rows->front();
+}
 
 StatusOr<WrittenPose> ReadPoseFile(const std::string& path, const PoseConvention& convention,
                                    std::string* warning) {

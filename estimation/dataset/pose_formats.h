@@ -161,6 +161,23 @@ struct PoseList {
 // file and line (or entry) and say what was expected.
 StatusOr<PoseList> ReadPoseList(const std::string& path, const PoseConvention& convention);
 
+// Joint angles as a robot's controller writes them, in radians (read in
+// degrees when `degrees`), `count` per pose (the arm's joints).
+struct WrittenJoints {
+  Eigen::VectorXd q;
+  std::string where;  // "joints.txt:3", "pose_07/data.json: joint_pose"
+};
+// One row per pose: lines of numbers (separated as pose lines; '#', '//'
+// and '%' lines are comments; a first line of names is a header; a row of
+// count + 1 numbers whose first column only increases is an index or time
+// stamp, dropped), or a YAML/JSON list of lists (at the top or under
+// joints:).
+StatusOr<std::vector<WrittenJoints>> ReadJointList(const std::string& path, int count, bool degrees);
+// One pose's joints: the numbers alone, or a YAML/JSON mapping's list
+// under `key` (else the first of joints, joint_pose, joint_positions, q,
+// position: a sensor_msgs/JointState's).
+StatusOr<WrittenJoints> ReadJointFile(const std::string& path, int count, bool degrees, const std::string& key);
+
 // Whether an OpenCV FileStorage matrix node declares integer rows and cols
 // of at most `max_elements` elements together, with as many data values:
 // checked before `node >> mat`, which allocates what rows x cols says (a

@@ -7,6 +7,7 @@
 #include <exception>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 
@@ -15,10 +16,13 @@
 
 #include "estimation/dataset/dataset_io.h"
 #include "estimation/dataset/input_guard.h"
+#include "estimation/dataset/section_readers.h"
 #include "estimation/dataset/target_layout.h"
 #include "estimation/dataset/yaml_reader.h"
 #include "estimation/detection/image_file.h"
 #include "estimation/detection/real_import.h"
+#include "kinematics/frame_chain.h"
+#include "kinematics/urdf_chain.h"
 
 namespace activecal {
 namespace {
@@ -128,9 +132,16 @@ long LastNumber(const std::string& stem) {
 
 // One pose file per image: by the same stem, else by the same last number
 // in the stem (ViSP's franka_image-3.png with franka_pose_rPe_3.yaml).
+// The arm whose joint angles the poses are (FolderImportOptions::urdf,
+// dh_table), with what the dataset keeps of it.
+struct JointArm {
+  RobotModel model;  // spatial base at identity, the arm
+  std::string urdf_xml, base_link, tip_link;  // a URDF arm (modified DH: generated)
+};
+
 StatusOr<std::vector<PosedImage>> PairWithPoseFiles(const std::vector<fs::path>& images, const std::string& dir,
                                                     const std::string& images_root, bool by_folder,
-                                                    const PoseConvention& convention,
+                                                    const PoseConvention& convention, const JointArm* arm,
                                                     std::vector<std::string>* warnings) {
   auto files = by_folder ? StatusOr<std::vector<fs::path>>(std::vector<fs::path>()) : ListFiles(dir, "pose", AnyFile);
   if (!files.ok()) return files.status();
@@ -168,11 +179,17 @@ StatusOr<std::vector<PosedImage>> PairWithPoseFiles(const std::vector<fs::path>&
                                      : ": no pose file with its stem or number in " + dir + ", left out"));
       continue;
     }
+    if (arm != nullptr) {
+      auto q = ReadJointFile(pose.string(), arm->model.arm.num_joints(), convention.degrees, convention.key);
+      if (!q.ok()) return q.status();
+      pairs.push_back(PosedImage{image.string(), q->where, BaseFromHand(arm->model, q->q), q->q});
+      continue;
+    }
     std::string warning;
     auto written = ReadPoseFile(pose.string(), convention, &warning);
     if (!written.ok()) return written.status();
     if (!warning.empty() && repaired++ == 0) first_repair = pose.string() + ": " + warning;
-    pairs.push_back(PosedImage{image.string(), pose.string(), written->pose});
+    pairs.push_back(PosedImage{image.string(), pose.string(), written->pose, std::nullopt});
   }
   if (repaired > 0) {
     warnings->push_back(std::to_string(repaired) + " pose files' rotations re-orthonormalised (not orthonormal "
@@ -302,6 +319,35 @@ void AdviseTarget(const std::vector<cv::Mat>& images, const std::vector<StatusOr
   result->target_advice = s.str();
 }
 
+StatusOr<std::optional<JointArm>> LoadJointArm(const FolderImportOptions& o) {
+  if (o.urdf.empty() && o.dh_table.empty()) return std::optional<JointArm>();
+  if (!o.urdf.empty() && !o.dh_table.empty()) return Status::Error("--urdf and --dh: give one arm, not both");
+  if (!o.dh_table.empty()) {
+    auto table = ReadDhTable(o.dh_table);
+    if (!table.ok()) return Status::Error("--dh: " + table.message());
+    JointArm arm;
+    arm.model.base = BaseType::kSpatial;
+    arm.model.arm = table->arm;
+    arm.urdf_xml = table->urdf_xml;
+    arm.base_link = table->base_link;
+    arm.tip_link = table->tip_link;
+    return std::optional<JointArm>(std::move(arm));
+  }
+  if (o.base_link.empty() || o.tip_link.empty())
+    return Status::Error("--urdf: give --base_link and --tip_link (the arm's first and last links)");
+  StatusOr<std::string> xml = ReadInputFile(o.urdf, InputKind::kDataset);
+  if (!xml.ok()) return Status::Error("--urdf: " + o.urdf + ": " + xml.message());
+  auto chain = ParseUrdfChain(*xml, o.base_link, o.tip_link);
+  if (!chain.ok()) return Status::Error("--urdf: " + o.urdf + ": " + chain.message());
+  JointArm arm;
+  arm.model.base = BaseType::kSpatial;
+  arm.urdf_xml = *xml;
+  arm.base_link = o.base_link;
+  arm.tip_link = o.tip_link;
+  arm.model.arm = DhArm(std::make_shared<const UrdfChain>(std::move(chain).value()));
+  return std::optional<JointArm>(std::move(arm));
+}
+
 // The base_from_hand an observation gives for `setup` (see the header).
 Rigid3d ObservedBaseFromHand(const Rigid3d& written, PoseDirection direction, HandEyeSetup setup) {
   const Rigid3d base_from_hand = ToBaseFromHand(written, direction);
@@ -312,7 +358,7 @@ Rigid3d ObservedBaseFromHand(const Rigid3d& written, PoseDirection direction, Ha
 StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const FolderImportOptions& options,
                                           const TargetDescription& target, HandEyeSetup setup,
                                           PoseDirection direction, std::optional<Rigid3d> hand_from_camera_guess,
-                                          FolderImportResult result) {
+                                          FolderImportResult result, const JointArm* arm = nullptr) {
   result.target = target;
   result.setup = setup;
   result.poses_are = direction;
@@ -483,12 +529,27 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
     d.robot.frames = *options.frames;
   }
   if (hand_from_camera_guess) d.robot.model.hand_from_camera = *hand_from_camera_guess;
+  if (arm != nullptr) {
+    // The arm whose joints the observations give (a URDF goes beside the
+    // dataset as robot.urdf: WriteDataset writes its text there).
+    d.robot.model.arm = arm->model.arm;
+    if (!arm->urdf_xml.empty()) {
+      d.robot.urdf = "robot.urdf";
+      d.robot.urdf_xml = arm->urdf_xml;
+      d.robot.base_link = arm->base_link;
+      d.robot.tip_link = arm->tip_link;
+    }
+  }
   d.stations.resize(1);
   const fs::path out_dir = fs::absolute(options.dataset_dir.empty() ? "." : options.dataset_dir);
   for (size_t i = 0; i < used.size(); ++i) {
     Observation o;
     o.station = 0;
-    o.base_from_hand = ObservedBaseFromHand(used[i].written_pose, direction, setup);
+    if (used[i].joints) {
+      o.joints = *used[i].joints;
+    } else {
+      o.base_from_hand = ObservedBaseFromHand(used[i].written_pose, direction, setup);
+    }
     o.image = DatasetImagePath(used[i].image, out_dir.string(), options.absolute_image_paths);
     o.points = detections[i].points;
     o.segments = detections[i].segments;
@@ -645,6 +706,64 @@ Status FolderImportOptions::Validate() const {
   return ValidateTarget(target);
 }
 
+// Modified (Craig) rows, T_i = RotX(alpha_{i-1}) TransX(a_{i-1}) RotZ(theta_i)
+// TransZ(d_i), are one URDF joint each: origin RotX(alpha) TransX(a)
+// RotZ(theta_offset) TransZ(d), axis z (TransZ commutes with the joint's
+// rotation about z).
+StatusOr<DhTableArm> ReadDhTable(const std::string& path) {
+  struct Table {
+    bool modified = false;
+    std::vector<DhJoint> joints;
+  };
+  auto table = yaml::Guarded<Table>(path, [&]() {
+    const yaml::Node root = yaml::LoadFile(path, yaml::NonFinite::kNotAllowed, InputKind::kDataset);
+    root.RequireMap();
+    Table t;
+    if (const yaml::Node c = root.Optional("convention")) {
+      const std::string name = c.String();
+      if (name != "standard" && name != "modified")
+        yaml::Fail(c.path(), "expected standard (the paper's eq. 7) or modified (Craig's), got '" +
+                                 yaml::Printable(name) + "'");
+      t.modified = name == "modified";
+    }
+    const yaml::Node rows = root.Required("arm_dh");
+    rows.RequireSequence();
+    if (rows.Size() == 0) yaml::Fail(rows.path(), "the list is empty");
+    for (size_t i = 0; i < rows.Size(); ++i) t.joints.push_back(ParseDhJoint(rows[i], true));
+    return t;
+  });
+  if (!table.ok()) return table.status();
+  DhTableArm arm;
+  if (!table->modified) {
+    arm.arm = DhArm(table->joints);
+    return arm;
+  }
+  std::ostringstream x;
+  x.precision(17);
+  x << "<?xml version=\"1.0\"?>\n<robot name=\"modified_dh_arm\">\n  <link name=\"base\"/>\n";
+  for (size_t i = 0; i < table->joints.size(); ++i) {
+    const DhJoint& j = table->joints[i];
+    const Rigid3d origin = Rigid3d(Eigen::Matrix3d(Eigen::AngleAxisd(j.alpha, Eigen::Vector3d::UnitX())),
+                                   Eigen::Vector3d(j.a, 0.0, 0.0)) *
+                           Rigid3d(Eigen::Matrix3d(Eigen::AngleAxisd(j.theta_offset, Eigen::Vector3d::UnitZ())),
+                                   Eigen::Vector3d(0.0, 0.0, j.d));
+    x << "  <link name=\"link" << i + 1 << "\"/>\n  <joint name=\"joint" << i + 1 << "\" type=\""
+      << (j.HasLimits() ? "revolute" : "continuous") << "\"><parent link=\"" << (i == 0 ? std::string("base") : "link" + std::to_string(i))
+      << "\"/><child link=\"link" << i + 1 << "\"/><origin " << UrdfOriginAttributes(origin)
+      << "/><axis xyz=\"0 0 1\"/>";
+    if (j.HasLimits()) x << "<limit lower=\"" << j.min_angle << "\" upper=\"" << j.max_angle << "\" effort=\"0\" velocity=\"0\"/>";
+    x << "</joint>\n";
+  }
+  x << "</robot>\n";
+  arm.urdf_xml = x.str();
+  arm.base_link = "base";
+  arm.tip_link = "link" + std::to_string(table->joints.size());
+  auto chain = ParseUrdfChain(arm.urdf_xml, arm.base_link, arm.tip_link);
+  if (!chain.ok()) return Status::Error(path + ": " + chain.message());
+  arm.arm = DhArm(std::make_shared<const UrdfChain>(std::move(chain).value()));
+  return arm;
+}
+
 StatusOr<FolderImportResult> ImportFolder(const FolderImportOptions& options) {
   if (options.images.empty()) return Status::Error("--images: missing (the folder of images)");
   if (options.poses.empty()) return Status::Error("--poses: missing (a poses file, or a folder of one per image)");
@@ -663,8 +782,34 @@ StatusOr<FolderImportResult> ImportFolder(const FolderImportOptions& options) {
   PoseFileFacts facts;
   std::vector<PosedImage> pairs;
   std::error_code ec;
+  const auto arm = LoadJointArm(options);
+  if (!arm.ok()) return arm.status();
+  const JointArm* joint_arm = arm->has_value() ? &**arm : nullptr;
+  if (joint_arm != nullptr && options.setup && *options.setup == HandEyeSetup::kEyeToHand)
+    return Status::Error("--setup=eye_to_hand with joint angles is not supported: give the hand's poses");
+  if (joint_arm != nullptr && !fs::is_directory(options.poses, ec)) {
+    if (!fs::exists(options.poses, ec)) return Status::Error(options.poses + ": joints file not found");
+    auto rows = ReadJointList(options.poses, joint_arm->model.arm.num_joints(), options.convention.degrees);
+    if (!rows.ok()) return rows.status();
+    if (rows->size() != images->size()) {
+      return Status::Error(options.poses + ": " + std::to_string(rows->size()) + " rows of joint angles for " +
+                           std::to_string(images->size()) + " images in " + options.images +
+                           ": give one row per image, in the images' sorted order");
+    }
+    for (size_t i = 0; i < images->size(); ++i) {
+      pairs.push_back(PosedImage{(*images)[i].string(), (*rows)[i].where, BaseFromHand(joint_arm->model, (*rows)[i].q),
+                                 (*rows)[i].q});
+    }
+    result.pose_layout = "joint angles, one row per image (" + std::to_string(joint_arm->model.arm.num_joints()) +
+                         " joints)";
+    result.poses_from_list = true;
+    HandEyeSetup setup = options.setup.value_or(HandEyeSetup::kEyeInHand);
+    if (!options.setup) return Status::Error("--setup: missing: eye_in_hand (the camera on the hand, the target fixed)");
+    return BuildDataset(std::move(pairs), options, options.target, setup, PoseDirection::kBaseFromHand, std::nullopt,
+                        std::move(result), joint_arm);
+  }
   if (fs::is_directory(options.poses, ec)) {
-    auto paired = PairWithPoseFiles(*images, options.poses, options.images, nested, options.convention,
+    auto paired = PairWithPoseFiles(*images, options.poses, options.images, nested, options.convention, joint_arm,
                                     &result.warnings);
     if (!paired.ok()) return paired.status();
     pairs = std::move(paired).value();
@@ -685,7 +830,7 @@ StatusOr<FolderImportResult> ImportFolder(const FolderImportOptions& options) {
       return Status::Error(s.str());
     }
     for (size_t i = 0; i < images->size(); ++i) {
-      pairs.push_back(PosedImage{(*images)[i].string(), list->poses[i].where, list->poses[i].pose});
+      pairs.push_back(PosedImage{(*images)[i].string(), list->poses[i].where, list->poses[i].pose, std::nullopt});
     }
     result.poses_from_list = true;
   }
@@ -695,7 +840,7 @@ StatusOr<FolderImportResult> ImportFolder(const FolderImportOptions& options) {
   FolderImportOptions with_frames = options;
   if (!with_frames.frames && facts.frames) with_frames.frames = facts.frames;
   return BuildDataset(std::move(pairs), with_frames, options.target, setup, direction, std::nullopt,
-                      std::move(result));
+                      std::move(result), joint_arm);
 }
 
 StatusOr<FolderImportResult> ImportIndustrialCalibration(const std::string& cal_data,
@@ -764,7 +909,7 @@ StatusOr<FolderImportResult> ImportIndustrialCalibration(const std::string& cal_
     auto written = ReadPoseFile(pose_path.string(), named, &warning);
     if (!written.ok()) return written.status();
     if (!warning.empty()) ++repaired;
-    pairs.push_back(PosedImage{(dir / image).string(), pose_path.string(), written->pose});
+    pairs.push_back(PosedImage{(dir / image).string(), pose_path.string(), written->pose, std::nullopt});
   }
   if (repaired > 0) result.warnings.push_back(std::to_string(repaired) + " pose files re-orthonormalised");
   result.pose_layout = "cal_data.yaml pairs, poses as x, y, z, qx, qy, qz, qw (the tool mount in the base frame)";

@@ -39,10 +39,13 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "estimation/dataset/camera_formats.h"
 #include "estimation/dataset/dataset.h"
 #include "estimation/dataset/pose_formats.h"
 #include "estimation/detection/targets.h"
+#include "kinematics/dh_arm.h"
 #include "geometry/status.h"
 
 namespace activecal {
@@ -85,6 +88,17 @@ struct FolderImportOptions {
   bool check_target = true;
   // Told (images done, images in all) as each image is detected.
   std::function<void(int, int)> progress;
+  // The poses are joint angles of this arm (radians, degrees when
+  // convention.degrees; the rows as estimation/dataset/pose_formats.h
+  // ReadJointList and ReadJointFile read them, convention.key naming a
+  // per-image file's key): a URDF with its base and tip links, or a DH
+  // table, a YAML file {convention: standard | modified, arm_dh: [{a, alpha,
+  // d, theta_offset[, limits]}, ...]} (standard: the dataset's robot.arm_dh,
+  // the paper's eq. 7; modified: Craig's a_{i-1}, alpha_{i-1}, d_i, theta_i,
+  // turned into an equivalent URDF chain). The dataset then holds the
+  // joints, and the arm (the URDF copied beside it as robot.urdf).
+  std::string urdf, base_link, tip_link;
+  std::string dh_table;
 
   Status Validate() const;
 };
@@ -93,7 +107,8 @@ struct FolderImportOptions {
 struct PosedImage {
   std::string image;       // path
   std::string pose_where;  // "poses.txt:3", "poses/3.yaml"
-  Rigid3d written_pose;    // as read, metres, before the direction
+  Rigid3d written_pose;    // as read, metres, before the direction (joints: the arm's base_from_hand)
+  std::optional<Eigen::VectorXd> joints;  // the joint angles, when the poses are joints (rad)
 };
 
 struct FolderImportResult {
@@ -134,6 +149,15 @@ StatusOr<FolderImportResult> ImportIndustrialCalibration(const std::string& cal_
 // matrices (their readings are the convention check's own). A file that no
 // longer reads another way is skipped.
 std::vector<PoseReread> RereadPoses(const FolderImportOptions& options, const FolderImportResult& result);
+
+// A DH table file as FolderImportOptions::dh_table reads it: the arm; for
+// modified (Craig) DH the URDF generated for it, with its base and tip
+// links (empty for standard DH, which the dataset holds as robot.arm_dh).
+struct DhTableArm {
+  DhArm arm;
+  std::string urdf_xml, base_link, tip_link;
+};
+StatusOr<DhTableArm> ReadDhTable(const std::string& path);
 
 // Natural order: digit runs compare as numbers ("img2" < "img10").
 bool NaturalLess(const std::string& a, const std::string& b);

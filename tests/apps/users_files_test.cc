@@ -354,8 +354,55 @@ TEST_F(UsersFiles, TargetDescriptionMistakesAreNamedWithTheirFlags) {
     EXPECT_EQ(r.exit_code, 4) << r.err;
     EXPECT_NE(r.err.find("pass " + m.fix), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out.Sub("dataset")));
-    if (std::string(m.name) == "another dictionary") EXPECT_NE(r.err.find("DICT_5X5_100"), std::string::npos) << r.err;
+    if (std::string(m.name) == "another dictionary") {
+      EXPECT_NE(r.err.find("DICT_5X5_100"), std::string::npos) << r.err;
+    }
   }
+}
+
+// Joint angles with a URDF, end to end: an arm of three prismatic joints
+// (x, y, z) and three revolute ones (z, y, x) reaches each view's hand pose
+// exactly with q = (x, y, z, yaw, pitch, roll); the joints file is one row
+// per image with a header, the URDF goes beside the dataset, and the
+// calibration reaches the truth.
+TEST_F(UsersFiles, JointAnglesWithAUrdfCalibrateToTheTruth) {
+  std::string urdf = "<?xml version=\"1.0\"?>\n<robot name=\"cartesian\">\n  <link name=\"base\"/>\n";
+  const char* names[6] = {"px", "py", "pz", "rz", "ry", "rx"};
+  const char* axes[6] = {"1 0 0", "0 1 0", "0 0 1", "0 0 1", "0 1 0", "1 0 0"};
+  for (int i = 0; i < 6; ++i) {
+    const std::string parent = i == 0 ? "base" : "l" + std::to_string(i), child = i == 5 ? "tool" : "l" + std::to_string(i + 1);
+    urdf += "  <link name=\"" + child + "\"/>\n  <joint name=\"" + names[i] + "\" type=\"" +
+            (i < 3 ? "prismatic" : "continuous") + "\"><parent link=\"" + parent + "\"/><child link=\"" + child +
+            "\"/><axis xyz=\"" + axes[i] + "\"/>" +
+            (i < 3 ? "<limit lower=\"-5\" upper=\"5\" effort=\"0\" velocity=\"0\"/>" : "") + "</joint>\n";
+  }
+  urdf += "</robot>\n";
+  const std::string urdf_path = tmp_->Sub("cartesian.urdf");
+  WriteText(urdf_path, urdf);
+  std::string rows = "# px py pz rz ry rx\n";
+  for (size_t k = 0; k < images_.size(); ++k) {
+    const Rigid3d& p = Pose(k);
+    const Eigen::Vector3d rpy = RotationToAngles(p.RotationMatrix(), RpyOrder::kRollPitchYaw);
+    rows += G(p.translation.x()) + " " + G(p.translation.y()) + " " + G(p.translation.z()) + " " + G(rpy.z()) + " " +
+            G(rpy.y()) + " " + G(rpy.x()) + "\n";
+  }
+  const std::string joints = tmp_->Sub("joints.txt");
+  WriteText(joints, rows);
+  TempDir out("activecal_users_out");
+  const Result imported = Import(tmp_->Sub("images"), joints, out.Sub("dataset"),
+                                 "--urdf=" + Quote(urdf_path) + " --base_link=base --tip_link=tool");
+  ASSERT_EQ(imported.exit_code, 0) << imported.err;
+  EXPECT_NE(imported.out.find("joint angles, one row per image (6 joints)"), std::string::npos) << imported.out;
+  EXPECT_TRUE(fs::exists(out.Sub("dataset/robot.urdf")));
+  const Result check = RunProgram("activecal_check", "--dataset=" + Quote(out.Sub("dataset")));
+  EXPECT_EQ(check.exit_code, 0) << check.err;
+  CalibratesToTheTruth(out.Sub("dataset"), "joint angles with a URDF");
+  // Too few numbers in a row: refused naming the line and the count.
+  WriteText(joints, "0.1 0.2 0.3\n");
+  const Result short_row = Import(tmp_->Sub("images"), joints, out.Sub("short"),
+                                  "--urdf=" + Quote(urdf_path) + " --base_link=base --tip_link=tool");
+  EXPECT_EQ(short_row.exit_code, 1);
+  EXPECT_NE(short_row.err.find("joints.txt:1: expected 6 joint angles"), std::string::npos) << short_row.err;
 }
 
 }  // namespace
