@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include "estimation/simulation/render_dataset.h"
 #include "tests/estimation/refine/chessboard_scene.h"
@@ -39,6 +40,18 @@ inline testing::ChessboardScene RenderChessboardSet(const std::string& dir, std:
     for (const Observation& o : sim.dataset.observations) images->push_back(o.image);
   }
   return scene;
+}
+
+// A result file's refined.hand_from_camera.
+inline Rigid3d ResultHandFromCamera(const std::string& result) {
+  const YAML::Node he = YAML::LoadFile(result)["refined"]["hand_from_camera"];
+  Eigen::Matrix3d r;
+  Eigen::Vector3d t;
+  for (int i = 0; i < 3; ++i) {
+    t(i) = he["translation"][i].as<double>();
+    for (int j = 0; j < 3; ++j) r(i, j) = he["rotation"][i][j].as<double>();
+  }
+  return Rigid3d(r, t);
 }
 
 }  // namespace activecal::apptest

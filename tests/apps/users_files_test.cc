@@ -96,16 +96,10 @@ class UsersFiles : public ::testing::Test {
     const std::string result = dataset + "/result.yaml";
     const Result cal = RunProgram("activecal_calibrate", "--dataset=" + Quote(dataset) + " --out=" + Quote(result));
     ASSERT_EQ(cal.exit_code, 0) << cal.err;
-    const YAML::Node he = YAML::LoadFile(result)["refined"]["hand_from_camera"];
-    Eigen::Matrix3d r;
-    Eigen::Vector3d t;
-    for (int i = 0; i < 3; ++i) {
-      t(i) = he["translation"][i].as<double>();
-      for (int j = 0; j < 3; ++j) r(i, j) = he["rotation"][i][j].as<double>();
-    }
+    const Rigid3d he = ResultHandFromCamera(result);
     const Rigid3d& truth = scene_->truth.hand_from_camera;
-    const double dt = (t - truth.translation).norm();
-    const double dr = RotationAngleBetween(Eigen::Quaterniond(r), truth.rotation) * 180.0 / M_PI;
+    const double dt = (he.translation - truth.translation).norm();
+    const double dr = RotationAngleBetween(he.rotation, truth.rotation) * 180.0 / M_PI;
     std::printf("%s -> calibrate: hand-eye %.3f mm, %.4f deg from the truth\n", what.c_str(), 1e3 * dt, dr);
     EXPECT_LT(dt, kHandEyeTolM) << what;
     EXPECT_LT(dr, kHandEyeTolDeg) << what;
