@@ -1,27 +1,17 @@
 # Every apps/activecal_<name>.cc is one program; apps/common/ is the shared
 # command-line plumbing (flag parsing, flags to options, exit codes,
-# interrupts, the output transaction, child processes, progress, plots, the
-# report) linked into each.
+# interrupts, the output transaction, progress) linked into each; the report
+# and the plots are estimation/report's.
 add_library(activecal_app_common STATIC
   common/app.cc
-  common/child_process.cc
   common/convention_advice.cc
   common/interrupt.cc
-  common/options_flags.cc
   common/output_transaction.cc
-  common/plot.cc
   common/progress.cc
-  common/report.cc
-  common/report_figures.cc
-  common/report_html.cc
-  common/report_model.cc
-  common/report_overlay.cc
-  common/report_scene.cc
   common/run_info.cc
   common/user_stderr.cc)
 target_include_directories(activecal_app_common PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(activecal_app_common PUBLIC activecal::experiments activecal::detection gflags glog::glog
-  PRIVATE opencv_imgproc)
+target_link_libraries(activecal_app_common PUBLIC activecal::activecal gflags glog::glog)
 # The source revision of the build (apps/common/git_revision.cmake, run at
 # every build), for --version and run.yaml.
 add_custom_target(activecal_git_revision
@@ -40,4 +30,5 @@ foreach(app activecal_calibrate activecal_check activecal_experiment activecal_i
   add_executable(${app} ${app}.cc)
   target_link_libraries(${app} PRIVATE activecal_app_common)
   set_target_properties(${app} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  install(TARGETS ${app} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 endforeach()

@@ -13,35 +13,31 @@
 // goes to stderr and the exit status is 1.
 #include <algorithm>
 #include <cmath>
-#include <atomic>
 #include <filesystem>
 #include <functional>
-#include <future>
 #include <iostream>
 #include <optional>
 #include <sstream>
 #include <string>
-#include <system_error>
 
 #include <gflags/gflags.h>
 
+#include "activecal/calibrate_job.h"
+#include "activecal/calibrate_settings.h"
 #include "apps/common/app.h"
 #include "apps/common/convention_advice.h"
 #include "apps/common/exit_codes.h"
 #include "apps/common/interrupt.h"
-#include "apps/common/options_flags.h"
 #include "apps/common/output_transaction.h"
-#include "apps/common/plot.h"
-#include "apps/common/report.h"
 #include "estimation/dataset/dataset_io.h"
-#include "estimation/dataset/pose_formats.h"
-#include "estimation/dataset/strict_number.h"
 #include "estimation/detection/image_detection.h"
 #include "estimation/refine/calibration.h"
 #include "estimation/refine/convention_check.h"
 #include "estimation/refine/exports.h"
 #include "estimation/refine/result.h"
 #include "estimation/refine/uncertainty.h"
+#include "estimation/report/plot.h"
+#include "estimation/report/report.h"
 
 DEFINE_string(dataset, "", "dataset folder (dataset.yaml or dataset.json)");
 DEFINE_string(out, "", "result file, .json or .yaml");
@@ -68,7 +64,7 @@ DEFINE_double(floor_height_m, 0.0, "base: spatial: the floor's height in the wor
 DEFINE_int32(max_iterations, 200, "solver iteration limit");
 DEFINE_string(report, "", "also write a report into this folder: report.html (open it in any browser), "
                           "report.md, 3-D views, residual plots, image overlays, cameras.ply "
-                          "(apps/common/report.h)");
+                          "(estimation/report/report.h)");
 DEFINE_bool(fix_unobservable, false,
             "fix parameters the data cannot determine instead of refusing to solve");
 DEFINE_bool(allow_poor_fit, false,
@@ -112,55 +108,16 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-// What the flags ask for.
+// What the flags ask for: the result's format and the job
+// (activecal/calibrate_job.h), through the public API's options, which hold
+// the same values (activecal/calibrate_settings.h).
 struct Settings {
-  RefineOptions refine;
   ResultFormat format = ResultFormat::kYaml;
-  bool sigma_given = false;  // --sigma_px on the command line
-  PoorFitOptions poor_fit;
-  RobotNoiseOptions robot;
-  CameraLinkExport camera_link;
+  CalibrateJobOptions job;
 };
 
-// --camera_link_from_optical: rep103, or 7 numbers x y z qx qy qz qw.
-StatusOr<Rigid3d> LinkFromOptical(const std::string& text) {
-  if (text == "rep103") return CameraLinkExport::Rep103LinkFromOptical();
-  std::vector<double> v;
-  std::string token;
-  std::istringstream in(text);
-  while (in >> token) {
-    for (std::string part; !token.empty();) {
-      const size_t comma = token.find(',');
-      part = token.substr(0, comma);
-      token = comma == std::string::npos ? "" : token.substr(comma + 1);
-      if (part.empty()) continue;
-      double x = 0.0;
-      if (ParseDecimalNumber(part, &x) != NumberSyntax::kOk) return Status::Error("'" + part + "' is not a number");
-      v.push_back(x);
-    }
-  }
-  PoseConvention c;
-  c.format = PoseFormat::kXyzQuatXyzw;
-  std::string warning;
-  auto pose = PoseFromNumbers(v, c, &warning);
-  if (!pose.ok()) return Status::Error("expected rep103 or x y z qx qy qz qw: " + pose.message());
-  return *pose;
-}
-
-// Whether the user named distortion or one of its coefficients in --free.
-bool NamesDistortion(const std::string& list) {
-  for (const char* name : {"distortion", "k1", "k2", "p1", "p2", "k3"}) {
-    std::string padded = "," + list + ",";
-    padded.erase(std::remove(padded.begin(), padded.end(), ' '), padded.end());
-    if (padded.find("," + std::string(name) + ",") != std::string::npos ||
-        padded.find(",distortion." + std::string(name) + ",") != std::string::npos)
-      return true;
-  }
-  return false;
-}
-
 // Errors name the flag.
-StatusOr<Settings> ParseOptions() {
+StatusOr<Settings> ParseOptions(const std::string& detections_path) {
   if (FLAGS_dataset.empty()) return Status::Error("--dataset: missing (a dataset folder is required)");
   if (FLAGS_out.empty()) return Status::Error("--out: missing (a result file is required)");
   Settings settings;
@@ -169,104 +126,54 @@ StatusOr<Settings> ParseOptions() {
   } else if (!EndsWith(FLAGS_out, ".yaml") && !EndsWith(FLAGS_out, ".yml")) {
     return Status::Error("--out: '" + FLAGS_out + "' must end in .json or .yaml");
   }
-  // Distortion k1, k2 free by default (ProgramDefaultOptions); the
-  // observability check holds by name the coefficients the data cannot
-  // determine, without refusing since the user did not ask for them, unless
-  // --free names distortion.
-  settings.refine = ProgramDefaultOptions();
-  settings.refine.observability.fix_undetermined_distortion = !NamesDistortion(FLAGS_free);
-  settings.sigma_given = !gflags::GetCommandLineFlagInfoOrDie("sigma_px").is_default;
-  settings.robot.model = FLAGS_robot_noise;
-  settings.robot.jackknife = FLAGS_jackknife;
-  settings.robot.reweight = FLAGS_robot_weights;
-  // A robot sigma given on the command line, in SI units (scale: per flag unit).
-  const auto given_sigma = [](const char* flag, double value, double scale,
-                              std::optional<double>* out) -> Status {
-    if (gflags::GetCommandLineFlagInfoOrDie(flag).is_default) return Status::Ok();
+  const auto given = [](const char* flag) { return !gflags::GetCommandLineFlagInfoOrDie(flag).is_default; };
+  api::CalibrateOptions o;
+  // Given: the sigmas hold at it (0 is not "measured" on the command line).
+  if (given("sigma_px")) {
+    if (!(FLAGS_sigma_px > 0.0)) return Status::Error("sigma_px must be a positive number");
+    o.sigma_px = FLAGS_sigma_px;
+  }
+  o.free = FLAGS_free;
+  o.fix = FLAGS_fix;
+  o.loss = FLAGS_loss;
+  o.loss_scale_px = FLAGS_loss_scale_px;
+  o.robot_noise = FLAGS_robot_noise;
+  // A robot sigma given on the command line must be a number >= 0 (the
+  // API reads a negative one as "estimate").
+  const auto robot_sigma = [&given](const char* flag, double value, double* field) -> Status {
+    if (!given(flag)) return Status::Ok();
     if (!(value >= 0.0) || !std::isfinite(value))
       return Status::Error(std::string("--") + flag + ": must be a finite number >= 0, got " + std::to_string(value));
-    *out = scale * value;
+    *field = value;
     return Status::Ok();
   };
-  if (Status s = given_sigma("robot_sigma_mm", FLAGS_robot_sigma_mm, 1e-3, &settings.robot.given_sigma_translation_m);
-      !s.ok())
-    return s;
-  if (Status s = given_sigma("robot_sigma_deg", FLAGS_robot_sigma_deg, M_PI / 180.0,
-                             &settings.robot.given_sigma_rotation_rad);
-      !s.ok())
-    return s;
-  const bool robot_mm_given = settings.robot.given_sigma_translation_m.has_value();
-  const bool robot_deg_given = settings.robot.given_sigma_rotation_rad.has_value();
-  if ((robot_mm_given || robot_deg_given) && !FLAGS_robot_noise)
-    return Status::Error("--robot_sigma_mm / --robot_sigma_deg: given with --robot_noise=false");
-  if (FLAGS_robot_weights && !FLAGS_robot_noise)
-    return Status::Error("--robot_weights: given with --robot_noise=false");
-  settings.poor_fit.max_rms_px = FLAGS_max_rms_px;
-  settings.poor_fit.max_outlier_fraction = FLAGS_max_outlier_fraction;
-  if (Status s = settings.poor_fit.Validate(); !s.ok()) return s;
-  app::RefineFlags flags;
-  flags.free = FLAGS_free;
-  flags.fix = FLAGS_fix;
-  flags.loss = FLAGS_loss;
-  flags.loss_scale_px = FLAGS_loss_scale_px;
-  flags.sigma_px = FLAGS_sigma_px;
-  flags.priors = {FLAGS_odometry_sigma_xy_m, FLAGS_odometry_sigma_theta_rad, FLAGS_floor_sigma_m,
-                  FLAGS_floor_sigma_rad, FLAGS_floor_height_m};
-  flags.threads = FLAGS_threads;
-  flags.max_iterations = FLAGS_max_iterations;
-  flags.fix_unobservable = FLAGS_fix_unobservable;
-  if (Status s = app::ApplyRefineFlags(flags, &settings.refine); !s.ok()) return s;
-  settings.refine.driver.should_stop = app::StopRequested();
-  if (!FLAGS_camera_link.empty()) {
-    if (!ValidFrameName(FLAGS_camera_link))
-      return Status::Error("--camera_link: '" + FLAGS_camera_link + "' is not a ROS frame name");
-    auto link = LinkFromOptical(FLAGS_camera_link_from_optical);
-    if (!link.ok()) return Status::Error("--camera_link_from_optical: " + link.message());
-    settings.camera_link.name = FLAGS_camera_link;
-    settings.camera_link.link_from_optical = *link;
-  }
+  if (Status s = robot_sigma("robot_sigma_mm", FLAGS_robot_sigma_mm, &o.robot_sigma_mm); !s.ok()) return s;
+  if (Status s = robot_sigma("robot_sigma_deg", FLAGS_robot_sigma_deg, &o.robot_sigma_deg); !s.ok()) return s;
+  o.robot_weights = FLAGS_robot_weights;
+  o.jackknife = FLAGS_jackknife;
+  o.search = FLAGS_search;
+  o.distortion_trial = FLAGS_distortion_trial;
+  o.check_conventions = FLAGS_check_conventions;
+  o.fix_unobservable = FLAGS_fix_unobservable;
+  o.allow_poor_fit = FLAGS_allow_poor_fit;
+  o.max_rms_px = FLAGS_max_rms_px;
+  o.max_outlier_fraction = FLAGS_max_outlier_fraction;
+  o.max_iterations = FLAGS_max_iterations;
+  o.threads = FLAGS_threads;
+  o.odometry_sigma_xy_m = FLAGS_odometry_sigma_xy_m;
+  o.odometry_sigma_theta_rad = FLAGS_odometry_sigma_theta_rad;
+  o.floor_sigma_m = FLAGS_floor_sigma_m;
+  o.floor_sigma_rad = FLAGS_floor_sigma_rad;
+  o.floor_height_m = FLAGS_floor_height_m;
+  o.camera_link = FLAGS_camera_link;
+  o.camera_link_from_optical = FLAGS_camera_link_from_optical;
+  o.should_stop = app::StopRequested();
+  auto job = JobOptionsFrom(o, "--");
+  if (!job.ok()) return job.status();
+  settings.job = std::move(*job);
+  settings.job.detections_cache_path = detections_path;
+  settings.job.label = FLAGS_dataset;
   return settings;
-}
-
-// An image dataset: detects the target first (estimation/detection/
-// image_detection.h), reading the detection cache at `detections_path`
-// (its new contents are written with the other outputs), and prints a
-// warning per image left out. None for a dataset that gives its features.
-StatusOr<std::optional<ImageDetectionSummary>> DetectImages(Dataset* dataset,
-                                                            const std::string& detections_path) {
-  if (!NeedsDetection(*dataset)) return std::optional<ImageDetectionSummary>();
-  ImageDetectionOptions detect;
-  detect.cache_path = detections_path;
-  detect.write_cache = false;
-  detect.should_stop = app::StopRequested();
-  detect.threads = app::ThreadsFromFlag(FLAGS_threads);
-  auto found = DetectDatasetImages(dataset, FLAGS_dataset, detect);
-  if (!found.ok()) return Status::Error(FLAGS_dataset + ": " + found.message());
-  for (const std::string& w : found->warnings) std::cerr << "warning: " << w << "\n";
-  return std::optional<ImageDetectionSummary>(std::move(*found));
-}
-
-// The paper's closed form, then the joint refinement seeded from it and
-// from the dataset's own seeds (estimation/refine/calibration.h), stopped
-// by a signal or once `refused` (the convention check's) is true. Never
-// passes on a non-finite estimate as if it were one.
-StatusOr<CalibrationRun> Calibrate(const Dataset& dataset, const RefineOptions& options,
-                                   const std::function<bool()>& refused) {
-  CalibrationOptions calibration;
-  calibration.refine = options;
-  calibration.search.enabled = FLAGS_search;
-  // The lens model by the data (calibration.h), unless the user chose it.
-  if (FLAGS_distortion_trial && !NamesDistortion(FLAGS_free) && !NamesDistortion(FLAGS_fix))
-    calibration.distortion_trial = {false, false, true, true, true};
-  calibration.closed_form.per_view.ransac.should_stop = [stop = app::StopRequested(), refused] {
-    return refused() || stop();
-  };
-  auto run = CalibrateDataset(dataset, calibration);
-  if (!run.ok()) return Status::Error(FLAGS_dataset + ": " + run.message());
-  if (Status s = CheckEstimate(dataset, run->refine.summary.estimate); !s.ok()) {
-    return Status::Error(FLAGS_dataset + ": the refinement gave no usable estimate: " + s.message());
-  }
-  return run;
 }
 
 // DIR/ground_truth.*, when there is one: read once, for the result's
@@ -309,41 +216,16 @@ std::string RunSummary(const Dataset& dataset, const std::optional<ImageDetectio
   return out.str();
 }
 
-// --report=DIR (apps/common/report.h), written into its staged folder;
+// --report=DIR (estimation/report/report.h), written into its staged folder;
 // prints its warnings and returns the line stdout gives it.
-StatusOr<std::string> WriteReport(const Dataset& dataset, const CalibrationRun& run,
-                                  const CalibrationResult& result, const RefineOptions& options,
-                                  const std::optional<GroundTruth>& truth,
-                                  const std::optional<ImageDetectionSummary>& detections,
-                                  const std::string& extra_markdown, const UncertaintySummary* uncertainty,
+StatusOr<std::string> WriteReport(const CalibrateJob& job, const GroundTruth* truth,
                                   app::OutputTransaction* outputs) {
-  app::ReportInput in;
-  in.uncertainty = uncertainty;
-  in.dataset = &dataset;
-  in.dataset_dir = FLAGS_dataset;
-  in.closed_method = result.closed_method;
-  in.closed = result.closed;
-  in.closed_rms_px = result.closed_rms_px;
-  in.refined = &run.refine;
-  in.options = &options;
-  in.truth = truth ? &*truth : nullptr;
-  in.images_total = detections ? detections->images_total : 0;
-  in.images_left_out = detections ? detections->images_left_out : 0;
-  if (detections) in.left_out = detections->warnings;
-  // The images an importer left out (dataset.yaml left_out) count too.
-  if (!dataset.left_out.empty()) {
-    if (!detections)
-      for (const Observation& o : dataset.observations) in.images_total += !o.image.empty();
-    in.images_total += static_cast<int>(dataset.left_out.size());
-    in.images_left_out += static_cast<int>(dataset.left_out.size());
-    for (const LeftOutImage& l : dataset.left_out)
-      in.left_out.push_back(l.image + ": " + l.reason + " (left out at import)");
-  }
-  in.gnuplot = app::FindGnuplot();
-  in.extra_markdown = extra_markdown;
+  report::ReportInput in = JobReportInput(job, FLAGS_dataset, truth);
+  in.gnuplot = report::FindGnuplot();
+  in.should_stop = app::StopRequested();
   const auto staged = outputs->StageFolder(FLAGS_report);
   if (!staged.ok()) return Status::Error("--report: " + staged.message());
-  auto written = app::WriteCalibrationReport(in, *staged);
+  auto written = report::WriteCalibrationReport(in, *staged);
   if (!written.ok()) return Status::Error("--report: " + outputs->Describe(written.message()));
   for (const std::string& w : written->warnings) std::cerr << "warning: " << outputs->Describe(w) << "\n";
   std::ostringstream line;
@@ -363,32 +245,15 @@ std::string ExportsUrdfPath() { return Stem() + "_exports.urdf"; }
 std::string CameraInfoPath() { return Stem() + "_caminfo.yaml"; }
 std::string EasyHandeyePath() { return Stem() + "_handeye.yaml"; }
 
-// The convention check (estimation/refine/convention_check.h), computed
-// beside the calibration: they only read the dataset, and the check is a
-// tenth of a 28-view run. A named mistake sets *refused, which stops the
-// calibration at its next poll.
-std::future<StatusOr<ConventionCheckSummary>> StartConventionCheck(const Dataset& dataset,
-                                                                   std::atomic<bool>* refused) {
-  const auto check = [&dataset, refused] {
-    auto c = CheckConventions(dataset);
-    if (c.ok() && c->mistake_found()) *refused = true;
-    return c;
-  };
-  try {
-    return std::async(std::launch::async, check);
-  } catch (const std::system_error&) {
-    // No thread to be had: the check runs here, before the calibration.
-    return std::async(std::launch::deferred, check);
-  }
-}
-
 // Its outcome: a named mistake refuses (exit 4) with the fix; a bad fit
 // with none named is a warning. Returns 0 to go on.
-int ConventionsOrRefuse(const Dataset& dataset, const StatusOr<ConventionCheckSummary>& check) {
-  if (!check.ok()) {
-    std::cerr << app::ProgramName() << ": warning: convention check not run: " << check.message() << "\n";
+int ConventionsOrRefuse(const Dataset& dataset, const CalibrateJob& job) {
+  if (!job.conventions) {
+    if (!job.conventions_message.empty())
+      std::cerr << app::ProgramName() << ": warning: convention check not run: " << job.conventions_message << "\n";
     return 0;
   }
+  const ConventionCheckSummary* check = &*job.conventions;
   if (check->mistake_found()) {
     std::cerr << app::ProgramName() << ": error: " << FLAGS_dataset << ": " << app::DatasetAdvice(*check, dataset)
               << ": " << check->finding << "; nothing written (--check_conventions=false solves as given)"
@@ -441,9 +306,9 @@ std::string DetectionsPath() {
 // detection cache, the report, the camera file, the exports, the result (apps/common/
 // output_transaction.h); a result on disk means the whole run finished.
 int Run() {
-  auto settings = ParseOptions();
-  if (!settings.ok()) return app::Fail(settings.message());
   const std::string camera_path = CameraPath(), detections_path = DetectionsPath();
+  auto settings = ParseOptions(detections_path);
+  if (!settings.ok()) return app::Fail(settings.message());
   const std::string exports_yaml = ExportsYamlPath(), exports_urdf = ExportsUrdfPath();
   const std::string what = FLAGS_out + " and " + camera_path;
   app::SetInterruptedOutputs(what);
@@ -476,100 +341,55 @@ int Run() {
     }
   }
 
-  const auto detections = DetectImages(&*dataset, detections_path);
+  const CalibrateJobOptions& job_options = settings->job;
+  auto detections = DetectJobImages(&*dataset, FLAGS_dataset, job_options);
   if (app::Interrupted()) return app::FailInterrupted(what);
   if (!detections.ok()) return app::Fail(detections.message());
+  if (*detections)
+    for (const std::string& w : (*detections)->warnings) std::cerr << "warning: " << w << "\n";
 
   // The truth before the work, so that a bad ground-truth file is refused
   // at once.
   const auto truth = ReadTruth(*dataset);
   if (!truth.ok()) return app::Fail(truth.message());
-  std::atomic<bool> refused{false};
-  std::optional<std::future<StatusOr<ConventionCheckSummary>>> conventions;
-  if (FLAGS_check_conventions) conventions = StartConventionCheck(*dataset, &refused);
-  RefineOptions refine = settings->refine;
-  refine.driver.should_stop = [stop = refine.driver.should_stop, &refused] { return refused || (stop && stop()); };
-  const auto calibrated = Calibrate(*dataset, refine, [&refused] { return refused.load(); });
-  if (conventions) {
-    // Joined before any return: the check reads the dataset.
-    const StatusOr<ConventionCheckSummary> check = conventions->get();
-    if (app::Interrupted()) return app::FailInterrupted(what);
-    if (const int code = ConventionsOrRefuse(*dataset, check); code != 0) return code;
-  }
+  auto solved = SolveJob(std::move(*dataset), std::move(*detections), FLAGS_dataset, job_options,
+                         *truth ? &**truth : nullptr);
   if (app::Interrupted()) return app::FailInterrupted(what);
-  if (!calibrated.ok()) return app::Fail(calibrated.message());
-  // The sigmas at the measured noise (or the given one), in mm and degrees.
-  UncertaintyOptions uncertainty_options;
-  if (settings->sigma_given) uncertainty_options.given_sigma_px = FLAGS_sigma_px;
-  uncertainty_options.robot = settings->robot;
-  // The lens model's own uncertainty, when the data call for a richer one.
-  uncertainty_options.model_alternative = calibrated->lens_alternative;
-  uncertainty_options.model_alternative_name = calibrated->lens_alternative_name;
-  // Other minima the data cannot tell from the answer widen its sigmas.
-  for (const AlternativeMinimum& a : calibrated->search.ambiguities)
-    uncertainty_options.ambiguous_alternatives.push_back({a.estimate, a.message});
-  auto uncertainty = AnalyzeUncertainty(*dataset, calibrated->refine, settings->refine, uncertainty_options);
-  if (!uncertainty.ok()) {
-    std::cerr << app::ProgramName() << ": warning: no uncertainty: " << uncertainty.message() << "\n";
+  if (solved.ok()) {
+    if (const int code = ConventionsOrRefuse((*solved)->dataset, **solved); code != 0) return code;
   }
-  // The robot noise in the weights: the weighted answer is the answer
-  // (estimation/refine/robot_noise.h), everything below writes it.
-  std::optional<CalibrationRun> weighted;
-  if (uncertainty.ok() && uncertainty->reweighted_estimate) {
-    weighted = *calibrated;
-    weighted->refine.summary.estimate = *uncertainty->reweighted_estimate;
-  }
-  const CalibrationRun* run = weighted ? &*weighted : &*calibrated;
+  if (!solved.ok()) return app::Fail(solved.message());
+  const CalibrateJob& job = **solved;
+  if (!job.uncertainty)
+    std::cerr << app::ProgramName() << ": warning: no uncertainty: " << job.uncertainty_message << "\n";
+  const CalibrationRun* run = &job.run;
+  const std::optional<UncertaintySummary>& uncertainty = job.uncertainty;
   // An unusable result exits 3 and writes nothing, unless asked for.
-  const std::vector<std::string> poor_fit =
-      PoorFitReasons(*dataset, run->refine, settings->refine, settings->poor_fit);
-  if (!poor_fit.empty() && !FLAGS_allow_poor_fit) {
+  if (!job.poor_fit.empty() && !FLAGS_allow_poor_fit) {
     std::string why;
-    for (const std::string& w : poor_fit) why += (why.empty() ? "" : "; ") + w;
+    for (const std::string& w : job.poor_fit) why += (why.empty() ? "" : "; ") + w;
     std::cerr << app::ProgramName() << ": error: " << FLAGS_dataset << ": unusable result: " << why
               << "; nothing written (--allow_poor_fit writes it anyway)" << std::endl;
     return app::kExitPoorFit;
   }
-
-  ResultInput input;
-  input.dataset = &*dataset;
-  input.dataset_path = FLAGS_dataset;
-  input.run = run;
-  input.options = &settings->refine;
-  input.truth = *truth ? &**truth : nullptr;
-  input.uncertainty = uncertainty.ok() ? &*uncertainty : nullptr;
-  input.sigma_given = settings->sigma_given;
-  if (*detections) {
-    const ImageDetectionSummary& d = **detections;
-    input.images = ResultImages{d.images_total, d.images_detected, d.images_left_out, d.reused, detections_path};
-  }
-  auto result = BuildCalibrationResult(input);
-  if (!result.ok()) return app::Fail(FLAGS_dataset + ": " + result.message());
-  for (const std::string& why : poor_fit) {
-    result->warnings.push_back("unusable result (--allow_poor_fit): " + why);
-    result->document["warnings"].push_back(result->warnings.back());
-  }
-  const std::vector<ExportedTransform> exports =
-      ExportedTransforms(*dataset, run->refine.summary.estimate, uncertainty.ok() ? &*uncertainty : nullptr,
-                         settings->camera_link);
-  std::string summary = RunSummary(*dataset, *detections, *run, *result);
-  if (uncertainty.ok()) summary += NoiseLine(*uncertainty);
+  if (!job.result) return app::Fail(FLAGS_dataset + ": the result could not be built");
+  const CalibrationResult* result = &*job.result;
+  const Dataset* dataset_used = &job.dataset;
+  const std::optional<ImageDetectionSummary>& found = job.detections;
+  const std::vector<ExportedTransform>& exports = job.exports;
+  std::string summary = RunSummary(*dataset_used, found, *run, *result);
+  if (uncertainty) summary += NoiseLine(*uncertainty);
   summary += ExportsSummaryText(exports);
 
   const auto fail = [&](const std::string& message) {
     if (app::Interrupted()) return app::FailInterrupted(what);
     return app::Fail(outputs.Describe(message));
   };
-  if (*detections) {
-    if (Status s = outputs.WriteFile(detections_path, (*detections)->cache_json); !s.ok()) return fail(s.message());
+  if (found) {
+    if (Status s = outputs.WriteFile(detections_path, found->cache_json); !s.ok()) return fail(s.message());
   }
   if (!FLAGS_report.empty()) {
-    const std::string extra =
-        uncertainty.ok() ? UncertaintyMarkdown(*uncertainty, *dataset) + "\n## Exports\n\n```\n" +
-                               ExportsSummaryText(exports) + "```\n"
-                         : std::string();
-    const auto report = WriteReport(*dataset, *run, *result, settings->refine, *truth, *detections, extra,
-                                    uncertainty.ok() ? &*uncertainty : nullptr, &outputs);
+    const auto report = WriteReport(job, *truth ? &**truth : nullptr, &outputs);
     if (!report.ok()) return fail(report.message());
     summary += *report;
   }
@@ -582,12 +402,12 @@ int Run() {
   }
   if (Status s = outputs.WriteFile(exports_urdf, ExportsUrdf(exports)); !s.ok()) return fail(s.message());
   if (Status s = outputs.WriteFile(CameraInfoPath(), CameraInfoYaml(run->refine.summary.estimate.camera,
-                                                                    dataset->robot.frames.camera));
+                                                                    dataset_used->robot.frames.camera));
       !s.ok()) {
     return fail(s.message());
   }
   if (Status s = outputs.WriteFile(EasyHandeyePath(),
-                                   ResultText(EasyHandeyeDocument(*dataset, exports), ResultFormat::kYaml));
+                                   ResultText(EasyHandeyeDocument(*dataset_used, exports), ResultFormat::kYaml));
       !s.ok()) {
     return fail(s.message());
   }
@@ -605,8 +425,34 @@ int Run() {
 }  // namespace activecal
 
 int main(int argc, char** argv) {
-  activecal::app::Init(&argc, &argv,
-                       "Joint calibration of camera, hand-eye and station poses.\n"
-                       "Usage: activecal_calibrate --dataset=DIR --out=FILE(.json|.yaml)");
+  activecal::app::Help help;
+  help.usage =
+      "Joint calibration of camera, hand-eye and station poses: the closed form of the whole chain, one\n"
+      "refinement from it, the search for other minima, the uncertainty (pixel and robot noise, checked by a\n"
+      "jackknife), the report and the exports.\n"
+      "Usage: activecal_calibrate --dataset=DIR --out=FILE(.json|.yaml)";
+  help.groups = {
+      {"input and output", {"dataset", "out", "report", "camera_link", "camera_link_from_optical"}},
+      {"what is estimated", {"free", "fix", "fix_unobservable", "distortion_trial", "search"}},
+      {"noise and uncertainty",
+       {"sigma_px", "robot_noise", "robot_sigma_mm", "robot_sigma_deg", "robot_weights", "jackknife"}},
+      {"robust fitting and checks",
+       {"loss", "loss_scale_px", "check_conventions", "allow_poor_fit", "max_rms_px", "max_outlier_fraction"}},
+      {"priors (mobile bases)",
+       {"odometry_sigma_xy_m", "odometry_sigma_theta_rad", "floor_sigma_m", "floor_sigma_rad", "floor_height_m"}},
+      {"solver", {"max_iterations", "threads"}},
+  };
+  help.examples = {
+      "# the bundled corridor (the paper's mobile base), with a report to open in a browser",
+      "activecal_calibrate --dataset=datasets/corridor --out=/tmp/corridor/result.yaml --report=/tmp/corridor/report",
+      "# a user's imported robot, the pixel noise stated, the hand-eye also to the driver's camera_link",
+      "activecal_calibrate --dataset=my_robot --out=my_robot/result.json --sigma_px=0.3 --camera_link=camera_link",
+  };
+  help.exit_codes = {
+      "3  the refined fit is unusable (RMS above --max_rms_px, or too many outliers); --allow_poor_fit writes it",
+      "4  the robot's poses fit the images only read another way (inverted, transposed, mm, the other setup): "
+      "the message names the flag",
+  };
+  activecal::app::Init(&argc, &argv, help);
   return activecal::Run();
 }

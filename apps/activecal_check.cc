@@ -91,8 +91,17 @@ int Run() {
 }  // namespace activecal
 
 int main(int argc, char** argv) {
-  activecal::app::Init(&argc, &argv,
-                       "Validates an activecal dataset folder and prints a summary.\n"
-                       "usage: activecal_check --dataset=DIR");
+  activecal::app::Help help;
+  help.usage =
+      "Validates an activecal dataset folder and prints a summary.\n"
+      "usage: activecal_check --dataset=DIR";
+  help.groups = {{"input", {"dataset", "check_images"}}};
+  help.examples = {
+      "# the bundled corridor",
+      "activecal_check --dataset=datasets/corridor",
+      "# an image dataset, without opening its images",
+      "activecal_check --dataset=datasets/corridor_images --check_images=false",
+  };
+  activecal::app::Init(&argc, &argv, help);
   return activecal::Run();
 }

@@ -26,9 +26,9 @@
 
 #include "apps/common/app.h"
 #include "apps/common/interrupt.h"
-#include "apps/common/options_flags.h"
+#include "activecal/options_flags.h"
 #include "apps/common/output_transaction.h"
-#include "apps/common/plot.h"
+#include "estimation/report/plot.h"
 #include "apps/common/progress.h"
 #include "apps/common/run_info.h"
 #include "estimation/dataset/dataset_io.h"
@@ -193,7 +193,7 @@ bool OthersAtFirst(const ExperimentResult& r, const SweepPoint& p, const Axis& a
 std::vector<std::string> DrawPlots(const ExperimentResult& r, const ExperimentOptions& o,
                                    const std::string& dir) {
   std::vector<std::string> warnings;
-  const std::string gnuplot = app::FindGnuplot();
+  const std::string gnuplot = report::FindGnuplot();
   if (gnuplot.empty()) {
     warnings.push_back("gnuplot not found: no plots drawn (the CSVs hold every number)");
     return warnings;
@@ -202,7 +202,7 @@ std::vector<std::string> DrawPlots(const ExperimentResult& r, const ExperimentOp
     std::map<double, int> values;
     for (const SweepPoint& p : r.sweep) values[axis.get(p)]++;
     if (values.size() < 2) continue;
-    app::Plot error, efficiency;
+    report::Plot error, efficiency;
     error.path = dir + "/error_vs_" + axis.name + ".png";
     error.title = std::string("station position error against ") + axis.label;
     error.x_label = axis.label;
@@ -215,9 +215,9 @@ std::vector<std::string> DrawPlots(const ExperimentResult& r, const ExperimentOp
     // Log scale: the closed form and OpenCV sit 10-100x above the bound, and
     // the refinement near 1 would be a flat line at the bottom otherwise.
     efficiency.log_y = true;
-    app::PlotSeries bound{"sqrt(CRLB)", {}, {}};
+    report::PlotSeries bound{"sqrt(CRLB)", {}, {}};
     for (const std::string& m : o.methods) {
-      app::PlotSeries s{m, {}, {}}, e{m, {}, {}};
+      report::PlotSeries s{m, {}, {}}, e{m, {}, {}};
       for (const SummaryRow& row : r.summary) {
         if (row.method != m || !OthersAtFirst(r, row.point, axis) || row.trials_ok == 0) continue;
         s.x.push_back(axis.get(row.point));
@@ -235,9 +235,9 @@ std::vector<std::string> DrawPlots(const ExperimentResult& r, const ExperimentOp
       if (!e.x.empty()) efficiency.series.push_back(e);
     }
     if (!bound.x.empty()) error.series.push_back(bound);
-    for (app::Plot* p : {&error, &efficiency}) {
+    for (report::Plot* p : {&error, &efficiency}) {
       if (p->series.empty()) continue;
-      const std::string w = app::WritePlot(*p, gnuplot);
+      const std::string w = report::WritePlot(*p, gnuplot, app::StopRequested());
       if (!w.empty()) warnings.push_back(w);
     }
   }
@@ -245,13 +245,13 @@ std::vector<std::string> DrawPlots(const ExperimentResult& r, const ExperimentOp
   const auto& m = o.methods;
   if (std::find(m.begin(), m.end(), "closed_form") != m.end() &&
       std::find(m.begin(), m.end(), "refined") != m.end()) {
-    app::Plot scatter;
+    report::Plot scatter;
     scatter.path = dir + "/closed_form_vs_refined.png";
     scatter.title = "station position error per trial: closed form against refinement";
     scatter.x_label = "closed-form position error (m)";
     scatter.y_label = "refined position error (m)";
     scatter.log_x = scatter.log_y = true;
-    app::PlotSeries trials{"trials", {}, {}, true}, diagonal{"equal error", {}, {}};
+    report::PlotSeries trials{"trials", {}, {}, true}, diagonal{"equal error", {}, {}};
     std::map<std::pair<int, int>, double> closed;
     for (const TrialRecord& t : r.trials) {
       if (t.method == "closed_form" && t.ok) closed[{t.sweep, t.trial}] = t.position_error_m;
@@ -270,7 +270,7 @@ std::vector<std::string> DrawPlots(const ExperimentResult& r, const ExperimentOp
       diagonal.x = {lo, hi};
       diagonal.y = {lo, hi};
       scatter.series = {trials, diagonal};
-      const std::string w = app::WritePlot(scatter, gnuplot);
+      const std::string w = report::WritePlot(scatter, gnuplot, app::StopRequested());
       if (!w.empty()) warnings.push_back(w);
     }
   }
@@ -326,9 +326,9 @@ std::string StationsTable(const ExperimentResult& r, const ExperimentOptions& o)
 // its 10-90 % band.
 std::string DrawPosturesPlot(const PostureExperimentResult& r, const PostureExperimentOptions& o,
                              const std::string& dir) {
-  const std::string gnuplot = app::FindGnuplot();
+  const std::string gnuplot = report::FindGnuplot();
   if (gnuplot.empty()) return "gnuplot not found: no plots drawn (the CSVs hold every number)";
-  app::Plot plot;
+  report::Plot plot;
   plot.path = dir + "/sigma_vs_images.png";
   plot.title = "station " + std::to_string(o.loop.station) +
                " position sigma against images (median over trials, 10-90 % band)";
@@ -336,9 +336,9 @@ std::string DrawPosturesPlot(const PostureExperimentResult& r, const PostureExpe
   plot.y_label = "station position sigma (m)";
   plot.log_y = true;
   for (PosturePolicy p : o.policies) {
-    app::PlotSeries s;
+    report::PlotSeries s;
     s.title = std::string(PosturePolicyName(p)) + " (median)";
-    app::PlotBand band;
+    report::PlotBand band;
     for (const PostureSummaryRow& row : r.summary) {
       if (row.policy != p || row.trials == 0) continue;
       s.x.push_back(row.images);
@@ -353,14 +353,14 @@ std::string DrawPosturesPlot(const PostureExperimentResult& r, const PostureExpe
     plot.bands.push_back(band);
   }
   if (r.target_sigma_m > 0.0 && !plot.series.empty()) {
-    app::PlotSeries target;
+    report::PlotSeries target;
     target.title = "target sigma";
     target.x = {double(o.loop.start_postures), double(o.loop.budget)};
     target.y = {r.target_sigma_m, r.target_sigma_m};
     plot.series.push_back(target);
   }
   if (plot.series.empty()) return "no successful trial: sigma_vs_images.png not drawn";
-  return app::WritePlot(plot, gnuplot);
+  return report::WritePlot(plot, gnuplot, app::StopRequested());
 }
 
 // The --postures_policy and --policy_* flags; the loop's refinements and
@@ -592,15 +592,36 @@ int RunSweepMode(const Scenario& scenario, const ExperimentOptions& o, Outputs& 
 }  // namespace
 
 int main(int argc, char** argv) {
-  app::Init(&argc, &argv,
-            "Monte Carlo experiments comparing the closed form, the refinement and OpenCV.\n"
-            "Usage: activecal_experiment --scenario=FILE [--trials=N] [--noise_px=LIST] ... --out=DIR\n"
-            "Writes OUT/trials.csv, summary.csv, run.yaml and PNG plots (error_vs_*, efficiency_vs_*,\n"
-            "closed_form_vs_refined).\n"
-            "Active calibration: activecal_experiment --postures_policy=planned,random [--policy_budget=N\n"
-            "  --policy_candidates=N --policy_criterion=trace_xy|det|heading ...] --out=DIR runs the\n"
-            "  closed loop per trial (both policies on the same seeds) and writes OUT/postures.csv,\n"
-            "  postures_summary.csv, postures_reach.csv, run.yaml and sigma_vs_images.png.");
+  app::Help help;
+  help.usage =
+      "Monte Carlo experiments comparing the closed form, the refinement and OpenCV.\n"
+      "Usage: activecal_experiment --scenario=FILE [--trials=N] [--noise_px=LIST] ... --out=DIR\n"
+      "Writes OUT/trials.csv, summary.csv, run.yaml and PNG plots (error_vs_*, efficiency_vs_*,\n"
+      "closed_form_vs_refined).\n"
+      "Active calibration: activecal_experiment --postures_policy=planned,random [--policy_budget=N\n"
+      "  --policy_candidates=N --policy_criterion=trace_xy|det|heading ...] --out=DIR runs the\n"
+      "  closed loop per trial (both policies on the same seeds) and writes OUT/postures.csv,\n"
+      "  postures_summary.csv, postures_reach.csv, run.yaml and sigma_vs_images.png.";
+  help.groups = {
+      {"input and output", {"scenario", "out", "quiet", "table", "paper_errors"}},
+      {"trials and sweeps",
+       {"trials", "seed", "threads", "noise_px", "postures", "outlier_rate", "distance_m", "robot_pose_sigma_mm",
+        "robot_pose_sigma_deg", "random_scenes", "random_range_m"}},
+      {"methods", {"methods", "loss", "loss_scale_px", "robot_weights", "search", "refine_seeds",
+                   "odometry_sigma_xy_m", "odometry_sigma_theta_rad"}},
+      {"what is measured", {"coverage", "crlb", "convergence"}},
+      {"active calibration",
+       {"postures_policy", "policy_station", "policy_start", "policy_budget", "policy_candidates",
+        "policy_search_rounds", "policy_criterion", "policy_target_sigma_m"}},
+  };
+  help.examples = {
+      "# the paper's Table 1 on the corridor",
+      "activecal_experiment --flagfile=datasets/experiments/corridor_table1.flags --out=/tmp/table1",
+      "# error and efficiency against the pixel noise, 50 trials a point",
+      "activecal_experiment --scenario=datasets/scenarios/corridor.yaml --noise_px=0.25,0.5,1,2 --trials=50 "
+      "--out=/tmp/noise",
+  };
+  app::Init(&argc, &argv, help);
   const auto options = ParseOptions();
   if (!options.ok()) return app::Fail(options.message());
   auto scenario = ReadScenario(FLAGS_scenario);

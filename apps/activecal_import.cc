@@ -24,6 +24,7 @@
 
 #include <gflags/gflags.h>
 
+#include "activecal/import_settings.h"
 #include "apps/common/app.h"
 #include "apps/common/interrupt.h"
 #include "apps/common/output_transaction.h"
@@ -32,9 +33,7 @@
 #include "apps/common/convention_advice.h"
 #include "apps/common/exit_codes.h"
 #include "estimation/dataset/dataset_io.h"
-#include "estimation/dataset/section_readers.h"
 #include "estimation/dataset/target_layout.h"
-#include "estimation/dataset/yaml_reader.h"
 #include "estimation/detection/folder_import.h"
 #include "estimation/detection/real_import.h"
 #include "estimation/refine/convention_check.h"
@@ -114,106 +113,61 @@ namespace {
 
 constexpr const char* kNamedSources = "tabb, visp_eye_in_hand, visp_eye_to_hand, visp_chessboard, visp_circles";
 
+// The flags as the public API's import options (activecal/import_settings.h
+// reads them for both).
+api::ImportOptions ImportFlags() {
+  const auto given = [](const char* flag) { return !gflags::GetCommandLineFlagInfoOrDie(flag).is_default; };
+  api::ImportOptions o;
+  o.images = FLAGS_images;
+  o.poses = FLAGS_poses;
+  o.pose_format = FLAGS_pose_format;
+  o.pose_units = FLAGS_pose_units;
+  o.pose_angle_units = FLAGS_pose_angle_units;
+  o.pose_units_stated = given("pose_units");
+  o.pose_angle_units_stated = given("pose_angle_units");
+  o.rpy_order = FLAGS_rpy_order;
+  o.pose_rotations_transposed = FLAGS_pose_rotations_transposed;
+  o.matrix_order = FLAGS_matrix_order;
+  o.pose_key = FLAGS_pose_key;
+  o.poses_are = FLAGS_poses_are;
+  o.setup = FLAGS_setup;
+  o.urdf = FLAGS_urdf;
+  o.base_link = FLAGS_base_link;
+  o.tip_link = FLAGS_tip_link;
+  o.dh = FLAGS_dh;
+  o.target = FLAGS_target;
+  o.target_rows = FLAGS_target_rows;
+  o.target_cols = FLAGS_target_cols;
+  o.target_square_m = FLAGS_target_square_m;
+  o.target_marker_m = FLAGS_target_marker_m;
+  o.target_dictionary = FLAGS_target_dictionary;
+  o.target_radius_m = FLAGS_target_radius_m;
+  o.target_first_id = FLAGS_target_first_id;
+  o.target_file = FLAGS_target_file;
+  o.chessboard_detector = FLAGS_chessboard_detector;
+  o.intrinsics = FLAGS_intrinsics;
+  o.intrinsics_key = FLAGS_intrinsics_key;
+  o.base_frame = FLAGS_base_frame;
+  o.hand_frame = FLAGS_hand_frame;
+  o.camera_frame = FLAGS_camera_frame;
+  o.target_frame = FLAGS_target_frame;
+  o.name = FLAGS_name;
+  o.check_conventions = FLAGS_check_conventions;
+  return o;
+}
+
 StatusOr<TargetDescription> TargetFromFlags() {
-  if (!FLAGS_target_file.empty()) {
-    return yaml::Guarded<TargetDescription>(FLAGS_target_file, [&]() {
-      const yaml::Node root = yaml::LoadFile(FLAGS_target_file);
-      root.RequireMap();
-      return ParseTargetDescription(root.Optional("target") ? root.Required("target") : root);
-    });
-  }
-  if (FLAGS_target.empty()) return Status::Error("--target: missing (chessboard, charuco, apriltag, circle_grid; or --target_file)");
-  TargetDescription t;
-  if (FLAGS_target == "chessboard") {
-    t.type = TargetType::kChessboard;
-  } else if (FLAGS_target == "charuco") {
-    t.type = TargetType::kCharuco;
-  } else if (FLAGS_target == "apriltag") {
-    t.type = TargetType::kAprilTag;
-  } else if (FLAGS_target == "circle_grid") {
-    t.type = TargetType::kCircleGrid;
-  } else {
-    return Status::Error("--target: unknown target '" + FLAGS_target + "' (known: chessboard, charuco, apriltag, circle_grid)");
-  }
-  t.rows = FLAGS_target_rows;
-  t.cols = FLAGS_target_cols;
-  t.square = FLAGS_target_square_m;
-  t.marker = FLAGS_target_marker_m;
-  t.radius = FLAGS_target_radius_m;
-  const StatusOr<int> dictionary = ParseArucoDictionary(FLAGS_target_dictionary);
-  if (!dictionary.ok()) return Status::Error("--target_dictionary: " + dictionary.message());
-  t.dictionary = *dictionary;
-  t.first_id = FLAGS_target_first_id;
-  if (Status s = ValidateTarget(t); !s.ok()) return Status::Error("--target: " + s.message());
-  return t;
+  if (FLAGS_target_file.empty() && FLAGS_target.empty())
+    return Status::Error("--target: missing (chessboard, charuco, apriltag, circle_grid; or --target_file)");
+  return TargetFrom(ImportFlags(), "--");
 }
 
 // The flags of --source=folder and industrial_calibration; errors name the flag.
 StatusOr<FolderImportOptions> FolderOptions() {
-  FolderImportOptions o;
-  o.images = FLAGS_images;
-  o.poses = FLAGS_poses;
-  if (!FLAGS_pose_format.empty()) {
-    auto f = ParsePoseFormat(FLAGS_pose_format);
-    if (!f.ok()) return Status::Error("--pose_format: " + f.message());
-    o.convention.format = *f;
-  }
-  if (FLAGS_pose_units == "mm") {
-    o.convention.metres_per_unit = 1e-3;
-  } else if (FLAGS_pose_units != "m") {
-    return Status::Error("--pose_units: expected m or mm, got '" + FLAGS_pose_units + "'");
-  }
-  if (FLAGS_pose_angle_units == "deg") {
-    o.convention.degrees = true;
-  } else if (FLAGS_pose_angle_units != "rad") {
-    return Status::Error("--pose_angle_units: expected rad or deg, got '" + FLAGS_pose_angle_units + "'");
-  }
-  auto order = ParseRpyOrder(FLAGS_rpy_order);
-  if (!order.ok()) return Status::Error("--rpy_order: " + order.message());
-  o.convention.rpy_order = *order;
-  o.convention.transpose_rotations = FLAGS_pose_rotations_transposed;
-  if (FLAGS_matrix_order == "column_major") {
-    o.convention.column_major = true;
-  } else if (FLAGS_matrix_order != "row_major") {
-    return Status::Error("--matrix_order: expected row_major or column_major, got '" + FLAGS_matrix_order + "'");
-  }
-  o.convention.key = FLAGS_pose_key;
-  o.urdf = FLAGS_urdf;
-  o.base_link = FLAGS_base_link;
-  o.tip_link = FLAGS_tip_link;
-  o.dh_table = FLAGS_dh;
-  // A file that states its own units (a FileStorage list's distance_unit)
-  // is read by them unless the user stated others.
-  o.convention.units_stated = !gflags::GetCommandLineFlagInfoOrDie("pose_units").is_default;
-  o.convention.angles_stated = !gflags::GetCommandLineFlagInfoOrDie("pose_angle_units").is_default;
-  if (!FLAGS_poses_are.empty()) {
-    auto d = ParsePoseDirection(FLAGS_poses_are);
-    if (!d.ok()) return Status::Error("--poses_are: " + d.message());
-    o.poses_are = *d;
-  }
-  if (!FLAGS_setup.empty()) {
-    auto s = ParseHandEyeSetup(FLAGS_setup);
-    if (!s.ok()) return Status::Error("--setup: " + s.message());
-    o.setup = *s;
-  }
-  // Read once the images' size is known (it picks one camera of several).
-  o.intrinsics_file = FLAGS_intrinsics;
-  o.intrinsics_key = FLAGS_intrinsics_key;
-  if (!FLAGS_base_frame.empty() || !FLAGS_hand_frame.empty() || !FLAGS_camera_frame.empty() ||
-      !FLAGS_target_frame.empty()) {
-    FrameNames f;
-    if (!FLAGS_base_frame.empty()) f.base = FLAGS_base_frame;
-    if (!FLAGS_hand_frame.empty()) f.hand = FLAGS_hand_frame;
-    if (!FLAGS_camera_frame.empty()) f.camera = FLAGS_camera_frame;
-    if (!FLAGS_target_frame.empty()) f.landmark = FLAGS_target_frame;
-    o.frames = f;
-  }
-  o.dataset_dir = FLAGS_out;
-  o.absolute_image_paths = FLAGS_absolute_image_paths;
-  o.check_target = FLAGS_check_conventions;
-  // Both named: the library's default is not this flag's.
-  o.detect.chessboard_detector =
-      FLAGS_chessboard_detector == "sb" ? ChessboardDetector::kSectorBased : ChessboardDetector::kClassic;
+  auto o = FolderOptionsFrom(ImportFlags(), "--");
+  if (!o.ok()) return o.status();
+  o->dataset_dir = FLAGS_out;
+  o->absolute_image_paths = FLAGS_absolute_image_paths;
   return o;
 }
 
@@ -413,12 +367,40 @@ int Run() {
 }  // namespace activecal
 
 int main(int argc, char** argv) {
-  activecal::app::Init(&argc, &argv,
-                       "activecal_import --source=tabb|visp_eye_in_hand|visp_eye_to_hand|visp_chessboard|visp_circles "
-                       "--input=DIR --out=DIR\n"
-                       "activecal_import --source=folder --images=DIR --poses=FILE_OR_DIR --out=DIR "
-                       "--pose_format=... --setup=eye_in_hand|eye_to_hand --target=... --target_rows=N "
-                       "--target_cols=N --target_square_m=S\n"
-                       "activecal_import --source=industrial_calibration --input=cal_data.yaml --out=DIR");
+  activecal::app::Help help;
+  help.usage =
+      "Imports a folder of images and robot poses, or a public set, into a dataset.\n"
+      "activecal_import --source=tabb|visp_eye_in_hand|visp_eye_to_hand|visp_chessboard|visp_circles "
+      "--input=DIR --out=DIR\n"
+      "activecal_import --source=folder --images=DIR --poses=FILE_OR_DIR --out=DIR "
+      "--pose_format=... --setup=eye_in_hand|eye_to_hand --target=... --target_rows=N "
+      "--target_cols=N --target_square_m=S\n"
+      "activecal_import --source=industrial_calibration --input=cal_data.yaml --out=DIR";
+  help.groups = {
+      {"source and output", {"source", "input", "images", "out", "name", "absolute_image_paths"}},
+      {"the robot's poses",
+       {"poses", "pose_format", "pose_units", "pose_angle_units", "rpy_order", "pose_rotations_transposed",
+        "matrix_order", "pose_key", "poses_are", "setup"}},
+      {"joint angles instead of poses", {"urdf", "base_link", "tip_link", "dh"}},
+      {"the target",
+       {"target", "target_rows", "target_cols", "target_square_m", "target_marker_m", "target_dictionary",
+        "target_radius_m", "target_first_id", "target_file", "chessboard_detector"}},
+      {"camera and frames", {"intrinsics", "intrinsics_key", "base_frame", "hand_frame", "camera_frame",
+                             "target_frame"}},
+      {"checks", {"check_conventions"}},
+  };
+  help.examples = {
+      "# a robot's own folder: images, one pose per line (x y z and a rotation vector), a 9 x 6 chessboard",
+      "activecal_import --source=folder --images=imgs --poses=poses.txt --pose_format=xyz_rotvec "
+      "--setup=eye_in_hand --target=chessboard --target_rows=6 --target_cols=9 --target_square_m=0.025 --out=my_robot",
+      "# the public ViSP eye-in-hand set",
+      "activecal_import --source=visp_eye_in_hand --input=../shared/datasets/real/visp_hand_eye/eye_in_hand "
+      "--out=visp",
+  };
+  help.exit_codes = {
+      "4  the poses (inverted, transposed, mm, Euler order, degrees) or the target (dictionary, rows and cols) "
+      "read clearly better another way: the message names the flag",
+  };
+  activecal::app::Init(&argc, &argv, help);
   return activecal::Run();
 }

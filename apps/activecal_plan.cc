@@ -23,7 +23,7 @@
 
 #include "apps/common/app.h"
 #include "apps/common/interrupt.h"
-#include "apps/common/options_flags.h"
+#include "activecal/options_flags.h"
 #include "apps/common/output_transaction.h"
 #include "estimation/refine/global_search.h"
 #include "estimation/refine/refine.h"
@@ -284,9 +284,24 @@ int Run() {
 }  // namespace activecal
 
 int main(int argc, char** argv) {
-  activecal::app::Init(&argc, &argv,
-                       "Ranks candidate arm postures by the predicted base pose uncertainty.\n"
-                       "Usage: activecal_plan --dataset=DIR --station=K --candidates=N --out=FILE "
-                       "[--criterion=trace_xy|det|heading] [--seed=N] [--top=M]");
+  activecal::app::Help help;
+  help.usage =
+      "Ranks candidate arm postures by the predicted base pose uncertainty (the paper's active calibration),\n"
+      "or by how well they separate two ambiguous minima (--separate).\n"
+      "Usage: activecal_plan --dataset=DIR --station=K --candidates=N --out=FILE "
+      "[--criterion=trace_xy|det|heading] [--seed=N] [--top=M]";
+  help.groups = {
+      {"input and output", {"dataset", "station", "out", "top"}},
+      {"candidates", {"candidates", "seed", "search_rounds", "aim_jitter_rad", "border_px", "min_extent_px"}},
+      {"ranking", {"criterion", "sigma_px", "separate"}},
+  };
+  help.examples = {
+      "# the next postures for station 0 of the bundled corridor",
+      "activecal_plan --dataset=datasets/corridor --station=0 --candidates=200 --out=/tmp/plan.yaml",
+      "# ranked by the heading's variance, the best 5",
+      "activecal_plan --dataset=datasets/corridor --station=1 --candidates=200 --criterion=heading --top=5 "
+      "--out=/tmp/plan.json",
+  };
+  activecal::app::Init(&argc, &argv, help);
   return activecal::Run();
 }

@@ -40,9 +40,24 @@ DEFINE_int32(render_supersampling, 4, "with --render: samples per pixel along ea
 
 int main(int argc, char** argv) {
   using namespace activecal;
-  app::Init(&argc, &argv,
-            "Simulates a dataset and its ground truth from a scenario.\n"
-            "Usage: activecal_simulate --scenario=FILE --out=DIR [--seed=N]");
+  app::Help help;
+  help.usage =
+      "Simulates a dataset and its ground truth from a scenario.\n"
+      "Usage: activecal_simulate --scenario=FILE --out=DIR [--seed=N]";
+  help.groups = {
+      {"input and output", {"scenario", "out", "seed"}},
+      {"measurement", {"noise_px", "outlier_rate", "postures"}},
+      {"rendered images",
+       {"render", "render_keep_features", "render_blur_px", "render_noise", "render_vignetting",
+        "render_supersampling"}},
+  };
+  help.examples = {
+      "# the paper's corridor at 1 px",
+      "activecal_simulate --scenario=datasets/scenarios/corridor.yaml --noise_px=1 --out=/tmp/corridor",
+      "# a fixed arm's chessboard, drawn as images",
+      "activecal_simulate --scenario=datasets/scenarios/fixed_arm.yaml --render --out=/tmp/fixed_arm",
+  };
+  app::Init(&argc, &argv, help);
   if (FLAGS_scenario.empty()) return app::Fail("--scenario: missing (a scenario file is required)");
   if (FLAGS_out.empty()) return app::Fail("--out: missing (an output folder is required)");
   // gflags reads "nan" and "inf" as doubles; a NaN would fail every comparison

@@ -7,6 +7,7 @@
 #   simulation   -> dataset
 #   detection    -> dataset
 #   refine       -> closed_form, dataset
+#   report       -> refine, detection
 #   planning     -> refine, simulation
 #   experiments  -> planning, refine, simulation, closed_form
 add_subdirectory(dataset)
@@ -14,5 +15,6 @@ add_subdirectory(closed_form)
 add_subdirectory(simulation)
 add_subdirectory(detection)
 add_subdirectory(refine)
+add_subdirectory(report)
 add_subdirectory(planning)
 add_subdirectory(experiments)

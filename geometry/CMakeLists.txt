@@ -7,5 +7,6 @@ add_library(activecal_geometry
   lines.cc
   rigid3.cc)
 add_library(activecal::geometry ALIAS activecal_geometry)
-target_include_directories(activecal_geometry PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(activecal_geometry PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/activecal>)
 target_link_libraries(activecal_geometry PUBLIC Eigen3::Eigen opencv_core glog::glog)

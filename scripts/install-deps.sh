@@ -12,6 +12,7 @@ PACKAGES=(
   libyaml-cpp-dev gnuplot-nox
   chromium  # the report page is checked in headless chromium (tests/apps/report_page_test.cc)
   liburdfdom-dev liborocos-kdl-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (python/) and its tests
 )
 
 missing=()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds activecal (Release, -j2) and runs every
-# test through ctest. With ACTIVECAL_SANITIZE=1 it then builds a second tree
+# Installs the dependencies, builds activecal (Release, -j2), runs every
+# test through ctest and checks the install (scripts/install-check.sh). With ACTIVECAL_SANITIZE=1 it then builds a second tree
 # with ASan + UBSan and runs the whole suite again under them.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -24,6 +24,8 @@ run_suite() {  # build_dir, extra cmake args...
 }
 
 run_suite build
+# The install, the examples built against it, Python from it, the .deb.
+scripts/install-check.sh build
 if [ "${ACTIVECAL_SANITIZE:-0}" = "1" ]; then
   # -O1: instrumented -O3 builds take about twice as long to compile on 2 cores.
   # ceres::GradientChecker's ProbeResults is allocated inside Debian's

@@ -32,10 +32,21 @@ activecal_test_suite(refine estimation/refine activecal::refine activecal::simul
   opencv_calib3d)
 activecal_test_suite(planning estimation/planning activecal::planning)
 activecal_test_suite(experiments estimation/experiments activecal::experiments)
+# The public API from arrays (activecal/activecal.h).
+activecal_test_suite(api activecal activecal::activecal)
 # tests/apps also replays the fuzzers' corpora (tests/fuzz counts as the
 # apps layer), so it links the programs' common library too.
 activecal_test_suite(apps apps activecal::simulation activecal_app_common opencv_imgcodecs opencv_imgproc
   opencv_aruco)
+
+# The Python module through Debian's python3-pytest: the package as built
+# (build/python), the programs beside it for the comparisons.
+if(ACTIVECAL_PYTHON_FOUND)
+  add_test(NAME Python.Module
+    COMMAND ${ACTIVECAL_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.Module PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;ACTIVECAL_BIN=${PROJECT_BINARY_DIR}/bin;ACTIVECAL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
 
 # The layer rule over the whole tree, and the check itself on a planted
 # upward include.

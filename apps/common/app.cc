@@ -21,6 +21,7 @@
 #include "apps/common/interrupt.h"
 #include "apps/common/run_info.h"
 #include "apps/common/user_stderr.h"
+#include "estimation/dataset/image_codec.h"
 #include "estimation/dataset/input_guard.h"
 #include "estimation/dataset/strict_number.h"
 
@@ -86,19 +87,59 @@ std::string Suggestion(const std::string& name) {
   std::exit(1);
 }
 
-void PrintHelp(const std::string& usage) {
-  std::printf("%s\n\nflags (with their defaults):\n", usage.c_str());
-  std::vector<gflags::CommandLineFlagInfo> flags;
-  gflags::GetAllFlags(&flags);
-  for (const auto& f : flags) {
-    if (!IsProgramFlag(f)) continue;
-    const std::string value = f.type == "string" ? "\"" + f.default_value + "\"" : f.default_value;
-    std::printf("  --%s=%s\n      %s\n", f.name.c_str(), value.c_str(), f.description.c_str());
+// A flag's default as --help shows it: strings quoted, numbers rounded to 6
+// significant digits (gflags keeps 0.1 as 0.10000000000000001).
+std::string ShownDefault(const gflags::CommandLineFlagInfo& f) {
+  if (f.type == "string") return "\"" + f.default_value + "\"";
+  if (f.type == "double") {
+    double v = 0.0;
+    if (ParseDecimalNumber(f.default_value, &v) == NumberSyntax::kOk) {
+      char buf[32];
+      std::snprintf(buf, sizeof(buf), "%.6g", v);
+      return buf;
+    }
+  }
+  return f.default_value;
+}
+
+void PrintHelp(const Help& help) {
+  std::printf("%s\n\nflags by purpose (with their defaults):\n", help.usage.c_str());
+  std::vector<gflags::CommandLineFlagInfo> all;
+  gflags::GetAllFlags(&all);
+  std::map<std::string, gflags::CommandLineFlagInfo> flags;
+  for (const auto& f : all)
+    if (IsProgramFlag(f)) flags[f.name] = f;
+  std::set<std::string> shown;
+  const auto print = [](const gflags::CommandLineFlagInfo& f) {
+    std::printf("  --%s=%s\n      %s\n", f.name.c_str(), ShownDefault(f).c_str(), f.description.c_str());
+  };
+  for (const HelpGroup& group : help.groups) {
+    std::printf("\n%s:\n", group.title.c_str());
+    for (const std::string& name : group.flags) {
+      const auto it = flags.find(name);
+      CHECK(it != flags.end()) << "--help names --" << name << ", which this program does not define";
+      if (shown.insert(name).second) print(it->second);
+    }
+  }
+  bool other = false;
+  for (const auto& [name, f] : flags) {
+    if (shown.count(name)) continue;
+    if (!other) std::printf("\n%s:\n", help.groups.empty() ? "flags" : "other");
+    other = true;
+    print(f);
   }
   std::printf(
+      "\ncommon:\n"
       "  --flagfile=FILE\n      read flags from FILE, one a line (# starts a comment line)\n"
       "  --help, -h\n      this text; --helpfull lists every flag, glog's (--minloglevel, --v) included\n"
-      "  --version\n      the source revision\n");
+      "  --version\n      the source revision and where the image codecs are loaded from\n");
+  if (!help.examples.empty()) {
+    std::printf("\nexamples:\n");
+    for (const std::string& line : help.examples) std::printf("  %s\n", line.c_str());
+  }
+  std::printf("\nexit codes:\n  0  done\n  1  bad input or an error: one line on stderr, nothing written\n");
+  for (const std::string& line : help.exit_codes) std::printf("  %s\n", line.c_str());
+  std::printf("  130, 143  interrupted (SIGINT, SIGTERM): nothing half-written\n");
 }
 
 // A settings value, checked strictly for numeric flags (gflags itself reads
@@ -328,7 +369,10 @@ void TuneAllocator() {
 }
 }  // namespace
 
-void Init(int* argc, char*** argv, const std::string& usage) {
+void Init(int* argc, char*** argv, const std::string& usage) { Init(argc, argv, Help{usage, {}, {}, {}}); }
+
+void Init(int* argc, char*** argv, const Help& help) {
+  const std::string& usage = help.usage;
   TuneAllocator();
   // First: the programs' own stderr (apps/common/user_stderr.h), then the
   // handler, so that from here on a signal ends the run with its one line.
@@ -342,7 +386,7 @@ void Init(int* argc, char*** argv, const std::string& usage) {
   ArgumentParser parser;
   parser.Arguments(args);
   if (parser.help) {
-    PrintHelp(usage);
+    PrintHelp(help);
     std::exit(0);
   }
   if (parser.helpfull) {
@@ -351,6 +395,10 @@ void Init(int* argc, char*** argv, const std::string& usage) {
   }
   if (parser.version) {
     std::printf("%s %s (revision %s)\n", g_program.c_str(), ProjectVersion().c_str(), GitRevision().c_str());
+    // Where the image codecs come from: an installed program finds them
+    // from its own location (estimation/dataset/image_codec.h).
+    const StatusOr<std::string> codecs = ImageCodecModulePath();
+    std::printf("image codecs: %s\n", codecs.ok() ? codecs->c_str() : codecs.message().c_str());
     std::exit(0);
   }
   for (const FlagSetting& s : parser.settings) {

@@ -34,6 +34,23 @@ inline constexpr int kMaxFlagFileDepth = 8;
 // "<program>: error: ..." line and exits 1; --help and --version exit 0.
 void Init(int* argc, char*** argv, const std::string& usage);
 
+// --help's layout: the program's flags by purpose, then worked examples and
+// the exit codes. A flag in no group is listed under "other"; a group that
+// names a flag the program does not define is a programmer error.
+struct HelpGroup {
+  std::string title;               // "input and output"
+  std::vector<std::string> flags;  // names without "--"
+};
+struct Help {
+  std::string usage;               // what the program does, and its usage lines
+  std::vector<HelpGroup> groups;
+  // Worked examples: a "# what it does" line, then the command line.
+  std::vector<std::string> examples;
+  // The program's own exit codes beyond 0, 1 and 130/143: "3  ...".
+  std::vector<std::string> exit_codes;
+};
+void Init(int* argc, char*** argv, const Help& help);
+
 // Prints "<program>: error: <message>" to stderr and returns exit code 1,
 // so that callers write `return app::Fail(...)`.
 int Fail(const std::string& message);

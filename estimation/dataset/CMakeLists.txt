@@ -37,4 +37,5 @@ if(ACTIVECAL_FUZZ)
 endif()
 add_dependencies(activecal_dataset activecal_image_codec)
 set_source_files_properties(image_codec.cc PROPERTIES
-  COMPILE_DEFINITIONS ACTIVECAL_IMAGE_CODEC_MODULE="${PROJECT_BINARY_DIR}/bin/libactivecal_image_codec.so")
+  COMPILE_DEFINITIONS "ACTIVECAL_IMAGE_CODEC_MODULE=\"${PROJECT_BINARY_DIR}/bin/libactivecal_image_codec.so\";ACTIVECAL_INSTALLED_IMAGE_CODEC_MODULE=\"${CMAKE_INSTALL_FULL_LIBDIR}/activecal/libactivecal_image_codec.so\";ACTIVECAL_INSTALL_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\"")
+install(TARGETS activecal_image_codec LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/activecal COMPONENT runtime)

@@ -896,6 +896,20 @@ StatusOr<GroundTruth> ReadGroundTruth(const std::string& dir, const Dataset& dat
   return truth;
 }
 
+StatusOr<Dataset> CanonicalDataset(const Dataset& dataset, const std::string& dir, const std::string& name,
+                                   std::string* text_out) {
+  StatusOr<std::string> text = Guarded<std::string>(name, [&]() { return EmitDataset(dataset); });
+  if (!text.ok()) return text.status();
+  ReadContext ctx;
+  ctx.dir = dir;
+  ctx.options.check_images = false;
+  ctx.urdf_text = dataset.robot.model.arm.is_urdf() ? &dataset.robot.urdf_xml : nullptr;
+  StatusOr<Dataset> read =
+      Guarded<Dataset>(name, [&]() { return ParseDatasetRoot(yaml::ParseDocument(*text, name), ctx); });
+  if (read.ok() && text_out != nullptr) *text_out = std::move(*text);
+  return read;
+}
+
 Status WriteDataset(const Dataset& dataset, const std::string& dir) {
   const std::string path = (fs::path(dir) / "dataset.yaml").string();
   StatusOr<std::string> text = Guarded<std::string>(path, [&]() { return EmitDataset(dataset); });

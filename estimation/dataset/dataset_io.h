@@ -39,6 +39,19 @@ std::optional<std::string> FindGroundTruth(const std::string& dir);
 // Reads and validates ground truth against its dataset (station count, base type).
 StatusOr<GroundTruth> ReadGroundTruth(const std::string& dir, const Dataset& dataset);
 
+// The dataset as a program reading its file sees it: emitted as
+// dataset.yaml's text and parsed back by the reader (images not checked),
+// so that a dataset built in memory (the public API's, from arrays) and the
+// same dataset written and read back are one and the same to the bit (a
+// rotation is read from its matrix, not kept as the quaternion it was
+// built from), and so that it meets the contract in full. `dir` resolves
+// relative paths; errors are the reader's, naming `name` as the file.
+// `text` (may be null) receives the dataset.yaml text it was read from:
+// written as it is, a program reads back this very dataset (a second
+// round trip could move a rotation by an ulp).
+StatusOr<Dataset> CanonicalDataset(const Dataset& dataset, const std::string& dir, const std::string& name,
+                                   std::string* text = nullptr);
+
 // Write DIR/dataset.yaml (DIR/ground_truth.yaml) atomically, numbers in
 // round-trip precision, deterministic bytes. DIR is created if needed.
 Status WriteDataset(const Dataset& dataset, const std::string& dir);

@@ -3,13 +3,15 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
 #include "estimation/dataset/image_codec_module.h"
 
-#ifndef ACTIVECAL_IMAGE_CODEC_MODULE
-#error "ACTIVECAL_IMAGE_CODEC_MODULE (the module's path in the build) is set by estimation/dataset/CMakeLists.txt"
+#if !defined(ACTIVECAL_IMAGE_CODEC_MODULE) || !defined(ACTIVECAL_INSTALLED_IMAGE_CODEC_MODULE) || \
+    !defined(ACTIVECAL_INSTALL_LIBDIR)
+#error "the module's paths in the build and the install are set by estimation/dataset/CMakeLists.txt"
 #endif
 
 namespace activecal {
@@ -21,6 +23,7 @@ constexpr const char* kModuleFile = "libactivecal_image_codec.so";
 
 struct Loaded {
   const ActivecalImageCodecApi* api = nullptr;
+  std::string path;   // the module loaded
   std::string error;  // why api is null
 };
 
@@ -31,11 +34,29 @@ std::string ProgramFolder() {
   return ec ? std::string() : self.parent_path().string();
 }
 
-Loaded Load() {
+// Where the module may be, in order: where $ACTIVECAL_IMAGE_CODEC_MODULE
+// says (the Python package sets it from its own location); beside the
+// program (a build's bin/, or a program copied with its module); the
+// installed layout seen from the program (PREFIX/bin/../LIBDIR/activecal/,
+// so that an installed tree still works when moved); the install prefix
+// this build was configured for; this build's own bin/.
+std::vector<std::string> Candidates(const std::string& folder) {
   std::vector<std::string> candidates;
-  const std::string folder = ProgramFolder();
-  if (!folder.empty()) candidates.push_back((fs::path(folder) / kModuleFile).string());
+  if (const char* env = std::getenv("ACTIVECAL_IMAGE_CODEC_MODULE"); env != nullptr && *env != '\0')
+    candidates.push_back(env);
+  if (!folder.empty()) {
+    candidates.push_back((fs::path(folder) / kModuleFile).string());
+    candidates.push_back(
+        (fs::path(folder) / ".." / ACTIVECAL_INSTALL_LIBDIR / "activecal" / kModuleFile).lexically_normal().string());
+  }
+  candidates.push_back(ACTIVECAL_INSTALLED_IMAGE_CODEC_MODULE);
   candidates.push_back(ACTIVECAL_IMAGE_CODEC_MODULE);
+  return candidates;
+}
+
+Loaded Load() {
+  const std::string folder = ProgramFolder();
+  const std::vector<std::string> candidates = Candidates(folder);
   Loaded out;
   for (const std::string& path : candidates) {
     std::error_code ec;
@@ -55,12 +76,15 @@ Loaded Load() {
       continue;
     }
     out.api = api;
+    out.path = path;
     out.error.clear();
     return out;
   }
   if (out.error.empty()) {
     out.error = std::string(kModuleFile) + " is neither next to the program" +
-                (folder.empty() ? std::string() : " (" + folder + ")") + " nor at " + ACTIVECAL_IMAGE_CODEC_MODULE;
+                (folder.empty() ? std::string() : " (" + folder + ")") + " nor at " +
+                ACTIVECAL_INSTALLED_IMAGE_CODEC_MODULE + " or " + ACTIVECAL_IMAGE_CODEC_MODULE +
+                " ($ACTIVECAL_IMAGE_CODEC_MODULE names it)";
   }
   return out;
 }
@@ -78,6 +102,11 @@ Status ModuleMissing() {
 }
 
 }  // namespace
+
+StatusOr<std::string> ImageCodecModulePath() {
+  if (Module().api == nullptr) return ModuleMissing();
+  return Module().path;
+}
 
 StatusOr<cv::Mat> DecodeImage(const std::string& bytes, DecodeAs as) {
   // OpenCV picks its decoder by signature, and its DICOM decoder (GDCM)

@@ -10,8 +10,10 @@
 // module, libactivecal_image_codec.so (image_codec_module.cc), loaded once
 // and kept.
 //
-// The module is looked for next to the running program first (a program
-// copied with its module keeps working), then where this build wrote it.
+// The module is looked for where $ACTIVECAL_IMAGE_CODEC_MODULE says, next
+// to the running program (a program copied with its module keeps working),
+// in the installed layout seen from the program (PREFIX/bin/../lib/
+// activecal/), under the install prefix, then where this build wrote it.
 #ifndef ACTIVECAL_ESTIMATION_DATASET_IMAGE_CODEC_H_
 #define ACTIVECAL_ESTIMATION_DATASET_IMAGE_CODEC_H_
 
@@ -28,6 +30,10 @@ enum class DecodeAs {
   kGrey,    // 8-bit, one channel (cv::IMREAD_GRAYSCALE)
   kColour,  // 8-bit BGR (cv::IMREAD_COLOR)
 };
+
+// The module's path, loading it (programs' --version prints it); the error
+// says where it was looked for.
+StatusOr<std::string> ImageCodecModulePath();
 
 // cv::imdecode of an image file's bytes. Errors: "cannot be decoded
 // (<OpenCV's reason>)", "cannot be decoded (not an image, or truncated)",

@@ -89,6 +89,15 @@ class BundleProblem {
   // Overwrites every parameter block with `estimate` (same dataset).
   void SetEstimate(const CalibrationEstimate& estimate);
 
+  // The parameter blocks, for residuals a caller adds to problem() (a
+  // measured offset, a prior of one's own; examples/custom_residual.cc):
+  // hand_from_camera and a spatial station are [qw, qx, qy, qz, tx, ty, tz]
+  // (estimation/refine/chain.h; a planar station is [x, y, theta]), the
+  // intrinsics [f, S, cx, cy, k1, k2, p1, p2, k3].
+  double* hand_from_camera_block() { return hand_from_camera_.data(); }
+  double* station_block(int k) { return stations_.at(k).data(); }
+  double* intrinsics_block() { return intrinsics_.data(); }
+
   const std::vector<FeatureBlock>& features() const { return features_; }
   // The free (non-constant) blocks in Jacobian column order, and a name for
   // every column.

@@ -23,7 +23,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "apps/common/plot.h"
+#include "estimation/report/plot.h"
 #include "tests/apps/app_runner.h"
 
 namespace activecal::apptest {
@@ -106,7 +106,7 @@ int CheckPageFiles(const std::string& dir) {
     }
     EXPECT_GT(fs::file_size(path), 0u);
     if (link.size() > 4 && link.compare(link.size() - 4, 4, ".png") == 0) {
-      EXPECT_TRUE(app::CheckPng(ReadAll(path)).ok());
+      EXPECT_TRUE(report::CheckPng(ReadAll(path)).ok());
     }
   }
   // No temporary file is left beside the page.

@@ -17,19 +17,19 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "apps/common/plot.h"
-#include "apps/common/report.h"
-#include "apps/common/report_figures.h"
-#include "apps/common/report_html.h"
-#include "apps/common/report_model.h"
-#include "apps/common/report_scene.h"
+#include "estimation/report/plot.h"
+#include "estimation/report/report.h"
+#include "estimation/report/report_figures.h"
+#include "estimation/report/report_html.h"
+#include "estimation/report/report_model.h"
+#include "estimation/report/report_scene.h"
 #include "estimation/refine/calibration.h"
 #include "estimation/refine/result.h"
 #include "estimation/refine/uncertainty.h"
 #include "estimation/simulation/simulate.h"
 #include "tests/apps/app_runner.h"
 
-namespace activecal::app {
+namespace activecal::report {
 namespace {
 
 namespace fs = std::filesystem;
@@ -516,4 +516,4 @@ TEST(ReportHtml, NoScriptNoNetworkAndOnlyTheGivenFilesLinked) {
 }
 
 }  // namespace
-}  // namespace activecal::app
+}  // namespace activecal::report

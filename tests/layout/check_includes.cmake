@@ -16,19 +16,24 @@
 #   simulation   dataset ...
 #   detection    dataset ...
 #   refine       closed_form dataset ...
+#   report       refine detection closed_form dataset ...
 #   planning     refine simulation closed_form dataset ...
 #   experiments  planning refine simulation closed_form dataset ...
-#   apps         everything above
+#   api          (activecal/, the public API) everything above
+#   python       (python/, the bindings) api and everything above it
+#   apps         everything above but python
 # Tests (tests/<folder> mirrors <folder>) may include their own layer and any
 # layer before it in the order geometry, kinematics, dataset, closed_form,
-# simulation, detection, refine, planning, experiments, apps: lower layers
+# simulation, detection, refine, report, planning, experiments, api, python,
+# apps: lower layers
 # serve as fixtures (a detector's test renders its images with the
 # simulator), never higher ones. tests/fuzz counts as apps (its targets
 # cover every reader, the programs' flag files included), tests/benchmarks as
 # experiments.
 
 cmake_policy(SET CMP0057 NEW)
-set(_layers geometry kinematics dataset closed_form simulation detection refine planning experiments apps)
+set(_layers geometry kinematics dataset closed_form simulation detection refine report planning experiments api python
+    apps)
 set(_allowed_geometry "")
 set(_allowed_kinematics geometry)
 set(_allowed_dataset kinematics geometry)
@@ -38,7 +43,12 @@ set(_allowed_detection dataset kinematics geometry)
 set(_allowed_refine closed_form dataset kinematics geometry)
 set(_allowed_planning refine simulation closed_form dataset kinematics geometry)
 set(_allowed_experiments planning refine simulation closed_form dataset kinematics geometry)
-set(_allowed_apps experiments planning refine detection simulation closed_form dataset kinematics geometry)
+set(_allowed_report refine detection closed_form dataset kinematics geometry)
+set(_allowed_api experiments planning report refine detection simulation closed_form dataset kinematics geometry)
+set(_allowed_python api experiments planning report refine detection simulation closed_form dataset kinematics
+    geometry)
+set(_allowed_apps api experiments planning report refine detection simulation closed_form dataset kinematics
+    geometry)
 
 # The layer of a path relative to the root ("" when outside every layer),
 # and whether it is test code.
@@ -59,8 +69,10 @@ function(_activecal_layer_of rel out_layer out_is_test)
     endif()
   endif()
   set(layer "")
-  if(path MATCHES "^(geometry|kinematics|apps)/")
+  if(path MATCHES "^(geometry|kinematics|python|apps)/")
     string(REGEX REPLACE "^([a-z_]+)/.*" "\\1" layer "${path}")
+  elseif(path MATCHES "^activecal/")
+    set(layer api)
   elseif(path MATCHES "^estimation/([a-z_]+)/")
     string(REGEX REPLACE "^estimation/([a-z_]+)/.*" "\\1" layer "${path}")
     if(NOT layer IN_LIST _layers OR layer STREQUAL "apps")
@@ -79,6 +91,8 @@ function(activecal_check_includes root out_var)
        "${root}/geometry/*.h" "${root}/geometry/*.cc"
        "${root}/kinematics/*.h" "${root}/kinematics/*.cc"
        "${root}/estimation/*.h" "${root}/estimation/*.cc"
+       "${root}/activecal/*.h" "${root}/activecal/*.cc"
+       "${root}/python/*.h" "${root}/python/*.cc"
        "${root}/apps/*.h" "${root}/apps/*.cc"
        "${root}/tests/*.h" "${root}/tests/*.cc")
   list(SORT files)

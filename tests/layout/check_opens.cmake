@@ -19,6 +19,8 @@ function(activecal_check_opens root out_var)
        "${root}/geometry/*.h" "${root}/geometry/*.cc"
        "${root}/kinematics/*.h" "${root}/kinematics/*.cc"
        "${root}/estimation/*.h" "${root}/estimation/*.cc"
+       "${root}/activecal/*.h" "${root}/activecal/*.cc"
+       "${root}/python/*.h" "${root}/python/*.cc"
        "${root}/apps/*.h" "${root}/apps/*.cc")
   list(SORT files)
   set(pattern "std::ifstream|std::fstream|[^a-z_]ifstream[ (]|fopen[ ]*\\(|freopen[ ]*\\(|YAML::LoadFile|cv::imread|VideoCapture|parseURDFFile|O_RDONLY|FileStorage::READ")

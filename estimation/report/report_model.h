@@ -1,4 +1,4 @@
-// The numbers of the calibration report (apps/common/report.h), computed once
+// The numbers of the calibration report (estimation/report/report.h), computed once
 // and shown by the page, report.md, the figures and the overlays: the answer
 // in the units a person reads (mm, deg, px), each estimate's sigma, the
 // residuals per feature and per image, which images stand out, and the
@@ -10,8 +10,8 @@
 // rotation columns of a_from_b are small rotations about frame a's x, y and z
 // axes, in rad; the page shows them in deg. Translations are in m, shown in
 // mm. A fixed parameter, or a run without covariance, has no sigma (NaN).
-#ifndef ACTIVECAL_APPS_COMMON_REPORT_MODEL_H_
-#define ACTIVECAL_APPS_COMMON_REPORT_MODEL_H_
+#ifndef ACTIVECAL_ESTIMATION_REPORT_REPORT_MODEL_H_
+#define ACTIVECAL_ESTIMATION_REPORT_REPORT_MODEL_H_
 
 #include <limits>
 #include <map>
@@ -21,14 +21,14 @@
 
 #include <Eigen/Core>
 
-#include "apps/common/report.h"
+#include "estimation/report/report.h"
 #include "estimation/dataset/dataset.h"
 #include "estimation/dataset/estimate.h"
 #include "estimation/refine/problem.h"
 #include "geometry/rigid3.h"
 #include "geometry/status.h"
 
-namespace activecal::app {
+namespace activecal::report {
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -234,6 +234,6 @@ std::string FormatFixed(double v, int digits);
 // The largest 1, 2 or 5 times a power of ten not above v (v > 0).
 double RoundDown125(double v);
 
-}  // namespace activecal::app
+}  // namespace activecal::report
 
-#endif  // ACTIVECAL_APPS_COMMON_REPORT_MODEL_H_
+#endif  // ACTIVECAL_ESTIMATION_REPORT_REPORT_MODEL_H_

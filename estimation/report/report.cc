@@ -1,4 +1,4 @@
-#include "apps/common/report.h"
+#include "estimation/report/report.h"
 
 #include <algorithm>
 #include <atomic>
@@ -11,17 +11,17 @@
 
 #include <glog/logging.h>
 
-#include "apps/common/plot.h"
-#include "apps/common/report_figures.h"
-#include "apps/common/report_html.h"
-#include "apps/common/report_model.h"
-#include "apps/common/report_overlay.h"
-#include "apps/common/report_scene.h"
+#include "estimation/report/plot.h"
+#include "estimation/report/report_figures.h"
+#include "estimation/report/report_html.h"
+#include "estimation/report/report_model.h"
+#include "estimation/report/report_overlay.h"
+#include "estimation/report/report_scene.h"
 #include "estimation/dataset/dataset_io.h"
 #include "estimation/dataset/strict_number.h"
 #include "estimation/detection/image_file.h"
 
-namespace activecal::app {
+namespace activecal::report {
 namespace {
 
 namespace fs = std::filesystem;
@@ -233,7 +233,7 @@ StatusOr<ReportSummary> WriteCalibrationReport(const ReportInput& in, const std:
   if (in.gnuplot.empty()) {
     warnings.push_back("gnuplot not found: the report's figures are not drawn");
   } else {
-    const std::vector<std::string> w = DrawFigures(figures, dir, in.gnuplot);
+    const std::vector<std::string> w = DrawFigures(figures, dir, in.gnuplot, in.should_stop);
     for (size_t i = 0; i < figures.size(); ++i) {
       if (w[i].empty()) {
         drawn.push_back(figures[i]);
@@ -268,4 +268,4 @@ StatusOr<ReportSummary> WriteCalibrationReport(const ReportInput& in, const std:
   return summary;
 }
 
-}  // namespace activecal::app
+}  // namespace activecal::report

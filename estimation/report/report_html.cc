@@ -1,4 +1,4 @@
-#include "apps/common/report_html.h"
+#include "estimation/report/report_html.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include "estimation/dataset/strict_number.h"
 
-namespace activecal::app {
+namespace activecal::report {
 namespace {
 
 std::string E(const std::string& s) { return HtmlEscape(s); }
@@ -432,4 +432,4 @@ std::string ReportHtml(const HtmlPage& p) {
   return h.str();
 }
 
-}  // namespace activecal::app
+}  // namespace activecal::report

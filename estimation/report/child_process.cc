@@ -1,4 +1,4 @@
-#include "apps/common/child_process.h"
+#include "estimation/report/child_process.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -14,7 +14,7 @@
 
 extern char** environ;
 
-namespace activecal::app {
+namespace activecal::report {
 
 std::string FindExecutable(const std::string& name) {
   const auto executable = [](const std::string& path) {
@@ -96,4 +96,4 @@ ChildResult RunChild(const std::vector<std::string>& argv, const std::string& st
   }
 }
 
-}  // namespace activecal::app
+}  // namespace activecal::report

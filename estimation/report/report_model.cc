@@ -1,4 +1,4 @@
-#include "apps/common/report_model.h"
+#include "estimation/report/report_model.h"
 
 #include <algorithm>
 #include <cmath>
@@ -14,7 +14,7 @@
 #include "estimation/refine/result.h"
 #include "geometry/conic.h"
 
-namespace activecal::app {
+namespace activecal::report {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -691,4 +691,4 @@ Status ReportOptions::Validate() const {
   return Status::Ok();
 }
 
-}  // namespace activecal::app
+}  // namespace activecal::report

@@ -1,4 +1,4 @@
-#include "apps/common/plot.h"
+#include "estimation/report/plot.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -11,12 +11,11 @@
 #include <fstream>
 #include <sstream>
 
-#include "apps/common/child_process.h"
-#include "apps/common/interrupt.h"
+#include "estimation/report/child_process.h"
 #include "estimation/dataset/dataset_io.h"
 #include "estimation/dataset/input_guard.h"
 
-namespace activecal::app {
+namespace activecal::report {
 
 namespace fs = std::filesystem;
 
@@ -88,11 +87,12 @@ std::string ReadBytes(const std::string& path, InputKind kind) {
 }
 
 // gnuplot on `script`, without a shell (a path may hold any character) and
-// interruptible: RunChild polls the programs' stop predicate and ends
-// gnuplot when asked (apps/common/child_process.h); stderr into `log`. True
-// when it ran and exited 0.
-bool RunGnuplotScript(const std::string& gnuplot, const std::string& script, const std::string& log) {
-  const ChildResult run = RunChild({gnuplot, script}, log, StopRequested());
+// interruptible: RunChild polls the caller's stop predicate and ends gnuplot
+// when asked (child_process.h); stderr into `log`. True when it ran and
+// exited 0.
+bool RunGnuplotScript(const std::string& gnuplot, const std::string& script, const std::string& log,
+                      const std::function<bool()>& should_stop) {
+  const ChildResult run = RunChild({gnuplot, script}, log, should_stop);
   return run.started && !run.stopped && run.exit_code == 0;
 }
 
@@ -124,7 +124,7 @@ std::string FigureScript(const FigureSpec& f, const std::string& png) {
 }  // namespace
 
 std::vector<std::string> DrawFigures(const std::vector<FigureSpec>& figures, const std::string& dir,
-                                     const std::string& gnuplot) {
+                                     const std::string& gnuplot, const std::function<bool()>& should_stop) {
   std::vector<std::string> warnings(figures.size());
   if (figures.empty()) return warnings;
   if (gnuplot.empty()) {
@@ -166,7 +166,7 @@ std::vector<std::string> DrawFigures(const std::vector<FigureSpec>& figures, con
     std::ofstream all(scratch / "all.gp");
     for (size_t i = 0; i < figures.size(); ++i) all << FigureScript(figures[i], png(i));
   }
-  const bool all_ok = RunGnuplotScript(gnuplot, (scratch / "all.gp").string(), (scratch / "all.log").string());
+  const bool all_ok = RunGnuplotScript(gnuplot, (scratch / "all.gp").string(), (scratch / "all.log").string(), should_stop);
   for (size_t i = 0; i < figures.size(); ++i) {
     if (all_ok && collect(i)) continue;
     // One figure's error stops gnuplot: draw the rest one by one, each
@@ -177,7 +177,7 @@ std::vector<std::string> DrawFigures(const std::vector<FigureSpec>& figures, con
       std::ofstream gp(one);
       gp << FigureScript(figures[i], png(i));
     }
-    if (!RunGnuplotScript(gnuplot, one, log)) {
+    if (!RunGnuplotScript(gnuplot, one, log, should_stop)) {
       warnings[i] = "gnuplot failed on " + figures[i].file + ": " + FirstError(log);
       continue;
     }
@@ -188,7 +188,7 @@ std::vector<std::string> DrawFigures(const std::vector<FigureSpec>& figures, con
   return warnings;
 }
 
-std::string WritePlot(const Plot& plot, const std::string& gnuplot) {
+std::string WritePlot(const Plot& plot, const std::string& gnuplot, const std::function<bool()>& should_stop) {
   for (const PlotBand& b : plot.bands) {
     if (b.series >= plot.series.size()) return "plot " + plot.path + ": a band names a missing series";
   }
@@ -237,7 +237,7 @@ std::string WritePlot(const Plot& plot, const std::string& gnuplot) {
   gp << "\n";
   f.commands = gp.str();
   const std::string dir = path.has_parent_path() ? path.parent_path().string() : ".";
-  return DrawFigures({f}, dir, gnuplot).front();
+  return DrawFigures({f}, dir, gnuplot, should_stop).front();
 }
 
-}  // namespace activecal::app
+}  // namespace activecal::report

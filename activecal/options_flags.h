@@ -1,15 +1,16 @@
 // The one mapping from command-line flag values to the options parts of the
 // refinement (estimation/refine/options.h) and of the posture planner
 // (estimation/planning/posture_planner.h), shared by activecal_calibrate,
-// activecal_experiment and activecal_plan.
+// activecal_experiment and activecal_plan, and by the public API
+// (activecal/activecal.h CalibrateOptions holds the same values).
 //
 // Each program keeps its own DEFINE_* lines (names, defaults and help text
 // differ: --loss is "none" in activecal_calibrate and "huber", the loss at
 // sweep points with outliers, in activecal_experiment) and passes the values
 // in; these functions never read gflags themselves. An error names the flag,
 // "--free: unknown parameter 'x' (known: ...)", ready for app::Fail.
-#ifndef ACTIVECAL_APPS_COMMON_OPTIONS_FLAGS_H_
-#define ACTIVECAL_APPS_COMMON_OPTIONS_FLAGS_H_
+#ifndef ACTIVECAL_ACTIVECAL_OPTIONS_FLAGS_H_
+#define ACTIVECAL_ACTIVECAL_OPTIONS_FLAGS_H_
 
 #include <string>
 
@@ -81,4 +82,4 @@ Status ApplyPlannerFlags(const PlannerFlags& flags, PosturePlannerOptions* plann
 
 }  // namespace activecal::app
 
-#endif  // ACTIVECAL_APPS_COMMON_OPTIONS_FLAGS_H_
+#endif  // ACTIVECAL_ACTIVECAL_OPTIONS_FLAGS_H_

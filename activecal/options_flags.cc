@@ -1,4 +1,4 @@
-#include "apps/common/options_flags.h"
+#include "activecal/options_flags.h"
 
 #include <sstream>
 #include <thread>

@@ -1,4 +1,4 @@
-// report.html (apps/common/report.h): the calibration report as one page
+// report.html (estimation/report/report.h): the calibration report as one page
 // that opens in any browser. Self-contained: the CSS is inline, there is no
 // script and nothing from the network; the figures and overlays are the PNGs
 // beside it, linked by relative paths, and only those written whole are
@@ -6,18 +6,18 @@
 // stations, reprojection, each with its sigma and units), the pictures, the
 // images that stand out and every overlay, then the details (every sigma,
 // seeds, warnings, files).
-#ifndef ACTIVECAL_APPS_COMMON_REPORT_HTML_H_
-#define ACTIVECAL_APPS_COMMON_REPORT_HTML_H_
+#ifndef ACTIVECAL_ESTIMATION_REPORT_REPORT_HTML_H_
+#define ACTIVECAL_ESTIMATION_REPORT_REPORT_HTML_H_
 
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "apps/common/plot.h"
-#include "apps/common/report.h"
-#include "apps/common/report_model.h"
+#include "estimation/report/plot.h"
+#include "estimation/report/report.h"
+#include "estimation/report/report_model.h"
 
-namespace activecal::app {
+namespace activecal::report {
 
 struct HtmlPage {
   const ReportInput* input = nullptr;
@@ -34,6 +34,6 @@ std::string ReportHtml(const HtmlPage& page);
 // characters but tab and newline dropped.
 std::string HtmlEscape(const std::string& s);
 
-}  // namespace activecal::app
+}  // namespace activecal::report
 
-#endif  // ACTIVECAL_APPS_COMMON_REPORT_HTML_H_
+#endif  // ACTIVECAL_ESTIMATION_REPORT_REPORT_HTML_H_

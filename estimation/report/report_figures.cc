@@ -1,11 +1,11 @@
-#include "apps/common/report_figures.h"
+#include "estimation/report/report_figures.h"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
 
-namespace activecal::app {
+namespace activecal::report {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -544,4 +544,4 @@ std::vector<FigureSpec> ReportFigures(const ReportModel& m, const Scene& scene) 
   return out;
 }
 
-}  // namespace activecal::app
+}  // namespace activecal::report

@@ -1,10 +1,10 @@
-// The calibration scene of the report (apps/common/report.h) as coloured 3-D
+// The calibration scene of the report (estimation/report/report.h) as coloured 3-D
 // line layers in world coordinates: the landmark, the world axes, and each
 // estimate's station bases and cameras (eqs. 6-8's chain) — refined (camera
 // pyramids, 3-sigma position ellipses), closed form and, when known, the
 // truth (camera centres). The 3-D views and cameras.ply draw the same layers.
-#ifndef ACTIVECAL_APPS_COMMON_REPORT_SCENE_H_
-#define ACTIVECAL_APPS_COMMON_REPORT_SCENE_H_
+#ifndef ACTIVECAL_ESTIMATION_REPORT_REPORT_SCENE_H_
+#define ACTIVECAL_ESTIMATION_REPORT_REPORT_SCENE_H_
 
 #include <string>
 #include <vector>
@@ -12,9 +12,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "apps/common/report_model.h"
+#include "estimation/report/report_model.h"
 
-namespace activecal::app {
+namespace activecal::report {
 
 struct Segment3 {
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
@@ -51,6 +51,6 @@ Scene BuildScene(const ReportInput& input, const ReportModel& model);
 // The scene's segments as PLY vertices and edges with colours, for any viewer.
 std::string ScenePly(const Scene& scene);
 
-}  // namespace activecal::app
+}  // namespace activecal::report
 
-#endif  // ACTIVECAL_APPS_COMMON_REPORT_SCENE_H_
+#endif  // ACTIVECAL_ESTIMATION_REPORT_REPORT_SCENE_H_

@@ -2,14 +2,14 @@
 // the caller while the child runs, so an interrupt sent to the program alone
 // would be lost, and it waits however long the child takes. RunChild polls
 // the stop predicate while it waits and ends the child when it is asked to.
-#ifndef ACTIVECAL_APPS_COMMON_CHILD_PROCESS_H_
-#define ACTIVECAL_APPS_COMMON_CHILD_PROCESS_H_
+#ifndef ACTIVECAL_ESTIMATION_REPORT_CHILD_PROCESS_H_
+#define ACTIVECAL_ESTIMATION_REPORT_CHILD_PROCESS_H_
 
 #include <functional>
 #include <string>
 #include <vector>
 
-namespace activecal::app {
+namespace activecal::report {
 
 struct ChildResult {
   bool started = false;  // false: the program could not be run
@@ -28,6 +28,6 @@ ChildResult RunChild(const std::vector<std::string>& argv, const std::string& st
 // is an executable file; empty otherwise.
 std::string FindExecutable(const std::string& name);
 
-}  // namespace activecal::app
+}  // namespace activecal::report
 
-#endif  // ACTIVECAL_APPS_COMMON_CHILD_PROCESS_H_
+#endif  // ACTIVECAL_ESTIMATION_REPORT_CHILD_PROCESS_H_

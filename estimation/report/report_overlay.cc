@@ -1,4 +1,4 @@
-#include "apps/common/report_overlay.h"
+#include "estimation/report/report_overlay.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@
 #include "estimation/dataset/image_codec.h"
 #include "estimation/detection/image_file.h"
 
-namespace activecal::app {
+namespace activecal::report {
 namespace {
 
 namespace fs = std::filesystem;
@@ -259,4 +259,4 @@ StatusOr<std::string> RenderOverlay(const ReportInput& in, const ReportModel& m,
   return std::string(png->begin(), png->end());
 }
 
-}  // namespace activecal::app
+}  // namespace activecal::report

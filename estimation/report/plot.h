@@ -7,15 +7,16 @@
 // meets a half-drawn or empty figure under the final name. gnuplot is run
 // without a shell, and every string a script quotes is single-quoted (gnuplot
 // runs `backquoted` text inside double quotes as a shell command).
-#ifndef ACTIVECAL_APPS_COMMON_PLOT_H_
-#define ACTIVECAL_APPS_COMMON_PLOT_H_
+#ifndef ACTIVECAL_ESTIMATION_REPORT_PLOT_H_
+#define ACTIVECAL_ESTIMATION_REPORT_PLOT_H_
 
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "geometry/status.h"
 
-namespace activecal::app {
+namespace activecal::report {
 
 struct PlotSeries {
   std::string title;               // legend entry
@@ -65,11 +66,14 @@ std::string FindGnuplot();
 // gnuplot process when all succeed (its start-up dominates a small figure's
 // time), else one process per figure to tell which failed. Returns one entry
 // per figure: empty when written, else a warning (the figure is then absent).
+// gnuplot is ended as soon as `should_stop` (may be empty) returns true, as
+// the programs' interrupt asks (child_process.h).
 std::vector<std::string> DrawFigures(const std::vector<FigureSpec>& figures, const std::string& dir,
-                                     const std::string& gnuplot);
+                                     const std::string& gnuplot,
+                                     const std::function<bool()>& should_stop = {});
 
 // Writes the plot; returns an empty string on success, else a warning.
-std::string WritePlot(const Plot& plot, const std::string& gnuplot);
+std::string WritePlot(const Plot& plot, const std::string& gnuplot, const std::function<bool()>& should_stop = {});
 
 // `s` as a gnuplot string literal: single-quoted (no backslash escapes, no
 // command substitution), quotes doubled, control characters as spaces.
@@ -83,6 +87,6 @@ std::string GnuplotNumber(double v);
 // chunk inside the file and IEND last. Fills the image size when asked.
 Status CheckPng(const std::string& bytes, int* width = nullptr, int* height = nullptr);
 
-}  // namespace activecal::app
+}  // namespace activecal::report
 
-#endif  // ACTIVECAL_APPS_COMMON_PLOT_H_
+#endif  // ACTIVECAL_ESTIMATION_REPORT_PLOT_H_

@@ -9,7 +9,7 @@
 //                            the images that stand out, every sigma. One
 //                            self-contained page: CSS inline, no script, no
 //                            network; the figures are the PNGs beside it
-//                            (apps/common/report_html.h)
+//                            (estimation/report/report_html.h)
 //   DIR/report.md            the same numbers as Markdown
 //   DIR/scene_oblique.png    the landmark, the world axes, every station (3-sigma
 //   DIR/scene_top.png        ellipses) and camera pose, closed form, refined and
@@ -30,9 +30,10 @@
 // only files that were written whole. A missing gnuplot leaves the figures
 // out with a warning, as for the experiment plots; everything else is still
 // written.
-#ifndef ACTIVECAL_APPS_COMMON_REPORT_H_
-#define ACTIVECAL_APPS_COMMON_REPORT_H_
+#ifndef ACTIVECAL_ESTIMATION_REPORT_REPORT_H_
+#define ACTIVECAL_ESTIMATION_REPORT_REPORT_H_
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -42,9 +43,9 @@
 #include "estimation/dataset/dataset.h"
 #include "geometry/status.h"
 
-namespace activecal::app {
+namespace activecal::report {
 
-// How the report judges the run (apps/common/report_model.h: the verdict).
+// How the report judges the run (estimation/report/report_model.h: the verdict).
 struct ReportOptions {
   // An image stands out when its reprojection RMS is above this many times
   // the median image's...
@@ -87,6 +88,7 @@ struct ReportInput {
   int images_total = 0, images_left_out = 0;  // image datasets
   std::vector<std::string> left_out;          // one line per image left out, with why
   std::string gnuplot;                     // FindGnuplot(); empty: no figures
+  std::function<bool()> should_stop;       // ends gnuplot when true (may be empty)
   ReportOptions report;
   // Sections the program adds after the camera table, Markdown (the
   // a-posteriori uncertainty in mm and degrees, estimation/refine/uncertainty.h).
@@ -104,6 +106,6 @@ struct ReportSummary {
 // cannot be made or report.html / report.md / cameras.ply cannot be written.
 StatusOr<ReportSummary> WriteCalibrationReport(const ReportInput& input, const std::string& dir);
 
-}  // namespace activecal::app
+}  // namespace activecal::report
 
-#endif  // ACTIVECAL_APPS_COMMON_REPORT_H_
+#endif  // ACTIVECAL_ESTIMATION_REPORT_REPORT_H_

@@ -1,4 +1,4 @@
-#include "apps/common/report_scene.h"
+#include "estimation/report/report_scene.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include "geometry/conic.h"
 
-namespace activecal::app {
+namespace activecal::report {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -234,4 +234,4 @@ std::string ScenePly(const Scene& s) {
   return out.str();
 }
 
-}  // namespace activecal::app
+}  // namespace activecal::report
