@@ -92,7 +92,7 @@ endif()
 # CMake package (find_package(activecal CONFIG)) and activecal.pc. A package
 # built for a prefix is installed there: the libraries look for the codecs
 # module under the prefix configured (CMAKE_INSTALL_PREFIX).
-set(ACTIVECAL_LIBRARY_LAYERS geometry kinematics dataset closed_form simulation detection refine report planning
+set(ACTIVECAL_LIBRARY_LAYERS geometry kinematics io dataset closed_form simulation detection refine report planning
     experiments)
 set(activecal_exported activecal_api)
 foreach(layer ${ACTIVECAL_LIBRARY_LAYERS})

@@ -9,7 +9,7 @@
 #include "activecal/options_flags.h"
 #include "estimation/dataset/dataset.h"
 #include "estimation/dataset/pose_formats.h"
-#include "estimation/dataset/strict_number.h"
+#include "estimation/io/strict_number.h"
 
 namespace activecal {
 

@@ -3,7 +3,7 @@
 #include "estimation/dataset/pose_formats.h"
 #include "estimation/dataset/section_readers.h"
 #include "estimation/dataset/target_layout.h"
-#include "estimation/dataset/yaml_reader.h"
+#include "estimation/io/yaml_reader.h"
 
 namespace activecal {
 

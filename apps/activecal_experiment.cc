@@ -32,8 +32,8 @@
 #include "apps/common/progress.h"
 #include "apps/common/run_info.h"
 #include "estimation/dataset/dataset_io.h"
-#include "estimation/dataset/json_emit.h"
-#include "estimation/dataset/strict_number.h"
+#include "estimation/io/json_emit.h"
+#include "estimation/io/strict_number.h"
 #include "estimation/experiments/experiment.h"
 #include "estimation/experiments/posture_experiment.h"
 
@@ -145,7 +145,7 @@ std::vector<std::string> SplitNames(const std::string& text) {
   return out;
 }
 
-// Every string quoted (estimation/dataset/json_emit.h): a flag value such
+// Every string quoted (estimation/io/json_emit.h): a flag value such
 // as --out=0x1A stays a string.
 std::string RunYaml(const ExperimentOptions& options) {
   YAML::Node doc;

@@ -29,8 +29,8 @@
 #include "estimation/refine/refine.h"
 #include "estimation/refine/seeds.h"
 #include "estimation/dataset/dataset_io.h"
-#include "estimation/dataset/json_emit.h"
-#include "estimation/dataset/yaml_writer.h"
+#include "estimation/io/json_emit.h"
+#include "estimation/io/yaml_writer.h"
 #include "estimation/planning/posture_planner.h"
 
 DEFINE_string(dataset, "", "dataset folder (dataset.yaml or dataset.json)");
@@ -75,7 +75,7 @@ void Append(YAML::Node* to, const YAML::Node& from) {
 }
 
 // The plan as a node tree, written as YAML or JSON with every string quoted
-// (estimation/dataset/json_emit.h: a dataset folder named 1e5 stays a
+// (estimation/io/json_emit.h: a dataset folder named 1e5 stays a
 // string).
 // The ambiguity the plan is aimed at, when there is one at the station, and
 // each ranked candidate's separation (SeparationOf), in the ranking's order.

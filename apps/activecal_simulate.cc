@@ -19,7 +19,7 @@
 #include "apps/common/interrupt.h"
 #include "apps/common/output_transaction.h"
 #include "estimation/dataset/dataset_io.h"
-#include "estimation/dataset/input_guard.h"
+#include "estimation/io/input_guard.h"
 #include "estimation/simulation/render_dataset.h"
 #include "estimation/simulation/simulate.h"
 

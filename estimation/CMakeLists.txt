@@ -2,7 +2,8 @@
 # include only the folders it links; tests/layout/check_includes.cmake
 # enforces it at configure time and in the suite):
 #
-#   dataset      -> geometry, kinematics
+#   io           -> geometry
+#   dataset      -> io, geometry, kinematics
 #   closed_form  -> dataset
 #   simulation   -> dataset
 #   detection    -> dataset
@@ -10,6 +11,7 @@
 #   report       -> refine, detection
 #   planning     -> refine, simulation
 #   experiments  -> planning, refine, simulation, closed_form
+add_subdirectory(io)
 add_subdirectory(dataset)
 add_subdirectory(closed_form)
 add_subdirectory(simulation)

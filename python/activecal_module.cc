@@ -7,7 +7,7 @@
 //
 // pybind11 (Debian's pybind11-dev) and numpy; nothing else is needed at run
 // time beside the module but OpenCV's image codecs module, found as for the
-// programs (estimation/dataset/image_codec.h) or through
+// programs (estimation/io/image_codec.h) or through
 // $ACTIVECAL_IMAGE_CODEC_MODULE, which __init__.py sets.
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>

@@ -21,9 +21,9 @@
 #include "apps/common/interrupt.h"
 #include "apps/common/run_info.h"
 #include "apps/common/user_stderr.h"
-#include "estimation/dataset/image_codec.h"
-#include "estimation/dataset/input_guard.h"
-#include "estimation/dataset/strict_number.h"
+#include "estimation/io/image_codec.h"
+#include "estimation/io/input_guard.h"
+#include "estimation/io/strict_number.h"
 
 namespace activecal::app {
 namespace {
@@ -396,7 +396,7 @@ void Init(int* argc, char*** argv, const Help& help) {
   if (parser.version) {
     std::printf("%s %s (revision %s)\n", g_program.c_str(), ProjectVersion().c_str(), GitRevision().c_str());
     // Where the image codecs come from: an installed program finds them
-    // from its own location (estimation/dataset/image_codec.h).
+    // from its own location (estimation/io/image_codec.h).
     const StatusOr<std::string> codecs = ImageCodecModulePath();
     std::printf("image codecs: %s\n", codecs.ok() ? codecs->c_str() : codecs.message().c_str());
     std::exit(0);

@@ -8,11 +8,11 @@
 // (its own, or glog's such as --minloglevel): --name=value, --name value,
 // --bool, --nobool. --flagfile=FILE reads one flag a line (blank lines and
 // lines starting with # are skipped) through the input guard
-// (estimation/dataset/input_guard.h), nested up to kMaxFlagFileDepth. A flag
+// (estimation/io/input_guard.h), nested up to kMaxFlagFileDepth. A flag
 // given twice in one flag file is an error (as a key given twice in a YAML
 // file); on the command line the last one wins, and the command line may
 // override a flag file. Numbers are decimal
-// (estimation/dataset/strict_number.h) and finite. --help and -h show the
+// (estimation/io/strict_number.h) and finite. --help and -h show the
 // program's own flags with their defaults, --helpfull every flag, --version
 // the source revision.
 #ifndef ACTIVECAL_APPS_COMMON_APP_H_

@@ -10,10 +10,10 @@
 #include <Eigen/Dense>
 #include <opencv2/core.hpp>
 
-#include "estimation/dataset/input_guard.h"
+#include "estimation/io/input_guard.h"
 #include "estimation/dataset/pose_formats.h"
-#include "estimation/dataset/strict_number.h"
-#include "estimation/dataset/yaml_reader.h"
+#include "estimation/io/strict_number.h"
+#include "estimation/io/yaml_reader.h"
 
 namespace activecal {
 

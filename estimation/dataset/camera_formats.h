@@ -35,7 +35,7 @@
 // syntax and cannot walk a ROS, Kalibr or RealSense file's structure, and no
 // Debian package reads these tools' camera files; FileStorage still reads
 // the XML syntax, the rest goes through the project's YAML reader
-// (estimation/dataset/yaml_reader.h) for its limits and messages.
+// (estimation/io/yaml_reader.h) for its limits and messages.
 #ifndef ACTIVECAL_ESTIMATION_DATASET_CAMERA_FORMATS_H_
 #define ACTIVECAL_ESTIMATION_DATASET_CAMERA_FORMATS_H_
 

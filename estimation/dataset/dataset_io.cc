@@ -1,11 +1,11 @@
 // Reading and writing the dataset contract (datasets/FORMAT.md).
 //
 // The reader walks the YAML tree once, converting and validating as it goes
-// with the shared node reader (estimation/dataset/yaml_reader.h); the first
+// with the shared node reader (estimation/io/yaml_reader.h); the first
 // problem found ends the walk with one message "FILE: KEY: reason".
 //
 // The writer emits numbers in their shortest round-trip form
-// (estimation/dataset/yaml_writer.h), which reads back to the identical
+// (estimation/io/yaml_writer.h), which reads back to the identical
 // double, so read(write(d)) == d up to the matrix-to-quaternion conversion of
 // rotations (a few 1e-17).
 #include "estimation/dataset/dataset_io.h"
@@ -29,11 +29,11 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "estimation/dataset/input_guard.h"
+#include "estimation/io/input_guard.h"
 #include "estimation/dataset/section_readers.h"
 #include "estimation/dataset/target_layout.h"
-#include "estimation/dataset/yaml_reader.h"
-#include "estimation/dataset/yaml_writer.h"
+#include "estimation/io/yaml_reader.h"
+#include "estimation/io/yaml_writer.h"
 
 namespace activecal {
 namespace {

@@ -15,8 +15,8 @@
 #include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "estimation/dataset/input_guard.h"
-#include "estimation/dataset/yaml_reader.h"
+#include "estimation/io/input_guard.h"
+#include "estimation/io/yaml_reader.h"
 
 namespace activecal {
 namespace {

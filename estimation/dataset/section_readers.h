@@ -1,7 +1,7 @@
 // Readers of dataset sections (datasets/FORMAT.md) that other files share: a
 // scenario file's camera, landmark and robot have a dataset's keys
 // (estimation/simulation/simulate.h). Each fails with a yaml::ParseError
-// naming the key path, as every reader of estimation/dataset/yaml_reader.h.
+// naming the key path, as every reader of estimation/io/yaml_reader.h.
 #ifndef ACTIVECAL_ESTIMATION_DATASET_SECTION_READERS_H_
 #define ACTIVECAL_ESTIMATION_DATASET_SECTION_READERS_H_
 
@@ -10,7 +10,7 @@
 
 #include "estimation/dataset/dataset.h"
 #include "estimation/dataset/target_description.h"
-#include "estimation/dataset/yaml_reader.h"
+#include "estimation/io/yaml_reader.h"
 #include "geometry/camera.h"
 #include "kinematics/dh_arm.h"
 
@@ -18,7 +18,7 @@ namespace activecal {
 
 // camera.image_size: [width, height], integers, both positive, each side at
 // most limits::kMaxImageSide and width x height at most
-// limits::kMaxImagePixels (estimation/dataset/input_guard.h).
+// limits::kMaxImagePixels (estimation/io/input_guard.h).
 void ParseImageSize(const yaml::Node& size, int* width, int* height);
 // The contract's poses (datasets/FORMAT.md, "Conventions": Poses):
 // {rotation: 3 rows, translation} or {quaternion_wxyz: [w, x, y, z] |

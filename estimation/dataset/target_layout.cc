@@ -7,8 +7,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "estimation/dataset/section_readers.h"
-#include "estimation/dataset/strict_number.h"
-#include "estimation/dataset/yaml_reader.h"
+#include "estimation/io/strict_number.h"
+#include "estimation/io/yaml_reader.h"
 
 namespace activecal {
 

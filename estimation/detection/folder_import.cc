@@ -15,10 +15,10 @@
 #include <opencv2/core.hpp>
 
 #include "estimation/dataset/dataset_io.h"
-#include "estimation/dataset/input_guard.h"
+#include "estimation/io/input_guard.h"
 #include "estimation/dataset/section_readers.h"
 #include "estimation/dataset/target_layout.h"
-#include "estimation/dataset/yaml_reader.h"
+#include "estimation/io/yaml_reader.h"
 #include "estimation/detection/image_file.h"
 #include "estimation/detection/real_import.h"
 #include "kinematics/frame_chain.h"

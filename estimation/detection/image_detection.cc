@@ -14,11 +14,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include "estimation/dataset/dataset_io.h"
-#include "estimation/dataset/input_guard.h"
-#include "estimation/dataset/json_emit.h"
+#include "estimation/io/input_guard.h"
+#include "estimation/io/json_emit.h"
 #include "estimation/dataset/threads.h"
-#include "estimation/dataset/yaml_reader.h"
-#include "estimation/dataset/yaml_writer.h"
+#include "estimation/io/yaml_reader.h"
+#include "estimation/io/yaml_writer.h"
 #include "estimation/detection/image_file.h"
 
 namespace activecal {
@@ -112,7 +112,7 @@ ImageDetectionRecord DetectOne(const std::string& bytes, const std::string& name
 using yaml::FlowNode;
 
 YAML::Node RecordNode(const ImageDetectionRecord& r) {
-  // Strings marked as such (estimation/dataset/json_emit.h): an all-digit
+  // Strings marked as such (estimation/io/json_emit.h): an all-digit
   // hash or an image named 00012 stays a string in the JSON.
   YAML::Node n;
   n["image"] = StringNode(r.image);

@@ -10,8 +10,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "estimation/dataset/image_codec.h"
-#include "estimation/dataset/input_guard.h"
+#include "estimation/io/image_codec.h"
+#include "estimation/io/input_guard.h"
 
 namespace activecal {
 namespace {

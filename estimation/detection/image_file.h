@@ -1,5 +1,5 @@
 // Reading an image file for a detector, bounded before it is decoded: the
-// file goes through the input guard (estimation/dataset/input_guard.h: a
+// file goes through the input guard (estimation/io/input_guard.h: a
 // regular file within the image size limit), then its header gives the
 // format and the dimensions, which must be within limits::kMaxImageSide and
 // limits::kMaxImagePixels (and, when the caller knows it, the dataset's

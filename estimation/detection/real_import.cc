@@ -11,9 +11,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include "estimation/dataset/dataset_io.h"
-#include "estimation/dataset/input_guard.h"
-#include "estimation/dataset/strict_number.h"
-#include "estimation/dataset/yaml_reader.h"
+#include "estimation/io/input_guard.h"
+#include "estimation/io/strict_number.h"
+#include "estimation/io/yaml_reader.h"
 #include "estimation/detection/image_file.h"
 
 namespace activecal {
@@ -78,7 +78,7 @@ struct RawView {
   std::optional<Rigid3d> base_from_hand;
 };
 
-// Through the input guard (estimation/dataset/input_guard.h): a pose file
+// Through the input guard (estimation/io/input_guard.h): a pose file
 // that is a folder, a FIFO or /dev/zero is refused by name.
 std::string ReadText(const fs::path& path, InputKind kind, Status* status) {
   StatusOr<std::string> text = ReadInputFile(path.string(), kind);
@@ -129,7 +129,7 @@ StatusOr<std::vector<RawView>> ReadTabb(const fs::path& dir) {
 }
 
 // franka_pose_rPe_N.yaml: vpPoseVector data [tx ty tz tux tuy tuz], rMe.
-// Read as the dataset is (estimation/dataset/yaml_reader.h): the input
+// Read as the dataset is (estimation/io/yaml_reader.h): the input
 // guard, strict decimal numbers, no duplicate keys.
 StatusOr<Rigid3d> ReadVispPose(const fs::path& file) {
   return yaml::Guarded<Rigid3d>(file.string(), [&]() {

@@ -6,7 +6,7 @@
 #include <set>
 #include <sstream>
 
-#include "estimation/dataset/yaml_writer.h"
+#include "estimation/io/yaml_writer.h"
 #include "kinematics/urdf_chain.h"
 
 namespace activecal {

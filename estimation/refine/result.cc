@@ -5,8 +5,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "estimation/dataset/json_emit.h"
-#include "estimation/dataset/yaml_writer.h"
+#include "estimation/io/json_emit.h"
+#include "estimation/io/yaml_writer.h"
 #include "estimation/refine/problem.h"
 #include "kinematics/urdf_chain.h"
 
@@ -498,7 +498,7 @@ StatusOr<CalibrationResult> BuildCalibrationResult(const ResultInput& input) {
 }
 
 std::string ResultText(const YAML::Node& document, ResultFormat format) {
-  // Strings quoted in both forms (estimation/dataset/json_emit.h): a
+  // Strings quoted in both forms (estimation/io/json_emit.h): a
   // dataset folder named 1e5 stays a string.
   if (format == ResultFormat::kJson) return ToJson(document) + "\n";
   return ToYaml(document) + "\n";

@@ -96,7 +96,7 @@ std::vector<std::string> CalibrationWarnings(const Dataset& dataset, const Refin
 
 enum class ResultFormat { kYaml, kJson };
 // The document as file text: YAML with 17 significant digits, or JSON
-// (estimation/dataset/json_emit.h); ends in a newline.
+// (estimation/io/json_emit.h); ends in a newline.
 std::string ResultText(const YAML::Node& document, ResultFormat format);
 
 // The OpenCV camera file of an estimate: image_width, image_height,

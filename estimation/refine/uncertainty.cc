@@ -14,7 +14,7 @@
 #include <ceres/covariance.h>
 #include <ceres/manifold.h>
 
-#include "estimation/dataset/strict_number.h"
+#include "estimation/io/strict_number.h"
 #include "estimation/refine/chi_square.h"
 #include "estimation/refine/covariance.h"
 #include "estimation/refine/problem.h"

@@ -13,7 +13,7 @@
 
 #include "estimation/report/child_process.h"
 #include "estimation/dataset/dataset_io.h"
-#include "estimation/dataset/input_guard.h"
+#include "estimation/io/input_guard.h"
 
 namespace activecal::report {
 

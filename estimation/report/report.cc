@@ -18,7 +18,7 @@
 #include "estimation/report/report_overlay.h"
 #include "estimation/report/report_scene.h"
 #include "estimation/dataset/dataset_io.h"
-#include "estimation/dataset/strict_number.h"
+#include "estimation/io/strict_number.h"
 #include "estimation/detection/image_file.h"
 
 namespace activecal::report {

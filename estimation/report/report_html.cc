@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include "estimation/dataset/strict_number.h"
+#include "estimation/io/strict_number.h"
 
 namespace activecal::report {
 namespace {

@@ -8,7 +8,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "estimation/dataset/image_codec.h"
+#include "estimation/io/image_codec.h"
 #include "estimation/detection/image_file.h"
 
 namespace activecal::report {

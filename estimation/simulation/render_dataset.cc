@@ -7,7 +7,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "estimation/dataset/image_codec.h"
+#include "estimation/io/image_codec.h"
 
 namespace activecal {
 

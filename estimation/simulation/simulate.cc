@@ -8,7 +8,7 @@
 #include <Eigen/Dense>
 
 #include "estimation/dataset/section_readers.h"
-#include "estimation/dataset/yaml_reader.h"
+#include "estimation/io/yaml_reader.h"
 #include "estimation/simulation/posture_sampling.h"
 #include "estimation/simulation/render.h"
 #include "geometry/conic.h"

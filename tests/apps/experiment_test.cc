@@ -291,7 +291,7 @@ TEST(ExperimentApp, PosturePoliciesTinyRun) {
   EXPECT_GT(std::stod(reach[1][1]), 0.0) << "target sigma";
   EXPECT_LE(std::stod(reach[1][5]), kTinyBudget) << "planned reaches random's median sigma";
   EXPECT_TRUE(std::filesystem::exists(a + "/run.yaml"));
-  // Flag values are written as quoted strings (estimation/dataset/json_emit.h).
+  // Flag values are written as quoted strings (estimation/io/json_emit.h).
   EXPECT_NE(Slurp(a + "/run.yaml").find("postures_policy: \"planned,random\""), std::string::npos);
 }
 

@@ -31,6 +31,9 @@
 #define LLVMFuzzerTestOneInput ImporterFuzzOne
 #include "tests/fuzz/importer_fuzzer.cc"
 #undef LLVMFuzzerTestOneInput
+#define LLVMFuzzerTestOneInput ApiArraysFuzzOne
+#include "tests/fuzz/api_arrays_fuzzer.cc"
+#undef LLVMFuzzerTestOneInput
 #define LLVMFuzzerTestOneInput DetectionCacheFuzzOne
 #include "tests/fuzz/detection_cache_fuzzer.cc"
 #undef LLVMFuzzerTestOneInput
@@ -61,6 +64,7 @@ TEST(FuzzCorpus, ScenarioReaderReplaysEveryInput) { Replay("scenario_reader", Sc
 TEST(FuzzCorpus, FlagFileReplaysEveryInput) { Replay("flag_file", FlagFileFuzzOne, 3); }
 TEST(FuzzCorpus, ImageHeaderReplaysEveryInput) { Replay("image_header", ImageHeaderFuzzOne, 5); }
 TEST(FuzzCorpus, ImporterReplaysEveryInput) { Replay("importer", ImporterFuzzOne, 4); }
+TEST(FuzzCorpus, ApiArraysReplaysEveryInput) { Replay("api_arrays", ApiArraysFuzzOne, 4); }
 TEST(FuzzCorpus, DetectionCacheReplaysEveryInput) { Replay("detection_cache", DetectionCacheFuzzOne, 1); }
 
 }  // namespace

@@ -32,7 +32,7 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "estimation/dataset/yaml_reader.h"
+#include "estimation/io/yaml_reader.h"
 #include "tests/apps/app_runner.h"
 
 namespace activecal::apptest {

@@ -1,13 +1,13 @@
 // Fuzzes the flag-file parser (apps/common/app.h ParseFlagFileText) and the
 // strict number parser every flag value goes through
-// (estimation/dataset/strict_number.h): any bytes must give settings or a
+// (estimation/io/strict_number.h): any bytes must give settings or a
 // one-line Status, never a crash, and a number that parses must be finite.
 #include <cmath>
 #include <cstdint>
 #include <string>
 
 #include "apps/common/app.h"
-#include "estimation/dataset/strict_number.h"
+#include "estimation/io/strict_number.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

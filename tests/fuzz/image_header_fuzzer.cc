@@ -9,7 +9,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "estimation/dataset/input_guard.h"
+#include "estimation/io/input_guard.h"
 #include "estimation/detection/image_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

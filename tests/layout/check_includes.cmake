@@ -11,7 +11,8 @@
 # link exactly these):
 #   geometry     -
 #   kinematics   geometry
-#   dataset      kinematics geometry
+#   io           geometry
+#   dataset      io kinematics geometry
 #   closed_form  dataset ...
 #   simulation   dataset ...
 #   detection    dataset ...
@@ -23,7 +24,7 @@
 #   python       (python/, the bindings) api and everything above it
 #   apps         everything above but python
 # Tests (tests/<folder> mirrors <folder>) may include their own layer and any
-# layer before it in the order geometry, kinematics, dataset, closed_form,
+# layer before it in the order geometry, kinematics, io, dataset, closed_form,
 # simulation, detection, refine, report, planning, experiments, api, python,
 # apps: lower layers
 # serve as fixtures (a detector's test renders its images with the
@@ -32,22 +33,23 @@
 # experiments.
 
 cmake_policy(SET CMP0057 NEW)
-set(_layers geometry kinematics dataset closed_form simulation detection refine report planning experiments api python
+set(_layers geometry kinematics io dataset closed_form simulation detection refine report planning experiments api python
     apps)
 set(_allowed_geometry "")
 set(_allowed_kinematics geometry)
-set(_allowed_dataset kinematics geometry)
-set(_allowed_closed_form dataset kinematics geometry)
-set(_allowed_simulation dataset kinematics geometry)
-set(_allowed_detection dataset kinematics geometry)
-set(_allowed_refine closed_form dataset kinematics geometry)
-set(_allowed_planning refine simulation closed_form dataset kinematics geometry)
-set(_allowed_experiments planning refine simulation closed_form dataset kinematics geometry)
-set(_allowed_report refine detection closed_form dataset kinematics geometry)
-set(_allowed_api experiments planning report refine detection simulation closed_form dataset kinematics geometry)
-set(_allowed_python api experiments planning report refine detection simulation closed_form dataset kinematics
+set(_allowed_io geometry)
+set(_allowed_dataset io kinematics geometry)
+set(_allowed_closed_form dataset io kinematics geometry)
+set(_allowed_simulation dataset io kinematics geometry)
+set(_allowed_detection dataset io kinematics geometry)
+set(_allowed_refine closed_form dataset io kinematics geometry)
+set(_allowed_planning refine simulation closed_form dataset io kinematics geometry)
+set(_allowed_experiments planning refine simulation closed_form dataset io kinematics geometry)
+set(_allowed_report refine detection closed_form dataset io kinematics geometry)
+set(_allowed_api experiments planning report refine detection simulation closed_form dataset io kinematics geometry)
+set(_allowed_python api experiments planning report refine detection simulation closed_form dataset io kinematics
     geometry)
-set(_allowed_apps api experiments planning report refine detection simulation closed_form dataset kinematics
+set(_allowed_apps api experiments planning report refine detection simulation closed_form dataset io kinematics
     geometry)
 
 # The layer of a path relative to the root ("" when outside every layer),
@@ -100,7 +102,7 @@ function(activecal_check_includes root out_var)
   foreach(rel IN LISTS files)
     _activecal_layer_of("${rel}" layer is_test)
     if(NOT layer IN_LIST _layers)
-      list(APPEND problems "${rel}: lies in no layer folder (${layer}/): estimation/ code lives in one of dataset, closed_form, simulation, detection, refine, planning, experiments")
+      list(APPEND problems "${rel}: lies in no layer folder (${layer}/): estimation/ code lives in one of io, dataset, closed_form, simulation, detection, refine, report, planning, experiments")
       continue()
     endif()
     list(FIND _layers "${layer}" rank)

@@ -1,6 +1,6 @@
 # The input guard is the one way in: no library or program source outside
-# estimation/dataset/ (the library that holds it, input_guard.h) opens a
-# file to read it.
+# estimation/io/ (the library that holds it, input_guard.h) opens a file to
+# read it.
 #
 #   cmake -DACTIVECAL_ROOT=<source dir> -P tests/layout/check_opens.cmake
 #
@@ -26,7 +26,7 @@ function(activecal_check_opens root out_var)
   set(pattern "std::ifstream|std::fstream|[^a-z_]ifstream[ (]|fopen[ ]*\\(|freopen[ ]*\\(|YAML::LoadFile|cv::imread|VideoCapture|parseURDFFile|O_RDONLY|FileStorage::READ")
   set(problems "")
   foreach(rel IN LISTS files)
-    if(rel MATCHES "^estimation/dataset/")
+    if(rel MATCHES "^estimation/io/")
       continue()
     endif()
     file(STRINGS "${root}/${rel}" lines)
@@ -38,7 +38,7 @@ function(activecal_check_opens root out_var)
       if(code MATCHES "${pattern}" AND NOT (code MATCHES "FileStorage::READ" AND code MATCHES "MEMORY"))
         if(NOT line MATCHES "guard-exempt:" AND NOT previous MATCHES "guard-exempt:")
           string(STRIP "${code}" shown)
-          list(APPEND problems "${rel}:${number}: opens a file outside the input guard (estimation/dataset/input_guard.h): ${shown}")
+          list(APPEND problems "${rel}:${number}: opens a file outside the input guard (estimation/io/input_guard.h): ${shown}")
         endif()
       endif()
       set(previous "${line}")

@@ -4,7 +4,7 @@
 #   cmake -DACTIVECAL_SOURCE_DIR=<src> -DWORK_DIR=<scratch> -P planted_open_test.cmake
 set(root "${WORK_DIR}/planted_open_tree")
 file(REMOVE_RECURSE "${root}")
-file(WRITE "${root}/estimation/dataset/input_guard.cc" "int fd = ::open(path, O_RDONLY);\n")
+file(WRITE "${root}/estimation/io/input_guard.cc" "int fd = ::open(path, O_RDONLY);\n")
 file(WRITE "${root}/estimation/refine/legal.cc"
      "auto bytes = ReadInputFile(path, InputKind::kDataset);\n// std::ifstream in a comment is no open\n")
 file(WRITE "${root}/apps/common/legal.cc"

@@ -1,11 +1,11 @@
-// The plain YAML reader (estimation/dataset/plain_yaml.h) against yaml-cpp:
+// The plain YAML reader (estimation/io/plain_yaml.h) against yaml-cpp:
 // whatever it accepts, yaml-cpp reads to the same tree (types, scalars,
 // quoting, key order) and accepts through the event pass; what it does not
 // understand it declines. Checked on the bundled datasets and scenarios, on
 // hand-written cases, and on thousands of random one-character edits of a
 // dataset (fixed seed). Then yaml::Node reads a plain tree as it reads
 // yaml-cpp's: the same values and the same messages.
-#include "estimation/dataset/plain_yaml.h"
+#include "estimation/io/plain_yaml.h"
 
 #include <filesystem>
 #include <fstream>
@@ -17,8 +17,8 @@
 #include <gtest/gtest.h>
 
 #include "estimation/dataset/dataset_io.h"
-#include "estimation/dataset/json_emit.h"
-#include "estimation/dataset/yaml_reader.h"
+#include "estimation/io/json_emit.h"
+#include "estimation/io/yaml_reader.h"
 
 namespace activecal {
 namespace {

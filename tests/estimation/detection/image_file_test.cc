@@ -13,7 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "estimation/dataset/input_guard.h"
+#include "estimation/io/input_guard.h"
 
 namespace activecal {
 namespace {

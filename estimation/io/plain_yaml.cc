@@ -1,11 +1,11 @@
-#include "estimation/dataset/plain_yaml.h"
+#include "estimation/io/plain_yaml.h"
 
 #include <algorithm>
 #include <cstring>
 #include <limits>
 #include <utility>
 
-#include "estimation/dataset/input_guard.h"
+#include "estimation/io/input_guard.h"
 
 namespace activecal::yaml {
 

@@ -1,8 +1,8 @@
-// The input guard (estimation/dataset/input_guard.h): every kind of file
+// The input guard (estimation/io/input_guard.h): every kind of file
 // that is not a regular file, and every file above its kind's limit, is
 // refused by name before a byte is read; nothing blocks (a FIFO) or reads
 // without end (/dev/zero, a /proc file reporting size 0).
-#include "estimation/dataset/input_guard.h"
+#include "estimation/io/input_guard.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>

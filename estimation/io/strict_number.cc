@@ -1,4 +1,4 @@
-#include "estimation/dataset/strict_number.h"
+#include "estimation/io/strict_number.h"
 
 #include <string_view>
 

@@ -1,15 +1,15 @@
-// The YAML reading layer's strictness (estimation/dataset/yaml_reader.h):
+// The YAML reading layer's strictness (estimation/io/yaml_reader.h):
 // a key given twice, a second document, alias expansion beyond its limit,
 // non-decimal numbers, YAML 1.1 booleans and tagged scalars are refused
 // with the key path and the reason, in one line, quickly.
-#include "estimation/dataset/yaml_reader.h"
+#include "estimation/io/yaml_reader.h"
 
 #include <chrono>
 #include <string>
 
 #include <gtest/gtest.h>
 
-#include "estimation/dataset/json_emit.h"
+#include "estimation/io/json_emit.h"
 
 namespace activecal {
 namespace {

@@ -1,6 +1,6 @@
 // A fast reader for the plain subset of YAML and JSON that tools write (our
 // writers, json.dump, yaml.safe_dump without aliases), read into a compact
-// tree that yaml::Node (estimation/dataset/yaml_reader.h) reads exactly as it
+// tree that yaml::Node (estimation/io/yaml_reader.h) reads exactly as it
 // reads yaml-cpp's: on a 28-view, 408-corner dataset (730 KB) yaml-cpp's event
 // pass and tree take 0.3 s, this 0.02 s.
 //
@@ -29,8 +29,8 @@
 //
 // Scalars keep yaml-cpp's meaning: a plain "~", "null", "Null", "NULL" or an
 // empty value is null; a quoted scalar is a string (yaml-cpp's tag "!").
-#ifndef ACTIVECAL_ESTIMATION_DATASET_PLAIN_YAML_H_
-#define ACTIVECAL_ESTIMATION_DATASET_PLAIN_YAML_H_
+#ifndef ACTIVECAL_ESTIMATION_IO_PLAIN_YAML_H_
+#define ACTIVECAL_ESTIMATION_IO_PLAIN_YAML_H_
 
 #include <cstddef>
 #include <cstdint>
@@ -84,4 +84,4 @@ YAML::Node ToYamlCpp(const PlainTree& tree, uint32_t node);
 
 }  // namespace activecal::yaml
 
-#endif  // ACTIVECAL_ESTIMATION_DATASET_PLAIN_YAML_H_
+#endif  // ACTIVECAL_ESTIMATION_IO_PLAIN_YAML_H_

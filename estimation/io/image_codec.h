@@ -14,8 +14,8 @@
 // to the running program (a program copied with its module keeps working),
 // in the installed layout seen from the program (PREFIX/bin/../lib/
 // activecal/), under the install prefix, then where this build wrote it.
-#ifndef ACTIVECAL_ESTIMATION_DATASET_IMAGE_CODEC_H_
-#define ACTIVECAL_ESTIMATION_DATASET_IMAGE_CODEC_H_
+#ifndef ACTIVECAL_ESTIMATION_IO_IMAGE_CODEC_H_
+#define ACTIVECAL_ESTIMATION_IO_IMAGE_CODEC_H_
 
 #include <string>
 #include <vector>
@@ -49,4 +49,4 @@ Status WriteImageFile(const std::string& path, const cv::Mat& image);
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_DATASET_IMAGE_CODEC_H_
+#endif  // ACTIVECAL_ESTIMATION_IO_IMAGE_CODEC_H_

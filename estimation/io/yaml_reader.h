@@ -11,10 +11,10 @@
 // the public boundary, together with anything yaml-cpp or the standard
 // library may throw, so that no exception leaves a library's readers.
 //
-// Files come through the input guard (estimation/dataset/input_guard.h:
+// Files come through the input guard (estimation/io/input_guard.h:
 // regular files within a size limit). Text in the plain subset that tools
 // write is read by our own parser into a compact tree
-// (estimation/dataset/plain_yaml.h, which says what it accepts); a Node reads
+// (estimation/io/plain_yaml.h, which says what it accepts); a Node reads
 // it exactly as it reads yaml-cpp's. Any other text, and every text with a
 // mistake in it, goes to yaml-cpp, through a pass over the parser's events
 // that must accept the file before its tree is used (a large file's tree is
@@ -22,10 +22,10 @@
 // refused (yaml-cpp would keep the first silently), so are a second YAML
 // document, more than limits::kMaxYamlNodes nodes and aliases that add more
 // than limits::kMaxAliasNodes (a small file of nested aliases expands to
-// billions). Scalars are read strictly (estimation/dataset/strict_number.h):
+// billions). Scalars are read strictly (estimation/io/strict_number.h):
 // decimal numbers as YAML 1.2 and JSON read them, true or false.
-#ifndef ACTIVECAL_ESTIMATION_DATASET_YAML_READER_H_
-#define ACTIVECAL_ESTIMATION_DATASET_YAML_READER_H_
+#ifndef ACTIVECAL_ESTIMATION_IO_YAML_READER_H_
+#define ACTIVECAL_ESTIMATION_IO_YAML_READER_H_
 
 #include <array>
 #include <cstddef>
@@ -38,9 +38,9 @@
 #include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
 
-#include "estimation/dataset/input_guard.h"
-#include "estimation/dataset/plain_yaml.h"
-#include "estimation/dataset/strict_number.h"
+#include "estimation/io/input_guard.h"
+#include "estimation/io/plain_yaml.h"
+#include "estimation/io/strict_number.h"
 #include "geometry/rigid3.h"
 #include "geometry/status.h"
 
@@ -182,7 +182,7 @@ inline std::string Describe(const Node& node) { return node.Describe(); }
 // The top-level `format` key must be `expected`.
 void CheckFormat(const Node& root, const char* expected);
 
-// A whole file through the input guard (estimation/dataset/input_guard.h); a
+// A whole file through the input guard (estimation/io/input_guard.h); a
 // missing, unreadable, non-regular, too large or empty file is a ParseError
 // on the file.
 std::string ReadText(const std::string& path, InputKind kind = InputKind::kDataset);
@@ -220,4 +220,4 @@ StatusOr<T> Guarded(const std::string& file, Body body) {
 
 }  // namespace activecal::yaml
 
-#endif  // ACTIVECAL_ESTIMATION_DATASET_YAML_READER_H_
+#endif  // ACTIVECAL_ESTIMATION_IO_YAML_READER_H_

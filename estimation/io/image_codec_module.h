@@ -5,8 +5,8 @@
 // Both sides are built together by the same compiler against the same
 // OpenCV, so C++ types cross it; the table carries a version so that a
 // module left behind by another build is refused instead of misread.
-#ifndef ACTIVECAL_ESTIMATION_DATASET_IMAGE_CODEC_MODULE_H_
-#define ACTIVECAL_ESTIMATION_DATASET_IMAGE_CODEC_MODULE_H_
+#ifndef ACTIVECAL_ESTIMATION_IO_IMAGE_CODEC_MODULE_H_
+#define ACTIVECAL_ESTIMATION_IO_IMAGE_CODEC_MODULE_H_
 
 #include <cstddef>
 #include <string>
@@ -33,4 +33,4 @@ const ActivecalImageCodecApi* activecal_image_codec_api();
 constexpr int kActivecalImageCodecVersion = 1;
 constexpr const char* kActivecalImageCodecSymbol = "activecal_image_codec_api";
 
-#endif  // ACTIVECAL_ESTIMATION_DATASET_IMAGE_CODEC_MODULE_H_
+#endif  // ACTIVECAL_ESTIMATION_IO_IMAGE_CODEC_MODULE_H_

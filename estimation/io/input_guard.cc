@@ -1,4 +1,4 @@
-#include "estimation/dataset/input_guard.h"
+#include "estimation/io/input_guard.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>

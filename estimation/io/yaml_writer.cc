@@ -1,4 +1,4 @@
-#include "estimation/dataset/yaml_writer.h"
+#include "estimation/io/yaml_writer.h"
 
 #include <charconv>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "estimation/dataset/json_emit.h"
+#include "estimation/io/json_emit.h"
 
 #include <cstdio>
 #include <sstream>

@@ -10,8 +10,8 @@
 // size 0 and has content). The counts a file can declare (YAML nodes, alias
 // expansion, stations, observations, image pixels) have limits too, listed
 // here so that every reader and FORMAT.md quote the same numbers.
-#ifndef ACTIVECAL_ESTIMATION_DATASET_INPUT_GUARD_H_
-#define ACTIVECAL_ESTIMATION_DATASET_INPUT_GUARD_H_
+#ifndef ACTIVECAL_ESTIMATION_IO_INPUT_GUARD_H_
+#define ACTIVECAL_ESTIMATION_IO_INPUT_GUARD_H_
 
 #include <cstddef>
 #include <cstdint>
@@ -96,4 +96,4 @@ std::string ByteCount(uint64_t bytes);
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_DATASET_INPUT_GUARD_H_
+#endif  // ACTIVECAL_ESTIMATION_IO_INPUT_GUARD_H_

@@ -2,7 +2,7 @@
 // round trips, the errors a user's bad image gets, and that this test binary,
 // which links only activecal::dataset, has OpenCV's imgcodecs loaded only
 // once an image is decoded.
-#include "estimation/dataset/image_codec.h"
+#include "estimation/io/image_codec.h"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "estimation/dataset/image_codec.h"
+#include "estimation/io/image_codec.h"
 
 #include <dlfcn.h>
 #include <unistd.h>
@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "estimation/dataset/image_codec_module.h"
+#include "estimation/io/image_codec_module.h"
 
 #if !defined(ACTIVECAL_IMAGE_CODEC_MODULE) || !defined(ACTIVECAL_INSTALLED_IMAGE_CODEC_MODULE) || \
     !defined(ACTIVECAL_INSTALL_LIBDIR)

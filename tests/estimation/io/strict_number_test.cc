@@ -1,8 +1,8 @@
-// Strict decimal numbers (estimation/dataset/strict_number.h): what YAML 1.2
+// Strict decimal numbers (estimation/io/strict_number.h): what YAML 1.2
 // and JSON read as decimal numbers is read to the same double; what a YAML
 // 1.1 reader would take for octal, hex or sexagesimal, and what is not a
 // number, is refused with its reason.
-#include "estimation/dataset/strict_number.h"
+#include "estimation/io/strict_number.h"
 
 #include <cmath>
 #include <string>

@@ -7,7 +7,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "estimation/dataset/image_codec_module.h"
+#include "estimation/io/image_codec_module.h"
 
 namespace {
 

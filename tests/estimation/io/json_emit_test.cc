@@ -1,8 +1,8 @@
-// Documents written as JSON and YAML (estimation/dataset/json_emit.h): a
+// Documents written as JSON and YAML (estimation/io/json_emit.h): a
 // string that looks like a number, a boolean or null stays a string in both,
 // numbers stay numbers, and the JSON is valid JSON (checked by reading it
 // back strictly, duplicate keys and all).
-#include "estimation/dataset/json_emit.h"
+#include "estimation/io/json_emit.h"
 
 #include <cmath>
 #include <limits>
@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include "estimation/dataset/yaml_reader.h"
+#include "estimation/io/yaml_reader.h"
 
 namespace activecal {
 namespace {

@@ -1,4 +1,4 @@
-#include "estimation/dataset/yaml_reader.h"
+#include "estimation/io/yaml_reader.h"
 
 #include <algorithm>
 #include <cctype>
@@ -20,7 +20,7 @@
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 
-#include "estimation/dataset/strict_number.h"
+#include "estimation/io/strict_number.h"
 
 namespace activecal::yaml {
 namespace {

@@ -5,8 +5,8 @@
 // spellings are refused here, with the reason, rather than guessed at.
 // Every reader of user text (YAML and JSON files, flag values, the
 // importers' text files) parses numbers through these two functions.
-#ifndef ACTIVECAL_ESTIMATION_DATASET_STRICT_NUMBER_H_
-#define ACTIVECAL_ESTIMATION_DATASET_STRICT_NUMBER_H_
+#ifndef ACTIVECAL_ESTIMATION_IO_STRICT_NUMBER_H_
+#define ACTIVECAL_ESTIMATION_IO_STRICT_NUMBER_H_
 
 #include <cstddef>
 #include <cstdint>
@@ -58,4 +58,4 @@ std::string NumberSyntaxMessage(NumberSyntax syntax, const std::string& text, co
 
 }  // namespace activecal
 
-#endif  // ACTIVECAL_ESTIMATION_DATASET_STRICT_NUMBER_H_
+#endif  // ACTIVECAL_ESTIMATION_IO_STRICT_NUMBER_H_

@@ -1,8 +1,8 @@
 // The one YAML writing layer: numbers, flow vectors and poses as the dataset
 // contract writes them (datasets/FORMAT.md), for the dataset and ground-truth
 // writer (estimation/dataset/dataset_io.h) and the programs' own YAML outputs.
-#ifndef ACTIVECAL_ESTIMATION_DATASET_YAML_WRITER_H_
-#define ACTIVECAL_ESTIMATION_DATASET_YAML_WRITER_H_
+#ifndef ACTIVECAL_ESTIMATION_IO_YAML_WRITER_H_
+#define ACTIVECAL_ESTIMATION_IO_YAML_WRITER_H_
 
 #include <initializer_list>
 #include <string>
@@ -64,4 +64,4 @@ YAML::Node PoseNode(const Rigid3d& pose);
 
 }  // namespace activecal::yaml
 
-#endif  // ACTIVECAL_ESTIMATION_DATASET_YAML_WRITER_H_
+#endif  // ACTIVECAL_ESTIMATION_IO_YAML_WRITER_H_
