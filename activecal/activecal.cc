@@ -1,5 +1,6 @@
 #include "activecal/activecal.h"
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -14,6 +15,8 @@
 #include "activecal/import_settings.h"
 #include "estimation/dataset/dataset.h"
 #include "estimation/dataset/dataset_io.h"
+#include "estimation/dataset/pose_formats.h"
+#include "estimation/io/input_guard.h"
 #include "estimation/detection/folder_import.h"
 #include "estimation/refine/convention_check.h"
 #include "estimation/refine/exports.h"
@@ -32,6 +35,7 @@ namespace activecal::api {
 struct Dataset::Impl {
   activecal::Dataset dataset;
   std::string folder;  // images are relative to it
+  std::vector<std::string> warnings;
   // MakeDataset's: the dataset.yaml text `dataset` was read from, which
   // WriteDataset writes as it is (the program then reads this very dataset).
   std::string text;
@@ -49,6 +53,30 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kDeg = 180.0 / M_PI;
 
 Status Invalid(std::string message) { return Status::Error(StatusCode::kInvalidInput, std::move(message)); }
+
+// The header's promise: no exception leaves an API function. Whatever a
+// library below throws (std::filesystem, an allocation, a worker thread's
+// exception rethrown) becomes one Status naming the function.
+template <typename F>
+Status Guarded(const char* function, F&& body) {
+  try {
+    return body();
+  } catch (const std::bad_alloc&) {
+    return Invalid(std::string(function) + ": out of memory");
+  } catch (const std::exception& e) {
+    return Invalid(std::string(function) + ": " + e.what());
+  } catch (...) {
+    return Invalid(std::string(function) + ": an unknown error");
+  }
+}
+
+// An absolute, normal path without throwing (a removed working folder
+// leaves the path as given).
+std::string Absolute(const std::string& path) {
+  std::error_code ec;
+  const fs::path p = fs::absolute(path, ec);
+  return ec ? path : p.lexically_normal().string();
+}
 Status FromInternal(const activecal::Status& s) { return s.ok() ? Status::Ok() : Invalid(s.message()); }
 
 Matrix4 ToMatrix4(const Rigid3d& pose) {
@@ -61,7 +89,8 @@ Matrix4 ToMatrix4(const Rigid3d& pose) {
 
 // A rigid transform from 16 numbers, refused unless it is one (finite, the
 // last row 0 0 0 1, the rotation orthonormal with determinant +1 to 1e-6).
-StatusOr<Rigid3d> FromMatrix4(const Matrix4& m, const std::string& field) {
+StatusOr<Rigid3d> FromMatrix4(const Matrix4& m, const std::string& field,
+                              std::vector<std::string>* warnings = nullptr) {
   Eigen::Matrix4d e;
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) {
@@ -70,12 +99,13 @@ StatusOr<Rigid3d> FromMatrix4(const Matrix4& m, const std::string& field) {
     }
   if ((e.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9)
     return activecal::Status::Error(field + ": the last row is not 0 0 0 1");
-  const Eigen::Matrix3d r = e.topLeftCorner<3, 3>();
-  const double off = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (off > 1e-6 || r.determinant() < 0.0)
-    return activecal::Status::Error(field + ": the rotation is not orthonormal with determinant +1 (R^T R - I up to " +
-                                    std::to_string(off) + ")");
-  return Rigid3d(r, e.topRightCorner<3, 1>());
+  // As the dataset reader and the pose readers: kept to 1e-6, the nearest
+  // rotation within 1e-3 (a warning), refused beyond.
+  std::string warning;
+  auto r = CheckedRotation(Eigen::Matrix3d(e.topLeftCorner<3, 3>()), &warning);
+  if (!r.ok()) return activecal::Status::Error(field + ": " + r.message());
+  if (!warning.empty() && warnings != nullptr) warnings->push_back(field + ": " + warning);
+  return Rigid3d(*r, e.topRightCorner<3, 1>());
 }
 
 Intrinsics ToIntrinsics(const Camera& c, int width, int height) {
@@ -135,13 +165,21 @@ Dataset::Dataset(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
 int Dataset::num_views() const { return impl_ ? static_cast<int>(impl_->dataset.observations.size()) : 0; }
 int Dataset::num_points() const { return impl_ ? static_cast<int>(impl_->dataset.landmark.points.size()) : 0; }
 std::string Dataset::name() const { return impl_ ? impl_->dataset.name : std::string(); }
+std::vector<std::string> Dataset::warnings() const { return impl_ ? impl_->warnings : std::vector<std::string>(); }
 bool Dataset::empty() const { return impl_ == nullptr; }
 
-Status MakeDataset(const DatasetInput& input, Dataset* out) {
+namespace {
+
+Status MakeDatasetUnguarded(const DatasetInput& input, Dataset* out) {
   if (out == nullptr) return Invalid("MakeDataset: no output dataset");
-  if (input.image_width <= 0 || input.image_height <= 0 || input.image_width > 100000 || input.image_height > 100000)
-    return Invalid("image_width, image_height: must be positive pixel counts");
+  if (input.image_width <= 0 || input.image_height <= 0 || input.image_width > limits::kMaxImageSide ||
+      input.image_height > limits::kMaxImageSide)
+    return Invalid("image_width, image_height: must be pixel counts in [1, " +
+                   std::to_string(limits::kMaxImageSide) + "]");
   if (input.views.empty()) return Invalid("views: none given");
+  if (input.views.size() > limits::kMaxObservations)
+    return Invalid("views: " + std::to_string(input.views.size()) + ", at most " +
+                   std::to_string(limits::kMaxObservations));
   auto impl = std::make_shared<Dataset::Impl>();
   activecal::Dataset& d = impl->dataset;
   d.name = input.name.empty() ? "dataset" : input.name;
@@ -182,7 +220,7 @@ Status MakeDataset(const DatasetInput& input, Dataset* out) {
   for (const std::string* name : {&input.base_frame, &input.hand_frame, &input.camera_frame, &input.target_frame})
     if (!ValidFrameName(*name)) return Invalid("frame name '" + *name + "' is not a ROS frame name");
   if (input.initial_hand_from_camera) {
-    auto guess = FromMatrix4(*input.initial_hand_from_camera, "initial_hand_from_camera");
+    auto guess = FromMatrix4(*input.initial_hand_from_camera, "initial_hand_from_camera", &impl->warnings);
     if (!guess.ok()) return Invalid(guess.message());
     d.robot.model.hand_from_camera = *guess;
   }
@@ -209,7 +247,7 @@ Status MakeDataset(const DatasetInput& input, Dataset* out) {
     if (view.base_from_hand.has_value() == !view.joints.empty())
       return Invalid(at + ": give exactly one of base_from_hand and joints");
     if (view.base_from_hand) {
-      auto pose = FromMatrix4(*view.base_from_hand, at + ".base_from_hand");
+      auto pose = FromMatrix4(*view.base_from_hand, at + ".base_from_hand", &impl->warnings);
       if (!pose.ok()) return Invalid(pose.message());
       // eye_to_hand: the chain read backwards, observations give hand_from_base.
       o.base_from_hand = input.setup == Setup::kEyeInHand ? *pose : pose->Inverse();
@@ -240,186 +278,257 @@ Status MakeDataset(const DatasetInput& input, Dataset* out) {
       if (added) d.landmark.points.emplace_back(p[0], p[1], p[2]);
       o.points.push_back({it->second, Eigen::Vector2d(uv[0], uv[1])});
     }
-    if (!view.image.empty()) o.image = fs::absolute(view.image).lexically_normal().string();
+    if (!view.image.empty()) o.image = Absolute(view.image);
     d.observations.push_back(std::move(o));
   }
   // Through the dataset reader: the contract checked in full, and the same
   // dataset to the bit as activecal_calibrate reads from its written file.
-  auto canonical = CanonicalDataset(d, fs::current_path().string(), "the dataset from arrays", &impl->text);
+  auto canonical = CanonicalDataset(d, ".", "the dataset from arrays", &impl->text);
   if (!canonical.ok()) return Invalid(canonical.message());
   impl->dataset = std::move(*canonical);
   *out = Dataset(std::move(impl));
   return Status::Ok();
 }
 
+}  // namespace
+
+Status MakeDataset(const DatasetInput& input, Dataset* out) {
+  return Guarded("MakeDataset", [&] { return MakeDatasetUnguarded(input, out); });
+}
+
 Status ReadDataset(const std::string& folder, Dataset* out) {
-  if (out == nullptr) return Invalid("ReadDataset: no output dataset");
-  auto d = activecal::ReadDataset(folder);
-  if (!d.ok()) return Invalid(d.message());
-  auto impl = std::make_shared<Dataset::Impl>();
-  impl->dataset = std::move(*d);
-  impl->folder = folder;
-  *out = Dataset(std::move(impl));
-  return Status::Ok();
+  return Guarded("ReadDataset", [&]() -> Status {
+    if (out == nullptr) return Invalid("ReadDataset: no output dataset");
+    std::vector<std::string> warnings;
+    auto d = activecal::ReadDataset(folder, {}, &warnings);
+    if (!d.ok()) return Invalid(d.message());
+    auto impl = std::make_shared<Dataset::Impl>();
+    impl->warnings = std::move(warnings);
+    impl->dataset = std::move(*d);
+    impl->folder = folder;
+    *out = Dataset(std::move(impl));
+    return Status::Ok();
+  });
 }
 
 Status WriteDataset(const Dataset& dataset, const std::string& folder) {
-  if (dataset.empty()) return Invalid("WriteDataset: an empty dataset");
-  std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec) return Invalid(folder + ": cannot be created (" + ec.message() + ")");
-  if (!dataset.impl()->text.empty()) {
-    // From arrays: the very text it was read from (its image paths are
-    // absolute), the arm's URDF beside it.
-    const activecal::Dataset& d = dataset.impl()->dataset;
-    if (d.robot.model.arm.is_urdf())
-      if (activecal::Status s = WriteFileAtomically((fs::path(folder) / d.robot.urdf).string(), d.robot.urdf_xml);
-          !s.ok())
-        return Invalid(s.message());
-    return FromInternal(WriteFileAtomically((fs::path(folder) / "dataset.yaml").string(), dataset.impl()->text));
-  }
-  activecal::Dataset d = dataset.impl()->dataset;
-  // Image paths relative to the old folder stay valid from the new one.
-  if (!dataset.impl()->folder.empty())
-    for (Observation& o : d.observations)
-      if (!o.image.empty() && fs::path(o.image).is_relative())
-        o.image = fs::absolute(fs::path(dataset.impl()->folder) / o.image).lexically_normal().string();
-  return FromInternal(activecal::WriteDataset(d, folder));
+  return Guarded("WriteDataset", [&]() -> Status {
+    if (dataset.empty()) return Invalid("WriteDataset: an empty dataset");
+    std::error_code ec;
+    fs::create_directories(folder, ec);
+    if (ec) return Invalid(folder + ": cannot be created (" + ec.message() + ")");
+    if (!dataset.impl()->text.empty()) {
+      // From arrays: the very text it was read from (its image paths are
+      // absolute), the arm's URDF beside it.
+      const activecal::Dataset& d = dataset.impl()->dataset;
+      if (d.robot.model.arm.is_urdf())
+        if (activecal::Status s = WriteFileAtomically((fs::path(folder) / d.robot.urdf).string(), d.robot.urdf_xml);
+            !s.ok())
+          return Invalid(s.message());
+      return FromInternal(WriteFileAtomically((fs::path(folder) / "dataset.yaml").string(), dataset.impl()->text));
+    }
+    activecal::Dataset d = dataset.impl()->dataset;
+    // Image paths relative to the old folder stay valid from the new one.
+    if (!dataset.impl()->folder.empty())
+      for (Observation& o : d.observations)
+        if (!o.image.empty() && fs::path(o.image).is_relative())
+          o.image = fs::absolute(fs::path(dataset.impl()->folder) / o.image).lexically_normal().string();
+    return FromInternal(activecal::WriteDataset(d, folder));
+  });
 }
 
 Status ImportFolder(const ImportOptions& options, Dataset* out) {
-  if (out == nullptr) return Invalid("ImportFolder: no output dataset");
-  if (options.images.empty()) return Invalid("images: missing (the images' folder)");
-  auto target = TargetFrom(options, "");
-  if (!target.ok()) return Invalid(target.message());
-  auto folder = FolderOptionsFrom(options, "");
-  if (!folder.ok()) return Invalid(folder.message());
-  folder->target = *target;
-  folder->name = options.name.empty() ? fs::path(options.images).filename().string() : options.name;
-  if (folder->name.empty()) folder->name = "folder";
-  folder->absolute_image_paths = true;
-  auto result = activecal::ImportFolder(*folder);
-  if (!result.ok()) return Invalid(result.message());
-  if (!result->target_advice.empty())
-    return Status::Error(StatusCode::kPoseConvention, "the target description looks wrong: use " +
-                                                          result->target_advice_flags + ": " + result->target_advice);
-  if (options.check_conventions) {
-    auto check = CheckConventions(result->dataset, ConventionCheckOptions(), RereadPoses(*folder, *result));
-    if (check.ok() && check->mistake_found())
-      return Status::Error(StatusCode::kPoseConvention, "the poses fit the images only read another way: " +
-                                                            check->finding);
-  }
-  auto impl = std::make_shared<Dataset::Impl>();
-  impl->dataset = std::move(result->dataset);
-  *out = Dataset(std::move(impl));
-  return Status::Ok();
+  return Guarded("ImportFolder", [&]() -> Status {
+    if (out == nullptr) return Invalid("ImportFolder: no output dataset");
+    if (options.images.empty()) return Invalid("images: missing (the images' folder)");
+    auto target = TargetFrom(options, "");
+    if (!target.ok()) return Invalid(target.message());
+    auto folder = FolderOptionsFrom(options, "");
+    if (!folder.ok()) return Invalid(folder.message());
+    folder->target = *target;
+    folder->name = options.name.empty() ? fs::path(options.images).filename().string() : options.name;
+    if (folder->name.empty()) folder->name = "folder";
+    folder->absolute_image_paths = true;
+    auto result = activecal::ImportFolder(*folder);
+    if (!result.ok()) return Invalid(result.message());
+    if (!result->target_advice.empty())
+      return Status::Error(StatusCode::kPoseConvention, "the target description looks wrong: use " +
+                                                            result->target_advice_flags + ": " + result->target_advice);
+    auto impl = std::make_shared<Dataset::Impl>();
+    impl->warnings = result->warnings;
+    if (options.check_conventions) {
+      auto check = CheckConventions(result->dataset, ConventionCheckOptions(), RereadPoses(*folder, *result));
+      if (check.ok() && check->mistake_found())
+        return Status::Error(StatusCode::kPoseConvention, "the poses fit the images only read another way: " +
+                                                              check->finding);
+      if (!check.ok()) impl->warnings.push_back("convention check not run: " + check.message());
+      if (check.ok() && !check->finding.empty()) impl->warnings.push_back(check->finding);
+    }
+    impl->dataset = std::move(result->dataset);
+    *out = Dataset(std::move(impl));
+    return Status::Ok();
+  });
 }
 
 // ---------------------------------------------------------- calibration --
 
 Status CalibrateOptions::Validate() const {
-  auto job = JobOptionsFrom(*this, "");
-  return job.ok() ? Status::Ok() : Invalid(job.message());
+  return Guarded("CalibrateOptions::Validate", [&]() -> Status {
+    auto job = JobOptionsFrom(*this, "");
+    return job.ok() ? Status::Ok() : Invalid(job.message());
+  });
 }
 
 Status Calibrate(const Dataset& dataset, const CalibrateOptions& options, Result* out) {
-  if (out == nullptr) return Invalid("Calibrate: no output result");
-  if (dataset.empty()) return Invalid("Calibrate: an empty dataset (MakeDataset, ReadDataset or ImportFolder fills one)");
-  auto job_options = JobOptionsFrom(options, "");
-  if (!job_options.ok()) return Invalid(job_options.message());
-  const std::string& folder = dataset.impl()->folder;
-  auto solved = RunCalibrateJob(dataset.impl()->dataset, folder, *job_options);
-  if (options.should_stop && options.should_stop())
-    return Status::Error(StatusCode::kCancelled, "stopped: no result");
-  if (!solved.ok()) return Invalid(solved.message());
-  std::shared_ptr<const CalibrateJob> job(std::move(*solved));
-  if (job->outcome == JobOutcome::kConventionRefused)
-    return Status::Error(StatusCode::kPoseConvention,
-                         "the robot's poses fit the images only read another way: " + job->conventions->finding);
-  if (job->outcome == JobOutcome::kPoorFit && !options.allow_poor_fit) {
-    std::string why;
-    for (const std::string& w : job->poor_fit) why += (why.empty() ? "" : "; ") + w;
-    return Status::Error(StatusCode::kPoorFit, "unusable result: " + why + " (allow_poor_fit returns it anyway)");
-  }
-  if (!job->result) return Invalid("the result could not be built");
+  return Guarded("Calibrate", [&]() -> Status {
+    if (out == nullptr) return Invalid("Calibrate: no output result");
+    if (dataset.empty()) return Invalid("Calibrate: an empty dataset (MakeDataset, ReadDataset or ImportFolder fills one)");
+    auto job_options = JobOptionsFrom(options, "");
+    if (!job_options.ok()) return Invalid(job_options.message());
+    // Cancelled when the predicate ever said stop (it may say so once).
+    auto stopped = std::make_shared<std::atomic<bool>>(false);
+    if (options.should_stop) {
+      const auto latched = [inner = options.should_stop, stopped] {
+        if (stopped->load()) return true;
+        if (!inner()) return false;
+        stopped->store(true);
+        return true;
+      };
+      job_options->should_stop = latched;
+      job_options->refine.driver.should_stop = latched;
+    }
+    const std::string& folder = dataset.impl()->folder;
+    auto solved = RunCalibrateJob(dataset.impl()->dataset, folder, *job_options);
+    if (stopped->load()) return Status::Error(StatusCode::kCancelled, "stopped: no result");
+    if (!solved.ok()) return Invalid(solved.message());
+    std::shared_ptr<const CalibrateJob> job(std::move(*solved));
+    // What the program prints beside the result.
+    std::vector<std::string> notes;
+    if (job->detections)
+      for (const std::string& w : job->detections->warnings) notes.push_back(w);
+    if (!job->conventions && !job->conventions_message.empty())
+      notes.push_back("convention check not run: " + job->conventions_message);
+    if (job->conventions && !job->conventions->mistake_found() && !job->conventions->finding.empty())
+      notes.push_back(job->conventions->finding);
+    if (!job->error.empty()) {
+      std::string message = job->error;
+      for (const std::string& n : notes) message += "; " + n;
+      return Invalid(message);
+    }
+    if (job->outcome != JobOutcome::kConventionRefused && !job->uncertainty)
+      notes.push_back("no uncertainty: " + job->uncertainty_message);
+    if (job->outcome == JobOutcome::kConventionRefused)
+      return Status::Error(StatusCode::kPoseConvention,
+                           "the robot's poses fit the images only read another way: " + job->conventions->finding);
+    if (job->outcome == JobOutcome::kPoorFit && !options.allow_poor_fit) {
+      std::string why;
+      for (const std::string& w : job->poor_fit) why += (why.empty() ? "" : "; ") + w;
+      return Status::Error(StatusCode::kPoorFit, "unusable result: " + why + " (allow_poor_fit returns it anyway)");
+    }
+    if (!job->result)
+      return Invalid(job->result_message.empty() ? "the result could not be built" : job->result_message);
 
-  Result r;
-  const CalibrationEstimate& e = job->run.refine.summary.estimate;
-  const activecal::Dataset& d = job->dataset;
-  const UncertaintySummary* u = job->uncertainty ? &*job->uncertainty : nullptr;
-  r.intrinsics = ToIntrinsics(e.camera, d.camera.width, d.camera.height);
-  if (u != nullptr) {
-    for (const ParameterSigma& p : u->intrinsics)
-      r.intrinsics_sigmas.push_back({p.name, p.unit, p.value, p.sigma, p.resampled_sigma, p.free});
-    r.noise_sigma_px = u->noise.sigma_px;
-    r.noise_measured = u->noise.a_posteriori;
-    r.robot_sigma_mm = u->noise.robot_modelled ? 1e3 * u->noise.robot_sigma_translation_m : 0.0;
-    r.robot_sigma_deg = u->noise.robot_modelled ? kDeg * u->noise.robot_sigma_rotation_rad : 0.0;
-  }
-  const std::string hand_eye_name =
-      d.robot.setup == HandEyeSetup::kEyeInHand ? "hand_from_camera" : "base_from_camera";
-  r.hand_eye = ToPoseEstimate(hand_eye_name, e.hand_from_camera, u ? &u->hand_eye : nullptr);
-  for (size_t k = 0; k < e.world_from_base.size(); ++k) {
-    const PoseSigma* s = u != nullptr && k < u->stations.size() ? &u->stations[k] : nullptr;
-    r.stations.push_back(ToPoseEstimate("stations[" + std::to_string(k) + "]", e.world_from_base[k], s));
-  }
-  r.reprojection_rms_px = job->run.refine.summary.reprojection_rms_px;
-  const CalibrationResult& result = *job->result;
-  r.closed_form_method = result.closed_method;
-  r.closed_form_rms_px = result.closed_rms_px;
-  if (result.closed != nullptr) {
-    r.closed_form_intrinsics = ToIntrinsics(result.closed->camera, d.camera.width, d.camera.height);
-    r.closed_form_hand_eye = ToMatrix4(result.closed->hand_from_camera);
-  }
-  r.warnings = result.warnings;
-  // The verdict as the report's page gives it.
-  report::ReportInput in = JobReportInput(*job, folder, nullptr);
-  auto model = report::BuildReportModel(in);
-  if (model.ok()) {
-    r.verdict = report::VerdictName(model->verdict.level);
-    r.verdict_headline = model->verdict.headline;
-    r.verdict_reasons = model->verdict.reasons;
-  } else {
-    r.verdict = "unknown";
-    r.verdict_headline = "no verdict: " + model.message();
-  }
-  r.result_yaml = ResultText(result.document, ResultFormat::kYaml);
-  r.result_json = ResultText(result.document, ResultFormat::kJson);
-  r.camera_yaml = CameraFileText(e);
-  r.exports_yaml = ResultText(ExportsDocument(job->exports), ResultFormat::kYaml);
-  r.exports_urdf = ExportsUrdf(job->exports);
-  r.camera_info_yaml = CameraInfoYaml(e.camera, d.robot.frames.camera);
-  r.easy_handeye_yaml = ResultText(EasyHandeyeDocument(d, job->exports), ResultFormat::kYaml);
-  auto impl = std::make_shared<Result::Impl>();
-  impl->job = job;
-  impl->dataset_folder = folder;
-  r.impl = std::move(impl);
-  *out = std::move(r);
-  return Status::Ok();
+    Result r;
+    const CalibrationEstimate& e = job->run.refine.summary.estimate;
+    const activecal::Dataset& d = job->dataset;
+    const UncertaintySummary* u = job->uncertainty ? &*job->uncertainty : nullptr;
+    r.intrinsics = ToIntrinsics(e.camera, d.camera.width, d.camera.height);
+    if (u != nullptr) {
+      for (const ParameterSigma& p : u->intrinsics)
+        r.intrinsics_sigmas.push_back({p.name, p.unit, p.value, p.sigma, p.resampled_sigma, p.free});
+      r.noise_sigma_px = u->noise.sigma_px;
+      r.noise_measured = u->noise.a_posteriori;
+      r.robot_sigma_mm = u->noise.robot_modelled ? 1e3 * u->noise.robot_sigma_translation_m : 0.0;
+      r.robot_sigma_deg = u->noise.robot_modelled ? kDeg * u->noise.robot_sigma_rotation_rad : 0.0;
+    }
+    const std::string hand_eye_name =
+        d.robot.setup == HandEyeSetup::kEyeInHand ? "hand_from_camera" : "base_from_camera";
+    r.hand_eye = ToPoseEstimate(hand_eye_name, e.hand_from_camera, u ? &u->hand_eye : nullptr);
+    for (size_t k = 0; k < e.world_from_base.size(); ++k) {
+      const PoseSigma* s = u != nullptr && k < u->stations.size() ? &u->stations[k] : nullptr;
+      r.stations.push_back(ToPoseEstimate("stations[" + std::to_string(k) + "]", e.world_from_base[k], s));
+    }
+    r.reprojection_rms_px = job->run.refine.summary.reprojection_rms_px;
+    const CalibrationResult& result = *job->result;
+    r.closed_form_method = result.closed_method;
+    r.closed_form_rms_px = result.closed_rms_px;
+    if (result.closed != nullptr) {
+      r.closed_form_intrinsics = ToIntrinsics(result.closed->camera, d.camera.width, d.camera.height);
+      r.closed_form_hand_eye = ToMatrix4(result.closed->hand_from_camera);
+    }
+    r.warnings = result.warnings;
+    r.warnings.insert(r.warnings.end(), notes.begin(), notes.end());
+    // The verdict as the report's page gives it.
+    report::ReportInput in = JobReportInput(*job, folder, nullptr);
+    auto model = report::BuildReportModel(in);
+    if (model.ok()) {
+      r.verdict = report::VerdictName(model->verdict.level);
+      r.verdict_headline = model->verdict.headline;
+      r.verdict_reasons = model->verdict.reasons;
+    } else {
+      r.verdict = "unknown";
+      r.verdict_headline = "no verdict: " + model.message();
+    }
+    r.result_yaml = ResultText(result.document, ResultFormat::kYaml);
+    r.result_json = ResultText(result.document, ResultFormat::kJson);
+    r.camera_yaml = CameraFileText(e);
+    r.exports_yaml = ResultText(ExportsDocument(job->exports), ResultFormat::kYaml);
+    r.exports_urdf = ExportsUrdf(job->exports);
+    r.camera_info_yaml = CameraInfoYaml(e.camera, d.robot.frames.camera);
+    r.easy_handeye_yaml = ResultText(EasyHandeyeDocument(d, job->exports), ResultFormat::kYaml);
+    auto impl = std::make_shared<Result::Impl>();
+    impl->job = job;
+    impl->dataset_folder = folder;
+    r.impl = std::move(impl);
+    *out = std::move(r);
+    return Status::Ok();
+  });
 }
 
 Status WriteResult(const Result& result, const std::string& path) {
-  if (result.result_yaml.empty()) return Invalid("WriteResult: an empty result");
-  const bool json = EndsWith(path, ".json");
-  if (!json && !EndsWith(path, ".yaml") && !EndsWith(path, ".yml"))
-    return Invalid(path + ": must end in .json or .yaml");
-  const std::string stem = Stem(path);
-  const std::vector<std::pair<std::string, const std::string*>> files = {
-      {stem + "_camera.yml", &result.camera_yaml},        {stem + "_exports.yaml", &result.exports_yaml},
-      {stem + "_exports.urdf", &result.exports_urdf},     {stem + "_caminfo.yaml", &result.camera_info_yaml},
-      {stem + "_handeye.yaml", &result.easy_handeye_yaml}, {path, json ? &result.result_json : &result.result_yaml}};
-  // The result last: on disk, it means the others are whole.
-  for (const auto& [file, text] : files)
-    if (activecal::Status s = WriteFileAtomically(file, *text); !s.ok()) return Invalid(s.message());
-  return Status::Ok();
+  return Guarded("WriteResult", [&]() -> Status {
+    if (result.result_yaml.empty()) return Invalid("WriteResult: an empty result");
+    const bool json = EndsWith(path, ".json");
+    if (!json && !EndsWith(path, ".yaml") && !EndsWith(path, ".yml"))
+      return Invalid(path + ": must end in .json or .yaml");
+    const std::string stem = Stem(path);
+    const std::vector<std::pair<std::string, const std::string*>> files = {
+        {stem + "_camera.yml", &result.camera_yaml},        {stem + "_exports.yaml", &result.exports_yaml},
+        {stem + "_exports.urdf", &result.exports_urdf},     {stem + "_caminfo.yaml", &result.camera_info_yaml},
+        {stem + "_handeye.yaml", &result.easy_handeye_yaml}, {path, json ? &result.result_json : &result.result_yaml}};
+    // Never over a file of the calibrated dataset (as the programs' output
+    // transaction refuses it).
+    if (result.impl && result.impl->job) {
+      const auto same = [](const std::string& a, const std::string& b) {
+        std::error_code ec1, ec2;
+        const fs::path x = fs::weakly_canonical(a, ec1), y = fs::weakly_canonical(b, ec2);
+        return !ec1 && !ec2 && x == y;
+      };
+      std::vector<std::string> inputs;
+      const std::string& dir = result.impl->dataset_folder;
+      if (!dir.empty())
+        for (const char* name : {"dataset.yaml", "dataset.json"}) inputs.push_back((fs::path(dir) / name).string());
+      for (const Observation& o : result.impl->job->dataset.observations)
+        if (!o.image.empty()) inputs.push_back(fs::path(o.image).is_absolute() ? o.image : (fs::path(dir) / o.image).string());
+      for (const auto& [file, text] : files)
+        for (const std::string& input : inputs)
+          if (same(file, input)) return Invalid(file + ": is an input of the calibration (refusing to write over it)");
+    }
+    // The result last: on disk, it means the others are whole.
+    for (const auto& [file, text] : files)
+      if (activecal::Status s = WriteFileAtomically(file, *text); !s.ok()) return Invalid(s.message());
+    return Status::Ok();
+  });
 }
 
 Status WriteReport(const Result& result, const std::string& folder) {
-  if (!result.impl || !result.impl->job) return Invalid("WriteReport: an empty result");
-  report::ReportInput in = JobReportInput(*result.impl->job, result.impl->dataset_folder, nullptr);
-  in.gnuplot = report::FindGnuplot();
-  auto written = report::WriteCalibrationReport(in, folder);
-  return written.ok() ? Status::Ok() : Invalid(written.message());
+  return Guarded("WriteReport", [&]() -> Status {
+    if (!result.impl || !result.impl->job) return Invalid("WriteReport: an empty result");
+    report::ReportInput in = JobReportInput(*result.impl->job, result.impl->dataset_folder, nullptr);
+    in.gnuplot = report::FindGnuplot();
+    auto written = report::WriteCalibrationReport(in, folder);
+    return written.ok() ? Status::Ok() : Invalid(written.message());
+  });
 }
 
 }  // namespace activecal::api

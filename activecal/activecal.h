@@ -142,6 +142,9 @@ class Dataset {
   int num_points() const;  // landmark points
   std::string name() const;
   bool empty() const;
+  // What was repaired or left out on the way in, one line each: rotations
+  // re-orthonormalised, images left out by the importer (and why).
+  std::vector<std::string> warnings() const;
 
   struct Impl;
   explicit Dataset(std::shared_ptr<const Impl> impl);
@@ -152,7 +155,9 @@ class Dataset {
 };
 
 // From arrays. Errors name the view and the field ("views[3].image_points:
-// 20 points for 24 object points").
+// 20 points for 24 object points"). A pose's rotation is kept when it is
+// orthonormal to 1e-6, replaced by the nearest rotation within 1e-3 (a
+// warning), refused beyond, as the dataset reader does.
 Status MakeDataset(const DatasetInput& input, Dataset* out);
 // A dataset folder (dataset.yaml or dataset.json), as activecal_check reads it.
 Status ReadDataset(const std::string& folder, Dataset* out);
@@ -287,6 +292,9 @@ struct Result {
   std::string verdict;
   std::string verdict_headline;
   std::vector<std::string> verdict_reasons;
+  // The result's warnings, then what the program prints beside them: images
+  // left out at detection, the convention check's finding (or why it did
+  // not run), why there are no sigmas (when there are none).
   std::vector<std::string> warnings;
   // The files activecal_calibrate writes, as text: the result
   // (activecal-result/1, YAML and JSON), the OpenCV camera file, the
@@ -305,7 +313,8 @@ Status Calibrate(const Dataset& dataset, const CalibrateOptions& options, Result
 
 // Writes the result as activecal_calibrate does: `path` (.yaml or .json)
 // and beside it <stem>_camera.yml, _exports.yaml, _exports.urdf,
-// _caminfo.yaml, _handeye.yaml.
+// _caminfo.yaml, _handeye.yaml; refused when one of them is a file of the
+// calibrated dataset (its dataset file or an image).
 Status WriteResult(const Result& result, const std::string& path);
 
 // The report (report.html and its figures; gnuplot draws the figures when

@@ -7,6 +7,7 @@
 
 #include <glog/logging.h>
 
+#include "activecal/options_flags.h"
 #include "estimation/dataset/estimate.h"
 
 namespace activecal {
@@ -29,7 +30,8 @@ std::future<StatusOr<ConventionCheckSummary>> StartConventionCheck(const Dataset
   try {
     return std::async(std::launch::async, check);
   } catch (const std::system_error&) {
-    // No thread to be had: the check runs here, before the calibration.
+    // No thread to be had: the check runs when it is joined, after the
+    // calibration (which it then cannot stop early).
     return std::async(std::launch::deferred, check);
   }
 }
@@ -58,10 +60,11 @@ StatusOr<CalibrationRun> Calibrate(const Dataset& dataset, const CalibrateJobOpt
 }  // namespace
 
 Status CalibrateJobOptions::Validate() const {
-  if (given_sigma_px && !(*given_sigma_px > 0.0 && *given_sigma_px < 1e6))
+  if (given_sigma_px && !(*given_sigma_px > 0.0 && *given_sigma_px <= 1e6))
     return Status::Error("sigma_px: must be a positive number of pixels");
   if (Status s = poor_fit.Validate(); !s.ok()) return s;
-  if (detection_threads < 0) return Status::Error("threads: must be >= 0 (0: every core)");
+  if (detection_threads < 0 || detection_threads > 256)
+    return Status::Error("threads: must be in [0, 256] (0: every core)");
   return refine.Validate();
 }
 
@@ -72,7 +75,8 @@ StatusOr<std::optional<ImageDetectionSummary>> DetectJobImages(Dataset* dataset,
   detect.cache_path = options.detections_cache_path;
   detect.write_cache = false;
   detect.should_stop = options.should_stop;
-  detect.threads = options.detection_threads;
+  detect.threads = app::ThreadsFromFlag(options.detection_threads);
+  detect.progress = options.detection_progress;
   auto found = DetectDatasetImages(dataset, dataset_dir, detect);
   if (!found.ok()) return Status::Error(Prefixed(options, found.message()));
   return std::optional<ImageDetectionSummary>(std::move(*found));
@@ -84,6 +88,8 @@ StatusOr<std::unique_ptr<CalibrateJob>> SolveJob(Dataset dataset, std::optional<
   if (Status s = options.Validate(); !s.ok()) return s;
   auto job = std::make_unique<CalibrateJob>();
   job->options = options.refine;
+  // The caller's predicate may capture what does not outlive this call.
+  job->options.driver.should_stop = nullptr;
   job->dataset = std::move(dataset);
   job->detections = std::move(detections);
   const Dataset& d = job->dataset;
@@ -105,7 +111,10 @@ StatusOr<std::unique_ptr<CalibrateJob>> SolveJob(Dataset dataset, std::optional<
       }
     }
   }
-  if (!calibrated.ok()) return calibrated.status();
+  if (!calibrated.ok()) {
+    job->error = calibrated.message();
+    return job;
+  }
 
   // The sigmas at the measured noise (or the given one).
   UncertaintyOptions uncertainty_options;
@@ -148,12 +157,13 @@ StatusOr<std::unique_ptr<CalibrateJob>> SolveJob(Dataset dataset, std::optional<
   auto result = BuildCalibrationResult(input);
   if (!result.ok()) {
     // An unusable fit is reported as such before anything else.
+    job->result_message = Prefixed(options, result.message());
     if (job->outcome == JobOutcome::kPoorFit) return job;
-    return Status::Error(Prefixed(options, result.message()));
+    return Status::Error(job->result_message);
   }
   job->result = std::move(*result);
   for (const std::string& why : job->poor_fit) {
-    job->result->warnings.push_back("unusable result (--allow_poor_fit): " + why);
+    job->result->warnings.push_back("unusable result (" + options.allow_poor_fit_name + "): " + why);
     job->result->document["warnings"].push_back(job->result->warnings.back());
   }
   job->exports = ExportedTransforms(d, job->run.refine.summary.estimate,

@@ -61,11 +61,16 @@ struct CalibrateJobOptions {
   bool check_conventions = true;
   // The optional camera_link export (exports.h).
   CameraLinkExport camera_link;
-  // Detection: the cache to read (empty: none), threads (0: every core).
+  // Detection: the cache to read (empty: none), threads (0: every core,
+  // app::ThreadsFromFlag).
   std::string detections_cache_path;
   int detection_threads = 0;
+  // After each image detected: images done, total (a progress bar).
+  std::function<void(int done, int total)> detection_progress;
   // Polled by every long step; true ends the job early (an error).
   std::function<bool()> should_stop;
+  // How an unusable result's warning names the way to keep it anyway.
+  std::string allow_poor_fit_name = "--allow_poor_fit";
   // Names the dataset at the front of error messages (its folder).
   std::string label;
 
@@ -84,7 +89,14 @@ struct CalibrateJob {
   CalibrateJob& operator=(const CalibrateJob&) = delete;
 
   JobOutcome outcome = JobOutcome::kDone;
-  RefineOptions options;  // the refinement's, as run
+  // Set when the calibration itself failed (the refinement could not run
+  // or gave no usable estimate): the error, prefixed with the label. The
+  // convention check's outcome is kept beside it, for the user.
+  std::string error;
+  // Why the result could not be built, when it could not (an unusable fit
+  // whose document failed too).
+  std::string result_message;
+  RefineOptions options;  // the refinement's, as run (its stop predicate cleared)
   Dataset dataset;  // as calibrated (detections filled in)
   std::optional<ImageDetectionSummary> detections;
   // The convention check, when it ran (conventions_message says why not).
@@ -108,8 +120,9 @@ StatusOr<std::optional<ImageDetectionSummary>> DetectJobImages(Dataset* dataset,
                                                                const CalibrateJobOptions& options);
 
 // Step 2, on the detected dataset: `truth` optional (the result's errors).
-// Errors: invalid options, a refinement that cannot run or gives no usable
-// estimate, a result that cannot be built.
+// Errors: invalid options, a result that cannot be built. A calibration
+// that fails comes back as a job with `error` set, so that the convention
+// check's findings still reach the user.
 StatusOr<std::unique_ptr<CalibrateJob>> SolveJob(Dataset dataset, std::optional<ImageDetectionSummary> detections,
                                                  const std::string& dataset_dir, const CalibrateJobOptions& options,
                                                  const GroundTruth* truth = nullptr);

@@ -89,7 +89,10 @@ StatusOr<CalibrateJobOptions> JobOptionsFrom(const api::CalibrateOptions& o, con
     return Status::Error(prefix + "robot_weights: given with " + prefix + "robot_noise=false");
   job.poor_fit.max_rms_px = o.max_rms_px;
   job.poor_fit.max_outlier_fraction = o.max_outlier_fraction;
-  if (Status s = job.poor_fit.Validate(); !s.ok()) return s;
+  if (Status s = job.poor_fit.Validate(); !s.ok()) return Status::Error(named(s.message()));
+  // As activecal_experiment's --threads (a count from the user is bounded
+  // before any thread is made).
+  if (o.threads > 256) return Status::Error(prefix + "threads: at most 256, got " + std::to_string(o.threads));
   app::RefineFlags flags;
   flags.free = o.free;
   flags.fix = o.fix;
@@ -118,6 +121,7 @@ StatusOr<CalibrateJobOptions> JobOptionsFrom(const api::CalibrateOptions& o, con
   job.check_conventions = o.check_conventions;
   job.detection_threads = app::ThreadsFromFlag(o.threads);
   job.should_stop = o.should_stop;
+  job.allow_poor_fit_name = prefix + "allow_poor_fit";
   return job;
 }
 

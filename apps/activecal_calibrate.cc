@@ -11,6 +11,8 @@
 // Outputs are written together at the end (apps/common/output_transaction.h),
 // never over an input of the run; on any error nothing is written, one line
 // goes to stderr and the exit status is 1.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -29,6 +31,8 @@
 #include "apps/common/exit_codes.h"
 #include "apps/common/interrupt.h"
 #include "apps/common/output_transaction.h"
+#include "apps/common/progress.h"
+#include "apps/common/user_stderr.h"
 #include "estimation/dataset/dataset_io.h"
 #include "estimation/detection/image_detection.h"
 #include "estimation/refine/calibration.h"
@@ -341,8 +345,14 @@ int Run() {
     }
   }
 
-  const CalibrateJobOptions& job_options = settings->job;
+  CalibrateJobOptions& job_options = settings->job;
+  // Images n / N and the time, on a terminal only.
+  app::Progress progress("activecal_calibrate", isatty(app::UserStderrFd()) != 1, "images");
+  job_options.detection_progress = [&progress](int done, int total) { progress.Update(done, total); };
   auto detections = DetectJobImages(&*dataset, FLAGS_dataset, job_options);
+  job_options.detection_progress = nullptr;
+  if (detections.ok() && *detections && (*detections)->images_total > 0)
+    progress.Finish((*detections)->images_total, (*detections)->images_total);
   if (app::Interrupted()) return app::FailInterrupted(what);
   if (!detections.ok()) return app::Fail(detections.message());
   if (*detections)
@@ -360,6 +370,7 @@ int Run() {
   }
   if (!solved.ok()) return app::Fail(solved.message());
   const CalibrateJob& job = **solved;
+  if (!job.error.empty()) return app::Fail(job.error);
   if (!job.uncertainty)
     std::cerr << app::ProgramName() << ": warning: no uncertainty: " << job.uncertainty_message << "\n";
   const CalibrationRun* run = &job.run;
@@ -372,7 +383,9 @@ int Run() {
               << "; nothing written (--allow_poor_fit writes it anyway)" << std::endl;
     return app::kExitPoorFit;
   }
-  if (!job.result) return app::Fail(FLAGS_dataset + ": the result could not be built");
+  if (!job.result)
+    return app::Fail(job.result_message.empty() ? FLAGS_dataset + ": the result could not be built"
+                                                : job.result_message);
   const CalibrationResult* result = &*job.result;
   const Dataset* dataset_used = &job.dataset;
   const std::optional<ImageDetectionSummary>& found = job.detections;

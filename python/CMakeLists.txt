@@ -30,7 +30,16 @@ else()
 endif()
 set(ACTIVECAL_PYTHON_INSTALL_DIR ${activecal_python_default} CACHE STRING
     "where the activecal Python package is installed, relative to the prefix")
+# _paths.py: the image codecs module seen from the package's folder, in this
+# build (bin/) and in the install (LIBDIR/activecal/; relative, so that an
+# installed tree may move).
+file(RELATIVE_PATH activecal_codec_from_package "${CMAKE_INSTALL_PREFIX}/${ACTIVECAL_PYTHON_INSTALL_DIR}/activecal"
+     "${CMAKE_INSTALL_FULL_LIBDIR}/activecal/libactivecal_image_codec.so")
+file(WRITE ${PROJECT_BINARY_DIR}/python/activecal/_paths.py
+     "CODEC_MODULE = \"../../bin/libactivecal_image_codec.so\"\n")
+file(WRITE ${PROJECT_BINARY_DIR}/python/install/_paths.py "CODEC_MODULE = \"${activecal_codec_from_package}\"\n")
 install(TARGETS activecal_python LIBRARY DESTINATION ${ACTIVECAL_PYTHON_INSTALL_DIR}/activecal COMPONENT python)
-install(FILES activecal/__init__.py DESTINATION ${ACTIVECAL_PYTHON_INSTALL_DIR}/activecal COMPONENT python)
+install(FILES activecal/__init__.py ${PROJECT_BINARY_DIR}/python/install/_paths.py
+        DESTINATION ${ACTIVECAL_PYTHON_INSTALL_DIR}/activecal COMPONENT python)
 set(ACTIVECAL_PYTHON_FOUND ON PARENT_SCOPE)
 set(ACTIVECAL_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} PARENT_SCOPE)

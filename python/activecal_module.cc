@@ -14,13 +14,18 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
+#include <thread>
 #include <variant>
 
 #include "activecal/activecal.h"
+#include "estimation/io/image_codec.h"
 
 namespace py = pybind11;
 
@@ -45,6 +50,7 @@ Array Rows(const py::handle& object, py::ssize_t k, const std::string& what) {
   Array a = Array::ensure(object);
   if (!a) throw py::value_error(what + ": expected an array of numbers");
   if (a.ndim() == 3 && a.shape(1) == 1) a = a.reshape({a.shape(0), a.shape(2)});
+  if (a.ndim() == 3 && a.shape(0) == 1) a = a.reshape({a.shape(1), a.shape(2)});
   if (a.ndim() == 1 && a.shape(0) == k) a = a.reshape({py::ssize_t(1), k});
   if (a.ndim() != 2 || a.shape(1) != k)
     throw py::value_error(what + ": expected shape (n, " + std::to_string(k) + ")");
@@ -53,7 +59,8 @@ Array Rows(const py::handle& object, py::ssize_t k, const std::string& what) {
 
 Matrix4 ToMatrix4(const py::handle& object, const std::string& what) {
   Array a = Array::ensure(object);
-  if (!a || a.size() != 16) throw py::value_error(what + ": expected a 4 x 4 matrix");
+  if (!a || a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4)
+    throw py::value_error(what + ": expected a 4 x 4 matrix");
   Matrix4 m;
   const double* p = a.data();
   for (int i = 0; i < 16; ++i) m[i] = p[i];
@@ -92,10 +99,16 @@ struct Fields {
         std::visit(
             [&](auto member) {
               using V = std::remove_reference_t<decltype(out->*member)>;
+              // numpy's bool_ is a bool; a bool is not a number.
+              const bool is_bool = py::isinstance<py::bool_>(value) ||
+                                   py::str(py::type::of(value).attr("__name__")).cast<std::string>() == "bool_";
               if constexpr (std::is_same_v<V, bool>) {
-                if (!py::isinstance<py::bool_>(value)) throw py::type_error("expected True or False");
+                if (!is_bool) throw py::type_error("expected True or False");
+                out->*member = PyObject_IsTrue(value.ptr()) == 1;
+              } else {
+                if (is_bool) throw py::type_error("expected a " + std::string(std::is_same_v<V, std::string> ? "string" : "number") + ", got a bool");
+                out->*member = py::cast<V>(value);
               }
-              out->*member = py::cast<V>(value);
             },
             it->second);
       } catch (const py::cast_error&) {
@@ -180,7 +193,7 @@ const Fields<ImportOptions>& ImportFields() {
   return f;
 }
 
-Dataset MakeDatasetPy(const py::list& object_points, const py::list& image_points, const py::object& base_from_hand,
+Dataset MakeDatasetPy(const py::sequence& object_points, const py::sequence& image_points, const py::object& base_from_hand,
                       const py::object& joints, const std::pair<int, int>& image_size, const std::string& setup,
                       const py::object& camera_matrix, const py::object& dist_coeffs,
                       const py::object& initial_hand_from_camera, const std::string& name, const std::string& urdf_xml,
@@ -200,14 +213,16 @@ Dataset MakeDatasetPy(const py::list& object_points, const py::list& image_point
     throw py::value_error("object_points and image_points: " + std::to_string(object_points.size()) + " and " +
                           std::to_string(image_points.size()) + " views");
   const size_t n = object_points.size();
-  py::list poses = base_from_hand.is_none() ? py::list() : py::list(base_from_hand);
-  py::list angles = joints.is_none() ? py::list() : py::list(joints);
+  const py::list poses = base_from_hand.is_none() ? py::list() : py::list(base_from_hand);
+  const py::list angles = joints.is_none() ? py::list() : py::list(joints);
   if (!base_from_hand.is_none() && poses.size() != n)
     throw py::value_error("base_from_hand: " + std::to_string(poses.size()) + " poses for " + std::to_string(n) +
                           " views");
   if (!joints.is_none() && angles.size() != n)
     throw py::value_error("joints: " + std::to_string(angles.size()) + " rows for " + std::to_string(n) + " views");
-  py::list files = images.is_none() ? py::list() : py::list(images);
+  const py::list files = images.is_none() ? py::list() : py::list(images);
+  if (!images.is_none() && files.size() != n)
+    throw py::value_error("images: " + std::to_string(files.size()) + " files for " + std::to_string(n) + " views");
   for (size_t v = 0; v < n; ++v) {
     const std::string at = "[" + std::to_string(v) + "]";
     View view;
@@ -216,15 +231,25 @@ Dataset MakeDatasetPy(const py::list& object_points, const py::list& image_point
     for (py::ssize_t i = 0; i < obj.shape(0); ++i) view.object_points.push_back({obj.at(i, 0), obj.at(i, 1), obj.at(i, 2)});
     for (py::ssize_t i = 0; i < img.shape(0); ++i) view.image_points.push_back({img.at(i, 0), img.at(i, 1)});
     if (!base_from_hand.is_none()) view.base_from_hand = ToMatrix4(poses[v], "base_from_hand" + at);
-    if (!joints.is_none()) view.joints = py::cast<std::vector<double>>(angles[v]);
+    if (!joints.is_none()) {
+      try {
+        view.joints = py::cast<std::vector<double>>(angles[v]);
+      } catch (const py::cast_error&) {
+        throw py::value_error("joints" + at + ": expected a sequence of numbers (rad)");
+      }
+    }
     if (v < files.size()) view.image = py::cast<std::string>(files[v]);
     in.views.push_back(std::move(view));
   }
   if (!camera_matrix.is_none()) {
     Array k = Array::ensure(camera_matrix);
-    if (!k || k.size() != 9) throw py::value_error("camera_matrix: expected a 3 x 3 matrix");
-    Intrinsics intrinsics;
+    if (!k || k.ndim() != 2 || k.shape(0) != 3 || k.shape(1) != 3)
+      throw py::value_error("camera_matrix: expected a 3 x 3 matrix");
     const double* p = k.data();
+    // [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]: no skew (the model has none).
+    if (p[1] != 0.0 || p[3] != 0.0 || p[6] != 0.0 || p[7] != 0.0 || p[8] != 1.0)
+      throw py::value_error("camera_matrix: expected [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] (no skew)");
+    Intrinsics intrinsics;
     intrinsics.fx = p[0];
     intrinsics.cx = p[2];
     intrinsics.fy = p[4];
@@ -267,11 +292,15 @@ PYBIND11_MODULE(_activecal, m) {
     }
   });
   m.attr("__version__") = Version();
+  m.def("_add_codec_candidate", &activecal::AddImageCodecModuleCandidate, py::arg("path"),
+        "where to look first for OpenCV's image codecs module (the package's own install)");
 
   py::class_<Dataset>(m, "Dataset", "a dataset ready to calibrate (datasets/FORMAT.md)")
       .def_property_readonly("num_views", &Dataset::num_views)
       .def_property_readonly("num_points", &Dataset::num_points)
       .def_property_readonly("name", &Dataset::name)
+      .def_property_readonly("warnings", &Dataset::warnings,
+                             "what was repaired or left out on the way in, one line each")
       .def("__repr__", [](const Dataset& d) {
         return "<activecal.Dataset '" + d.name() + "': " + std::to_string(d.num_views()) + " views, " +
                std::to_string(d.num_points()) + " points>";
@@ -359,6 +388,9 @@ PYBIND11_MODULE(_activecal, m) {
       [](py::kwargs kwargs) {
         ImportOptions options;
         ImportFields().Apply(kwargs, &options, "import_folder");
+        // Units given are units stated (a file's own distance_unit then yields).
+        options.pose_units_stated = kwargs.contains("pose_units");
+        options.pose_angle_units_stated = kwargs.contains("pose_angle_units");
         Dataset d;
         Status s;
         {
@@ -375,10 +407,24 @@ PYBIND11_MODULE(_activecal, m) {
       [](const Dataset& dataset, py::kwargs kwargs) {
         CalibrateOptions options;
         CalibrateFields().Apply(kwargs, &options, "calibrate");
-        // Ctrl-C in Python stops the solve at its next poll.
-        options.should_stop = [] {
+        // Ctrl-C in Python stops the job: the calling thread (the only one
+        // Python delivers signals to) looks at most every 50 ms, taking the
+        // GIL; once a signal was seen every poll, on any thread, says stop.
+        struct Stop {
+          std::thread::id caller = std::this_thread::get_id();
+          std::atomic<bool> stopped{false};
+          std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
+        };
+        auto stop = std::make_shared<Stop>();
+        options.should_stop = [stop] {
+          if (stop->stopped.load()) return true;
+          if (std::this_thread::get_id() != stop->caller) return false;
+          const auto now = std::chrono::steady_clock::now();
+          if (now - stop->last < std::chrono::milliseconds(50)) return false;
+          stop->last = now;
           py::gil_scoped_acquire acquire;
-          return PyErr_CheckSignals() != 0;
+          if (PyErr_CheckSignals() != 0) stop->stopped.store(true);
+          return stop->stopped.load();
         };
         Result r;
         Status s;

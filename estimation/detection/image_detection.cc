@@ -332,7 +332,8 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
   };
   std::vector<Slot> slots(asking.size());
   std::atomic<bool> stopped{false};
-  std::mutex stop_mutex;  // should_stop is the caller's: called from one thread at a time
+  std::mutex stop_mutex;  // should_stop and progress are the caller's: called from one thread at a time
+  int done = 0;
   ForEachOnThreads(asking.size(), options.threads, [&](size_t k) {
     if (stopped) return;
     if (options.should_stop) {
@@ -362,6 +363,10 @@ StatusOr<ImageDetectionSummary> DetectDatasetImages(Dataset* dataset, const std:
         slot.record = DetectOne(*bytes, o.image, hash, dataset->camera, target, detect);
       }
       if (!options.cache_path.empty()) slot.json = RecordJson(slot.record);
+      if (options.progress) {
+        const std::lock_guard<std::mutex> lock(stop_mutex);
+        options.progress(++done, static_cast<int>(asking.size()));
+      }
     } catch (...) {
       // The other threads start no new image; ForEachOnThreads rethrows it
       // on the calling thread, as the one-thread loop would throw.

@@ -51,6 +51,9 @@ struct ImageDetectionOptions {
   // Polled before each image, from one thread at a time; true stops with the
   // error "interrupted" (the images in progress finish first).
   std::function<bool()> should_stop;
+  // Called after each image with the images done and the total, from one
+  // thread at a time (a program's progress bar); may be empty.
+  std::function<void(int done, int total)> progress;
 
   Status Validate() const;  // threads >= 1
 };

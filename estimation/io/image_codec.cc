@@ -6,12 +6,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 
 #include "estimation/io/image_codec_module.h"
 
 #if !defined(ACTIVECAL_IMAGE_CODEC_MODULE) || !defined(ACTIVECAL_INSTALLED_IMAGE_CODEC_MODULE) || \
     !defined(ACTIVECAL_INSTALL_LIBDIR)
-#error "the module's paths in the build and the install are set by estimation/dataset/CMakeLists.txt"
+#error "the module's paths in the build and the install are set by estimation/io/CMakeLists.txt"
 #endif
 
 namespace activecal {
@@ -35,15 +36,29 @@ std::string ProgramFolder() {
 }
 
 // Where the module may be, in order: where $ACTIVECAL_IMAGE_CODEC_MODULE
-// says (the Python package sets it from its own location); beside the
+// says; the places added by AddImageCodecModuleCandidate (the Python
+// package's install); beside the
 // program (a build's bin/, or a program copied with its module); the
 // installed layout seen from the program (PREFIX/bin/../LIBDIR/activecal/,
 // so that an installed tree still works when moved); the install prefix
 // this build was configured for; this build's own bin/.
+std::mutex& ExtraMutex() {
+  static std::mutex m;
+  return m;
+}
+std::vector<std::string>& ExtraCandidates() {
+  static std::vector<std::string> extra;
+  return extra;
+}
+
 std::vector<std::string> Candidates(const std::string& folder) {
   std::vector<std::string> candidates;
   if (const char* env = std::getenv("ACTIVECAL_IMAGE_CODEC_MODULE"); env != nullptr && *env != '\0')
     candidates.push_back(env);
+  {
+    std::lock_guard<std::mutex> lock(ExtraMutex());
+    candidates.insert(candidates.end(), ExtraCandidates().begin(), ExtraCandidates().end());
+  }
   if (!folder.empty()) {
     candidates.push_back((fs::path(folder) / kModuleFile).string());
     candidates.push_back(
@@ -102,6 +117,11 @@ Status ModuleMissing() {
 }
 
 }  // namespace
+
+void AddImageCodecModuleCandidate(const std::string& path) {
+  std::lock_guard<std::mutex> lock(ExtraMutex());
+  ExtraCandidates().push_back(path);
+}
 
 StatusOr<std::string> ImageCodecModulePath() {
   if (Module().api == nullptr) return ModuleMissing();

@@ -31,6 +31,11 @@ enum class DecodeAs {
   kColour,  // 8-bit BGR (cv::IMREAD_COLOR)
 };
 
+// A place to look for the module before the others (the Python package
+// names its own install's; $ACTIVECAL_IMAGE_CODEC_MODULE still comes
+// first). Effective only before the first image is decoded or encoded.
+void AddImageCodecModuleCandidate(const std::string& path);
+
 // The module's path, loading it (programs' --version prints it); the error
 // says where it was looked for.
 StatusOr<std::string> ImageCodecModulePath();

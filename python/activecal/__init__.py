@@ -22,18 +22,19 @@ poses fit only read another way).
 import json as _json
 import os as _os
 
-# OpenCV's image codecs are a module beside the libraries (lib/activecal/), found from here when
-# the package is installed under PREFIX/lib/python3/dist-packages (or site-packages).
-_here = _os.path.dirname(_os.path.abspath(__file__))
-for _candidate in (_os.path.join(_here, "..", "..", "..", "activecal", "libactivecal_image_codec.so"),
-                   _os.path.join(_here, "..", "..", "..", "..", "lib", "activecal", "libactivecal_image_codec.so"),
-                   _os.path.join(_here, "..", "..", "bin", "libactivecal_image_codec.so")):
-    if "ACTIVECAL_IMAGE_CODEC_MODULE" not in _os.environ and _os.path.isfile(_candidate):
-        _os.environ["ACTIVECAL_IMAGE_CODEC_MODULE"] = _os.path.normpath(_candidate)
-
 from ._activecal import (Dataset, Error, Result, __version__, import_folder, make_dataset,  # noqa: E402
                          read_dataset, write_dataset)
 from ._activecal import calibrate as _calibrate  # noqa: E402
+from ._activecal import _add_codec_candidate  # noqa: E402
+
+# OpenCV's image codecs are a module of their own (lib/activecal/ when installed, bin/ in a build);
+# _paths.py says where it lies from this folder, written at configure time for this install.
+try:
+    from ._paths import CODEC_MODULE as _codec_module  # noqa: E402
+    _add_codec_candidate(_os.path.normpath(_os.path.join(_os.path.dirname(_os.path.abspath(__file__)),
+                                                          _codec_module)))
+except ImportError:
+    pass
 
 import numpy as _np  # noqa: E402
 

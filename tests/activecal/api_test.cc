@@ -172,6 +172,12 @@ TEST(Api, WritesWhatTheProgramWrites) {
   Dataset again;
   ASSERT_TRUE(ReadDataset((dir / "data").string(), &again).ok());
   EXPECT_EQ(again.num_views(), 10);
+  // Never over an input of the calibration.
+  Result from_folder;
+  ASSERT_TRUE(Calibrate(again, {}, &from_folder).ok());
+  const Status over = WriteResult(from_folder, (dir / "data" / "dataset.yaml").string());
+  EXPECT_EQ(over.code, StatusCode::kInvalidInput);
+  EXPECT_NE(over.message.find("input"), std::string::npos) << over.message;
   EXPECT_EQ(WriteResult(result, (dir / "result.txt").string()).code, StatusCode::kInvalidInput);
   fs::remove_all(dir);
 }
@@ -215,6 +221,21 @@ TEST(Api, MistakesAreOneStatusNamingTheField) {
   options.free = "focal_lenght";
   EXPECT_FALSE(options.Validate().ok());
   EXPECT_EQ(Calibrate(Dataset(), {}, &result).code, StatusCode::kInvalidInput);
+}
+
+TEST(Api, NearRotationsRepairedAsTheReaderDoes) {
+  // A controller's poses printed to 4-5 decimals: within 1e-3 of a rotation,
+  // replaced by the nearest one with a warning; beyond, refused.
+  Scene s = MakeScene(10, 0.2, 8);
+  (*s.input.views[2].base_from_hand)[0] += 2e-4;
+  Dataset dataset;
+  ASSERT_TRUE(MakeDataset(s.input, &dataset).ok());
+  ASSERT_EQ(dataset.warnings().size(), 1u);
+  EXPECT_NE(dataset.warnings()[0].find("views[2].base_from_hand"), std::string::npos) << dataset.warnings()[0];
+  (*s.input.views[2].base_from_hand)[0] += 0.05;
+  const Status far = MakeDataset(s.input, &dataset);
+  EXPECT_EQ(far.code, StatusCode::kInvalidInput);
+  EXPECT_NE(far.message.find("views[2].base_from_hand"), std::string::npos) << far.message;
 }
 
 TEST(Api, InvertedPosesAreRefusedNamingTheReading) {

@@ -147,7 +147,21 @@ def test_mistakes_raise_naming_the_field():
     assert e.value.code == 1 and "views[0].image_points" in str(e.value)
     with pytest.raises(ValueError, match="image_points"):
         activecal.make_dataset(obj, [p[:, :1] for p in img], base_from_hand=poses, image_size=(1280, 1024))
-    dataset = activecal.make_dataset(obj, img, base_from_hand=poses, image_size=(1280, 1024))
+    with pytest.raises(ValueError, match="camera_matrix"):
+        activecal.make_dataset(obj, img, base_from_hand=poses, image_size=(1280, 1024),
+                               camera_matrix=np.array([[1400.0, 2.0, 640], [0, 1400, 512], [0, 0, 1]]))
+    with pytest.raises(ValueError, match="images"):
+        activecal.make_dataset(obj, img, base_from_hand=poses, image_size=(1280, 1024), images=["a.png"])
+    with pytest.raises(ValueError, match="base_from_hand"):
+        activecal.make_dataset(obj, img, base_from_hand=[p.reshape(16) for p in poses], image_size=(1280, 1024))
+    # Tuples and OpenCV's (1, n, 3) / (n, 1, 2) layouts read as the plain ones.
+    dataset = activecal.make_dataset(tuple(o.reshape(1, -1, 3) for o in obj), tuple(img),
+                                     base_from_hand=tuple(poses), image_size=(1280, 1024))
+    assert dataset.num_views == 8 and dataset.num_points == 54
+    with pytest.raises(TypeError, match="jackknife"):
+        activecal.calibrate(dataset, jackknife=1)
+    with pytest.raises(TypeError, match="sigma_px"):
+        activecal.calibrate(dataset, sigma_px=True)
     with pytest.raises(TypeError, match="sigma_pixels"):
         activecal.calibrate(dataset, sigma_pixels=0.3)
     with pytest.raises(activecal.Error, match="loss"):
@@ -181,6 +195,14 @@ def test_the_gil_is_released_while_solving():
     during = [t for t in ticks if start < t < start + elapsed]
     # A thread that waits for the GIL ticks once at most; this one ticks every 5 ms.
     assert len(during) > min(5, elapsed / 0.02), (len(during), elapsed)
+
+
+def test_numpy_bools_are_bools():
+    obj, img, poses = chessboard_views(10, 0.3, seed=16)
+    dataset = activecal.make_dataset(obj, img, base_from_hand=poses, image_size=(1280, 1024))
+    result = activecal.calibrate(dataset, jackknife=np.bool_(False), search=np.bool_(False))
+    assert result.uncertainty["resampling"]["computed"] is False
+    assert activecal.calibrate(dataset).uncertainty["resampling"]["computed"] is True
 
 
 def test_write_and_report():
