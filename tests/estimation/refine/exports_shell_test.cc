@@ -78,7 +78,9 @@ TEST(ExportsShell, ValidNamesParseAndPassAsArguments) {
       ASSERT_EQ(a.size(), ros2 ? 21u : 11u) << line;
       EXPECT_EQ(a[ros2 ? 18 : 9], parent) << line;
       EXPECT_EQ(a[ros2 ? 20 : 10], child) << line;
-      if (ros2) EXPECT_EQ(a[17], "--frame-id");
+      if (ros2) {
+        EXPECT_EQ(a[17], "--frame-id");
+      }
       EXPECT_FALSE(run.canary);
     }
   }
