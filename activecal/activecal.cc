@@ -142,16 +142,6 @@ PoseEstimate ToPoseEstimate(const std::string& name, const Rigid3d& pose, const 
   return out;
 }
 
-std::string Stem(const std::string& path) {
-  const size_t dot = path.find_last_of('.');
-  const size_t slash = path.find_last_of('/');
-  return dot == std::string::npos || (slash != std::string::npos && dot < slash) ? path : path.substr(0, dot);
-}
-
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 }  // namespace
 
 const char* Version() { return ACTIVECAL_VERSION; }
@@ -205,9 +195,7 @@ Status MakeDatasetUnguarded(const DatasetInput& input, Dataset* out) {
     camera.cy = k.cy;
     for (int i = 0; i < 5; ++i) camera.distortion[i] = k.distortion[i];
   } else {
-    camera.focal_length = input.image_width;
-    camera.cx = 0.5 * (input.image_width - 1);
-    camera.cy = 0.5 * (input.image_height - 1);
+    camera = NominalCamera(input.image_width, input.image_height);
   }
   camera.pixel_pitch_x = camera.pixel_pitch_y = 1.0;
   camera.width = input.image_width;
@@ -406,10 +394,8 @@ Status Calibrate(const Dataset& dataset, const CalibrateOptions& options, Result
     std::vector<std::string> notes;
     if (job->detections)
       for (const std::string& w : job->detections->warnings) notes.push_back(w);
-    if (!job->conventions && !job->conventions_message.empty())
-      notes.push_back("convention check not run: " + job->conventions_message);
-    if (job->conventions && !job->conventions->mistake_found() && !job->conventions->finding.empty())
-      notes.push_back(job->conventions->finding);
+    const ConventionsOutcome conventions = DescribeConventions(*job, "check_conventions = false");
+    if (!conventions.warning.empty()) notes.push_back(conventions.warning);
     if (!job->error.empty()) {
       std::string message = job->error;
       for (const std::string& n : notes) message += "; " + n;
@@ -419,7 +405,7 @@ Status Calibrate(const Dataset& dataset, const CalibrateOptions& options, Result
       notes.push_back("no uncertainty: " + job->uncertainty_message);
     if (job->outcome == JobOutcome::kConventionRefused)
       return Status::Error(StatusCode::kPoseConvention,
-                           "the robot's poses fit the images only read another way: " + job->conventions->finding);
+                           "the robot's poses fit the images only read another way: " + conventions.refusal);
     if (job->outcome == JobOutcome::kPoorFit && !options.allow_poor_fit) {
       std::string why;
       for (const std::string& w : job->poor_fit) why += (why.empty() ? "" : "; ") + w;
@@ -488,14 +474,15 @@ Status Calibrate(const Dataset& dataset, const CalibrateOptions& options, Result
 Status WriteResult(const Result& result, const std::string& path) {
   return Guarded("WriteResult", [&]() -> Status {
     if (result.result_yaml.empty()) return Invalid("WriteResult: an empty result");
-    const bool json = EndsWith(path, ".json");
-    if (!json && !EndsWith(path, ".yaml") && !EndsWith(path, ".yml"))
-      return Invalid(path + ": must end in .json or .yaml");
-    const std::string stem = Stem(path);
+    const auto paths = ResultPathsFor(path);
+    if (!paths.ok()) return Invalid(paths.message());
     const std::vector<std::pair<std::string, const std::string*>> files = {
-        {stem + "_camera.yml", &result.camera_yaml},        {stem + "_exports.yaml", &result.exports_yaml},
-        {stem + "_exports.urdf", &result.exports_urdf},     {stem + "_caminfo.yaml", &result.camera_info_yaml},
-        {stem + "_handeye.yaml", &result.easy_handeye_yaml}, {path, json ? &result.result_json : &result.result_yaml}};
+        {paths->camera, &result.camera_yaml},
+        {paths->exports_yaml, &result.exports_yaml},
+        {paths->exports_urdf, &result.exports_urdf},
+        {paths->camera_info, &result.camera_info_yaml},
+        {paths->easy_handeye, &result.easy_handeye_yaml},
+        {paths->result, paths->format == ResultFormat::kJson ? &result.result_json : &result.result_yaml}};
     // Never over a file of the calibrated dataset (as the programs' output
     // transaction refuses it).
     if (result.impl && result.impl->job) {

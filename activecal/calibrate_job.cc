@@ -204,6 +204,39 @@ report::ReportInput JobReportInput(const CalibrateJob& job, const std::string& d
   return in;
 }
 
+ConventionsOutcome DescribeConventions(const CalibrateJob& job, const std::string& skip_name) {
+  ConventionsOutcome out;
+  if (!job.conventions) {
+    if (!job.conventions_message.empty()) out.warning = "convention check not run: " + job.conventions_message;
+  } else if (job.conventions->mistake_found()) {
+    out.refusal = job.conventions->finding + "; nothing written (" + skip_name + " solves as given)";
+  } else {
+    out.warning = job.conventions->finding;
+  }
+  return out;
+}
+
+StatusOr<ResultPaths> ResultPathsFor(const std::string& result_path) {
+  const auto ends_with = [&](const std::string& suffix) {
+    return result_path.size() >= suffix.size() &&
+           result_path.compare(result_path.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  ResultPaths paths;
+  if (ends_with(".json")) {
+    paths.format = ResultFormat::kJson;
+  } else if (!ends_with(".yaml") && !ends_with(".yml")) {
+    return Status::Error("'" + result_path + "' must end in .json or .yaml");
+  }
+  const std::string stem = result_path.substr(0, result_path.find_last_of('.'));
+  paths.result = result_path;
+  paths.camera = stem + "_camera.yml";
+  paths.exports_yaml = stem + "_exports.yaml";
+  paths.exports_urdf = stem + "_exports.urdf";
+  paths.camera_info = stem + "_caminfo.yaml";
+  paths.easy_handeye = stem + "_handeye.yaml";
+  return paths;
+}
+
 StatusOr<std::unique_ptr<CalibrateJob>> RunCalibrateJob(Dataset dataset, const std::string& dataset_dir,
                                                         const CalibrateJobOptions& options,
                                                         const GroundTruth* truth) {

@@ -135,6 +135,32 @@ StatusOr<std::unique_ptr<CalibrateJob>> SolveJob(Dataset dataset, std::optional<
 report::ReportInput JobReportInput(const CalibrateJob& job, const std::string& dataset_dir,
                                    const GroundTruth* truth);
 
+// The convention check's outcome in the words the program and the API both
+// print. `refusal`: set when it named a mistake (the finding, that nothing
+// was written and how to solve as given anyway: `skip_name` is
+// "--check_conventions=false" in the program, "check_conventions = false" in
+// the API). `warning`: else, a bad fit's finding with no mistake named, or
+// why the check did not run; empty when all was well.
+struct ConventionsOutcome {
+  std::string refusal, warning;
+};
+ConventionsOutcome DescribeConventions(const CalibrateJob& job, const std::string& skip_name);
+
+// The files one calibration writes, named from the result's path: the
+// result (.json: JSON, .yaml or .yml: YAML) and beside it the result's stem
+// + "_camera.yml" (OpenCV FileStorage), "_exports.yaml" and "_exports.urdf"
+// (exports.h), "_caminfo.yaml" (ROS camera_info) and "_handeye.yaml"
+// (easy_handeye). activecal_calibrate's --out and the API's WriteResult.
+struct ResultPaths {
+  ResultFormat format = ResultFormat::kYaml;
+  std::string result, camera, exports_yaml, exports_urdf, camera_info, easy_handeye;
+  std::vector<std::string> All() const {
+    return {camera, exports_yaml, exports_urdf, camera_info, easy_handeye, result};
+  }
+};
+// Error: a path that ends in none of .json, .yaml, .yml.
+StatusOr<ResultPaths> ResultPathsFor(const std::string& result_path);
+
 // Both steps.
 StatusOr<std::unique_ptr<CalibrateJob>> RunCalibrateJob(Dataset dataset, const std::string& dataset_dir,
                                                         const CalibrateJobOptions& options,

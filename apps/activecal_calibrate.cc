@@ -108,15 +108,11 @@ DEFINE_string(camera_link_from_optical, "rep103",
 namespace activecal {
 namespace {
 
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 // What the flags ask for: the result's format and the job
 // (activecal/calibrate_job.h), through the public API's options, which hold
 // the same values (activecal/calibrate_settings.h).
 struct Settings {
-  ResultFormat format = ResultFormat::kYaml;
+  ResultPaths paths;  // --out and the files beside it
   CalibrateJobOptions job;
 };
 
@@ -125,11 +121,9 @@ StatusOr<Settings> ParseOptions(const std::string& detections_path) {
   if (FLAGS_dataset.empty()) return Status::Error("--dataset: missing (a dataset folder is required)");
   if (FLAGS_out.empty()) return Status::Error("--out: missing (a result file is required)");
   Settings settings;
-  if (EndsWith(FLAGS_out, ".json")) {
-    settings.format = ResultFormat::kJson;
-  } else if (!EndsWith(FLAGS_out, ".yaml") && !EndsWith(FLAGS_out, ".yml")) {
-    return Status::Error("--out: '" + FLAGS_out + "' must end in .json or .yaml");
-  }
+  const auto paths = ResultPathsFor(FLAGS_out);
+  if (!paths.ok()) return Status::Error("--out: " + paths.message());
+  settings.paths = *paths;
   const auto given = [](const char* flag) { return !gflags::GetCommandLineFlagInfoOrDie(flag).is_default; };
   api::CalibrateOptions o;
   // Given: the sigmas hold at it (0 is not "measured" on the command line).
@@ -240,31 +234,16 @@ StatusOr<std::string> WriteReport(const CalibrateJob& job, const GroundTruth* tr
   return line.str();
 }
 
-// The file paths beside the result (FILE's stem + "_camera.yml", the
-// exports' "_exports.yaml" and "_exports.urdf"; estimation/refine/exports.h).
-std::string Stem() { return FLAGS_out.substr(0, FLAGS_out.find_last_of('.')); }
-std::string CameraPath() { return Stem() + "_camera.yml"; }
-std::string ExportsYamlPath() { return Stem() + "_exports.yaml"; }
-std::string ExportsUrdfPath() { return Stem() + "_exports.urdf"; }
-std::string CameraInfoPath() { return Stem() + "_caminfo.yaml"; }
-std::string EasyHandeyePath() { return Stem() + "_handeye.yaml"; }
-
 // Its outcome: a named mistake refuses (exit 4) with the fix; a bad fit
 // with none named is a warning. Returns 0 to go on.
 int ConventionsOrRefuse(const Dataset& dataset, const CalibrateJob& job) {
-  if (!job.conventions) {
-    if (!job.conventions_message.empty())
-      std::cerr << app::ProgramName() << ": warning: convention check not run: " << job.conventions_message << "\n";
-    return 0;
-  }
-  const ConventionCheckSummary* check = &*job.conventions;
-  if (check->mistake_found()) {
-    std::cerr << app::ProgramName() << ": error: " << FLAGS_dataset << ": " << app::DatasetAdvice(*check, dataset)
-              << ": " << check->finding << "; nothing written (--check_conventions=false solves as given)"
-              << std::endl;
+  const ConventionsOutcome outcome = DescribeConventions(job, "--check_conventions=false");
+  if (!outcome.refusal.empty()) {
+    std::cerr << app::ProgramName() << ": error: " << FLAGS_dataset << ": " << app::DatasetAdvice(*job.conventions, dataset)
+              << ": " << outcome.refusal << std::endl;
     return app::kExitPoseConvention;
   }
-  if (!check->finding.empty()) std::cerr << app::ProgramName() << ": warning: " << check->finding << "\n";
+  if (!outcome.warning.empty()) std::cerr << app::ProgramName() << ": warning: " << outcome.warning << "\n";
   return 0;
 }
 
@@ -310,11 +289,11 @@ std::string DetectionsPath() {
 // detection cache, the report, the camera file, the exports, the result (apps/common/
 // output_transaction.h); a result on disk means the whole run finished.
 int Run() {
-  const std::string camera_path = CameraPath(), detections_path = DetectionsPath();
+  const std::string detections_path = DetectionsPath();
   auto settings = ParseOptions(detections_path);
   if (!settings.ok()) return app::Fail(settings.message());
-  const std::string exports_yaml = ExportsYamlPath(), exports_urdf = ExportsUrdfPath();
-  const std::string what = FLAGS_out + " and " + camera_path;
+  const ResultPaths& paths = settings->paths;
+  const std::string what = paths.result + " and " + paths.camera;
   app::SetInterruptedOutputs(what);
   std::vector<std::string> read_warnings;
   auto dataset = ReadDataset(FLAGS_dataset, {}, &read_warnings);
@@ -327,12 +306,12 @@ int Run() {
   for (const Observation& o : dataset->observations) images.push_back(o.image);
   outputs.AddDatasetInputs(FLAGS_dataset, images);
   if (Status s = outputs.Declare(FLAGS_out, "the result"); !s.ok()) return app::Fail("--out: " + s.message());
-  if (Status s = outputs.Declare(camera_path, "the camera file"); !s.ok()) return app::Fail("--out: " + s.message());
-  if (Status s = outputs.Declare(exports_yaml, "the exports"); !s.ok()) return app::Fail("--out: " + s.message());
-  if (Status s = outputs.Declare(exports_urdf, "the exports' URDF"); !s.ok()) return app::Fail("--out: " + s.message());
-  if (Status s = outputs.Declare(CameraInfoPath(), "the camera_info file"); !s.ok())
+  if (Status s = outputs.Declare(paths.camera, "the camera file"); !s.ok()) return app::Fail("--out: " + s.message());
+  if (Status s = outputs.Declare(paths.exports_yaml, "the exports"); !s.ok()) return app::Fail("--out: " + s.message());
+  if (Status s = outputs.Declare(paths.exports_urdf, "the exports' URDF"); !s.ok()) return app::Fail("--out: " + s.message());
+  if (Status s = outputs.Declare(paths.camera_info, "the camera_info file"); !s.ok())
     return app::Fail("--out: " + s.message());
-  if (Status s = outputs.Declare(EasyHandeyePath(), "the easy_handeye file"); !s.ok())
+  if (Status s = outputs.Declare(paths.easy_handeye, "the easy_handeye file"); !s.ok())
     return app::Fail("--out: " + s.message());
   if (detects) {
     if (Status s = outputs.Declare(detections_path, "the detection cache"); !s.ok()) {
@@ -407,30 +386,30 @@ int Run() {
     summary += *report;
   }
   if (app::Interrupted()) return app::FailInterrupted(what);
-  if (Status s = outputs.WriteFile(camera_path, CameraFileText(run->refine.summary.estimate)); !s.ok()) {
+  if (Status s = outputs.WriteFile(paths.camera, CameraFileText(run->refine.summary.estimate)); !s.ok()) {
     return fail(s.message());
   }
-  if (Status s = outputs.WriteFile(exports_yaml, ResultText(ExportsDocument(exports), ResultFormat::kYaml)); !s.ok()) {
+  if (Status s = outputs.WriteFile(paths.exports_yaml, ResultText(ExportsDocument(exports), ResultFormat::kYaml)); !s.ok()) {
     return fail(s.message());
   }
-  if (Status s = outputs.WriteFile(exports_urdf, ExportsUrdf(exports)); !s.ok()) return fail(s.message());
-  if (Status s = outputs.WriteFile(CameraInfoPath(), CameraInfoYaml(run->refine.summary.estimate.camera,
+  if (Status s = outputs.WriteFile(paths.exports_urdf, ExportsUrdf(exports)); !s.ok()) return fail(s.message());
+  if (Status s = outputs.WriteFile(paths.camera_info, CameraInfoYaml(run->refine.summary.estimate.camera,
                                                                     dataset_used->robot.frames.camera));
       !s.ok()) {
     return fail(s.message());
   }
-  if (Status s = outputs.WriteFile(EasyHandeyePath(),
+  if (Status s = outputs.WriteFile(paths.easy_handeye,
                                    ResultText(EasyHandeyeDocument(*dataset_used, exports), ResultFormat::kYaml));
       !s.ok()) {
     return fail(s.message());
   }
-  if (Status s = outputs.WriteFile(FLAGS_out, ResultText(result->document, settings->format)); !s.ok()) {
+  if (Status s = outputs.WriteFile(FLAGS_out, ResultText(result->document, paths.format)); !s.ok()) {
     return fail(s.message());
   }
   if (Status s = outputs.Commit(); !s.ok()) return fail(s.message());
   for (const std::string& w : result->warnings) std::cerr << app::ProgramName() << ": warning: " << w << "\n";
-  std::cout << summary << "wrote " << FLAGS_out << ", " << camera_path << ", " << exports_yaml << ", " << exports_urdf
-            << ", " << CameraInfoPath() << ", " << EasyHandeyePath() << "\n";
+  std::cout << summary << "wrote " << paths.result << ", " << paths.camera << ", " << paths.exports_yaml << ", "
+            << paths.exports_urdf << ", " << paths.camera_info << ", " << paths.easy_handeye << "\n";
   return 0;
 }
 

@@ -4,6 +4,18 @@
 
 namespace activecal {
 
+Camera NominalCamera(int width, int height) {
+  Camera camera;
+  camera.focal_length = width;
+  camera.scale_x = 1.0;
+  camera.cx = 0.5 * (width - 1);
+  camera.cy = 0.5 * (height - 1);
+  camera.pixel_pitch_x = camera.pixel_pitch_y = 1.0;
+  camera.width = width;
+  camera.height = height;
+  return camera;
+}
+
 bool ValidFrameName(const std::string& name) {
   if (name.empty() || name.size() > 255) return false;
   const auto letter = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); };

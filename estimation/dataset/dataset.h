@@ -34,6 +34,13 @@ struct CameraSection {
   Camera camera;  // f, S, cx, cy, dx, dy, distortion, width, height
 };
 
+// The camera a calibration starts from when no intrinsics are given: f = the
+// image width in pixels (about a 53 deg horizontal field of view, the middle
+// of what lenses on arms have), S = 1, the centre in the middle of the image
+// ((w - 1) / 2, (h - 1) / 2 in OpenCV's pixel-centre convention), unit pixel
+// pitch, no distortion. Every importer and the API start from this one guess.
+Camera NominalCamera(int width, int height);
+
 struct Circle3d {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();

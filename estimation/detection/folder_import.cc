@@ -512,9 +512,7 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
       return Status::Error(s.str());
     }
   } else {
-    camera.focal_length = size.width;
-    camera.cx = 0.5 * (size.width - 1);
-    camera.cy = 0.5 * (size.height - 1);
+    camera = NominalCamera(size.width, size.height);
   }
   camera.pixel_pitch_x = camera.pixel_pitch_y = 1.0;
   camera.width = size.width;

@@ -407,14 +407,7 @@ StatusOr<RealImportResult> ImportRealSet(RealSource source, const std::string& i
   d.camera.height = size.height;
   d.camera.has_pixel_pitch = false;
   d.camera.num_distortion = 5;
-  Camera cam;
-  if (nominal) {
-    cam = *nominal;
-  } else {
-    cam.focal_length = size.width;
-    cam.cx = 0.5 * (size.width - 1);
-    cam.cy = 0.5 * (size.height - 1);
-  }
+  Camera cam = nominal ? *nominal : NominalCamera(size.width, size.height);
   cam.width = size.width;
   cam.height = size.height;
   d.camera.camera = cam;

@@ -1363,7 +1363,7 @@ TEST(ReliabilityTable, CasesPerProgram) {
   for (const auto& [program, n] : per_program) std::printf("  %-22s %d\n", program.c_str(), n);
   std::printf("classes:\n");
   for (const auto& [klass, names] : per_class) std::printf("  %-50s %zu cases\n", klass.c_str(), names.size());
-  constexpr int kMinCasesPerProgram = 40;  // this table alone; bad_input_test.cc adds its own
+  constexpr int kMinCasesPerProgram = 60;  // this table alone; bad_input_test.cc adds its own
   for (const auto& [program, n] : per_program) EXPECT_GE(n, kMinCasesPerProgram) << program;
   EXPECT_EQ(per_program.size(), 6u);
 }

@@ -82,7 +82,7 @@ TEST(StrictNumber, MarkdownTextIsInert) {
   EXPECT_EQ(MarkdownText("two\nlines\r\x01"), "two lines ?");
   EXPECT_EQ(MarkdownText("caf\xc3\xa9 \xff\x85"), "caf\xc3\xa9 ??");  // UTF-8 kept, stray bytes not
   EXPECT_EQ(MarkdownCode("a`b\nc"), "a?b c");
-  EXPECT_EQ(ValidUtf8("caf\xc3\xa9\n\x85\xa0!"), "caf\xc3\xa9\n??!");
+  EXPECT_EQ(ValidUtf8("caf\xc3\xa9\n\x85\xa0!"), "caf\xc3\xa9\n?" "?!");
 }
 
 }  // namespace
