@@ -58,6 +58,7 @@ run real_sets build/tests/refine_tests --gtest_filter='RealData*'
 run install_check scripts/install-check.sh build
 run python_vs_program env PYTHONPATH=build/python /usr/bin/python3 tests/benchmarks/python_vs_program.py --repeats=9
 run framed_boards env TMPDIR=/tmp build/bench/framed_board_benchmark
+run framed_board_set build/tests/apps_tests --gtest_filter='FramedBoardSet.*'
 
 # docs/uncertainty.md
 run coverage_near build/bin/activecal_experiment --scenario=datasets/scenarios/near.yaml --trials="$(trials 500)" \

@@ -58,14 +58,14 @@ class FramedBoardSet : public ::testing::Test {
     spec.rows = 5;
     spec.cols = 7;
     spec.square_m = 0.04;
-    spec.width = 960;
-    spec.height = 600;
-    spec.focal_px = 825.0;
+    spec.width = 640;  // small images: the framed boards' fallback search scales with the pixels
+    spec.height = 400;
+    spec.focal_px = 550.0;
     spec.distortion = {0.0, 0.0, 0.0, 0.0, 0.0};
     spec.distance_min_m = 0.55;
     spec.distance_max_m = 0.8;
     spec.noise_px = 0.0;      // the renderer's own noise and blur only
-    spec.border_px = 90.0;    // the frame and the margin inside the image too
+    spec.border_px = 60.0;    // the frame and the margin inside the image too
     spec.seed = 23;
     scene_ = new testing::ChessboardScene(testing::MakeChessboardScene(spec));
     ASSERT_EQ(static_cast<int>(scene_->dataset.observations.size()), kViews);
@@ -108,8 +108,9 @@ class FramedBoardSet : public ::testing::Test {
     return dir;
   }
 
-  // Imports and calibrates the set in `dir`; the result's path.
-  static std::string ImportAndCalibrate(const std::string& dir) {
+  // Imports and calibrates the set in `dir`; the result's path, the
+  // import's stdout in `import_out`.
+  static std::string ImportAndCalibrate(const std::string& dir, std::string* import_out) {
     const Result imported = RunProgram(
         "activecal_import", "--source=folder --images=" + Quote(dir + "/images") + " --poses=" +
                                 Quote(dir + "/poses.txt") +
@@ -117,6 +118,7 @@ class FramedBoardSet : public ::testing::Test {
                                 " --target_rows=5 --target_cols=7 --target_square_m=0.04 --out=" +
                                 Quote(dir + "/dataset"));
     EXPECT_EQ(imported.exit_code, 0) << imported.err;
+    *import_out = imported.out;
     const Result cal = RunProgram("activecal_calibrate", "--dataset=" + Quote(dir + "/dataset") + " --out=" +
                                                              Quote(dir + "/result.yaml"));
     EXPECT_EQ(cal.exit_code, 0) << cal.err;
@@ -137,9 +139,15 @@ TEST_F(FramedBoardSet, EveryImageFoundAndTheBoardFrameTheSameInTwoOrders) {
   shuffled = rendered;
   std::shuffle(shuffled.begin(), shuffled.end(), std::mt19937(4));
   ASSERT_NE(shuffled, rendered);
-  const std::string a = ImportAndCalibrate(WriteSet("in_order", rendered));
-  const std::string b = ImportAndCalibrate(WriteSet("shuffled", shuffled));
+  std::string out_a, out_b;
+  const std::string a = ImportAndCalibrate(WriteSet("in_order", rendered), &out_a);
+  const std::string b = ImportAndCalibrate(WriteSet("shuffled", shuffled), &out_b);
   ASSERT_TRUE(fs::exists(a) && fs::exists(b));
+  for (const std::string* out : {&out_a, &out_b}) {
+    EXPECT_NE(out->find("images:       10 used, 0 left out (of 10)"), std::string::npos) << *out;
+    // The detector's order differed between views and was made consistent.
+    EXPECT_NE(out->find("corner order: reversed in "), std::string::npos) << *out;
+  }
   // Detected in every image: each dataset keeps all 10 views, none left out.
   for (const std::string& dir : {tmp_->Sub("in_order"), tmp_->Sub("shuffled")}) {
     const YAML::Node d = YAML::LoadFile(dir + "/dataset/dataset.yaml");
