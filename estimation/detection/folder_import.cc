@@ -527,7 +527,15 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
     d.robot.frames = *options.frames;
   }
   if (hand_from_camera_guess) d.robot.model.hand_from_camera = *hand_from_camera_guess;
-  if (arm != nullptr) {
+  // Eye-to-hand, the chain's robot pose is hand_from_base: the joints'
+  // forward kinematics, inverted, go into the dataset as poses (a chain
+  // through the joints runs base to hand only, estimation/refine/chain.h).
+  const bool joints_as_poses = arm != nullptr && setup == HandEyeSetup::kEyeToHand;
+  if (joints_as_poses) {
+    result.pose_layout += ", turned into the hand's poses by the arm's forward kinematics (eye_to_hand: joint "
+                          "offsets are not refined)";
+  }
+  if (arm != nullptr && !joints_as_poses) {
     // The arm whose joints the observations give (a URDF goes beside the
     // dataset as robot.urdf: WriteDataset writes its text there).
     d.robot.model.arm = arm->model.arm;
@@ -543,8 +551,10 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
   for (size_t i = 0; i < used.size(); ++i) {
     Observation o;
     o.station = 0;
-    if (used[i].joints) {
+    if (used[i].joints && !joints_as_poses) {
       o.joints = *used[i].joints;
+    } else if (used[i].joints) {
+      o.base_from_hand = ObservedBaseFromHand(used[i].written_pose, PoseDirection::kBaseFromHand, setup);
     } else {
       o.base_from_hand = ObservedBaseFromHand(used[i].written_pose, direction, setup);
     }
@@ -595,6 +605,23 @@ StatusOr<Rigid3d> GuessPose(const yaml::Node& node) {
 std::vector<PoseReread> RereadPoses(const FolderImportOptions& options, const FolderImportResult& result) {
   const PoseConvention& c = options.convention;
   std::vector<PoseReread> out;
+  // Eye-to-hand joint angles are in the dataset as the poses their forward
+  // kinematics give (BuildDataset): the other angle unit is the one other
+  // reading of them (eye-in-hand, the check tries it on the joints).
+  if (result.setup == HandEyeSetup::kEyeToHand && !result.pairs.empty() && result.pairs.front().joints) {
+    const auto arm = LoadJointArm(options);
+    if (!arm.ok() || !arm->has_value()) return out;
+    const double scale = c.degrees ? 180.0 / M_PI : M_PI / 180.0;
+    PoseReread r{std::string("with the joint angles in ") + (c.degrees ? "radians" : "degrees"),
+                 std::string("--pose_angle_units=") + (c.degrees ? "rad" : "deg"), {}};
+    for (const size_t i : result.observation_pairs) {
+      const Eigen::VectorXd q = *result.pairs[i].joints * scale;
+      r.base_from_hand.push_back(
+          ObservedBaseFromHand(BaseFromHand((*arm)->model, q), PoseDirection::kBaseFromHand, result.setup));
+    }
+    out.push_back(std::move(r));
+    return out;
+  }
   if (!c.format || result.pairs.empty()) return out;
   struct Way {
     std::string what, flags;
@@ -783,8 +810,6 @@ StatusOr<FolderImportResult> ImportFolder(const FolderImportOptions& options) {
   const auto arm = LoadJointArm(options);
   if (!arm.ok()) return arm.status();
   const JointArm* joint_arm = arm->has_value() ? &**arm : nullptr;
-  if (joint_arm != nullptr && options.setup && *options.setup == HandEyeSetup::kEyeToHand)
-    return Status::Error("--setup=eye_to_hand with joint angles is not supported: give the hand's poses");
   if (joint_arm != nullptr && !fs::is_directory(options.poses, ec)) {
     if (!fs::exists(options.poses, ec)) return Status::Error(options.poses + ": joints file not found");
     auto rows = ReadJointList(options.poses, joint_arm->model.arm.num_joints(), options.convention.degrees);
@@ -802,7 +827,9 @@ StatusOr<FolderImportResult> ImportFolder(const FolderImportOptions& options) {
                          " joints)";
     result.poses_from_list = true;
     HandEyeSetup setup = options.setup.value_or(HandEyeSetup::kEyeInHand);
-    if (!options.setup) return Status::Error("--setup: missing: eye_in_hand (the camera on the hand, the target fixed)");
+    if (!options.setup)
+      return Status::Error("--setup: missing: eye_in_hand (the camera on the hand, the target fixed) or eye_to_hand "
+                           "(the camera fixed, the target on the hand)");
     return BuildDataset(std::move(pairs), options, options.target, setup, PoseDirection::kBaseFromHand, std::nullopt,
                         std::move(result), joint_arm);
   }

@@ -95,8 +95,12 @@ struct FolderImportOptions {
   // table, a YAML file {convention: standard | modified, arm_dh: [{a, alpha,
   // d, theta_offset[, limits]}, ...]} (standard: the dataset's robot.arm_dh,
   // the paper's eq. 7; modified: Craig's a_{i-1}, alpha_{i-1}, d_i, theta_i,
-  // turned into an equivalent URDF chain). The dataset then holds the
-  // joints, and the arm (the URDF copied beside it as robot.urdf).
+  // turned into an equivalent URDF chain). Eye-in-hand, the dataset then
+  // holds the joints and the arm (the URDF copied beside it as robot.urdf).
+  // Eye-to-hand, where the chain reads the robot's pose backwards
+  // (hand_from_base, estimation/dataset/dataset.h HandEyeSetup), the joints
+  // become the hand's poses by the arm's forward kinematics: the dataset
+  // holds the poses (the result says so), and joint offsets are not refined.
   std::string urdf, base_link, tip_link;
   std::string dh_table;
 
