@@ -9,9 +9,12 @@
 //    refused naming --matrix_order=column_major, then read with it;
 //  - an OpenCV FileStorage list that states its rotation kind and units
 //    (num_of_poses, rot_type: rotation vector, distance_unit: mm);
+//  - poses as CSV, with a header line and without;
 //  - intrinsics as RealSense JSON, a FileStorage file under Intrinsic /
-//    Distortion, a camera_params YAML and a Kalibr camchain of two cameras
-//    (the one of the images' resolution taken), each read as written.
+//    Distortion, a camera_params YAML, a Kalibr camchain of two cameras
+//    (the one of the images' resolution taken), ROS camera_info (ost.yaml
+//    and a CameraInfo message as echoed), plain JSON and FileStorage XML
+//    under cameraMatrix / distCoeffs, each read as written.
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -209,6 +212,35 @@ TEST_F(UsersFiles, IntrinsicsFilesAsToolsWriteThem) {
        "cam1:\n  camera_model: pinhole\n  intrinsics: [824.5, 825.5, 479.0, 299.0]\n  distortion_model: radtan\n"
        "  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]\n  resolution: [960, 600]\n",
        824.5, 825.5, 479.0, 299.0},
+      // As camera_calibration (ROS) writes ost.yaml.
+      {"ROS camera_info YAML", "ost.yaml",
+       "image_width: 960\nimage_height: 600\ncamera_name: wrist_camera\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
+       "  data: [828.0, 0.0, 479.5, 0.0, 828.5, 299.0, 0.0, 0.0, 1.0]\ndistortion_model: plumb_bob\n"
+       "distortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [0.0, 0.0, 0.0, 0.0, 0.0]\n"
+       "rectification_matrix:\n  rows: 3\n  cols: 3\n  data: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]\n"
+       "projection_matrix:\n  rows: 3\n  cols: 4\n"
+       "  data: [828.0, 0.0, 479.5, 0.0, 0.0, 828.5, 299.0, 0.0, 0.0, 0.0, 1.0, 0.0]\n",
+       828.0, 828.5, 479.5, 299.0},
+      // A CameraInfo message as `ros2 topic echo --once` prints it.
+      {"CameraInfo message as echoed", "camera_info.yaml",
+       "header:\n  stamp:\n    sec: 1700000000\n    nanosec: 0\n  frame_id: camera_color_optical_frame\n"
+       "height: 600\nwidth: 960\ndistortion_model: plumb_bob\nd:\n- 0.0\n- 0.0\n- 0.0\n- 0.0\n- 0.0\n"
+       "k:\n- 823.0\n- 0.0\n- 480.5\n- 0.0\n- 823.5\n- 300.5\n- 0.0\n- 0.0\n- 1.0\n"
+       "r:\n- 1.0\n- 0.0\n- 0.0\n- 0.0\n- 1.0\n- 0.0\n- 0.0\n- 0.0\n- 1.0\n"
+       "p:\n- 823.0\n- 0.0\n- 480.5\n- 0.0\n- 0.0\n- 823.5\n- 300.5\n- 0.0\n- 0.0\n- 0.0\n- 1.0\n- 0.0\n"
+       "binning_x: 0\nbinning_y: 0\n",
+       823.0, 823.5, 480.5, 300.5},
+      {"plain JSON", "intrinsics.json",
+       "{\"fx\": 827.25, \"fy\": 826.75, \"cx\": 478.5, \"cy\": 301.5, \"distortion\": [0, 0, 0, 0, 0]}", 827.25,
+       826.75, 478.5, 301.5},
+      // cv::FileStorage's XML, as OpenCV's calibration sample writes it.
+      {"FileStorage XML cameraMatrix / distCoeffs", "camera.xml",
+       "<?xml version=\"1.0\"?>\n<opencv_storage>\n<image_width>960</image_width>\n"
+       "<image_height>600</image_height>\n<cameraMatrix type_id=\"opencv-matrix\">\n  <rows>3</rows>\n"
+       "  <cols>3</cols>\n  <dt>d</dt>\n  <data>\n    822. 0. 481. 0. 822.5 297. 0. 0. 1.</data></cameraMatrix>\n"
+       "<distCoeffs type_id=\"opencv-matrix\">\n  <rows>5</rows>\n  <cols>1</cols>\n  <dt>d</dt>\n  <data>\n"
+       "    0. 0. 0. 0. 0.</data></distCoeffs>\n</opencv_storage>\n",
+       822.0, 822.5, 481.0, 297.0},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
@@ -228,6 +260,26 @@ TEST_F(UsersFiles, IntrinsicsFilesAsToolsWriteThem) {
     EXPECT_NEAR(d->camera.camera.cx, c.cx, kNominalExact);
     EXPECT_NEAR(d->camera.camera.cy, c.cy, kNominalExact);
     CalibratesToTheTruth(out.Sub("dataset"), c.name);
+  }
+}
+
+// Poses as CSV, as a spreadsheet or a logging script writes them: with a
+// header line of names and commas, and without one.
+TEST_F(UsersFiles, PosesAsCsvWithAndWithoutAHeader) {
+  for (const bool header : {true, false}) {
+    SCOPED_TRACE(header ? "with a header" : "without a header");
+    std::string text = header ? "x,y,z,qx,qy,qz,qw\n" : "";
+    for (size_t k = 0; k < images_.size(); ++k) {
+      const Rigid3d& p = Pose(k);
+      text += G(p.translation.x()) + "," + G(p.translation.y()) + "," + G(p.translation.z()) + "," +
+              G(p.rotation.x()) + "," + G(p.rotation.y()) + "," + G(p.rotation.z()) + "," + G(p.rotation.w()) + "\n";
+    }
+    const std::string poses = tmp_->Sub(header ? "poses_header.csv" : "poses.csv");
+    WriteText(poses, text);
+    TempDir out("activecal_users_out");
+    const Result imported = Import(tmp_->Sub("images"), poses, out.Sub("dataset"), "--pose_format=xyz_quat_xyzw");
+    ASSERT_EQ(imported.exit_code, 0) << imported.err;
+    CalibratesToTheTruth(out.Sub("dataset"), header ? "CSV with a header" : "CSV without a header");
   }
 }
 
