@@ -394,7 +394,7 @@ Status Calibrate(const Dataset& dataset, const CalibrateOptions& options, Result
     std::vector<std::string> notes;
     if (job->detections)
       for (const std::string& w : job->detections->warnings) notes.push_back(w);
-    const ConventionsOutcome conventions = DescribeConventions(*job, "check_conventions = false");
+    const ConventionsOutcome conventions = DescribeConventions(*job);
     if (!conventions.warning.empty()) notes.push_back(conventions.warning);
     if (!job->error.empty()) {
       std::string message = job->error;
@@ -475,7 +475,7 @@ Status WriteResult(const Result& result, const std::string& path) {
   return Guarded("WriteResult", [&]() -> Status {
     if (result.result_yaml.empty()) return Invalid("WriteResult: an empty result");
     const auto paths = ResultPathsFor(path);
-    if (!paths.ok()) return Invalid(paths.message());
+    if (!paths.ok()) return Invalid(path + ": " + paths.message());
     const std::vector<std::pair<std::string, const std::string*>> files = {
         {paths->camera, &result.camera_yaml},
         {paths->exports_yaml, &result.exports_yaml},

@@ -204,12 +204,12 @@ report::ReportInput JobReportInput(const CalibrateJob& job, const std::string& d
   return in;
 }
 
-ConventionsOutcome DescribeConventions(const CalibrateJob& job, const std::string& skip_name) {
+ConventionsOutcome DescribeConventions(const CalibrateJob& job) {
   ConventionsOutcome out;
   if (!job.conventions) {
     if (!job.conventions_message.empty()) out.warning = "convention check not run: " + job.conventions_message;
   } else if (job.conventions->mistake_found()) {
-    out.refusal = job.conventions->finding + "; nothing written (" + skip_name + " solves as given)";
+    out.refusal = job.conventions->finding;
   } else {
     out.warning = job.conventions->finding;
   }
@@ -225,7 +225,7 @@ StatusOr<ResultPaths> ResultPathsFor(const std::string& result_path) {
   if (ends_with(".json")) {
     paths.format = ResultFormat::kJson;
   } else if (!ends_with(".yaml") && !ends_with(".yml")) {
-    return Status::Error("'" + result_path + "' must end in .json or .yaml");
+    return Status::Error("must end in .json or .yaml");
   }
   const std::string stem = result_path.substr(0, result_path.find_last_of('.'));
   paths.result = result_path;

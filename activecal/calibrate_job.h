@@ -136,15 +136,13 @@ report::ReportInput JobReportInput(const CalibrateJob& job, const std::string& d
                                    const GroundTruth* truth);
 
 // The convention check's outcome in the words the program and the API both
-// print. `refusal`: set when it named a mistake (the finding, that nothing
-// was written and how to solve as given anyway: `skip_name` is
-// "--check_conventions=false" in the program, "check_conventions = false" in
-// the API). `warning`: else, a bad fit's finding with no mistake named, or
-// why the check did not run; empty when all was well.
+// print. `refusal`: set when it named a mistake (its finding; each caller
+// adds its own advice). `warning`: else, a bad fit's finding with no mistake
+// named, or why the check did not run; empty when all was well.
 struct ConventionsOutcome {
   std::string refusal, warning;
 };
-ConventionsOutcome DescribeConventions(const CalibrateJob& job, const std::string& skip_name);
+ConventionsOutcome DescribeConventions(const CalibrateJob& job);
 
 // The files one calibration writes, named from the result's path: the
 // result (.json: JSON, .yaml or .yml: YAML) and beside it the result's stem
@@ -154,11 +152,9 @@ ConventionsOutcome DescribeConventions(const CalibrateJob& job, const std::strin
 struct ResultPaths {
   ResultFormat format = ResultFormat::kYaml;
   std::string result, camera, exports_yaml, exports_urdf, camera_info, easy_handeye;
-  std::vector<std::string> All() const {
-    return {camera, exports_yaml, exports_urdf, camera_info, easy_handeye, result};
-  }
 };
-// Error: a path that ends in none of .json, .yaml, .yml.
+// Error ("must end in .json or .yaml", the caller names the path): a path
+// that ends in none of .json, .yaml, .yml.
 StatusOr<ResultPaths> ResultPathsFor(const std::string& result_path);
 
 // Both steps.

@@ -122,7 +122,7 @@ StatusOr<Settings> ParseOptions(const std::string& detections_path) {
   if (FLAGS_out.empty()) return Status::Error("--out: missing (a result file is required)");
   Settings settings;
   const auto paths = ResultPathsFor(FLAGS_out);
-  if (!paths.ok()) return Status::Error("--out: " + paths.message());
+  if (!paths.ok()) return Status::Error("--out: '" + FLAGS_out + "' " + paths.message());
   settings.paths = *paths;
   const auto given = [](const char* flag) { return !gflags::GetCommandLineFlagInfoOrDie(flag).is_default; };
   api::CalibrateOptions o;
@@ -237,10 +237,11 @@ StatusOr<std::string> WriteReport(const CalibrateJob& job, const GroundTruth* tr
 // Its outcome: a named mistake refuses (exit 4) with the fix; a bad fit
 // with none named is a warning. Returns 0 to go on.
 int ConventionsOrRefuse(const Dataset& dataset, const CalibrateJob& job) {
-  const ConventionsOutcome outcome = DescribeConventions(job, "--check_conventions=false");
+  const ConventionsOutcome outcome = DescribeConventions(job);
   if (!outcome.refusal.empty()) {
     std::cerr << app::ProgramName() << ": error: " << FLAGS_dataset << ": " << app::DatasetAdvice(*job.conventions, dataset)
-              << ": " << outcome.refusal << std::endl;
+              << ": " << outcome.refusal << "; nothing written (--check_conventions=false solves as given)"
+              << std::endl;
     return app::kExitPoseConvention;
   }
   if (!outcome.warning.empty()) std::cerr << app::ProgramName() << ": warning: " << outcome.warning << "\n";

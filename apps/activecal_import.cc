@@ -71,7 +71,7 @@ DEFINE_string(urdf, "", "--source=folder: the poses are joint angles of this URD
                         "--tip_link (one row per image, or a per-image file's joints / joint_pose / q / position; "
                         "radians, --pose_angle_units=deg for degrees); the URDF goes beside the dataset");
 DEFINE_string(base_link, "", "--urdf: the arm's first link");
-DEFINE_string(tip_link, "", "--urdf: the link the camera (eye-in-hand) is mounted on");
+DEFINE_string(tip_link, "", "--urdf: the link the camera (eye-in-hand) or the target (eye-to-hand) is mounted on");
 DEFINE_string(dh, "", "--source=folder: the poses are joint angles of this DH table, a YAML file {convention: "
                       "standard|modified, arm_dh: [{a, alpha, d, theta_offset}, ...]} (m, rad; modified: Craig's)");
 DEFINE_string(pose_key, "", "one pose file per image: the key holding the pose (T_ee2base, O_T_EE; a.b for a nested "
@@ -217,6 +217,7 @@ int CheckConventionsOrRefuse(const FolderImportResult& r, const FolderImportOpti
     reading.setup = r.setup;
     reading.millimetres = o.convention.metres_per_unit != 1.0;
     reading.transposed = o.convention.transpose_rotations;
+    reading.from_joints = !r.pairs.empty() && r.pairs.front().joints.has_value();
     std::cerr << app::ProgramName() << ": error: " << app::ImportAdvice(*check, reading) << ": " << check->finding
               << "; nothing written (--check_conventions=false writes the dataset as read)" << std::endl;
     return app::kExitPoseConvention;

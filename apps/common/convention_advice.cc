@@ -11,6 +11,29 @@ const char* Other(HandEyeSetup s) { return s == HandEyeSetup::kEyeInHand ? "eye_
 }  // namespace
 
 std::string ImportAdvice(const ConventionCheckSummary& check, const ImportReading& r) {
+  if (r.from_joints) {
+    switch (check.fix) {
+      case ConventionFix::kPoseDirection:
+      case ConventionFix::kSetup:
+        // The arm fixes the direction: poses that fit only inverted are the
+        // other setup's.
+        return std::string("the setup looks like ") + Other(r.setup) + ": pass --setup=" + Other(r.setup);
+      case ConventionFix::kDirectionAndMillimetres:
+        return std::string("the setup looks like ") + Other(r.setup) + " and the arm's lengths like millimetres: " +
+               "pass --setup=" + Other(r.setup) + " and give the URDF or DH table in metres";
+      case ConventionFix::kMillimetres:
+        return "the arm's lengths look like millimetres: give the URDF or DH table in metres";
+      case ConventionFix::kMetres:
+        return "the arm's lengths look 1000 times too small: give the URDF or DH table in metres";
+      case ConventionFix::kTransposed:
+        return "the arm's rotations look transposed: check the DH table's convention (standard or modified) or "
+               "the URDF's joint axes";
+      case ConventionFix::kJointsInDegrees:
+        return "the joint angles look like degrees: pass --pose_angle_units=deg";
+      default:
+        break;
+    }
+  }
   switch (check.fix) {
     case ConventionFix::kNone:
       return "";

@@ -19,6 +19,9 @@ struct ImportReading {
   HandEyeSetup setup = HandEyeSetup::kEyeInHand;
   bool millimetres = false;
   bool transposed = false;
+  // The poses are joint angles (the arm's forward kinematics): the flags for
+  // written poses do not apply, the arm's description and the angle unit do.
+  bool from_joints = false;
 };
 
 // "poses look like hand_from_base: pass --poses_are=hand_from_base".

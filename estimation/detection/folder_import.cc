@@ -532,8 +532,9 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
   // through the joints runs base to hand only, estimation/refine/chain.h).
   const bool joints_as_poses = arm != nullptr && setup == HandEyeSetup::kEyeToHand;
   if (joints_as_poses) {
-    result.pose_layout += ", turned into the hand's poses by the arm's forward kinematics (eye_to_hand: joint "
-                          "offsets are not refined)";
+    result.pose_layout += ", turned into the hand's poses by the arm's forward kinematics";
+    result.warnings.push_back("eye_to_hand: the joint angles are in the dataset as the hand's poses (the arm's "
+                              "forward kinematics); joint offsets are not refined");
   }
   if (arm != nullptr && !joints_as_poses) {
     // The arm whose joints the observations give (a URDF goes beside the
@@ -607,7 +608,8 @@ std::vector<PoseReread> RereadPoses(const FolderImportOptions& options, const Fo
   std::vector<PoseReread> out;
   // Eye-to-hand joint angles are in the dataset as the poses their forward
   // kinematics give (BuildDataset): the other angle unit is the one other
-  // reading of them (eye-in-hand, the check tries it on the joints).
+  // reading of them (eye-in-hand, the dataset keeps the joints and the check
+  // reads them as degrees when they exceed +-2 pi).
   if (result.setup == HandEyeSetup::kEyeToHand && !result.pairs.empty() && result.pairs.front().joints) {
     const auto arm = LoadJointArm(options);
     if (!arm.ok() || !arm->has_value()) return out;
@@ -810,6 +812,18 @@ StatusOr<FolderImportResult> ImportFolder(const FolderImportOptions& options) {
   const auto arm = LoadJointArm(options);
   if (!arm.ok()) return arm.status();
   const JointArm* joint_arm = arm->has_value() ? &**arm : nullptr;
+  if (joint_arm != nullptr) {
+    // Joint angles give base_from_hand through the arm: the flags that say
+    // how written poses read do not apply to them.
+    if (options.poses_are && *options.poses_are != PoseDirection::kBaseFromHand)
+      return Status::Error("--poses_are=hand_from_base: joint angles give base_from_hand through the arm (--urdf, "
+                           "--dh); leave --poses_are out");
+    if (options.convention.metres_per_unit != 1.0)
+      return Status::Error("--pose_units: joint angles have no length unit (the arm's lengths are the URDF's or the "
+                           "DH table's, in metres); leave --pose_units out");
+    if (options.convention.transpose_rotations)
+      return Status::Error("--pose_rotations_transposed: joint angles hold no rotation matrices; leave it out");
+  }
   if (joint_arm != nullptr && !fs::is_directory(options.poses, ec)) {
     if (!fs::exists(options.poses, ec)) return Status::Error(options.poses + ": joints file not found");
     auto rows = ReadJointList(options.poses, joint_arm->model.arm.num_joints(), options.convention.degrees);

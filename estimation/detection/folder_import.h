@@ -149,9 +149,10 @@ StatusOr<FolderImportResult> ImportIndustrialCalibration(const std::string& cal_
 // would read them, where the convention makes such a mistake possible:
 // xyz_rpy in another angle order, in the other angle unit, as a rotation
 // vector; xyz_rotvec in the other unit or as angles in each order; a
-// quaternion in the other component order. Empty for named fields and
-// matrices (their readings are the convention check's own). A file that no
-// longer reads another way is skipped.
+// quaternion in the other component order; eye-to-hand joint angles (in the
+// dataset as poses) in the other angle unit. Empty for named fields,
+// matrices and eye-in-hand joints (their readings are the convention
+// check's own). A file that no longer reads another way is skipped.
 std::vector<PoseReread> RereadPoses(const FolderImportOptions& options, const FolderImportResult& result);
 
 // A DH table file as FolderImportOptions::dh_table reads it: the arm; for

@@ -353,7 +353,8 @@ StatusOr<ConventionCheckSummary> CheckConventions(const Dataset& given, const Co
     if (as_given > options.bad_fit_px) {
       summary.finding = "the poses fit badly as given (closed-form RMS " + Px(as_given) +
                         ") and no usual mistake (inverted, transposed, mm/m" +
-                        (rereads.empty() ? "" : ", angle order, angle unit, rotation kind") + ") fits better" +
+                        (rereads.empty() ? "" : ", the numbers read " + std::to_string(rereads.size()) + " other ways") +
+                        ") fits better" +
                         (best ? " (best: " + std::string(PoseReadingName(best->reading)) + ", " + Px(best->rms_px) + ")"
                               : std::string());
     }

@@ -33,6 +33,11 @@ constexpr int kViews = 10;
 // Against the truth, from 10 rendered views (as tests/apps/folder_import_test.cc).
 constexpr double kHandEyeTolM = 2e-3;
 constexpr double kHandEyeTolDeg = 0.2;
+// The board's frame: where the base stands in it, about 1.5 m from the
+// board, so its position carries the rotations' error over that lever arm
+// (twice the hand-eye's translation tolerance).
+constexpr double kBoardFrameTolM = 4e-3;
+constexpr double kBoardFrameTolDeg = 0.2;
 // The two orders' answers: the same data and the same minimum; what is left
 // is the solver's arithmetic in another order.
 constexpr double kSameAnswerM = 1e-6;
@@ -67,9 +72,9 @@ class FramedBoardSet : public ::testing::Test {
     spec.noise_px = 0.0;      // the renderer's own noise and blur only
     spec.border_px = 60.0;    // the frame and the margin inside the image too
     spec.seed = 23;
+    tmp_ = new TempDir("activecal_framed_set");
     scene_ = new testing::ChessboardScene(testing::MakeChessboardScene(spec));
     ASSERT_EQ(static_cast<int>(scene_->dataset.observations.size()), kViews);
-    tmp_ = new TempDir("activecal_framed_set");
     const PlanarPattern framed = ChessboardPattern(spec.rows, spec.cols, spec.square_m, 1.0, 0.5);
     for (int k = 0; k < kViews; ++k) {
       const Rigid3d camera_from_board =
@@ -134,6 +139,7 @@ testing::ChessboardScene* FramedBoardSet::scene_ = nullptr;
 std::vector<cv::Mat> FramedBoardSet::images_;
 
 TEST_F(FramedBoardSet, EveryImageFoundAndTheBoardFrameTheSameInTwoOrders) {
+  ASSERT_EQ(images_.size(), static_cast<size_t>(kViews)) << "the set was not rendered";
   std::vector<int> rendered(kViews), shuffled(kViews);
   std::iota(rendered.begin(), rendered.end(), 0);
   shuffled = rendered;
@@ -173,8 +179,8 @@ TEST_F(FramedBoardSet, EveryImageFoundAndTheBoardFrameTheSameInTwoOrders) {
               RotationAngleBetween(he_a.rotation, he_b.rotation));
   EXPECT_LT(dt, kHandEyeTolM);
   EXPECT_LT(dr, kHandEyeTolDeg);
-  EXPECT_LT(st, 2.0 * kHandEyeTolM);
-  EXPECT_LT(sr, kHandEyeTolDeg);
+  EXPECT_LT(st, kBoardFrameTolM);
+  EXPECT_LT(sr, kBoardFrameTolDeg);
 }
 
 }  // namespace

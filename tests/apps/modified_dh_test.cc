@@ -33,9 +33,12 @@ namespace activecal::apptest {
 namespace {
 
 constexpr int kViews = 12;
-// Against the truth, from 12 rendered views (as tests/apps/users_files_test.cc).
+// Against the truth, from 12 rendered views (as tests/apps/users_files_test.cc);
+// the station (the board's frame) alike.
 constexpr double kHandEyeTolM = 2e-3;
 constexpr double kHandEyeTolDeg = 0.2;
+constexpr double kStationTolM = 2e-3;
+constexpr double kStationTolDeg = 0.2;
 
 // The Panda's Craig parameters (Franka's documentation): a_{i-1} (m),
 // alpha_{i-1} (rad), d_i (m); theta_i the joint angle.
@@ -186,8 +189,8 @@ void CalibratesToTheTruth(const std::string& dir, const Rigid3d& hand_from_camer
               dr, 1e3 * s_t, s_r);
   EXPECT_LT(dt, kHandEyeTolM) << what;
   EXPECT_LT(dr, kHandEyeTolDeg) << what;
-  EXPECT_LT(s_t, kHandEyeTolM) << what;
-  EXPECT_LT(s_r, kHandEyeTolDeg) << what;
+  EXPECT_LT(s_t, kStationTolM) << what;
+  EXPECT_LT(s_r, kStationTolDeg) << what;
 }
 
 TEST(ModifiedDh, EyeInHandJointsCalibrateToTheTruth) {
@@ -215,7 +218,9 @@ TEST(ModifiedDh, EyeInHandJointsCalibrateToTheTruth) {
   EXPECT_NE(imported.out.find("images:       12 used, 0 left out (of 12)"), std::string::npos) << imported.out;
   // The dataset holds the joints and the URDF made from the table.
   EXPECT_TRUE(fs::exists(tmp.Sub("dataset/robot.urdf")));
-  EXPECT_NE(ReadAll(tmp.Sub("dataset/dataset.yaml")).find("joints"), std::string::npos);
+  const YAML::Node first = YAML::LoadFile(tmp.Sub("dataset/dataset.yaml"))["observations"][0];
+  ASSERT_TRUE(first["joints"]) << "the observations keep their joint angles";
+  EXPECT_EQ(first["joints"].size(), 7u);
   CalibratesToTheTruth(tmp.path(), hand_from_camera, base_from_board.Inverse(), "modified DH, eye-in-hand: hand-eye");
 }
 
@@ -247,11 +252,18 @@ TEST(ModifiedDh, EyeToHandJointsCalibrateToTheTruth) {
   ASSERT_EQ(imported.exit_code, 0) << imported.err;
   EXPECT_NE(imported.out.find("turned into the hand's poses by the arm's forward kinematics"), std::string::npos)
       << imported.out;
+  EXPECT_NE(imported.err.find("joint offsets are not refined"), std::string::npos) << imported.err;
   EXPECT_NE(imported.out.find("images:       12 used, 0 left out (of 12)"), std::string::npos) << imported.out;
+  // The dataset holds the hand's poses, not the joints nor the arm.
+  EXPECT_FALSE(fs::exists(tmp.Sub("dataset/robot.urdf")));
+  const YAML::Node first = YAML::LoadFile(tmp.Sub("dataset/dataset.yaml"))["observations"][0];
+  EXPECT_FALSE(first["joints"]);
+  EXPECT_TRUE(first["base_from_hand"]);
   CalibratesToTheTruth(tmp.path(), base_from_camera, hand_from_board.Inverse(),
                        "modified DH, eye-to-hand: base_from_camera");
 
-  // The same angles written in degrees: refused, naming the flag that reads them.
+  // The same angles written in degrees: refused, naming the flag that reads
+  // them; with it, the same answer.
   TempDir deg("activecal_modified_dh_deg");
   WriteArmSet(deg.path(), postures, camera_from_board, true);
   const Result refused = ImportArmSet(deg.path(), "eye_to_hand");
@@ -259,7 +271,22 @@ TEST(ModifiedDh, EyeToHandJointsCalibrateToTheTruth) {
   EXPECT_NE(refused.err.find("--pose_angle_units=deg"), std::string::npos) << refused.err;
   EXPECT_FALSE(fs::exists(deg.Sub("dataset")));
   const Result fixed = ImportArmSet(deg.path(), "eye_to_hand", "--pose_angle_units=deg");
-  EXPECT_EQ(fixed.exit_code, 0) << fixed.err;
+  ASSERT_EQ(fixed.exit_code, 0) << fixed.err;
+  CalibratesToTheTruth(deg.path(), base_from_camera, hand_from_board.Inverse(),
+                       "modified DH, eye-to-hand, degrees with --pose_angle_units=deg");
+  // Radians said to be degrees: refused the other way.
+  TempDir rad("activecal_modified_dh_rad");
+  WriteArmSet(rad.path(), postures, camera_from_board, false);
+  const Result said_deg = ImportArmSet(rad.path(), "eye_to_hand", "--pose_angle_units=deg");
+  EXPECT_EQ(said_deg.exit_code, 4) << said_deg.err;
+  EXPECT_NE(said_deg.err.find("--pose_angle_units=rad"), std::string::npos) << said_deg.err;
+  // The flags for written poses do not apply to joint angles.
+  const Result direction = ImportArmSet(rad.path(), "eye_to_hand", "--poses_are=hand_from_base");
+  EXPECT_EQ(direction.exit_code, 1) << direction.err;
+  EXPECT_NE(direction.err.find("leave --poses_are out"), std::string::npos) << direction.err;
+  const Result units = ImportArmSet(rad.path(), "eye_to_hand", "--pose_units=mm");
+  EXPECT_EQ(units.exit_code, 1) << units.err;
+  EXPECT_NE(units.err.find("leave --pose_units out"), std::string::npos) << units.err;
 }
 
 }  // namespace
