@@ -16,7 +16,11 @@ if ! echo 'extern "C" int LLVMFuzzerTestOneInput(const char*, unsigned long) { r
 fi
 launcher=()
 if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
-cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" \
+# -O1 with line tables only: the sanitizers' reports keep file and line, and
+# the tree builds in less time than RelWithDebInfo's -O2 -g (CI's budget);
+# NDEBUG as there.
+cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=None "-DCMAKE_CXX_FLAGS=-O1 -gline-tables-only -DNDEBUG" \
+  "${launcher[@]}" \
   -DACTIVECAL_FUZZ=ON -DACTIVECAL_SANITIZE=ON -DACTIVECAL_BUILD_TESTS=OFF \
   -DACTIVECAL_BUILD_BENCHMARKS=OFF >/dev/null
 targets=$(for f in tests/fuzz/*_fuzzer.cc; do basename "$f" .cc; done)
