@@ -59,6 +59,8 @@ run install_check scripts/install-check.sh build
 run python_vs_program env PYTHONPATH=build/python /usr/bin/python3 tests/benchmarks/python_vs_program.py --repeats=9
 run framed_boards env TMPDIR=/tmp build/bench/framed_board_benchmark
 run framed_board_set build/tests/apps_tests --gtest_filter='FramedBoardSet.*'
+run hostile_table build/tests/apps_tests --gtest_filter='ReliabilityTable.*'
+run fuzz_10_minutes env ACTIVECAL_FUZZ_SECONDS="$(trials 600)" scripts/fuzz.sh
 
 # docs/uncertainty.md
 run coverage_near build/bin/activecal_experiment --scenario=datasets/scenarios/near.yaml --trials="$(trials 500)" \
