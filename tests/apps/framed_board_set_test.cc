@@ -43,18 +43,6 @@ constexpr double kBoardFrameTolDeg = 0.2;
 constexpr double kSameAnswerM = 1e-6;
 constexpr double kSameAnswerRad = 1e-6;
 
-// The result's refined station 0 (world = the board's frame: board_from_base).
-Rigid3d ResultStation(const std::string& result) {
-  const YAML::Node s = YAML::LoadFile(result)["refined"]["stations"][0]["world_from_base"];
-  Eigen::Matrix3d r;
-  Eigen::Vector3d t;
-  for (int i = 0; i < 3; ++i) {
-    t(i) = s["translation"][i].as<double>();
-    for (int j = 0; j < 3; ++j) r(i, j) = s["rotation"][i][j].as<double>();
-  }
-  return Rigid3d(r, t);
-}
-
 class FramedBoardSet : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {

@@ -82,17 +82,6 @@ std::string G(double v) {
   return buf;
 }
 
-Rigid3d ResultStation(const std::string& result) {
-  const YAML::Node s = YAML::LoadFile(result)["refined"]["stations"][0]["world_from_base"];
-  Eigen::Matrix3d r;
-  Eigen::Vector3d t;
-  for (int i = 0; i < 3; ++i) {
-    t(i) = s["translation"][i].as<double>();
-    for (int j = 0; j < 3; ++j) r(i, j) = s["rotation"][i][j].as<double>();
-  }
-  return Rigid3d(r, t);
-}
-
 // The test camera: 640 x 480, f = 600 px, its centre a little off the middle.
 Camera TestCamera() {
   Camera camera;

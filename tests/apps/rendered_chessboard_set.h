@@ -42,16 +42,26 @@ inline testing::ChessboardScene RenderChessboardSet(const std::string& dir, std:
   return scene;
 }
 
-// A result file's refined.hand_from_camera.
-inline Rigid3d ResultHandFromCamera(const std::string& result) {
-  const YAML::Node he = YAML::LoadFile(result)["refined"]["hand_from_camera"];
+// A result file's pose node ({rotation: 3 x 3, translation: 3}).
+inline Rigid3d ResultPose(const YAML::Node& pose) {
   Eigen::Matrix3d r;
   Eigen::Vector3d t;
   for (int i = 0; i < 3; ++i) {
-    t(i) = he["translation"][i].as<double>();
-    for (int j = 0; j < 3; ++j) r(i, j) = he["rotation"][i][j].as<double>();
+    t(i) = pose["translation"][i].as<double>();
+    for (int j = 0; j < 3; ++j) r(i, j) = pose["rotation"][i][j].as<double>();
   }
   return Rigid3d(r, t);
+}
+
+// A result file's refined.hand_from_camera.
+inline Rigid3d ResultHandFromCamera(const std::string& result) {
+  return ResultPose(YAML::LoadFile(result)["refined"]["hand_from_camera"]);
+}
+
+// A result file's refined station 0 of a spatial base (world_from_base; for
+// a fixed arm the world is the target's frame).
+inline Rigid3d ResultStation(const std::string& result) {
+  return ResultPose(YAML::LoadFile(result)["refined"]["stations"][0]["world_from_base"]);
 }
 
 }  // namespace activecal::apptest
