@@ -306,7 +306,7 @@ int Run() {
   std::vector<std::string> images;
   for (const Observation& o : dataset->observations) images.push_back(o.image);
   outputs.AddDatasetInputs(FLAGS_dataset, images);
-  if (Status s = outputs.Declare(FLAGS_out, "the result"); !s.ok()) return app::Fail("--out: " + s.message());
+  if (Status s = outputs.Declare(paths.result, "the result"); !s.ok()) return app::Fail("--out: " + s.message());
   if (Status s = outputs.Declare(paths.camera, "the camera file"); !s.ok()) return app::Fail("--out: " + s.message());
   if (Status s = outputs.Declare(paths.exports_yaml, "the exports"); !s.ok()) return app::Fail("--out: " + s.message());
   if (Status s = outputs.Declare(paths.exports_urdf, "the exports' URDF"); !s.ok()) return app::Fail("--out: " + s.message());
@@ -404,7 +404,7 @@ int Run() {
       !s.ok()) {
     return fail(s.message());
   }
-  if (Status s = outputs.WriteFile(FLAGS_out, ResultText(result->document, paths.format)); !s.ok()) {
+  if (Status s = outputs.WriteFile(paths.result, ResultText(result->document, paths.format)); !s.ok()) {
     return fail(s.message());
   }
   if (Status s = outputs.Commit(); !s.ok()) return fail(s.message());

@@ -552,10 +552,10 @@ StatusOr<FolderImportResult> BuildDataset(std::vector<PosedImage> pairs, const F
   for (size_t i = 0; i < used.size(); ++i) {
     Observation o;
     o.station = 0;
+    // Joint angles come with direction base_from_hand (ImportFolder refuses
+    // --poses_are with them): eye-to-hand they go in as poses like the rest.
     if (used[i].joints && !joints_as_poses) {
       o.joints = *used[i].joints;
-    } else if (used[i].joints) {
-      o.base_from_hand = ObservedBaseFromHand(used[i].written_pose, PoseDirection::kBaseFromHand, setup);
     } else {
       o.base_from_hand = ObservedBaseFromHand(used[i].written_pose, direction, setup);
     }

@@ -100,7 +100,7 @@ struct FolderImportOptions {
   // Eye-to-hand, where the chain reads the robot's pose backwards
   // (hand_from_base, estimation/dataset/dataset.h HandEyeSetup), the joints
   // become the hand's poses by the arm's forward kinematics: the dataset
-  // holds the poses (the result says so), and joint offsets are not refined.
+  // holds the poses (the import warns so), and joint offsets are not refined.
   std::string urdf, base_link, tip_link;
   std::string dh_table;
 
