@@ -18,7 +18,9 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <string>
 
@@ -36,12 +38,14 @@
 #include "estimation/dataset/target_layout.h"
 #include "estimation/detection/folder_import.h"
 #include "estimation/detection/real_import.h"
+#include "estimation/io/yaml_writer.h"
+#include "estimation/recording/bag_import.h"
 #include "estimation/refine/convention_check.h"
 
 DEFINE_string(source, "",
               "tabb, visp_eye_in_hand, visp_eye_to_hand, visp_chessboard, visp_circles (the public real sets), "
-              "folder (your images and robot poses) or industrial_calibration (ros-industrial's cal_data.yaml) "
-              "(required)");
+              "folder (your images and robot poses), industrial_calibration (ros-industrial's cal_data.yaml) or "
+              "rosbag (a ROS 1 bag: images and /tf) (required)");
 DEFINE_string(input, "", "the source's folder, e.g. ../shared/datasets/real/tabb_rwhec_dataset1, or cal_data.yaml "
                          "for --source=industrial_calibration");
 DEFINE_string(out, "", "output dataset folder (created; required)");
@@ -104,6 +108,21 @@ DEFINE_string(hand_frame, "", "(default tool0)");
 DEFINE_string(camera_frame, "", "(default camera_optical_frame: x right, y down, z forward)");
 DEFINE_string(target_frame, "", "(default calibration_target)");
 DEFINE_string(name, "", "the dataset's name (default: the images' folder name)");
+// --source=rosbag
+DEFINE_string(bag, "", "--source=rosbag: the ROS 1 .bag file (images, camera_info, /tf and /tf_static)");
+DEFINE_string(image_topic, "", "--source=rosbag: the sensor_msgs/Image or CompressedImage topic");
+DEFINE_string(camera_info_topic, "", "--source=rosbag: a sensor_msgs/CameraInfo topic for nominal intrinsics "
+                                     "(optional; --intrinsics wins)");
+DEFINE_double(time_offset_s, 0.0, "--source=rosbag: seconds added to each image's stamp to give the robot's time of "
+                                  "the exposure (stamps 30 ms late: -0.030)");
+DEFINE_bool(estimate_time_offset, true, "--source=rosbag: estimate the camera-to-robot offset from how fast the camera "
+                                       "and the hand turn, and choose the still frames with it unless "
+                                       "--time_offset_s is given");
+DEFINE_double(time_offset_search_s, 0.2, "--source=rosbag: the estimate's candidates, +- this around --time_offset_s");
+DEFINE_double(still_window_s, 0.2, "--source=rosbag: a frame is kept only if the hand stays still over this window "
+                                   "around its stamp, s");
+DEFINE_double(still_mm, 0.5, "--source=rosbag: the largest move of the hand over the window, mm");
+DEFINE_double(still_deg, 0.05, "--source=rosbag: the largest turn of the hand over the window, deg");
 DEFINE_bool(check_conventions, true,
             "before writing, try the usual pose mistakes (inverted, transposed, mm/m, the other setup) when the poses "
             "fit badly, and refuse (exit 4) naming the flag when one fits");
@@ -306,15 +325,222 @@ int RunFolder() {
   return 0;
 }
 
+// The bag import's report: every image message, kept or left out and why.
+std::string BagReport(const BagExtraction& e, double used_offset_s) {
+  YAML::Emitter y;
+  y << YAML::BeginMap;
+  y << YAML::Key << "bag" << YAML::Value << FLAGS_bag;
+  y << YAML::Key << "format" << YAML::Value << e.format;
+  y << YAML::Key << "image_topic" << YAML::Value << FLAGS_image_topic;
+  y << YAML::Key << "pose" << YAML::Value << (FLAGS_base_frame + "_from_" + FLAGS_hand_frame);
+  yaml::EmitNumber(y, "time_offset_s", used_offset_s);
+  yaml::EmitNumber(y, "still_window_s", FLAGS_still_window_s);
+  yaml::EmitNumber(y, "still_mm", FLAGS_still_mm);
+  yaml::EmitNumber(y, "still_deg", FLAGS_still_deg);
+  if (e.time_offset.has_value()) {
+    const TimeOffsetEstimate& t = *e.time_offset;
+    y << YAML::Key << "time_offset_estimate" << YAML::Value << YAML::BeginMap;
+    y << YAML::Key << "observable" << YAML::Value << t.observable;
+    if (t.observable) {
+      yaml::EmitNumber(y, "offset_s", t.offset_s);
+      yaml::EmitNumber(y, "sigma_s", t.sigma_s);
+      yaml::EmitNumber(y, "scale", t.scale, yaml::NumberForm::kEmitter);
+    } else {
+      y << YAML::Key << "reason" << YAML::Value << t.reason;
+    }
+    y << YAML::Key << "pairs" << YAML::Value << t.pairs;
+    y << YAML::Key << "frames_decoded" << YAML::Value << e.offset_frames_decoded;
+    y << YAML::EndMap;
+  }
+  y << YAML::Key << "images" << YAML::Value << static_cast<int>(e.frames.size());
+  y << YAML::Key << "kept" << YAML::Value << e.kept;
+  yaml::BeginList(y, "frames", e.frames.empty());
+  for (const BagFrame& f : e.frames) {
+    y << YAML::BeginMap;
+    yaml::EmitNumber(y, "stamp_s", f.stamp_s);
+    y << YAML::Key << "kept" << YAML::Value << f.kept;
+    if (f.kept) y << YAML::Key << "file" << YAML::Value << ("frames/" + f.file);
+    yaml::EmitNumber(y, "moved_mm", f.moved_m * 1e3, yaml::NumberForm::kEmitter);
+    yaml::EmitNumber(y, "turned_deg", f.turned_rad * 180.0 / M_PI, yaml::NumberForm::kEmitter);
+    if (!f.kept) y << YAML::Key << "reason" << YAML::Value << f.reason;
+    y << YAML::EndMap;
+  }
+  y << YAML::EndSeq << YAML::EndMap;
+  return std::string(y.c_str()) + "\n";
+}
+
+// --source=rosbag: the still frames of the bag written into --out/frames
+// with their poses (--out/frame_poses.txt, base_from_hand) and the bag's
+// camera_info, then imported as a folder; bag_import.yaml lists every frame.
+int RunRosbag() {
+  if (FLAGS_out.empty()) return app::Fail("--out is required: the dataset folder to write");
+  if (FLAGS_bag.empty()) return app::Fail("--bag is required: the ROS 1 .bag file");
+  if (FLAGS_image_topic.empty()) return app::Fail("--image_topic is required: the bag's image topic");
+  if (FLAGS_base_frame.empty() || FLAGS_hand_frame.empty())
+    return app::Fail("--base_frame and --hand_frame are required: the /tf frames of the hand's pose");
+  for (const char* flag : {"images", "poses", "pose_format", "poses_are", "urdf", "dh", "pose_key"}) {
+    if (!gflags::GetCommandLineFlagInfoOrDie(flag).is_default)
+      return app::Fail(std::string("--") + flag + ": not used with --source=rosbag (the poses come from /tf)");
+  }
+  BagImportOptions bag;
+  bag.bag = FLAGS_bag;
+  bag.image_topic = FLAGS_image_topic;
+  bag.camera_info_topic = FLAGS_camera_info_topic;
+  bag.base_frame = FLAGS_base_frame;
+  bag.hand_frame = FLAGS_hand_frame;
+  bag.time_offset_s = FLAGS_time_offset_s;
+  bag.still.window_s = FLAGS_still_window_s;
+  bag.still.max_translation_m = FLAGS_still_mm * 1e-3;
+  bag.still.max_rotation_rad = FLAGS_still_deg * M_PI / 180.0;
+  if (Status s = bag.Validate(); !s.ok()) {
+    return app::Fail("--time_offset_s, --still_window_s, --still_mm, --still_deg: " + s.message());
+  }
+  auto options = FolderOptions();
+  if (!options.ok()) return app::Fail(options.message());
+  auto target = TargetFromFlags();
+  if (!target.ok()) return app::Fail(target.message());
+  options->target = *target;
+  options->name = FLAGS_name.empty() ? std::filesystem::path(FLAGS_bag).stem().string() : FLAGS_name;
+  const bool offset_given = !gflags::GetCommandLineFlagInfoOrDie("time_offset_s").is_default;
+  bag.estimate_time_offset = FLAGS_estimate_time_offset;
+  bag.offset.search_s = FLAGS_time_offset_search_s;
+  bag.target = *target;
+  if (Status s = bag.Validate(); !s.ok()) return app::Fail("--time_offset_search_s: " + s.message());
+  options->convention.format = PoseFormat::kMatrix4x4;
+  options->poses_are = PoseDirection::kBaseFromHand;
+
+  const std::string dataset_path = FLAGS_out + "/dataset.yaml";
+  const std::string frames = FLAGS_out + "/frames";
+  const std::string poses = FLAGS_out + "/frame_poses.txt";
+  const std::string camera = FLAGS_out + "/camera_info.yaml";
+  const std::string report = FLAGS_out + "/bag_import.yaml";
+  app::SetInterruptedOutputs(dataset_path);
+  app::OutputTransaction outputs;
+  outputs.AddInput(FLAGS_bag);
+  for (const auto& [path, role] : {std::pair<std::string, const char*>{dataset_path, "the dataset"},
+                                   {poses, "the frames' poses"}, {camera, "the bag's camera_info"},
+                                   {report, "the bag import's report"}}) {
+    if (Status s = outputs.Declare(path, role); !s.ok()) return app::Fail("--out: " + s.message());
+  }
+  if (Status s = outputs.DeclareFolder(frames, "the still frames"); !s.ok()) return app::Fail("--out: " + s.message());
+  const auto staged_frames = outputs.StageFolder(frames);
+  if (!staged_frames.ok()) return app::Fail(staged_frames.message());
+  auto extraction = ExtractStillFrames(bag, *staged_frames);
+  if (app::Interrupted()) return app::FailInterrupted(dataset_path);
+  if (!extraction.ok()) return app::Fail(outputs.Describe(extraction.message()));
+  // The still frames chosen again with the offset found, when none was
+  // given and it differs from zero by more than a millisecond (the first
+  // pass's frames are removed from the staged folder).
+  double extraction_offset_s = bag.time_offset_s;
+  const std::optional<TimeOffsetEstimate> estimate = extraction->time_offset;
+  const int decoded = extraction->offset_frames_decoded;
+  if (estimate.has_value() && estimate->observable) {
+    const double apart = std::abs(estimate->offset_s - bag.time_offset_s);
+    if (!offset_given && apart > 1e-3) {
+      std::error_code ec;
+      for (const auto& entry : std::filesystem::directory_iterator(*staged_frames, ec)) {
+        std::filesystem::remove(entry.path(), ec);
+      }
+      BagImportOptions again = bag;
+      again.time_offset_s = estimate->offset_s;
+      again.estimate_time_offset = false;
+      extraction = ExtractStillFrames(again, *staged_frames);
+      if (app::Interrupted()) return app::FailInterrupted(dataset_path);
+      if (!extraction.ok()) return app::Fail(outputs.Describe(extraction.message()));
+      extraction->time_offset = estimate;
+      extraction->offset_frames_decoded = decoded;
+      extraction_offset_s = again.time_offset_s;
+    } else if (offset_given && apart > std::max(3.0 * estimate->sigma_s, 5e-3)) {
+      char text[256];
+      std::snprintf(text, sizeof(text),
+                    "the images' stamps fit /tf best with --time_offset_s=%.4f (+- %.2g ms), not the %.4f given",
+                    estimate->offset_s, estimate->sigma_s * 1e3, bag.time_offset_s);
+      std::cerr << "warning: " << text << std::endl;
+    }
+  }
+  // The poses and the camera beside the frames, where the folder importer
+  // reads them.
+  auto stage_text = [&outputs](const std::string& path, const std::string& text) -> StatusOr<std::string> {
+    const auto staged = outputs.StageFile(path);
+    if (!staged.ok()) return staged.status();
+    std::ofstream file(*staged, std::ios::binary);
+    file << text;
+    file.close();
+    if (!file) return Status::Error(path + ": cannot be written");
+    return staged;
+  };
+  const auto staged_poses = stage_text(poses, extraction->poses_text);
+  if (!staged_poses.ok()) return app::Fail(staged_poses.message());
+  options->images = *staged_frames;
+  options->poses = *staged_poses;
+  options->dataset_dir = std::filesystem::path(*staged_frames).parent_path().string();
+  if (!extraction->camera_info_text.empty()) {
+    const auto staged_camera = stage_text(camera, extraction->camera_info_text);
+    if (!staged_camera.ok()) return app::Fail(staged_camera.message());
+    if (FLAGS_intrinsics.empty()) options->intrinsics_file = *staged_camera;
+  }
+  auto result = ImportFolder(*options);
+  if (!result.ok()) return app::Fail(outputs.Describe(result.message()));
+  if (!result->target_advice.empty()) {
+    std::cerr << app::ProgramName() << ": error: the target description looks wrong: pass "
+              << result->target_advice_flags << ": " << result->target_advice
+              << "; nothing written (--check_conventions=false imports as described)" << std::endl;
+    return app::kExitPoseConvention;
+  }
+  for (const std::string& w : result->warnings) std::cerr << "warning: " << outputs.Describe(w) << std::endl;
+  if (const int code = CheckConventionsOrRefuse(*result, *options); code != 0) return code;
+  if (Status s = outputs.WriteFile(report, BagReport(*extraction, extraction_offset_s)); !s.ok()) return app::Fail(s.message());
+  if (const auto check = StageDataset(result->dataset, dataset_path, &outputs); !check.ok()) {
+    return app::Fail(check.message());
+  }
+  if (Status s = outputs.Commit(); !s.ok()) {
+    if (app::Interrupted()) return app::FailInterrupted(dataset_path);
+    return app::Fail(outputs.Describe(s.message()));
+  }
+  int moving = 0, same_period = 0, other = 0;
+  for (const BagFrame& f : extraction->frames) {
+    if (f.kept) continue;
+    if (f.reason.rfind("moving", 0) == 0) {
+      ++moving;
+    } else if (f.reason.rfind("still", 0) == 0) {
+      ++same_period;
+    } else {
+      ++other;
+    }
+  }
+  const TargetDescription& t = result->target;
+  std::printf("source:       rosbag %s (%s, %s, %zu images over %.3g s)\n", FLAGS_bag.c_str(),
+              extraction->format.c_str(), extraction->image_encoding.c_str(), extraction->frames.size(),
+              extraction->bag_seconds);
+  std::printf("still frames: %d kept, %d while moving, %d more of a still period, %d without a pose (%s)\n",
+              extraction->kept, moving, same_period, other, report.c_str());
+  if (estimate.has_value() && estimate->observable) {
+    std::printf("time offset:  %+.4f s (+- %.2g ms, from %d frame pairs turning) estimated; %+.4f s used%s\n",
+                estimate->offset_s, estimate->sigma_s * 1e3, estimate->pairs, extraction_offset_s,
+                offset_given ? " (given)" : "");
+  } else if (estimate.has_value()) {
+    std::printf("time offset:  %+.4f s used%s; not estimated: %s\n", extraction_offset_s,
+                offset_given ? " (given)" : "", estimate->reason.c_str());
+  } else {
+    std::printf("time offset:  %+.4f s used%s\n", extraction_offset_s, offset_given ? " (given)" : "");
+  }
+  std::printf("target:       %s %d x %d, square %g m\n", TargetTypeName(t.type), t.rows, t.cols, t.square);
+  std::printf("setup:        %s, poses %s_from_%s from /tf\n", HandEyeSetupName(result->setup),
+              FLAGS_base_frame.c_str(), FLAGS_hand_frame.c_str());
+  PrintImportTail(*result);
+  return 0;
+}
+
 int Run() {
   if (FLAGS_source.empty()) {
-    return app::Fail(std::string("--source is required (") + kNamedSources + ", folder, industrial_calibration)");
+    return app::Fail(std::string("--source is required (") + kNamedSources + ", folder, industrial_calibration, rosbag)");
   }
   if (FLAGS_source == "folder" || FLAGS_source == "industrial_calibration") return RunFolder();
+  if (FLAGS_source == "rosbag") return RunRosbag();
   if (FLAGS_input.empty()) return app::Fail("--input is required: the source's folder");
   if (FLAGS_out.empty()) return app::Fail("--out is required: the dataset folder to write");
   const auto source = ParseRealSource(FLAGS_source);
-  if (!source.ok()) return app::Fail("--source: " + source.message() + " (or folder, industrial_calibration)");
+  if (!source.ok()) return app::Fail("--source: " + source.message() + " (or folder, industrial_calibration, rosbag)");
   RealImportOptions options;
   if (FLAGS_chessboard_detector == "sb") {
     options.detect.chessboard_detector = ChessboardDetector::kSectorBased;
@@ -376,7 +602,9 @@ int main(int argc, char** argv) {
       "activecal_import --source=folder --images=DIR --poses=FILE_OR_DIR --out=DIR "
       "--pose_format=... --setup=eye_in_hand|eye_to_hand --target=... --target_rows=N "
       "--target_cols=N --target_square_m=S\n"
-      "activecal_import --source=industrial_calibration --input=cal_data.yaml --out=DIR";
+      "activecal_import --source=industrial_calibration --input=cal_data.yaml --out=DIR\n"
+      "activecal_import --source=rosbag --bag=FILE.bag --image_topic=T --base_frame=F --hand_frame=F "
+      "--setup=... --target=... --out=DIR";
   help.groups = {
       {"source and output", {"source", "input", "images", "out", "name", "absolute_image_paths"}},
       {"the robot's poses",
@@ -388,6 +616,9 @@ int main(int argc, char** argv) {
         "target_radius_m", "target_first_id", "target_file", "chessboard_detector"}},
       {"camera and frames", {"intrinsics", "intrinsics_key", "base_frame", "hand_frame", "camera_frame",
                              "target_frame"}},
+      {"a ROS 1 bag (--source=rosbag)",
+       {"bag", "image_topic", "camera_info_topic", "time_offset_s", "estimate_time_offset", "time_offset_search_s",
+        "still_window_s", "still_mm", "still_deg"}},
       {"checks", {"check_conventions"}},
   };
   help.examples = {

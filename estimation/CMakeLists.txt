@@ -7,6 +7,7 @@
 #   closed_form  -> dataset
 #   simulation   -> dataset
 #   detection    -> dataset
+#   recording    -> detection (ROS bags: librosbag-storage, tf2)
 #   refine       -> closed_form, dataset
 #   report       -> refine, detection
 #   planning     -> refine, simulation
@@ -16,6 +17,7 @@ add_subdirectory(dataset)
 add_subdirectory(closed_form)
 add_subdirectory(simulation)
 add_subdirectory(detection)
+add_subdirectory(recording)
 add_subdirectory(refine)
 add_subdirectory(report)
 add_subdirectory(planning)

@@ -13,6 +13,7 @@ PACKAGES=(
   chromium  # the report page is checked in headless chromium (tests/apps/report_page_test.cc)
   liburdfdom-dev liborocos-kdl-dev
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (python/) and its tests
+  librosbag-dev libtf2-dev libtf2-msgs-dev libsensor-msgs-dev  # ROS 1 bags (estimation/recording)
 )
 
 missing=()

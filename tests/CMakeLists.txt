@@ -28,6 +28,7 @@ activecal_test_suite(closed_form estimation/closed_form activecal::closed_form o
 activecal_test_suite(simulation estimation/simulation activecal::simulation)
 activecal_test_suite(detection estimation/detection activecal::detection activecal::simulation
   opencv_aruco opencv_calib3d opencv_imgproc opencv_imgcodecs)
+activecal_test_suite(recording estimation/recording activecal::recording)
 activecal_test_suite(refine estimation/refine activecal::refine activecal::simulation activecal::detection
   urdfdom::urdfdom_model
   opencv_calib3d)
@@ -38,7 +39,7 @@ activecal_test_suite(api activecal activecal::activecal)
 # tests/apps also replays the fuzzers' corpora (tests/fuzz counts as the
 # apps layer), so it links the programs' common library too.
 activecal_test_suite(apps apps activecal::simulation activecal_app_common opencv_imgcodecs opencv_imgproc
-  opencv_aruco)
+  opencv_aruco activecal_ros1)
 
 # The Python module through Debian's python3-pytest: the package as built
 # (build/python), the programs beside it for the comparisons.

@@ -16,6 +16,7 @@
 #   closed_form  dataset ...
 #   simulation   dataset ...
 #   detection    dataset ...
+#   recording    detection dataset ...
 #   refine       closed_form dataset ...
 #   report       refine detection closed_form dataset ...
 #   planning     refine simulation closed_form dataset ...
@@ -25,7 +26,7 @@
 #   apps         everything above but python
 # Tests (tests/<folder> mirrors <folder>) may include their own layer and any
 # layer before it in the order geometry, kinematics, io, dataset, closed_form,
-# simulation, detection, refine, report, planning, experiments, api, python,
+# simulation, detection, recording, refine, report, planning, experiments, api, python,
 # apps: lower layers
 # serve as fixtures (a detector's test renders its images with the
 # simulator), never higher ones. tests/fuzz counts as apps (its targets
@@ -33,8 +34,8 @@
 # experiments.
 
 cmake_policy(SET CMP0057 NEW)
-set(_layers geometry kinematics io dataset closed_form simulation detection refine report planning experiments api python
-    apps)
+set(_layers geometry kinematics io dataset closed_form simulation detection recording refine report planning experiments api
+    python apps)
 set(_allowed_geometry "")
 set(_allowed_kinematics geometry)
 set(_allowed_io geometry)
@@ -42,6 +43,7 @@ set(_allowed_dataset io kinematics geometry)
 set(_allowed_closed_form dataset io kinematics geometry)
 set(_allowed_simulation dataset io kinematics geometry)
 set(_allowed_detection dataset io kinematics geometry)
+set(_allowed_recording detection dataset io kinematics geometry)
 set(_allowed_refine closed_form dataset io kinematics geometry)
 set(_allowed_planning refine simulation closed_form dataset io kinematics geometry)
 set(_allowed_experiments planning refine simulation closed_form dataset io kinematics geometry)
@@ -49,7 +51,7 @@ set(_allowed_report refine detection closed_form dataset io kinematics geometry)
 set(_allowed_api experiments planning report refine detection simulation closed_form dataset io kinematics geometry)
 set(_allowed_python api experiments planning report refine detection simulation closed_form dataset io kinematics
     geometry)
-set(_allowed_apps api experiments planning report refine detection simulation closed_form dataset io kinematics
+set(_allowed_apps api experiments planning report refine recording detection simulation closed_form dataset io kinematics
     geometry)
 
 # The layer of a path relative to the root ("" when outside every layer),
@@ -102,7 +104,7 @@ function(activecal_check_includes root out_var)
   foreach(rel IN LISTS files)
     _activecal_layer_of("${rel}" layer is_test)
     if(NOT layer IN_LIST _layers)
-      list(APPEND problems "${rel}: lies in no layer folder (${layer}/): estimation/ code lives in one of io, dataset, closed_form, simulation, detection, refine, report, planning, experiments")
+      list(APPEND problems "${rel}: lies in no layer folder (${layer}/): estimation/ code lives in one of io, dataset, closed_form, simulation, detection, recording, refine, report, planning, experiments")
       continue()
     endif()
     list(FIND _layers "${layer}" rank)

@@ -1,0 +1,642 @@
+#include "estimation/recording/bag_import.h"
+
+#include <opencv2/calib3d.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include <console_bridge/console.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <rosbag/bag.h>
+#include <rosbag/exceptions.h>
+#include <rosbag/view.h>
+#include <ros/serialization.h>
+#include <tf2/buffer_core.h>
+#include <tf2/exceptions.h>
+
+#include "estimation/dataset/target_layout.h"
+#include "estimation/detection/targets.h"
+
+namespace activecal {
+namespace {
+
+constexpr uint32_t kMaxImageSide = 1u << 15;
+constexpr uint32_t kMaxTransformsPerMessage = 1u << 16;
+
+// The bytes of one serialized message, read field by field; every length is
+// checked against the bytes left before it is used.
+class Cursor {
+ public:
+  Cursor(const uint8_t* data, size_t size) : data_(data), size_(size) {}
+  bool U8(uint8_t* v) { return Take(v, 1); }
+  bool U32(uint32_t* v) { return Take(v, 4); }
+  bool F64(double* v) { return Take(v, 8); }
+  bool String(std::string* s) {
+    uint32_t n = 0;
+    if (!U32(&n) || n > left()) return false;
+    s->assign(reinterpret_cast<const char*>(data_ + at_), n);
+    at_ += n;
+    return true;
+  }
+  // A uint8[] array: its bytes in place.
+  bool Bytes(const uint8_t** p, uint32_t* n) {
+    if (!U32(n) || *n > left()) return false;
+    *p = data_ + at_;
+    at_ += *n;
+    return true;
+  }
+  bool Skip(size_t n) {
+    if (n > left()) return false;
+    at_ += n;
+    return true;
+  }
+  size_t left() const { return size_ - at_; }
+
+ private:
+  bool Take(void* v, size_t n) {
+    if (n > left()) return false;
+    std::memcpy(v, data_ + at_, n);  // ROS 1 serialization is little-endian, as the hosts we build for
+    at_ += n;
+    return true;
+  }
+  const uint8_t* data_;
+  size_t size_;
+  size_t at_ = 0;
+};
+
+struct Header {
+  double stamp_s = 0.0;
+  std::string frame_id;
+};
+
+bool ReadHeader(Cursor* c, Header* h) {
+  uint32_t seq = 0, sec = 0, nsec = 0;
+  if (!c->U32(&seq) || !c->U32(&sec) || !c->U32(&nsec)) return false;
+  if (nsec >= 1000000000u) return false;
+  h->stamp_s = sec + 1e-9 * nsec;
+  return c->String(&h->frame_id);
+}
+
+std::string Seconds(double s) {
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.6f s", s);
+  return text;
+}
+
+// A message's serialized bytes.
+std::vector<uint8_t> Serialized(const rosbag::MessageInstance& m) {
+  std::vector<uint8_t> bytes(m.size());
+  ros::serialization::OStream stream(bytes.data(), static_cast<uint32_t>(bytes.size()));
+  m.write(stream);
+  return bytes;
+}
+
+// The bag's first record, checked before rosbag opens it: its version line
+// and the header's claims (where the index lies, how many connections and
+// chunks) against the file's size, so that a file that is not a bag, a
+// ROS 2 bag, a truncated or unindexed bag and an index claiming more than
+// the file holds each get their own message.
+Status CheckBagHeader(const std::string& path) {
+  std::error_code ec;
+  const auto file_size = std::filesystem::file_size(path, ec);
+  if (ec) return Status::Error(path + ": cannot read: " + ec.message());
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::Error(path + ": cannot open");
+  char magic[13] = {0};
+  in.read(magic, sizeof(magic));
+  const std::string line(magic, static_cast<size_t>(in.gcount()));
+  if (line.rfind("SQLite format", 0) == 0)
+    return Status::Error(path + ": a ROS 2 SQLite (.db3) bag: only ROS 1 bags are read (convert it with "
+                                "`rosbags-convert`, or record a ROS 1 bag)");
+  if (line.size() >= 8 && std::memcmp(line.data(), "\x89MCAP0\r\n", 8) == 0)
+    return Status::Error(path + ": an MCAP file: only ROS 1 bags are read");
+  if (line != "#ROSBAG V2.0\n") {
+    if (line.rfind("#ROSBAG V", 0) == 0)
+      return Status::Error(path + ": ROS bag version " + line.substr(9, 3) + ": only version 2.0 is read (`rosbag fix`)");
+    return Status::Error(path + ": not a ROS 1 bag (no #ROSBAG V2.0 line)");
+  }
+  // The bag header record: header_len, fields (len, name=value), data_len.
+  uint32_t header_len = 0;
+  in.read(reinterpret_cast<char*>(&header_len), 4);
+  if (!in || header_len > 4096 || 17u + header_len > file_size)
+    return Status::Error(path + ": truncated or damaged ROS bag (its header record does not read)");
+  std::string header(header_len, '\0');
+  in.read(header.data(), header_len);
+  if (!in) return Status::Error(path + ": truncated ROS bag (its header record is cut)");
+  uint64_t index_pos = 0;
+  uint32_t conn_count = 0, chunk_count = 0;
+  bool have_index = false;
+  for (size_t at = 0; at + 4 <= header.size();) {
+    uint32_t len = 0;
+    std::memcpy(&len, header.data() + at, 4);
+    at += 4;
+    if (len > header.size() - at) return Status::Error(path + ": damaged ROS bag (a header field overruns its record)");
+    const std::string field = header.substr(at, len);
+    at += len;
+    const size_t eq = field.find('=');
+    if (eq == std::string::npos) continue;
+    const std::string name = field.substr(0, eq), value = field.substr(eq + 1);
+    if (name == "index_pos" && value.size() == 8) {
+      std::memcpy(&index_pos, value.data(), 8);
+      have_index = true;
+    } else if (name == "conn_count" && value.size() == 4) {
+      std::memcpy(&conn_count, value.data(), 4);
+    } else if (name == "chunk_count" && value.size() == 4) {
+      std::memcpy(&chunk_count, value.data(), 4);
+    }
+  }
+  if (!have_index) return Status::Error(path + ": damaged ROS bag (its header has no index position)");
+  if (index_pos == 0)
+    return Status::Error(path + ": the bag has no index (the recording was not closed): `rosbag reindex` it first");
+  if (index_pos >= file_size) {
+    return Status::Error(path + ": truncated ROS bag: its index is said to start at byte " +
+                         std::to_string(index_pos) + " of a " + std::to_string(file_size) +
+                         "-byte file (`rosbag reindex` may recover it)");
+  }
+  // Each connection and chunk record takes tens of bytes at least.
+  const uint64_t records_room = (file_size - index_pos) / 16 + 1;
+  if (conn_count > records_room || chunk_count > records_room) {
+    return Status::Error(path + ": damaged ROS bag: its header claims " + std::to_string(conn_count) +
+                         " connections and " + std::to_string(chunk_count) + " chunks, more than its index's " +
+                         std::to_string(file_size - index_pos) + " bytes hold");
+  }
+  return Status::Ok();
+}
+
+// One image message: the pixels (raw images, or compressed ones once
+// decoded) and what is written for it: PNG bytes, or a compressed image's
+// own bytes.
+struct ImageBytes {
+  cv::Mat image;                 // BGR, BGRA, 8- or 16-bit grey (empty until decoded for a compressed one)
+  std::vector<uint8_t> encoded;  // the file's bytes (raw images: filled by Encode)
+  std::string extension;
+  std::string encoding;
+};
+
+StatusOr<ImageBytes> RawImage(Cursor* c, const std::string& where) {
+  uint32_t height = 0, width = 0, step = 0;
+  uint8_t bigendian = 0;
+  std::string encoding;
+  const uint8_t* data = nullptr;
+  uint32_t size = 0;
+  if (!c->U32(&height) || !c->U32(&width) || !c->String(&encoding) || !c->U8(&bigendian) || !c->U32(&step) ||
+      !c->Bytes(&data, &size)) {
+    return Status::Error(where + ": not a sensor_msgs/Image (its fields overrun the message)");
+  }
+  if (width == 0 || height == 0 || width > kMaxImageSide || height > kMaxImageSide)
+    return Status::Error(where + ": image size " + std::to_string(width) + " x " + std::to_string(height) +
+                         " (expected 1 to " + std::to_string(kMaxImageSide) + " pixels a side)");
+  int type = 0, channels = 1, bytes_per_channel = 1;
+  const std::string& e = encoding;
+  if (e == "mono8" || e == "8UC1") {
+    type = CV_8UC1;
+  } else if (e == "mono16" || e == "16UC1") {
+    type = CV_16UC1;
+    bytes_per_channel = 2;
+  } else if (e == "bgr8" || e == "rgb8" || e == "8UC3") {
+    type = CV_8UC3;
+    channels = 3;
+  } else if (e == "bgra8" || e == "rgba8" || e == "8UC4") {
+    type = CV_8UC4;
+    channels = 4;
+  } else {
+    return Status::Error(where + ": image encoding '" + encoding +
+                         "' is not read (mono8, mono16, 16UC1, bgr8, rgb8, bgra8, rgba8)");
+  }
+  const uint64_t row = static_cast<uint64_t>(width) * channels * bytes_per_channel;
+  if (step < row || static_cast<uint64_t>(step) * height > size) {
+    return Status::Error(where + ": image data of " + std::to_string(size) + " bytes, step " + std::to_string(step) +
+                         ", do not hold " + std::to_string(width) + " x " + std::to_string(height) + " " + encoding +
+                         " pixels");
+  }
+  cv::Mat view(static_cast<int>(height), static_cast<int>(width), type, const_cast<uint8_t*>(data), step);
+  ImageBytes out;
+  out.image = view.clone();
+  if (bytes_per_channel == 2 && bigendian != 0) {
+    for (int r = 0; r < out.image.rows; ++r) {
+      auto* p = out.image.ptr<uint16_t>(r);
+      for (int x = 0; x < out.image.cols; ++x) p[x] = static_cast<uint16_t>((p[x] >> 8) | (p[x] << 8));
+    }
+  }
+  if (e == "rgb8") cv::cvtColor(out.image, out.image, cv::COLOR_RGB2BGR);
+  if (e == "rgba8") cv::cvtColor(out.image, out.image, cv::COLOR_RGBA2BGRA);
+  out.extension = ".png";
+  out.encoding = encoding;
+  return out;
+}
+
+StatusOr<ImageBytes> CompressedImage(Cursor* c, const std::string& where) {
+  std::string format;
+  const uint8_t* data = nullptr;
+  uint32_t size = 0;
+  if (!c->String(&format) || !c->Bytes(&data, &size))
+    return Status::Error(where + ": not a sensor_msgs/CompressedImage (its fields overrun the message)");
+  ImageBytes out;
+  if (size >= 8 && std::memcmp(data, "\x89PNG\r\n\x1a\n", 8) == 0) {
+    out.extension = ".png";
+    out.encoding = "png";
+  } else if (size >= 3 && data[0] == 0xFF && data[1] == 0xD8 && data[2] == 0xFF) {
+    out.extension = ".jpg";
+    out.encoding = "jpeg";
+  } else {
+    return Status::Error(where + ": compressed image of format '" + format +
+                         "' is neither JPEG nor PNG (its first bytes)");
+  }
+  out.encoded.assign(data, data + size);
+  return out;
+}
+
+// An image message's header and image.
+StatusOr<ImageBytes> ReadImage(const rosbag::MessageInstance& m, bool compressed, const std::string& where) {
+  const std::vector<uint8_t> bytes = Serialized(m);
+  Cursor c(bytes.data(), bytes.size());
+  Header h;
+  if (!ReadHeader(&c, &h)) return Status::Error(where + ": its header does not read");
+  return compressed ? CompressedImage(&c, where) : RawImage(&c, where);
+}
+
+// 8-bit grey pixels for the detector.
+StatusOr<cv::Mat> GreyPixels(const ImageBytes& image, const std::string& where) {
+  cv::Mat grey;
+  if (image.image.empty()) {
+    grey = cv::imdecode(image.encoded, cv::IMREAD_GRAYSCALE);
+    if (grey.empty()) return Status::Error(where + ": its " + image.encoding + " bytes do not decode");
+    return grey;
+  }
+  if (image.image.depth() == CV_16U) {
+    cv::normalize(image.image, grey, 0, 255, cv::NORM_MINMAX, CV_8U);
+  } else if (image.image.channels() == 3) {
+    cv::cvtColor(image.image, grey, cv::COLOR_BGR2GRAY);
+  } else if (image.image.channels() == 4) {
+    cv::cvtColor(image.image, grey, cv::COLOR_BGRA2GRAY);
+  } else {
+    grey = image.image;
+  }
+  return grey;
+}
+
+// A CameraInfo's fields as the camera file reader takes an echoed message.
+StatusOr<std::string> CameraInfoText(Cursor* c, const std::string& where, std::optional<cv::Matx33d>* k_out) {
+  Header h;
+  uint32_t height = 0, width = 0, n_d = 0;
+  std::string model;
+  if (!ReadHeader(c, &h) || !c->U32(&height) || !c->U32(&width) || !c->String(&model) || !c->U32(&n_d) ||
+      n_d > 64 || static_cast<size_t>(n_d) * 8 > c->left())
+    return Status::Error(where + ": not a sensor_msgs/CameraInfo (its fields overrun the message)");
+  std::vector<double> d(n_d), k(9);
+  for (double& v : d) c->F64(&v);
+  for (double& v : k) {
+    if (!c->F64(&v)) return Status::Error(where + ": not a sensor_msgs/CameraInfo (K is cut)");
+  }
+  if (k[0] > 0.0 && k[4] > 0.0 && std::isfinite(k[2]) && std::isfinite(k[5]))
+    *k_out = cv::Matx33d(k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8]);
+  std::ostringstream y;
+  y.precision(17);
+  y << "header:\n  frame_id: \"" << h.frame_id << "\"\nheight: " << height << "\nwidth: " << width
+    << "\ndistortion_model: \"" << model << "\"\nD: [";
+  for (size_t i = 0; i < d.size(); ++i) y << (i ? ", " : "") << d[i];
+  y << "]\nK: [";
+  for (size_t i = 0; i < k.size(); ++i) y << (i ? ", " : "") << k[i];
+  y << "]\n";
+  return y.str();
+}
+
+// /tf and /tf_static messages into the buffer; the newest dynamic stamp.
+Status AddTransforms(Cursor* c, bool is_static, const std::string& where, tf2::BufferCore* buffer,
+                     double* newest_s, std::set<std::string>* frames) {
+  uint32_t n = 0;
+  // Each TransformStamped takes at least 76 bytes.
+  if (!c->U32(&n) || n > kMaxTransformsPerMessage || static_cast<uint64_t>(n) * 76 > c->left())
+    return Status::Error(where + ": not a tf2_msgs/TFMessage (its transform count overruns the message)");
+  for (uint32_t i = 0; i < n; ++i) {
+    Header h;
+    std::string child;
+    double t[3], q[4];
+    if (!ReadHeader(c, &h) || !c->String(&child) || !c->F64(&t[0]) || !c->F64(&t[1]) || !c->F64(&t[2]) ||
+        !c->F64(&q[0]) || !c->F64(&q[1]) || !c->F64(&q[2]) || !c->F64(&q[3])) {
+      return Status::Error(where + ": not a tf2_msgs/TFMessage (transform " + std::to_string(i) +
+                           " overruns the message)");
+    }
+    const double qn = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    bool finite = std::isfinite(qn);
+    for (double v : t) finite = finite && std::isfinite(v);
+    if (!finite || std::abs(qn - 1.0) > 1e-3) {
+      return Status::Error(where + ": transform " + h.frame_id + " -> " + child +
+                           (finite ? ": its quaternion's norm is not 1" : ": not finite"));
+    }
+    if (h.frame_id.empty() || child.empty() || h.frame_id == child)
+      return Status::Error(where + ": transform '" + h.frame_id + "' -> '" + child + "' names no two frames");
+    geometry_msgs::TransformStamped msg;
+    msg.header.stamp.fromNSec(static_cast<uint64_t>(std::llround(h.stamp_s * 1e9)));
+    msg.header.frame_id = h.frame_id;
+    msg.child_frame_id = child;
+    msg.transform.translation.x = t[0];
+    msg.transform.translation.y = t[1];
+    msg.transform.translation.z = t[2];
+    msg.transform.rotation.x = q[0] / qn;
+    msg.transform.rotation.y = q[1] / qn;
+    msg.transform.rotation.z = q[2] / qn;
+    msg.transform.rotation.w = q[3] / qn;
+    buffer->setTransform(msg, "bag", is_static);
+    frames->insert(h.frame_id);
+    frames->insert(child);
+    if (!is_static) *newest_s = std::max(*newest_s, h.stamp_s);
+  }
+  return Status::Ok();
+}
+
+std::string FrameFile(int index, const std::string& extension) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06d", index);
+  return name + extension;
+}
+
+std::string PoseLine(const Rigid3d& p) {
+  const Eigen::Matrix3d r = p.RotationMatrix();
+  std::string line;
+  char v[40];
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      std::snprintf(v, sizeof(v), "%.17g ", j < 3 ? r(i, j) : p.translation(i));
+      line += v;
+    }
+  }
+  line += "0 0 0 1\n";
+  return line;
+}
+
+}  // namespace
+
+Status BagImportOptions::Validate() const {
+  if (bag.empty()) return Status::Error("the bag: missing");
+  if (image_topic.empty()) return Status::Error("the image topic: missing");
+  if (base_frame.empty() || hand_frame.empty()) return Status::Error("the base and hand frames: missing");
+  if (base_frame == hand_frame) return Status::Error("the base and hand frames are the same frame");
+  if (!std::isfinite(time_offset_s) || std::abs(time_offset_s) > 10.0)
+    return Status::Error("the time offset: expected -10 to 10 s");
+  if (!(tf_cache_s >= 1.0 && tf_cache_s <= 3600.0)) return Status::Error("the transform cache: expected 1 to 3600 s");
+  if (estimate_time_offset) {
+    if (Status s = offset.Validate(); !s.ok()) return s;
+    if (!target.has_value()) return Status::Error("the time offset's estimate needs the target");
+    if (tf_cache_s < 2.0 * (offset.search_s + still.window_s) + 1.0)
+      return Status::Error("the transform cache is shorter than the offset search needs");
+  }
+  return still.Validate();
+}
+
+StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, const std::string& frames_dir) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  if (Status s = CheckBagHeader(options.bag); !s.ok()) return s;
+  // tf2 reports through console_bridge; its messages are ours to word.
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
+  BagExtraction out;
+  out.format = "ROS 1 bag V2.0";
+  try {
+    rosbag::Bag bag;
+    bag.open(options.bag, rosbag::bagmode::Read);
+    const std::string& bag_path = options.bag;
+    // The topics, their types checked before any message is read.
+    rosbag::View all(bag);
+    std::set<std::string> topics;
+    std::string image_type;
+    for (const rosbag::ConnectionInfo* c : all.getConnections()) {
+      topics.insert(c->topic);
+      auto type_of = [&](const std::string& topic, const std::vector<std::string>& expected) -> Status {
+        if (c->topic != topic) return Status::Ok();
+        if (std::find(expected.begin(), expected.end(), c->datatype) != expected.end()) return Status::Ok();
+        std::string names;
+        for (const auto& e : expected) names += (names.empty() ? "" : " or ") + e;
+        return Status::Error(bag_path + ": topic " + topic + " holds " + c->datatype + ", expected " + names);
+      };
+      if (Status s = type_of(options.image_topic, {"sensor_msgs/Image", "sensor_msgs/CompressedImage"}); !s.ok())
+        return s;
+      if (c->topic == options.image_topic) image_type = c->datatype;
+      if (!options.camera_info_topic.empty()) {
+        if (Status s = type_of(options.camera_info_topic, {"sensor_msgs/CameraInfo"}); !s.ok()) return s;
+      }
+      if (Status s = type_of("/tf", {"tf2_msgs/TFMessage"}); !s.ok()) return s;
+      if (Status s = type_of("/tf_static", {"tf2_msgs/TFMessage"}); !s.ok()) return s;
+    }
+    auto topic_list = [&topics]() {
+      std::string names;
+      for (const auto& t : topics) names += (names.empty() ? "" : ", ") + t;
+      return names.empty() ? std::string("none") : names;
+    };
+    if (!topics.count(options.image_topic))
+      return Status::Error(bag_path + ": no topic " + options.image_topic + " (the bag's topics: " + topic_list() + ")");
+    if (!options.camera_info_topic.empty() && !topics.count(options.camera_info_topic))
+      return Status::Error(bag_path + ": no topic " + options.camera_info_topic + " (the bag's topics: " +
+                           topic_list() + ")");
+    if (!topics.count("/tf") && !topics.count("/tf_static"))
+      return Status::Error(bag_path + ": no /tf or /tf_static topic: the hand's poses are read from them");
+
+    std::vector<std::string> wanted = {options.image_topic, "/tf", "/tf_static"};
+    if (!options.camera_info_topic.empty()) wanted.push_back(options.camera_info_topic);
+    rosbag::View view(bag, rosbag::TopicQuery(wanted));
+    tf2::BufferCore buffer(ros::Duration(options.tf_cache_s));
+    std::set<std::string> frames;
+    double newest_tf_s = -std::numeric_limits<double>::infinity();
+    StillFrameSelector selector(options.still);
+    struct Pending {
+      rosbag::MessageInstance message;
+      size_t frame;  // index into out.frames
+      double robot_s;
+    };
+    std::deque<Pending> pending;
+    double last_stamp = -std::numeric_limits<double>::infinity();
+    std::optional<cv::Matx33d> camera_k;  // the camera_info's K
+    double first_stamp = 0.0;
+    const double half_window = 0.5 * options.still.window_s;
+    auto pose_at = [&](double t) -> StatusOr<Rigid3d> {
+      if (!(t > 0.0)) return Status::Error("time " + Seconds(t) + " is before the bag's clock starts");
+      try {
+        ros::Time when;
+        when.fromNSec(static_cast<uint64_t>(std::llround(t * 1e9)));
+        const auto tf = buffer.lookupTransform(options.base_frame, options.hand_frame, when);
+        const auto& r = tf.transform.rotation;
+        const auto& p = tf.transform.translation;
+        return Rigid3d(Eigen::Quaterniond(r.w, r.x, r.y, r.z), Eigen::Vector3d(p.x, p.y, p.z));
+      } catch (const tf2::TransformException& e) {
+        return Status::Error(e.what());
+      }
+    };
+    // The estimate of the offset: the previous frame, its camera's
+    // rotation once decoded (camera_from_target).
+    const bool compressed = image_type == "sensor_msgs/CompressedImage";
+    std::optional<TimeOffsetEstimator> estimator;
+    if (options.estimate_time_offset) estimator.emplace(options.offset, options.time_offset_s);
+    struct Previous {
+      rosbag::MessageInstance message;
+      size_t frame;
+      double robot_s;
+      std::optional<Eigen::Quaterniond> camera_from_target;
+      bool tried = false;
+    };
+    std::optional<Previous> previous;
+    std::optional<LandmarkSection> landmark;
+    if (options.target.has_value()) landmark = TargetLandmark(*options.target);
+    TargetDetectOptions detect;
+    detect.chessboard_fallback = false;  // a moving frame the classic detector misses is skipped, not searched for
+    auto camera_rotation = [&](const ImageBytes& image, const std::string& where) -> std::optional<Eigen::Quaterniond> {
+      ++out.offset_frames_decoded;
+      const auto grey = GreyPixels(image, where);
+      if (!grey.ok() || !landmark.has_value()) return std::nullopt;
+      const auto found = DetectTarget(*grey, *options.target, detect);
+      if (!found.ok() || found->points.size() < 4) return std::nullopt;
+      std::vector<cv::Point3d> object;
+      std::vector<cv::Point2d> pixels;
+      for (const PointObservation& o : found->points) {
+        if (o.id < 0 || o.id >= static_cast<int>(landmark->points.size())) continue;
+        const Eigen::Vector3d& x = landmark->points[o.id];
+        object.emplace_back(x.x(), x.y(), x.z());
+        pixels.emplace_back(o.uv.x(), o.uv.y());
+      }
+      if (object.size() < 4) return std::nullopt;
+      cv::Matx33d k;
+      if (options.camera.has_value()) {
+        k = ToOpenCvCameraMatrix(*options.camera);
+      } else if (camera_k.has_value()) {
+        k = *camera_k;
+      } else {
+        k = cv::Matx33d(grey->cols, 0, 0.5 * grey->cols, 0, grey->cols, 0.5 * grey->rows, 0, 0, 1);
+      }
+      cv::Mat rvec, tvec;
+      if (!cv::solvePnP(object, pixels, k, cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE)) return std::nullopt;
+      const Eigen::Vector3d w(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
+      const double angle = w.norm();
+      return angle > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, w / angle)) : Eigen::Quaterniond::Identity();
+    };
+    // The pair (previous, this frame) into the estimate, decoding only when
+    // the hand turns in it.
+    auto add_pair = [&](const rosbag::MessageInstance& message, size_t frame, double robot_s,
+                        std::optional<ImageBytes>* decoded) -> Status {
+      if (!estimator.has_value()) return Status::Ok();
+      Previous current{message, frame, robot_s, std::nullopt, false};
+      std::vector<double> hand;
+      if (previous.has_value() && estimator->HandTurns(previous->robot_s, robot_s, pose_at, &hand)) {
+        if (!previous->tried) {
+          const std::string where = bag_path + ": " + options.image_topic + " message " + std::to_string(previous->frame);
+          auto image = ReadImage(previous->message, compressed, where);
+          if (!image.ok()) return image.status();
+          previous->camera_from_target = camera_rotation(*image, where);
+          previous->tried = true;
+        }
+        const std::string where = bag_path + ": " + options.image_topic + " message " + std::to_string(frame);
+        if (!decoded->has_value()) {
+          auto image = ReadImage(message, compressed, where);
+          if (!image.ok()) return image.status();
+          *decoded = std::move(*image);
+        }
+        current.camera_from_target = camera_rotation(**decoded, where);
+        current.tried = true;
+        if (previous->camera_from_target.has_value() && current.camera_from_target.has_value()) {
+          estimator->AddPair(previous->camera_from_target->angularDistance(*current.camera_from_target), hand);
+        }
+      }
+      previous.emplace(current);
+      return Status::Ok();
+    };
+    // Decides the pending images whose window /tf now covers (all of them
+    // at the end of the bag), writing the kept ones.
+    const double lookahead = std::max(half_window, options.estimate_time_offset ? options.offset.search_s : 0.0);
+    auto decide = [&](bool at_end) -> Status {
+      while (!pending.empty() && (at_end || pending.front().robot_s + lookahead < newest_tf_s)) {
+        Pending p = pending.front();
+        pending.pop_front();
+        BagFrame& f = out.frames[p.frame];
+        const StillFrameVerdict v = selector.Decide(p.robot_s, pose_at);
+        f.moved_m = v.moved_m;
+        f.turned_rad = v.turned_rad;
+        f.reason = v.reason;
+        std::optional<ImageBytes> image;
+        if (Status s = add_pair(p.message, p.frame, p.robot_s, &image); !s.ok()) return s;
+        if (!v.new_period) continue;
+        const std::string where = bag_path + ": " + options.image_topic + " message " + std::to_string(p.frame);
+        if (!image.has_value()) {
+          auto read = ReadImage(p.message, compressed, where);
+          if (!read.ok()) return read.status();
+          image = std::move(*read);
+        }
+        if (image->encoded.empty() && !cv::imencode(".png", image->image, image->encoded))
+          return Status::Error(where + ": the image could not be encoded as PNG");
+        if (out.image_encoding.empty()) out.image_encoding = image->encoding;
+        f.file = FrameFile(out.kept, image->extension);
+        const std::string path = (std::filesystem::path(frames_dir) / f.file).string();
+        std::ofstream file(path, std::ios::binary);
+        file.write(reinterpret_cast<const char*>(image->encoded.data()),
+                   static_cast<std::streamsize>(image->encoded.size()));
+        file.close();
+        if (!file) return Status::Error(path + ": cannot be written");
+        f.kept = true;
+        ++out.kept;
+        out.base_from_hand.push_back(v.base_from_hand);
+        out.poses_text += PoseLine(v.base_from_hand);
+      }
+      return Status::Ok();
+    };
+    for (const rosbag::MessageInstance& m : view) {
+      const std::string& topic = m.getTopic();
+      const std::string where = bag_path + ": " + topic + " message at " + Seconds(m.getTime().toSec());
+      if (topic == "/tf" || topic == "/tf_static") {
+        const std::vector<uint8_t> bytes = Serialized(m);
+        Cursor c(bytes.data(), bytes.size());
+        if (Status s = AddTransforms(&c, topic == "/tf_static", where, &buffer, &newest_tf_s, &frames); !s.ok())
+          return s;
+      } else if (topic == options.image_topic) {
+        // The stamp now; the image is decoded only if it is kept.
+        const std::vector<uint8_t> bytes = Serialized(m);
+        Cursor c(bytes.data(), bytes.size());
+        Header h;
+        if (!ReadHeader(&c, &h)) return Status::Error(where + ": its header does not read");
+        if (h.stamp_s < last_stamp) {
+          return Status::Error(where + ": image stamps go backwards (" + Seconds(h.stamp_s) + " after " +
+                               Seconds(last_stamp) + "): the camera's clock or the recording is broken");
+        }
+        if (out.frames.empty()) first_stamp = h.stamp_s;
+        last_stamp = h.stamp_s;
+        BagFrame f;
+        f.stamp_s = h.stamp_s;
+        out.frames.push_back(f);
+        pending.push_back({m, out.frames.size() - 1, h.stamp_s + options.time_offset_s});
+      } else if (topic == options.camera_info_topic && out.camera_info_text.empty()) {
+        const std::vector<uint8_t> bytes = Serialized(m);
+        Cursor c(bytes.data(), bytes.size());
+        auto text = CameraInfoText(&c, where, &camera_k);
+        if (!text.ok()) return text.status();
+        out.camera_info_text = *text;
+      }
+      if (Status s = decide(false); !s.ok()) return s;
+    }
+    if (Status s = decide(true); !s.ok()) return s;
+    if (estimator.has_value()) out.time_offset = estimator->Estimate();
+    out.bag_seconds = out.frames.empty() ? 0.0 : last_stamp - first_stamp;
+    if (out.frames.empty()) return Status::Error(bag_path + ": no message on " + options.image_topic);
+    if (out.kept == 0) {
+      std::string known;
+      for (const auto& f : frames) known += (known.empty() ? "" : ", ") + f;
+      return Status::Error(bag_path + ": no still frame among " + std::to_string(out.frames.size()) +
+                           " images (the first: " + out.frames.front().reason + "); the frames in /tf: " +
+                           (known.empty() ? std::string("none") : known));
+    }
+  } catch (const rosbag::BagException& e) {
+    return Status::Error(options.bag + ": damaged ROS bag: " + e.what());
+  } catch (const std::bad_alloc&) {
+    return Status::Error(options.bag + ": damaged ROS bag: a record claims more memory than there is");
+  } catch (const std::exception& e) {
+    return Status::Error(options.bag + ": damaged ROS bag: " + e.what());
+  }
+  return out;
+}
+
+}  // namespace activecal
