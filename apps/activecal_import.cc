@@ -121,6 +121,8 @@ DEFINE_bool(estimate_time_offset, true, "--source=rosbag: estimate the camera-to
 DEFINE_double(time_offset_search_s, 0.2, "--source=rosbag: the estimate's candidates, +- this around --time_offset_s");
 DEFINE_double(still_window_s, 0.2, "--source=rosbag: a frame is kept only if the hand stays still over this window "
                                    "around its stamp, s");
+DEFINE_double(max_tf_gap_s, 0.1, "--source=rosbag: a frame is left out where the hand's /tf samples around its "
+                                 "window are further apart than this, s (it may have moved unseen)");
 DEFINE_double(still_mm, 0.5, "--source=rosbag: the largest move of the hand over the window, mm");
 DEFINE_double(still_deg, 0.05, "--source=rosbag: the largest turn of the hand over the window, deg");
 DEFINE_bool(check_conventions, true,
@@ -337,6 +339,7 @@ std::string BagReport(const BagExtraction& e, double used_offset_s) {
   yaml::EmitNumber(y, "still_window_s", FLAGS_still_window_s);
   yaml::EmitNumber(y, "still_mm", FLAGS_still_mm);
   yaml::EmitNumber(y, "still_deg", FLAGS_still_deg);
+  yaml::EmitNumber(y, "max_tf_gap_s", FLAGS_max_tf_gap_s);
   if (e.time_offset.has_value()) {
     const TimeOffsetEstimate& t = *e.time_offset;
     y << YAML::Key << "time_offset_estimate" << YAML::Value << YAML::BeginMap;
@@ -362,6 +365,7 @@ std::string BagReport(const BagExtraction& e, double used_offset_s) {
     if (f.kept) y << YAML::Key << "file" << YAML::Value << ("frames/" + f.file);
     yaml::EmitNumber(y, "moved_mm", f.moved_m * 1e3, yaml::NumberForm::kEmitter);
     yaml::EmitNumber(y, "turned_deg", f.turned_rad * 180.0 / M_PI, yaml::NumberForm::kEmitter);
+    if (std::isfinite(f.tf_gap_s)) yaml::EmitNumber(y, "tf_gap_s", f.tf_gap_s, yaml::NumberForm::kEmitter);
     if (!f.kept) y << YAML::Key << "reason" << YAML::Value << f.reason;
     y << YAML::EndMap;
   }
@@ -392,8 +396,9 @@ int RunRosbag() {
   bag.still.window_s = FLAGS_still_window_s;
   bag.still.max_translation_m = FLAGS_still_mm * 1e-3;
   bag.still.max_rotation_rad = FLAGS_still_deg * M_PI / 180.0;
+  bag.max_tf_gap_s = FLAGS_max_tf_gap_s;
   if (Status s = bag.Validate(); !s.ok()) {
-    return app::Fail("--time_offset_s, --still_window_s, --still_mm, --still_deg: " + s.message());
+    return app::Fail("--time_offset_s, --still_window_s, --still_mm, --still_deg, --max_tf_gap_s: " + s.message());
   }
   auto options = FolderOptions();
   if (!options.ok()) return app::Fail(options.message());
@@ -618,7 +623,7 @@ int main(int argc, char** argv) {
                              "target_frame"}},
       {"a ROS 1 bag (--source=rosbag)",
        {"bag", "image_topic", "camera_info_topic", "time_offset_s", "estimate_time_offset", "time_offset_search_s",
-        "still_window_s", "still_mm", "still_deg"}},
+        "still_window_s", "still_mm", "still_deg", "max_tf_gap_s"}},
       {"checks", {"check_conventions"}},
   };
   help.examples = {

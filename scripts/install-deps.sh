@@ -14,6 +14,7 @@ PACKAGES=(
   liburdfdom-dev liborocos-kdl-dev
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (python/) and its tests
   librosbag-dev libtf2-dev libtf2-msgs-dev libsensor-msgs-dev  # ROS 1 bags (estimation/recording)
+  python3-rosbag python3-sensor-msgs python3-tf2-msgs  # the fuzzer's seed bags (tests/fuzz/make_bag_seeds.py)
 )
 
 missing=()

@@ -39,7 +39,7 @@ activecal_test_suite(api activecal activecal::activecal)
 # tests/apps also replays the fuzzers' corpora (tests/fuzz counts as the
 # apps layer), so it links the programs' common library too.
 activecal_test_suite(apps apps activecal::simulation activecal_app_common opencv_imgcodecs opencv_imgproc
-  opencv_aruco activecal_ros1)
+  opencv_aruco activecal::recording activecal_ros1)
 
 # The Python module through Debian's python3-pytest: the package as built
 # (build/python), the programs beside it for the comparisons.

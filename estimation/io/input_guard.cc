@@ -62,6 +62,8 @@ const char* InputKindName(InputKind kind) {
       return "image";
     case InputKind::kScratch:
       return "scratch file";
+    case InputKind::kBag:
+      return "bag";
   }
   return "file";
 }
@@ -80,6 +82,8 @@ uint64_t MaxInputBytes(InputKind kind) {
       return 1 * kMiB;
     case InputKind::kImage:
       return 512 * kMiB;
+    case InputKind::kBag:
+      return 4096 * 1024 * kMiB;  // 4 TiB: a long recording; its reader never holds it whole
   }
   return 1 * kMiB;
 }

@@ -30,6 +30,7 @@ enum class InputKind {
   kCameraFile,  // the importers' camera files (franka_camera.xml)
   kImage,       // images of image datasets and of the importers
   kScratch,     // the programs' own scratch files read back (gnuplot's log)
+  kBag,         // a recording (ROS 1 bag): checked here, then read in place by offsets, never whole
 };
 
 // "dataset file", "scenario file", ..., "image".

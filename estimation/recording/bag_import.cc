@@ -10,10 +10,13 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
+#include <bzlib.h>
 #include <console_bridge/console.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -21,12 +24,14 @@
 #include <rosbag/bag.h>
 #include <rosbag/exceptions.h>
 #include <rosbag/view.h>
+#include <roslz4/lz4s.h>
 #include <ros/serialization.h>
 #include <tf2/buffer_core.h>
 #include <tf2/exceptions.h>
 
 #include "estimation/dataset/target_layout.h"
 #include "estimation/detection/targets.h"
+#include "estimation/io/input_guard.h"
 
 namespace activecal {
 namespace {
@@ -102,15 +107,188 @@ std::vector<uint8_t> Serialized(const rosbag::MessageInstance& m) {
   return bytes;
 }
 
+// One record of a bag (header fields, then data) at `at`: its fields and
+// where its data lies, every length checked against the file.
+struct BagRecord {
+  std::map<std::string, std::string> fields;
+  uint64_t data_at = 0;
+  uint32_t data_len = 0;
+};
+
+bool ReadRecord(std::istream* in, uint64_t at, uint64_t end, BagRecord* r) {
+  uint32_t header_len = 0;
+  if (at + 8 > end) return false;
+  in->seekg(static_cast<std::streamoff>(at));
+  in->read(reinterpret_cast<char*>(&header_len), 4);
+  if (!*in || header_len > 1u << 20 || at + 8 + header_len > end) return false;
+  std::string header(header_len, '\0');
+  in->read(header.data(), header_len);
+  uint32_t data_len = 0;
+  in->read(reinterpret_cast<char*>(&data_len), 4);
+  if (!*in || at + 8 + header_len + data_len > end) return false;
+  r->fields.clear();
+  for (size_t i = 0; i + 4 <= header.size();) {
+    uint32_t len = 0;
+    std::memcpy(&len, header.data() + i, 4);
+    i += 4;
+    if (len > header.size() - i) return false;
+    const std::string field = header.substr(i, len);
+    i += len;
+    const size_t eq = field.find('=');
+    if (eq != std::string::npos) r->fields[field.substr(0, eq)] = field.substr(eq + 1);
+  }
+  r->data_at = at + 8 + header_len;
+  r->data_len = data_len;
+  return true;
+}
+
+// The index's connection and chunk-info records, each chunk's header and
+// records, and the index records after each chunk, checked before rosbag
+// reads them. rosbag (librosbag-storage 1.15) trusts a bag's lengths and
+// offsets: it allocates a chunk's claimed uncompressed size before
+// decompressing, and reads a message at whatever offset an index entry
+// names (a damaged entry is a segmentation fault inside the library, found
+// by tests/fuzz/bag_reader_fuzzer.cc). So every chunk is decompressed once
+// here (libbz2, Debian's roslz4) and its records walked; each index entry
+// must name the start of a message record of its chunk. This is the
+// reading rosbag does, repeated with the checks it lacks; the container's
+// reading itself stays rosbag's.
+Status CheckChunks(const std::string& path, std::istream* in, uint64_t file_size, uint64_t index_pos,
+                   uint32_t conn_count, uint32_t chunk_count) {
+  constexpr uint32_t kMaxChunkBytes = 1u << 30;
+  auto damaged = [&path](const std::string& what) { return Status::Error(path + ": damaged ROS bag: " + what); };
+  uint64_t at = index_pos;
+  BagRecord r;
+  for (uint32_t i = 0; i < conn_count; ++i) {
+    if (!ReadRecord(in, at, file_size, &r) || r.fields["op"] != std::string(1, '\x07'))
+      return damaged("connection record " + std::to_string(i) + " of its index does not read");
+    at = r.data_at + r.data_len;
+  }
+  std::vector<uint64_t> chunks;
+  for (uint32_t i = 0; i < chunk_count; ++i) {
+    if (!ReadRecord(in, at, file_size, &r) || r.fields["op"] != std::string(1, '\x06') ||
+        r.fields["chunk_pos"].size() != 8)
+      return damaged("chunk record " + std::to_string(i) + " of its index does not read");
+    uint64_t chunk_pos = 0;
+    std::memcpy(&chunk_pos, r.fields["chunk_pos"].data(), 8);
+    chunks.push_back(chunk_pos);
+    at = r.data_at + r.data_len;
+  }
+  std::set<uint32_t> connections;
+  {
+    // The connection ids the index declares.
+    uint64_t c_at = index_pos;
+    for (uint32_t i = 0; i < conn_count; ++i) {
+      ReadRecord(in, c_at, file_size, &r);
+      if (r.fields["conn"].size() != 4) return damaged("connection record " + std::to_string(i) + " has no id");
+      uint32_t id = 0;
+      std::memcpy(&id, r.fields["conn"].data(), 4);
+      connections.insert(id);
+      c_at = r.data_at + r.data_len;
+    }
+  }
+  std::vector<char> packed, chunk;
+  for (size_t i = 0; i < chunks.size(); ++i) {
+    const std::string which = "chunk " + std::to_string(i) + " (at byte " + std::to_string(chunks[i]) + ")";
+    if (chunks[i] < 13 || !ReadRecord(in, chunks[i], index_pos, &r) || r.fields["op"] != std::string(1, '\x05') ||
+        r.fields["size"].size() != 4)
+      return damaged(which + " does not read before the index");
+    uint32_t size = 0;
+    std::memcpy(&size, r.fields["size"].data(), 4);
+    const std::string compression = r.fields["compression"];
+    if (compression != "none" && compression != "bz2" && compression != "lz4")
+      return damaged(which + ": unknown compression '" + compression + "'");
+    if ((compression == "none" && size != r.data_len) || size > kMaxChunkBytes) {
+      return damaged(which + " claims " + std::to_string(size) + " bytes uncompressed from " +
+                     std::to_string(r.data_len) + " (" + compression + ")");
+    }
+    // The chunk as rosbag will see it: its records must tile it.
+    packed.resize(r.data_len);
+    in->seekg(static_cast<std::streamoff>(r.data_at));
+    in->read(packed.data(), r.data_len);
+    if (!*in) return damaged(which + " is cut");
+    const uint64_t after_chunk = r.data_at + r.data_len;
+    if (compression == "none") {
+      chunk.swap(packed);
+    } else {
+      chunk.assign(size, '\0');
+      unsigned int out_size = size;
+      int ok = 0;
+      if (compression == "bz2") {
+        ok = BZ2_bzBuffToBuffDecompress(chunk.data(), &out_size, packed.data(), r.data_len, 0, 0) == BZ_OK;
+      } else {
+        ok = roslz4_buffToBuffDecompress(packed.data(), r.data_len, chunk.data(), &out_size) == ROSLZ4_OK;
+      }
+      if (!ok || out_size != size) return damaged(which + " does not decompress (" + compression + ") to its size");
+    }
+    std::set<uint32_t> messages;  // offsets of its message records
+    for (uint64_t off = 0; off < chunk.size();) {
+      if (off + 4 > chunk.size()) return damaged(which + ": a record is cut at its end");
+      uint32_t header_len = 0, data_len = 0;
+      std::memcpy(&header_len, chunk.data() + off, 4);
+      if (off + 8 + static_cast<uint64_t>(header_len) > chunk.size()) return damaged(which + ": a record overruns it");
+      std::memcpy(&data_len, chunk.data() + off + 4 + header_len, 4);
+      const uint64_t next = off + 8 + static_cast<uint64_t>(header_len) + data_len;
+      if (next > chunk.size()) return damaged(which + ": a record's data overruns it");
+      // The header's fields must tile it too; the op is one of a chunk's.
+      std::string op;
+      for (uint64_t f = off + 4; f < off + 4 + header_len;) {
+        if (f + 4 > off + 4 + header_len) return damaged(which + ": a record's header is cut");
+        uint32_t len = 0;
+        std::memcpy(&len, chunk.data() + f, 4);
+        f += 4;
+        if (len > off + 4 + header_len - f) return damaged(which + ": a record's header field overruns it");
+        if (len == 4 && std::memcmp(chunk.data() + f, "op=", 3) == 0) op = std::string(1, chunk[f + 3]);
+        f += len;
+      }
+      if (op == std::string(1, '\x02')) {
+        messages.insert(static_cast<uint32_t>(off));
+      } else if (op != std::string(1, '\x07')) {
+        return damaged(which + ": holds a record that is neither a message nor a connection");
+      }
+      off = next;
+    }
+    // Its index records: every entry a message record of the chunk, of a
+    // declared connection.
+    uint64_t index_at = after_chunk;
+    BagRecord ix;
+    while (index_at < index_pos && ReadRecord(in, index_at, index_pos, &ix) &&
+           ix.fields["op"] == std::string(1, '\x04')) {
+      uint32_t conn = 0, count = 0;
+      if (ix.fields["conn"].size() != 4 || ix.fields["count"].size() != 4)
+        return damaged(which + ": an index record lacks its connection or count");
+      std::memcpy(&conn, ix.fields["conn"].data(), 4);
+      std::memcpy(&count, ix.fields["count"].data(), 4);
+      if (!connections.count(conn)) return damaged(which + ": an index record names an unknown connection");
+      if (static_cast<uint64_t>(count) * 12 != ix.data_len)
+        return damaged(which + ": an index record's count does not match its entries");
+      std::vector<char> entries(ix.data_len);
+      in->seekg(static_cast<std::streamoff>(ix.data_at));
+      in->read(entries.data(), ix.data_len);
+      if (!*in) return damaged(which + ": an index record is cut");
+      for (uint32_t e = 0; e < count; ++e) {
+        uint32_t offset = 0;
+        std::memcpy(&offset, entries.data() + 12 * e + 8, 4);
+        if (!messages.count(offset)) return damaged(which + ": an index entry points at no message of the chunk");
+      }
+      index_at = ix.data_at + ix.data_len;
+    }
+  }
+  return Status::Ok();
+}
+
 // The bag's first record, checked before rosbag opens it: its version line
 // and the header's claims (where the index lies, how many connections and
 // chunks) against the file's size, so that a file that is not a bag, a
 // ROS 2 bag, a truncated or unindexed bag and an index claiming more than
 // the file holds each get their own message.
 Status CheckBagHeader(const std::string& path) {
-  std::error_code ec;
-  const auto file_size = std::filesystem::file_size(path, ec);
-  if (ec) return Status::Error(path + ": cannot read: " + ec.message());
+  // A regular file (not a FIFO or a device) within the bag limit; then read
+  // in place by offsets, never whole (estimation/io/input_guard.h).
+  const auto checked = CheckInputFile(path, InputKind::kBag);
+  if (!checked.ok()) return Status::Error(path + ": " + checked.message());
+  const uint64_t file_size = *checked;
+  // guard-exempt: the bag passed CheckInputFile(kBag) above; its records are read by offset, bounded by its size
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::Error(path + ": cannot open");
   char magic[13] = {0};
@@ -171,7 +349,7 @@ Status CheckBagHeader(const std::string& path) {
                          " connections and " + std::to_string(chunk_count) + " chunks, more than its index's " +
                          std::to_string(file_size - index_pos) + " bytes hold");
   }
-  return Status::Ok();
+  return CheckChunks(path, &in, file_size, index_pos, conn_count, chunk_count);
 }
 
 // One image message: the pixels (raw images, or compressed ones once
@@ -313,8 +491,33 @@ StatusOr<std::string> CameraInfoText(Cursor* c, const std::string& where, std::o
 }
 
 // /tf and /tf_static messages into the buffer; the newest dynamic stamp.
+// The stamps of each moving transform (by child frame), sorted, as far back
+// as the transform cache.
+using SampleTimes = std::map<std::string, std::deque<double>>;
+
+void AddSample(SampleTimes* samples, const std::string& child, double t, double keep_after) {
+  std::deque<double>& times = (*samples)[child];
+  if (times.empty() || t > times.back()) {
+    times.push_back(t);
+  } else if (t != times.back()) {
+    times.insert(std::upper_bound(times.begin(), times.end(), t), t);
+  }
+  while (!times.empty() && times.front() < keep_after) times.pop_front();
+}
+
+// The longest interval between consecutive samples of `times` that
+// reaches into [from, to] (infinite when the samples do not cover it).
+double LongestGap(const std::deque<double>& times, double from, double to) {
+  if (times.empty() || times.front() > from || times.back() < to) return std::numeric_limits<double>::infinity();
+  auto it = std::upper_bound(times.begin(), times.end(), from);
+  --it;  // the last sample at or before `from`
+  double gap = 0.0;
+  for (; std::next(it) != times.end() && *it < to; ++it) gap = std::max(gap, *std::next(it) - *it);
+  return gap;
+}
+
 Status AddTransforms(Cursor* c, bool is_static, const std::string& where, tf2::BufferCore* buffer,
-                     double* newest_s, std::set<std::string>* frames) {
+                     double* newest_s, std::set<std::string>* frames, SampleTimes* samples, double cache_s) {
   uint32_t n = 0;
   // Each TransformStamped takes at least 76 bytes.
   if (!c->U32(&n) || n > kMaxTransformsPerMessage || static_cast<uint64_t>(n) * 76 > c->left())
@@ -351,7 +554,10 @@ Status AddTransforms(Cursor* c, bool is_static, const std::string& where, tf2::B
     buffer->setTransform(msg, "bag", is_static);
     frames->insert(h.frame_id);
     frames->insert(child);
-    if (!is_static) *newest_s = std::max(*newest_s, h.stamp_s);
+    if (!is_static) {
+      *newest_s = std::max(*newest_s, h.stamp_s);
+      AddSample(samples, child, h.stamp_s, *newest_s - cache_s);
+    }
   }
   return Status::Ok();
 }
@@ -386,9 +592,11 @@ Status BagImportOptions::Validate() const {
   if (!std::isfinite(time_offset_s) || std::abs(time_offset_s) > 10.0)
     return Status::Error("the time offset: expected -10 to 10 s");
   if (!(tf_cache_s >= 1.0 && tf_cache_s <= 3600.0)) return Status::Error("the transform cache: expected 1 to 3600 s");
+  if (!(max_tf_gap_s > 0.0 && max_tf_gap_s <= 10.0)) return Status::Error("the largest /tf gap: expected more than 0 to 10 s");
   if (estimate_time_offset) {
     if (Status s = offset.Validate(); !s.ok()) return s;
     if (!target.has_value()) return Status::Error("the time offset's estimate needs the target");
+    if (Status s = ValidateTarget(*target); !s.ok()) return Status::Error("the target: " + s.message());
     if (tf_cache_s < 2.0 * (offset.search_s + still.window_s) + 1.0)
       return Status::Error("the transform cache is shorter than the offset search needs");
   }
@@ -446,6 +654,8 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
     rosbag::View view(bag, rosbag::TopicQuery(wanted));
     tf2::BufferCore buffer(ros::Duration(options.tf_cache_s));
     std::set<std::string> frames;
+    SampleTimes samples;
+    std::vector<std::string> chain;  // the frames from base to hand, once a lookup succeeds
     double newest_tf_s = -std::numeric_limits<double>::infinity();
     StillFrameSelector selector(options.still);
     struct Pending {
@@ -555,10 +765,35 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
         Pending p = pending.front();
         pending.pop_front();
         BagFrame& f = out.frames[p.frame];
-        const StillFrameVerdict v = selector.Decide(p.robot_s, pose_at);
+        StillFrameVerdict v = selector.Decide(p.robot_s, pose_at);
         f.moved_m = v.moved_m;
         f.turned_rad = v.turned_rad;
         f.reason = v.reason;
+        if (v.still) {
+          // The /tf samples of the chain's moving transforms around the window.
+          if (chain.empty()) {
+            ros::Time when;
+            when.fromNSec(static_cast<uint64_t>(std::llround(p.robot_s * 1e9)));
+            try {
+              buffer._chainAsVector(options.base_frame, when, options.hand_frame, when, options.base_frame, chain);
+            } catch (const tf2::TransformException&) {
+              chain.clear();
+            }
+          }
+          for (const std::string& frame : chain) {
+            const auto it = samples.find(frame);
+            if (it == samples.end()) continue;
+            f.tf_gap_s = std::max(f.tf_gap_s, LongestGap(it->second, p.robot_s - half_window, p.robot_s + half_window));
+          }
+          if (f.tf_gap_s > options.max_tf_gap_s) {
+            char text[200];
+            std::snprintf(text, sizeof(text), "the hand's /tf samples are %.3g s apart around it (over the %.3g s "
+                          "allowed): it may have moved unseen", f.tf_gap_s, options.max_tf_gap_s);
+            f.reason = text;
+            v.new_period = false;
+            selector.EndPeriod();
+          }
+        }
         std::optional<ImageBytes> image;
         if (Status s = add_pair(p.message, p.frame, p.robot_s, &image); !s.ok()) return s;
         if (!v.new_period) continue;
@@ -591,7 +826,9 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
       if (topic == "/tf" || topic == "/tf_static") {
         const std::vector<uint8_t> bytes = Serialized(m);
         Cursor c(bytes.data(), bytes.size());
-        if (Status s = AddTransforms(&c, topic == "/tf_static", where, &buffer, &newest_tf_s, &frames); !s.ok())
+        if (Status s = AddTransforms(&c, topic == "/tf_static", where, &buffer, &newest_tf_s, &frames, &samples,
+                                     options.tf_cache_s);
+            !s.ok())
           return s;
       } else if (topic == options.image_topic) {
         // The stamp now; the image is decoded only if it is kept.

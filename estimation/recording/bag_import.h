@@ -8,7 +8,8 @@
 //                       /tf, /tf_static (tf2_msgs/TFMessage) in one pass,
 //                       looks base_from_hand up at each image's stamp plus
 //                       the time offset (tf2::BufferCore, interpolated),
-//                       keeps one still frame per still period
+//                       keeps one still frame per still period (where
+//                       /tf is dense enough around it: max_tf_gap_s)
 //                       (estimation/recording/still_frames.h) and writes the
 //                       kept images into a folder, lossless (raw images as
 //                       PNG, compressed ones as their own bytes), with the
@@ -59,6 +60,11 @@ struct BagImportOptions {
   std::optional<TargetDescription> target;
   std::optional<Camera> camera;
   double tf_cache_s = 30.0;        // transforms kept behind the newest, s
+  // The longest interval between the /tf samples of the moving transforms
+  // of base_frame -> hand_frame around a frame's window: beyond it the pose
+  // is interpolated over a gap in which the hand may have moved unseen,
+  // and the frame is left out.
+  double max_tf_gap_s = 0.1;
   Status Validate() const;
 };
 
@@ -69,6 +75,7 @@ struct BagFrame {
   std::string file;          // the written image's name in the frames folder (kept)
   double moved_m = 0.0;      // the hand's largest move over the window
   double turned_rad = 0.0;
+  double tf_gap_s = 0.0;     // the longest interval between /tf samples of the chain over its window
   std::string reason;        // why left out
 };
 

@@ -55,6 +55,9 @@ class StillFrameSelector {
   explicit StillFrameSelector(const StillFrameOptions& options) : options_(options) {}
   // `stamp_s` on the robot's clock (the image's stamp plus the offset).
   StillFrameVerdict Decide(double stamp_s, const PoseAt& pose_at);
+  // A frame left out for another reason (the robot's poses too sparse
+  // around it): the current still period ends, as after motion.
+  void EndPeriod() { period_pose_.reset(); }
 
  private:
   StillFrameOptions options_;

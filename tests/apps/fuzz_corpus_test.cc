@@ -37,6 +37,9 @@
 #define LLVMFuzzerTestOneInput DetectionCacheFuzzOne
 #include "tests/fuzz/detection_cache_fuzzer.cc"
 #undef LLVMFuzzerTestOneInput
+#define LLVMFuzzerTestOneInput BagReaderFuzzOne
+#include "tests/fuzz/bag_reader_fuzzer.cc"
+#undef LLVMFuzzerTestOneInput
 
 namespace {
 
@@ -66,5 +69,6 @@ TEST(FuzzCorpus, ImageHeaderReplaysEveryInput) { Replay("image_header", ImageHea
 TEST(FuzzCorpus, ImporterReplaysEveryInput) { Replay("importer", ImporterFuzzOne, 4); }
 TEST(FuzzCorpus, ApiArraysReplaysEveryInput) { Replay("api_arrays", ApiArraysFuzzOne, 4); }
 TEST(FuzzCorpus, DetectionCacheReplaysEveryInput) { Replay("detection_cache", DetectionCacheFuzzOne, 1); }
+TEST(FuzzCorpus, BagReaderReplaysEveryInput) { Replay("bag_reader", BagReaderFuzzOne, 3); }
 
 }  // namespace

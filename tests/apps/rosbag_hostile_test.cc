@@ -1,9 +1,9 @@
 // Broken bags and flags for `activecal_import --source=rosbag`: each case
 // exits 1 with one message naming the bag (or the flag) and the reason, and
 // writes nothing. The bags are written by Debian's rosbag library
-// (tests/apps/ros1_bag_writer.h), the damaged ones then cut or patched; the
-// messages whose fields lie (lengths past their end, counts of billions) go
-// in through a raw message type that rosbag writes as given.
+// (tests/estimation/recording/ros1_bag_writer.h), the damaged ones then cut
+// or patched; the messages whose fields lie (lengths past their end, counts
+// of billions) go in through a raw message type that rosbag writes as given.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +12,8 @@
 #include <functional>
 #include <string>
 #include <vector>
+
+#include <sys/stat.h>
 
 #include <gtest/gtest.h>
 #include <ros/message_traits.h>
@@ -22,7 +24,7 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include "tests/apps/app_runner.h"
-#include "tests/apps/ros1_bag_writer.h"
+#include "tests/estimation/recording/ros1_bag_writer.h"
 
 namespace activecal::apptest {
 
@@ -66,6 +68,12 @@ struct Serializer<activecal::apptest::RawRosMessage> {
 
 namespace activecal::apptest {
 namespace {
+
+using testing::ExposureTimes;
+using testing::HandAt;
+using testing::RecordedRobot;
+using testing::Stamped;
+using testing::WriteRos1Bag;
 
 // A small recording (3 views of noise, 64 x 48): every case fails before
 // any detection.
@@ -217,7 +225,9 @@ TEST(RosbagHostile, EveryCaseExitsOneWithAMessageAndWritesNothing) {
          for (size_t i = index; i < b->size(); ++i) (*b)[i] = static_cast<uint8_t>(0xA5 ^ i);
        }),
        "", "damaged ROS bag"},
-      {"no such file", nullptr, "--bag=/nonexistent/recording.bag", "cannot read"},
+      {"no such file", nullptr, "--bag=/nonexistent/recording.bag", "file not found"},
+      {"a FIFO", [](const std::string& bag) { ASSERT_EQ(mkfifo(bag.c_str(), 0600), 0); }, "", "FIFO"},
+      {"a folder", [](const std::string& bag) { fs::create_directories(bag); }, "", "is a folder, not a file"},
       {"no such image topic", nullptr, "--image_topic=/camera/color", "no topic /camera/color"},
       {"the image topic holds transforms", nullptr, "--image_topic=/tf", "holds tf2_msgs/TFMessage"},
       {"camera_info topic holds images", nullptr, "--camera_info_topic=/camera/image_raw", "sensor_msgs/CameraInfo"},
@@ -316,6 +326,14 @@ TEST(RosbagHostile, EveryCaseExitsOneWithAMessageAndWritesNothing) {
          });
        },
        "--camera_info_topic=/camera/camera_info", "not a sensor_msgs/CameraInfo"},
+      {"/tf at 2 Hz",
+       [](const std::string& bag) {
+         rosbag::Bag b(bag, rosbag::bagmode::Write);
+         for (int i = 0; i <= 6; ++i) b.write("/tf", ros::Time(10.0 + 0.5 * i), HandTf(10.0 + 0.5 * i));
+         for (int j = 0; j < 5; ++j) b.write("/camera/image_raw", ros::Time(10.6 + 0.3 * j), TinyImage(10.6 + 0.3 * j));
+         b.close();
+       },
+       "", "may have moved unseen"},
       {"a negative still window", nullptr, "--still_window_s=-1", "--still_window_s"},
       {"a time offset of a day", nullptr, "--time_offset_s=86400", "--time_offset_s"},
       {"poses given as well", nullptr, "--poses=poses.txt", "--poses: not used with --source=rosbag"},

@@ -1,6 +1,6 @@
 // A recorded calibration, end to end: the rendered chessboard set of
 // tests/apps/rendered_chessboard_set.h as a robot's recording (ROS 1 bags
-// written by Debian's rosbag library, tests/apps/ros1_bag_writer.h: the hand
+// written by Debian's rosbag library, tests/estimation/recording/ros1_bag_writer.h: the hand
 // stopping at each view and moving between them, /tf at 100 Hz, the camera
 // at 5 Hz, camera_info, joint_states), through `activecal_import
 // --source=rosbag` and `activecal_calibrate`. The still frames give the
@@ -20,10 +20,16 @@
 #include "estimation/simulation/render.h"
 #include "tests/apps/app_runner.h"
 #include "tests/apps/rendered_chessboard_set.h"
-#include "tests/apps/ros1_bag_writer.h"
+#include "tests/estimation/recording/ros1_bag_writer.h"
 
 namespace activecal::apptest {
 namespace {
+
+using testing::ExposureTimes;
+using testing::HandAt;
+using testing::RecordedRobot;
+using testing::Stamped;
+using testing::WriteRos1Bag;
 
 // The same images and poses: what is left is the poses' round trip through
 // /tf's quaternions and the interpolation between equal samples.

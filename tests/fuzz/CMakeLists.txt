@@ -21,3 +21,4 @@ activecal_fuzzer(importer_fuzzer activecal::detection opencv_core opencv_imgcode
 activecal_fuzzer(detection_cache_fuzzer activecal::detection opencv_core opencv_imgcodecs)
 activecal_fuzzer(pose_file_fuzzer activecal::detection opencv_core)
 activecal_fuzzer(api_arrays_fuzzer activecal::activecal)
+activecal_fuzzer(bag_reader_fuzzer activecal::recording)

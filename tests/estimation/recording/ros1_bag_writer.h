@@ -8,8 +8,8 @@
 // which a kept moving frame would pair wrongly; or every frame rendered at
 // its exposure's pose), each image's stamp
 // `stamp_late_s` after its exposure, with camera_info, and joint_states.
-#ifndef ACTIVECAL_TESTS_APPS_ROS1_BAG_WRITER_H_
-#define ACTIVECAL_TESTS_APPS_ROS1_BAG_WRITER_H_
+#ifndef ACTIVECAL_TESTS_ESTIMATION_RECORDING_ROS1_BAG_WRITER_H_
+#define ACTIVECAL_TESTS_ESTIMATION_RECORDING_ROS1_BAG_WRITER_H_
 
 #include <cmath>
 #include <functional>
@@ -28,7 +28,7 @@
 #include "geometry/camera.h"
 #include "geometry/rigid3.h"
 
-namespace activecal::apptest {
+namespace activecal::testing {
 
 struct RecordedRobot {
   std::vector<cv::Mat> views;           // 8-bit grey images, one per view
@@ -183,6 +183,6 @@ inline void WriteRos1Bag(const RecordedRobot& r, const std::string& path,
   bag.close();
 }
 
-}  // namespace activecal::apptest
+}  // namespace activecal::testing
 
-#endif  // ACTIVECAL_TESTS_APPS_ROS1_BAG_WRITER_H_
+#endif  // ACTIVECAL_TESTS_ESTIMATION_RECORDING_ROS1_BAG_WRITER_H_
