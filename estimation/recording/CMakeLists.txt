@@ -33,4 +33,4 @@ target_link_libraries(activecal_ros1 INTERFACE ${activecal_lib_rosbag_storage} $
   ${activecal_lib_rostime} ${activecal_lib_cpp_common} ${activecal_lib_tf2} ${activecal_lib_console_bridge}
   ${activecal_lib_roslz4} ${activecal_lib_bz2})
 target_link_libraries(activecal_recording PUBLIC activecal::detection
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d activecal_ros1)
+  PRIVATE opencv_core opencv_imgproc opencv_calib3d activecal_ros1)

@@ -19,7 +19,6 @@
 #include <bzlib.h>
 #include <console_bridge/console.h>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <rosbag/bag.h>
 #include <rosbag/exceptions.h>
@@ -31,6 +30,7 @@
 
 #include "estimation/dataset/target_layout.h"
 #include "estimation/detection/targets.h"
+#include "estimation/io/image_codec.h"
 #include "estimation/io/input_guard.h"
 
 namespace activecal {
@@ -448,9 +448,9 @@ StatusOr<ImageBytes> ReadImage(const rosbag::MessageInstance& m, bool compressed
 StatusOr<cv::Mat> GreyPixels(const ImageBytes& image, const std::string& where) {
   cv::Mat grey;
   if (image.image.empty()) {
-    grey = cv::imdecode(image.encoded, cv::IMREAD_GRAYSCALE);
-    if (grey.empty()) return Status::Error(where + ": its " + image.encoding + " bytes do not decode");
-    return grey;
+    auto decoded = DecodeImage(std::string(image.encoded.begin(), image.encoded.end()), DecodeAs::kGrey);
+    if (!decoded.ok()) return Status::Error(where + ": its " + image.encoding + " bytes " + decoded.message());
+    return decoded;
   }
   if (image.image.depth() == CV_16U) {
     cv::normalize(image.image, grey, 0, 255, cv::NORM_MINMAX, CV_8U);
@@ -803,8 +803,11 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
           if (!read.ok()) return read.status();
           image = std::move(*read);
         }
-        if (image->encoded.empty() && !cv::imencode(".png", image->image, image->encoded))
-          return Status::Error(where + ": the image could not be encoded as PNG");
+        if (image->encoded.empty()) {
+          auto png = EncodeImage(".png", image->image);
+          if (!png.ok()) return Status::Error(where + ": " + png.message());
+          image->encoded = std::move(*png);
+        }
         if (out.image_encoding.empty()) out.image_encoding = image->encoding;
         f.file = FrameFile(out.kept, image->extension);
         const std::string path = (std::filesystem::path(frames_dir) / f.file).string();

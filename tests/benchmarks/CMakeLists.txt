@@ -21,4 +21,4 @@ activecal_benchmark(chessboard_detector_benchmark activecal::detection activecal
 target_compile_definitions(chessboard_detector_benchmark PRIVATE ACTIVECAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 activecal_benchmark(framed_board_benchmark activecal::detection activecal::simulation opencv_calib3d opencv_imgproc)
 # ROS 1 bags written by rosbag::Bag (tests/estimation/recording/ros1_bag_writer.h).
-activecal_benchmark(bag_read_benchmark activecal::recording activecal_ros1)
+activecal_benchmark(bag_read_benchmark activecal::recording activecal_ros1 opencv_imgcodecs)
