@@ -38,9 +38,11 @@
 #include "estimation/dataset/target_layout.h"
 #include "estimation/detection/folder_import.h"
 #include "estimation/detection/real_import.h"
+#include "estimation/io/input_guard.h"
 #include "estimation/io/yaml_writer.h"
 #include "estimation/recording/bag_import.h"
 #include "estimation/refine/convention_check.h"
+#include "kinematics/urdf_chain.h"
 
 DEFINE_string(source, "",
               "tabb, visp_eye_in_hand, visp_eye_to_hand, visp_chessboard, visp_circles (the public real sets), "
@@ -113,6 +115,8 @@ DEFINE_string(bag, "", "--source=rosbag: the ROS 1 .bag file (images, camera_inf
 DEFINE_string(image_topic, "", "--source=rosbag: the sensor_msgs/Image or CompressedImage topic");
 DEFINE_string(camera_info_topic, "", "--source=rosbag: a sensor_msgs/CameraInfo topic for nominal intrinsics "
                                      "(optional; --intrinsics wins)");
+DEFINE_string(joint_states_topic, "/joint_states", "--source=rosbag with --urdf: the sensor_msgs/JointState topic "
+                                                  "(the hand's pose through --base_link .. --tip_link)");
 DEFINE_double(time_offset_s, 0.0, "--source=rosbag: seconds added to each image's stamp to give the robot's time of "
                                   "the exposure (stamps 30 ms late: -0.030)");
 DEFINE_bool(estimate_time_offset, true, "--source=rosbag: estimate the camera-to-robot offset from how fast the camera "
@@ -334,7 +338,13 @@ std::string BagReport(const BagExtraction& e, double used_offset_s) {
   y << YAML::Key << "bag" << YAML::Value << FLAGS_bag;
   y << YAML::Key << "format" << YAML::Value << e.format;
   y << YAML::Key << "image_topic" << YAML::Value << FLAGS_image_topic;
-  y << YAML::Key << "pose" << YAML::Value << (FLAGS_base_frame + "_from_" + FLAGS_hand_frame);
+  if (FLAGS_urdf.empty()) {
+    y << YAML::Key << "pose" << YAML::Value << (FLAGS_base_frame + "_from_" + FLAGS_hand_frame);
+  } else {
+    y << YAML::Key << "pose" << YAML::Value << (FLAGS_base_link + "_from_" + FLAGS_tip_link);
+    y << YAML::Key << "joint_states_topic" << YAML::Value << FLAGS_joint_states_topic;
+    y << YAML::Key << "urdf" << YAML::Value << FLAGS_urdf;
+  }
   yaml::EmitNumber(y, "time_offset_s", used_offset_s);
   yaml::EmitNumber(y, "still_window_s", FLAGS_still_window_s);
   yaml::EmitNumber(y, "still_mm", FLAGS_still_mm);
@@ -380,11 +390,15 @@ int RunRosbag() {
   if (FLAGS_out.empty()) return app::Fail("--out is required: the dataset folder to write");
   if (FLAGS_bag.empty()) return app::Fail("--bag is required: the ROS 1 .bag file");
   if (FLAGS_image_topic.empty()) return app::Fail("--image_topic is required: the bag's image topic");
-  if (FLAGS_base_frame.empty() || FLAGS_hand_frame.empty())
-    return app::Fail("--base_frame and --hand_frame are required: the /tf frames of the hand's pose");
-  for (const char* flag : {"images", "poses", "pose_format", "poses_are", "urdf", "dh", "pose_key"}) {
+  const bool joints = !FLAGS_urdf.empty();
+  if (!joints && (FLAGS_base_frame.empty() || FLAGS_hand_frame.empty()))
+    return app::Fail("--base_frame and --hand_frame are required: the /tf frames of the hand's pose (or --urdf "
+                     "with --base_link and --tip_link: the pose from --joint_states_topic)");
+  for (const char* flag : {"images", "poses", "pose_format", "poses_are", "dh", "pose_key", "pose_units",
+                           "pose_angle_units", "pose_rotations_transposed", "rpy_order", "matrix_order"}) {
     if (!gflags::GetCommandLineFlagInfoOrDie(flag).is_default)
-      return app::Fail(std::string("--") + flag + ": not used with --source=rosbag (the poses come from /tf)");
+      return app::Fail(std::string("--") + flag + ": not used with --source=rosbag (the poses come from " +
+                       (joints ? FLAGS_joint_states_topic + " through --urdf)" : std::string("/tf)")));
   }
   BagImportOptions bag;
   bag.bag = FLAGS_bag;
@@ -397,6 +411,16 @@ int RunRosbag() {
   bag.still.max_translation_m = FLAGS_still_mm * 1e-3;
   bag.still.max_rotation_rad = FLAGS_still_deg * M_PI / 180.0;
   bag.max_tf_gap_s = FLAGS_max_tf_gap_s;
+  if (joints) {
+    if (FLAGS_base_link.empty() || FLAGS_tip_link.empty())
+      return app::Fail("--urdf: give --base_link and --tip_link (the arm's first and last links)");
+    const auto xml = ReadInputFile(FLAGS_urdf, InputKind::kDataset);
+    if (!xml.ok()) return app::Fail("--urdf: " + FLAGS_urdf + ": " + xml.message());
+    auto chain = ParseUrdfChain(*xml, FLAGS_base_link, FLAGS_tip_link);
+    if (!chain.ok()) return app::Fail("--urdf: " + FLAGS_urdf + ": " + chain.message());
+    bag.arm = std::make_shared<const UrdfChain>(std::move(chain).value());
+    bag.joint_states_topic = FLAGS_joint_states_topic;
+  }
   if (Status s = bag.Validate(); !s.ok()) {
     return app::Fail("--time_offset_s, --still_window_s, --still_mm, --still_deg, --max_tf_gap_s: " + s.message());
   }
@@ -411,19 +435,23 @@ int RunRosbag() {
   bag.offset.search_s = FLAGS_time_offset_search_s;
   bag.target = *target;
   if (Status s = bag.Validate(); !s.ok()) return app::Fail("--time_offset_search_s: " + s.message());
-  options->convention.format = PoseFormat::kMatrix4x4;
-  options->poses_are = PoseDirection::kBaseFromHand;
+  if (!joints) {
+    options->convention.format = PoseFormat::kMatrix4x4;
+    options->poses_are = PoseDirection::kBaseFromHand;
+  }
 
   const std::string dataset_path = FLAGS_out + "/dataset.yaml";
   const std::string frames = FLAGS_out + "/frames";
   const std::string poses = FLAGS_out + "/frame_poses.txt";
+  const std::string joint_rows = FLAGS_out + "/frame_joints.txt";
   const std::string camera = FLAGS_out + "/camera_info.yaml";
   const std::string report = FLAGS_out + "/bag_import.yaml";
   app::SetInterruptedOutputs(dataset_path);
   app::OutputTransaction outputs;
   outputs.AddInput(FLAGS_bag);
   for (const auto& [path, role] : {std::pair<std::string, const char*>{dataset_path, "the dataset"},
-                                   {poses, "the frames' poses"}, {camera, "the bag's camera_info"},
+                                   {poses, "the frames' poses"}, {joint_rows, "the frames' joint angles"},
+                                   {camera, "the bag's camera_info"},
                                    {report, "the bag import's report"}}) {
     if (Status s = outputs.Declare(path, role); !s.ok()) return app::Fail("--out: " + s.message());
   }
@@ -478,6 +506,11 @@ int RunRosbag() {
   if (!staged_poses.ok()) return app::Fail(staged_poses.message());
   options->images = *staged_frames;
   options->poses = *staged_poses;
+  if (joints) {
+    const auto staged_joints = stage_text(joint_rows, extraction->joints_text);
+    if (!staged_joints.ok()) return app::Fail(staged_joints.message());
+    options->poses = *staged_joints;
+  }
   options->dataset_dir = std::filesystem::path(*staged_frames).parent_path().string();
   if (!extraction->camera_info_text.empty()) {
     const auto staged_camera = stage_text(camera, extraction->camera_info_text);
@@ -530,8 +563,13 @@ int RunRosbag() {
     std::printf("time offset:  %+.4f s used%s\n", extraction_offset_s, offset_given ? " (given)" : "");
   }
   std::printf("target:       %s %d x %d, square %g m\n", TargetTypeName(t.type), t.rows, t.cols, t.square);
-  std::printf("setup:        %s, poses %s_from_%s from /tf\n", HandEyeSetupName(result->setup),
-              FLAGS_base_frame.c_str(), FLAGS_hand_frame.c_str());
+  if (joints) {
+    std::printf("setup:        %s, joint angles from %s through %s (%s to %s)\n", HandEyeSetupName(result->setup),
+                FLAGS_joint_states_topic.c_str(), FLAGS_urdf.c_str(), FLAGS_base_link.c_str(), FLAGS_tip_link.c_str());
+  } else {
+    std::printf("setup:        %s, poses %s_from_%s from /tf\n", HandEyeSetupName(result->setup),
+                FLAGS_base_frame.c_str(), FLAGS_hand_frame.c_str());
+  }
   PrintImportTail(*result);
   return 0;
 }
@@ -622,7 +660,7 @@ int main(int argc, char** argv) {
       {"camera and frames", {"intrinsics", "intrinsics_key", "base_frame", "hand_frame", "camera_frame",
                              "target_frame"}},
       {"a ROS 1 bag (--source=rosbag)",
-       {"bag", "image_topic", "camera_info_topic", "time_offset_s", "estimate_time_offset", "time_offset_search_s",
+       {"bag", "image_topic", "camera_info_topic", "joint_states_topic", "time_offset_s", "estimate_time_offset", "time_offset_search_s",
         "still_window_s", "still_mm", "still_deg", "max_tf_gap_s"}},
       {"checks", {"check_conventions"}},
   };

@@ -562,6 +562,38 @@ Status AddTransforms(Cursor* c, bool is_static, const std::string& where, tf2::B
   return Status::Ok();
 }
 
+// A JointState's positions of `names` (in that order); false when the
+// message does not read. `missing` names a joint it lacks.
+bool JointPositions(Cursor* c, const std::vector<std::string>& names, double* stamp_s, Eigen::VectorXd* q,
+                    std::string* missing) {
+  Header h;
+  uint32_t n = 0;
+  if (!ReadHeader(c, &h) || !c->U32(&n) || n > 10000 || static_cast<uint64_t>(n) * 4 > c->left()) return false;
+  std::vector<std::string> joint(n);
+  for (std::string& name : joint) {
+    if (!c->String(&name)) return false;
+  }
+  uint32_t m = 0;
+  if (!c->U32(&m) || m != n || static_cast<uint64_t>(m) * 8 > c->left()) return false;
+  std::vector<double> position(m);
+  for (double& v : position) c->F64(&v);
+  *stamp_s = h.stamp_s;
+  q->resize(static_cast<int>(names.size()));
+  for (size_t i = 0; i < names.size(); ++i) {
+    const auto it = std::find(joint.begin(), joint.end(), names[i]);
+    if (it == joint.end()) {
+      *missing = names[i];
+      return true;
+    }
+    (*q)(static_cast<int>(i)) = position[static_cast<size_t>(it - joint.begin())];
+    if (!std::isfinite((*q)(static_cast<int>(i)))) {
+      *missing = names[i] + " (not finite)";
+      return true;
+    }
+  }
+  return true;
+}
+
 std::string FrameFile(int index, const std::string& extension) {
   char name[32];
   std::snprintf(name, sizeof(name), "%06d", index);
@@ -587,8 +619,12 @@ std::string PoseLine(const Rigid3d& p) {
 Status BagImportOptions::Validate() const {
   if (bag.empty()) return Status::Error("the bag: missing");
   if (image_topic.empty()) return Status::Error("the image topic: missing");
-  if (base_frame.empty() || hand_frame.empty()) return Status::Error("the base and hand frames: missing");
-  if (base_frame == hand_frame) return Status::Error("the base and hand frames are the same frame");
+  if (arm == nullptr) {
+    if (base_frame.empty() || hand_frame.empty()) return Status::Error("the base and hand frames: missing");
+    if (base_frame == hand_frame) return Status::Error("the base and hand frames are the same frame");
+  } else if (joint_states_topic.empty()) {
+    return Status::Error("the joint_states topic: missing");
+  }
   if (!std::isfinite(time_offset_s) || std::abs(time_offset_s) > 10.0)
     return Status::Error("the time offset: expected -10 to 10 s");
   if (!(tf_cache_s >= 1.0 && tf_cache_s <= 3600.0)) return Status::Error("the transform cache: expected 1 to 3600 s");
@@ -634,6 +670,9 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
         if (Status s = type_of(options.camera_info_topic, {"sensor_msgs/CameraInfo"}); !s.ok()) return s;
       }
       if (Status s = type_of("/tf", {"tf2_msgs/TFMessage"}); !s.ok()) return s;
+      if (options.arm != nullptr) {
+        if (Status s = type_of(options.joint_states_topic, {"sensor_msgs/JointState"}); !s.ok()) return s;
+      }
       if (Status s = type_of("/tf_static", {"tf2_msgs/TFMessage"}); !s.ok()) return s;
     }
     auto topic_list = [&topics]() {
@@ -646,10 +685,21 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
     if (!options.camera_info_topic.empty() && !topics.count(options.camera_info_topic))
       return Status::Error(bag_path + ": no topic " + options.camera_info_topic + " (the bag's topics: " +
                            topic_list() + ")");
-    if (!topics.count("/tf") && !topics.count("/tf_static"))
+    if (options.arm != nullptr) {
+      if (!topics.count(options.joint_states_topic))
+        return Status::Error(bag_path + ": no topic " + options.joint_states_topic + " (the bag's topics: " +
+                             topic_list() + "): the arm's joint angles are read from it");
+    } else if (!topics.count("/tf") && !topics.count("/tf_static")) {
       return Status::Error(bag_path + ": no /tf or /tf_static topic: the hand's poses are read from them");
+    }
 
-    std::vector<std::string> wanted = {options.image_topic, "/tf", "/tf_static"};
+    std::vector<std::string> wanted = {options.image_topic};
+    if (options.arm != nullptr) {
+      wanted.push_back(options.joint_states_topic);
+    } else {
+      wanted.push_back("/tf");
+      wanted.push_back("/tf_static");
+    }
     if (!options.camera_info_topic.empty()) wanted.push_back(options.camera_info_topic);
     rosbag::View view(bag, rosbag::TopicQuery(wanted));
     tf2::BufferCore buffer(ros::Duration(options.tf_cache_s));
@@ -668,8 +718,27 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
     std::optional<cv::Matx33d> camera_k;  // the camera_info's K
     double first_stamp = 0.0;
     const double half_window = 0.5 * options.still.window_s;
+    // The arm's joint samples (time, angles), sorted, as far back as the cache.
+    std::deque<std::pair<double, Eigen::VectorXd>> joint_samples;
+    const std::vector<std::string> joint_names =
+        options.arm != nullptr ? options.arm->JointNames() : std::vector<std::string>();
+    auto joints_at = [&](double t) -> StatusOr<Eigen::VectorXd> {
+      if (joint_samples.empty() || t < joint_samples.front().first || t > joint_samples.back().first)
+        return Status::Error("time " + Seconds(t) + " is outside the recorded " + options.joint_states_topic);
+      auto after = std::lower_bound(joint_samples.begin(), joint_samples.end(), t,
+                                    [](const auto& sample, double time) { return sample.first < time; });
+      if (after->first == t || after == joint_samples.begin()) return after->second;
+      const auto before = std::prev(after);
+      const double w = (t - before->first) / (after->first - before->first);
+      return Eigen::VectorXd((1.0 - w) * before->second + w * after->second);
+    };
     auto pose_at = [&](double t) -> StatusOr<Rigid3d> {
       if (!(t > 0.0)) return Status::Error("time " + Seconds(t) + " is before the bag's clock starts");
+      if (options.arm != nullptr) {
+        const auto q = joints_at(t);
+        if (!q.ok()) return q.status();
+        return options.arm->ArmFromHand(*q);
+      }
       try {
         ros::Time when;
         when.fromNSec(static_cast<uint64_t>(std::llround(t * 1e9)));
@@ -771,7 +840,9 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
         f.reason = v.reason;
         if (v.still) {
           // The /tf samples of the chain's moving transforms around the window.
-          if (chain.empty()) {
+          if (options.arm != nullptr) {
+            chain = {"joint_states"};
+          } else if (chain.empty()) {
             ros::Time when;
             when.fromNSec(static_cast<uint64_t>(std::llround(p.robot_s * 1e9)));
             try {
@@ -787,8 +858,10 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
           }
           if (f.tf_gap_s > options.max_tf_gap_s) {
             char text[200];
-            std::snprintf(text, sizeof(text), "the hand's /tf samples are %.3g s apart around it (over the %.3g s "
-                          "allowed): it may have moved unseen", f.tf_gap_s, options.max_tf_gap_s);
+            std::snprintf(text, sizeof(text), "the hand's %s samples are %.3g s apart around it (over the %.3g s "
+                          "allowed): it may have moved unseen",
+                          options.arm != nullptr ? options.joint_states_topic.c_str() : "/tf", f.tf_gap_s,
+                          options.max_tf_gap_s);
             f.reason = text;
             v.new_period = false;
             selector.EndPeriod();
@@ -820,6 +893,16 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
         ++out.kept;
         out.base_from_hand.push_back(v.base_from_hand);
         out.poses_text += PoseLine(v.base_from_hand);
+        if (options.arm != nullptr) {
+          const auto q = joints_at(p.robot_s);
+          if (!q.ok()) return q.status();
+          char number[40];
+          for (int i = 0; i < q->size(); ++i) {
+            std::snprintf(number, sizeof(number), i == 0 ? "%.17g" : " %.17g", (*q)(i));
+            out.joints_text += number;
+          }
+          out.joints_text += "\n";
+        }
       }
       return Status::Ok();
     };
@@ -849,6 +932,33 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
         f.stamp_s = h.stamp_s;
         out.frames.push_back(f);
         pending.push_back({m, out.frames.size() - 1, h.stamp_s + options.time_offset_s});
+      } else if (options.arm != nullptr && topic == options.joint_states_topic) {
+        const std::vector<uint8_t> bytes = Serialized(m);
+        Cursor c(bytes.data(), bytes.size());
+        double stamp = 0.0;
+        Eigen::VectorXd q;
+        std::string missing;
+        if (!JointPositions(&c, joint_names, &stamp, &q, &missing))
+          return Status::Error(where + ": not a sensor_msgs/JointState (its names and positions do not read)");
+        if (!missing.empty()) {
+          return Status::Error(where + ": no position for the arm's joint " + missing + " (the URDF chain's joints: " +
+                               [&] {
+                                 std::string all;
+                                 for (const auto& n : joint_names) all += (all.empty() ? "" : ", ") + n;
+                                 return all;
+                               }() + ")");
+        }
+        if (joint_samples.empty() || stamp > joint_samples.back().first) {
+          joint_samples.emplace_back(stamp, q);
+        } else if (stamp != joint_samples.back().first) {
+          joint_samples.insert(std::upper_bound(joint_samples.begin(), joint_samples.end(), stamp,
+                                                [](double time, const auto& sample) { return time < sample.first; }),
+                               {stamp, q});
+        }
+        AddSample(&samples, "joint_states", stamp, stamp - options.tf_cache_s);
+        newest_tf_s = std::max(newest_tf_s, stamp);
+        while (!joint_samples.empty() && joint_samples.front().first < newest_tf_s - options.tf_cache_s)
+          joint_samples.pop_front();
       } else if (topic == options.camera_info_topic && out.camera_info_text.empty()) {
         const std::vector<uint8_t> bytes = Serialized(m);
         Cursor c(bytes.data(), bytes.size());
@@ -865,6 +975,10 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
     if (out.kept == 0) {
       std::string known;
       for (const auto& f : frames) known += (known.empty() ? "" : ", ") + f;
+      if (options.arm != nullptr) {
+        return Status::Error(bag_path + ": no still frame among " + std::to_string(out.frames.size()) +
+                             " images (the first: " + out.frames.front().reason + ")");
+      }
       return Status::Error(bag_path + ": no still frame among " + std::to_string(out.frames.size()) +
                            " images (the first: " + out.frames.front().reason + "); the frames in /tf: " +
                            (known.empty() ? std::string("none") : known));

@@ -30,6 +30,7 @@
 #ifndef ACTIVECAL_ESTIMATION_RECORDING_BAG_IMPORT_H_
 #define ACTIVECAL_ESTIMATION_RECORDING_BAG_IMPORT_H_
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -38,6 +39,7 @@
 #include "estimation/recording/still_frames.h"
 #include "estimation/recording/time_offset.h"
 #include "geometry/camera.h"
+#include "kinematics/urdf_chain.h"
 #include "geometry/rigid3.h"
 #include "geometry/status.h"
 
@@ -47,8 +49,14 @@ struct BagImportOptions {
   std::string bag;                 // the .bag file
   std::string image_topic;         // required
   std::string camera_info_topic;   // optional: nominal intrinsics from its first message
-  std::string base_frame;          // the TF frames of base_from_hand (required)
+  std::string base_frame;          // the TF frames of base_from_hand (required without `arm`)
   std::string hand_frame;
+  // Or the hand's pose through this arm's chain from `joint_states_topic`
+  // (sensor_msgs/JointState, matched by the chain's joint names, positions
+  // interpolated linearly between messages; radians, metres): /tf is then
+  // not read, and the kept frames' joint angles are returned too.
+  std::shared_ptr<const UrdfChain> arm;
+  std::string joint_states_topic = "/joint_states";
   double time_offset_s = 0.0;      // added to image stamps (robot time of the exposure)
   StillFrameOptions still;
   // The offset estimated too (estimation/recording/time_offset.h), around
@@ -84,6 +92,7 @@ struct BagExtraction {
   std::vector<BagFrame> frames;     // every image message, in the bag's order
   std::vector<Rigid3d> base_from_hand;  // of the kept frames, in order
   std::string poses_text;           // base_from_hand, matrix4x4 row by row, one kept frame per line
+  std::string joints_text;          // with an arm: the kept frames' joint angles, one row each (chain order)
   std::string camera_info_text;     // the CameraInfo as echoed (K, D, width, height); "" without one
   std::string image_encoding;       // of the first image ("mono8", "jpeg")
   int kept = 0;

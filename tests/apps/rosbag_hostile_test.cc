@@ -168,6 +168,13 @@ TEST(RosbagHostile, EveryCaseExitsOneWithAMessageAndWritesNothing) {
   const std::string good = tmp.Sub("good.bag");
   WriteRos1Bag(robot, good);
   const std::vector<uint8_t> good_bytes = ReadBytes(good);
+  // A one-joint arm whose joint the bag's /joint_states does not name.
+  const std::string urdf = tmp.Sub("arm.urdf");
+  WriteText(urdf,
+            "<robot name=\"one\"><link name=\"base_link\"/><link name=\"tool0\"/><joint name=\"shoulder\" "
+            "type=\"continuous\"><parent link=\"base_link\"/><child link=\"tool0\"/><axis xyz=\"0 0 1\"/>"
+            "</joint></robot>\n");
+  const std::string arm = " --urdf=" + Quote(urdf) + " --base_link=base_link --tip_link=tool0";
   auto patched = [&](const std::function<void(std::vector<uint8_t>*)>& patch) {
     return [&good_bytes, patch](const std::string& bag) {
       std::vector<uint8_t> bytes = good_bytes;
@@ -334,6 +341,11 @@ TEST(RosbagHostile, EveryCaseExitsOneWithAMessageAndWritesNothing) {
          b.close();
        },
        "", "may have moved unseen"},
+      {"a joint the joint_states do not name", nullptr, arm, "no position for the arm's joint shoulder"},
+      {"no such joint_states topic", nullptr, arm + " --joint_states_topic=/arm/joint_states",
+       "no topic /arm/joint_states"},
+      {"joint angles in degrees asked for", nullptr, arm + " --pose_angle_units=deg",
+       "--pose_angle_units: not used with --source=rosbag"},
       {"a negative still window", nullptr, "--still_window_s=-1", "--still_window_s"},
       {"a time offset of a day", nullptr, "--time_offset_s=86400", "--time_offset_s"},
       {"poses given as well", nullptr, "--poses=poses.txt", "--poses: not used with --source=rosbag"},

@@ -7,6 +7,8 @@
 // same calibration as the folder import of the same images and poses, and
 // no frame exposed while the hand moved is kept; broken bags and flags each
 // get one message, exit 1 and nothing written.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -116,7 +118,8 @@ class RosbagImport : public ::testing::Test {
   // The bag's frames: every kept one exposed at rest, every one exposed
   // while the hand moved left out; one kept per view, the calibration the
   // folder import's.
-  static void ExpectStillFramesAndTheFolderAnswer(const RecordedRobot& robot, const std::string& name) {
+  static void ExpectStillFramesAndTheFolderAnswer(const RecordedRobot& robot, const std::string& name,
+                                                  const std::string& reference = "folder.yaml") {
     const YAML::Node report = YAML::LoadFile(tmp_->Sub(name + "/bag_import.yaml"));
     const std::vector<double> exposures = ExposureTimes(robot);
     ASSERT_EQ(report["frames"].size(), exposures.size());
@@ -141,7 +144,7 @@ class RosbagImport : public ::testing::Test {
     const Result cal = RunProgram("activecal_calibrate", "--dataset=" + Quote(tmp_->Sub(name)) + " --out=" +
                                                              Quote(tmp_->Sub(name + ".yaml")));
     ASSERT_EQ(cal.exit_code, 0) << cal.err;
-    const std::string ref = tmp_->Sub("folder.yaml"), got = tmp_->Sub(name + ".yaml");
+    const std::string ref = tmp_->Sub(reference), got = tmp_->Sub(name + ".yaml");
     const Rigid3d he_ref = ResultHandFromCamera(ref), he = ResultHandFromCamera(got);
     const Rigid3d st_ref = ResultStation(ref), st = ResultStation(got);
     const double dt = (he.translation - he_ref.translation).norm();
@@ -187,6 +190,81 @@ TEST_F(RosbagImport, CompressedPngWithLateStampsAndTheOffsetGiven) {
   // The PNG files' own bytes are written, not re-encoded.
   EXPECT_EQ(FileBytes(tmp_->Sub("late/frames/000000.png")), robot_->png[0]);
   ExpectStillFramesAndTheFolderAnswer(late, "late");
+}
+
+// A URDF arm of three prismatic and three revolute joints (x, y, z, then
+// yaw, pitch, roll), which reaches every pose: the hand's pose from
+// /joint_states through it, the same set's calibration as the folder import
+// of the same images and joint rows with the same URDF.
+constexpr const char* kCartesianUrdf = R"(<robot name="cartesian">
+  <link name="base_link"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/><link name="l5"/>
+  <link name="tool0"/>
+  <joint name="x" type="prismatic"><parent link="base_link"/><child link="l1"/><axis xyz="1 0 0"/>
+    <limit lower="-5" upper="5" effort="1" velocity="1"/></joint>
+  <joint name="y" type="prismatic"><parent link="l1"/><child link="l2"/><axis xyz="0 1 0"/>
+    <limit lower="-5" upper="5" effort="1" velocity="1"/></joint>
+  <joint name="z" type="prismatic"><parent link="l2"/><child link="l3"/><axis xyz="0 0 1"/>
+    <limit lower="-5" upper="5" effort="1" velocity="1"/></joint>
+  <joint name="yaw" type="continuous"><parent link="l3"/><child link="l4"/><axis xyz="0 0 1"/></joint>
+  <joint name="pitch" type="continuous"><parent link="l4"/><child link="l5"/><axis xyz="0 1 0"/></joint>
+  <joint name="roll" type="continuous"><parent link="l5"/><child link="tool0"/><axis xyz="1 0 0"/></joint>
+</robot>
+)";
+
+std::vector<double> CartesianJoints(const Rigid3d& p) {
+  const Eigen::Vector3d ypr = p.RotationMatrix().eulerAngles(2, 1, 0);
+  return {p.translation.x(), p.translation.y(), p.translation.z(), ypr(0), ypr(1), ypr(2)};
+}
+
+TEST_F(RosbagImport, JointStatesThroughAUrdfGiveTheFolderImportsCalibration) {
+  ASSERT_FALSE(robot_->views.empty()) << "the set was not rendered";
+  WriteText(tmp_->Sub("cartesian.urdf"), kCartesianUrdf);
+  RecordedRobot arm = *robot_;
+  std::vector<std::vector<double>> q;
+  std::string rows;
+  for (const Rigid3d& p : arm.base_from_hand) {
+    q.push_back(CartesianJoints(p));
+    for (size_t i = 0; i < q.back().size(); ++i) {
+      char v[40];
+      std::snprintf(v, sizeof(v), i == 0 ? "%.17g" : " %.17g", q.back()[i]);
+      rows += v;
+    }
+    rows += "\n";
+  }
+  // The joints stop at each view's angles and move linearly between them.
+  arm.joint_names = {"x", "y", "z", "yaw", "pitch", "roll"};
+  arm.joints_at = [&arm, &q](double t) {
+    const double period = arm.still_s + arm.move_s;
+    const int n = static_cast<int>(q.size());
+    int k = std::clamp(static_cast<int>(std::floor((t - arm.start_s) / period)), 0, n - 1);
+    const double in = t - arm.start_s - k * period;
+    if (k == n - 1 || in <= arm.still_s) return q[k];
+    const double w = (in - arm.still_s) / arm.move_s;
+    std::vector<double> out(q[k].size());
+    for (size_t i = 0; i < out.size(); ++i) out[i] = (1.0 - w) * q[k][i] + w * q[k + 1][i];
+    return out;
+  };
+  const std::string bag = tmp_->Sub("joints.bag");
+  WriteRos1Bag(arm, bag);
+  const std::string urdf = " --urdf=" + Quote(tmp_->Sub("cartesian.urdf")) + " --base_link=base_link --tip_link=tool0";
+  const Result r = RunProgram("activecal_import", "--source=rosbag --bag=" + Quote(bag) +
+                                                      " --image_topic=/camera/image_raw"
+                                                      " --camera_info_topic=/camera/camera_info" +
+                                                      urdf + kTargetFlags + " --out=" + Quote(tmp_->Sub("joints")));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("joint angles from /joint_states through"), std::string::npos) << r.out;
+  // The folder import of the same images and joint rows, the same URDF.
+  WriteText(tmp_->Sub("joints.txt"), rows);
+  const Result folder = RunProgram(
+      "activecal_import", "--source=folder --images=" + Quote(tmp_->Sub("images")) + " --poses=" +
+                              Quote(tmp_->Sub("joints.txt")) + urdf + " --intrinsics=" +
+                              Quote(tmp_->Sub("camera_info.yaml")) + kTargetFlags + " --out=" +
+                              Quote(tmp_->Sub("joints_folder")));
+  ASSERT_EQ(folder.exit_code, 0) << folder.err;
+  const Result cal = RunProgram("activecal_calibrate", "--dataset=" + Quote(tmp_->Sub("joints_folder")) +
+                                                           " --out=" + Quote(tmp_->Sub("joints_folder.yaml")));
+  ASSERT_EQ(cal.exit_code, 0) << cal.err;
+  ExpectStillFramesAndTheFolderAnswer(arm, "joints", "joints_folder.yaml");
 }
 
 // Stamps 30 ms late against /tf, every frame rendered at the hand's pose at

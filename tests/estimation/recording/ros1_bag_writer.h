@@ -46,6 +46,10 @@ struct RecordedRobot {
   // When set, every frame is rendered at the hand's true pose at its
   // exposure (moving frames too) instead of showing the last view.
   std::function<cv::Mat(const Rigid3d& base_from_hand)> render;
+  // When set, /joint_states carries these joints' positions at each tick
+  // (else one placeholder joint holding the view's number).
+  std::vector<std::string> joint_names;
+  std::function<std::vector<double>(double t)> joints_at;
   std::string image_topic = "/camera/image_raw";
 };
 
@@ -176,8 +180,13 @@ inline void WriteRos1Bag(const RecordedRobot& r, const std::string& path,
     bag.write("/tf", ros::Time(t), tf);
     sensor_msgs::JointState joints;
     joints.header.stamp = ros::Time(t);
-    joints.name = {"joint_1"};
-    joints.position = {static_cast<double>(view)};
+    if (r.joints_at) {
+      joints.name = r.joint_names;
+      joints.position = r.joints_at(t);
+    } else {
+      joints.name = {"joint_1"};
+      joints.position = {static_cast<double>(view)};
+    }
     bag.write("/joint_states", ros::Time(t), joints);
   }
   bag.close();
