@@ -101,8 +101,10 @@ foreach(layer ${ACTIVECAL_LIBRARY_LAYERS})
 endforeach()
 install(TARGETS ${activecal_exported} EXPORT activecalTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+# estimation/recording (the ROS bag reader) is linked into activecal_import
+# only, not installed as a library, so its headers stay out too.
 install(DIRECTORY geometry kinematics estimation DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/activecal COMPONENT dev
-        FILES_MATCHING PATTERN "*.h")
+        FILES_MATCHING PATTERN "*.h" PATTERN "recording" EXCLUDE)
 install(DIRECTORY activecal/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/activecal COMPONENT dev
         FILES_MATCHING PATTERN "*.h")
 set(ACTIVECAL_DATA_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/activecal/datasets)

@@ -127,6 +127,9 @@ DEFINE_double(still_window_s, 0.2, "--source=rosbag: a frame is kept only if the
                                    "around its stamp, s");
 DEFINE_double(max_tf_gap_s, 0.1, "--source=rosbag: a frame is left out where the hand's /tf samples around its "
                                  "window are further apart than this, s (it may have moved unseen)");
+DEFINE_double(min_sharpness, 0.0, "--source=rosbag: a kept frame's least sharpness, the variance of its Laplacian "
+                                  "(grey levels squared; 0: not checked); a blurred frame is passed over for the next "
+                                  "still one of the same stop");
 DEFINE_double(still_mm, 0.5, "--source=rosbag: the largest move of the hand over the window, mm");
 DEFINE_double(still_deg, 0.05, "--source=rosbag: the largest turn of the hand over the window, deg");
 DEFINE_bool(check_conventions, true,
@@ -350,6 +353,7 @@ std::string BagReport(const BagExtraction& e, double used_offset_s) {
   yaml::EmitNumber(y, "still_mm", FLAGS_still_mm);
   yaml::EmitNumber(y, "still_deg", FLAGS_still_deg);
   yaml::EmitNumber(y, "max_tf_gap_s", FLAGS_max_tf_gap_s);
+  yaml::EmitNumber(y, "min_sharpness", FLAGS_min_sharpness);
   if (e.time_offset.has_value()) {
     const TimeOffsetEstimate& t = *e.time_offset;
     y << YAML::Key << "time_offset_estimate" << YAML::Value << YAML::BeginMap;
@@ -376,6 +380,7 @@ std::string BagReport(const BagExtraction& e, double used_offset_s) {
     yaml::EmitNumber(y, "moved_mm", f.moved_m * 1e3, yaml::NumberForm::kEmitter);
     yaml::EmitNumber(y, "turned_deg", f.turned_rad * 180.0 / M_PI, yaml::NumberForm::kEmitter);
     if (std::isfinite(f.tf_gap_s)) yaml::EmitNumber(y, "tf_gap_s", f.tf_gap_s, yaml::NumberForm::kEmitter);
+    if (f.sharpness >= 0.0) yaml::EmitNumber(y, "sharpness", f.sharpness, yaml::NumberForm::kEmitter);
     if (!f.kept) y << YAML::Key << "reason" << YAML::Value << f.reason;
     y << YAML::EndMap;
   }
@@ -411,6 +416,7 @@ int RunRosbag() {
   bag.still.max_translation_m = FLAGS_still_mm * 1e-3;
   bag.still.max_rotation_rad = FLAGS_still_deg * M_PI / 180.0;
   bag.max_tf_gap_s = FLAGS_max_tf_gap_s;
+  bag.min_sharpness = FLAGS_min_sharpness;
   if (joints) {
     if (FLAGS_base_link.empty() || FLAGS_tip_link.empty())
       return app::Fail("--urdf: give --base_link and --tip_link (the arm's first and last links)");
@@ -422,7 +428,8 @@ int RunRosbag() {
     bag.joint_states_topic = FLAGS_joint_states_topic;
   }
   if (Status s = bag.Validate(); !s.ok()) {
-    return app::Fail("--time_offset_s, --still_window_s, --still_mm, --still_deg, --max_tf_gap_s: " + s.message());
+    return app::Fail("--time_offset_s, --still_window_s, --still_mm, --still_deg, --max_tf_gap_s, --min_sharpness: " +
+                     s.message());
   }
   auto options = FolderOptions();
   if (!options.ok()) return app::Fail(options.message());
@@ -535,13 +542,15 @@ int RunRosbag() {
     if (app::Interrupted()) return app::FailInterrupted(dataset_path);
     return app::Fail(outputs.Describe(s.message()));
   }
-  int moving = 0, same_period = 0, other = 0;
+  int moving = 0, same_period = 0, blurred = 0, other = 0;
   for (const BagFrame& f : extraction->frames) {
     if (f.kept) continue;
     if (f.reason.rfind("moving", 0) == 0) {
       ++moving;
     } else if (f.reason.rfind("still", 0) == 0) {
       ++same_period;
+    } else if (f.reason.rfind("blurred", 0) == 0) {
+      ++blurred;
     } else {
       ++other;
     }
@@ -550,8 +559,9 @@ int RunRosbag() {
   std::printf("source:       rosbag %s (%s, %s, %zu images over %.3g s)\n", FLAGS_bag.c_str(),
               extraction->format.c_str(), extraction->image_encoding.c_str(), extraction->frames.size(),
               extraction->bag_seconds);
-  std::printf("still frames: %d kept, %d while moving, %d more of a still period, %d without a pose (%s)\n",
-              extraction->kept, moving, same_period, other, report.c_str());
+  std::printf("still frames: %d kept, %d while moving, %d more of a still period, %d blurred, %d without a pose "
+              "(%s)\n",
+              extraction->kept, moving, same_period, blurred, other, report.c_str());
   if (estimate.has_value() && estimate->observable) {
     std::printf("time offset:  %+.4f s (+- %.2g ms, from %d frame pairs turning) estimated; %+.4f s used%s\n",
                 estimate->offset_s, estimate->sigma_s * 1e3, estimate->pairs, extraction_offset_s,
@@ -661,7 +671,7 @@ int main(int argc, char** argv) {
                              "target_frame"}},
       {"a ROS 1 bag (--source=rosbag)",
        {"bag", "image_topic", "camera_info_topic", "joint_states_topic", "time_offset_s", "estimate_time_offset", "time_offset_search_s",
-        "still_window_s", "still_mm", "still_deg", "max_tf_gap_s"}},
+        "still_window_s", "still_mm", "still_deg", "max_tf_gap_s", "min_sharpness"}},
       {"checks", {"check_conventions"}},
   };
   help.examples = {

@@ -629,6 +629,7 @@ Status BagImportOptions::Validate() const {
     return Status::Error("the time offset: expected -10 to 10 s");
   if (!(tf_cache_s >= 1.0 && tf_cache_s <= 3600.0)) return Status::Error("the transform cache: expected 1 to 3600 s");
   if (!(max_tf_gap_s > 0.0 && max_tf_gap_s <= 10.0)) return Status::Error("the largest /tf gap: expected more than 0 to 10 s");
+  if (!(min_sharpness >= 0.0 && std::isfinite(min_sharpness))) return Status::Error("the sharpness: expected 0 or more");
   if (estimate_time_offset) {
     if (Status s = offset.Validate(); !s.ok()) return s;
     if (!target.has_value()) return Status::Error("the time offset's estimate needs the target");
@@ -875,6 +876,24 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
           auto read = ReadImage(p.message, compressed, where);
           if (!read.ok()) return read.status();
           image = std::move(*read);
+        }
+        if (options.min_sharpness > 0.0) {
+          // Motion blur or a defocused stop: the variance of the Laplacian.
+          const auto grey = GreyPixels(*image, where);
+          if (!grey.ok()) return grey.status();
+          cv::Mat laplacian;
+          cv::Laplacian(*grey, laplacian, CV_64F);
+          cv::Scalar mean, deviation;
+          cv::meanStdDev(laplacian, mean, deviation);
+          f.sharpness = deviation[0] * deviation[0];
+          if (f.sharpness < options.min_sharpness) {
+            char text[160];
+            std::snprintf(text, sizeof(text), "blurred: sharpness %.4g (the Laplacian's variance) under the %.4g asked",
+                          f.sharpness, options.min_sharpness);
+            f.reason = text;
+            selector.EndPeriod();  // the next still frame of this stop is the candidate
+            continue;
+          }
         }
         if (image->encoded.empty()) {
           auto png = EncodeImage(".png", image->image);

@@ -73,6 +73,10 @@ struct BagImportOptions {
   // is interpolated over a gap in which the hand may have moved unseen,
   // and the frame is left out.
   double max_tf_gap_s = 0.1;
+  // The sharpness a kept frame needs: the variance of its grey image's
+  // Laplacian (grey levels squared; 0: not checked). A blurred first
+  // still frame is passed over for the next still frame of the same stop.
+  double min_sharpness = 0.0;
   Status Validate() const;
 };
 
@@ -84,6 +88,7 @@ struct BagFrame {
   double moved_m = 0.0;      // the hand's largest move over the window
   double turned_rad = 0.0;
   double tf_gap_s = 0.0;     // the longest interval between /tf samples of the chain over its window
+  double sharpness = -1.0;   // the Laplacian's variance, where measured (min_sharpness > 0)
   std::string reason;        // why left out
 };
 

@@ -16,6 +16,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "estimation/dataset/target_layout.h"
@@ -190,6 +191,47 @@ TEST_F(RosbagImport, CompressedPngWithLateStampsAndTheOffsetGiven) {
   // The PNG files' own bytes are written, not re-encoded.
   EXPECT_EQ(FileBytes(tmp_->Sub("late/frames/000000.png")), robot_->png[0]);
   ExpectStillFramesAndTheFolderAnswer(late, "late");
+}
+
+// Every other frame blurred: with --min_sharpness between the blurred and
+// the sharp frames' Laplacian variance, each stop's blurred first still
+// frame is passed over for a sharp one; the calibration is the folder
+// import's of the sharp images.
+TEST_F(RosbagImport, BlurredFramesArePassedOverForASharpOneOfTheSameStop) {
+  ASSERT_FALSE(robot_->views.empty()) << "the set was not rendered";
+  RecordedRobot blurry = *robot_;
+  blurry.filter = [](const cv::Mat& image, int exposure) {
+    if (exposure % 2 == 1) return image;
+    cv::Mat blurred;
+    cv::GaussianBlur(image, blurred, cv::Size(0, 0), 2.5);
+    return blurred;
+  };
+  auto sharpness = [](const cv::Mat& image) {
+    cv::Mat laplacian;
+    cv::Laplacian(image, laplacian, CV_64F);
+    cv::Scalar mean, deviation;
+    cv::meanStdDev(laplacian, mean, deviation);
+    return deviation[0] * deviation[0];
+  };
+  const double sharp = sharpness(robot_->views[0]), blurred = sharpness(blurry.filter(robot_->views[0], 0));
+  ASSERT_GT(sharp, 4.0 * blurred);
+  const std::string bag = tmp_->Sub("blurry.bag");
+  WriteRos1Bag(blurry, bag);
+  char flag[64];
+  std::snprintf(flag, sizeof(flag), "--min_sharpness=%.6g", std::sqrt(sharp * blurred));
+  const Result r = ImportBag(bag, "blurry", flag);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const YAML::Node report = YAML::LoadFile(tmp_->Sub("blurry/bag_import.yaml"));
+  int passed_over = 0;
+  for (size_t j = 0; j < report["frames"].size(); ++j) {
+    const YAML::Node f = report["frames"][j];
+    if (f["kept"].as<bool>()) {
+      EXPECT_EQ(j % 2, 1u) << "a blurred frame was kept: " << j;
+    }
+    if (!f["kept"].as<bool>() && f["reason"].as<std::string>().rfind("blurred", 0) == 0) ++passed_over;
+  }
+  EXPECT_GT(passed_over, 0);
+  ExpectStillFramesAndTheFolderAnswer(blurry, "blurry");
 }
 
 // A URDF arm of three prismatic and three revolute joints (x, y, z, then

@@ -46,6 +46,9 @@ struct RecordedRobot {
   // When set, every frame is rendered at the hand's true pose at its
   // exposure (moving frames too) instead of showing the last view.
   std::function<cv::Mat(const Rigid3d& base_from_hand)> render;
+  // When set, applied to each frame's image (its exposure's index): a
+  // blur, say.
+  std::function<cv::Mat(const cv::Mat& image, int exposure)> filter;
   // When set, /joint_states carries these joints' positions at each tick
   // (else one placeholder joint holding the view's number).
   std::vector<std::string> joint_names;
@@ -135,13 +138,14 @@ inline void WriteRos1Bag(const RecordedRobot& r, const std::string& path,
       int view = 0;
       const Rigid3d exposed = HandAt(r, exposure, &still, &view);
       const ros::Time stamp(exposure + r.stamp_late_s);
-      const cv::Mat image = r.render ? r.render(exposed) : r.views[view];
+      cv::Mat image = r.render ? r.render(exposed) : r.views[view];
+      if (r.filter) image = r.filter(image, static_cast<int>(next_image));
       if (r.compressed) {
         sensor_msgs::CompressedImage m;
         m.header.stamp = stamp;
         m.header.frame_id = "camera";
         m.format = "png";
-        if (r.render) {
+        if (r.render || r.filter) {
           cv::imencode(".png", image, m.data);
         } else {
           m.data = r.png[view];
