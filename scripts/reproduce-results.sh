@@ -60,6 +60,11 @@ run python_vs_program env PYTHONPATH=build/python /usr/bin/python3 tests/benchma
 run framed_boards env TMPDIR=/tmp build/bench/framed_board_benchmark
 run framed_board_set build/tests/apps_tests --gtest_filter='FramedBoardSet.*'
 run hostile_table build/tests/apps_tests --gtest_filter='ReliabilityTable.*'
+run rosbag_import build/tests/apps_tests --gtest_filter='Rosbag*'
+run recording build/tests/recording_tests
+run bag_reading env ACTIVECAL_BAG_BENCH_DIR=/tmp/activecal_bags build/bench/bag_read_benchmark
+run bag_reading_python /usr/bin/python3 tests/benchmarks/rosbag_python_reference.py /tmp/activecal_bags/recording_15.bag \
+  /tmp/activecal_bags/recording_60.bag /tmp/activecal_bags/recording_15_lz4.bag /tmp/activecal_bags/recording_60_lz4.bag
 run fuzz_10_minutes env ACTIVECAL_FUZZ_SECONDS="$(trials 600)" scripts/fuzz.sh
 
 # docs/uncertainty.md
