@@ -47,7 +47,7 @@
 DEFINE_string(source, "",
               "tabb, visp_eye_in_hand, visp_eye_to_hand, visp_chessboard, visp_circles (the public real sets), "
               "folder (your images and robot poses), industrial_calibration (ros-industrial's cal_data.yaml) or "
-              "rosbag (a ROS 1 bag: images and /tf) (required)");
+              "rosbag (a recording: ROS 1 .bag, ROS 2 .db3 or its folder, MCAP; images and /tf) (required)");
 DEFINE_string(input, "", "the source's folder, e.g. ../shared/datasets/real/tabb_rwhec_dataset1, or cal_data.yaml "
                          "for --source=industrial_calibration");
 DEFINE_string(out, "", "output dataset folder (created; required)");
@@ -111,7 +111,8 @@ DEFINE_string(camera_frame, "", "(default camera_optical_frame: x right, y down,
 DEFINE_string(target_frame, "", "(default calibration_target)");
 DEFINE_string(name, "", "the dataset's name (default: the images' folder name)");
 // --source=rosbag
-DEFINE_string(bag, "", "--source=rosbag: the ROS 1 .bag file (images, camera_info, /tf and /tf_static)");
+DEFINE_string(bag, "", "--source=rosbag: the recording: a ROS 1 .bag, a ROS 2 bag (its folder with metadata.yaml, "
+                       "or a .db3 file) or an MCAP file (images, camera_info, /tf and /tf_static)");
 DEFINE_string(image_topic, "", "--source=rosbag: the sensor_msgs/Image or CompressedImage topic");
 DEFINE_string(camera_info_topic, "", "--source=rosbag: a sensor_msgs/CameraInfo topic for nominal intrinsics "
                                      "(optional; --intrinsics wins)");
@@ -388,12 +389,13 @@ std::string BagReport(const BagExtraction& e, double used_offset_s) {
   return std::string(y.c_str()) + "\n";
 }
 
-// --source=rosbag: the still frames of the bag written into --out/frames
+// --source=rosbag: the still frames of the recording (ROS 1 .bag, ROS 2
+// .db3, MCAP; estimation/recording/bag_sources.h) written into --out/frames
 // with their poses (--out/frame_poses.txt, base_from_hand) and the bag's
 // camera_info, then imported as a folder; bag_import.yaml lists every frame.
 int RunRosbag() {
   if (FLAGS_out.empty()) return app::Fail("--out is required: the dataset folder to write");
-  if (FLAGS_bag.empty()) return app::Fail("--bag is required: the ROS 1 .bag file");
+  if (FLAGS_bag.empty()) return app::Fail("--bag is required: the recording (.bag, .db3 or its folder, .mcap)");
   if (FLAGS_image_topic.empty()) return app::Fail("--image_topic is required: the bag's image topic");
   const bool joints = !FLAGS_urdf.empty();
   if (!joints && (FLAGS_base_frame.empty() || FLAGS_hand_frame.empty()))
@@ -669,7 +671,7 @@ int main(int argc, char** argv) {
         "target_radius_m", "target_first_id", "target_file", "chessboard_detector"}},
       {"camera and frames", {"intrinsics", "intrinsics_key", "base_frame", "hand_frame", "camera_frame",
                              "target_frame"}},
-      {"a ROS 1 bag (--source=rosbag)",
+      {"a recording (--source=rosbag: ROS 1 .bag, ROS 2 .db3, MCAP)",
        {"bag", "image_topic", "camera_info_topic", "joint_states_topic", "time_offset_s", "estimate_time_offset", "time_offset_search_s",
         "still_window_s", "still_mm", "still_deg", "max_tf_gap_s", "min_sharpness"}},
       {"checks", {"check_conventions"}},

@@ -6,6 +6,7 @@
 # the .cc files (the public headers are ROS-free).
 add_library(activecal_recording
   bag_import.cc
+  bag_sources.cc
   still_frames.cc
   time_offset.cc)
 add_library(activecal::recording ALIAS activecal_recording)
@@ -22,7 +23,7 @@ foreach(header pluginlib/class_loader.hpp class_loader/class_loader.hpp rcpputil
   endif()
   list(APPEND activecal_ros_include_dirs ${activecal_${pkg}_include})
 endforeach()
-foreach(lib rosbag_storage roscpp_serialization rostime cpp_common tf2 console_bridge roslz4 bz2)
+foreach(lib rosbag_storage roscpp_serialization rostime cpp_common tf2 console_bridge roslz4 bz2 sqlite3 zstd lz4)
   find_library(activecal_lib_${lib} ${lib} REQUIRED)
 endforeach()
 # The ROS 1 libraries as one target: the reader's, and the tests' (their
@@ -31,6 +32,6 @@ add_library(activecal_ros1 INTERFACE)
 target_include_directories(activecal_ros1 SYSTEM INTERFACE ${activecal_ros_include_dirs})
 target_link_libraries(activecal_ros1 INTERFACE ${activecal_lib_rosbag_storage} ${activecal_lib_roscpp_serialization}
   ${activecal_lib_rostime} ${activecal_lib_cpp_common} ${activecal_lib_tf2} ${activecal_lib_console_bridge}
-  ${activecal_lib_roslz4} ${activecal_lib_bz2})
+  ${activecal_lib_roslz4} ${activecal_lib_bz2} ${activecal_lib_sqlite3} ${activecal_lib_zstd} ${activecal_lib_lz4})
 target_link_libraries(activecal_recording PUBLIC activecal::detection
   PRIVATE opencv_core opencv_imgproc opencv_calib3d activecal_ros1)

@@ -16,19 +16,14 @@
 #include <set>
 #include <sstream>
 
-#include <bzlib.h>
 #include <console_bridge/console.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
-#include <rosbag/bag.h>
-#include <rosbag/exceptions.h>
-#include <rosbag/view.h>
-#include <roslz4/lz4s.h>
-#include <ros/serialization.h>
 #include <tf2/buffer_core.h>
 #include <tf2/exceptions.h>
 
 #include "estimation/dataset/target_layout.h"
+#include "estimation/recording/bag_sources.h"
 #include "estimation/detection/targets.h"
 #include "estimation/io/image_codec.h"
 #include "estimation/io/input_guard.h"
@@ -40,17 +35,33 @@ constexpr uint32_t kMaxImageSide = 1u << 15;
 constexpr uint32_t kMaxTransformsPerMessage = 1u << 16;
 
 // The bytes of one serialized message, read field by field; every length is
-// checked against the bytes left before it is used.
+// checked against the bytes left before it is used. Two encodings: ROS 1's
+// (packed, strings without a terminator) and ROS 2's CDR (a 4-byte
+// encapsulation header, then each primitive aligned to its size from the
+// byte after it, strings counting their terminating NUL); both
+// little-endian, as the hosts we build for.
 class Cursor {
  public:
-  Cursor(const uint8_t* data, size_t size) : data_(data), size_(size) {}
+  Cursor(const uint8_t* data, size_t size, bool cdr) : data_(data), size_(size), cdr_(cdr) {
+    if (cdr_) {
+      // CDR_LE (0x0001) only: a big-endian message is refused as damaged.
+      if (size_ < 4 || data_[0] != 0 || data_[1] != 1) {
+        size_ = 0;
+      } else {
+        at_ = origin_ = 4;
+      }
+    }
+  }
+  bool cdr() const { return cdr_; }
   bool U8(uint8_t* v) { return Take(v, 1); }
   bool U32(uint32_t* v) { return Take(v, 4); }
   bool F64(double* v) { return Take(v, 8); }
   bool String(std::string* s) {
     uint32_t n = 0;
     if (!U32(&n) || n > left()) return false;
-    s->assign(reinterpret_cast<const char*>(data_ + at_), n);
+    size_t length = n;
+    if (cdr_ && n > 0 && data_[at_ + n - 1] == 0) --length;  // the terminator
+    s->assign(reinterpret_cast<const char*>(data_ + at_), length);
     at_ += n;
     return true;
   }
@@ -61,23 +72,25 @@ class Cursor {
     at_ += *n;
     return true;
   }
-  bool Skip(size_t n) {
-    if (n > left()) return false;
-    at_ += n;
-    return true;
-  }
   size_t left() const { return size_ - at_; }
 
  private:
   bool Take(void* v, size_t n) {
+    if (cdr_ && n > 1) {
+      const size_t pad = (n - (at_ - origin_) % n) % n;
+      if (pad > left()) return false;
+      at_ += pad;
+    }
     if (n > left()) return false;
-    std::memcpy(v, data_ + at_, n);  // ROS 1 serialization is little-endian, as the hosts we build for
+    std::memcpy(v, data_ + at_, n);
     at_ += n;
     return true;
   }
   const uint8_t* data_;
   size_t size_;
+  bool cdr_;
   size_t at_ = 0;
+  size_t origin_ = 0;
 };
 
 struct Header {
@@ -85,10 +98,13 @@ struct Header {
   std::string frame_id;
 };
 
+// ROS 1: seq, time (sec, nsec); ROS 2: builtin_interfaces/Time (int32 sec,
+// uint32 nanosec).
 bool ReadHeader(Cursor* c, Header* h) {
   uint32_t seq = 0, sec = 0, nsec = 0;
-  if (!c->U32(&seq) || !c->U32(&sec) || !c->U32(&nsec)) return false;
-  if (nsec >= 1000000000u) return false;
+  if (!c->cdr() && !c->U32(&seq)) return false;
+  if (!c->U32(&sec) || !c->U32(&nsec)) return false;
+  if (nsec >= 1000000000u || (c->cdr() && static_cast<int32_t>(sec) < 0)) return false;
   h->stamp_s = sec + 1e-9 * nsec;
   return c->String(&h->frame_id);
 }
@@ -97,259 +113,6 @@ std::string Seconds(double s) {
   char text[64];
   std::snprintf(text, sizeof(text), "%.6f s", s);
   return text;
-}
-
-// A message's serialized bytes.
-std::vector<uint8_t> Serialized(const rosbag::MessageInstance& m) {
-  std::vector<uint8_t> bytes(m.size());
-  ros::serialization::OStream stream(bytes.data(), static_cast<uint32_t>(bytes.size()));
-  m.write(stream);
-  return bytes;
-}
-
-// One record of a bag (header fields, then data) at `at`: its fields and
-// where its data lies, every length checked against the file.
-struct BagRecord {
-  std::map<std::string, std::string> fields;
-  uint64_t data_at = 0;
-  uint32_t data_len = 0;
-};
-
-bool ReadRecord(std::istream* in, uint64_t at, uint64_t end, BagRecord* r) {
-  uint32_t header_len = 0;
-  if (at + 8 > end) return false;
-  in->seekg(static_cast<std::streamoff>(at));
-  in->read(reinterpret_cast<char*>(&header_len), 4);
-  if (!*in || header_len > 1u << 20 || at + 8 + header_len > end) return false;
-  std::string header(header_len, '\0');
-  in->read(header.data(), header_len);
-  uint32_t data_len = 0;
-  in->read(reinterpret_cast<char*>(&data_len), 4);
-  if (!*in || at + 8 + header_len + data_len > end) return false;
-  r->fields.clear();
-  for (size_t i = 0; i + 4 <= header.size();) {
-    uint32_t len = 0;
-    std::memcpy(&len, header.data() + i, 4);
-    i += 4;
-    if (len > header.size() - i) return false;
-    const std::string field = header.substr(i, len);
-    i += len;
-    const size_t eq = field.find('=');
-    if (eq != std::string::npos) r->fields[field.substr(0, eq)] = field.substr(eq + 1);
-  }
-  r->data_at = at + 8 + header_len;
-  r->data_len = data_len;
-  return true;
-}
-
-// The index's connection and chunk-info records, each chunk's header and
-// records, and the index records after each chunk, checked before rosbag
-// reads them. rosbag (librosbag-storage 1.15) trusts a bag's lengths and
-// offsets: it allocates a chunk's claimed uncompressed size before
-// decompressing, and reads a message at whatever offset an index entry
-// names (a damaged entry is a segmentation fault inside the library, found
-// by tests/fuzz/bag_reader_fuzzer.cc). So every chunk is decompressed once
-// here (libbz2, Debian's roslz4) and its records walked; each index entry
-// must name the start of a message record of its chunk. This is the
-// reading rosbag does, repeated with the checks it lacks; the container's
-// reading itself stays rosbag's.
-Status CheckChunks(const std::string& path, std::istream* in, uint64_t file_size, uint64_t index_pos,
-                   uint32_t conn_count, uint32_t chunk_count) {
-  constexpr uint32_t kMaxChunkBytes = 1u << 30;
-  auto damaged = [&path](const std::string& what) { return Status::Error(path + ": damaged ROS bag: " + what); };
-  uint64_t at = index_pos;
-  BagRecord r;
-  for (uint32_t i = 0; i < conn_count; ++i) {
-    if (!ReadRecord(in, at, file_size, &r) || r.fields["op"] != std::string(1, '\x07'))
-      return damaged("connection record " + std::to_string(i) + " of its index does not read");
-    at = r.data_at + r.data_len;
-  }
-  std::vector<uint64_t> chunks;
-  for (uint32_t i = 0; i < chunk_count; ++i) {
-    if (!ReadRecord(in, at, file_size, &r) || r.fields["op"] != std::string(1, '\x06') ||
-        r.fields["chunk_pos"].size() != 8)
-      return damaged("chunk record " + std::to_string(i) + " of its index does not read");
-    uint64_t chunk_pos = 0;
-    std::memcpy(&chunk_pos, r.fields["chunk_pos"].data(), 8);
-    chunks.push_back(chunk_pos);
-    at = r.data_at + r.data_len;
-  }
-  std::set<uint32_t> connections;
-  {
-    // The connection ids the index declares.
-    uint64_t c_at = index_pos;
-    for (uint32_t i = 0; i < conn_count; ++i) {
-      ReadRecord(in, c_at, file_size, &r);
-      if (r.fields["conn"].size() != 4) return damaged("connection record " + std::to_string(i) + " has no id");
-      uint32_t id = 0;
-      std::memcpy(&id, r.fields["conn"].data(), 4);
-      connections.insert(id);
-      c_at = r.data_at + r.data_len;
-    }
-  }
-  std::vector<char> packed, chunk;
-  for (size_t i = 0; i < chunks.size(); ++i) {
-    const std::string which = "chunk " + std::to_string(i) + " (at byte " + std::to_string(chunks[i]) + ")";
-    if (chunks[i] < 13 || !ReadRecord(in, chunks[i], index_pos, &r) || r.fields["op"] != std::string(1, '\x05') ||
-        r.fields["size"].size() != 4)
-      return damaged(which + " does not read before the index");
-    uint32_t size = 0;
-    std::memcpy(&size, r.fields["size"].data(), 4);
-    const std::string compression = r.fields["compression"];
-    if (compression != "none" && compression != "bz2" && compression != "lz4")
-      return damaged(which + ": unknown compression '" + compression + "'");
-    if ((compression == "none" && size != r.data_len) || size > kMaxChunkBytes) {
-      return damaged(which + " claims " + std::to_string(size) + " bytes uncompressed from " +
-                     std::to_string(r.data_len) + " (" + compression + ")");
-    }
-    // The chunk as rosbag will see it: its records must tile it.
-    packed.resize(r.data_len);
-    in->seekg(static_cast<std::streamoff>(r.data_at));
-    in->read(packed.data(), r.data_len);
-    if (!*in) return damaged(which + " is cut");
-    const uint64_t after_chunk = r.data_at + r.data_len;
-    if (compression == "none") {
-      chunk.swap(packed);
-    } else {
-      chunk.assign(size, '\0');
-      unsigned int out_size = size;
-      int ok = 0;
-      if (compression == "bz2") {
-        ok = BZ2_bzBuffToBuffDecompress(chunk.data(), &out_size, packed.data(), r.data_len, 0, 0) == BZ_OK;
-      } else {
-        ok = roslz4_buffToBuffDecompress(packed.data(), r.data_len, chunk.data(), &out_size) == ROSLZ4_OK;
-      }
-      if (!ok || out_size != size) return damaged(which + " does not decompress (" + compression + ") to its size");
-    }
-    std::set<uint32_t> messages;  // offsets of its message records
-    for (uint64_t off = 0; off < chunk.size();) {
-      if (off + 4 > chunk.size()) return damaged(which + ": a record is cut at its end");
-      uint32_t header_len = 0, data_len = 0;
-      std::memcpy(&header_len, chunk.data() + off, 4);
-      if (off + 8 + static_cast<uint64_t>(header_len) > chunk.size()) return damaged(which + ": a record overruns it");
-      std::memcpy(&data_len, chunk.data() + off + 4 + header_len, 4);
-      const uint64_t next = off + 8 + static_cast<uint64_t>(header_len) + data_len;
-      if (next > chunk.size()) return damaged(which + ": a record's data overruns it");
-      // The header's fields must tile it too; the op is one of a chunk's.
-      std::string op;
-      for (uint64_t f = off + 4; f < off + 4 + header_len;) {
-        if (f + 4 > off + 4 + header_len) return damaged(which + ": a record's header is cut");
-        uint32_t len = 0;
-        std::memcpy(&len, chunk.data() + f, 4);
-        f += 4;
-        if (len > off + 4 + header_len - f) return damaged(which + ": a record's header field overruns it");
-        if (len == 4 && std::memcmp(chunk.data() + f, "op=", 3) == 0) op = std::string(1, chunk[f + 3]);
-        f += len;
-      }
-      if (op == std::string(1, '\x02')) {
-        messages.insert(static_cast<uint32_t>(off));
-      } else if (op != std::string(1, '\x07')) {
-        return damaged(which + ": holds a record that is neither a message nor a connection");
-      }
-      off = next;
-    }
-    // Its index records: every entry a message record of the chunk, of a
-    // declared connection.
-    uint64_t index_at = after_chunk;
-    BagRecord ix;
-    while (index_at < index_pos && ReadRecord(in, index_at, index_pos, &ix) &&
-           ix.fields["op"] == std::string(1, '\x04')) {
-      uint32_t conn = 0, count = 0;
-      if (ix.fields["conn"].size() != 4 || ix.fields["count"].size() != 4)
-        return damaged(which + ": an index record lacks its connection or count");
-      std::memcpy(&conn, ix.fields["conn"].data(), 4);
-      std::memcpy(&count, ix.fields["count"].data(), 4);
-      if (!connections.count(conn)) return damaged(which + ": an index record names an unknown connection");
-      if (static_cast<uint64_t>(count) * 12 != ix.data_len)
-        return damaged(which + ": an index record's count does not match its entries");
-      std::vector<char> entries(ix.data_len);
-      in->seekg(static_cast<std::streamoff>(ix.data_at));
-      in->read(entries.data(), ix.data_len);
-      if (!*in) return damaged(which + ": an index record is cut");
-      for (uint32_t e = 0; e < count; ++e) {
-        uint32_t offset = 0;
-        std::memcpy(&offset, entries.data() + 12 * e + 8, 4);
-        if (!messages.count(offset)) return damaged(which + ": an index entry points at no message of the chunk");
-      }
-      index_at = ix.data_at + ix.data_len;
-    }
-  }
-  return Status::Ok();
-}
-
-// The bag's first record, checked before rosbag opens it: its version line
-// and the header's claims (where the index lies, how many connections and
-// chunks) against the file's size, so that a file that is not a bag, a
-// ROS 2 bag, a truncated or unindexed bag and an index claiming more than
-// the file holds each get their own message.
-Status CheckBagHeader(const std::string& path) {
-  // A regular file (not a FIFO or a device) within the bag limit; then read
-  // in place by offsets, never whole (estimation/io/input_guard.h).
-  const auto checked = CheckInputFile(path, InputKind::kBag);
-  if (!checked.ok()) return Status::Error(path + ": " + checked.message());
-  const uint64_t file_size = *checked;
-  // guard-exempt: the bag passed CheckInputFile(kBag) above; its records are read by offset, bounded by its size
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot open");
-  char magic[13] = {0};
-  in.read(magic, sizeof(magic));
-  const std::string line(magic, static_cast<size_t>(in.gcount()));
-  if (line.rfind("SQLite format", 0) == 0)
-    return Status::Error(path + ": a ROS 2 SQLite (.db3) bag: only ROS 1 bags are read (convert it with "
-                                "`rosbags-convert`, or record a ROS 1 bag)");
-  if (line.size() >= 8 && std::memcmp(line.data(), "\x89MCAP0\r\n", 8) == 0)
-    return Status::Error(path + ": an MCAP file: only ROS 1 bags are read");
-  if (line != "#ROSBAG V2.0\n") {
-    if (line.rfind("#ROSBAG V", 0) == 0)
-      return Status::Error(path + ": ROS bag version " + line.substr(9, 3) + ": only version 2.0 is read (`rosbag fix`)");
-    return Status::Error(path + ": not a ROS 1 bag (no #ROSBAG V2.0 line)");
-  }
-  // The bag header record: header_len, fields (len, name=value), data_len.
-  uint32_t header_len = 0;
-  in.read(reinterpret_cast<char*>(&header_len), 4);
-  if (!in || header_len > 4096 || 17u + header_len > file_size)
-    return Status::Error(path + ": truncated or damaged ROS bag (its header record does not read)");
-  std::string header(header_len, '\0');
-  in.read(header.data(), header_len);
-  if (!in) return Status::Error(path + ": truncated ROS bag (its header record is cut)");
-  uint64_t index_pos = 0;
-  uint32_t conn_count = 0, chunk_count = 0;
-  bool have_index = false;
-  for (size_t at = 0; at + 4 <= header.size();) {
-    uint32_t len = 0;
-    std::memcpy(&len, header.data() + at, 4);
-    at += 4;
-    if (len > header.size() - at) return Status::Error(path + ": damaged ROS bag (a header field overruns its record)");
-    const std::string field = header.substr(at, len);
-    at += len;
-    const size_t eq = field.find('=');
-    if (eq == std::string::npos) continue;
-    const std::string name = field.substr(0, eq), value = field.substr(eq + 1);
-    if (name == "index_pos" && value.size() == 8) {
-      std::memcpy(&index_pos, value.data(), 8);
-      have_index = true;
-    } else if (name == "conn_count" && value.size() == 4) {
-      std::memcpy(&conn_count, value.data(), 4);
-    } else if (name == "chunk_count" && value.size() == 4) {
-      std::memcpy(&chunk_count, value.data(), 4);
-    }
-  }
-  if (!have_index) return Status::Error(path + ": damaged ROS bag (its header has no index position)");
-  if (index_pos == 0)
-    return Status::Error(path + ": the bag has no index (the recording was not closed): `rosbag reindex` it first");
-  if (index_pos >= file_size) {
-    return Status::Error(path + ": truncated ROS bag: its index is said to start at byte " +
-                         std::to_string(index_pos) + " of a " + std::to_string(file_size) +
-                         "-byte file (`rosbag reindex` may recover it)");
-  }
-  // Each connection and chunk record takes tens of bytes at least.
-  const uint64_t records_room = (file_size - index_pos) / 16 + 1;
-  if (conn_count > records_room || chunk_count > records_room) {
-    return Status::Error(path + ": damaged ROS bag: its header claims " + std::to_string(conn_count) +
-                         " connections and " + std::to_string(chunk_count) + " chunks, more than its index's " +
-                         std::to_string(file_size - index_pos) + " bytes hold");
-  }
-  return CheckChunks(path, &in, file_size, index_pos, conn_count, chunk_count);
 }
 
 // One image message: the pixels (raw images, or compressed ones once
@@ -436,9 +199,8 @@ StatusOr<ImageBytes> CompressedImage(Cursor* c, const std::string& where) {
 }
 
 // An image message's header and image.
-StatusOr<ImageBytes> ReadImage(const rosbag::MessageInstance& m, bool compressed, const std::string& where) {
-  const std::vector<uint8_t> bytes = Serialized(m);
-  Cursor c(bytes.data(), bytes.size());
+StatusOr<ImageBytes> ReadImage(const std::vector<uint8_t>& bytes, bool cdr, bool compressed, const std::string& where) {
+  Cursor c(bytes.data(), bytes.size(), cdr);
   Header h;
   if (!ReadHeader(&c, &h)) return Status::Error(where + ": its header does not read");
   return compressed ? CompressedImage(&c, where) : RawImage(&c, where);
@@ -642,43 +404,39 @@ Status BagImportOptions::Validate() const {
 
 StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, const std::string& frames_dir) {
   if (Status s = options.Validate(); !s.ok()) return s;
-  if (Status s = CheckBagHeader(options.bag); !s.ok()) return s;
   // tf2 reports through console_bridge; its messages are ours to word.
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
   BagExtraction out;
-  out.format = "ROS 1 bag V2.0";
   try {
-    rosbag::Bag bag;
-    bag.open(options.bag, rosbag::bagmode::Read);
+    auto opened = OpenMessageSource(options.bag);
+    if (!opened.ok()) return opened.status();
+    MessageSource& source = **opened;
+    out.format = source.format();
     const std::string& bag_path = options.bag;
     // The topics, their types checked before any message is read.
-    rosbag::View all(bag);
-    std::set<std::string> topics;
-    std::string image_type;
-    for (const rosbag::ConnectionInfo* c : all.getConnections()) {
-      topics.insert(c->topic);
-      auto type_of = [&](const std::string& topic, const std::vector<std::string>& expected) -> Status {
-        if (c->topic != topic) return Status::Ok();
-        if (std::find(expected.begin(), expected.end(), c->datatype) != expected.end()) return Status::Ok();
-        std::string names;
-        for (const auto& e : expected) names += (names.empty() ? "" : " or ") + e;
-        return Status::Error(bag_path + ": topic " + topic + " holds " + c->datatype + ", expected " + names);
-      };
-      if (Status s = type_of(options.image_topic, {"sensor_msgs/Image", "sensor_msgs/CompressedImage"}); !s.ok())
-        return s;
-      if (c->topic == options.image_topic) image_type = c->datatype;
-      if (!options.camera_info_topic.empty()) {
-        if (Status s = type_of(options.camera_info_topic, {"sensor_msgs/CameraInfo"}); !s.ok()) return s;
-      }
-      if (Status s = type_of("/tf", {"tf2_msgs/TFMessage"}); !s.ok()) return s;
-      if (options.arm != nullptr) {
-        if (Status s = type_of(options.joint_states_topic, {"sensor_msgs/JointState"}); !s.ok()) return s;
-      }
-      if (Status s = type_of("/tf_static", {"tf2_msgs/TFMessage"}); !s.ok()) return s;
+    const std::map<std::string, std::string>& topics = source.topics();
+    auto type_of = [&](const std::string& topic, const std::vector<std::string>& expected) -> Status {
+      const auto it = topics.find(topic);
+      if (it == topics.end()) return Status::Ok();
+      if (std::find(expected.begin(), expected.end(), it->second) != expected.end()) return Status::Ok();
+      std::string names;
+      for (const auto& e : expected) names += (names.empty() ? "" : " or ") + e;
+      return Status::Error(bag_path + ": topic " + topic + " holds " + it->second + ", expected " + names);
+    };
+    if (Status s = type_of(options.image_topic, {"sensor_msgs/Image", "sensor_msgs/CompressedImage"}); !s.ok())
+      return s;
+    if (!options.camera_info_topic.empty()) {
+      if (Status s = type_of(options.camera_info_topic, {"sensor_msgs/CameraInfo"}); !s.ok()) return s;
     }
+    if (Status s = type_of("/tf", {"tf2_msgs/TFMessage"}); !s.ok()) return s;
+    if (Status s = type_of("/tf_static", {"tf2_msgs/TFMessage"}); !s.ok()) return s;
+    if (options.arm != nullptr) {
+      if (Status s = type_of(options.joint_states_topic, {"sensor_msgs/JointState"}); !s.ok()) return s;
+    }
+    const std::string image_type = topics.count(options.image_topic) ? topics.at(options.image_topic) : "";
     auto topic_list = [&topics]() {
       std::string names;
-      for (const auto& t : topics) names += (names.empty() ? "" : ", ") + t;
+      for (const auto& t : topics) names += (names.empty() ? "" : ", ") + t.first;
       return names.empty() ? std::string("none") : names;
     };
     if (!topics.count(options.image_topic))
@@ -702,7 +460,6 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
       wanted.push_back("/tf_static");
     }
     if (!options.camera_info_topic.empty()) wanted.push_back(options.camera_info_topic);
-    rosbag::View view(bag, rosbag::TopicQuery(wanted));
     tf2::BufferCore buffer(ros::Duration(options.tf_cache_s));
     std::set<std::string> frames;
     SampleTimes samples;
@@ -710,7 +467,8 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
     double newest_tf_s = -std::numeric_limits<double>::infinity();
     StillFrameSelector selector(options.still);
     struct Pending {
-      rosbag::MessageInstance message;
+      std::function<std::vector<uint8_t>()> bytes;
+      bool cdr;
       size_t frame;  // index into out.frames
       double robot_s;
     };
@@ -757,7 +515,8 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
     std::optional<TimeOffsetEstimator> estimator;
     if (options.estimate_time_offset) estimator.emplace(options.offset, options.time_offset_s);
     struct Previous {
-      rosbag::MessageInstance message;
+      std::function<std::vector<uint8_t>()> bytes;
+      bool cdr;
       size_t frame;
       double robot_s;
       std::optional<Eigen::Quaterniond> camera_from_target;
@@ -799,22 +558,23 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
     };
     // The pair (previous, this frame) into the estimate, decoding only when
     // the hand turns in it.
-    auto add_pair = [&](const rosbag::MessageInstance& message, size_t frame, double robot_s,
-                        std::optional<ImageBytes>* decoded) -> Status {
+    auto add_pair = [&](const Pending& p, std::optional<ImageBytes>* decoded) -> Status {
       if (!estimator.has_value()) return Status::Ok();
-      Previous current{message, frame, robot_s, std::nullopt, false};
+      const size_t frame = p.frame;
+      const double robot_s = p.robot_s;
+      Previous current{p.bytes, p.cdr, frame, robot_s, std::nullopt, false};
       std::vector<double> hand;
       if (previous.has_value() && estimator->HandTurns(previous->robot_s, robot_s, pose_at, &hand)) {
         if (!previous->tried) {
           const std::string where = bag_path + ": " + options.image_topic + " message " + std::to_string(previous->frame);
-          auto image = ReadImage(previous->message, compressed, where);
+          auto image = ReadImage(previous->bytes(), previous->cdr, compressed, where);
           if (!image.ok()) return image.status();
           previous->camera_from_target = camera_rotation(*image, where);
           previous->tried = true;
         }
         const std::string where = bag_path + ": " + options.image_topic + " message " + std::to_string(frame);
         if (!decoded->has_value()) {
-          auto image = ReadImage(message, compressed, where);
+          auto image = ReadImage(p.bytes(), p.cdr, compressed, where);
           if (!image.ok()) return image.status();
           *decoded = std::move(*image);
         }
@@ -869,11 +629,11 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
           }
         }
         std::optional<ImageBytes> image;
-        if (Status s = add_pair(p.message, p.frame, p.robot_s, &image); !s.ok()) return s;
+        if (Status s = add_pair(p, &image); !s.ok()) return s;
         if (!v.new_period) continue;
         const std::string where = bag_path + ": " + options.image_topic + " message " + std::to_string(p.frame);
         if (!image.has_value()) {
-          auto read = ReadImage(p.message, compressed, where);
+          auto read = ReadImage(p.bytes(), p.cdr, compressed, where);
           if (!read.ok()) return read.status();
           image = std::move(*read);
         }
@@ -925,20 +685,21 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
       }
       return Status::Ok();
     };
-    for (const rosbag::MessageInstance& m : view) {
-      const std::string& topic = m.getTopic();
-      const std::string where = bag_path + ": " + topic + " message at " + Seconds(m.getTime().toSec());
+    const std::set<std::string> wanted_set(wanted.begin(), wanted.end());
+    auto each = [&](const SourceMessage& m) -> Status {
+      const std::string& topic = m.topic;
+      const std::string where = bag_path + ": " + topic + " message at " + Seconds(m.time_s);
       if (topic == "/tf" || topic == "/tf_static") {
-        const std::vector<uint8_t> bytes = Serialized(m);
-        Cursor c(bytes.data(), bytes.size());
+        const std::vector<uint8_t> bytes = m.bytes();
+        Cursor c(bytes.data(), bytes.size(), m.cdr);
         if (Status s = AddTransforms(&c, topic == "/tf_static", where, &buffer, &newest_tf_s, &frames, &samples,
                                      options.tf_cache_s);
             !s.ok())
           return s;
       } else if (topic == options.image_topic) {
         // The stamp now; the image is decoded only if it is kept.
-        const std::vector<uint8_t> bytes = Serialized(m);
-        Cursor c(bytes.data(), bytes.size());
+        const std::vector<uint8_t> bytes = m.bytes();
+        Cursor c(bytes.data(), bytes.size(), m.cdr);
         Header h;
         if (!ReadHeader(&c, &h)) return Status::Error(where + ": its header does not read");
         if (h.stamp_s < last_stamp) {
@@ -950,10 +711,10 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
         BagFrame f;
         f.stamp_s = h.stamp_s;
         out.frames.push_back(f);
-        pending.push_back({m, out.frames.size() - 1, h.stamp_s + options.time_offset_s});
+        pending.push_back({m.bytes, m.cdr, out.frames.size() - 1, h.stamp_s + options.time_offset_s});
       } else if (options.arm != nullptr && topic == options.joint_states_topic) {
-        const std::vector<uint8_t> bytes = Serialized(m);
-        Cursor c(bytes.data(), bytes.size());
+        const std::vector<uint8_t> bytes = m.bytes();
+        Cursor c(bytes.data(), bytes.size(), m.cdr);
         double stamp = 0.0;
         Eigen::VectorXd q;
         std::string missing;
@@ -979,14 +740,15 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
         while (!joint_samples.empty() && joint_samples.front().first < newest_tf_s - options.tf_cache_s)
           joint_samples.pop_front();
       } else if (topic == options.camera_info_topic && out.camera_info_text.empty()) {
-        const std::vector<uint8_t> bytes = Serialized(m);
-        Cursor c(bytes.data(), bytes.size());
+        const std::vector<uint8_t> bytes = m.bytes();
+        Cursor c(bytes.data(), bytes.size(), m.cdr);
         auto text = CameraInfoText(&c, where, &camera_k);
         if (!text.ok()) return text.status();
         out.camera_info_text = *text;
       }
-      if (Status s = decide(false); !s.ok()) return s;
-    }
+      return decide(false);
+    };
+    if (Status s = source.ForEach(wanted_set, each); !s.ok()) return s;
     if (Status s = decide(true); !s.ok()) return s;
     if (estimator.has_value()) out.time_offset = estimator->Estimate();
     out.bag_seconds = out.frames.empty() ? 0.0 : last_stamp - first_stamp;
@@ -1002,11 +764,10 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
                            " images (the first: " + out.frames.front().reason + "); the frames in /tf: " +
                            (known.empty() ? std::string("none") : known));
     }
-  } catch (const rosbag::BagException& e) {
-    return Status::Error(options.bag + ": damaged ROS bag: " + e.what());
   } catch (const std::bad_alloc&) {
-    return Status::Error(options.bag + ": damaged ROS bag: a record claims more memory than there is");
+    return Status::Error(options.bag + ": damaged bag: a record claims more memory than there is");
   } catch (const std::exception& e) {
+    // rosbag::BagException and tf2's exceptions are std::runtime_errors.
     return Status::Error(options.bag + ": damaged ROS bag: " + e.what());
   }
   return out;

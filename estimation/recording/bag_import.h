@@ -1,7 +1,8 @@
-// A recording as hand-eye data: the still frames of a ROS 1 bag, each with
-// the hand's pose looked up in /tf at its stamp.
+// A recording as hand-eye data: the still frames of a ROS 1 bag, a ROS 2
+// bag (.db3) or an MCAP file (estimation/recording/bag_sources.h), each
+// with the hand's pose looked up in /tf at its stamp.
 //
-//   ExtractStillFrames  reads the bag's image topic (sensor_msgs/Image:
+//   ExtractStillFrames  reads the recording's image topic (sensor_msgs/Image:
 //                       mono8, mono16 / 16UC1, bgr8, rgb8, bgra8, rgba8;
 //                       sensor_msgs/CompressedImage: JPEG, PNG), its
 //                       camera_info topic (sensor_msgs/CameraInfo) and
@@ -16,11 +17,11 @@
 //                       poses and the camera as text the folder importer
 //                       reads (estimation/detection/folder_import.h).
 //
-// The container is read with Debian's librosbag-storage (rosbag::Bag,
-// rosbag::View: chunks, indexes, bz2 and lz4); the messages' bytes are
-// parsed here, every length checked against the bytes left before anything
-// is allocated, since rosbag's generated deserializers resize to whatever a
-// length field claims; the poses are tf2's BufferCore lookups. Memory holds
+// The containers are read by bag_sources.h; the messages' bytes (ROS 1
+// serialization or CDR) are parsed here, every length checked against the
+// bytes left before anything is allocated, since rosbag's generated
+// deserializers resize to whatever a length field claims; the poses are
+// tf2's BufferCore lookups. Memory holds
 // the transforms of the last `tf_cache_s` seconds and the images whose
 // window is not yet covered by /tf, whatever the bag's length.
 //
@@ -46,7 +47,7 @@
 namespace activecal {
 
 struct BagImportOptions {
-  std::string bag;                 // the .bag file
+  std::string bag;                 // the .bag, .db3 (or rosbag2 folder) or .mcap
   std::string image_topic;         // required
   std::string camera_info_topic;   // optional: nominal intrinsics from its first message
   std::string base_frame;          // the TF frames of base_from_hand (required without `arm`)
@@ -93,7 +94,7 @@ struct BagFrame {
 };
 
 struct BagExtraction {
-  std::string format;               // "ROS 1 bag V2.0"
+  std::string format;               // "ROS 1 bag V2.0", "ROS 2 bag (SQLite .db3)", "MCAP"
   std::vector<BagFrame> frames;     // every image message, in the bag's order
   std::vector<Rigid3d> base_from_hand;  // of the kept frames, in order
   std::string poses_text;           // base_from_hand, matrix4x4 row by row, one kept frame per line

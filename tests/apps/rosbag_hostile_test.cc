@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -188,6 +189,46 @@ TEST(RosbagHostile, EveryCaseExitsOneWithAMessageAndWritesNothing) {
   auto with_images = [](const std::function<void(rosbag::Bag&)>& images, bool tf = true) {
     return [images, tf](const std::string& bag) { WriteBag(bag, images, tf); };
   };
+  // The MCAP fixture (tests/data/ros2_bags, @mcap/core's), cut or patched:
+  // its first chunk record's fields.
+  const std::vector<uint8_t> mcap = ReadBytes(std::string(ACTIVECAL_SOURCE_DIR) + "/tests/data/ros2_bags/recording.mcap");
+  auto first_chunk = [](const std::vector<uint8_t>& b) {
+    for (size_t at = 8; at + 9 <= b.size();) {
+      uint64_t len = 0;
+      std::memcpy(&len, b.data() + at + 1, 8);
+      if (b[at] == 0x06) return at;
+      at += 9 + len;
+    }
+    ADD_FAILURE() << "no chunk in the MCAP fixture";
+    return size_t{8};
+  };
+  auto patched_mcap = [&mcap](const std::function<void(std::vector<uint8_t>*)>& patch) {
+    return [&mcap, patch](const std::string& bag) {
+      std::vector<uint8_t> bytes = mcap;
+      patch(&bytes);
+      WriteBytes(bag, bytes);
+    };
+  };
+  const auto cut_mcap = patched_mcap([](std::vector<uint8_t>* b) { b->resize(b->size() / 2); });
+  // Chunk content: start, end, uncompressed size (u64 at +16), crc, compression.
+  const auto mcap_chunk_claim = patched_mcap([&first_chunk](std::vector<uint8_t>* b) {
+    const uint64_t huge = 100ull << 30;
+    std::memcpy(b->data() + first_chunk(*b) + 9 + 16, &huge, 8);
+  });
+  const auto mcap_compression = patched_mcap([&first_chunk](std::vector<uint8_t>* b) {
+    uint8_t* compression = b->data() + first_chunk(*b) + 9 + 28 + 4;  // after its length, "lz4"
+    compression[2] = '5';
+  });
+  // A top-level message record after the first chunk, of channel 999.
+  const auto mcap_channel = patched_mcap([&first_chunk](std::vector<uint8_t>* b) {
+    std::vector<uint8_t> record(9 + 22, 0);
+    record[0] = 0x05;
+    const uint64_t len = 22;
+    std::memcpy(record.data() + 1, &len, 8);
+    const uint16_t channel = 999;
+    std::memcpy(record.data() + 9, &channel, 2);
+    b->insert(b->begin() + static_cast<long>(first_chunk(*b)), record.begin(), record.end());
+  });
   // An Image whose fields are rewritten after serialization.
   auto raw_image = [](const std::function<void(std::vector<uint8_t>*)>& patch) {
     return [patch](rosbag::Bag& bag) {
@@ -203,9 +244,30 @@ TEST(RosbagHostile, EveryCaseExitsOneWithAMessageAndWritesNothing) {
   constexpr size_t kHeight = 16, kWidth = 20, kEncoding = 24;
   const std::vector<Case> cases = {
       {"empty file", text(""), "", "not a ROS 1 bag"},
-      {"a text file", text("hello, this is not a bag\n"), "", "not a ROS 1 bag"},
-      {"a ROS 2 SQLite bag", text(std::string("SQLite format 3\0", 16) + std::string(100, '\0')), "", "ROS 2 SQLite"},
-      {"an MCAP file", text(std::string("\x89MCAP0\r\n", 8) + std::string(100, '\0')), "", "MCAP"},
+      {"a text file", text("hello, this is not a bag\n"), "", "not a ROS 1 bag (no #ROSBAG V2.0 line), a ROS 2 .db3 or an MCAP file"},
+      {"a damaged SQLite file", text(std::string("SQLite format 3\0", 16) + std::string(100, '\0')), "",
+       "not a rosbag2 SQLite bag"},
+      {"an MCAP file of zeros", text(std::string("\x89MCAP0\r\n", 8) + std::string(100, '\0')), "",
+       "truncated MCAP file"},
+      {"an MCAP file cut in half", cut_mcap, "", "truncated MCAP file"},
+      {"an MCAP chunk claiming 100 GB", mcap_chunk_claim, "", "a chunk claims"},
+      {"an MCAP chunk's compression unknown", mcap_compression, "", "compressed with 'lz5'"},
+      {"an MCAP message of an unknown channel", mcap_channel, "--image_topic=/camera/image_raw/compressed",
+       "unknown channel"},
+      {"a SQLite file that is not a rosbag2 bag",
+       [](const std::string& bag) {
+         ASSERT_EQ(std::system(("/usr/bin/python3 -c \"import sqlite3; db = sqlite3.connect('" + bag +
+                                "'); db.execute('CREATE TABLE other(x)'); db.commit()\"").c_str()),
+                   0);
+       },
+       "", "not a rosbag2 SQLite bag (no such table: topics)"},
+      {"a rosbag2 folder of zstd files",
+       [](const std::string& bag) {
+         fs::create_directories(bag);
+         WriteText(bag + "/metadata.yaml", "rosbag2_bagfile_information: {}\n");
+         WriteText(bag + "/recording_0.db3.zstd", "x");
+       },
+       "", "zstd-compressed"},
       {"bag version 1.2", text("#ROSBAG V1.2\n" + std::string(100, '\0')), "", "version 1.2"},
       {"cut in the header", patched([](std::vector<uint8_t>* b) { b->resize(20); }), "", "truncated"},
       {"cut in half", patched([](std::vector<uint8_t>* b) { b->resize(b->size() / 2); }), "", "truncated"},

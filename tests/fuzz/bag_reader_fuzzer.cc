@@ -1,12 +1,16 @@
-// Fuzzes the ROS 1 bag reader (estimation/recording/bag_import.h
-// ExtractStillFrames) on whole bag files: the container (rosbag's chunks
-// and index, read by Debian's librosbag-storage), the messages' bytes
-// parsed here, the /tf lookups and the still-frame choice, with the time
+// Fuzzes the recording reader (estimation/recording/bag_import.h
+// ExtractStillFrames) on whole files: the containers (a ROS 1 bag's chunks
+// and index, read by Debian's librosbag-storage after the project's checks;
+// a ROS 2 .db3 through SQLite; an MCAP file's records), the messages'
+// bytes (ROS 1 serialization, CDR) parsed here, the /tf lookups and the still-frame choice, with the time
 // offset's estimate on for the first input byte's low bit (the images
 // decoded and searched for a 3 x 4 chessboard). Every input must give the
 // frames or a Status, never a crash, an abort, an uncaught exception or a
-// sanitizer report. Seeds: tests/fuzz/make_bag_seeds.py.
+// sanitizer report. Seeds: tests/fuzz/make_bag_seeds.py (ROS 1, by
+// python3-rosbag) and tests/data/ros2_bags/generate.mjs --small (MCAP by
+// @mcap/core, .db3 through SQLite).
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -34,7 +38,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   activecal::BagImportOptions options;
   options.bag = bag.string();
-  options.image_topic = "/camera/image_raw";
+  // The ROS 2 seeds' images are compressed, on image_transport's topic.
+  const bool ros2 = size >= 8 && (std::memcmp(data, "SQLite f", 8) == 0 || std::memcmp(data, "\x89MCAP0\r\n", 8) == 0);
+  options.image_topic = ros2 ? "/camera/image_raw/compressed" : "/camera/image_raw";
   options.camera_info_topic = size > 0 && (data[size - 1] & 1) ? "/camera/camera_info" : "";
   options.base_frame = "base_link";
   options.hand_frame = "tool0";

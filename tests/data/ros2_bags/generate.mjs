@@ -19,6 +19,11 @@
 // the folder import they are compared with, and truth.yaml.
 //
 //   cd tests/data/ros2_bags && npm ci && node generate.mjs && python3 make_db3.py
+//
+// `node generate.mjs --small` writes the bag reader fuzzer's seeds instead
+// (small/: 2 postures, 32 x 24 images, /tf at 20 Hz; then
+// `python3 make_db3.py small`, and small/recording.mcap and
+// small/recording_db3/recording_db3_0.db3 go to tests/fuzz/corpus/bag_reader/).
 import { McapWriter } from "@mcap/core";
 import { parse } from "@foxglove/rosmsg";
 import { MessageWriter } from "@foxglove/rosmsg2-serialization";
@@ -135,15 +140,20 @@ const slerp = (a, b, w) => {
 };
 
 // --- The scene.
-const WIDTH = 320, HEIGHT = 240, F = 330, CX = 159.5, CY = 119.5;
+const SMALL = process.argv[2] === "--small";
+const OUT = SMALL ? "small/" : "";
+if (SMALL) fs.mkdirSync("small", { recursive: true });
+const WIDTH = SMALL ? 32 : 320, HEIGHT = SMALL ? 24 : 240, F = SMALL ? 33 : 330;
+const CX = (WIDTH - 1) / 2, CY = (HEIGHT - 1) / 2;
 const ROWS = 6, COLS = 9, SQUARE = 0.02;  // inner corners, m
 const board_from_base = { R: axisAngle([0, 0, 1], 0.3), t: [0.5, -0.2, -0.6] };
 const hand_from_camera = { R: matmul(axisAngle([0, 0, 1], Math.PI / 2), axisAngle([1, 0, 0], 0.1)), t: [0.03, -0.05, 0.08] };
 const centre = [(COLS - 1) * SQUARE / 2, (ROWS - 1) * SQUARE / 2, 0];
-const postures = [  // tilt about x, tilt about y, roll, distance (m)
+const all_postures = [  // tilt about x, tilt about y, roll, distance (m)
   [0.00, 0.35, 0.10, 0.36], [0.30, -0.20, -0.25, 0.40], [-0.35, 0.10, 0.30, 0.38], [0.20, 0.30, -0.15, 0.34],
   [-0.25, -0.35, 0.20, 0.42], [0.40, 0.05, 0.45, 0.37], [-0.10, -0.40, -0.40, 0.35], [0.15, 0.25, 0.60, 0.41],
 ];
+const postures = SMALL ? all_postures.slice(0, 2) : all_postures;
 const board_from_camera = postures.map(([ax, ay, roll, d]) => {
   const R = matmul(matmul(axisAngle([1, 0, 0], ax), axisAngle([0, 1, 0], ay)), axisAngle([0, 0, 1], roll));
   const z = [R[2], R[5], R[8]];  // the optical axis, towards the board (+z of the board frame)
@@ -184,7 +194,7 @@ function png(pixels) {
 }
 
 // --- The timeline.
-const START = 100, STILL = 0.8, MOVE = 0.6, TF_HZ = 100, CAMERA_HZ = 5, PHASE = 0.033;
+const START = 100, STILL = 0.8, MOVE = 0.6, TF_HZ = SMALL ? 20 : 100, CAMERA_HZ = 5, PHASE = 0.033;
 const END = START + (STILL + MOVE) * (postures.length - 1) + STILL;
 function handAt(t) {
   const period = STILL + MOVE;
@@ -238,7 +248,7 @@ class FileWritable {
   position() { return this.pos; }
   close() { fs.closeSync(this.fd); }
 }
-const file = new FileWritable("recording.mcap");
+const file = new FileWritable(OUT + "recording.mcap");
 const writer = new McapWriter({
   writable: file, chunkSize: 256 * 1024,
   compressChunk: (data) => ({ compression: "lz4", compressedData: lz4.compress(data) }),
@@ -256,7 +266,8 @@ await writer.end();
 file.close();
 
 // --- What make_db3.py stores, and the folder import's files.
-fs.writeFileSync("messages.json", JSON.stringify(messages.map((m) => ({ topic: m.topic, type: m.type, ns: m.ns.toString(), data: Buffer.from(m.bytes).toString("base64") }))));
+fs.writeFileSync(OUT + "messages.json", JSON.stringify(messages.map((m) => ({ topic: m.topic, type: m.type, ns: m.ns.toString(), data: Buffer.from(m.bytes).toString("base64") }))));
+if (SMALL) process.exit(0);
 fs.mkdirSync("views", { recursive: true });
 views.forEach((bytes, k) => fs.writeFileSync(`views/view_${String(k).padStart(2, "0")}.png`, bytes));
 const row = (p) => [0, 1, 2].map((i) => [p.R[3 * i], p.R[3 * i + 1], p.R[3 * i + 2], p.t[i]].map((v) => v.toPrecision(17)).join(" ")).join(" ") + " 0 0 0 1";

@@ -7,14 +7,15 @@ ROS 2 Humble: schema, metadata, topics, messages with its timestamp index).
 The same bytes as recording.mcap's, so the two bags differ only in their
 container.
 
-  python3 make_db3.py    (after node generate.mjs; removes messages.json)
+  python3 make_db3.py [small]   (after node generate.mjs [--small]; removes messages.json)
 """
 import base64
 import json
 import os
 import sqlite3
+import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+HERE = os.path.join(os.path.dirname(os.path.abspath(__file__)), *sys.argv[1:2])
 
 
 def main():
