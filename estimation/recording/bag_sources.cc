@@ -434,9 +434,13 @@ class McapSource : public MessageSource {
     // guard-exempt: the file passed CheckInputFile(kBag) above; its records are read by offset, bounded by its size
     source->in_.open(path, std::ios::binary);
     if (!source->in_) return Status::Error(path + ": cannot open");
-    // The channels: every record read once, chunks included (a summary
-    // section may be absent or stale; reading is cheap next to decoding).
-    if (Status s = source->Scan(nullptr, {}); !s.ok()) return s;
+    // The channels: from the summary section when the footer names one
+    // (writers repeat every schema and channel there), else from a first
+    // pass over every record, chunks included.
+    if (Status s = source->ReadSummary(); !s.ok()) return s;
+    if (source->channels_.empty()) {
+      if (Status s = source->Scan(nullptr, {}); !s.ok()) return s;
+    }
     for (const auto& [id, channel] : source->channels_) source->topics_.emplace(channel.topic, channel.type);
     return std::unique_ptr<MessageSource>(std::move(source));
   }
@@ -567,6 +571,38 @@ class McapSource : public MessageSource {
         if (Status s = Record(inner, plain.data() + off + 9, len, where, each, topics); !s.ok()) return s;
         off += 9 + len;
       }
+    }
+    return Status::Ok();
+  }
+
+  // The summary section's schemas and channels (the footer: op 0x02, 20
+  // bytes: summary_start, summary_offset_start, crc; then the magic).
+  Status ReadSummary() {
+    if (size_ < 8 + 29 + 8) return Status::Ok();
+    uint8_t footer[29];
+    in_.clear();
+    in_.seekg(static_cast<std::streamoff>(size_ - 8 - 29));
+    in_.read(reinterpret_cast<char*>(footer), sizeof(footer));
+    uint64_t len = 0, summary = 0;
+    std::memcpy(&len, footer + 1, 8);
+    std::memcpy(&summary, footer + 9, 8);
+    if (!in_ || footer[0] != 0x02 || len != 20 || summary == 0) return Status::Ok();  // no summary: a full pass
+    if (summary < 8 || summary > size_ - 8 - 29) return Damaged("its footer's summary start lies outside the file");
+    std::vector<uint8_t> content;
+    for (uint64_t at = summary; at < size_ - 8 - 29;) {
+      uint8_t op = 0;
+      uint64_t record = 0;
+      in_.seekg(static_cast<std::streamoff>(at));
+      in_.read(reinterpret_cast<char*>(&op), 1);
+      in_.read(reinterpret_cast<char*>(&record), 8);
+      if (!in_ || record > size_ - 8 - 29 - at - 9) return Damaged("a summary record overruns the summary");
+      if (op == 0x03 || op == 0x04) {
+        content.resize(record);
+        in_.read(reinterpret_cast<char*>(content.data()), static_cast<std::streamsize>(record));
+        if (!in_) return Damaged("a summary record is cut");
+        if (Status s = Record(op, content.data(), record, at, nullptr, {}); !s.ok()) return s;
+      }
+      at += 9 + record;
     }
     return Status::Ok();
   }

@@ -228,6 +228,13 @@ TEST(RosbagHostile, EveryCaseExitsOneWithAMessageAndWritesNothing) {
     const uint16_t channel = 999;
     std::memcpy(record.data() + 9, &channel, 2);
     b->insert(b->begin() + static_cast<long>(first_chunk(*b)), record.begin(), record.end());
+    // The footer's summary offsets move with the records after it.
+    for (size_t field : {b->size() - 8 - 29 + 9, b->size() - 8 - 29 + 17}) {
+      uint64_t offset = 0;
+      std::memcpy(&offset, b->data() + field, 8);
+      if (offset != 0) offset += record.size();
+      std::memcpy(b->data() + field, &offset, 8);
+    }
   });
   // An Image whose fields are rewritten after serialization.
   auto raw_image = [](const std::function<void(std::vector<uint8_t>*)>& patch) {
@@ -250,8 +257,16 @@ TEST(RosbagHostile, EveryCaseExitsOneWithAMessageAndWritesNothing) {
       {"an MCAP file of zeros", text(std::string("\x89MCAP0\r\n", 8) + std::string(100, '\0')), "",
        "truncated MCAP file"},
       {"an MCAP file cut in half", cut_mcap, "", "truncated MCAP file"},
-      {"an MCAP chunk claiming 100 GB", mcap_chunk_claim, "", "a chunk claims"},
-      {"an MCAP chunk's compression unknown", mcap_compression, "", "compressed with 'lz5'"},
+      {"an MCAP chunk claiming 100 GB", mcap_chunk_claim, "--image_topic=/camera/image_raw/compressed",
+       "a chunk claims"},
+      {"an MCAP chunk's compression unknown", mcap_compression, "--image_topic=/camera/image_raw/compressed",
+       "compressed with 'lz5'"},
+      {"an MCAP summary start outside the file",
+       patched_mcap([](std::vector<uint8_t>* b) {
+         const uint64_t far = b->size() * 2;
+         std::memcpy(b->data() + b->size() - 8 - 29 + 9, &far, 8);
+       }),
+       "", "summary start lies outside the file"},
       {"an MCAP message of an unknown channel", mcap_channel, "--image_topic=/camera/image_raw/compressed",
        "unknown channel"},
       {"a SQLite file that is not a rosbag2 bag",

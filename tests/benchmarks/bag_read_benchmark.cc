@@ -7,11 +7,13 @@
 // decoded: the rate is the container's reading, the images' stamps and the
 // /tf lookups. bytes_per_second counts the whole bag file; the file is in
 // the page cache (just written), as when a bag is read a second time.
-// peak_rss_growth_MiB: how far the resident memory of a child process that
+// Rates are of wall-clock time. peak_rss_growth_MiB: how far the resident memory of a child process that
 // reads the bag grows (ru_maxrss against its size when it starts), which
 // must not grow with the recording's length. What a user would run instead,
 // a python3-rosbag loop over the same topics, is timed on the same files by
-// tests/benchmarks/rosbag_python_reference.py.
+// tests/benchmarks/rosbag_python_reference.py. ROS 2 .db3 and MCAP files of
+// the same camera and /tf (tests/benchmarks/make_ros2_benchmark_bags.py)
+// are read by BM_ReadRecording when $ACTIVECAL_BENCH_RECORDINGS names them.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -90,14 +92,14 @@ long ResidentKiB() {
 }
 
 // The peak growth of a child's resident memory while it reads the bag.
-double PeakRssGrowthMiB(const std::string& bag, const std::string& frames) {
+double PeakRssGrowthMiB(const BagImportOptions& options, const std::string& frames) {
   int pipe_fds[2];
   if (pipe(pipe_fds) != 0) return -1.0;
   const pid_t pid = fork();
   if (pid == 0) {
     close(pipe_fds[0]);
     const long start = ResidentKiB();
-    const auto extracted = ExtractStillFrames(Options(bag), frames);
+    const auto extracted = ExtractStillFrames(options, frames);
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
     const long growth = extracted.ok() ? usage.ru_maxrss - start : -1;
@@ -134,7 +136,7 @@ void BM_ReadBag(benchmark::State& state) {
   state.counters["bag_MB"] = size / 1e6;
   state.counters["images"] = images;
   state.counters["kept"] = kept;
-  state.counters["peak_rss_growth_MiB"] = PeakRssGrowthMiB(bag, frames);
+  state.counters["peak_rss_growth_MiB"] = PeakRssGrowthMiB(Options(bag), frames);
 }
 BENCHMARK(BM_ReadBag)
     ->Args({15, 0})
@@ -143,7 +145,50 @@ BENCHMARK(BM_ReadBag)
     ->Args({60, 1})
     ->ArgNames({"seconds", "lz4"})
     ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
     ->MinTime(2.0);
+
+// ROS 2 recordings (.db3, MCAP) written by make_ros2_benchmark_bags.py,
+// named by $ACTIVECAL_BENCH_RECORDINGS (paths separated by ':'): the same
+// camera and /tf, one benchmark each; none when it is unset.
+void BM_ReadRecording(benchmark::State& state, const std::string& path) {
+  BagImportOptions o = Options(path);
+  o.camera_info_topic.clear();
+  const std::string frames = Folder() + "/frames_" + fs::path(path).filename().string();
+  fs::create_directories(frames);
+  int kept = 0, images = 0;
+  for (auto _ : state) {
+    const auto extracted = ExtractStillFrames(o, frames);
+    if (!extracted.ok()) {
+      state.SkipWithError(extracted.message().c_str());
+      return;
+    }
+    kept = extracted->kept;
+    images = static_cast<int>(extracted->frames.size());
+  }
+  const double size = static_cast<double>(fs::file_size(path));
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * size));
+  state.counters["bag_MB"] = size / 1e6;
+  state.counters["images"] = images;
+  state.counters["kept"] = kept;
+  state.counters["peak_rss_growth_MiB"] = PeakRssGrowthMiB(o, frames);
+}
+
+const int kRecordings = [] {
+  const char* list = std::getenv("ACTIVECAL_BENCH_RECORDINGS");
+  int n = 0;
+  for (std::string rest = list ? list : ""; !rest.empty(); ++n) {
+    const size_t colon = rest.find(':');
+    const std::string path = rest.substr(0, colon);
+    rest = colon == std::string::npos ? "" : rest.substr(colon + 1);
+    benchmark::RegisterBenchmark(("BM_ReadRecording/" + fs::path(path).filename().string()).c_str(),
+                                 [path](benchmark::State& state) { BM_ReadRecording(state, path); })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime()
+        ->MinTime(2.0);
+  }
+  return n;
+}();
 
 }  // namespace
 }  // namespace activecal
