@@ -34,11 +34,13 @@ if [ "${ACTIVECAL_SANITIZE:-0}" = "1" ]; then
   # in the plain build, so the gradient checks are left out of this suite only.
   # The real image sets' tests (minutes of solving under ASan, and the same
   # code paths as the synthetic tests) run in the plain suite only, as do the
-  # three slowest end-to-end groups, so that CI stays well inside 90 minutes
-  # on 2 cores: the hostile-input tables (288 and 40 program runs; their
-  # readers run under the sanitizers in the fuzz step), the report page in chromium and
-  # the convention check's real-set cases.
-  exclude="Gradient|RealData|Reliability\.HostileInput|RosbagHostile|ReportPage|ConventionCheckNames"
+  # slowest end-to-end groups, so that CI stays well inside 90 minutes
+  # on 2 cores: the hostile-input tables (288 and 49 program runs), the
+  # recordings' and users' files' end-to-end runs (their readers run under the
+  # sanitizers in the fuzz step, and FuzzCorpus replays every valid and
+  # damaged seed bag, ROS 1, .db3 and MCAP, in this suite), the report page
+  # in chromium and the convention check's real-set cases.
+  exclude="Gradient|RealData|Reliability\.HostileInput|Rosbag|Ros2Bag|UsersFiles|ReportPage|ConventionCheckNames"
   echo "== the suite again under AddressSanitizer and UndefinedBehaviorSanitizer (without the gradient checks and real-data runs)"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   LSAN_OPTIONS="suppressions=$root/tests/sanitizer/lsan.supp:print_suppressions=0" \

@@ -642,6 +642,7 @@ class McapSource : public MessageSource {
 
   std::string path_;
   uint64_t size_ = 0;
+  // guard-exempt: opened in Open() only after CheckInputFile(kBag); read by offset, bounded by size_
   std::ifstream in_;
   std::map<uint16_t, std::string> schemas_;
   std::map<uint16_t, Channel> channels_;
