@@ -60,9 +60,13 @@ run python_vs_program env PYTHONPATH=build/python /usr/bin/python3 tests/benchma
 run framed_boards env TMPDIR=/tmp build/bench/framed_board_benchmark
 run framed_board_set build/tests/apps_tests --gtest_filter='FramedBoardSet.*'
 run hostile_table build/tests/apps_tests --gtest_filter='ReliabilityTable.*'
-run rosbag_import build/tests/apps_tests --gtest_filter='Rosbag*'
+run rosbag_import build/tests/apps_tests --gtest_filter='Rosbag*:Ros2Bag*'
 run recording build/tests/recording_tests
-run bag_reading env ACTIVECAL_BAG_BENCH_DIR=/tmp/activecal_bags build/bench/bag_read_benchmark
+run ros2_benchmark_bags /usr/bin/python3 tests/benchmarks/make_ros2_benchmark_bags.py /tmp/activecal_ros2_bags 15
+run ros2_benchmark_bags_60 /usr/bin/python3 tests/benchmarks/make_ros2_benchmark_bags.py /tmp/activecal_ros2_bags 60
+run bag_reading env ACTIVECAL_BAG_BENCH_DIR=/tmp/activecal_bags \
+  ACTIVECAL_BENCH_RECORDINGS=/tmp/activecal_ros2_bags/ros2_15.db3:/tmp/activecal_ros2_bags/ros2_60.db3:/tmp/activecal_ros2_bags/ros2_15.mcap:/tmp/activecal_ros2_bags/ros2_60.mcap \
+  build/bench/bag_read_benchmark
 run bag_reading_python /usr/bin/python3 tests/benchmarks/rosbag_python_reference.py /tmp/activecal_bags/recording_15.bag \
   /tmp/activecal_bags/recording_60.bag /tmp/activecal_bags/recording_15_lz4.bag /tmp/activecal_bags/recording_60_lz4.bag
 run fuzz_10_minutes env ACTIVECAL_FUZZ_SECONDS="$(trials 600)" scripts/fuzz.sh
