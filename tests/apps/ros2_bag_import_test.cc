@@ -2,11 +2,13 @@
 // (written by @mcap/core, CDR by @foxglove/rosmsg2-serialization, LZ4
 // chunks) and recording_db3/ (the same CDR bytes in a rosbag2 SQLite bag),
 // through `activecal_import --source=rosbag` and `activecal_calibrate`:
-// 8 postures of a camera on the hand, /tf at 100 Hz, PNG CompressedImages
+// 8 postures of a camera on the hand, /tf and /joint_states at 100 Hz, PNG CompressedImages
 // at 5 Hz rendered at the hand's pose at each exposure (generate.mjs). Each
 // bag keeps one frame per posture, none exposed while the hand moved, and
 // calibrates as the folder import of the postures' still images
-// (views/*.png) with their poses (poses.txt) does.
+// (views/*.png) with their poses (poses.txt) does; with the pose from
+// /joint_states through cartesian.urdf, as the folder import of the same
+// images with the postures' joint rows (joints.txt) and that URDF does.
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -61,9 +63,10 @@ class Ros2BagImport : public ::testing::Test {
     tmp_ = nullptr;
   }
 
-  static void ExpectTheFolderAnswer(const std::string& bag, const std::string& name, const std::string& format) {
-    const Result r =
-        RunProgram("activecal_import", "--source=rosbag --bag=" + Quote(bag) + kFlags + " --out=" + Quote(tmp_->Sub(name)));
+  static void ExpectTheFolderAnswer(const std::string& bag, const std::string& name, const std::string& format,
+                                    const std::string& flags = "", const std::string& reference = "folder.yaml") {
+    const Result r = RunProgram("activecal_import", "--source=rosbag --bag=" + Quote(bag) + kFlags + flags +
+                                                        " --out=" + Quote(tmp_->Sub(name)));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find(format), std::string::npos) << r.out;
     const YAML::Node report = YAML::LoadFile(tmp_->Sub(name + "/bag_import.yaml"));
@@ -82,7 +85,7 @@ class Ros2BagImport : public ::testing::Test {
     const Result cal = RunProgram("activecal_calibrate", "--dataset=" + Quote(tmp_->Sub(name)) + " --out=" +
                                                              Quote(tmp_->Sub(name + ".yaml")));
     ASSERT_EQ(cal.exit_code, 0) << cal.err;
-    const std::string ref = tmp_->Sub("folder.yaml"), got = tmp_->Sub(name + ".yaml");
+    const std::string ref = tmp_->Sub(reference), got = tmp_->Sub(name + ".yaml");
     const Rigid3d he_ref = ResultHandFromCamera(ref), he = ResultHandFromCamera(got);
     const Rigid3d st_ref = ResultStation(ref), st = ResultStation(got);
     const double dt = (he.translation - he_ref.translation).norm();
@@ -107,6 +110,23 @@ TEST_F(Ros2BagImport, McapGivesTheFolderImportsCalibration) {
 TEST_F(Ros2BagImport, Db3FolderAndFileGiveTheFolderImportsCalibration) {
   ExpectTheFolderAnswer(Fixtures() + "/recording_db3", "db3_folder", "(ROS 2 bag (SQLite .db3), png, 53 images");
   ExpectTheFolderAnswer(Fixtures() + "/recording_db3/recording_db3_0.db3", "db3_file", "(ROS 2 bag (SQLite .db3)");
+}
+
+TEST_F(Ros2BagImport, McapJointStatesThroughAUrdfGiveTheFolderImportsCalibration) {
+  const std::string urdf =
+      " --urdf=" + Quote(Fixtures() + "/cartesian.urdf") + " --base_link=base_link --tip_link=tool0";
+  const Result imported = RunProgram(
+      "activecal_import", "--source=folder --images=" + Quote(Fixtures() + "/views") + " --poses=" +
+                              Quote(Fixtures() + "/joints.txt") + urdf + " --intrinsics=" +
+                              Quote(tmp_->Sub("camera_info.yaml")) +
+                              " --setup=eye_in_hand --target=chessboard --target_rows=6 --target_cols=9"
+                              " --target_square_m=0.02 --out=" + Quote(tmp_->Sub("joints_folder")));
+  ASSERT_EQ(imported.exit_code, 0) << imported.err;
+  const Result cal = RunProgram("activecal_calibrate", "--dataset=" + Quote(tmp_->Sub("joints_folder")) + " --out=" +
+                                                           Quote(tmp_->Sub("joints_folder.yaml")));
+  ASSERT_EQ(cal.exit_code, 0) << cal.err;
+  ExpectTheFolderAnswer(Fixtures() + "/recording.mcap", "mcap_joints", "(MCAP, png, 53 images", urdf,
+                        "joints_folder.yaml");
 }
 
 }  // namespace

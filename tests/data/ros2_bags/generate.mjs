@@ -11,12 +11,16 @@
 // looking at a 6 x 9 inner-corner chessboard (20 mm squares); the hand
 // stops for 0.8 s at each of 8 postures and moves 0.6 s between them
 // (smooth start and stop); /tf base_link -> tool0 at 100 Hz, /tf_static
-// world -> base_link; the camera at 5 Hz (sensor_msgs/msg/CompressedImage,
+// world -> base_link, /joint_states at 100 Hz (the joints of
+// cartesian.urdf: x, y, z, then yaw, pitch, roll, R = Rz Ry Rx, reaching
+// each posture's base_from_hand, moving linearly between them); the camera
+// at 5 Hz (sensor_msgs/msg/CompressedImage,
 // PNG; every frame rendered at the hand's pose at its exposure) with
 // sensor_msgs/msg/CameraInfo. Beside the bags: views/view_NN.png (each
 // posture's still image, the same bytes as the bag's still frames) and
-// poses.txt (each posture's base_from_hand, matrix4x4 row by row, m) for
-// the folder import they are compared with, and truth.yaml.
+// poses.txt (each posture's base_from_hand, matrix4x4 row by row, m) and
+// joints.txt (each posture's joint angles) for the folder imports they are
+// compared with, and truth.yaml.
 //
 //   cd tests/data/ros2_bags && npm ci && node generate.mjs && python3 make_db3.py
 //
@@ -63,6 +67,11 @@ uint32 y_offset
 uint32 height
 uint32 width
 bool do_rectify` + HEADER,
+  "sensor_msgs/msg/JointState": `std_msgs/Header header
+string[] name
+float64[] position
+float64[] velocity
+float64[] effort` + HEADER,
   "tf2_msgs/msg/TFMessage": `geometry_msgs/TransformStamped[] transforms
 ================================================================================
 MSG: geometry_msgs/TransformStamped
@@ -206,6 +215,18 @@ function handAt(t) {
   const a = base_from_hand[k], b = base_from_hand[k + 1];
   return { R: matOf(slerp(quatOf(a.R), quatOf(b.R), w)), t: a.t.map((v, i) => (1 - w) * v + w * b.t[i]) };
 }
+// cartesian.urdf's joints at a pose: x, y, z, yaw, pitch, roll.
+const jointsOf = (p) => [p.t[0], p.t[1], p.t[2], Math.atan2(p.R[3], p.R[0]), Math.asin(-p.R[6]), Math.atan2(p.R[7], p.R[8])];
+const posture_joints = base_from_hand.map(jointsOf);
+function jointsAt(t) {
+  const period = STILL + MOVE;
+  const k = Math.max(0, Math.floor((t - START) / period));
+  if (k >= postures.length - 1) return posture_joints[postures.length - 1];
+  const inside = t - START - k * period;
+  if (inside <= STILL) return posture_joints[k];
+  const w = (inside - STILL) / MOVE;
+  return posture_joints[k].map((v, i) => (1 - w) * v + w * posture_joints[k + 1][i]);
+}
 const stampOf = (t) => {
   const ns = BigInt(Math.round(t * 1e9));
   return { sec: Number(ns / 1000000000n), nanosec: Number(ns % 1000000000n), ns };
@@ -222,6 +243,10 @@ add("/tf_static", "tf2_msgs/msg/TFMessage", START, { transforms: [transformMsg("
 for (let i = 0; START + i / TF_HZ <= END + 1e-9; i++) {
   const t = START + i / TF_HZ;
   add("/tf", "tf2_msgs/msg/TFMessage", t, { transforms: [transformMsg("base_link", "tool0", t, handAt(t))] });
+  const { sec, nanosec } = stampOf(t);
+  add("/joint_states", "sensor_msgs/msg/JointState", t, {
+    header: { stamp: { sec, nanosec }, frame_id: "" }, name: ["x", "y", "z", "yaw", "pitch", "roll"],
+    position: jointsAt(t), velocity: [], effort: [] });
 }
 const views = [];
 for (let j = 0; START + PHASE + j / CAMERA_HZ <= END; j++) {
@@ -272,6 +297,7 @@ fs.mkdirSync("views", { recursive: true });
 views.forEach((bytes, k) => fs.writeFileSync(`views/view_${String(k).padStart(2, "0")}.png`, bytes));
 const row = (p) => [0, 1, 2].map((i) => [p.R[3 * i], p.R[3 * i + 1], p.R[3 * i + 2], p.t[i]].map((v) => v.toPrecision(17)).join(" ")).join(" ") + " 0 0 0 1";
 fs.writeFileSync("poses.txt", base_from_hand.map(row).join("\n") + "\n");
+fs.writeFileSync("joints.txt", posture_joints.map((q) => q.map((v) => v.toPrecision(17)).join(" ")).join("\n") + "\n");
 const he = quatOf(hand_from_camera.R);
 fs.writeFileSync("truth.yaml", `# generate.mjs's scene
 hand_from_camera: {translation: [${hand_from_camera.t.join(", ")}], quaternion_xyzw: [${he.join(", ")}]}

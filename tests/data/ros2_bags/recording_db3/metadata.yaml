@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 10600000000
   starting_time:
     nanoseconds_since_epoch: 100000000000
-  message_count: 1168
+  message_count: 2229
   topics_with_message_count:
     - topic_metadata:
         name: /tf_static
@@ -16,6 +16,12 @@ rosbag2_bagfile_information:
     - topic_metadata:
         name: /tf
         type: tf2_msgs/msg/TFMessage
+        serialization_format: cdr
+        offered_qos_profiles: ""
+      message_count: 1061
+    - topic_metadata:
+        name: /joint_states
+        type: sensor_msgs/msg/JointState
         serialization_format: cdr
         offered_qos_profiles: ""
       message_count: 1061
