@@ -39,7 +39,13 @@ constexpr uint32_t kMaxTransformsPerMessage = 1u << 16;
 // (packed, strings without a terminator) and ROS 2's CDR (a 4-byte
 // encapsulation header, then each primitive aligned to its size from the
 // byte after it, strings counting their terminating NUL); both
-// little-endian, as the hosts we build for.
+// little-endian, as the hosts we build for. Debian's libfastcdr-dev
+// (eprosima::fastcdr::Cdr 1.0) reads the same CDR primitives and checks a
+// sequence's count against the bytes left; it is not used because the
+// parsers below read a message type once for both encodings (only the
+// header and the alignment differ), and because fastcdr copies a uint8[]
+// sequence (an image's pixels) into a vector where this hands out a
+// pointer into the message's bytes.
 class Cursor {
  public:
   Cursor(const uint8_t* data, size_t size, bool cdr) : data_(data), size_(size), cdr_(cdr) {

@@ -6,9 +6,11 @@
 //                  first (rosbag trusts a bag's offsets);
 //   ROS 2 .db3     rosbag2's SQLite storage (a .db3 file, or the bag folder
 //                  holding metadata.yaml and its .db3 files, read in the
-//                  order metadata.yaml lists them), through Debian's
-//                  libsqlite3: the topics table, then the messages in
-//                  timestamp order, one row at a time;
+//                  natural order of their names, as rosbag2 numbers them:
+//                  name_0.db3, name_1.db3, ...; metadata.yaml itself only
+//                  marks the folder), through Debian's libsqlite3: the
+//                  topics table, then the messages in timestamp order, one
+//                  row at a time;
 //   MCAP           the ROS 2 default since Iron: its records read here (no
 //                  Debian package reads MCAP; the format is a flat sequence
 //                  of length-prefixed records), chunks decompressed with
