@@ -38,11 +38,9 @@
 #include "estimation/dataset/target_layout.h"
 #include "estimation/detection/folder_import.h"
 #include "estimation/detection/real_import.h"
-#include "estimation/io/input_guard.h"
 #include "estimation/io/yaml_writer.h"
 #include "estimation/recording/bag_import.h"
 #include "estimation/refine/convention_check.h"
-#include "kinematics/urdf_chain.h"
 
 DEFINE_string(source, "",
               "tabb, visp_eye_in_hand, visp_eye_to_hand, visp_chessboard, visp_circles (the public real sets), "
@@ -420,13 +418,9 @@ int RunRosbag() {
   bag.max_tf_gap_s = FLAGS_max_tf_gap_s;
   bag.min_sharpness = FLAGS_min_sharpness;
   if (joints) {
-    if (FLAGS_base_link.empty() || FLAGS_tip_link.empty())
-      return app::Fail("--urdf: give --base_link and --tip_link (the arm's first and last links)");
-    const auto xml = ReadInputFile(FLAGS_urdf, InputKind::kDataset);
-    if (!xml.ok()) return app::Fail("--urdf: " + FLAGS_urdf + ": " + xml.message());
-    auto chain = ParseUrdfChain(*xml, FLAGS_base_link, FLAGS_tip_link);
-    if (!chain.ok()) return app::Fail("--urdf: " + FLAGS_urdf + ": " + chain.message());
-    bag.arm = std::make_shared<const UrdfChain>(std::move(chain).value());
+    const auto urdf = ReadUrdfArm(FLAGS_urdf, FLAGS_base_link, FLAGS_tip_link);
+    if (!urdf.ok()) return app::Fail(urdf.message());
+    bag.arm = urdf->chain;
     bag.joint_states_topic = FLAGS_joint_states_topic;
   }
   if (Status s = bag.Validate(); !s.ok()) {

@@ -333,18 +333,14 @@ StatusOr<std::optional<JointArm>> LoadJointArm(const FolderImportOptions& o) {
     arm.tip_link = table->tip_link;
     return std::optional<JointArm>(std::move(arm));
   }
-  if (o.base_link.empty() || o.tip_link.empty())
-    return Status::Error("--urdf: give --base_link and --tip_link (the arm's first and last links)");
-  StatusOr<std::string> xml = ReadInputFile(o.urdf, InputKind::kDataset);
-  if (!xml.ok()) return Status::Error("--urdf: " + o.urdf + ": " + xml.message());
-  auto chain = ParseUrdfChain(*xml, o.base_link, o.tip_link);
-  if (!chain.ok()) return Status::Error("--urdf: " + o.urdf + ": " + chain.message());
+  auto urdf = ReadUrdfArm(o.urdf, o.base_link, o.tip_link);
+  if (!urdf.ok()) return urdf.status();
   JointArm arm;
   arm.model.base = BaseType::kSpatial;
-  arm.urdf_xml = *xml;
+  arm.urdf_xml = urdf->xml;
   arm.base_link = o.base_link;
   arm.tip_link = o.tip_link;
-  arm.model.arm = DhArm(std::make_shared<const UrdfChain>(std::move(chain).value()));
+  arm.model.arm = DhArm(urdf->chain);
   return std::optional<JointArm>(std::move(arm));
 }
 
@@ -699,6 +695,16 @@ std::vector<PoseReread> RereadPoses(const FolderImportOptions& options, const Fo
     out.push_back(std::move(r));
   }
   return out;
+}
+
+StatusOr<UrdfArm> ReadUrdfArm(const std::string& urdf, const std::string& base_link, const std::string& tip_link) {
+  if (base_link.empty() || tip_link.empty())
+    return Status::Error("--urdf: give --base_link and --tip_link (the arm's first and last links)");
+  StatusOr<std::string> xml = ReadInputFile(urdf, InputKind::kDataset);
+  if (!xml.ok()) return Status::Error("--urdf: " + urdf + ": " + xml.message());
+  auto chain = ParseUrdfChain(*xml, base_link, tip_link);
+  if (!chain.ok()) return Status::Error("--urdf: " + urdf + ": " + chain.message());
+  return UrdfArm{*xml, std::make_shared<const UrdfChain>(std::move(chain).value())};
 }
 
 bool NaturalLess(const std::string& a, const std::string& b) {

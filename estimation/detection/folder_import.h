@@ -35,6 +35,7 @@
 #define ACTIVECAL_ESTIMATION_DETECTION_FOLDER_IMPORT_H_
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -46,6 +47,7 @@
 #include "estimation/dataset/pose_formats.h"
 #include "estimation/detection/targets.h"
 #include "kinematics/dh_arm.h"
+#include "kinematics/urdf_chain.h"
 #include "geometry/status.h"
 
 namespace activecal {
@@ -163,6 +165,15 @@ struct DhTableArm {
   std::string urdf_xml, base_link, tip_link;
 };
 StatusOr<DhTableArm> ReadDhTable(const std::string& path);
+
+// A URDF file's chain from `base_link` to `tip_link`, read as
+// FolderImportOptions::urdf is (through the input guard); errors begin
+// "--urdf: ". The bag importer reads joint_states through the same chain.
+struct UrdfArm {
+  std::string xml;
+  std::shared_ptr<const UrdfChain> chain;
+};
+StatusOr<UrdfArm> ReadUrdfArm(const std::string& urdf, const std::string& base_link, const std::string& tip_link);
 
 // Natural order: digit runs compare as numbers ("img2" < "img10").
 bool NaturalLess(const std::string& a, const std::string& b);

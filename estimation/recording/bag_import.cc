@@ -521,12 +521,9 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
     std::optional<TimeOffsetEstimator> estimator;
     if (options.estimate_time_offset) estimator.emplace(options.offset, options.time_offset_s);
     struct Previous {
-      std::function<std::vector<uint8_t>()> bytes;
-      bool cdr;
-      size_t frame;
-      double robot_s;
+      Pending message;
       std::optional<Eigen::Quaterniond> camera_from_target;
-      bool tried = false;
+      bool tried = false;  // decoded (camera_from_target empty: the target not found)
     };
     std::optional<Previous> previous;
     std::optional<LandmarkSection> landmark;
@@ -564,27 +561,27 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
     };
     // The pair (previous, this frame) into the estimate, decoding only when
     // the hand turns in it.
+    auto image_where = [&](size_t frame) {
+      return bag_path + ": " + options.image_topic + " message " + std::to_string(frame);
+    };
     auto add_pair = [&](const Pending& p, std::optional<ImageBytes>* decoded) -> Status {
       if (!estimator.has_value()) return Status::Ok();
-      const size_t frame = p.frame;
-      const double robot_s = p.robot_s;
-      Previous current{p.bytes, p.cdr, frame, robot_s, std::nullopt, false};
+      Previous current{p, std::nullopt, false};
       std::vector<double> hand;
-      if (previous.has_value() && estimator->HandTurns(previous->robot_s, robot_s, pose_at, &hand)) {
+      if (previous.has_value() && estimator->HandTurns(previous->message.robot_s, p.robot_s, pose_at, &hand)) {
         if (!previous->tried) {
-          const std::string where = bag_path + ": " + options.image_topic + " message " + std::to_string(previous->frame);
-          auto image = ReadImage(previous->bytes(), previous->cdr, compressed, where);
+          const Pending& m = previous->message;
+          auto image = ReadImage(m.bytes(), m.cdr, compressed, image_where(m.frame));
           if (!image.ok()) return image.status();
-          previous->camera_from_target = camera_rotation(*image, where);
+          previous->camera_from_target = camera_rotation(*image, image_where(m.frame));
           previous->tried = true;
         }
-        const std::string where = bag_path + ": " + options.image_topic + " message " + std::to_string(frame);
         if (!decoded->has_value()) {
-          auto image = ReadImage(p.bytes(), p.cdr, compressed, where);
+          auto image = ReadImage(p.bytes(), p.cdr, compressed, image_where(p.frame));
           if (!image.ok()) return image.status();
           *decoded = std::move(*image);
         }
-        current.camera_from_target = camera_rotation(**decoded, where);
+        current.camera_from_target = camera_rotation(**decoded, image_where(p.frame));
         current.tried = true;
         if (previous->camera_from_target.has_value() && current.camera_from_target.has_value()) {
           estimator->AddPair(previous->camera_from_target->angularDistance(*current.camera_from_target), hand);
@@ -637,7 +634,7 @@ StatusOr<BagExtraction> ExtractStillFrames(const BagImportOptions& options, cons
         std::optional<ImageBytes> image;
         if (Status s = add_pair(p, &image); !s.ok()) return s;
         if (!v.new_period) continue;
-        const std::string where = bag_path + ": " + options.image_topic + " message " + std::to_string(p.frame);
+        const std::string where = image_where(p.frame);
         if (!image.has_value()) {
           auto read = ReadImage(p.bytes(), p.cdr, compressed, where);
           if (!read.ok()) return read.status();

@@ -64,6 +64,17 @@ inline Rigid3d ResultStation(const std::string& result) {
   return ResultPose(YAML::LoadFile(result)["refined"]["stations"][0]["world_from_base"]);
 }
 
+// How far apart two result files' refined hand-eye and station 0 are.
+struct ResultsApart {
+  double hand_eye_m, hand_eye_rad, station_m, station_rad;
+};
+inline ResultsApart CompareResults(const std::string& a, const std::string& b) {
+  const Rigid3d he_a = ResultHandFromCamera(a), he_b = ResultHandFromCamera(b);
+  const Rigid3d st_a = ResultStation(a), st_b = ResultStation(b);
+  return {(he_a.translation - he_b.translation).norm(), RotationAngleBetween(he_a.rotation, he_b.rotation),
+          (st_a.translation - st_b.translation).norm(), RotationAngleBetween(st_a.rotation, st_b.rotation)};
+}
+
 }  // namespace activecal::apptest
 
 #endif  // ACTIVECAL_TESTS_APPS_RENDERED_CHESSBOARD_SET_H_

@@ -86,17 +86,15 @@ class Ros2BagImport : public ::testing::Test {
                                                              Quote(tmp_->Sub(name + ".yaml")));
     ASSERT_EQ(cal.exit_code, 0) << cal.err;
     const std::string ref = tmp_->Sub(reference), got = tmp_->Sub(name + ".yaml");
-    const Rigid3d he_ref = ResultHandFromCamera(ref), he = ResultHandFromCamera(got);
-    const Rigid3d st_ref = ResultStation(ref), st = ResultStation(got);
-    const double dt = (he.translation - he_ref.translation).norm();
-    const double dr = RotationAngleBetween(he.rotation, he_ref.rotation);
+    const ResultsApart apart = CompareResults(got, ref);
+    const double dt = apart.hand_eye_m, dr = apart.hand_eye_rad;
     std::printf("%s: %d of %zu frames kept (%d exposed while moving, none kept); hand-eye %.2e m, %.2e rad from the "
                 "folder import's\n",
                 name.c_str(), kept, report["frames"].size(), moving, dt, dr);
     EXPECT_LT(dt, kSameAnswerM);
     EXPECT_LT(dr, kSameAnswerRad);
-    EXPECT_LT((st.translation - st_ref.translation).norm(), kSameAnswerM);
-    EXPECT_LT(RotationAngleBetween(st.rotation, st_ref.rotation), kSameAnswerRad);
+    EXPECT_LT(apart.station_m, kSameAnswerM);
+    EXPECT_LT(apart.station_rad, kSameAnswerRad);
   }
 
   static TempDir* tmp_;
